@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(ancfit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(ANCFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(ANCFIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(Catch2 2.13 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
+
+configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfit/version.hpp @ONLY)
+
+file(GLOB_RECURSE ANCFIT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
+add_library(ancfit_core STATIC ${ANCFIT_SOURCES})
+target_include_directories(ancfit_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
+target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(ancfit_core PUBLIC Eigen3::Eigen Ceres::ceres NLopt::nlopt
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+
+file(GLOB ANCFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(ancfit ${ANCFIT_CLI_SOURCES})
+target_link_libraries(ancfit PRIVATE ancfit_core Boost::program_options)
+target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
+install(TARGETS ancfit RUNTIME DESTINATION bin)
+
+enable_testing()
+file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
+target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
+target_compile_definitions(ancfit_tests PRIVATE
+  ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANCFIT_BINARY="$<TARGET_FILE:ancfit>")
+add_dependencies(ancfit_tests ancfit)
+include(Catch)
+catch_discover_tests(ancfit_tests)
+
+file(GLOB ANCFIT_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
+foreach(bench_source ${ANCFIT_BENCH_SOURCES})
+  get_filename_component(bench_name ${bench_source} NAME_WE)
+  add_executable(${bench_name} ${bench_source})
+  target_link_libraries(${bench_name} PRIVATE ancfit_core)
+endforeach()

@@ -1,0 +1,54 @@
+# ancfit — top-level entry points.  `make test` and `make demo` install the
+# Debian 12 packages they need (as root, non-interactive), configure a Release
+# build in build/, build, and run.  Nothing is downloaded at build time.
+
+DEBIAN_PACKAGES := cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev \
+  libboost-program-options-dev catch2 libfccp-dev libtomlplusplus-dev \
+  nlohmann-json3-dev python3-matplotlib
+JOBS ?= 2
+BUILD := build
+BUILD_SAN := build-sanitize
+
+.PHONY: all deps build build-sanitize test test-release test-sanitize demo bench clean
+
+all: build
+
+# Install only what is missing, so a provisioned machine does not touch apt.
+deps:
+	@missing=""; for p in $(DEBIAN_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" -ne 0 ]; then echo "error: need root to install:$$missing" >&2; exit 1; fi; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+build-sanitize: deps
+	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANCFIT_SANITIZE=ON
+	cmake --build $(BUILD_SAN) -j $(JOBS)
+
+test-release: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The same suite again under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-sanitize: build-sanitize
+	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS)
+
+test: test-release test-sanitize
+
+demo: build
+	./tools/demo.sh $(BUILD)/ancfit
+
+bench: build
+	$(BUILD)/bench_static
+
+clean:
+	rm -rf $(BUILD) $(BUILD_SAN)

@@ -1,0 +1,63 @@
+// The discrete model of one validated case: mesh, section, material, internal
+// damping, end conditions, loads and mass.  Built once; solvers only read it.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "ancfit/boundary.hpp"
+#include "ancfit/case.hpp"
+#include "ancfit/damping.hpp"
+#include "ancfit/internal_forces.hpp"
+#include "ancfit/loads.hpp"
+#include "ancfit/material.hpp"
+#include "ancfit/mesh.hpp"
+#include "ancfit/section.hpp"
+
+namespace ancfit {
+
+using MassBlocks = Eigen::Matrix<double, kElementBlocks, kElementBlocks>;
+
+class Model {
+ public:
+  explicit Model(const Case& c);
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  const Case& spec() const { return case_; }
+  const Mesh& mesh() const { return mesh_; }
+  const AnnulusSection& section() const { return section_; }
+  const MaterialLaw& material() const { return *material_; }
+  const DampingParameters& damping() const { return damping_; }
+  const Constraints& constraints() const { return constraints_; }
+  const ExternalLoads& loads() const { return *loads_; }
+  const ElementInternalForces& internal_forces() const { return *internal_forces_; }
+  // Mass of element k as m (x) I_3: structure (with rotary inertia) plus the
+  // bore water of its submerged part on the centreline.
+  const MassBlocks& element_mass(int element) const { return element_mass_[element]; }
+  // Drive speed about +z, rad/s.
+  double omega() const { return case_.drive.omega(); }
+
+  // All coordinates with the prescribed ones at their values at time t (the
+  // top gradients turned about +z by omega t); free ones at the reference.
+  Eigen::VectorXd prescribed_state(double time) const;
+
+ private:
+  Case case_;
+  Mesh mesh_;
+  AnnulusSection section_;
+  std::unique_ptr<MaterialLaw> material_;
+  DampingParameters damping_;
+  Constraints constraints_;
+  std::unique_ptr<ExternalLoads> loads_;
+  std::unique_ptr<ElementInternalForces> internal_forces_;
+  std::vector<MassBlocks> element_mass_;
+};
+
+// The spin operator G of the relative equilibrium: G (r, r_x, r_y, r_z) =
+// (0, 0, r_z, -r_y) per node, so that edot = omega G e.
+Eigen::VectorXd spin_operator(const Eigen::VectorXd& e);
+ElementMatrix element_spin_operator();
+
+}  // namespace ancfit

@@ -1,0 +1,68 @@
+// Newton solver for the steady problem R(e) = 0 (assembly.hpp): the static
+// equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
+//
+// Newton with the exact Jacobian, a sparse LU whose symbolic analysis is done
+// once (the pattern is banded and fixed), a backtracking line search on |R|,
+// and continuation in the load factor (loads and spin together) when a full
+// step does not converge.  A failure throws SolverError saying why.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <memory>
+
+#include "ancfit/assembly.hpp"
+#include "ancfit/model.hpp"
+
+namespace ancfit {
+
+struct SteadyOptions {
+  int max_iterations = 30;   // per load step
+  double tolerance = 1e-10;  // |R|_inf <= tolerance * |loads|_inf (or round-off)
+  int max_load_steps = 64;
+  // Converged also when a full Newton step is below this (positions / L,
+  // gradients as they are): the previous iterate was exact to round-off.
+  double step_tolerance = 1e-10;
+  bool verbose = false;      // one line per iteration on stderr
+};
+
+struct SteadySolution {
+  Eigen::VectorXd coordinates;  // all coordinates
+  Eigen::VectorXd residual;     // full residual at the solution (reactions on prescribed)
+  bool converged = false;
+  int iterations = 0;
+  int load_steps = 0;
+  double residual_norm = 0.0;   // |R_free|_inf, N
+};
+
+class SteadySolver {
+ public:
+  SteadySolver(const Model& model, const SteadyOptions& options);
+
+  // Solves from `initial` (all coordinates; the prescribed ones are reset) or
+  // from the prescribed state.  Throws SolverError.
+  SteadySolution solve(const Eigen::VectorXd* initial = nullptr);
+
+  // The LU of dR/de (free x free) at the last solution: for implicit
+  // differentiation, de/dp = -J^-1 dR/dp.
+  const Eigen::SparseLU<Eigen::SparseMatrix<double>>& factorization() const { return lu_; }
+  const SteadyAssembler& assembler() const { return assembler_; }
+
+ private:
+  // Newton at a fixed factor; true when converged.  Updates e in place.
+  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm);
+  double scaled_norm(const Eigen::VectorXd& free_step) const;
+
+  const Model& model_;
+  SteadyOptions options_;
+  SteadyAssembler assembler_;
+  Eigen::SparseMatrix<double> jacobian_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
+  double target_ = 0.0;  // N, |R_free|_inf at convergence
+};
+
+// Convenience: one solve with default options from the case's [solver] table.
+SteadySolution solve_steady(const Model& model, const SteadyOptions& options);
+
+}  // namespace ancfit

@@ -1,0 +1,146 @@
+#include "ancfit/steady_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "ancfit/errors.hpp"
+
+namespace ancfit {
+namespace {
+
+double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints) {
+  double norm = 0.0;
+  for (int full : constraints.free_to_full()) norm = std::max(norm, std::abs(residual(full)));
+  return norm;
+}
+
+}  // namespace
+
+double SteadySolver::scaled_norm(const Eigen::VectorXd& step) const {
+  // Positions relative to the pipe length, gradients as they are (dimensionless).
+  const double length = model_.mesh().length();
+  double norm = 0.0;
+  const auto& free_to_full = model_.constraints().free_to_full();
+  for (Eigen::Index i = 0; i < step.size(); ++i) {
+    const bool position = free_to_full[i] % kCoordinatesPerNode < 3;
+    norm = std::max(norm, std::abs(step(i)) / (position ? length : 1.0));
+  }
+  return norm;
+}
+
+SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
+    : model_(model), options_(options), assembler_(model) {
+  jacobian_ = assembler_.pattern();
+  lu_.analyzePattern(jacobian_);
+  // Convergence target: a fraction of the loads, but not below the round-off
+  // floor of the internal forces (100 eps E A: the stiff stretch modes carry
+  // forces of order E A, summed over the quadrature points).
+  const double loads = model.loads().constant_force().lpNorm<Eigen::Infinity>();
+  const double axial_stiffness = model.material().moduli().youngs * model.section().area();
+  target_ = std::max(options_.tolerance * loads,
+                     100.0 * std::numeric_limits<double>::epsilon() * axial_stiffness);
+}
+
+bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
+                          double& residual_norm) {
+  const Constraints& constraints = model_.constraints();
+  const int n_free = constraints.num_free();
+  Eigen::VectorXd residual, trial_residual, rhs(n_free), step(n_free);
+  assembler_.evaluate(e, factor, residual, &jacobian_);
+  residual_norm = free_norm(residual, constraints);
+  const double target = target_, initial_norm = residual_norm;
+  for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
+    if (!std::isfinite(residual_norm)) return false;
+    if (residual_norm <= target) return true;
+    lu_.factorize(jacobian_);
+    if (lu_.info() != Eigen::Success) return false;
+    for (int i = 0; i < n_free; ++i) rhs(i) = -residual(constraints.free_to_full()[i]);
+    step = lu_.solve(rhs);
+    if (!step.allFinite()) return false;
+    ++iterations;
+    // Full Newton steps.  A residual-norm or energy line search does harm
+    // here: the first step from the straight pipe raises the stiff
+    // gradient-stretch forces by orders of magnitude and is still the right
+    // step (measured: 5 iterations without, 17 with, for P L^2/EI = 0.1).  A
+    // step that diverges is handled by the load continuation; only a step
+    // that leaves the domain of the law (non-finite forces) is shortened.
+    double alpha = 1.0;
+    Eigen::VectorXd trial;
+    for (int cut = 0; cut < 10; ++cut) {
+      trial = e;
+      for (int i = 0; i < n_free; ++i) trial(constraints.free_to_full()[i]) += alpha * step(i);
+      assembler_.evaluate(trial, factor, trial_residual, &jacobian_);
+      if (trial_residual.allFinite()) break;
+      alpha *= 0.5;
+    }
+    if (!trial_residual.allFinite()) return false;
+    residual.swap(trial_residual);
+    e.swap(trial);
+    residual_norm = free_norm(residual, constraints);
+    const double scaled_step = alpha * scaled_norm(step);
+    if (options_.verbose)
+      std::fprintf(stderr, "  newton %2d  factor %.4g  |R| %.3e N  step %.3e  alpha %.3g\n",
+                   iterations, factor, residual_norm, scaled_step, alpha);
+    // A full Newton step this small means the previous iterate was already
+    // converged to round-off (quadratic convergence): the residual can sit at
+    // the round-off floor of the internal forces, above a tiny load's target.
+    if (alpha == 1.0 && scaled_step <= options_.step_tolerance && std::isfinite(residual_norm))
+      return true;
+    // Diverging: give the step back to the continuation early.
+    if (iteration >= 4 && residual_norm > 1e3 * initial_norm) return false;
+  }
+  return residual_norm <= target;
+}
+
+SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
+  const Constraints& constraints = model_.constraints();
+  Eigen::VectorXd e = model_.prescribed_state(0.0);
+  if (initial) {
+    for (int full : constraints.free_to_full()) e(full) = (*initial)(full);
+  }
+  SteadySolution solution;
+  double reached = 0.0, increment = 1.0, residual_norm = 0.0;
+  // Secant predictor along the load path from the last two converged states.
+  Eigen::VectorXd last_converged = e, previous_converged;
+  double previous_reached = -1.0;
+  while (reached < 1.0) {
+    if (solution.load_steps >= options_.max_load_steps || increment < 1e-6) {
+      std::ostringstream message;
+      message << "steady solver did not converge: reached load factor " << reached << " after "
+              << solution.load_steps << " load steps and " << solution.iterations
+              << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
+              << " N)";
+      throw SolverError(message.str());
+    }
+    const double factor = std::min(1.0, reached + increment);
+    ++solution.load_steps;
+    e = last_converged;
+    if (previous_reached >= 0.0)
+      e += (factor - reached) / (reached - previous_reached) * (last_converged - previous_converged);
+    if (newton(e, factor, solution.iterations, residual_norm)) {
+      previous_converged.swap(last_converged);
+      previous_reached = reached;
+      reached = factor;
+      last_converged = e;
+      increment *= 2.0;
+    } else {
+      increment *= 0.5;
+    }
+  }
+  solution.coordinates = last_converged;
+  assembler_.evaluate(solution.coordinates, 1.0, solution.residual, &jacobian_);
+  lu_.factorize(jacobian_);
+  solution.residual_norm = free_norm(solution.residual, constraints);
+  solution.converged = true;
+  return solution;
+}
+
+SteadySolution solve_steady(const Model& model, const SteadyOptions& options) {
+  SteadySolver solver(model, options);
+  return solver.solve();
+}
+
+}  // namespace ancfit

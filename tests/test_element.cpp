@@ -1,0 +1,218 @@
+// The element in isolation: mass matrix, generalized gravity, Jacobians
+// against central differences, rigid motion.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "ancfit/element.hpp"
+#include "ancfit/internal_forces.hpp"
+#include "ancfit/mesh.hpp"
+#include "ancfit/quadrature.hpp"
+#include "support.hpp"
+
+using namespace ancfit;
+
+namespace {
+
+ElementVector reference_element(double length) {
+  Mesh mesh(length, 1, 0.0);
+  return mesh.reference_coordinates();
+}
+
+// A reference element moved, turned and strained by a few per cent.
+ElementVector deformed_element(double length, unsigned seed, double amplitude = 0.03) {
+  std::mt19937 generator(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  ElementVector e = reference_element(length);
+  for (int i = 0; i < kElementCoordinates; ++i)
+    e(i) += amplitude * uniform(generator) * (i % 12 < 3 ? length : 1.0);
+  return e;
+}
+
+ElementVector random_rate(unsigned seed) {
+  std::mt19937 generator(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  ElementVector v;
+  for (int i = 0; i < kElementCoordinates; ++i) v(i) = uniform(generator);
+  return v;
+}
+
+struct LawCase {
+  std::unique_ptr<MaterialLaw> law;
+  const char* name;
+};
+
+std::vector<LawCase> all_laws() {
+  std::vector<LawCase> laws;
+  laws.push_back({make_hookean(0.64e9, 0.46), "hookean"});
+  const SmallStrainModuli m = moduli_from_youngs_poisson(0.64e9, 0.46);
+  laws.push_back({make_mooney_rivlin(m.shear / 2.0, 0.0, m.bulk), "neo-hookean"});
+  laws.push_back({make_mooney_rivlin(0.35 * m.shear, 0.15 * m.shear, 50.0 * m.shear),
+                  "mooney-rivlin"});
+  return laws;
+}
+
+double relative_error(const ElementMatrix& a, const ElementMatrix& b) {
+  return (a - b).norm() / b.norm();
+}
+
+}  // namespace
+
+TEST_CASE("gauss-legendre rules integrate polynomials of degree 2n-1 exactly", "[quadrature]") {
+  for (int n = 1; n <= 8; ++n) {
+    double integral = 0.0;
+    for (const auto& q : gauss_legendre(n, 0.0, 2.0)) integral += q.weight * std::pow(q.x, 2 * n - 1);
+    CHECK(integral == Approx(std::pow(2.0, 2 * n) / (2 * n)).epsilon(1e-13));
+  }
+}
+
+TEST_CASE("annulus quadrature gives the closed-form area and second moment", "[quadrature]") {
+  const AnnulusSection section(0.01905, 0.01588, 2, 8);
+  double area = 0.0, iy = 0.0, iz = 0.0, iyz = 0.0;
+  for (const auto& p : section.points()) {
+    area += p.weight;
+    iy += p.weight * p.y * p.y;
+    iz += p.weight * p.z * p.z;
+    iyz += p.weight * p.y * p.z;
+  }
+  const double pi = std::numbers::pi;
+  CHECK(area == Approx(pi / 4 * (0.01905 * 0.01905 - 0.01588 * 0.01588)).epsilon(1e-14));
+  const double i_exact = pi / 64 * (std::pow(0.01905, 4) - std::pow(0.01588, 4));
+  CHECK(iy == Approx(i_exact).epsilon(1e-13));
+  CHECK(iz == Approx(i_exact).epsilon(1e-13));
+  CHECK(std::abs(iyz) < 1e-12 * i_exact);
+}
+
+TEST_CASE("mass matrix matches the closed form", "[element][mass]") {
+  const double length = 0.7, density = 2160.0, area = 1.3e-4, inertia = 2.1e-9;
+  const auto m = element_mass_blocks(length, density, area, inertia, 0.0);
+  // Hermite beam entries (rho A l x 13/35, 11 l/210, 9/70, ...) and the
+  // linear-gradient entries rho I l / 3, rho I l / 6.
+  const double ral = density * area * length, ril = density * inertia * length;
+  CHECK(m(0, 0) == Approx(13.0 / 35.0 * ral).epsilon(1e-13));
+  CHECK(m(0, 1) == Approx(11.0 / 210.0 * length * ral).epsilon(1e-13));
+  CHECK(m(0, 4) == Approx(9.0 / 70.0 * ral).epsilon(1e-13));
+  CHECK(m(1, 1) == Approx(length * length / 105.0 * ral).epsilon(1e-13));
+  CHECK(m(2, 2) == Approx(ril / 3.0).epsilon(1e-13));
+  CHECK(m(2, 6) == Approx(ril / 6.0).epsilon(1e-13));
+  CHECK(m(3, 7) == Approx(ril / 6.0).epsilon(1e-13));
+  CHECK(std::abs(m(0, 2)) < 1e-15 * ral);
+  // Total mass: a rigid translation t has kinetic form t^T M t = rho A l |t|^2.
+  Eigen::Matrix<double, 8, 1> translation;
+  translation << 1, 0, 0, 0, 1, 0, 0, 0;
+  CHECK(translation.dot(m * translation) == Approx(ral).epsilon(1e-13));
+  // Spin about the axis at unit rate: r_y, r_z turn, kinetic form = rho J l.
+  const ElementMatrix full = expand_blocks(m);
+  ElementVector e = reference_element(length);
+  const ElementVector rate = spin_operator(e);
+  CHECK(rate.dot(full * rate) == Approx(density * 2.0 * inertia * length).epsilon(1e-13));
+}
+
+TEST_CASE("generalized gravity of the element is the Hermite load vector", "[element][loads]") {
+  ancfit::Case c = test::bare_pipe(1);
+  c.environment.gravity = 9.81;
+  const Model model(c);
+  const double w = c.pipe.density * test::area(c) * 9.81, l = c.pipe.length;
+  const Eigen::VectorXd& q = model.loads().constant_force();
+  CHECK(q(2) == Approx(w * l / 2).epsilon(1e-13));        // r1_z
+  CHECK(q(5) == Approx(w * l * l / 12).epsilon(1e-13));   // r1_x (z)
+  CHECK(q(14) == Approx(w * l / 2).epsilon(1e-13));       // r2_z
+  CHECK(q(17) == Approx(-w * l * l / 12).epsilon(1e-13)); // r2_x (z)
+  CHECK(q.segment<3>(6).norm() == 0.0);                   // no force on r_y
+}
+
+TEST_CASE("elastic force is the gradient of the strain energy", "[element][jacobian]") {
+  const double length = 0.2;
+  const AnnulusSection section(0.01905, 0.01588, 2, 8);
+  for (const auto& law : all_laws()) {
+    for (bool cure : {true, false}) {
+      const ElementInternalForces forces(length, section, *law.law, ViscousLaw{}, {5, cure});
+      const ElementVector e = deformed_element(length, 7);
+      ElementVector q = ElementVector::Zero();
+      forces.add(e, nullptr, q, nullptr, nullptr);
+      ElementVector numeric;
+      for (int i = 0; i < kElementCoordinates; ++i) {
+        const double h = 1e-6 * (i % 12 < 3 ? length : 1.0);
+        ElementVector plus = e, minus = e;
+        plus(i) += h;
+        minus(i) -= h;
+        numeric(i) = (forces.strain_energy(plus) - forces.strain_energy(minus)) / (2 * h);
+      }
+      INFO(law.name << " cure " << cure);
+      CHECK((q - numeric).norm() / q.norm() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("stiffness and damping Jacobians match central differences", "[element][jacobian]") {
+  const double length = 0.2;
+  const AnnulusSection section(0.01905, 0.01588, 2, 8);
+  for (const auto& law : all_laws()) {
+    const ViscousLaw viscous = make_viscous_law(law.law->moduli(), 0.004, 0.007, 0.005);
+    for (bool cure : {true, false}) {
+      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure});
+      const ElementVector e = deformed_element(length, 11);
+      const ElementVector rate = random_rate(3);
+      ElementVector q = ElementVector::Zero();
+      ElementMatrix stiffness = ElementMatrix::Zero(), damping = ElementMatrix::Zero();
+      forces.add(e, &rate, q, &stiffness, &damping);
+      ElementMatrix numeric_stiffness, numeric_damping;
+      for (int i = 0; i < kElementCoordinates; ++i) {
+        const double h = 1e-6 * (i % 12 < 3 ? length : 1.0);
+        ElementVector plus = e, minus = e, q_plus = ElementVector::Zero(),
+                      q_minus = ElementVector::Zero();
+        plus(i) += h;
+        minus(i) -= h;
+        forces.add(plus, &rate, q_plus, nullptr, nullptr);
+        forces.add(minus, &rate, q_minus, nullptr, nullptr);
+        numeric_stiffness.col(i) = (q_plus - q_minus) / (2 * h);
+        ElementVector rate_plus = rate, rate_minus = rate;
+        rate_plus(i) += 1e-3;
+        rate_minus(i) -= 1e-3;
+        q_plus.setZero();
+        q_minus.setZero();
+        forces.add(e, &rate_plus, q_plus, nullptr, nullptr);
+        forces.add(e, &rate_minus, q_minus, nullptr, nullptr);
+        numeric_damping.col(i) = (q_plus - q_minus) / 2e-3;
+      }
+      INFO(law.name << " cure " << cure << ": stiffness error "
+                    << relative_error(stiffness, numeric_stiffness) << ", damping error "
+                    << relative_error(damping, numeric_damping));
+      CHECK(relative_error(stiffness, numeric_stiffness) < 1e-6);
+      CHECK(relative_error(damping, numeric_damping) < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("rigid motion gives zero elastic and viscous force", "[element][rigid]") {
+  const double length = 0.2;
+  const AnnulusSection section(0.01905, 0.01588, 2, 8);
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const Eigen::Vector3d translation(0.4, -1.2, 2.5), angular_velocity(0.7, -0.2, 1.9);
+  const ElementVector reference = reference_element(length);
+  ElementVector moved, rate;
+  for (int k = 0; k < kElementBlocks; ++k) {
+    const Eigen::Vector3d v = reference.segment<3>(3 * k);
+    const bool position = k % 4 == 0;
+    moved.segment<3>(3 * k) = rotation * v + (position ? translation : Eigen::Vector3d::Zero());
+    // Velocity of a rigid motion: omega x (R v) for gradients, plus a
+    // translation rate for positions.
+    rate.segment<3>(3 * k) = angular_velocity.cross(Eigen::Vector3d(rotation * v)) +
+                             (position ? Eigen::Vector3d(0.1, 0.2, -0.3) : Eigen::Vector3d::Zero());
+  }
+  for (const auto& law : all_laws()) {
+    const ViscousLaw viscous = make_viscous_law(law.law->moduli(), 0.01, 0.01, 0.01);
+    for (bool cure : {true, false}) {
+      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure});
+      ElementVector q = ElementVector::Zero();
+      forces.add(moved, &rate, q, nullptr, nullptr);
+      // Round-off scale: the force of a unit strain, E A (a non-objective
+      // strain measure would give forces of order E A for this rotation).
+      const double scale = law.law->moduli().youngs * section.area();
+      INFO(law.name << " cure " << cure << ": |Q| = " << q.norm() << " N");
+      CHECK(q.norm() < 1e-13 * scale);
+    }
+  }
+}
