@@ -22,6 +22,7 @@ find_package(Catch2 2.13 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(LAPACK REQUIRED)
 find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 
 configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfit/version.hpp @ONLY)
@@ -32,7 +33,7 @@ add_library(ancfit_core STATIC ${ANCFIT_SOURCES})
 target_include_directories(ancfit_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
 target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(ancfit_core PUBLIC Eigen3::Eigen Ceres::ceres NLopt::nlopt
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})
 
 file(GLOB ANCFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(ancfit ${ANCFIT_CLI_SOURCES})

@@ -34,7 +34,7 @@ double SteadySolver::scaled_norm(const Eigen::VectorXd& step) const {
 SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
     : model_(model), options_(options), assembler_(model) {
   jacobian_ = assembler_.pattern();
-  lu_.analyzePattern(jacobian_);
+  lu_ = BandedLU(jacobian_);
   // Convergence target: a fraction of the loads, but not below the round-off
   // floor of the internal forces (100 eps E A: the stiff stretch modes carry
   // forces of order E A, summed over the quadrature points).
@@ -48,15 +48,17 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
                           double& residual_norm) {
   const Constraints& constraints = model_.constraints();
   const int n_free = constraints.num_free();
-  Eigen::VectorXd residual, trial_residual, rhs(n_free), step(n_free);
+  Eigen::VectorXd& residual = residual_;
+  Eigen::VectorXd trial_residual, rhs(n_free), step(n_free);
   assembler_.evaluate(e, factor, residual, &jacobian_);
+  lu_current_ = false;
   residual_norm = free_norm(residual, constraints);
   const double target = target_, initial_norm = residual_norm;
   for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
     if (!std::isfinite(residual_norm)) return false;
     if (residual_norm <= target) return true;
-    lu_.factorize(jacobian_);
-    if (lu_.info() != Eigen::Success) return false;
+    lu_current_ = lu_.factorize(jacobian_);
+    if (!lu_current_) return false;
     for (int i = 0; i < n_free; ++i) rhs(i) = -residual(constraints.free_to_full()[i]);
     step = lu_.solve(rhs);
     if (!step.allFinite()) return false;
@@ -76,6 +78,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
       if (trial_residual.allFinite()) break;
       alpha *= 0.5;
     }
+    lu_current_ = false;  // jacobian_ now belongs to the trial point
     if (!trial_residual.allFinite()) return false;
     residual.swap(trial_residual);
     e.swap(trial);
@@ -130,12 +133,20 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
       increment *= 0.5;
     }
   }
+  // The last Newton iterate is the solution: jacobian_ and residual_ are at it.
   solution.coordinates = last_converged;
-  assembler_.evaluate(solution.coordinates, 1.0, solution.residual, &jacobian_);
-  lu_.factorize(jacobian_);
+  solution.residual = residual_;
   solution.residual_norm = free_norm(solution.residual, constraints);
   solution.converged = true;
   return solution;
+}
+
+const BandedLU& SteadySolver::factorization() {
+  if (!lu_current_) {
+    lu_current_ = lu_.factorize(jacobian_);
+    if (!lu_current_) throw SolverError("steady solver: the Jacobian at the solution is singular");
+  }
+  return lu_;
 }
 
 SteadySolution solve_steady(const Model& model, const SteadyOptions& options) {

@@ -1,18 +1,17 @@
 // Newton solver for the steady problem R(e) = 0 (assembly.hpp): the static
 // equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
 //
-// Newton with the exact Jacobian, a sparse LU whose symbolic analysis is done
-// once (the pattern is banded and fixed), a backtracking line search on |R|,
+// Newton with the exact Jacobian, a banded LU (LAPACK; the pattern is fixed), a backtracking line search on |R|,
 // and continuation in the load factor (loads and spin together) when a full
 // step does not converge.  A failure throws SolverError saying why.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <memory>
 
 #include "ancfit/assembly.hpp"
+#include "ancfit/banded_lu.hpp"
 #include "ancfit/model.hpp"
 
 namespace ancfit {
@@ -46,7 +45,8 @@ class SteadySolver {
 
   // The LU of dR/de (free x free) at the last solution: for implicit
   // differentiation, de/dp = -J^-1 dR/dp.
-  const Eigen::SparseLU<Eigen::SparseMatrix<double>>& factorization() const { return lu_; }
+  const BandedLU& factorization();
+  const Eigen::SparseMatrix<double>& jacobian() const { return jacobian_; }
   const SteadyAssembler& assembler() const { return assembler_; }
 
  private:
@@ -58,7 +58,9 @@ class SteadySolver {
   SteadyOptions options_;
   SteadyAssembler assembler_;
   Eigen::SparseMatrix<double> jacobian_;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
+  BandedLU lu_;
+  bool lu_current_ = false;  // lu_ factorizes jacobian_
+  Eigen::VectorXd residual_;  // full residual at the last Newton iterate
   double target_ = 0.0;  // N, |R_free|_inf at convergence
 };
 
