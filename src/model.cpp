@@ -42,16 +42,17 @@ Model::Model(const Case& c)
   }
 }
 
-Eigen::VectorXd Model::prescribed_state(double time) const {
+Eigen::VectorXd Model::state_at_phase(double phase) const {
   Eigen::VectorXd state = mesh_.reference_coordinates();
-  const double angle = omega() * time;
-  if (angle == 0.0) return state;
-  // Top gradients turned about +z (the drive); r_x = +z is unchanged.
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (int offset : {6, 9}) {
-    const Eigen::Vector3d g = state.segment<3>(offset);
-    state.segment<3>(offset) << c * g.x() - s * g.y(), s * g.x() + c * g.y(), g.z();
-  }
+  if (phase == 0.0) return state;
+  // Section gradients turned about +z; r and r_x = +z are unchanged.
+  const double c = std::cos(phase), s = std::sin(phase);
+  for (int node = 0; node < mesh_.num_nodes(); ++node)
+    for (int gradient : {6, 9}) {
+      const Eigen::Index o = Mesh::node_offset(node) + gradient;
+      const Eigen::Vector3d g = state.segment<3>(o);
+      state.segment<3>(o) << c * g.x() - s * g.y(), s * g.x() + c * g.y(), g.z();
+    }
   return state;
 }
 

@@ -100,7 +100,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
 
 SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
   const Constraints& constraints = model_.constraints();
-  Eigen::VectorXd e = model_.prescribed_state(0.0);
+  Eigen::VectorXd e = model_.state_at_phase(options_.phase);
   if (initial) {
     for (int full : constraints.free_to_full()) e(full) = (*initial)(full);
   }

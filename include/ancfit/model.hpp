@@ -41,7 +41,10 @@ class Model {
 
   // All coordinates with the prescribed ones at their values at time t (the
   // top gradients turned about +z by omega t); free ones at the reference.
-  Eigen::VectorXd prescribed_state(double time) const;
+  Eigen::VectorXd prescribed_state(double time) const { return state_at_phase(omega() * time); }
+  // The reference coordinates with every section (and so the driven top)
+  // turned about +z by `phase`: the same straight pipe at another material phase.
+  Eigen::VectorXd state_at_phase(double phase) const;
 
  private:
   Case case_;

@@ -24,6 +24,10 @@ struct SteadyOptions {
   // gradients as they are): the previous iterate was exact to round-off.
   double step_tolerance = 1e-10;
   bool verbose = false;      // one line per iteration on stderr
+  // Material phase of the relative equilibrium, rad: the driven top's
+  // gradients (and the default start) turned about +z by it.  The centreline
+  // of the solution does not depend on it.
+  double phase = 0.0;
 };
 
 struct SteadySolution {
@@ -39,8 +43,9 @@ class SteadySolver {
  public:
   SteadySolver(const Model& model, const SteadyOptions& options);
 
-  // Solves from `initial` (all coordinates; the prescribed ones are reset) or
-  // from the prescribed state.  Throws SolverError.
+  // Solves from `initial` (all coordinates; the prescribed ones are reset to
+  // the options' phase) or from the straight pipe at that phase.  Throws
+  // SolverError.
   SteadySolution solve(const Eigen::VectorXd* initial = nullptr);
 
   // The LU of dR/de (free x free) at the last solution: for implicit

@@ -1,0 +1,34 @@
+// Hydrodynamic force per unit reference length on the submerged centreline
+// (model.md §6).  The assembly integrates it over each element's submerged
+// part; this file only knows the local force law.
+//
+// Inputs at a centreline point: r_x (the unscaled tangent; t = r_x / |r_x|)
+// and the centreline velocity rdot (zero in the steady state).  Outputs the
+// force in global components, already multiplied by fx/fy/fz_scale, and, on
+// request, its exact Jacobians with respect to r_x and rdot.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "ancfit/case.hpp"
+
+namespace ancfit {
+
+class HydroForce {
+ public:
+  virtual ~HydroForce() = default;
+  virtual Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
+                                Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const = 0;
+  // One line for summaries, e.g. "crossflow, nominal C_D = 1, C_L rising to 3 at a = 3"
+  // or "table forces.csv at 0.3 m/s, scaled by (U/U_ref)^2 = 1.78".
+  virtual std::string describe() const = 0;
+};
+
+// The model named by the case (hydro.model): crossflow, table; nullptr for none.
+// Reads the table file for model = "table" (InputError naming file, line and
+// column on bad content).
+std::unique_ptr<HydroForce> make_hydro_force(const Case& c);
+
+}  // namespace ancfit

@@ -1,0 +1,88 @@
+// The spinning pipe: internal damping turns a static deflection toward the
+// spin (model.md §4, §9), and the steady solution does not depend on the
+// material phase it starts from.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include "support.hpp"
+
+using namespace ancfit;
+using namespace ancfit::test;
+
+namespace {
+
+// Clamped top, guided bottom (no axial force), uniform side load along +x,
+// no gravity, no water.
+Case side_loaded_spinning_pipe(double rpm, double damping_ratio) {
+  Case c = bare_pipe(16, 0.46);
+  set_material(c, MaterialModel::MooneyRivlin, 0.640e9, 0.46);
+  c.boundary = {EndCondition::Clamped, EndCondition::Guided};
+  const double ei = 0.640e9 * second_moment(c), length = c.pipe.length;
+  c.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
+  c.drive.rpm = rpm;
+  c.damping.ratio = damping_ratio;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("internal damping turns the deflection toward the spin by atan(omega gamma_b)",
+          "[spin][damping]") {
+  const double xi = 0.05;
+  const Case at_rest = side_loaded_spinning_pipe(0.0, xi);
+  const Eigen::VectorXd static_state = solve(at_rest);
+  for (double rpm : {200.0, 300.0, -200.0, -300.0}) {
+    const Case c = side_loaded_spinning_pipe(rpm, xi);
+    const Model model(c);
+    const double omega = c.drive.omega();
+    const double tan_phi = omega * model.damping().gamma_b;
+    const double phi = std::atan(tan_phi);
+    const Eigen::VectorXd spinning = solve(c);
+    // Every node: (x, y) = cos(phi) R_z(phi) (x0, y0).
+    const Eigen::Rotation2Dd turn(phi);
+    double worst = 0.0, peak = 0.0;
+    for (int node = 0; node <= c.mesh.elements; ++node) {
+      const Eigen::Vector2d reference = static_state.segment<2>(12 * node);
+      const Eigen::Vector2d expected = std::cos(phi) * (turn * reference);
+      const Eigen::Vector2d computed = spinning.segment<2>(12 * node);
+      worst = std::max(worst, (computed - expected).norm());
+      peak = std::max(peak, reference.norm());
+    }
+    const Eigen::Vector2d mid = spinning.segment<2>(12 * 8);
+    const double turned = std::atan2(mid.y(), mid.x());
+    INFO("rpm " << rpm << ": omega gamma_b = " << tan_phi << ", turned by " << turned
+                << " rad, expected " << phi << "; shrink " << mid.norm() /
+                       static_state.segment<2>(12 * 8).norm()
+                << " expected " << std::cos(phi) << "; worst node error / peak " << worst / peak);
+    CHECK(turned == Approx(phi).epsilon(0.01));
+    CHECK(mid.norm() / static_state.segment<2>(12 * 8).norm() == Approx(std::cos(phi)).epsilon(0.01));
+    CHECK(worst / peak < 0.01);
+  }
+}
+
+TEST_CASE("steady solution does not depend on the material phase of the start", "[spin]") {
+  const Case c = side_loaded_spinning_pipe(250.0, 0.03);
+  const Model model(c);
+  const Eigen::VectorXd reference = solve_steady(model, SteadyOptions{}).coordinates;
+  for (double phase : {0.7, 2.9, -1.3}) {
+    SteadyOptions options;
+    options.phase = phase;  // top and starting sections turned by `phase`
+    const Eigen::VectorXd turned = solve_steady(model, options).coordinates;
+    double centreline = 0.0, gradients = 0.0, peak = 0.0;
+    for (int node = 0; node <= c.mesh.elements; ++node) {
+      const Eigen::Index o = 12 * node;
+      centreline = std::max(centreline, (turned.segment<3>(o) - reference.segment<3>(o)).norm());
+      peak = std::max(peak, reference.segment<2>(o).norm());
+      // r_y, r_z at phase p are the phase-0 ones turned about the local axis;
+      // undoing the turn, cos p r_y - sin p r_z must give the phase-0 r_y.
+      const Eigen::Vector3d undone = std::cos(phase) * turned.segment<3>(o + 6) -
+                                     std::sin(phase) * turned.segment<3>(o + 9);
+      gradients = std::max(gradients, (undone - reference.segment<3>(o + 6)).norm());
+    }
+    INFO("phase " << phase << ": centreline difference " << centreline << " m of peak " << peak
+                  << " m; section gradient difference " << gradients);
+    CHECK(centreline < 1e-8 * peak);
+    CHECK(gradients < 1e-8);
+  }
+}
