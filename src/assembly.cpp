@@ -4,7 +4,7 @@
 
 namespace ancfit {
 
-SteadyAssembler::SteadyAssembler(const Model& model) : model_(model) {
+Assembler::Assembler(const Model& model) : model_(model) {
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
   std::vector<Eigen::Triplet<double>> triplets;
@@ -41,7 +41,7 @@ SteadyAssembler::SteadyAssembler(const Model& model) : model_(model) {
   }
 }
 
-void SteadyAssembler::scatter(int element, const ElementMatrix& block,
+void Assembler::scatter(int element, const ElementMatrix& block,
                               Eigen::SparseMatrix<double>& target) const {
   double* values = target.valuePtr();
   const int* map = scatter_.data() +
@@ -51,30 +51,70 @@ void SteadyAssembler::scatter(int element, const ElementMatrix& block,
     if (map[i] >= 0) values[map[i]] += source[i];
 }
 
-void SteadyAssembler::evaluate(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
-                               Eigen::SparseMatrix<double>* jacobian) const {
-  const Mesh& mesh = model_.mesh();
-  const double omega = factor * model_.omega();
-  const bool spinning = omega != 0.0;
-  const ElementMatrix spin = element_spin_operator();
-
-  residual.setZero(e.size());
+void Assembler::prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian,
+                        Eigen::Index size) const {
+  residual.setZero(size);
   if (jacobian) {
     if (jacobian->nonZeros() != pattern_.nonZeros()) *jacobian = pattern_;
     std::fill(jacobian->valuePtr(), jacobian->valuePtr() + jacobian->nonZeros(), 0.0);
   }
+}
+
+void Assembler::element_force(int element, const ElementVector& e, const ElementVector* edot,
+                              double factor, ElementVector& force, ElementMatrix* stiffness,
+                              ElementMatrix* damping) const {
+  force.setZero();
+  if (stiffness) stiffness->setZero();
+  if (damping) damping->setZero();
+  model_.internal_forces().add(e, edot, force, stiffness, damping);
+  // The hydrodynamic force is external: F = Q_int - factor Q_hydro.
+  ElementVector hydro = ElementVector::Zero();
+  ElementMatrix hydro_stiffness, hydro_damping;
+  if (stiffness) hydro_stiffness.setZero();
+  if (damping) hydro_damping.setZero();
+  model_.hydro_loads().add_force(element, e, edot, factor, hydro,
+                                 stiffness ? &hydro_stiffness : nullptr,
+                                 damping ? &hydro_damping : nullptr);
+  force -= hydro;
+  if (stiffness) *stiffness -= hydro_stiffness;
+  if (damping) *damping -= hydro_damping;
+}
+
+void Assembler::add_global_loads(const Eigen::VectorXd& e, double factor,
+                                 double jacobian_scale, Eigen::VectorXd& residual,
+                                 Eigen::SparseMatrix<double>* jacobian) const {
+  residual.noalias() -= factor * model_.loads().constant_force();
+  Eigen::VectorXd external = Eigen::VectorXd::Zero(e.size());
+  const ElementJacobianSink sink = [&](int element, const ElementMatrix& block) {
+    scatter(element, -jacobian_scale * block, *jacobian);
+  };
+  model_.loads().add_configuration_dependent(e, factor, external, jacobian ? &sink : nullptr);
+  residual -= external;
+}
+
+ElementMatrix Assembler::element_mass(int element, const ElementVector& e) const {
+  ElementMatrix m = expand_blocks(model_.element_mass(element));
+  model_.hydro_loads().add_added_mass(element, e, m);
+  return m;
+}
+
+void Assembler::steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
+                       Eigen::SparseMatrix<double>* jacobian) const {
+  const Mesh& mesh = model_.mesh();
+  const double omega = factor * model_.omega();
+  const bool spinning = omega != 0.0;
+  const ElementMatrix spin = element_spin_operator();
+  prepare(residual, jacobian, e.size());
   ElementVector force, spin_rate;
   ElementMatrix stiffness, damping;
   for (int element = 0; element < mesh.num_elements(); ++element) {
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
-    force.setZero();
-    if (jacobian) stiffness.setZero(), damping.setZero();
     if (spinning) spin_rate.noalias() = omega * (spin * element_e);
-    model_.internal_forces().add(element_e, spinning ? &spin_rate : nullptr, force,
-                                 jacobian ? &stiffness : nullptr,
-                                 jacobian && spinning ? &damping : nullptr);
+    element_force(element, element_e, spinning ? &spin_rate : nullptr, factor, force,
+                  jacobian ? &stiffness : nullptr, jacobian && spinning ? &damping : nullptr);
     if (spinning) {
-      // omega^2 M G^2 e: the section's centripetal inertia; M = m (x) I_3.
+      // omega^2 M G^2 e: the section's centripetal inertia (structural mass;
+      // the water's added mass acts on the centreline, which is at rest).
       const MassBlocks& m = model_.element_mass(element);
       const ElementVector g2e = spin * (spin * element_e);
       const NodalMatrix inertia = omega * omega * nodal_matrix(g2e) * m;
@@ -87,14 +127,44 @@ void SteadyAssembler::evaluate(const Eigen::VectorXd& e, double factor, Eigen::V
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   }
+  add_global_loads(e, factor, 1.0, residual, jacobian);
+}
 
-  residual.noalias() -= factor * model_.loads().constant_force();
-  Eigen::VectorXd external = Eigen::VectorXd::Zero(e.size());
-  const ElementJacobianSink sink = [&](int element, const ElementMatrix& block) {
-    scatter(element, -block, *jacobian);
-  };
-  model_.loads().add_configuration_dependent(e, factor, external, jacobian ? &sink : nullptr);
-  residual -= external;
+void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
+                          const Eigen::VectorXd& eddot, double factor, double c_velocity,
+                          double c_position, Eigen::VectorXd& residual,
+                          Eigen::SparseMatrix<double>* jacobian) const {
+  const Mesh& mesh = model_.mesh();
+  prepare(residual, jacobian, e.size());
+  ElementVector force;
+  ElementMatrix stiffness, damping;
+  for (int element = 0; element < mesh.num_elements(); ++element) {
+    const Eigen::Index offset = Mesh::element_offset(element);
+    const ElementVector element_e = e.segment<kElementCoordinates>(offset);
+    const ElementVector element_edot = edot.segment<kElementCoordinates>(offset);
+    element_force(element, element_e, &element_edot, factor, force,
+                  jacobian ? &stiffness : nullptr, jacobian ? &damping : nullptr);
+    // The added mass depends on the tangent; its derivative is left out of
+    // the iteration matrix (a modified Newton term, small beside K).
+    const ElementMatrix mass = element_mass(element, element_e);
+    force.noalias() += mass * eddot.segment<kElementCoordinates>(offset);
+    residual.segment<kElementCoordinates>(offset) += force;
+    if (jacobian) {
+      stiffness *= c_position;
+      stiffness.noalias() += c_velocity * damping + mass;
+      scatter(element, stiffness, *jacobian);
+    }
+  }
+  add_global_loads(e, factor, c_position, residual, jacobian);
+}
+
+void Assembler::mass(const Eigen::VectorXd& e, Eigen::SparseMatrix<double>& mass) const {
+  if (mass.nonZeros() != pattern_.nonZeros()) mass = pattern_;
+  std::fill(mass.valuePtr(), mass.valuePtr() + mass.nonZeros(), 0.0);
+  for (int element = 0; element < model_.mesh().num_elements(); ++element)
+    scatter(element,
+            element_mass(element, e.segment<kElementCoordinates>(Mesh::element_offset(element))),
+            mass);
 }
 
 }  // namespace ancfit

@@ -40,6 +40,12 @@ Model::Model(const Case& c)
     }
     element_mass_.push_back(m);
   }
+
+  hydro_force_ = make_hydro_force(case_);
+  const double added_mass_per_length =
+      c.environment.water_density * c.hydro.added_mass_coefficient * section_.outer_area();
+  hydro_loads_ = std::make_unique<HydroLoads>(mesh_, hydro_force_.get(), added_mass_per_length,
+                                              c.environment.length_in_air);
 }
 
 Eigen::VectorXd Model::state_at_phase(double phase) const {

@@ -1,5 +1,6 @@
 #include "ancfit/simulate.hpp"
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 

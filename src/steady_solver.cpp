@@ -50,7 +50,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
   const int n_free = constraints.num_free();
   Eigen::VectorXd& residual = residual_;
   Eigen::VectorXd trial_residual, rhs(n_free), step(n_free);
-  assembler_.evaluate(e, factor, residual, &jacobian_);
+  assembler_.steady(e, factor, residual, &jacobian_);
   lu_current_ = false;
   residual_norm = free_norm(residual, constraints);
   const double target = target_, initial_norm = residual_norm;
@@ -74,7 +74,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     for (int cut = 0; cut < 10; ++cut) {
       trial = e;
       for (int i = 0; i < n_free; ++i) trial(constraints.free_to_full()[i]) += alpha * step(i);
-      assembler_.evaluate(trial, factor, trial_residual, &jacobian_);
+      assembler_.steady(trial, factor, trial_residual, &jacobian_);
       if (trial_residual.allFinite()) break;
       alpha *= 0.5;
     }

@@ -1,11 +1,15 @@
-// Global residual and Jacobian of the steady (relative-equilibrium) problem
+// Global residuals and Jacobians, assembled element by element.
 //
-//   R(e) = omega^2 M G^2 e + Q_int(e, omega G e) - Q_ext(e)      (model.md §8)
-//
-// on all coordinates, and dR/de on the free ones as a sparse (banded) matrix
-// whose pattern is fixed at construction, so assembly only adds into it.
-// `factor` scales the external loads and the drive speed together: it is the
-// continuation parameter of the steady solver (0 = unloaded and at rest).
+// With F(e, edot) = Q_int(e, edot) - factor Q_ext(e, edot) (internal elastic
+// and viscous forces; loads and hydrodynamics scaled by `factor`):
+//   steady (relative equilibrium, model.md §8)
+//     R(e) = omega^2 M G^2 e + F(e, omega G e),   omega = factor * drive omega
+//     dR/de = K + omega C G + omega^2 M G^2
+//   transient (one Newton iteration of an implicit step)
+//     R = M(e) eddot + F(e, edot),   S = M + c_velocity C + c_position K
+// K = dF/de and C = dF/dedot.  R is on all coordinates (at a prescribed one
+// it is the support reaction); Jacobians on the free ones, as sparse banded
+// matrices whose pattern is fixed at construction, so assembly only adds.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,15 +20,22 @@
 
 namespace ancfit {
 
-class SteadyAssembler {
+class Assembler {
  public:
-  explicit SteadyAssembler(const Model& model);
+  explicit Assembler(const Model& model);
 
-  // residual: full length; jacobian: free x free (may be null).
-  void evaluate(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
-                Eigen::SparseMatrix<double>* jacobian) const;
+  void steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
+              Eigen::SparseMatrix<double>* jacobian) const;
 
-  // A matrix with the Jacobian's pattern (values zero).
+  void transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
+                 const Eigen::VectorXd& eddot, double factor, double c_velocity,
+                 double c_position, Eigen::VectorXd& residual,
+                 Eigen::SparseMatrix<double>* jacobian) const;
+
+  // Mass matrix at e (structure, bore water, added mass), free x free.
+  void mass(const Eigen::VectorXd& e, Eigen::SparseMatrix<double>& mass) const;
+
+  // A matrix with the Jacobians' pattern (values zero).
   const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
   const Model& model() const { return model_; }
 
@@ -32,6 +43,16 @@ class SteadyAssembler {
   void scatter(int element, const ElementMatrix& block, Eigen::SparseMatrix<double>& target) const;
 
  private:
+  // F_e, dF_e/de, dF_e/dedot of one element (edot may be null).
+  void element_force(int element, const ElementVector& e, const ElementVector* edot,
+                     double factor, ElementVector& force, ElementMatrix* stiffness,
+                     ElementMatrix* damping) const;
+  void prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian,
+               Eigen::Index size) const;
+  void add_global_loads(const Eigen::VectorXd& e, double factor, double jacobian_scale,
+                        Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const;
+  ElementMatrix element_mass(int element, const ElementVector& e) const;
+
   const Model& model_;
   Eigen::SparseMatrix<double> pattern_;
   std::vector<int> scatter_;  // per element, 24 x 24 (column-major): value index or -1

@@ -31,4 +31,14 @@ class HydroForce {
 // column on bad content).
 std::unique_ptr<HydroForce> make_hydro_force(const Case& c);
 
+// The crossflow model of c (whatever hydro.model says): drag and Magnus lift
+// from the normal relative velocity, tangential friction from the tangential
+// one.  U and omega are taken from c once; a ramp builds a new force from a
+// modified Case (cheap).  The table model is in force_table.hpp.
+std::unique_ptr<HydroForce> make_crossflow_force(const Case& c);
+
+// C(a) from (a, C) pairs with a strictly increasing (hydro.drag, hydro.lift):
+// piecewise linear, held constant beyond the first and last a.
+double interpolate_coefficient(const std::vector<std::array<double, 2>>& pairs, double a);
+
 }  // namespace ancfit

@@ -9,6 +9,8 @@
 #include "ancfit/boundary.hpp"
 #include "ancfit/case.hpp"
 #include "ancfit/damping.hpp"
+#include "ancfit/hydro_loads.hpp"
+#include "ancfit/hydrodynamics.hpp"
 #include "ancfit/internal_forces.hpp"
 #include "ancfit/loads.hpp"
 #include "ancfit/material.hpp"
@@ -33,6 +35,10 @@ class Model {
   const Constraints& constraints() const { return constraints_; }
   const ExternalLoads& loads() const { return *loads_; }
   const ElementInternalForces& internal_forces() const { return *internal_forces_; }
+  // Hydrodynamic force (null for hydro.model = "none") and its integration
+  // with the added mass over the submerged part.
+  const HydroForce* hydro_force() const { return hydro_force_.get(); }
+  const HydroLoads& hydro_loads() const { return *hydro_loads_; }
   // Mass of element k as m (x) I_3: structure (with rotary inertia) plus the
   // bore water of its submerged part on the centreline.
   const MassBlocks& element_mass(int element) const { return element_mass_[element]; }
@@ -56,6 +62,8 @@ class Model {
   std::unique_ptr<ExternalLoads> loads_;
   std::unique_ptr<ElementInternalForces> internal_forces_;
   std::vector<MassBlocks> element_mass_;
+  std::unique_ptr<HydroForce> hydro_force_;
+  std::unique_ptr<HydroLoads> hydro_loads_;
 };
 
 // The spin operator G of the relative equilibrium: G (r, r_x, r_y, r_z) =

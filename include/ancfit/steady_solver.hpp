@@ -52,7 +52,7 @@ class SteadySolver {
   // differentiation, de/dp = -J^-1 dR/dp.
   const BandedLU& factorization();
   const Eigen::SparseMatrix<double>& jacobian() const { return jacobian_; }
-  const SteadyAssembler& assembler() const { return assembler_; }
+  const Assembler& assembler() const { return assembler_; }
 
  private:
   // Newton at a fixed factor; true when converged.  Updates e in place.
@@ -61,7 +61,7 @@ class SteadySolver {
 
   const Model& model_;
   SteadyOptions options_;
-  SteadyAssembler assembler_;
+  Assembler assembler_;
   Eigen::SparseMatrix<double> jacobian_;
   BandedLU lu_;
   bool lu_current_ = false;  // lu_ factorizes jacobian_

@@ -59,13 +59,13 @@ int main(int argc, char** argv) {
       iterations = s.iterations;
     }
     // One residual + Jacobian assembly alone.
-    SteadyAssembler assembler(model);
+    Assembler assembler(model);
     Eigen::VectorXd e = model.prescribed_state(0.0), residual;
     Eigen::SparseMatrix<double> jacobian = assembler.pattern();
     double best_assembly = 1e300;
     for (int r = 0; r < repeats; ++r) {
       const auto start = std::chrono::steady_clock::now();
-      assembler.evaluate(e, 1.0, residual, &jacobian);
+      assembler.steady(e, 1.0, residual, &jacobian);
       best_assembly = std::min(best_assembly, seconds_since(start));
     }
     const double per_element_iteration = best_solve / (elements * std::max(iterations, 1));

@@ -1,0 +1,73 @@
+// `ancfit check FILE`: validate a case file (fit and data files: later).
+#include <toml++/toml.h>
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace ancfit::cli {
+namespace {
+
+namespace po = boost::program_options;
+
+// A fit specification has top-level [[case]] or [[parameter]] arrays.  A file
+// that does not parse is left to read_case(), which reports it properly.
+bool is_fit_file(const std::string& path) {
+  try {
+    const toml::table root = toml::parse_file(path);
+    return root.contains("case") || root.contains("parameter");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+int run_check(int argc, char** argv) {
+  return run_guarded("check", [&] {
+    po::options_description visible(
+        "Usage: ancfit check FILE [options]\n"
+        "Validates a case file (.toml) and says what is wrong.\n\nOptions");
+    visible.add_options()
+        ("help,h", "show this help")
+        ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
+         "override a case key before checking (repeatable)");
+    po::options_description hidden;
+    hidden.add_options()("file", po::value<std::string>());
+    po::positional_options_description positional;
+    positional.add("file", 1);
+
+    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
+    if (args.count("help")) {
+      std::cout << visible << "\n";
+      return kExitOk;
+    }
+    if (!args.count("file")) throw UsageError("check: missing FILE");
+    const std::string file = args["file"].as<std::string>();
+    const std::string extension = std::filesystem::path(file).extension().string();
+
+    if (extension == ".csv") {
+      print_error(file + ": data files are checked from the calibration release on");
+      return kExitBadInput;
+    }
+    if (extension != ".toml")
+      throw InputError(file + ": expected a .toml case or fit file or a .csv data file");
+    if (is_fit_file(file)) {
+      print_error(file + ": fit files are checked from the calibration release on");
+      return kExitBadInput;
+    }
+    const auto overrides =
+        args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+    const Case c = read_case(file, overrides);
+    std::cout << file << ": ok (case '" << c.name << "', " << to_string(c.material.model) << ", "
+              << c.mesh.elements << " elements)\n";
+    return kExitOk;
+  });
+}
+
+}  // namespace ancfit::cli

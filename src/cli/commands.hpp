@@ -1,0 +1,10 @@
+// The subcommands of `ancfit`.  Each takes the arguments after "ancfit"
+// (argv[0] is the command name) and returns the process exit status.
+#pragma once
+
+namespace ancfit::cli {
+
+int run_simulate(int argc, char** argv);
+int run_check(int argc, char** argv);
+
+}  // namespace ancfit::cli

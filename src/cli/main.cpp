@@ -1,0 +1,47 @@
+// `ancfit CMD ...`: dispatch to the subcommand; the commands do the work.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "ancfit/version.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace {
+
+void print_usage(std::ostream& out) {
+  out << "Usage: ancfit COMMAND [options]\n"
+         "\n"
+         "Commands:\n"
+         "  simulate CASE.toml -o PROFILE.csv   forward solve; writes the deformed centreline\n"
+         "  check FILE                          validate a case file and say what is wrong\n"
+         "\n"
+         "Options:\n"
+         "  -h, --help      show this help\n"
+         "  --version       print the version\n"
+         "\n"
+         "'ancfit COMMAND --help' lists the options of a command.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ancfit::cli;
+  if (argc < 2) {
+    print_usage(std::cerr);
+    return kExitBadInput;
+  }
+  const std::string command = argv[1];
+  if (command == "--help" || command == "-h" || command == "help") {
+    print_usage(std::cout);
+    return kExitOk;
+  }
+  if (command == "--version") {
+    std::cout << "ancfit " << ancfit::kVersion << "\n";
+    return kExitOk;
+  }
+  if (command == "simulate") return run_simulate(argc - 1, argv + 1);
+  if (command == "check") return run_check(argc - 1, argv + 1);
+  print_error("unknown command '" + command + "' (try 'ancfit --help')");
+  return kExitBadInput;
+}

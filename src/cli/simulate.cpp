@@ -1,0 +1,106 @@
+// `ancfit simulate CASE.toml -o PROFILE.csv [--summary S.json] [--ds DS] [--set K=V ...]`
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ancfit/atomic_file.hpp"
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "ancfit/profile.hpp"
+#include "ancfit/simulate.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace ancfit::cli {
+namespace {
+
+namespace po = boost::program_options;
+
+// A few lines for a person; the JSON summary is the complete record.
+void print_summary(const std::string& case_name, const nlohmann::json& summary) {
+  const auto number = [&](const char* key) { return summary.value(key, 0.0); };
+  const bool converged = summary.value("converged", false);
+  std::printf("case '%s': %s after %d Newton iterations (%.3g s)\n", case_name.c_str(),
+              converged ? "converged" : "NOT converged", summary.value("iterations", 0),
+              number("wall_time_s"));
+  std::printf("  max |x| = %.6g m at s = %.6g m\n", number("max_abs_x"), number("s_at_max_abs_x"));
+  std::printf("  max |y| = %.6g m at s = %.6g m\n", number("max_abs_y"), number("s_at_max_abs_y"));
+  std::printf("  bottom z = %.6g m\n", number("bottom_z"));
+  if (const auto force = summary.find("top_force"); force != summary.end() && force->size() == 3)
+    std::printf("  top force = (%.6g, %.6g, %.6g) N\n", (*force)[0].get<double>(),
+                (*force)[1].get<double>(), (*force)[2].get<double>());
+}
+
+void require_directory_of(const std::string& path) {
+  if (path.empty()) return;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code error;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, error))
+    throw InputError(path + ": cannot write (no directory " + parent.string() + ")");
+}
+
+}  // namespace
+
+int run_simulate(int argc, char** argv) {
+  return run_guarded("simulate", [&] {
+    po::options_description visible(
+        "Usage: ancfit simulate CASE.toml -o PROFILE.csv [options]\n"
+        "Forward solve of a case; writes the deformed centreline (s,x,y,z).\n\nOptions");
+    visible.add_options()
+        ("help,h", "show this help")
+        ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
+         "profile CSV to write (required)")
+        ("summary", po::value<std::string>()->value_name("SUMMARY.json"),
+         "also write the summary JSON")
+        ("ds", po::value<double>()->value_name("DS")->default_value(0.0, "0"),
+         "arc-length spacing of the profile rows in m (0: one row per mesh node)")
+        ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
+         "override a case key by its dotted path (repeatable), e.g. drive.rpm=300")
+        ("quiet,q", "no progress on stderr");
+    po::options_description hidden;
+    hidden.add_options()("case", po::value<std::string>());
+    po::positional_options_description positional;
+    positional.add("case", 1);
+
+    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
+    if (args.count("help")) {
+      std::cout << visible << "\n";
+      return kExitOk;
+    }
+    if (!args.count("case")) throw UsageError("simulate: missing CASE.toml");
+    if (!args.count("output")) throw UsageError("simulate: missing -o PROFILE.csv");
+    const double ds = args["ds"].as<double>();
+    if (!(ds >= 0.0)) {
+      std::ostringstream got;
+      got << ds;
+      throw InputError("--ds: expected a spacing >= 0 m, got " + got.str());
+    }
+    const std::string profile_path = args["output"].as<std::string>();
+    const std::string summary_path = args.count("summary") ? args["summary"].as<std::string>() : "";
+    // Fail before a long solve, not after it, when an output cannot be placed.
+    for (const auto& path : {profile_path, summary_path}) require_directory_of(path);
+    const auto overrides =
+        args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+
+    const Case c = read_case(args["case"].as<std::string>(), overrides);
+    SimulateOptions options;
+    options.quiet = args.count("quiet") > 0;
+    const SimulationResult result = simulate(c, options);
+
+    write_profile_csv(result_profile(result, ds), profile_path);
+    const nlohmann::json summary = summary_json(result);
+    if (!summary_path.empty()) write_file_atomically(summary_path, summary.dump(2) + "\n");
+    print_summary(c.name, summary);
+
+    if (!result.converged) {
+      print_error(c.source.string() + ": the solve did not converge (outputs written anyway)");
+      return kExitSolverFailed;
+    }
+    return kExitOk;
+  });
+}
+
+}  // namespace ancfit::cli

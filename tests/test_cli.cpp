@@ -1,0 +1,201 @@
+// The `ancfit` executable as a user's script sees it: exit statuses, messages,
+// and the files `simulate` writes.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ancfit/version.hpp"
+#include "temp_dir.hpp"
+
+namespace {
+
+using ancfit::test::read_text;
+using ancfit::test::TempDir;
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string shell_quoted(const std::string& text) {
+  std::string quoted = "'";
+  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return quoted + "'";
+}
+
+// Runs `ancfit ARGS` (ARGS already shell-quoted where needed), capturing both streams.
+Run run_ancfit(const TempDir& dir, const std::string& arguments) {
+  const auto out = dir.path() / "stdout.txt";
+  const auto err = dir.path() / "stderr.txt";
+  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
+                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
+  const int raw = std::system(command.c_str());
+  Run run;
+  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  run.out = read_text(out);
+  run.err = read_text(err);
+  return run;
+}
+
+// A cantilever small enough to solve in a blink: hookean, 4 elements, no
+// gravity, no water, a side load at the tip.
+const std::string kSmallCase = R"(name = "cli-cantilever"
+[pipe]
+length = 1.0
+outer_diameter = 0.02
+inner_diameter = 0.016
+density = 2000.0
+flooded = false
+[material]
+model = "hookean"
+youngs_modulus = 1.0e9
+poisson_ratio = 0.3
+[environment]
+gravity = 0.0
+water_density = 0.0
+[boundary]
+top = "clamped"
+bottom = "free"
+[[load]]
+kind = "point"
+s = 1.0
+force = [0.1, 0.0, 0.0]
+[mesh]
+elements = 4
+)";
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+}  // namespace
+
+TEST_CASE("ancfit --version prints the version", "[cli]") {
+  const TempDir dir;
+  const Run run = run_ancfit(dir, "--version");
+  CHECK(run.status == 0);
+  CHECK(run.out == std::string("ancfit ") + ancfit::kVersion + "\n");
+}
+
+TEST_CASE("ancfit --help lists the commands", "[cli]") {
+  const TempDir dir;
+  const Run run = run_ancfit(dir, "--help");
+  CHECK(run.status == 0);
+  CHECK_THAT(run.out, Catch::Contains("simulate") && Catch::Contains("check"));
+  for (const char* command : {"simulate", "check"}) {
+    const Run help = run_ancfit(dir, std::string(command) + " --help");
+    INFO(command);
+    CHECK(help.status == 0);
+    CHECK_THAT(help.out, Catch::Contains(std::string("ancfit ") + command));
+  }
+}
+
+TEST_CASE("ancfit rejects an unknown command and bad options", "[cli]") {
+  const TempDir dir;
+  const Run unknown = run_ancfit(dir, "frobnicate");
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("frobnicate"));
+  const Run bad_option = run_ancfit(dir, "simulate --no-such-option");
+  CHECK(bad_option.status == 2);
+  CHECK_THAT(bad_option.err, Catch::Contains("--help"));
+  const Run no_output = run_ancfit(dir, "simulate case.toml");
+  CHECK(no_output.status == 2);
+  CHECK_THAT(no_output.err, Catch::Contains("-o"));
+}
+
+TEST_CASE("ancfit simulate on a missing file names it", "[cli]") {
+  const TempDir dir;
+  const auto missing = dir.path() / "no-such-case.toml";
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(missing.string()) + " -o " +
+                                      shell_quoted((dir.path() / "p.csv").string()));
+  CHECK(run.status != 0);
+  CHECK_THAT(run.err, Catch::Contains(missing.string()) && Catch::Contains("cannot open"));
+  CHECK(lines_of(run.err).size() == 1);
+}
+
+TEST_CASE("ancfit simulate with a bad key exits 2 naming the key", "[cli]") {
+  const TempDir dir;
+  const auto file = dir.write("bad.toml", "[pipe]\nlenght = 3.0\n");
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
+                                      shell_quoted((dir.path() / "p.csv").string()));
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("pipe.lenght") && Catch::Contains("unknown key"));
+
+  const auto good = dir.write("good.toml", kSmallCase);
+  const Run set = run_ancfit(dir, "simulate " + shell_quoted(good.string()) + " -o " +
+                                      shell_quoted((dir.path() / "p.csv").string()) +
+                                      " --set mesh.elements=0");
+  CHECK(set.status == 2);
+  CHECK_THAT(set.err, Catch::Contains("--set mesh.elements"));
+  CHECK_FALSE(std::filesystem::exists(dir.path() / "p.csv"));
+}
+
+TEST_CASE("ancfit check says ok or what is wrong", "[cli]") {
+  const TempDir dir;
+  const auto good = dir.write("good.toml", kSmallCase);
+  const Run ok = run_ancfit(dir, "check " + shell_quoted(good.string()));
+  CHECK(ok.status == 0);
+  CHECK(ok.out == good.string() + ": ok (case 'cli-cantilever', hookean, 4 elements)\n");
+
+  const auto bad = dir.write("bad.toml", "[mesh]\nelements = -4\n");
+  const Run wrong = run_ancfit(dir, "check " + shell_quoted(bad.string()));
+  CHECK(wrong.status == 2);
+  CHECK(wrong.err == "ancfit: " + bad.string() +
+                         ":2: mesh.elements: expected an integer in [1, 100000], got -4\n");
+
+  const auto syntax = dir.write("syntax.toml", "[mesh\n");
+  const Run broken = run_ancfit(dir, "check " + shell_quoted(syntax.string()));
+  CHECK(broken.status == 2);
+  CHECK_THAT(broken.err, Catch::Contains(syntax.string() + ":1:"));
+
+  const auto fit = dir.write("fit.toml", "[[case]]\nfile = \"good.toml\"\n");
+  CHECK(run_ancfit(dir, "check " + shell_quoted(fit.string())).status == 2);
+}
+
+TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
+  const TempDir dir;
+  const auto file = dir.write("small.toml", kSmallCase);
+  const auto profile = dir.path() / "out" / "profile.csv";
+  const auto summary = dir.path() / "out" / "summary.json";
+  std::filesystem::create_directories(profile.parent_path());
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
+                                      shell_quoted(profile.string()) + " --summary " +
+                                      shell_quoted(summary.string()) + " --quiet");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  CHECK_THAT(run.out, Catch::Contains("converged"));
+
+  const auto rows = lines_of(read_text(profile));
+  REQUIRE(rows.size() == 6);
+  CHECK(rows[0] == "s,x,y,z");
+  CHECK(rows[1].rfind("0,", 0) == 0);
+
+  const auto json = nlohmann::json::parse(read_text(summary));
+  for (const char* key : {"converged", "iterations", "max_abs_x", "max_abs_y", "s_at_max_abs_x",
+                          "s_at_max_abs_y", "bottom_z", "top_force", "top_torque", "omega_b",
+                          "gamma_d", "gamma_s", "wall_time_s"}) {
+    INFO(key);
+    CHECK(json.contains(key));
+  }
+  CHECK(json["converged"] == true);
+  CHECK(json["top_force"].size() == 3);
+  CHECK(json["top_torque"].size() == 3);
+  // A tip load along +x bends the cantilever toward +x, most at the tip.
+  CHECK(json["max_abs_x"].get<double>() > 0.0);
+  CHECK(json["s_at_max_abs_x"].get<double>() == Approx(1.0));
+
+  // With --ds the rows are at that spacing, ends included.
+  const auto fine = dir.path() / "fine.csv";
+  const Run spaced = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
+                                         shell_quoted(fine.string()) + " --ds 0.1 --quiet");
+  REQUIRE(spaced.status == 0);
+  CHECK(lines_of(read_text(fine)).size() == 12);
+}

@@ -1,0 +1,79 @@
+// The transient solver: free vibration against the Euler–Bernoulli frequency,
+// and the transient run to steady state against the steady solver.
+#include <catch2/catch.hpp>
+
+#include "ancfit/transient_solver.hpp"
+#include "support.hpp"
+
+using namespace ancfit;
+using namespace ancfit::test;
+
+TEST_CASE("first bending frequency of a clamped-clamped pipe in vacuum", "[transient]") {
+  // Released from the static deflection under a uniform load; the period of
+  // the mid-length motion from its zero crossings.
+  for (int elements : {24}) {  // 16 elements: +0.87 %
+    Case loaded = bare_pipe(elements, 0.3);
+    loaded.boundary = {EndCondition::Clamped, EndCondition::Clamped};
+    const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
+    loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
+    const Eigen::VectorXd deflected = solve(loaded);
+    Case released = loaded;
+    released.loads.clear();
+    const Model model(released);
+    const double expected = std::pow(4.730040744862704 / length, 2) *
+                            std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+    const double period = 2.0 * std::numbers::pi / expected;
+    TransientOptions options;
+    options.time_step = period / 200.0;
+    TransientSolver solver(model, options);
+    solver.start_from(deflected, Eigen::VectorXd::Zero(deflected.size()));
+    const Eigen::Index mid = 12 * (elements / 2);
+    std::vector<double> crossings;
+    double previous = solver.coordinates()(mid), previous_time = 0.0;
+    while (solver.time() < 3.3 * period) {
+      solver.step();
+      const double x = solver.coordinates()(mid);
+      if ((previous > 0.0) != (x > 0.0))  // linear interpolation of the crossing
+        crossings.push_back(previous_time + (solver.time() - previous_time) * previous / (previous - x));
+      previous = x;
+      previous_time = solver.time();
+    }
+    REQUIRE(crossings.size() >= 5);
+    const double measured_period = 2.0 * (crossings.back() - crossings.front()) / (crossings.size() - 1);
+    const double measured = 2.0 * std::numbers::pi / measured_period;
+    INFO(elements << " elements: omega " << measured << " rad/s, Euler-Bernoulli " << expected
+                  << ", error " << measured / expected - 1.0);
+    CHECK(measured == Approx(expected).epsilon(0.01));
+  }
+}
+
+TEST_CASE("transient run settles on the steady relative equilibrium (subcritical spin)",
+          "[transient][steady]") {
+  // Side-loaded, internally damped pipe spinning below its first critical
+  // speed (no water: internal damping alone damps the transient).
+  Case c = bare_pipe(8, 0.46);
+  set_material(c, MaterialModel::MooneyRivlin, 0.640e9, 0.46);
+  c.boundary = {EndCondition::Clamped, EndCondition::Guided};
+  const double ei = 0.640e9 * second_moment(c), length = c.pipe.length;
+  c.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
+  c.drive.rpm = 30.0;  // 3.1 rad/s, omega_b = 7.6 rad/s
+  c.damping.ratio = 0.5;
+  const Model model(c);
+  const Eigen::VectorXd steady = solve_steady(model, SteadyOptions{}).coordinates;
+  TransientOptions options;
+  options.time_step = 1e-2;
+  options.ramp_time = 1.0;
+  options.end_time = 60.0;
+  options.steady_tolerance = 1e-4;
+  const TransientResult transient = run_transient(model, options);
+  double worst = 0.0, peak = 0.0;
+  for (int node = 0; node <= c.mesh.elements; ++node) {
+    worst = std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) -
+                             steady.segment<3>(12 * node)).norm());
+    peak = std::max(peak, steady.segment<2>(12 * node).norm());
+  }
+  INFO("settled " << transient.settled << " at t = " << transient.time << " s after "
+                  << transient.steps << " steps; difference " << worst / peak << " of peak " << peak);
+  CHECK(transient.settled);
+  CHECK(worst < 0.01 * peak);
+}
