@@ -3,10 +3,15 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
 
+#include "ancfit/atomic_file.hpp"
 #include "ancfit/errors.hpp"
 #include "ancfit/model.hpp"
 #include "ancfit/steady_solver.hpp"
+#include "ancfit/transient_solver.hpp"
 
 namespace ancfit {
 namespace {
@@ -34,34 +39,144 @@ Reactions compute_reactions(const Model& model, const Eigen::VectorXd& e,
   return reactions;
 }
 
+
+Vec3 position_at(const Mesh& mesh, const Eigen::VectorXd& e, double s) {
+  const auto [element, xi] = mesh.locate(s);
+  return to_array(centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)),
+                                      xi, mesh.element_length()));
+}
+
+double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
+                                const Eigen::VectorXd& b) {
+  double deviation = 0.0;
+  for (int node = 0; node < model.mesh().num_nodes(); ++node)
+    deviation = std::max(deviation, (a.segment<3>(Mesh::node_offset(node)) -
+                                     b.segment<3>(Mesh::node_offset(node))).norm());
+  return deviation;
+}
+
+// A short transient from the relative equilibrium with a lateral velocity
+// kick: the deviation from the steady shape either decays or grows.
+StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady, bool verbose) {
+  const Case& c = model.spec();
+  StabilityReport report;
+  report.checked = true;
+  const Mesh& mesh = model.mesh();
+  Eigen::VectorXd velocity = model.omega() * spin_operator(steady);
+  double peak = 0.0;
+  for (int node = 0; node < mesh.num_nodes(); ++node)
+    peak = std::max(peak, steady.segment<2>(Mesh::node_offset(node)).norm());
+  const double amplitude = std::max(0.01 * peak, 1e-5 * mesh.length());
+  const double omega_b = std::max(model.damping().omega_b, 1e-6);
+  for (int node = 0; node < mesh.num_nodes(); ++node) {
+    const double shape = std::sin(std::numbers::pi * mesh.node_s(node) / mesh.length());
+    for (int i = 0; i < 2; ++i) {
+      const int full = static_cast<int>(Mesh::node_offset(node)) + i;
+      if (!model.constraints().prescribed(full)) velocity(full) += amplitude * omega_b * shape;
+    }
+  }
+  TransientOptions options = TransientOptions::from_case(c);
+  options.verbose = verbose;
+  const double omega = std::abs(model.omega());
+  const double revolution = omega > 0.0 ? 2.0 * std::numbers::pi / omega : 0.0;
+  report.duration = std::max(5.0 * revolution, 6.0 * std::numbers::pi / omega_b);
+  TransientSolver solver(model, options);
+  solver.start_from(steady, velocity);
+  std::vector<double> times, deviations;
+  while (solver.time() < report.duration) {
+    solver.step();
+    times.push_back(solver.time());
+    deviations.push_back(max_centreline_deviation(model, solver.coordinates(), steady));
+  }
+  const std::size_t third = std::max<std::size_t>(deviations.size() / 3, 1);
+  double first = 0.0, last = 0.0;
+  for (std::size_t i = 0; i < third; ++i) first = std::max(first, deviations[i]);
+  for (std::size_t i = deviations.size() - third; i < deviations.size(); ++i)
+    last = std::max(last, deviations[i]);
+  report.initial_deviation = first;
+  report.amplification = last / std::max(first, 1e-300);
+  // The maxima of the first and last thirds lie about 2/3 of the run apart.
+  report.growth_rate =
+      std::log(std::max(report.amplification, 1e-300)) / (2.0 / 3.0 * report.duration);
+  report.verdict = report.amplification < 0.9   ? "stable"
+                   : report.amplification > 1.1 ? "unstable"
+                                                : "marginal";
+  return report;
+}
+
 }  // namespace
+
+std::vector<double> marker_arc_lengths(const Case& c) {
+  std::vector<double> s;
+  const double waterline = c.environment.length_in_air;
+  for (int k = 1;; ++k) {
+    const double depth = 0.1 * k;
+    if (waterline + depth > c.pipe.length + 1e-12) break;
+    s.push_back(waterline + depth);
+  }
+  return s;
+}
 
 SimulationResult simulate(const Case& c, const SimulateOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (c.solver.method != SolverMethod::Steady)
-    throw InputError(c.source.string() +
-                     ": solver.method: the transient solver is not available in this build; "
-                     "expected \"steady\"");
   auto model = std::make_shared<const Model>(c);
-  SteadyOptions steady;
-  steady.max_iterations = c.solver.max_iterations;
-  steady.tolerance = c.solver.tolerance;
-  steady.max_load_steps = c.solver.max_load_steps;
-  steady.verbose = !options.quiet;
-  const SteadySolution solution = solve_steady(*model, steady);
-
   SimulationResult result;
-  result.converged = solution.converged;
-  result.iterations = solution.iterations;
-  result.load_steps = solution.load_steps;
-  result.residual_norm = solution.residual_norm;
-  result.coordinates = solution.coordinates;
-  result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
-  result.damping = model->damping();
   result.model = model;
+  result.damping = model->damping();
+  if (c.solver.method == SolverMethod::Steady) {
+    SteadyOptions steady;
+    steady.max_iterations = c.solver.max_iterations;
+    steady.tolerance = c.solver.tolerance;
+    steady.max_load_steps = c.solver.max_load_steps;
+    steady.verbose = !options.quiet;
+    const SteadySolution solution = solve_steady(*model, steady);
+    result.converged = solution.converged;
+    result.iterations = solution.iterations;
+    result.load_steps = solution.load_steps;
+    result.residual_norm = solution.residual_norm;
+    result.coordinates = solution.coordinates;
+    result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
+    if (options.check_stability)
+      result.stability = check_stability(*model, solution.coordinates, !options.quiet);
+  } else {
+    result.method = "transient";
+    TransientOptions transient = TransientOptions::from_case(c);
+    transient.verbose = !options.quiet;
+    const std::vector<double> markers = marker_arc_lengths(c);
+    if (options.record_history) result.history.marker_s = markers;
+    TransientObserver observer;
+    if (options.record_history)
+      observer = [&](double t, const Eigen::VectorXd& e, const Eigen::VectorXd&) {
+        result.history.time.push_back(t);
+        std::vector<Vec3> row;
+        row.reserve(markers.size());
+        for (double s : markers) row.push_back(position_at(model->mesh(), e, s));
+        result.history.position.push_back(std::move(row));
+      };
+    const TransientResult run = run_transient(*model, transient, observer);
+    result.converged = true;  // every step converged (a failure throws)
+    result.settled = run.settled;
+    result.simulated_time = run.time;
+    result.iterations = run.newton_iterations;
+    result.coordinates = run.averaged_coordinates;
+    result.reactions = compute_reactions(*model, run.averaged_coordinates, run.averaged_residual);
+  }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+void write_history_csv(const MarkerHistory& history, const std::string& path) {
+  std::string text = "t,marker,s,x,y,z\n";
+  char line[256];
+  for (std::size_t i = 0; i < history.time.size(); ++i)
+    for (std::size_t m = 0; m < history.marker_s.size(); ++m) {
+      const Vec3& p = history.position[i][m];
+      std::snprintf(line, sizeof line, "%.9g,%zu,%.17g,%.17g,%.17g,%.17g\n", history.time[i], m,
+                    history.marker_s[m], p[0], p[1], p[2]);
+      text += line;
+    }
+  write_file_atomically(path, text);
 }
 
 Profile result_profile(const SimulationResult& r, double ds) {
@@ -121,6 +236,18 @@ nlohmann::json summary_json(const SimulationResult& r) {
   j["locking_cure"] = c.material.locking_cure;
   j["dry_weight"] = r.model->loads().dry_weight();
   j["bottom_reaction"] = r.model->loads().bottom_reaction();
+  j["method"] = r.method;
+  if (r.method == "transient") {
+    j["settled"] = r.settled;
+    j["simulated_time_s"] = r.simulated_time;
+  }
+  j["hydro"] = r.model->hydro_force() ? r.model->hydro_force()->describe() : "none";
+  if (r.stability.checked)
+    j["stability"] = {{"verdict", r.stability.verdict},
+                      {"amplification", r.stability.amplification},
+                      {"growth_rate_per_s", r.stability.growth_rate},
+                      {"duration_s", r.stability.duration},
+                      {"initial_deviation_m", r.stability.initial_deviation}};
   j["wall_time_s"] = r.wall_time_s;
   return j;
 }

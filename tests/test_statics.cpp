@@ -23,7 +23,8 @@ TEST_CASE("cantilever tip load matches P L^3 / (3 E I) for every law and nu", "[
   const double youngs = 0.640e9;
   for (MaterialModel law :
        {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
-    for (double nu : {0.0, 0.3, 0.46, 0.49}) {
+    // nu = 0.4995 is a bulk modulus of 1000 x the shear modulus.
+    for (double nu : {0.0, 0.3, 0.46, 0.49, 0.4995}) {
       Case c = bare_pipe(16);
       set_material(c, law, youngs, nu);
       const double length = c.pipe.length, ei = youngs * second_moment(c);

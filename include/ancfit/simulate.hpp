@@ -17,7 +17,29 @@ namespace ancfit {
 class Model;
 
 struct SimulateOptions {
-  bool quiet = true;  // false: Newton progress on stderr
+  bool quiet = true;             // false: progress on stderr
+  bool record_history = false;   // transient: marker time histories
+  // Steady: follow the solve with a short perturbed transient from the
+  // relative equilibrium and report whether the perturbation grows.
+  bool check_stability = false;
+};
+
+// Marker positions in time (transient runs): markers every 0.1 m of
+// reference depth below the waterline, as in the tank.
+struct MarkerHistory {
+  std::vector<double> marker_s;             // m, arc length of each marker
+  std::vector<double> time;                 // s
+  std::vector<std::vector<Vec3>> position;  // [time][marker]
+};
+
+// Whether the steady state is dynamically stable (docs/stability.md).
+struct StabilityReport {
+  bool checked = false;
+  std::string verdict;            // "stable", "unstable" or "marginal"
+  double amplification = 0.0;     // deviation, last third / first third of the run
+  double growth_rate = 0.0;       // 1/s, ln(amplification) / elapsed
+  double duration = 0.0;          // s simulated
+  double initial_deviation = 0.0; // m
 };
 
 struct Reactions {
@@ -33,6 +55,12 @@ struct SimulationResult {
   double residual_norm = 0.0;  // final, infinity norm of the free residual (N)
   double wall_time_s = 0.0;
   Eigen::VectorXd coordinates;  // all nodal coordinates, 12 per node
+                                // (transient: averaged over the last revolutions)
+  std::string method = "steady";
+  bool settled = true;          // transient: the profile stopped changing
+  double simulated_time = 0.0;  // transient: s
+  MarkerHistory history;
+  StabilityReport stability;
   Reactions reactions;
   DampingParameters damping;
   std::shared_ptr<const Model> model;
@@ -46,5 +74,11 @@ Profile result_profile(const SimulationResult& r, double ds = 0.0);
 
 // The summary object of interfaces.md (converged, iterations, max_abs_x, ...).
 nlohmann::json summary_json(const SimulationResult& r);
+
+// "t,marker,s,x,y,z" per time and marker, atomically.
+void write_history_csv(const MarkerHistory& history, const std::string& path);
+
+// Markers every 0.1 m below the waterline (reference s of each).
+std::vector<double> marker_arc_lengths(const Case& c);
 
 }  // namespace ancfit

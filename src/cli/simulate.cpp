@@ -32,6 +32,17 @@ void print_summary(const std::string& case_name, const nlohmann::json& summary) 
   if (const auto force = summary.find("top_force"); force != summary.end() && force->size() == 3)
     std::printf("  top force = (%.6g, %.6g, %.6g) N\n", (*force)[0].get<double>(),
                 (*force)[1].get<double>(), (*force)[2].get<double>());
+  std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n",
+              number("omega_b"), number("gamma_d"), number("gamma_s"));
+  if (summary.value("method", "") == "transient")
+    std::printf("  transient: %s after %.4g s simulated\n",
+                summary.value("settled", false) ? "settled" : "NOT settled",
+                number("simulated_time_s"));
+  if (const auto stability = summary.find("stability"); stability != summary.end())
+    std::printf("  stability: %s (perturbation amplified x%.3g over %.3g s)\n",
+                (*stability)["verdict"].get<std::string>().c_str(),
+                (*stability)["amplification"].get<double>(),
+                (*stability)["duration_s"].get<double>());
 }
 
 void require_directory_of(const std::string& path) {
@@ -59,6 +70,10 @@ int run_simulate(int argc, char** argv) {
          "arc-length spacing of the profile rows in m (0: one row per mesh node)")
         ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
          "override a case key by its dotted path (repeatable), e.g. drive.rpm=300")
+        ("history", po::value<std::string>()->value_name("FILE.csv"),
+         "transient: write marker time histories (t,marker,s,x,y,z)")
+        ("check-stability", "steady: check by a short perturbed transient whether the state "
+                            "is dynamically stable (reported in the summary)")
         ("quiet,q", "no progress on stderr");
     po::options_description hidden;
     hidden.add_options()("case", po::value<std::string>());
@@ -80,15 +95,22 @@ int run_simulate(int argc, char** argv) {
     }
     const std::string profile_path = args["output"].as<std::string>();
     const std::string summary_path = args.count("summary") ? args["summary"].as<std::string>() : "";
+    const std::string history_path = args.count("history") ? args["history"].as<std::string>() : "";
     // Fail before a long solve, not after it, when an output cannot be placed.
-    for (const auto& path : {profile_path, summary_path}) require_directory_of(path);
+    for (const auto& path : {profile_path, summary_path, history_path}) require_directory_of(path);
     const auto overrides =
         args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
 
     const Case c = read_case(args["case"].as<std::string>(), overrides);
     SimulateOptions options;
     options.quiet = args.count("quiet") > 0;
+    options.record_history = !history_path.empty();
+    options.check_stability = args.count("check-stability") > 0;
+    if (options.record_history && c.solver.method != SolverMethod::Transient)
+      throw InputError("--history: needs solver.method = \"transient\" (set it with --set "
+                       "solver.method=transient)");
     const SimulationResult result = simulate(c, options);
+    if (!history_path.empty()) write_history_csv(result.history, history_path);
 
     write_profile_csv(result_profile(result, ds), profile_path);
     const nlohmann::json summary = summary_json(result);
