@@ -55,37 +55,49 @@ double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
   return deviation;
 }
 
-// A short transient from the relative equilibrium with a lateral velocity
-// kick: the deviation from the steady shape either decays or grows.
-StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady, bool verbose) {
+// A short transient from a perturbed relative equilibrium: the steady state
+// of the same case with an extra lateral load (5 % of the lateral load the
+// supports carry), released under the true loads.  The perturbation is a
+// displacement field the element can represent, with the velocities of the
+// relative equilibrium, so the run starts smoothly; its deviation from the
+// steady shape then decays (stable) or grows (whirl).
+StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
+                                const Reactions& reactions, bool verbose) {
   const Case& c = model.spec();
   StabilityReport report;
   report.checked = true;
   const Mesh& mesh = model.mesh();
-  Eigen::VectorXd velocity = model.omega() * spin_operator(steady);
-  double peak = 0.0;
-  for (int node = 0; node < mesh.num_nodes(); ++node)
-    peak = std::max(peak, steady.segment<2>(Mesh::node_offset(node)).norm());
-  const double amplitude = std::max(0.01 * peak, 1e-5 * mesh.length());
-  const double omega_b = std::max(model.damping().omega_b, 1e-6);
-  for (int node = 0; node < mesh.num_nodes(); ++node) {
-    const double shape = std::sin(std::numbers::pi * mesh.node_s(node) / mesh.length());
-    for (int i = 0; i < 2; ++i) {
-      const int full = static_cast<int>(Mesh::node_offset(node)) + i;
-      if (!model.constraints().prescribed(full)) velocity(full) += amplitude * omega_b * shape;
-    }
-  }
+  const double lateral_support =
+      std::hypot(reactions.top_force[0], reactions.top_force[1]) +
+      std::hypot(reactions.bottom_force[0], reactions.bottom_force[1]);
+  const double weight_per_length = c.pipe.density * model.section().area() * 9.81;
+  Case perturbed = c;
+  LoadSpec kick;
+  kick.kind = LoadKind::Distributed;
+  kick.s_from = 0.0;
+  kick.s_to = mesh.length();
+  const double q = std::max(0.05 * lateral_support / mesh.length(), 1e-3 * weight_per_length);
+  kick.force = {q / std::sqrt(2.0), q / std::sqrt(2.0), 0.0};
+  perturbed.loads.push_back(kick);
+  const Model perturbed_model(perturbed);
+  SteadyOptions steady_options;
+  steady_options.max_iterations = c.solver.max_iterations;
+  steady_options.max_load_steps = c.solver.max_load_steps;
+  SteadySolver perturbed_solver(perturbed_model, steady_options);
+  const Eigen::VectorXd start = perturbed_solver.solve(&steady).coordinates;
+  const Eigen::VectorXd velocity = model.omega() * spin_operator(start);
+
   TransientOptions options = TransientOptions::from_case(c);
   options.verbose = verbose;
   const double omega = std::abs(model.omega());
+  const double omega_b = std::max(model.damping().omega_b, 1e-6);
   const double revolution = omega > 0.0 ? 2.0 * std::numbers::pi / omega : 0.0;
   report.duration = std::max(5.0 * revolution, 6.0 * std::numbers::pi / omega_b);
   TransientSolver solver(model, options);
-  solver.start_from(steady, velocity);
-  std::vector<double> times, deviations;
+  solver.start_from(start, velocity);
+  std::vector<double> deviations;
   while (solver.time() < report.duration) {
     solver.step();
-    times.push_back(solver.time());
     deviations.push_back(max_centreline_deviation(model, solver.coordinates(), steady));
   }
   const std::size_t third = std::max<std::size_t>(deviations.size() / 3, 1);
@@ -93,7 +105,7 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   for (std::size_t i = 0; i < third; ++i) first = std::max(first, deviations[i]);
   for (std::size_t i = deviations.size() - third; i < deviations.size(); ++i)
     last = std::max(last, deviations[i]);
-  report.initial_deviation = first;
+  report.initial_deviation = max_centreline_deviation(model, start, steady);
   report.amplification = last / std::max(first, 1e-300);
   // The maxima of the first and last thirds lie about 2/3 of the run apart.
   report.growth_rate =
@@ -137,7 +149,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options) {
     result.coordinates = solution.coordinates;
     result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
     if (options.check_stability)
-      result.stability = check_stability(*model, solution.coordinates, !options.quiet);
+      result.stability =
+          check_stability(*model, solution.coordinates, result.reactions, !options.quiet);
   } else {
     result.method = "transient";
     TransientOptions transient = TransientOptions::from_case(c);

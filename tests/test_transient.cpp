@@ -2,6 +2,7 @@
 // and the transient run to steady state against the steady solver.
 #include <catch2/catch.hpp>
 
+#include "ancfit/case_io.hpp"
 #include "ancfit/transient_solver.hpp"
 #include "support.hpp"
 
@@ -74,6 +75,27 @@ TEST_CASE("transient run settles on the steady relative equilibrium (subcritical
   }
   INFO("settled " << transient.settled << " at t = " << transient.time << " s after "
                   << transient.steps << " steps; difference " << worst / peak << " of peak " << peak);
+  CHECK(transient.settled);
+  CHECK(worst < 0.01 * peak);
+}
+
+TEST_CASE("steady solver agrees with the transient run to steady state on the 250 rpm tank case",
+          "[transient][steady][tank]") {
+  // Table 5.2 geometry, crossflow hydrodynamics, internal damping; a small
+  // mesh to keep the suite fast.  model.md §8: within 1 % of the peak.
+  const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+  const Case c = read_case(file, {"mesh.elements=8", "transient.ramp_time=1.0"});
+  const Model model(c);
+  const Eigen::VectorXd steady = solve_steady(model, SteadyOptions{}).coordinates;
+  const TransientResult transient = run_transient(model, TransientOptions::from_case(c));
+  double worst = 0.0, peak = 0.0;
+  for (int node = 0; node <= c.mesh.elements; ++node) {
+    worst = std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) -
+                             steady.segment<3>(12 * node)).norm());
+    peak = std::max(peak, steady.segment<2>(12 * node).norm());
+  }
+  INFO("settled " << transient.settled << " at t = " << transient.time << " s; difference "
+                  << worst << " m = " << worst / peak << " of the peak " << peak << " m");
   CHECK(transient.settled);
   CHECK(worst < 0.01 * peak);
 }
