@@ -31,6 +31,7 @@ file(GLOB_RECURSE ANCFIT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(ancfit_core STATIC ${ANCFIT_SOURCES})
 target_include_directories(ancfit_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
+target_compile_definitions(ancfit_core PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(ancfit_core PUBLIC Eigen3::Eigen Ceres::ceres NLopt::nlopt
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})

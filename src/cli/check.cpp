@@ -1,12 +1,14 @@
-// `ancfit check FILE`: validate a case file (fit and data files: later).
+// `ancfit check FILE`: validate a case file or a tank run (fit files: later).
 #include <toml++/toml.h>
 
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "ancfit/case_io.hpp"
 #include "ancfit/errors.hpp"
+#include "ancfit/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -32,7 +34,7 @@ int run_check(int argc, char** argv) {
   return run_guarded("check", [&] {
     po::options_description visible(
         "Usage: ancfit check FILE [options]\n"
-        "Validates a case file (.toml) and says what is wrong.\n\nOptions");
+        "Validates a case file (.toml) or a tank run (.csv) and says what is wrong.\n\nOptions");
     visible.add_options()
         ("help,h", "show this help")
         ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
@@ -52,8 +54,17 @@ int run_check(int argc, char** argv) {
     const std::string extension = std::filesystem::path(file).extension().string();
 
     if (extension == ".csv") {
-      print_error(file + ": data files are checked from the calibration release on");
-      return kExitBadInput;
+      // A tank run: the reader checks columns, numbers and sigma; without a
+      // pipe only the waterline can be checked of the geometry.
+      if (args.count("set")) throw UsageError("check: --set applies to case files, not to " + file);
+      const TankRun run = read_tank_run(file);
+      check_tank_run_geometry(run, 0.0, std::numeric_limits<double>::infinity(), 0);
+      const auto rpm = run.number("rpm");
+      std::cout << file << ": ok (tank run, " << run.markers.size()
+                << (run.markers.size() == 1 ? " marker" : " markers") << ", rpm = "
+                << (rpm ? detail::format_number(*rpm) : std::string("not given")) << ", sigma "
+                << (run.has_sigma() ? "given" : "not given") << ")\n";
+      return kExitOk;
     }
     if (extension != ".toml")
       throw InputError(file + ": expected a .toml case or fit file or a .csv data file");

@@ -6,5 +6,8 @@ namespace ancfit::cli {
 
 int run_simulate(int argc, char** argv);
 int run_check(int argc, char** argv);
+int run_average(int argc, char** argv);
+int run_fit(int argc, char** argv);
+int run_synth(int argc, char** argv);
 
 }  // namespace ancfit::cli

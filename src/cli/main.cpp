@@ -14,7 +14,10 @@ void print_usage(std::ostream& out) {
          "\n"
          "Commands:\n"
          "  simulate CASE.toml -o PROFILE.csv   forward solve; writes the deformed centreline\n"
-         "  check FILE                          validate a case file and say what is wrong\n"
+         "  check FILE                          validate a case file or tank run and say what is wrong\n"
+         "  average TRACKS.csv -o PROFILE.csv   average raw marker tracks into a tank-run profile\n"
+         "  fit FIT.toml -o DIR [--force]       calibrate: estimates, uncertainty, identifiability, report\n"
+         "  synth CASE.toml -o RUN.csv --noise SIGMA --seed N   synthetic tank run from the model\n"
          "\n"
          "Options:\n"
          "  -h, --help      show this help\n"
@@ -42,6 +45,9 @@ int main(int argc, char** argv) {
   }
   if (command == "simulate") return run_simulate(argc - 1, argv + 1);
   if (command == "check") return run_check(argc - 1, argv + 1);
+  if (command == "average") return run_average(argc - 1, argv + 1);
+  if (command == "fit") return run_fit(argc - 1, argv + 1);
+  if (command == "synth") return run_synth(argc - 1, argv + 1);
   print_error("unknown command '" + command + "' (try 'ancfit --help')");
   return kExitBadInput;
 }

@@ -1,0 +1,104 @@
+// `ancfit average TRACKS.csv -o PROFILE.csv [--from T0] [--to T1] [--force]`:
+// raw marker tracks (t, marker, x, y, z) -> a tank-run profile with sigma
+// from the scatter, accounting for the correlation in time (see
+// src/data/track_average.cpp for the method).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <string>
+
+#include "ancfit/errors.hpp"
+#include "ancfit/tank_data.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace ancfit::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+double finite_time(const po::variables_map& args, const char* option) {
+  const double value = args[option].as<double>();
+  if (!std::isfinite(value))
+    throw InputError(std::string("--") + option + ": expected a finite time in s, got " +
+                     detail::format_number(value));
+  return value;
+}
+
+}  // namespace
+
+int run_average(int argc, char** argv) {
+  return run_guarded("average", [&] {
+    po::options_description visible(
+        "Usage: ancfit average TRACKS.csv -o PROFILE.csv [options]\n"
+        "Averages raw marker tracks (columns t, marker, x, y, z; optionally s) over a\n"
+        "steady window into a tank-run profile (z, x, y, sigma_x, sigma_y, marker),\n"
+        "sorted by depth.  sigma is the standard error of the mean with the integrated\n"
+        "autocorrelation time (Sokal's windowing), since successive samples of an\n"
+        "oscillating pipe are correlated.  '#' metadata lines are copied through.\n\nOptions");
+    visible.add_options()
+        ("help,h", "show this help")
+        ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
+         "tank-run CSV to write (required)")
+        ("from", po::value<double>()->value_name("T0"), "start of the window in s (default: first sample)")
+        ("to", po::value<double>()->value_name("T1"), "end of the window in s (default: last sample)")
+        ("force,f", "overwrite PROFILE.csv if it exists")
+        ("quiet,q", "no notes on stderr");
+    po::options_description hidden;
+    hidden.add_options()("tracks", po::value<std::string>());
+    po::positional_options_description positional;
+    positional.add("tracks", 1);
+
+    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
+    if (args.count("help")) {
+      std::cout << visible << "\n";
+      return kExitOk;
+    }
+    if (!args.count("tracks")) throw UsageError("average: missing TRACKS.csv");
+    if (!args.count("output")) throw UsageError("average: missing -o PROFILE.csv");
+    const fs::path tracks = args["tracks"].as<std::string>();
+    const fs::path output = args["output"].as<std::string>();
+
+    const double from = args.count("from") ? finite_time(args, "from")
+                                           : -std::numeric_limits<double>::infinity();
+    double to = from;  // average_tracks: t_end <= t_start means to the end
+    if (args.count("to")) {
+      to = finite_time(args, "to");
+      if (!(to > from))
+        throw InputError("--to: expected a time after --from " + detail::format_number(from) +
+                         " s, got " + detail::format_number(to));
+    }
+
+    std::error_code error;
+    if (fs::exists(output, error)) {
+      if (fs::equivalent(tracks, output, error))
+        throw InputError(output.string() + ": is the tracks file itself (choose another output)");
+      if (!args.count("force"))
+        throw InputError(output.string() + ": exists (use --force to overwrite it)");
+    }
+    if (const fs::path parent = output.parent_path();
+        !parent.empty() && !fs::is_directory(parent, error))
+      throw InputError(output.string() + ": cannot write (no directory " + parent.string() + ")");
+
+    const TankRun run = average_tracks(tracks, from, to);
+    write_tank_run(run, output);
+
+    if (!args.count("quiet"))
+      for (const auto& [key, value] : run.metadata)
+        if (key.rfind("note_", 0) == 0) print_error("note: " + value);
+    const std::string samples = run.text("samples").value_or("?");
+    const auto most = run.text("samples_max");
+    std::printf("%s: %zu markers averaged over t = %s s (%s%s samples each, tau_int up to %s "
+                "samples) from %s\n",
+                output.string().c_str(), run.markers.size(),
+                run.text("window").value_or("?").c_str(), samples.c_str(),
+                most ? (".." + *most).c_str() : "", run.text("tau_int_max").value_or("?").c_str(),
+                tracks.string().c_str());
+    return kExitOk;
+  });
+}
+
+}  // namespace ancfit::cli

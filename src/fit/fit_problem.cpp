@@ -1,0 +1,149 @@
+#include <cmath>
+#include <future>
+#include <sstream>
+#include <thread>
+
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "ancfit/fit.hpp"
+#include "ancfit/parameters.hpp"
+
+namespace ancfit {
+
+FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
+  derivatives_ = spec.solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
+  // Global parameters: shared ones once, per-case ones once per case.
+  std::vector<Case> bases;
+  for (const FitCaseSpec& cs : spec.cases) bases.push_back(read_case(cs.file, cs.overrides));
+  for (const FitParameterSpec& p : spec.parameters) {
+    if (p.scope == ParameterScope::Shared) {
+      parameters_.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform});
+    } else {
+      for (std::size_t k = 0; k < spec.cases.size(); ++k)
+        parameters_.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]",
+                               p.initial, p.lower, p.upper, p.transform});
+    }
+  }
+  bool any_sigma = false, all_sigma = true;
+  for (std::size_t k = 0; k < spec.cases.size(); ++k) {
+    FitCase fc;
+    fc.name = bases[k].name;
+    fc.weight = spec.cases[k].weight;
+    fc.run = read_tank_run(spec.cases[k].data);
+    std::vector<std::string> names;
+    for (std::size_t j = 0; j < parameters_.size(); ++j) {
+      const FreeParameter& p = parameters_[j];
+      if (p.case_index < 0 || p.case_index == static_cast<int>(k)) {
+        names.push_back(p.name);
+        fc.parameter_index.push_back(static_cast<int>(j));
+      }
+    }
+    check_tank_run_geometry(fc.run, bases[k].environment.length_in_air, bases[k].pipe.length,
+                            static_cast<int>(names.size()));
+    std::vector<MarkerLocation> markers;
+    const Eigen::Index m = static_cast<Eigen::Index>(fc.run.markers.size());
+    fc.sigma_x = Eigen::VectorXd::Ones(m);
+    fc.sigma_y = Eigen::VectorXd::Ones(m);
+    const bool sigma = fc.run.has_sigma();
+    any_sigma |= sigma;
+    all_sigma &= sigma;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const TankMarker& tm = fc.run.markers[i];
+      MarkerLocation location{tm.z, {}};
+      if (spec.solver.match == MatchBy::ArcLength) {
+        if (!tm.s)
+          throw InputError(fc.run.source.string() + ":" + std::to_string(tm.line) +
+                           ": s: missing; solver.match = \"arc-length\" needs an s column");
+        location.s = tm.s;
+      }
+      markers.push_back(location);
+      if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
+    }
+    fc.model = std::make_unique<ForwardModel>(bases[k], names, markers);
+    num_residuals_ += 2 * static_cast<int>(m);
+    cases_.push_back(std::move(fc));
+  }
+  if (any_sigma && !all_sigma)
+    throw InputError(spec.source.string() + ": case: some tank runs give sigma_x/sigma_y and "
+                     "others do not; give them for all runs or none");
+  sigma_given_ = all_sigma;
+  if (num_residuals_ < num_parameters())
+    throw InputError(spec.source.string() + ": fewer data (" + std::to_string(num_residuals_) +
+                     ") than free parameters (" + std::to_string(num_parameters()) + ")");
+}
+
+std::vector<double> FitProblem::case_values(int k, const std::vector<double>& p) const {
+  std::vector<double> values;
+  for (int j : cases_[k].parameter_index) values.push_back(p[j]);
+  return values;
+}
+
+ForwardEvaluation FitProblem::case_model(int k, const std::vector<double>& p) const {
+  return cases_[k].model->evaluate(case_values(k, p), false);
+}
+
+void FitProblem::case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r,
+                                Eigen::MatrixXd* jacobian) const {
+  const FitCase& fc = cases_[k];
+  const ForwardEvaluation eval = fc.model->evaluate(case_values(k, p), jacobian != nullptr, derivatives_);
+  const Eigen::Index m = eval.x.size();
+  const double root_weight = std::sqrt(fc.weight);
+  r.resize(2 * m);
+  if (jacobian) jacobian->setZero(2 * m, num_parameters());
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const TankMarker& tm = fc.run.markers[i];
+    r(2 * i) = root_weight * (eval.x(i) - tm.x) / fc.sigma_x(i);
+    r(2 * i + 1) = root_weight * (eval.y(i) - tm.y) / fc.sigma_y(i);
+    if (!jacobian) continue;
+    for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
+      const int j = fc.parameter_index[local];
+      (*jacobian)(2 * i, j) = root_weight * eval.dx_dp(i, local) / fc.sigma_x(i);
+      (*jacobian)(2 * i + 1, j) = root_weight * eval.dy_dp(i, local) / fc.sigma_y(i);
+    }
+  }
+}
+
+void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r,
+                           Eigen::MatrixXd* jacobian) const {
+  const int n_cases = static_cast<int>(cases_.size());
+  std::vector<Eigen::VectorXd> parts(n_cases);
+  std::vector<Eigen::MatrixXd> jacobians(n_cases);
+  std::vector<std::exception_ptr> errors(n_cases);
+  const int threads = std::max(1, std::min(spec_.solver.threads, n_cases));
+  std::vector<std::thread> pool;
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int k = next++; k < n_cases; k = next++) {
+      try {
+        case_residuals(k, p, parts[k], jacobian ? &jacobians[k] : nullptr);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+  };
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  r.resize(num_residuals_);
+  if (jacobian) jacobian->resize(num_residuals_, num_parameters());
+  Eigen::Index row = 0;
+  for (int k = 0; k < n_cases; ++k) {
+    r.segment(row, parts[k].size()) = parts[k];
+    if (jacobian) jacobian->middleRows(row, parts[k].size()) = jacobians[k];
+    row += parts[k].size();
+  }
+}
+
+double FitProblem::to_internal(int j, double value) const {
+  return parameters_[j].transform == ParameterTransform::Log ? std::log(value) : value;
+}
+double FitProblem::from_internal(int j, double internal) const {
+  return parameters_[j].transform == ParameterTransform::Log ? std::exp(internal) : internal;
+}
+double FitProblem::internal_derivative(int j, double internal) const {
+  return parameters_[j].transform == ParameterTransform::Log ? std::exp(internal) : 1.0;
+}
+
+}  // namespace ancfit

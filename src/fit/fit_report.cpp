@@ -1,0 +1,201 @@
+#include "ancfit/fit_report.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+
+#include "ancfit/atomic_file.hpp"
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "ancfit/version.hpp"
+
+namespace ancfit {
+namespace fs = std::filesystem;
+namespace {
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string now_utc() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return text;
+}
+
+std::string format(double v) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+}  // namespace
+
+std::string file_hash(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t hash = 1469598103934665603ull;
+  char c;
+  while (in.get(c)) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char text[32];
+  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
+nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& result) {
+  const UncertaintyResult& u = result.uncertainty;
+  nlohmann::json j;
+  j["toolkit"] = std::string("ancfit ") + kVersion;
+  j["fit"] = problem.spec().name;
+  j["fit_file"] = problem.spec().source.string();
+  j["converged"] = result.best.converged && !result.interrupted;
+  j["interrupted"] = result.interrupted;
+  j["message"] = result.best.message;
+  j["objective"] = result.best.objective;
+  j["n"] = u.n;
+  j["dof"] = u.dof;
+  j["sigma_convention"] = problem.sigma_given() ? "given" : "estimated";
+  j["variance_factor"] = u.variance_factor;
+  j["backend"] = problem.spec().solver.backend + " " + problem.spec().solver.algorithm;
+  j["jacobian"] = problem.spec().solver.jacobian;
+  j["failed_evaluations"] = result.failed_evaluations;
+  j["wall_time_s"] = result.wall_time_s;
+  nlohmann::json parameters = nlohmann::json::array();
+  for (int i = 0; i < problem.num_parameters(); ++i) {
+    const FreeParameter& fp = problem.parameters()[i];
+    parameters.push_back({{"name", fp.name},
+                          {"case", fp.case_index < 0 ? nlohmann::json(nullptr)
+                                                     : nlohmann::json(problem.cases()[fp.case_index].name)},
+                          {"estimate", result.best.values[i]},
+                          {"std_error", finite_or_null(u.std_error(i))},
+                          {"ci95", {finite_or_null(u.ci95[i][0]), finite_or_null(u.ci95[i][1])}},
+                          {"initial", fp.initial},
+                          {"lower", fp.lower},
+                          {"upper", fp.upper},
+                          {"transform", fp.transform == ParameterTransform::Log ? "log" : "none"},
+                          {"identifiable", static_cast<bool>(u.identifiable[i])}});
+  }
+  j["parameters"] = parameters;
+  const nlohmann::json analysis = to_json(u);
+  j["covariance"] = analysis.value("covariance", nlohmann::json());
+  j["correlation"] = analysis.value("correlation", nlohmann::json());
+  j["identifiability"] = analysis.value("identifiability", analysis);
+  nlohmann::json cases = nlohmann::json::array();
+  for (std::size_t k = 0; k < problem.cases().size(); ++k)
+    cases.push_back({{"name", problem.cases()[k].name},
+                     {"data", problem.spec().cases[k].data.string()},
+                     {"data_hash", file_hash(problem.spec().cases[k].data)},
+                     {"weight", problem.cases()[k].weight},
+                     {"objective", result.case_objective[k]},
+                     {"objective_x", result.case_objective_x[k]},
+                     {"objective_y", result.case_objective_y[k]}});
+  j["cases"] = cases;
+  nlohmann::json optima = nlohmann::json::array();
+  for (const FitOptimum& o : result.distinct_optima)
+    optima.push_back({{"values", o.values}, {"objective", o.objective}, {"converged", o.converged}});
+  j["distinct_optima"] = optima;
+  j["starts"] = static_cast<int>(result.starts.size());
+  if (!result.profiles.empty()) {
+    nlohmann::json profiles = nlohmann::json::array();
+    for (const auto& p : result.profiles)
+      profiles.push_back({{"parameter", problem.parameters()[p.parameter].label},
+                          {"values", p.values},
+                          {"objective", p.objective},
+                          {"interval", {p.bounded_below ? nlohmann::json(p.interval[0]) : nlohmann::json(nullptr),
+                                        p.bounded_above ? nlohmann::json(p.interval[1]) : nlohmann::json(nullptr)}}});
+    j["profile_likelihood"] = profiles;
+  }
+  return j;
+}
+
+void write_fit_outputs(const FitProblem& problem, const FitResult& result, const fs::path& directory,
+                       bool force, bool plots) {
+  std::error_code error;
+  fs::create_directories(directory / "calibrated", error);
+  if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
+  if (!force && fs::exists(directory / "result.json"))
+    throw InputError((directory / "result.json").string() +
+                     ": exists; use --force to overwrite an earlier result");
+  const nlohmann::json json = fit_result_json(problem, result);
+
+  // profiles.csv: every marker with the model at the best point.
+  std::string csv = "case,z,x_measured,y_measured,x_model,y_model,sigma_x,sigma_y\n";
+  char line[512];
+  for (std::size_t k = 0; k < problem.cases().size(); ++k) {
+    const FitCase& fc = problem.cases()[k];
+    const ForwardEvaluation model = problem.case_model(static_cast<int>(k), result.best.values);
+    for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
+      const TankMarker& m = fc.run.markers[i];
+      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    fc.name.c_str(), m.z, m.x, m.y, model.x(i), model.y(i),
+                    problem.sigma_given() ? fc.sigma_x(i) : NAN, problem.sigma_given() ? fc.sigma_y(i) : NAN);
+      csv += line;
+    }
+  }
+
+  // Calibrated cases with provenance.
+  for (std::size_t k = 0; k < problem.cases().size(); ++k) {
+    const FitCase& fc = problem.cases()[k];
+    const Case calibrated = fc.model->case_at(problem.case_values(static_cast<int>(k), result.best.values));
+    std::ostringstream head;
+    head << "# Calibrated by ancfit " << kVersion << " on " << now_utc() << "\n"
+         << "# fit file: " << problem.spec().source.string() << "\n"
+         << "# case file: " << problem.spec().cases[k].file.string() << "\n"
+         << "# data file: " << problem.spec().cases[k].data.string() << " ("
+         << file_hash(problem.spec().cases[k].data) << ")\n"
+         << "# objective: " << format(result.best.objective) << " (this case "
+         << format(result.case_objective[k]) << "), sigma " << json["sigma_convention"].get<std::string>()
+         << ", converged " << (json["converged"].get<bool>() ? "yes" : "no") << "\n";
+    for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
+      const int j = fc.parameter_index[local];
+      head << "# fitted " << problem.parameters()[j].name << " = " << format(result.best.values[j])
+           << " +- " << format(result.uncertainty.std_error(j)) << " (standard error)\n";
+    }
+    write_file_atomically(directory / "calibrated" / (fc.name + ".toml"), head.str() + case_to_toml(calibrated));
+  }
+
+  // report.md for a person.
+  std::ostringstream md;
+  md << "# Fit `" << problem.spec().name << "`\n\n"
+     << "- fit file: `" << problem.spec().source.string() << "`\n"
+     << "- " << (json["converged"].get<bool>() ? "converged" : "**not converged**") << " ("
+     << result.best.message << "); " << result.starts.size() << " start(s), "
+     << result.distinct_optima.size() << " distinct optimum/optima; " << result.failed_evaluations
+     << " rejected forward solves; " << format(result.wall_time_s) << " s\n"
+     << "- objective (sum of squared weighted residuals) " << format(result.best.objective) << " over "
+     << result.uncertainty.n << " data, " << result.uncertainty.dof << " degrees of freedom; sigma "
+     << (problem.sigma_given() ? "given by the data files (weights 1/sigma)"
+                               : "not given: equal weights, variance estimated as SSR/(n - p)")
+     << "\n\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable |\n|---|---|---|---|---|\n";
+  for (int i = 0; i < problem.num_parameters(); ++i) {
+    const auto& u = result.uncertainty;
+    md << "| " << problem.parameters()[i].label << " | " << format(result.best.values[i]) << " | "
+       << (std::isfinite(u.std_error(i)) ? format(u.std_error(i)) : "not determined") << " | "
+       << (std::isfinite(u.ci95[i][0]) ? "[" + format(u.ci95[i][0]) + ", " + format(u.ci95[i][1]) + "]" : "unbounded")
+       << " | " << (u.identifiable[i] ? "yes" : "**no**") << " |\n";
+  }
+  md << "\n## Identifiability\n\n";
+  for (const auto& s : result.uncertainty.statements) md << "- " << s << "\n";
+  md << "\n## Objective by case\n\n| case | total | x | y |\n|---|---|---|---|\n";
+  for (std::size_t k = 0; k < problem.cases().size(); ++k)
+    md << "| " << problem.cases()[k].name << " | " << format(result.case_objective[k]) << " | "
+       << format(result.case_objective_x[k]) << " | " << format(result.case_objective_y[k]) << " |\n";
+  md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";
+
+  write_file_atomically(directory / "profiles.csv", csv);
+  write_file_atomically(directory / "report.md", md.str());
+  write_file_atomically(directory / "result.json", json.dump(2) + "\n");
+
+  if (plots) {
+    const fs::path script = fs::path(ANCFIT_TOOLS_DIR) / "plot_fit.py";
+    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string command = python + " '" + script.string() + "' '" + directory.string() + "' > '" +
+                                (directory / "plots.log").string() + "' 2>&1";
+    if (std::system(command.c_str()) != 0)
+      std::fprintf(stderr, "ancfit: warning: plotting failed (see %s); the results are written\n",
+                   (directory / "plots.log").string().c_str());
+  }
+}
+
+}  // namespace ancfit

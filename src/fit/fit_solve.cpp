@@ -1,0 +1,319 @@
+// The optimizers: Ceres (trust region on the residual vector, exact
+// Jacobian) and NLopt (on the objective, exact gradient for LD_*), seeded
+// multi-start, and the uncertainty analysis at the optimum.
+#include <ceres/ceres.h>
+#include <nlopt.hpp>
+
+#include <boost/random/sobol.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+
+#include "ancfit/errors.hpp"
+#include "ancfit/fit.hpp"
+
+namespace ancfit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Log {
+  bool quiet;
+  Clock::time_point start = Clock::now();
+  std::mutex mutex;
+  std::atomic<int> failures{0};
+  void failure(const std::string& what) {
+    ++failures;
+    if (quiet) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    std::fprintf(stderr, "  rejected step: %s\n", what.c_str());
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+};
+
+// One tank run as a Ceres residual block over its own parameters (1-D
+// blocks in the optimizer's transformed coordinates).
+class CaseCost final : public ceres::CostFunction {
+ public:
+  CaseCost(const FitProblem& problem, int k, Log& log) : problem_(problem), k_(k), log_(log) {
+    const FitCase& fc = problem.cases()[k];
+    set_num_residuals(2 * static_cast<int>(fc.run.markers.size()));
+    for (std::size_t i = 0; i < fc.parameter_index.size(); ++i) mutable_parameter_block_sizes()->push_back(1);
+  }
+
+  bool Evaluate(double const* const* internal, double* residuals, double** jacobians) const override {
+    const FitCase& fc = problem_.cases()[k_];
+    std::vector<double> p(problem_.num_parameters(), 0.0);
+    for (std::size_t i = 0; i < fc.parameter_index.size(); ++i) {
+      const int j = fc.parameter_index[i];
+      p[j] = problem_.from_internal(j, internal[i][0]);
+    }
+    Eigen::VectorXd r;
+    Eigen::MatrixXd jacobian;
+    try {
+      problem_.case_residuals(k_, p, r, jacobians ? &jacobian : nullptr);
+    } catch (const std::exception& error) {
+      log_.failure("case '" + fc.name + "': " + error.what());
+      return false;  // Ceres shrinks the trust region and tries again
+    }
+    Eigen::Map<Eigen::VectorXd>(residuals, r.size()) = r;
+    if (jacobians) {
+      for (std::size_t i = 0; i < fc.parameter_index.size(); ++i) {
+        if (!jacobians[i]) continue;
+        const int j = fc.parameter_index[i];
+        const double chain = problem_.internal_derivative(j, internal[i][0]);
+        for (Eigen::Index row = 0; row < r.size(); ++row) jacobians[i][row] = jacobian(row, j) * chain;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const FitProblem& problem_;
+  int k_;
+  Log& log_;
+};
+
+class Progress final : public ceres::IterationCallback {
+ public:
+  Progress(Log& log, const std::atomic<bool>* interrupt) : log_(log), interrupt_(interrupt) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (!log_.quiet)
+      std::fprintf(stderr, "  iteration %3d  objective %.6e  |step| %.2e  elapsed %.1f s\n",
+                   s.iteration, 2.0 * s.cost, s.step_norm, log_.elapsed());
+    if (interrupt_ && interrupt_->load()) return ceres::SOLVER_ABORT;
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  Log& log_;
+  const std::atomic<bool>* interrupt_;
+};
+
+FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& start, Log& log,
+                       const FitOptions& options) {
+  const FitSolverSpec& s = problem.spec().solver;
+  const int p = problem.num_parameters();
+  std::vector<double> internal(p);
+  for (int j = 0; j < p; ++j) internal[j] = problem.to_internal(j, start[j]);
+  ceres::Problem::Options problem_options;
+  ceres::Problem ceres_problem(problem_options);
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    std::vector<double*> blocks;
+    for (int j : problem.cases()[k].parameter_index) blocks.push_back(&internal[j]);
+    ceres::LossFunction* loss = nullptr;
+    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
+    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
+    ceres_problem.AddResidualBlock(new CaseCost(problem, k, log), loss, blocks);
+  }
+  for (int j = 0; j < p; ++j) {
+    if (!ceres_problem.HasParameterBlock(&internal[j])) continue;
+    ceres_problem.SetParameterLowerBound(&internal[j], 0, problem.to_internal(j, problem.parameters()[j].lower));
+    ceres_problem.SetParameterUpperBound(&internal[j], 0, problem.to_internal(j, problem.parameters()[j].upper));
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.trust_region_strategy_type =
+      s.algorithm == "dogleg" ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = s.max_iterations;
+  solver_options.function_tolerance = 1e-12;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.parameter_tolerance = 1e-10;
+  solver_options.num_threads = s.threads;
+  solver_options.logging_type = ceres::SILENT;
+  Progress progress(log, options.interrupt);
+  solver_options.callbacks.push_back(&progress);
+  solver_options.update_state_every_iteration = true;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &ceres_problem, &summary);
+  FitOptimum out;
+  out.values.resize(p);
+  for (int j = 0; j < p; ++j) out.values[j] = problem.from_internal(j, internal[j]);
+  out.objective = 2.0 * summary.final_cost;
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.message = summary.message;
+  return out;
+}
+
+struct NloptData {
+  const FitProblem* problem;
+  Log* log;
+  const FitOptions* options;
+  int evaluations = 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_values;
+  nlopt::opt* opt = nullptr;
+};
+
+double nlopt_objective(unsigned n, const double* internal, double* gradient, void* raw) {
+  auto& d = *static_cast<NloptData*>(raw);
+  const FitProblem& problem = *d.problem;
+  std::vector<double> p(n);
+  for (unsigned j = 0; j < n; ++j) p[j] = problem.from_internal(static_cast<int>(j), internal[j]);
+  ++d.evaluations;
+  if (d.options->interrupt && d.options->interrupt->load() && d.opt) d.opt->force_stop();
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jacobian;
+  try {
+    problem.residuals(p, r, gradient ? &jacobian : nullptr);
+  } catch (const std::exception& error) {
+    d.log->failure(error.what());
+    if (gradient) std::fill(gradient, gradient + n, 0.0);
+    return 1e300;  // a failed solve is a very bad point, not a crash
+  }
+  const double objective = r.squaredNorm();
+  if (gradient) {
+    const Eigen::VectorXd g = 2.0 * jacobian.transpose() * r;
+    for (unsigned j = 0; j < n; ++j)
+      gradient[j] = g(j) * problem.internal_derivative(static_cast<int>(j), internal[j]);
+  }
+  if (objective < d.best) d.best = objective, d.best_values = p;
+  if (!d.log->quiet && d.evaluations % 10 == 0)
+    std::fprintf(stderr, "  evaluation %4d  objective %.6e (best %.6e)  elapsed %.1f s\n",
+                 d.evaluations, objective, d.best, d.log->elapsed());
+  return objective;
+}
+
+FitOptimum solve_nlopt(const FitProblem& problem, const std::vector<double>& start, Log& log,
+                       const FitOptions& options) {
+  const FitSolverSpec& s = problem.spec().solver;
+  const unsigned n = static_cast<unsigned>(problem.num_parameters());
+  nlopt::opt opt(s.algorithm.c_str(), n);
+  std::vector<double> lower(n), upper(n), x(n);
+  for (unsigned j = 0; j < n; ++j) {
+    lower[j] = problem.to_internal(static_cast<int>(j), problem.parameters()[j].lower);
+    upper[j] = problem.to_internal(static_cast<int>(j), problem.parameters()[j].upper);
+    x[j] = problem.to_internal(static_cast<int>(j), start[j]);
+  }
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  NloptData data{&problem, &log, &options};
+  data.opt = &opt;
+  opt.set_min_objective(nlopt_objective, &data);
+  opt.set_xtol_rel(1e-10);
+  opt.set_ftol_rel(1e-14);
+  opt.set_maxeval(10 * s.max_iterations);
+  if (s.algorithm == "G_MLSL_LDS") {
+    nlopt::opt local(s.local_algorithm.c_str(), n);
+    local.set_xtol_rel(1e-8);
+    local.set_ftol_rel(1e-12);
+    opt.set_local_optimizer(local);
+  }
+  FitOptimum out;
+  double value = 0.0;
+  try {
+    const nlopt::result result = opt.optimize(x, value);
+    out.converged = result > 0;
+    out.message = std::string("nlopt: ") + nlopt_result_to_string(static_cast<nlopt_result>(result));
+  } catch (const std::exception& error) {
+    out.message = std::string("nlopt stopped: ") + error.what();
+  }
+  out.values = data.best_values.empty() ? start : data.best_values;
+  out.objective = data.best;
+  out.iterations = data.evaluations;
+  return out;
+}
+
+// Seeded quasi-random starts inside the bounds (Sobol' points in the
+// optimizer's coordinates); the first start is the fit file's initial values.
+std::vector<std::vector<double>> starts(const FitProblem& problem) {
+  const int p = problem.num_parameters();
+  std::vector<std::vector<double>> out;
+  std::vector<double> initial;
+  for (const auto& fp : problem.parameters()) initial.push_back(fp.initial);
+  out.push_back(initial);
+  const int extra = problem.spec().solver.multistart;
+  if (extra == 0) return out;
+  boost::random::sobol engine(p);
+  engine.discard(static_cast<std::uintmax_t>(problem.spec().solver.seed) * p);
+  const double scale = 1.0 / (static_cast<double>(engine.max()) + 1.0);
+  for (int i = 0; i < extra; ++i) {
+    std::vector<double> point(p);
+    for (int j = 0; j < p; ++j) {
+      const double u = (static_cast<double>(engine()) + 0.5) * scale;
+      const double lo = problem.to_internal(j, problem.parameters()[j].lower);
+      const double hi = problem.to_internal(j, problem.parameters()[j].upper);
+      point[j] = problem.from_internal(j, lo + u * (hi - lo));
+    }
+    out.push_back(point);
+  }
+  return out;
+}
+
+bool same_optimum(const FitProblem& problem, const FitOptimum& a, const FitOptimum& b) {
+  for (int j = 0; j < problem.num_parameters(); ++j) {
+    const double lo = problem.to_internal(j, problem.parameters()[j].lower);
+    const double hi = problem.to_internal(j, problem.parameters()[j].upper);
+    const double d = std::abs(problem.to_internal(j, a.values[j]) - problem.to_internal(j, b.values[j]));
+    if (d > 1e-3 * (hi - lo)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void analyse_at(const FitProblem& problem, const std::vector<double>& values, FitResult& result) {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jacobian;
+  problem.residuals(values, r, &jacobian);
+  result.residual = r;
+  result.case_objective.clear();
+  result.case_objective_x.clear();
+  result.case_objective_y.clear();
+  Eigen::Index row = 0;
+  for (const FitCase& fc : problem.cases()) {
+    double x = 0.0, y = 0.0;
+    for (std::size_t i = 0; i < fc.run.markers.size(); ++i, row += 2)
+      x += r(row) * r(row), y += r(row + 1) * r(row + 1);
+    result.case_objective.push_back(x + y);
+    result.case_objective_x.push_back(x);
+    result.case_objective_y.push_back(y);
+  }
+  UncertaintyInput in;
+  in.jacobian = jacobian;
+  in.residual = r;
+  in.estimate = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
+  for (const auto& fp : problem.parameters()) in.names.push_back(fp.label);
+  in.sigma_given = problem.sigma_given();
+  result.uncertainty = analyse_uncertainty(in);
+}
+
+FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
+  Log log{options.quiet};
+  FitResult result;
+  const auto start_points = starts(problem);
+  for (std::size_t i = 0; i < start_points.size(); ++i) {
+    if (!options.quiet && start_points.size() > 1)
+      std::fprintf(stderr, "start %zu of %zu\n", i + 1, start_points.size());
+    FitOptimum optimum = problem.spec().solver.backend == "ceres"
+                             ? solve_ceres(problem, start_points[i], log, options)
+                             : solve_nlopt(problem, start_points[i], log, options);
+    result.starts.push_back(optimum);
+    if (i == 0 || optimum.objective < result.best.objective) result.best = optimum;
+    if (options.interrupt && options.interrupt->load()) {
+      result.interrupted = true;
+      break;
+    }
+  }
+  for (const FitOptimum& o : result.starts) {
+    bool known = false;
+    for (FitOptimum& d : result.distinct_optima)
+      if (same_optimum(problem, o, d)) {
+        known = true;
+        if (o.objective < d.objective) d = o;
+      }
+    if (!known) result.distinct_optima.push_back(o);
+  }
+  std::sort(result.distinct_optima.begin(), result.distinct_optima.end(),
+            [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
+  analyse_at(problem, result.best.values, result);
+  result.best.objective = result.residual.squaredNorm();
+  result.failed_evaluations = log.failures.load();
+  result.wall_time_s = log.elapsed();
+  return result;
+}
+
+}  // namespace ancfit

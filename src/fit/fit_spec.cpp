@@ -1,0 +1,215 @@
+#include "ancfit/fit_spec.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "ancfit/errors.hpp"
+#include "ancfit/parameters.hpp"
+
+namespace ancfit {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Reader {
+ public:
+  explicit Reader(fs::path file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& key,
+                         const std::string& what) const {
+    std::ostringstream m;
+    m << file_.string();
+    if (node && node->source().begin) m << ":" << node->source().begin.line;
+    m << ": " << key << ": " << what;
+    throw InputError(m.str());
+  }
+
+  void only(const toml::table& table, const std::set<std::string>& allowed,
+            const std::string& prefix) const {
+    for (const auto& [key, node] : table) {
+      const std::string name(key.str());
+      if (!allowed.count(name)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(&node, prefix + name, "unknown key (expected one of " + list + ")");
+      }
+    }
+  }
+
+  double number(const toml::table& t, const std::string& key, const std::string& path,
+                std::optional<double> fallback = {}) const {
+    const toml::node* node = t.get(key);
+    if (!node) {
+      if (fallback) return *fallback;
+      fail(&t, path, "missing (expected a number)");
+    }
+    if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
+      if (!std::isfinite(*v)) fail(node, path, "expected a finite number");
+      return *v;
+    }
+    fail(node, path, "expected a number");
+  }
+
+  std::string text(const toml::table& t, const std::string& key, const std::string& path,
+                   std::optional<std::string> fallback = {}) const {
+    const toml::node* node = t.get(key);
+    if (!node) {
+      if (fallback) return *fallback;
+      fail(&t, path, "missing (expected a string)");
+    }
+    if (auto v = node->value<std::string>(); v && node->is_string()) return *v;
+    fail(node, path, "expected a string");
+  }
+
+  std::string choice(const toml::table& t, const std::string& key, const std::string& path,
+                     const std::string& fallback, const std::set<std::string>& choices) const {
+    const std::string value = text(t, key, path, fallback);
+    if (!choices.count(value)) {
+      std::string list;
+      for (const auto& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+      fail(t.get(key), path, "expected one of " + list + ", got \"" + value + "\"");
+    }
+    return value;
+  }
+
+  int integer(const toml::table& t, const std::string& key, const std::string& path, int fallback,
+              int minimum) const {
+    const toml::node* node = t.get(key);
+    if (!node) return fallback;
+    if (!node->is_integer()) fail(node, path, "expected an integer");
+    const int64_t v = *node->value<int64_t>();
+    if (v < minimum) fail(node, path, "expected an integer >= " + std::to_string(minimum));
+    return static_cast<int>(v);
+  }
+
+  fs::path existing_file(const toml::table& t, const std::string& key, const std::string& path) const {
+    const fs::path relative = text(t, key, path);
+    const fs::path resolved = (file_.parent_path() / relative).lexically_normal();
+    std::error_code error;
+    if (!fs::is_regular_file(resolved, error))
+      fail(t.get(key), path, "no such file: " + resolved.string());
+    return fs::absolute(resolved);
+  }
+
+  const fs::path& file() const { return file_; }
+
+ private:
+  fs::path file_;
+};
+
+}  // namespace
+
+FitSpec read_fit_spec(const fs::path& path) {
+  Reader r(path);
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& error) {
+    std::ostringstream m;
+    m << path.string() << ":" << error.source().begin.line << ":" << error.source().begin.column
+      << ": " << error.description();
+    throw InputError(m.str());
+  } catch (const std::exception&) {
+    throw InputError(path.string() + ": cannot open");
+  }
+  r.only(root, {"name", "case", "parameter", "solver"}, "");
+  FitSpec spec;
+  spec.source = fs::absolute(path);
+  spec.name = r.text(root, "name", "name", path.stem().string());
+
+  const toml::array* cases = root["case"].as_array();
+  if (!cases || cases->empty()) r.fail(&root, "case", "expected at least one [[case]]");
+  for (std::size_t i = 0; i < cases->size(); ++i) {
+    const std::string prefix = "case." + std::to_string(i) + ".";
+    const toml::table* t = (*cases)[i].as_table();
+    if (!t) r.fail(&(*cases)[i], "case." + std::to_string(i), "expected a table");
+    r.only(*t, {"file", "data", "weight", "set"}, prefix);
+    FitCaseSpec c;
+    c.file = r.existing_file(*t, "file", prefix + "file");
+    c.data = r.existing_file(*t, "data", prefix + "data");
+    c.weight = r.number(*t, "weight", prefix + "weight", 1.0);
+    if (!(c.weight > 0.0)) r.fail(t->get("weight"), prefix + "weight", "expected a number > 0");
+    if (const toml::node* set = t->get("set")) {
+      const toml::array* list = set->as_array();
+      if (!list) r.fail(set, prefix + "set", "expected an array of \"key=value\" strings");
+      for (const auto& item : *list) {
+        if (!item.is_string()) r.fail(&item, prefix + "set", "expected \"key=value\" strings");
+        c.overrides.push_back(*item.value<std::string>());
+      }
+    }
+    spec.cases.push_back(std::move(c));
+  }
+
+  const toml::array* parameters = root["parameter"].as_array();
+  if (!parameters || parameters->empty())
+    r.fail(&root, "parameter", "expected at least one [[parameter]]");
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < parameters->size(); ++i) {
+    const std::string prefix = "parameter." + std::to_string(i) + ".";
+    const toml::table* t = (*parameters)[i].as_table();
+    if (!t) r.fail(&(*parameters)[i], "parameter." + std::to_string(i), "expected a table");
+    r.only(*t, {"name", "initial", "lower", "upper", "scope", "transform"}, prefix);
+    FitParameterSpec p;
+    p.name = r.text(*t, "name", prefix + "name");
+    if (!is_parameter(p.name)) {
+      std::string known;
+      for (const auto& k : parameter_paths()) known += (known.empty() ? "" : ", ") + k;
+      r.fail(t->get("name"), prefix + "name",
+             "\"" + p.name + "\" is not a numeric case key (expected one of " + known + ")");
+    }
+    if (!seen.insert(p.name).second) r.fail(t->get("name"), prefix + "name", "\"" + p.name + "\" given twice");
+    p.initial = r.number(*t, "initial", prefix + "initial");
+    p.lower = r.number(*t, "lower", prefix + "lower");
+    p.upper = r.number(*t, "upper", prefix + "upper");
+    if (!(p.lower < p.upper))
+      r.fail(t->get("upper"), prefix + "upper", "expected upper > lower");
+    if (!(p.initial >= p.lower && p.initial <= p.upper))
+      r.fail(t->get("initial"), prefix + "initial", "expected lower <= initial <= upper");
+    p.scope = r.choice(*t, "scope", prefix + "scope", "shared", {"shared", "per-case"}) == "shared"
+                  ? ParameterScope::Shared
+                  : ParameterScope::PerCase;
+    p.transform = r.choice(*t, "transform", prefix + "transform", "none", {"none", "log"}) == "log"
+                      ? ParameterTransform::Log
+                      : ParameterTransform::None;
+    if (p.transform == ParameterTransform::Log && !(p.lower > 0.0))
+      r.fail(t->get("lower"), prefix + "lower", "expected lower > 0 with transform = \"log\"");
+    spec.parameters.push_back(p);
+  }
+
+  if (const toml::node* node = root.get("solver")) {
+    const toml::table* t = node->as_table();
+    if (!t) r.fail(node, "solver", "expected a table");
+    r.only(*t, {"backend", "algorithm", "local_algorithm", "jacobian", "multistart", "seed", "loss",
+                "loss_scale", "max_iterations", "threads", "match"},
+           "solver.");
+    FitSolverSpec& s = spec.solver;
+    s.backend = r.choice(*t, "backend", "solver.backend", "ceres", {"ceres", "nlopt"});
+    const std::set<std::string> nlopt_algorithms = {
+        "LN_BOBYQA", "LN_SBPLX",   "LN_NELDERMEAD", "LN_COBYLA", "GN_DIRECT_L",
+        "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS",    "LD_LBFGS",  "LD_SLSQP"};
+    s.algorithm = s.backend == "ceres"
+                      ? r.choice(*t, "algorithm", "solver.algorithm", "levenberg-marquardt",
+                                 {"levenberg-marquardt", "dogleg"})
+                      : r.choice(*t, "algorithm", "solver.algorithm", "LN_BOBYQA", nlopt_algorithms);
+    s.local_algorithm = r.choice(*t, "local_algorithm", "solver.local_algorithm", "LN_BOBYQA",
+                                 {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA", "LD_LBFGS",
+                                  "LD_SLSQP"});
+    s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"});
+    s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0);
+    s.seed = static_cast<unsigned>(r.integer(*t, "seed", "solver.seed", 1, 0));
+    s.loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
+    s.loss_scale = r.number(*t, "loss_scale", "solver.loss_scale", 0.0);
+    if (s.loss_scale < 0.0) r.fail(t->get("loss_scale"), "solver.loss_scale", "expected a number >= 0");
+    s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1);
+    s.threads = r.integer(*t, "threads", "solver.threads", 2, 1);
+    s.match = r.choice(*t, "match", "solver.match", "depth", {"depth", "arc-length"}) == "depth"
+                  ? MatchBy::Depth
+                  : MatchBy::ArcLength;
+  }
+  return spec;
+}
+
+}  // namespace ancfit

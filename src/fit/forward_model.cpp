@@ -1,0 +1,187 @@
+#include "ancfit/forward_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "ancfit/assembly.hpp"
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "ancfit/model.hpp"
+#include "ancfit/parameters.hpp"
+#include "ancfit/steady_solver.hpp"
+
+namespace ancfit {
+namespace {
+
+Eigen::Vector3d position(const Eigen::VectorXd& e, int element, double xi, double h) {
+  return centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)), xi, h);
+}
+
+SteadyOptions options_from(const Case& c) {
+  SteadyOptions o;
+  o.max_iterations = c.solver.max_iterations;
+  o.tolerance = c.solver.tolerance;
+  o.max_load_steps = c.solver.max_load_steps;
+  return o;
+}
+
+// Full residual at fixed free coordinates `e` for the case c (prescribed
+// coordinates replaced by c's own).
+Eigen::VectorXd residual_at(const Case& c, const Eigen::VectorXd& e, Eigen::VectorXd* prescribed) {
+  const Model model(c);
+  Eigen::VectorXd state = model.state_at_phase(0.0);
+  for (int full : model.constraints().free_to_full()) state(full) = e(full);
+  if (prescribed) *prescribed = state;
+  Assembler assembler(model);
+  Eigen::VectorXd residual;
+  assembler.steady(state, 1.0, residual, nullptr);
+  return residual;
+}
+
+}  // namespace
+
+DepthPoint locate_depth(const Eigen::VectorXd& e, int elements, double h, double z) {
+  // The first element whose end nodes bracket z, then Newton/bisection in xi.
+  for (int element = 0; element < elements; ++element) {
+    const double z0 = position(e, element, 0.0, h).z(), z1 = position(e, element, 1.0, h).z();
+    if ((z0 - z) * (z1 - z) > 0.0) continue;
+    double lo = 0.0, hi = 1.0, xi = (z - z0) / (z1 - z0 == 0.0 ? 1.0 : z1 - z0);
+    xi = std::clamp(xi, 0.0, 1.0);
+    const bool increasing = z1 >= z0;
+    for (int iteration = 0; iteration < 60; ++iteration) {
+      const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
+      const double f = centreline_position(ee, xi, h).z() - z;
+      if (std::abs(f) < 1e-14) break;
+      if ((f > 0.0) == increasing) hi = xi; else lo = xi;
+      const double slope = centreline_tangent(ee, xi, h).z() * h;
+      double next = slope != 0.0 ? xi - f / slope : 0.5 * (lo + hi);
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      xi = next;
+    }
+    const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
+    return {element, xi, (element + xi) * h, centreline_position(ee, xi, h),
+            centreline_tangent(ee, xi, h)};
+  }
+  std::ostringstream message;
+  message << "the deformed pipe does not reach the marker depth z = " << z << " m";
+  throw SolverError(message.str());
+}
+
+ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters,
+                           std::vector<MarkerLocation> markers)
+    : base_(std::move(base)), parameters_(std::move(parameters)), markers_(std::move(markers)) {
+  for (const auto& p : parameters_) get_parameter(base_, p);  // names checked once
+}
+
+Case ForwardModel::case_at(const std::vector<double>& values) const {
+  Case c = base_;
+  for (std::size_t i = 0; i < parameters_.size(); ++i) set_parameter(c, parameters_[i], values[i]);
+  return c;
+}
+
+ForwardEvaluation ForwardModel::evaluate(const std::vector<double>& values, bool derivatives,
+                                         DerivativeMethod method) const {
+  const Case c = case_at(values);
+  validate(c, c.source.string());
+  if (!derivatives || method == DerivativeMethod::Exact) return solve(c, derivatives, values);
+  // Central differences of whole solves (the oracle for the exact Jacobian).
+  ForwardEvaluation result = solve(c, false, values);
+  const Eigen::Index m = static_cast<Eigen::Index>(markers_.size());
+  result.dx_dp.resize(m, parameters_.size());
+  result.dy_dp.resize(m, parameters_.size());
+  for (std::size_t j = 0; j < parameters_.size(); ++j) {
+    const double h = 1e-5 * std::max(std::abs(values[j]), 1e-3);
+    std::vector<double> plus = values, minus = values;
+    plus[j] += h;
+    minus[j] -= h;
+    const ForwardEvaluation up = solve(case_at(plus), false, plus);
+    const ForwardEvaluation down = solve(case_at(minus), false, minus);
+    result.dx_dp.col(j) = (up.x - down.x) / (2.0 * h);
+    result.dy_dp.col(j) = (up.y - down.y) / (2.0 * h);
+  }
+  return result;
+}
+
+ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
+                                      const std::vector<double>& values) const {
+  const Model model(c);
+  SteadySolver solver(model, options_from(c));
+  Eigen::VectorXd start;
+  {
+    std::lock_guard<std::mutex> lock(warm_start_mutex_);
+    start = warm_start_;
+  }
+  const SteadySolution solution =
+      start.size() == model.mesh().num_coordinates() ? solver.solve(&start) : solver.solve();
+  {
+    std::lock_guard<std::mutex> lock(warm_start_mutex_);
+    warm_start_ = solution.coordinates;
+  }
+  ForwardEvaluation out;
+  out.coordinates = solution.coordinates;
+  out.newton_iterations = solution.iterations;
+  const Eigen::VectorXd& e = solution.coordinates;
+  const int elements = model.mesh().num_elements();
+  const double h = model.mesh().element_length();
+  const Eigen::Index m = static_cast<Eigen::Index>(markers_.size());
+  out.x.resize(m);
+  out.y.resize(m);
+  std::vector<DepthPoint> points;
+  points.reserve(markers_.size());
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const MarkerLocation& marker = markers_[i];
+    DepthPoint point;
+    if (marker.s) {
+      const auto [element, xi] = model.mesh().locate(*marker.s);
+      const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
+      point = {element, xi, *marker.s, centreline_position(ee, xi, h), centreline_tangent(ee, xi, h)};
+    } else {
+      point = locate_depth(e, elements, h, marker.z);
+    }
+    out.x(i) = point.position.x();
+    out.y(i) = point.position.y();
+    points.push_back(point);
+  }
+  if (!derivatives) return out;
+
+  // Implicit differentiation: de_free/dp = -J^-1 (dR/dp at fixed e_free).
+  const Constraints& constraints = model.constraints();
+  const auto& free_to_full = constraints.free_to_full();
+  const int p = static_cast<int>(parameters_.size());
+  Eigen::MatrixXd rhs(free_to_full.size(), p);
+  Eigen::MatrixXd prescribed_rate = Eigen::MatrixXd::Zero(e.size(), p);
+  for (int j = 0; j < p; ++j) {
+    const double step = 1e-6 * std::max(std::abs(values[j]), 1e-3);
+    std::vector<double> plus = values, minus = values;
+    plus[j] += step;
+    minus[j] -= step;
+    Eigen::VectorXd state_plus, state_minus;
+    const Eigen::VectorXd r_plus = residual_at(case_at(plus), e, &state_plus);
+    const Eigen::VectorXd r_minus = residual_at(case_at(minus), e, &state_minus);
+    prescribed_rate.col(j) = (state_plus - state_minus) / (2.0 * step);  // zero on free coordinates
+    for (std::size_t i = 0; i < free_to_full.size(); ++i)
+      rhs(i, j) = -(r_plus(free_to_full[i]) - r_minus(free_to_full[i])) / (2.0 * step);
+  }
+  solver.factorization().solve_in_place(rhs);
+  Eigen::MatrixXd de_dp = prescribed_rate;
+  for (std::size_t i = 0; i < free_to_full.size(); ++i) de_dp.row(free_to_full[i]) = rhs.row(i);
+
+  out.dx_dp.resize(m, p);
+  out.dy_dp.resize(m, p);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const DepthPoint& point = points[i];
+    const ShapeValues n = shape_values(point.xi, 0.0, 0.0, h);
+    const Eigen::Index offset = Mesh::element_offset(point.element);
+    for (int j = 0; j < p; ++j) {
+      Eigen::Vector3d dr = Eigen::Vector3d::Zero();
+      for (int k = 0; k < kElementBlocks; ++k) dr += n(k) * de_dp.block<3, 1>(offset + 3 * k, j);
+      if (!markers_[i].s) dr -= point.tangent * (dr.z() / point.tangent.z());  // at fixed depth
+      out.dx_dp(i, j) = dr.x();
+      out.dy_dp(i, j) = dr.y();
+    }
+  }
+  return out;
+}
+
+}  // namespace ancfit

@@ -1,0 +1,224 @@
+// Covariance, standard errors and t intervals from the SVD of the scaled
+// weighted Jacobian, with an explicit rank decision (calibration.md §4).
+// The conventions are documented in include/ancfit/uncertainty.hpp.
+#include "ancfit/uncertainty.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
+
+namespace ancfit {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("analyse_uncertainty: " + what);
+}
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v(i)));
+  return a;
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(number(m(i, j)));
+    a.push_back(std::move(row));
+  }
+  return a;
+}
+
+}  // namespace
+
+double student_t_quantile(double probability, double dof) {
+  if (!(probability > 0.0 && probability < 1.0))
+    throw std::invalid_argument("student_t_quantile: probability must be in (0, 1)");
+  if (!(dof > 0.0) || std::isinf(dof))
+    return boost::math::quantile(boost::math::normal_distribution<double>(0.0, 1.0), probability);
+  return boost::math::quantile(boost::math::students_t_distribution<double>(dof), probability);
+}
+
+UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
+  const Eigen::Index n = in.jacobian.rows();
+  const Eigen::Index p = in.jacobian.cols();
+  require(in.residual.size() == n, "residual has " + std::to_string(in.residual.size()) +
+                                       " entries, the Jacobian " + std::to_string(n) + " rows");
+  require(in.estimate.size() == p, "estimate has " + std::to_string(in.estimate.size()) +
+                                       " entries, the Jacobian " + std::to_string(p) + " columns");
+  require(in.names.empty() || static_cast<Eigen::Index>(in.names.size()) == p,
+          "names has " + std::to_string(in.names.size()) + " entries, expected " + std::to_string(p));
+  require(in.scale.size() == 0 || in.scale.size() == p,
+          "scale has " + std::to_string(in.scale.size()) + " entries, expected 0 or " + std::to_string(p));
+  require(in.jacobian.allFinite(), "the Jacobian has a non-finite entry");
+  require(in.residual.allFinite(), "the residual has a non-finite entry");
+  require(in.estimate.allFinite(), "the estimate has a non-finite entry");
+  require(in.rank_tolerance >= 0.0 && in.rank_tolerance < 1.0, "rank_tolerance must be in [0, 1)");
+  require(in.max_relative_std_error > 0.0, "max_relative_std_error must be > 0");
+  require(in.involvement_tolerance > 0.0 && in.involvement_tolerance < 1.0,
+          "involvement_tolerance must be in (0, 1)");
+  require(in.collinearity_threshold >= 1.0, "collinearity_threshold must be >= 1");
+  for (Eigen::Index j = 0; j < in.scale.size(); ++j)
+    require(std::isfinite(in.scale(j)) && in.scale(j) > 0.0, "scale must be finite and > 0");
+
+  UncertaintyResult r;
+  r.n = static_cast<int>(n);
+  r.p = static_cast<int>(p);
+  r.collinearity_threshold = in.collinearity_threshold;
+  r.rank_tolerance = in.rank_tolerance;
+  r.max_relative_std_error = in.max_relative_std_error;
+  r.scaling = in.scale.size() ? "given" : "abs(estimate), 1 where 0";
+  r.names = in.names;
+  if (r.names.empty())
+    for (Eigen::Index j = 0; j < p; ++j) r.names.push_back("p" + std::to_string(j));
+  r.estimate = in.estimate;
+  r.scale.resize(p);
+  for (Eigen::Index j = 0; j < p; ++j)
+    r.scale(j) = in.scale.size() ? in.scale(j) : (in.estimate(j) != 0.0 ? std::abs(in.estimate(j)) : 1.0);
+
+  r.ssr = in.residual.squaredNorm();
+  r.dof = r.n - r.p;
+  r.sigma_convention = in.sigma_given ? "given" : "estimated";
+  if (in.sigma_given)
+    r.variance_factor = 1.0;
+  else
+    r.variance_factor = r.dof > 0 ? r.ssr / r.dof : kInf;
+  r.t_quantile = (r.dof > 0 || in.sigma_given) ? student_t_quantile(0.975, r.dof) : kInf;
+  const double s2 = r.variance_factor;
+  const bool noise_test = std::isfinite(s2);
+
+  // Scaled Jacobian and its SVD (all p right singular vectors).
+  const Eigen::MatrixXd js = in.jacobian * r.scale.asDiagonal();
+  r.singular_values = Eigen::VectorXd::Zero(p);
+  r.right_singular_vectors = Eigen::MatrixXd::Identity(p, p);
+  if (n > 0 && p > 0) {
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(js, Eigen::ComputeFullV);
+    const Eigen::VectorXd& s = svd.singularValues();
+    r.singular_values.head(s.size()) = s;
+    r.right_singular_vectors = svd.matrixV();
+  }
+  const Eigen::VectorXd& sv = r.singular_values;
+  const Eigen::MatrixXd& w = r.right_singular_vectors;
+  const double s_max = p > 0 ? sv(0) : 0.0;
+
+  r.direction_determined.assign(p, false);
+  r.rank = r.numerical_rank = 0;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    const bool numerical = sv(i) > 0.0 && sv(i) > in.rank_tolerance * s_max;
+    const bool noise = !noise_test || std::sqrt(s2) / sv(i) <= in.max_relative_std_error;
+    r.numerical_rank += numerical;
+    r.direction_determined[i] = numerical && noise;
+    r.rank += r.direction_determined[i];
+  }
+  r.condition_number = (p > 0 && r.numerical_rank == r.p) ? s_max / sv(p - 1) : kInf;
+
+  // Identifiable: negligible component in every dropped direction.
+  r.identifiable.assign(p, true);
+  for (Eigen::Index j = 0; j < p; ++j) {
+    double dropped = 0.0;
+    for (Eigen::Index i = 0; i < p; ++i)
+      if (!r.direction_determined[i]) dropped += w(j, i) * w(j, i);
+    r.identifiable[j] = std::sqrt(dropped) <= in.involvement_tolerance;
+  }
+
+  // Shape of the covariance in scaled coordinates, over determined directions.
+  Eigen::MatrixXd shape = Eigen::MatrixXd::Zero(p, p);
+  for (Eigen::Index i = 0; i < p; ++i)
+    if (r.direction_determined[i]) shape.noalias() += w.col(i) * w.col(i).transpose() / (sv(i) * sv(i));
+  shape = (r.scale.asDiagonal() * shape * r.scale.asDiagonal()).eval();  // parameter units
+
+  r.covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
+  r.correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
+  r.std_error = Eigen::VectorXd::Constant(p, kInf);
+  r.ci95.assign(p, {-kInf, kInf});
+  for (Eigen::Index j = 0; j < p; ++j) {
+    r.correlation(j, j) = 1.0;
+    if (!r.identifiable[j]) {
+      r.covariance(j, j) = kInf;
+      continue;
+    }
+    for (Eigen::Index k = 0; k < p; ++k) {
+      if (!r.identifiable[k]) continue;
+      if (std::isfinite(s2)) r.covariance(j, k) = s2 * shape(j, k);
+      if (k != j)
+        r.correlation(j, k) = std::clamp(shape(j, k) / std::sqrt(shape(j, j) * shape(k, k)), -1.0, 1.0);
+    }
+    if (!std::isfinite(s2)) {
+      r.covariance(j, j) = kInf;
+      continue;
+    }
+    r.std_error(j) = std::sqrt(r.covariance(j, j));
+    const double half = r.t_quantile * r.std_error(j);
+    r.ci95[j] = {in.estimate(j) - half, in.estimate(j) + half};
+  }
+
+  // QR of the scaled Jacobian: the columns of R have the inner products of
+  // the columns of Js, so every subset is analysed on a small matrix.
+  const Eigen::Index m = std::min(n, p);
+  Eigen::MatrixXd r_factor = Eigen::MatrixXd::Zero(m, p);
+  if (m > 0) {
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
+    r_factor = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
+  }
+  detail::analyse_identifiability(in, r_factor, r);
+  return r;
+}
+
+nlohmann::json to_json(const UncertaintyResult& r) {
+  nlohmann::json j;
+  j["n"] = r.n;
+  j["p"] = r.p;
+  j["dof"] = r.dof;
+  j["rank"] = r.rank;
+  j["numerical_rank"] = r.numerical_rank;
+  j["ssr"] = number(r.ssr);
+  j["variance_factor"] = number(r.variance_factor);
+  j["sigma_convention"] = r.sigma_convention;
+  j["t_quantile"] = number(r.t_quantile);
+  j["names"] = r.names;
+  j["estimate"] = vector_json(r.estimate);
+  j["scale"] = vector_json(r.scale);
+  j["std_error"] = vector_json(r.std_error);
+  nlohmann::json ci = nlohmann::json::array();
+  for (const auto& c : r.ci95) ci.push_back({number(c[0]), number(c[1])});
+  j["ci95"] = std::move(ci);
+  j["covariance"] = matrix_json(r.covariance);
+  j["correlation"] = matrix_json(r.correlation);
+  j["singular_values"] = vector_json(r.singular_values);
+  j["condition_number"] = number(r.condition_number);
+  j["identifiable"] = r.identifiable;
+  j["statements"] = r.statements;
+  nlohmann::json subsets = nlohmann::json::array();
+  for (const auto& s : r.subsets) {
+    nlohmann::json names = nlohmann::json::array();
+    for (int k : s.members) names.push_back(r.names.at(k));
+    subsets.push_back({{"members", s.members},
+                       {"member_names", std::move(names)},
+                       {"collinearity_index", number(s.collinearity_index)},
+                       {"identifiable", s.identifiable}});
+  }
+  j["subsets"] = std::move(subsets);
+  j["largest_identifiable_subset"] = r.largest_identifiable_subset;
+  nlohmann::json largest = nlohmann::json::array();
+  for (int k : r.largest_identifiable_subset) largest.push_back(r.names.at(k));
+  j["largest_identifiable_subset_names"] = std::move(largest);
+  j["collinearity_threshold"] = number(r.collinearity_threshold);
+  j["rank_tolerance"] = number(r.rank_tolerance);
+  j["max_relative_std_error"] = number(r.max_relative_std_error);
+  j["scaling"] = r.scaling;
+  return j;
+}
+
+}  // namespace ancfit

@@ -1,0 +1,200 @@
+// Parallel evaluation of a model over the rows of a design, and the small
+// helpers shared by the Morris and Sobol estimators.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <boost/math/distributions/normal.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "ancfit/errors.hpp"
+#include "ancfit/global_sensitivity.hpp"
+
+namespace ancfit {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  long s = std::lround(seconds);
+  char text[32];
+  if (s >= 3600)
+    std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  else
+    std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
+  return text;
+}
+
+// "done/total, failed, elapsed, ETA" on stderr: overwritten in place on a
+// terminal (every 0.25 s), a new line every 10 s otherwise; always a final line.
+class ProgressLine {
+ public:
+  explicit ProgressLine(long total)
+      : total_(total), start_(Clock::now()), last_(start_), tty_(isatty(STDERR_FILENO) != 0) {}
+
+  void update(long done, long failed) {
+    const bool final = done == total_;
+    std::unique_lock lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock() && !final) return;  // someone else is printing
+    if (!lock.owns_lock()) lock.lock();
+    if (done <= printed_) return;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (!final && since < (tty_ ? 0.25 : 10.0)) return;
+    last_ = now;
+    printed_ = done;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : NAN;
+    std::fprintf(stderr, "%ssamples: %ld/%ld (%.1f %%), %ld failed, elapsed %s, ETA %s%s",
+                 tty_ ? "\r" : "", done, total_, 100.0 * double(done) / double(total_), failed,
+                 format_duration(elapsed).c_str(), final ? "0:00" : format_duration(eta).c_str(),
+                 tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  long total_;
+  Clock::time_point start_, last_;
+  bool tty_;
+  long printed_ = 0;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
+                                             const SampleRunOptions& options, int* failed) {
+  return run_samples(f, samples, 0, samples.rows(), options, failed);
+}
+
+std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
+                                             Eigen::Index begin, Eigen::Index end,
+                                             const SampleRunOptions& options, int* failed) {
+  if (begin < 0 || end < begin || end > samples.rows())
+    throw std::invalid_argument("run_samples: row range [" + std::to_string(begin) + ", " +
+                                std::to_string(end) + ") outside the " +
+                                std::to_string(samples.rows()) + " samples");
+  if (!f) throw std::invalid_argument("run_samples: empty model function");
+  const long total = static_cast<long>(end - begin);
+  std::vector<std::vector<double>> results(static_cast<std::size_t>(total));
+  if (failed) *failed = 0;
+  if (total == 0) return results;
+
+  long threads = options.threads > 0 ? options.threads
+                                     : static_cast<long>(std::thread::hardware_concurrency());
+  threads = std::max(1L, std::min(threads, total));
+
+  std::atomic<long> next{0}, done{0}, failures{0};
+  std::mutex failure_mutex;
+  ProgressLine progress(total);
+
+  auto work = [&]() {
+    std::vector<double> parameters(static_cast<std::size_t>(samples.cols()));
+    for (long i = next++; i < total; i = next++) {
+      const Eigen::Index row = begin + i;
+      for (Eigen::Index c = 0; c < samples.cols(); ++c)
+        parameters[static_cast<std::size_t>(c)] = samples(row, c);
+      std::string reason;
+      try {
+        std::vector<double> y = f(parameters);
+        for (double v : y)
+          if (!std::isfinite(v)) {
+            reason = "non-finite output";
+            break;
+          }
+        if (reason.empty()) results[static_cast<std::size_t>(i)] = std::move(y);
+      } catch (const std::exception& e) {
+        reason = e.what();
+        if (reason.empty()) reason = "exception";
+      } catch (...) {
+        reason = "unknown exception";
+      }
+      if (!reason.empty()) {
+        results[static_cast<std::size_t>(i)].clear();
+        ++failures;
+        if (options.on_failure) {
+          std::lock_guard lock(failure_mutex);
+          try {
+            options.on_failure(row, reason);
+          } catch (...) {
+            // A logging callback must not take the pool down.
+          }
+        }
+      }
+      const long finished = ++done;
+      if (options.progress) progress.update(finished, failures.load());
+    }
+  };
+
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads - 1));
+  for (long t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();  // the calling thread is one of the workers
+  for (auto& thread : pool) thread.join();
+
+  if (failed) *failed = static_cast<int>(failures.load());
+  return results;
+}
+
+namespace gsa_detail {
+
+void check_ranges(const std::vector<ParameterRange>& ranges, const char* method) {
+  if (ranges.empty()) throw InputError(std::string(method) + ": no parameters");
+  for (const auto& range : ranges)
+    if (!std::isfinite(range.lower) || !std::isfinite(range.upper) || !(range.lower < range.upper))
+      throw InputError(std::string(method) + ": parameter '" + range.name +
+                       "': expected finite bounds with lower < upper, got [" +
+                       std::to_string(range.lower) + ", " + std::to_string(range.upper) + "]");
+}
+
+std::size_t uniform_index(std::uint64_t draw, std::size_t n) {
+  // Multiply-shift (Lemire); the bias, at most n / 2^32, is immaterial here.
+  return static_cast<std::size_t>((draw * n) >> 32);
+}
+
+double two_sided_z(double confidence) {
+  if (!(confidence > 0.0 && confidence < 1.0))
+    throw InputError("sensitivity: confidence must be in (0, 1), got " + std::to_string(confidence));
+  return boost::math::quantile(boost::math::normal(), 0.5 + 0.5 * confidence);
+}
+
+int usable_runs(const std::vector<std::vector<double>>& outputs, std::vector<char>& usable) {
+  std::size_t n_outputs = 0;
+  for (const auto& y : outputs)
+    if (!y.empty()) {
+      n_outputs = y.size();
+      break;
+    }
+  usable.assign(outputs.size(), 0);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& y = outputs[i];
+    bool ok = n_outputs > 0 && y.size() == n_outputs;
+    for (std::size_t j = 0; ok && j < y.size(); ++j) ok = std::isfinite(y[j]);
+    usable[i] = ok ? 1 : 0;
+  }
+  return static_cast<int>(n_outputs);
+}
+
+double sample_std(const std::vector<double>& values) {
+  const std::size_t n = values.size();
+  if (n < 2) return NAN;
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= double(n);
+  double sum = 0.0;
+  for (double v : values) sum += (v - mean) * (v - mean);
+  return std::sqrt(sum / double(n - 1));
+}
+
+}  // namespace gsa_detail
+
+}  // namespace ancfit
