@@ -340,6 +340,18 @@ TEST_CASE("the standard error of a correlated mean matches the AR(1) exact value
   }
 }
 
+TEST_CASE("a slowly decorrelating series: the window beyond the direct lags", "[data]") {
+  // phi = 0.99: tau_int = 99.5 samples, the window ~500 lags (found by FFT).
+  std::mt19937 random(11);
+  const std::size_t n = 400000;
+  const auto series = ar1_series(random, 0.99, 1.0, n);
+  const ancfit::SeriesMean stats = ancfit::mean_with_error(series);
+  CHECK(stats.window_found);
+  CHECK(stats.window > 100);
+  CHECK(stats.tau_int == Approx(99.5).epsilon(0.25));
+  CHECK(stats.sigma == Approx(ar1_standard_error(0.99, 1.0, n)).epsilon(0.25));
+}
+
 TEST_CASE("the correlated standard error is calibrated over many short series", "[data]") {
   // 200 series of 4000 samples with phi = 0.9: (mean - 0) / sigma should
   // scatter with a standard deviation near 1; with the naive sigma near 4.4.

@@ -253,6 +253,7 @@ TEST_CASE("nearly collinear pair below the noise level is not called determined"
   CHECK_FALSE(r.identifiable[1]);
   CHECK(any_statement(r, "only material.c10 + material.c01 is determined; material.c10 - material.c01 is not"));
   CHECK(any_statement(r, "the data fix it only to ±"));
+  CHECK(any_statement(r, "times the parameter values"));
 
   // The purely numerical decision keeps both, with enormous errors.
   in.max_relative_std_error = kInf;
@@ -438,4 +439,29 @@ TEST_CASE("bad input throws with the field named", "[uncertainty]") {
   in.names.clear();
   in.jacobian(0, 0) = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_WITH(analyse_uncertainty(in), Contains("non-finite"));
+}
+
+TEST_CASE("beyond max_subset_parameters the largest subset is found greedily", "[identifiability]") {
+  const int n = 60, p = 14;
+  Eigen::MatrixXd j(n, p);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < p; ++k) j(i, k) = 100.0 * std::cos((k + 1) * 0.17 * i + k * k);
+  j.col(5) = j.col(4);
+  UncertaintyInput in;
+  in.jacobian = j;
+  in.residual = Eigen::VectorXd::Zero(n);
+  in.estimate = Eigen::VectorXd::Ones(p);
+  const UncertaintyResult r = analyse_uncertainty(in);
+  INFO(all_statements(r));
+  CHECK(r.subsets.empty());
+  const auto& best = r.largest_identifiable_subset;
+  CHECK(best.size() == 13);
+  CHECK(std::count(best.begin(), best.end(), 4) + std::count(best.begin(), best.end(), 5) == 1);
+  CHECK(any_statement(r, "found greedily"));
+  CHECK(any_statement(r, "only p4 + p5 is determined; p4 - p5 is not"));
+  // Enumerated, the same answer.
+  in.max_subset_parameters = 14;
+  const UncertaintyResult full = analyse_uncertainty(in);
+  CHECK(full.subsets.size() == (1u << 14) - 14 - 1);
+  CHECK(full.largest_identifiable_subset.size() == 13);
 }

@@ -71,8 +71,10 @@
 //   directions by the two tests above (Brun pair the index with a
 //   sensitivity measure for the same reason: a parameter with no effect is
 //   orthogonal to everything).  Subsets are enumerated for p <=
-//   max_subset_parameters (default 16, 65519 subsets); beyond that `subsets`
-//   is empty and the largest identifiable subset is found greedily.
+//   max_subset_parameters (default 12: 4083 subsets, about 1 MB of JSON and
+//   milliseconds; 16 would be 65519 subsets and ~15 MB); beyond that
+//   `subsets` is empty and the largest identifiable subset is found greedily
+//   (best pair, then add the parameter that keeps the index smallest).
 //   largest_identifiable_subset: the identifiable subset with the most
 //   members, ties broken by the smaller gamma; if no subset of size >= 2 is,
 //   the single determined parameter with the largest scaled column; empty if
@@ -125,7 +127,7 @@ struct UncertaintyInput {
   double max_relative_std_error = 1.0;  // noise-level test, see above; +inf disables
   double involvement_tolerance = 1e-3;  // component in a dropped direction that makes a parameter unidentifiable
   double collinearity_threshold = 20.0; // Brun gamma above which a subset is not identifiable
-  int max_subset_parameters = 16;       // enumerate all subsets up to this p
+  int max_subset_parameters = 12;       // enumerate all subsets up to this p
   Eigen::VectorXd scale;           // optional p positive column scales; empty -> |estimate| (1 where 0)
 };
 

@@ -91,9 +91,9 @@ int run_average(int argc, char** argv) {
         if (key.rfind("note_", 0) == 0) print_error("note: " + value);
     const std::string samples = run.text("samples").value_or("?");
     const auto most = run.text("samples_max");
-    std::printf("%s: %zu markers averaged over t = %s s (%s%s samples each, tau_int up to %s "
+    std::printf("%s: %zu marker%s averaged over t = %s s (%s%s samples each, tau_int up to %s "
                 "samples) from %s\n",
-                output.string().c_str(), run.markers.size(),
+                output.string().c_str(), run.markers.size(), run.markers.size() == 1 ? "" : "s",
                 run.text("window").value_or("?").c_str(), samples.c_str(),
                 most ? (".." + *most).c_str() : "", run.text("tau_int_max").value_or("?").c_str(),
                 tracks.string().c_str());

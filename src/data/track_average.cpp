@@ -26,8 +26,13 @@
 // up to N/2 satisfies the condition the series is too short for its
 // correlation time and the result says so (window_found = false).  The
 // samples are taken as equally spaced in time (the lag is a sample count);
-// tau_int is reported in samples.
+// tau_int is reported in samples.  C(k) is summed directly for k <= 100 and
+// taken from an FFT (zero-padded, Eigen's kissfft) beyond, so a long series
+// that decorrelates slowly costs O(N log N).
+#include <unsupported/Eigen/FFT>
+
 #include <algorithm>
+#include <complex>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -80,6 +85,25 @@ double precise_mean(std::span<const double> x) {
   return reference + static_cast<double>(sum / static_cast<long double>(x.size()));
 }
 
+// C(k) = (1/N) sum_i d_i d_{i+k} for all k < N, as the inverse transform of
+// |FFT(d)|^2 with d zero-padded to at least 2N (no wrap-around).
+std::vector<double> autocovariance_by_fft(const std::vector<double>& d) {
+  const std::size_t n = d.size();
+  std::size_t padded_size = 1;
+  while (padded_size < 2 * n) padded_size <<= 1;
+  std::vector<double> padded(padded_size, 0.0);
+  std::copy(d.begin(), d.end(), padded.begin());
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, padded);
+  for (auto& value : spectrum) value = std::norm(value);
+  std::vector<double> correlation;
+  fft.inv(correlation, spectrum);  // scaled by 1 / padded_size
+  correlation.resize(n);
+  for (double& value : correlation) value /= static_cast<double>(n);
+  return correlation;
+}
+
 }  // namespace
 
 SeriesMean mean_with_error(std::span<const double> x, double window_factor) {
@@ -91,10 +115,19 @@ SeriesMean mean_with_error(std::span<const double> x, double window_factor) {
 
   std::vector<double> d(n);
   for (std::size_t i = 0; i < n; ++i) d[i] = x[i] - result.mean;
+  // Directly (exact sums) for the first lags, where the window is found for
+  // any series that decorrelates within ~20 samples; beyond, all lags at once
+  // by FFT, so that a slowly decorrelating long series costs O(N log N), not O(N^2).
+  constexpr std::size_t kDirectLags = 100;
+  std::vector<double> by_fft;
   const auto autocovariance = [&](std::size_t lag) {
-    long double c = 0.0L;
-    for (std::size_t i = 0; i + lag < n; ++i) c += static_cast<long double>(d[i]) * d[i + lag];
-    return static_cast<double>(c / static_cast<long double>(n));
+    if (lag <= kDirectLags) {
+      long double c = 0.0L;
+      for (std::size_t i = 0; i + lag < n; ++i) c += static_cast<long double>(d[i]) * d[i + lag];
+      return static_cast<double>(c / static_cast<long double>(n));
+    }
+    if (by_fft.empty()) by_fft = autocovariance_by_fft(d);
+    return by_fft[lag];
   };
   const double c0 = autocovariance(0);
   result.variance = c0 * static_cast<double>(n) / static_cast<double>(n - 1);

@@ -133,6 +133,9 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
   for (int j = 0; j < p; ++j) out.values[j] = problem.from_internal(j, internal[j]);
   out.objective = 2.0 * summary.final_cost;
   out.converged = summary.termination_type == ceres::CONVERGENCE;
+  // A start whose very first forward solve fails leaves Ceres with no cost.
+  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable())
+    out.objective = std::numeric_limits<double>::infinity();
   out.iterations = static_cast<int>(summary.iterations.size());
   out.message = summary.message;
   return out;
@@ -282,6 +285,12 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
 }
 
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
+  // Ceres reports failed starts through glog as well; we log them ourselves.
+  static const bool quiet_glog = [] {
+    FLAGS_minloglevel = 2;
+    return true;
+  }();
+  (void)quiet_glog;
   Log log{options.quiet};
   FitResult result;
   const auto start_points = starts(problem);
@@ -309,6 +318,8 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   }
   std::sort(result.distinct_optima.begin(), result.distinct_optima.end(),
             [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
+  if (!std::isfinite(result.best.objective))
+    throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
   analyse_at(problem, result.best.values, result);
   result.best.objective = result.residual.squaredNorm();
   result.failed_evaluations = log.failures.load();

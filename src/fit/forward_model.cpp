@@ -112,8 +112,18 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
     std::lock_guard<std::mutex> lock(warm_start_mutex_);
     start = warm_start_;
   }
-  const SteadySolution solution =
-      start.size() == model.mesh().num_coordinates() ? solver.solve(&start) : solver.solve();
+  // Warm start from the previous solution; a start too far from this
+  // parameter point (another geometry, say) may fail where a cold start does not.
+  SteadySolution solution;
+  bool solved = false;
+  if (start.size() == model.mesh().num_coordinates()) {
+    try {
+      solution = solver.solve(&start);
+      solved = true;
+    } catch (const SolverError&) {
+    }
+  }
+  if (!solved) solution = solver.solve();
   {
     std::lock_guard<std::mutex> lock(warm_start_mutex_);
     warm_start_ = solution.coordinates;

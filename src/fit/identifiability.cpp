@@ -23,6 +23,12 @@ constexpr double kCorrelationWarn = 0.95;  // |r| above which a pair is reported
 
 std::string percent(double fraction) { return detail::format_number(100.0 * fraction, 2) + " %"; }
 
+// "±480 % of the parameter values", or "±1.9e+04 times the parameter values".
+std::string relative_spread(double fraction) {
+  if (fraction > 10.0) return "±" + detail::format_number(fraction, 2) + " times the parameter values";
+  return "±" + percent(fraction) + " of the parameter values";
+}
+
 std::string join_names(const std::vector<int>& idx, const std::vector<std::string>& names,
                        const char* last = " and ") {
   std::string s;
@@ -178,14 +184,16 @@ void analyse_identifiability(const UncertaintyInput& in, const Eigen::MatrixXd& 
   const std::string cond = std::isfinite(r.condition_number)
                                ? "condition number " + format_number(r.condition_number, 2) + " of the scaled Jacobian"
                                : "the scaled Jacobian is rank deficient";
-  if (r.rank == p)
-    out.push_back("All " + std::to_string(p) + " parameter" + (p > 1 ? "s are" : " is") +
-                  " determined by the data (" + cond + ").");
+  if (r.rank == p && p == 1)
+    out.push_back("The parameter is determined by the data (" + cond + ").");
+  else if (r.rank == p)
+    out.push_back("All " + std::to_string(p) + " parameters are determined by the data (" + cond + ").");
   else
     out.push_back("The data determine " + std::to_string(r.rank) + " of " + std::to_string(p) +
                   " parameter directions; " + std::to_string(p - r.rank) + (p - r.rank > 1 ? " are" : " is") +
                   " not (" + cond + ").");
-  const std::string np = "n = " + std::to_string(r.n) + " residuals, p = " + std::to_string(p) + " parameters";
+  const std::string np = "n = " + std::to_string(r.n) + (r.n == 1 ? " residual" : " residuals") +
+                         ", p = " + std::to_string(p) + (p == 1 ? " parameter" : " parameters");
   if (r.sigma_convention == "given") {
     if (r.dof > 0)
       out.push_back("Weights were 1/sigma (sigma given): variance factor 1 (" + np + "); SSR/(n - p) = " +
@@ -221,8 +229,7 @@ void analyse_identifiability(const UncertaintyInput& in, const Eigen::MatrixXd& 
     }
     s += " of " + format_number(s_max, 2);
     if (noise)
-      s += "; the data fix " + std::string(dirs.size() > 1 ? "them" : "it") + " only to ±" + percent(worst) +
-           " of the parameter values";
+      s += "; the data fix " + std::string(dirs.size() > 1 ? "them" : "it") + " only to " + relative_spread(worst);
     return "(" + s + ")";
   };
   if (!dropped.empty()) {
@@ -313,7 +320,7 @@ void analyse_identifiability(const UncertaintyInput& in, const Eigen::MatrixXd& 
     std::string s = "the combination " + direction_text(all, w.col(i), r.scale, names) +
                     " is only weakly determined (singular value " + format_number(sv(i), 2) + " of " +
                     format_number(s_max, 2);
-    if (std::isfinite(s2)) s += "; ±" + percent(std::sqrt(s2) / sv(i)) + " of the parameter values";
+    if (std::isfinite(s2)) s += "; " + relative_spread(std::sqrt(s2) / sv(i));
     out.push_back(s + ").");
   }
 

@@ -1,0 +1,270 @@
+// Calibration: exact Jacobians, twin experiments, identifiability, the two
+// backends, export, robustness (calibration.md, issue 4).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include "ancfit/case_io.hpp"
+#include "ancfit/errors.hpp"
+#include "ancfit/fit.hpp"
+#include "ancfit/fit_report.hpp"
+#include "ancfit/fit_spec.hpp"
+#include "ancfit/forward_model.hpp"
+#include "ancfit/parameters.hpp"
+#include "ancfit/simulate.hpp"
+#include "ancfit/synthetic.hpp"
+#include "temp_dir.hpp"
+
+using namespace ancfit;
+
+namespace {
+
+const std::string kSource = ANCFIT_SOURCE_DIR;
+
+std::string tank_case(int rpm) { return kSource + "/experiments/osaka/table52_" + std::to_string(rpm) + "rpm.toml"; }
+
+// The truth of the twin experiments and a small mesh to keep the suite fast.
+const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
+                                         "bottom_reaction.nr_percent=22.5", "mesh.elements=10"};
+
+// Synthetic runs at 200/250/300 rpm with 1.5 mm noise, in a temporary directory.
+struct Twin {
+  test::TempDir dir;
+  std::vector<std::string> data;
+  explicit Twin(unsigned seed, const std::vector<std::string>& truth = kTruth) {
+    for (int rpm : {200, 250, 300}) {
+      const Case c = read_case(tank_case(rpm), truth);
+      const TankRun run = synthesize_run(c, 0.0015, seed + rpm, truth);
+      const auto path = dir.path() / ("run_" + std::to_string(rpm) + ".csv");
+      write_tank_run(run, path);
+      data.push_back(path.string());
+    }
+  }
+};
+
+// A fit file over the twin's runs; `parameters` is TOML for the [[parameter]] tables.
+std::filesystem::path write_fit(const Twin& twin, const std::string& parameters,
+                                const std::string& solver = "", const std::string& name = "fit.toml") {
+  std::ostringstream text;
+  text << "name = \"twin\"\n";
+  const int rpms[] = {200, 250, 300};
+  for (int i = 0; i < 3; ++i)
+  {
+    // The cases carry the truth; the fit overwrites the values it fits.
+    text << "[[case]]\nfile = \"" << tank_case(rpms[i]) << "\"\ndata = \"" << twin.data[i] << "\"\nset = [";
+    for (const auto& assignment : kTruth) text << "\"" << assignment << "\", ";
+    text << "]\n";
+  }
+  text << parameters << "\n[solver]\n" << solver << "\n";
+  return twin.dir.write(name, text.str());
+}
+
+const std::string kThreeParameters = R"(
+[[parameter]]
+name = "hydro.fy_scale"
+initial = 1.0
+lower = 0.5
+upper = 3.0
+[[parameter]]
+name = "damping.ratio"
+initial = 0.05
+lower = 0.001
+upper = 0.2
+transform = "log"
+[[parameter]]
+name = "bottom_reaction.nr_percent"
+initial = 10.0
+lower = 0.0
+upper = 60.0
+)";
+
+FitOptions quiet() {
+  FitOptions o;
+  o.quiet = true;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("exact Jacobian equals central differences for every parameter kind", "[fit][jacobian]") {
+  const Case base = read_case(tank_case(250), kTruth);
+  std::vector<MarkerLocation> markers;
+  for (double z : {0.3, 1.0, 1.7, 2.4}) markers.push_back({z, {}});
+  markers.push_back({0.0, 1.5});  // one matched by arc length
+  const std::vector<std::vector<std::string>> groups = {
+      {"hydro.fy_scale", "hydro.fx_scale", "damping.ratio", "bottom_reaction.nr_percent"},
+      {"material.c10", "material.c01", "material.bulk_modulus"},
+      {"material.shear_modulus", "material.c01_fraction", "pipe.density"},
+      {"drive.rpm", "environment.current_speed", "environment.length_in_air",
+       "hydro.added_mass_coefficient"}};
+  for (const auto& names : groups) {
+    const ForwardModel model(base, names, markers);
+    std::vector<double> values;
+    for (const auto& n : names) values.push_back(get_parameter(base, n));
+    const ForwardEvaluation exact = model.evaluate(values, true, DerivativeMethod::Exact);
+    const ForwardEvaluation central = model.evaluate(values, true, DerivativeMethod::Central);
+    // Dimensionless sensitivities p dy/dp; a parameter the profile hardly
+    // sees (c01_fraction: 1e-6 of the others) is compared on the group's
+    // scale, since whole-solve differences of it are round-off.
+    std::vector<Eigen::VectorXd> exact_scaled, central_scaled;
+    double group = 0.0;
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      Eigen::VectorXd a(2 * markers.size()), b(2 * markers.size());
+      a << exact.dx_dp.col(j), exact.dy_dp.col(j);
+      b << central.dx_dp.col(j), central.dy_dp.col(j);
+      exact_scaled.push_back(a * values[j]);
+      central_scaled.push_back(b * values[j]);
+      group = std::max(group, central_scaled.back().norm());
+    }
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      const double size = central_scaled[j].norm();
+      const double difference = (exact_scaled[j] - central_scaled[j]).norm();
+      const double error = size > 1e-3 * group ? difference / size : difference / group;
+      INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group
+                    << " m), relative difference " << error);
+      CHECK(error < 1e-5);
+    }
+  }
+}
+
+TEST_CASE("twin experiment recovers fy_scale, xi and NR within 3 standard errors", "[fit][twin]") {
+  const Twin twin(1);
+  const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters)));
+  const FitResult result = run_fit(problem, quiet());
+  const double truth[] = {1.75, 0.02, 22.5};
+  for (int j = 0; j < 3; ++j) {
+    const double error = (result.best.values[j] - truth[j]) / result.uncertainty.std_error(j);
+    INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- "
+                                      << result.uncertainty.std_error(j) << ", truth " << truth[j]
+                                      << ", " << error << " standard errors");
+    CHECK(result.best.converged);
+    CHECK(std::abs(error) < 3.0);
+    CHECK(result.uncertainty.identifiable[j]);
+  }
+}
+
+TEST_CASE("c10 and c01 are not separately identifiable; the shear modulus is", "[fit][identifiability]") {
+  const Twin twin(2);
+  const Case base = read_case(tank_case(250), kTruth);
+  std::ostringstream both, shear;
+  both << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
+       << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * base.material.c10
+       << "\nlower = " << 0.2 * base.material.c10 << "\nupper = " << 5.0 * base.material.c10 << "\n"
+       << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * base.material.c01
+       << "\nlower = " << 0.1 * base.material.c01 << "\nupper = " << 10.0 * base.material.c01 << "\n";
+  const FitProblem separate(read_fit_spec(write_fit(twin, both.str(), "", "both.toml")));
+  const FitResult r1 = run_fit(separate, quiet());
+  INFO("statements: " << [&] { std::string s; for (auto& x : r1.uncertainty.statements) s += x + " | "; return s; }());
+  CHECK_FALSE(r1.uncertainty.identifiable[1]);
+  CHECK_FALSE(r1.uncertainty.identifiable[2]);
+  bool says_sum = false;
+  for (const auto& s : r1.uncertainty.statements)
+    says_sum |= s.find("material.c10 + material.c01") != std::string::npos &&
+                s.find("only") != std::string::npos;
+  CHECK(says_sum);
+
+  const double mu = get_parameter(base, "material.shear_modulus");
+  shear << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
+        << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.3 * mu
+        << "\nlower = " << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
+  const FitProblem combined(read_fit_spec(write_fit(twin, shear.str(), "", "shear.toml")));
+  const FitResult r2 = run_fit(combined, quiet());
+  INFO("shear modulus " << r2.best.values[1] << " +- " << r2.uncertainty.std_error(1) << ", truth " << mu);
+  CHECK(r2.uncertainty.identifiable[1]);
+  CHECK(std::abs(r2.best.values[1] - mu) < 3.0 * r2.uncertainty.std_error(1));
+}
+
+TEST_CASE("Ceres and NLopt BOBYQA reach the same optimum", "[fit][backends]") {
+  const Twin twin(3);
+  const std::string two = R"(
+[[parameter]]
+name = "hydro.fy_scale"
+initial = 1.2
+lower = 0.5
+upper = 3.0
+[[parameter]]
+name = "bottom_reaction.nr_percent"
+initial = 10.0
+lower = 0.0
+upper = 60.0
+)";
+  const FitProblem ceres(read_fit_spec(write_fit(twin, two, "backend = \"ceres\"", "ceres.toml")));
+  const FitProblem bobyqa(read_fit_spec(
+      write_fit(twin, two, "backend = \"nlopt\"\nalgorithm = \"LN_BOBYQA\"\nmax_iterations = 60", "nlopt.toml")));
+  const FitResult a = run_fit(ceres, quiet());
+  const FitResult b = run_fit(bobyqa, quiet());
+  INFO("ceres " << a.best.objective << " at (" << a.best.values[0] << ", " << a.best.values[1]
+                << "), bobyqa " << b.best.objective << " at (" << b.best.values[0] << ", "
+                << b.best.values[1] << ") after " << b.best.iterations << " evaluations");
+  CHECK(std::abs(a.best.objective - b.best.objective) < 1e-6 * a.best.objective);
+}
+
+TEST_CASE("exported calibrated case reproduces the fitted profile", "[fit][export]") {
+  const Twin twin(4);
+  const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters)));
+  const FitResult result = run_fit(problem, quiet());
+  const auto out = twin.dir.path() / "result";
+  write_fit_outputs(problem, result, out, false, false);
+  CHECK_THROWS_AS(write_fit_outputs(problem, result, out, false, false), InputError);  // no --force
+  for (int k = 0; k < 3; ++k) {
+    const FitCase& fc = problem.cases()[k];
+    const Case exported = read_case(out / "calibrated" / (fc.name + ".toml"));
+    std::vector<MarkerLocation> markers;
+    for (const auto& m : fc.run.markers) markers.push_back({m.z, {}});
+    const ForwardModel fresh(exported, {}, markers);
+    const ForwardEvaluation replay = fresh.evaluate({}, false);
+    const ForwardEvaluation fitted = problem.case_model(k, result.best.values);
+    const double difference = std::max((replay.x - fitted.x).lpNorm<Eigen::Infinity>(),
+                                       (replay.y - fitted.y).lpNorm<Eigen::Infinity>());
+    const double scale = std::max(fitted.x.lpNorm<Eigen::Infinity>(), fitted.y.lpNorm<Eigen::Infinity>());
+    INFO(fc.name << ": largest difference " << difference << " m of " << scale << " m");
+    CHECK(difference <= 1e-9 * scale);
+  }
+}
+
+TEST_CASE("a fit whose forward solve fails at some trial points still finishes", "[fit][robust]") {
+  // With more than 0.255 m in air the pipe's bottom rises above the deepest
+  // marker: those trial points (here some of the multi-starts) are rejected,
+  // not fatal.
+  const Twin twin(5);
+  const std::string parameters = R"(
+[[parameter]]
+name = "environment.length_in_air"
+initial = 0.2
+lower = 0.10
+upper = 0.40
+)";
+  const FitProblem problem(read_fit_spec(
+      write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 4")));
+  FitResult result;
+  REQUIRE_NOTHROW(result = run_fit(problem, quiet()));
+  INFO("length in air " << result.best.values[0] << " after " << result.failed_evaluations << " failed solves");
+  CHECK(result.failed_evaluations > 0);
+  CHECK(result.best.values[0] == Approx(0.145).margin(0.01));
+  CHECK(result.starts.size() == 5);
+}
+
+TEST_CASE("bad fit files are clear errors naming the file and key", "[fit][errors]") {
+  const Twin twin(6);
+  auto message = [&](const std::string& parameters, const std::string& solver = "") {
+    try {
+      read_fit_spec(write_fit(twin, parameters, solver, "bad.toml"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string ok = "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n";
+  CHECK_THAT(message(ok + "colour = 3\n"), Catch::Contains("bad.toml") && Catch::Contains("parameter.0.colour"));
+  CHECK_THAT(message("[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 9.0\nlower = 0.5\nupper = 3.0\n"),
+             Catch::Contains("parameter.0.initial"));
+  CHECK_THAT(message("[[parameter]]\nname = \"hydro.colour\"\ninitial = 1\nlower = 0\nupper = 2\n"),
+             Catch::Contains("parameter.0.name") && Catch::Contains("not a numeric case key"));
+  CHECK_THAT(message("[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1\nlower = 0\nupper = 2\ntransform = \"log\"\n"),
+             Catch::Contains("parameter.0.lower"));
+  CHECK_THAT(message(ok, "backend = \"scipy\""), Catch::Contains("solver.backend"));
+  CHECK_THAT(message(ok, "backend = \"nlopt\"\nalgorithm = \"LN_FOO\""), Catch::Contains("solver.algorithm"));
+  const auto missing = twin.dir.write("missing.toml", "[[case]]\nfile = \"nope.toml\"\ndata = \"nope.csv\"\n" + ok);
+  CHECK_THROWS_WITH(read_fit_spec(missing), Catch::Contains("case.0.file") && Catch::Contains("no such file"));
+}
