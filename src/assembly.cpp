@@ -98,10 +98,10 @@ ElementMatrix Assembler::element_mass(int element, const ElementVector& e) const
   return m;
 }
 
-void Assembler::steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
-                       Eigen::SparseMatrix<double>* jacobian) const {
+void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
+                       Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const {
   const Mesh& mesh = model_.mesh();
-  const double omega = factor * model_.omega();
+  const double omega = level.flow * model_.omega();
   const bool spinning = omega != 0.0;
   const ElementMatrix spin = element_spin_operator();
   prepare(residual, jacobian, e.size());
@@ -110,7 +110,7 @@ void Assembler::steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd&
   for (int element = 0; element < mesh.num_elements(); ++element) {
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
     if (spinning) spin_rate.noalias() = omega * (spin * element_e);
-    element_force(element, element_e, spinning ? &spin_rate : nullptr, factor, force,
+    element_force(element, element_e, spinning ? &spin_rate : nullptr, level.flow, force,
                   jacobian ? &stiffness : nullptr, jacobian && spinning ? &damping : nullptr);
     if (spinning) {
       // omega^2 M G^2 e: the section's centripetal inertia (structural mass;
@@ -127,7 +127,7 @@ void Assembler::steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd&
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   }
-  add_global_loads(e, factor, 1.0, residual, jacobian);
+  add_global_loads(e, level.loads, 1.0, residual, jacobian);
 }
 
 void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,

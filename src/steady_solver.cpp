@@ -11,6 +11,21 @@
 namespace ancfit {
 namespace {
 
+// The continuation parameter runs over [0, 2]: the loads first, then the
+// flow (current and spin) on the hanging pipe.  A solve tries the whole path
+// in one step first.
+LoadLevel level(double path) {
+  return {std::clamp(path, 0.0, 1.0), std::clamp(path - 1.0, 0.0, 1.0)};
+}
+constexpr double kPathEnd = 2.0;
+
+std::string describe_path(double path) {
+  std::ostringstream text;
+  const LoadLevel l = level(path);
+  text << "load factor " << l.loads << " and current/spin factor " << l.flow;
+  return text.str();
+}
+
 double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints) {
   double norm = 0.0;
   for (int full : constraints.free_to_full()) norm = std::max(norm, std::abs(residual(full)));
@@ -50,7 +65,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
   const int n_free = constraints.num_free();
   Eigen::VectorXd& residual = residual_;
   Eigen::VectorXd trial_residual, rhs(n_free), step(n_free);
-  assembler_.steady(e, factor, residual, &jacobian_);
+  assembler_.steady(e, level(factor), residual, &jacobian_);
   lu_current_ = false;
   residual_norm = free_norm(residual, constraints);
   const double target = target_, initial_norm = residual_norm;
@@ -74,7 +89,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     for (int cut = 0; cut < 10; ++cut) {
       trial = e;
       for (int i = 0; i < n_free; ++i) trial(constraints.free_to_full()[i]) += alpha * step(i);
-      assembler_.steady(trial, factor, trial_residual, &jacobian_);
+      assembler_.steady(trial, level(factor), trial_residual, &jacobian_);
       if (trial_residual.allFinite()) break;
       alpha *= 0.5;
     }
@@ -105,20 +120,20 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
     for (int full : constraints.free_to_full()) e(full) = (*initial)(full);
   }
   SteadySolution solution;
-  double reached = 0.0, increment = 1.0, residual_norm = 0.0;
+  double reached = 0.0, increment = kPathEnd, residual_norm = 0.0;
   // Secant predictor along the load path from the last two converged states.
   Eigen::VectorXd last_converged = e, previous_converged;
   double previous_reached = -1.0;
-  while (reached < 1.0) {
+  while (reached < kPathEnd) {
     if (solution.load_steps >= options_.max_load_steps || increment < 1e-6) {
       std::ostringstream message;
-      message << "steady solver did not converge: reached load factor " << reached << " after "
+      message << "steady solver did not converge: reached " << describe_path(reached) << " after "
               << solution.load_steps << " load steps and " << solution.iterations
               << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
               << " N)";
       throw SolverError(message.str());
     }
-    const double factor = std::min(1.0, reached + increment);
+    const double factor = std::min(kPathEnd, reached + increment);
     ++solution.load_steps;
     e = last_converged;
     if (previous_reached >= 0.0)

@@ -3,10 +3,15 @@
 // With F(e, edot) = Q_int(e, edot) - factor Q_ext(e, edot) (internal elastic
 // and viscous forces; loads and hydrodynamics scaled by `factor`):
 //   steady (relative equilibrium, model.md §8)
-//     R(e) = omega^2 M G^2 e + F(e, omega G e),   omega = factor * drive omega
+//     R(e) = omega^2 M G^2 e + F(e, omega G e),   omega = flow * drive omega
 //     dR/de = K + omega C G + omega^2 M G^2
 //   transient (one Newton iteration of an implicit step)
 //     R = M(e) eddot + F(e, edot),   S = M + c_velocity C + c_position K
+// The steady problem takes two continuation factors (LoadLevel): `loads` for
+// gravity, buoyancy, NR and user loads, `flow` for the hydrodynamic force and
+// the drive speed, so that the solver can hang the pipe first and then turn
+// on the current and the spin (a slender pipe without tension has almost no
+// lateral stiffness to start from).
 // K = dF/de and C = dF/dedot.  R is on all coordinates (at a prescribed one
 // it is the support reaction); Jacobians on the free ones, as sparse banded
 // matrices whose pattern is fixed at construction, so assembly only adds.
@@ -20,11 +25,16 @@
 
 namespace ancfit {
 
+struct LoadLevel {
+  double loads = 1.0;  // gravity, buoyancy, bottom reaction, user loads
+  double flow = 1.0;   // hydrodynamic force and drive speed
+};
+
 class Assembler {
  public:
   explicit Assembler(const Model& model);
 
-  void steady(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& residual,
+  void steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
               Eigen::SparseMatrix<double>* jacobian) const;
 
   void transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,

@@ -1,5 +1,5 @@
 // LU factorization of a banded matrix with partial pivoting (LAPACK dgbtrf /
-// dgbtrs).  The steady Jacobian is banded (element coupling reaches 24
+// dgbtrs), after row and column equilibration.  The steady Jacobian is banded (element coupling reaches 24
 // coordinates) and non-symmetric; this is several times cheaper than a
 // general sparse LU on it.
 #pragma once
@@ -32,6 +32,7 @@ class BandedLU {
  private:
   int n_ = 0, kl_ = 0, ku_ = 0, ldab_ = 1;
   std::vector<double> band_;
+  std::vector<double> row_scale_, column_scale_;  // equilibration
   std::vector<int> pivots_;
   bool factorized_ = false;
 };

@@ -123,9 +123,11 @@ class SensitivityStudy {
 
 // The study behind `ancfit sensitivity FILE`: FILE is a case, or a fit file
 // (recognized by a [[case]] table) whose first case is the base case (with
-// its `set` overrides), whose [[parameter]] bounds are the ranges (transform
-// "log" -> log sampling) and whose first data file gives the misfit.  Then
-// `overrides` (--set) are applied; `params` (--param), when not empty,
+// its `set` overrides and the [[parameter]] initial values written in: the
+// nominal point of local and oat), whose [[parameter]] bounds are the ranges
+// (transform "log" -> log sampling) and whose first data file gives the
+// misfit.  `overrides` (--set) are applied to the case (and win over an
+// initial value of the same key); `params` (--param), when not empty,
 // replace the fit file's parameters; `data` (--data), when given, replaces
 // the fit file's data file.
 struct StudySource {

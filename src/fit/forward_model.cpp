@@ -35,7 +35,7 @@ Eigen::VectorXd residual_at(const Case& c, const Eigen::VectorXd& e, Eigen::Vect
   if (prescribed) *prescribed = state;
   Assembler assembler(model);
   Eigen::VectorXd residual;
-  assembler.steady(state, 1.0, residual, nullptr);
+  assembler.steady(state, LoadLevel{}, residual, nullptr);
   return residual;
 }
 

@@ -453,6 +453,13 @@ SensitivityStudy make_study(const fs::path& file, const std::vector<std::string>
     std::vector<std::string> all = first.overrides;
     all.insert(all.end(), overrides.begin(), overrides.end());
     base = read_case(first.file, all);
+    // The nominal point: the fit's initial values (a --set of the same key wins).
+    for (const FitParameterSpec& p : spec.parameters) {
+      bool overridden = false;
+      for (const std::string& o : overrides) overridden |= trim(o.substr(0, o.find('='))) == p.name;
+      if (!overridden) set_parameter(base, p.name, p.initial);
+    }
+    validate(base, first.file.string());
     info.case_file = first.file.string();
     match = spec.solver.match;
     weight = first.weight;
@@ -935,6 +942,13 @@ std::string with_unit(double v, const std::string& unit) {
   return unit.empty() ? g(v, 3) : g(v, 3) + " " + unit;
 }
 
+// `a` with enough digits to tell it from `b`.
+std::string distinct(double a, double b) {
+  for (int digits = 3; digits < 10; ++digits)
+    if (g(a, digits) != g(b, digits)) return g(a, digits);
+  return g(a, 3);
+}
+
 // Order of the parameters by decreasing value (NaN last).
 std::vector<std::string> ranked(const json& row, const std::vector<std::string>& names) {
   std::vector<std::string> order = names;
@@ -968,13 +982,15 @@ std::string study_report(const SensitivityStudy& study, const json& j) {
   if (j.contains("source") && j["source"].is_string() && j["source"] != j["case_file"])
     md << " (from `" << j["source"].get<std::string>() << "`)";
   md << "\n- parameters:";
+  const char* separator = " ";
   for (const auto& p : j["ranges"]) {
     if (std::find(params.begin(), params.end(), p["name"].get<std::string>()) == params.end()) continue;
-    md << " `" << p["name"].get<std::string>() << "` (base " << g(p["base"].get<double>());
+    md << separator << "`" << p["name"].get<std::string>() << "` (base " << g(p["base"].get<double>());
+    separator = "; ";
     if (p["lower"].is_number())
       md << ", range " << g(p["lower"].get<double>()) << " to " << g(p["upper"].get<double>())
          << (p["sampling"] == "log" ? ", sampled log-uniformly" : "");
-    md << ");";
+    md << ")";
   }
   md << "\n- outputs: ";
   for (std::size_t o = 0; o < outs.size(); ++o) md << (o ? ", " : "") << "`" << outs[o] << "`";
@@ -1079,7 +1095,11 @@ std::string study_report(const SensitivityStudy& study, const json& j) {
     int rank = 0;
     for (const auto& p : order)
       md << "| " << ++rank << " | `" << p << "` | " << g(j["values"][p].get<double>()) << " | "
-         << g(j["scale"][p].get<double>()) << " (" << j["scale_basis"][p].get<std::string>() << ") | "
+         << g(j["scale"][p].get<double>()) << " ("
+         << (j["scale_basis"][p] == "|p|"     ? "the value"
+             : j["scale_basis"][p] == "range" ? "range width: the value is 0"
+                                              : "1: the value is 0, no range")
+         << ") | "
          << (j["css"][p].is_number() ? g(j["css"][p].get<double>(), 3) : "n/a") << " |\n";
     md << "\n";
     for (const auto& p : order) {
@@ -1142,7 +1162,7 @@ std::string study_report(const SensitivityStudy& study, const json& j) {
         for (std::size_t i = 1; i < y.size(); ++i) up &= y[i] > y[i - 1], down &= y[i] < y[i - 1];
         md << "- " << output_label(o) << " "
            << (up ? "grows monotonically" : down ? "falls monotonically" : "changes non-monotonically")
-           << " from " << with_unit(y.front(), "m") << " to " << with_unit(y.back(), "m") << " as `" << p
+           << " from " << distinct(y.front(), y.back()) << " to " << distinct(y.back(), y.front()) << " m as `" << p
            << "` goes from " << g(values.front().get<double>()) << " to " << g(values.back().get<double>())
            << ".\n";
       }

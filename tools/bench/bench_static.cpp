@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     double best_assembly = 1e300;
     for (int r = 0; r < repeats; ++r) {
       const auto start = std::chrono::steady_clock::now();
-      assembler.steady(e, 1.0, residual, &jacobian);
+      assembler.steady(e, LoadLevel{}, residual, &jacobian);
       best_assembly = std::min(best_assembly, seconds_since(start));
     }
     const double per_element_iteration = best_solve / (elements * std::max(iterations, 1));
