@@ -4,7 +4,8 @@
 
 namespace ancfit {
 
-Assembler::Assembler(const Model& model) : model_(model) {
+Assembler::Assembler(const Model& model, bool jacobians) : model_(model) {
+  if (!jacobians) return;
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
   std::vector<Eigen::Triplet<double>> triplets;

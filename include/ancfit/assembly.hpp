@@ -32,7 +32,8 @@ struct LoadLevel {
 
 class Assembler {
  public:
-  explicit Assembler(const Model& model);
+  // `jacobians = false` skips the pattern: residuals only (cheaper to build).
+  explicit Assembler(const Model& model, bool jacobians = true);
 
   void steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
               Eigen::SparseMatrix<double>* jacobian) const;

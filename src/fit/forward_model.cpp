@@ -33,7 +33,7 @@ Eigen::VectorXd residual_at(const Case& c, const Eigen::VectorXd& e, Eigen::Vect
   Eigen::VectorXd state = model.state_at_phase(0.0);
   for (int full : model.constraints().free_to_full()) state(full) = e(full);
   if (prescribed) *prescribed = state;
-  Assembler assembler(model);
+  const Assembler assembler(model, false);
   Eigen::VectorXd residual;
   assembler.steady(state, LoadLevel{}, residual, nullptr);
   return residual;
