@@ -102,7 +102,7 @@ ElementMatrix Assembler::element_mass(int element, const ElementVector& e) const
 void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
                        Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const {
   const Mesh& mesh = model_.mesh();
-  const double omega = level.flow * model_.omega();
+  const double omega = level.spin * model_.omega();
   const bool spinning = omega != 0.0;
   const ElementMatrix spin = element_spin_operator();
   prepare(residual, jacobian, e.size());

@@ -11,18 +11,20 @@
 namespace ancfit {
 namespace {
 
-// The continuation parameter runs over [0, 2]: the loads first, then the
-// flow (current and spin) on the hanging pipe.  A solve tries the whole path
-// in one step first.
+// The continuation parameter runs over [0, 3]: the loads, then the spin of
+// the (nearly straight) hanging pipe, then the current.  A solve tries the
+// whole path in one step first.
 LoadLevel level(double path) {
-  return {std::clamp(path, 0.0, 1.0), std::clamp(path - 1.0, 0.0, 1.0)};
+  return {std::clamp(path, 0.0, 1.0), std::clamp(path - 2.0, 0.0, 1.0),
+          std::clamp(path - 1.0, 0.0, 1.0)};
 }
-constexpr double kPathEnd = 2.0;
+constexpr double kPathEnd = 3.0;
 
 std::string describe_path(double path) {
   std::ostringstream text;
   const LoadLevel l = level(path);
-  text << "load factor " << l.loads << " and current/spin factor " << l.flow;
+  text << "load factor " << l.loads << ", spin factor " << l.spin << " and current factor "
+       << l.flow;
   return text.str();
 }
 

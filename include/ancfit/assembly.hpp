@@ -3,15 +3,16 @@
 // With F(e, edot) = Q_int(e, edot) - factor Q_ext(e, edot) (internal elastic
 // and viscous forces; loads and hydrodynamics scaled by `factor`):
 //   steady (relative equilibrium, model.md §8)
-//     R(e) = omega^2 M G^2 e + F(e, omega G e),   omega = flow * drive omega
+//     R(e) = omega^2 M G^2 e + F(e, omega G e),   omega = spin * drive omega
 //     dR/de = K + omega C G + omega^2 M G^2
 //   transient (one Newton iteration of an implicit step)
 //     R = M(e) eddot + F(e, edot),   S = M + c_velocity C + c_position K
-// The steady problem takes two continuation factors (LoadLevel): `loads` for
-// gravity, buoyancy, NR and user loads, `flow` for the hydrodynamic force and
-// the drive speed, so that the solver can hang the pipe first and then turn
-// on the current and the spin (a slender pipe without tension has almost no
-// lateral stiffness to start from).
+// The steady problem takes three continuation factors (LoadLevel): `loads`
+// for gravity, buoyancy, NR and user loads, `spin` for the drive speed and
+// `flow` for the hydrodynamic force, so that the solver can hang the pipe
+// first (a slender pipe without tension has almost no lateral stiffness),
+// then spin it up (a straight pipe spins in equilibrium at any speed), then
+// turn on the current.
 // K = dF/de and C = dF/dedot.  R is on all coordinates (at a prescribed one
 // it is the support reaction); Jacobians on the free ones, as sparse banded
 // matrices whose pattern is fixed at construction, so assembly only adds.
@@ -27,7 +28,8 @@ namespace ancfit {
 
 struct LoadLevel {
   double loads = 1.0;  // gravity, buoyancy, bottom reaction, user loads
-  double flow = 1.0;   // hydrodynamic force and drive speed
+  double flow = 1.0;   // hydrodynamic force
+  double spin = 1.0;   // drive speed
 };
 
 class Assembler {
