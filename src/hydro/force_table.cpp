@@ -1,5 +1,6 @@
 // Hydrodynamic force tables: reading, checking, interpolating (force_table.hpp)
 // and the table force model (model.md §6, model = "table").
+#include "jet_force.hpp"
 #include "ancfit/force_table.hpp"
 
 #include <ceres/jet.h>
@@ -497,21 +498,13 @@ class TableForce final : public HydroForce {
 
   Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
                         Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const override {
-    if (!d_tangent && !d_velocity) return evaluate<double>(r_x, velocity);
-    Eigen::Matrix<Jet6, 3, 1> r, v;
-    for (int i = 0; i < 3; ++i) {
-      r[i] = Jet6(r_x[i], i);
-      v[i] = Jet6(velocity[i], 3 + i);
-    }
-    const Eigen::Matrix<Jet6, 3, 1> f = evaluate<Jet6>(r, v);
-    Eigen::Vector3d out;
-    for (int i = 0; i < 3; ++i) {
-      out[i] = f[i].a;
-      if (d_tangent) d_tangent->row(i) = f[i].v.head<3>().transpose();
-      if (d_velocity) d_velocity->row(i) = f[i].v.tail<3>().transpose();
-    }
-    return out;
+    return hydro_detail::force_with_jacobians(*this, r_x, velocity, d_tangent, d_velocity);
   }
+
+  template <typename Law>
+  friend Eigen::Vector3d hydro_detail::force_with_jacobians(const Law&, const Eigen::Vector3d&,
+                                                            const Eigen::Vector3d&,
+                                                            Eigen::Matrix3d*, Eigen::Matrix3d*);
 
   std::string describe() const override {
     std::string text = "table " + table_->file.filename().string() + " (";

@@ -1,0 +1,34 @@
+// Shared by the hydrodynamic force laws: the force and its exact Jacobians
+// with respect to r_x and rdot by forward-mode differentiation (ceres::Jet)
+// of a law written once as a template `evaluate<T>(r_x, velocity)`.
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <Eigen/Core>
+
+namespace ancfit::hydro_detail {
+
+using Jet6 = ceres::Jet<double, 6>;
+
+template <typename Law>
+Eigen::Vector3d force_with_jacobians(const Law& law, const Eigen::Vector3d& r_x,
+                                     const Eigen::Vector3d& velocity, Eigen::Matrix3d* d_tangent,
+                                     Eigen::Matrix3d* d_velocity) {
+  if (!d_tangent && !d_velocity) return law.template evaluate<double>(r_x, velocity);
+  Eigen::Matrix<Jet6, 3, 1> r, v;
+  for (int i = 0; i < 3; ++i) {
+    r[i] = Jet6(r_x[i], i);
+    v[i] = Jet6(velocity[i], 3 + i);
+  }
+  const Eigen::Matrix<Jet6, 3, 1> f = law.template evaluate<Jet6>(r, v);
+  Eigen::Vector3d out;
+  for (int i = 0; i < 3; ++i) {
+    out[i] = f[i].a;
+    if (d_tangent) d_tangent->row(i) = f[i].v.head<3>().transpose();
+    if (d_velocity) d_velocity->row(i) = f[i].v.tail<3>().transpose();
+  }
+  return out;
+}
+
+}  // namespace ancfit::hydro_detail
