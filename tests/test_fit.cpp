@@ -268,3 +268,40 @@ TEST_CASE("bad fit files are clear errors naming the file and key", "[fit][error
   const auto missing = twin.dir.write("missing.toml", "[[case]]\nfile = \"nope.toml\"\ndata = \"nope.csv\"\n" + ok);
   CHECK_THROWS_WITH(read_fit_spec(missing), Catch::Contains("case.0.file") && Catch::Contains("no such file"));
 }
+
+TEST_CASE("profile-likelihood intervals agree with the linearized ones for a near-linear parameter",
+          "[fit][profile]") {
+  const Twin twin(7);
+  const std::string two = R"(
+[[parameter]]
+name = "hydro.fy_scale"
+initial = 1.2
+lower = 0.5
+upper = 3.0
+[[parameter]]
+name = "bottom_reaction.nr_percent"
+initial = 10.0
+lower = 0.0
+upper = 60.0
+)";
+  const FitProblem problem(read_fit_spec(write_fit(twin, two)));
+  FitOptions options = quiet();
+  options.profile_likelihood = true;
+  options.profile_points = 7;
+  const FitResult result = run_fit(problem, options);
+  REQUIRE(result.profiles.size() == 2);
+  for (const auto& profile : result.profiles) {
+    const int j = profile.parameter;
+    const double wald = result.uncertainty.ci95[j][1] - result.uncertainty.ci95[j][0];
+    const double width = profile.interval[1] - profile.interval[0];
+    INFO(problem.parameters()[j].name << ": profile interval [" << profile.interval[0] << ", "
+                                      << profile.interval[1] << "], linearized ["
+                                      << result.uncertainty.ci95[j][0] << ", "
+                                      << result.uncertainty.ci95[j][1] << "]");
+    CHECK(profile.bounded_below);
+    CHECK(profile.bounded_above);
+    CHECK(profile.interval[0] < result.best.values[j]);
+    CHECK(profile.interval[1] > result.best.values[j]);
+    CHECK(width == Approx(wald).epsilon(0.15));
+  }
+}

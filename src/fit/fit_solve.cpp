@@ -92,8 +92,9 @@ class Progress final : public ceres::IterationCallback {
   const std::atomic<bool>* interrupt_;
 };
 
+// `fixed` >= 0 holds that parameter at its start value (profile likelihood).
 FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& start, Log& log,
-                       const FitOptions& options) {
+                       const FitOptions& options, int fixed = -1) {
   const FitSolverSpec& s = problem.spec().solver;
   const int p = problem.num_parameters();
   std::vector<double> internal(p);
@@ -110,6 +111,10 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
   }
   for (int j = 0; j < p; ++j) {
     if (!ceres_problem.HasParameterBlock(&internal[j])) continue;
+    if (j == fixed) {
+      ceres_problem.SetParameterBlockConstant(&internal[j]);
+      continue;
+    }
     ceres_problem.SetParameterLowerBound(&internal[j], 0, problem.to_internal(j, problem.parameters()[j].lower));
     ceres_problem.SetParameterUpperBound(&internal[j], 0, problem.to_internal(j, problem.parameters()[j].upper));
   }
@@ -256,6 +261,45 @@ bool same_optimum(const FitProblem& problem, const FitOptimum& a, const FitOptim
   return true;
 }
 
+// Profile likelihood (Raue et al. 2009): each parameter on a grid over
+// +-4 standard errors (clipped to its bounds; the whole range when it is
+// not identifiable), the others re-optimized from the best point; the 95 %
+// interval is where the objective rises by less than chi2_1(0.95) = 3.841
+// (times the variance factor when sigma is estimated).  A flat profile
+// means the parameter is not identifiable.
+void profile_likelihood(const FitProblem& problem, const FitOptions& options, Log& log,
+                        FitResult& result) {
+  const double threshold = 3.841458820694124 * result.uncertainty.variance_factor;
+  const int points = std::max(options.profile_points, 3);
+  for (int j = 0; j < problem.num_parameters(); ++j) {
+    const FreeParameter& fp = problem.parameters()[j];
+    const double estimate = result.best.values[j], se = result.uncertainty.std_error(j);
+    double lo = fp.lower, hi = fp.upper;
+    if (std::isfinite(se)) lo = std::max(lo, estimate - 4.0 * se), hi = std::min(hi, estimate + 4.0 * se);
+    FitResult::Profile profile;
+    profile.parameter = j;
+    for (int k = 0; k < points; ++k) {
+      std::vector<double> start = result.best.values;
+      start[j] = lo + (hi - lo) * k / (points - 1);
+      if (!log.quiet) std::fprintf(stderr, "profile %s = %.6g\n", fp.label.c_str(), start[j]);
+      const FitOptimum o = solve_ceres(problem, start, log, options, j);
+      profile.values.push_back(start[j]);
+      profile.objective.push_back(o.objective);
+    }
+    // Interval: linear interpolation of the crossings on each side of the best point.
+    const double best = result.best.objective;
+    profile.interval = {lo, hi};
+    for (int k = 0; k + 1 < points; ++k) {
+      const double a = profile.objective[k] - best - threshold, b = profile.objective[k + 1] - best - threshold;
+      if (!(std::isfinite(a) && std::isfinite(b)) || (a > 0.0) == (b > 0.0)) continue;
+      const double crossing = profile.values[k] + (profile.values[k + 1] - profile.values[k]) * a / (a - b);
+      if (crossing <= estimate) profile.interval[0] = crossing, profile.bounded_below = true;
+      else if (!profile.bounded_above) profile.interval[1] = crossing, profile.bounded_above = true;
+    }
+    result.profiles.push_back(profile);
+  }
+}
+
 }  // namespace
 
 void analyse_at(const FitProblem& problem, const std::vector<double>& values, FitResult& result) {
@@ -322,6 +366,7 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
   analyse_at(problem, result.best.values, result);
   result.best.objective = result.residual.squaredNorm();
+  if (options.profile_likelihood) profile_likelihood(problem, options, log, result);
   result.failed_evaluations = log.failures.load();
   result.wall_time_s = log.elapsed();
   return result;
