@@ -144,7 +144,7 @@ TEST_CASE("twin experiment recovers fy_scale, xi and NR within 3 standard errors
   }
 }
 
-TEST_CASE("c10 and c01 are not separately identifiable; the shear modulus is", "[fit][identifiability]") {
+TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is", "[fit][identifiability]") {
   const Twin twin(2);
   const Case base = read_case(tank_case(250), kTruth);
   std::ostringstream both, shear;
