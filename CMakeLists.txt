@@ -42,12 +42,29 @@ target_link_libraries(ancfit PRIVATE ancfit_core Boost::program_options)
 target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
 install(TARGETS ancfit RUNTIME DESTINATION bin)
 
+# Optional: `mpirun -np N ancfit sensitivity ...` splits the runs of a study
+# over processes (Open MPI from Debian: libopenmpi-dev openmpi-bin).
+option(ANCFIT_WITH_MPI "Build the MPI driver of ancfit sensitivity when MPI is found" ON)
+if(ANCFIT_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(ANCFIT_WITH_MPI AND MPI_CXX_FOUND)
+  message(STATUS "ancfit: MPI found (${MPIEXEC_EXECUTABLE}): ancfit sensitivity runs under mpirun")
+  target_link_libraries(ancfit PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(ancfit PRIVATE ANCFIT_WITH_MPI=1)
+  set(ANCFIT_MPIEXEC "${MPIEXEC_EXECUTABLE}")
+else()
+  message(STATUS "ancfit: no MPI: ancfit sensitivity runs on threads only")
+  set(ANCFIT_MPIEXEC "")
+endif()
+
 enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
 target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
 target_compile_definitions(ancfit_tests PRIVATE
-  ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANCFIT_BINARY="$<TARGET_FILE:ancfit>")
+  ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANCFIT_BINARY="$<TARGET_FILE:ancfit>"
+  ANCFIT_MPIEXEC="${ANCFIT_MPIEXEC}")
 add_dependencies(ancfit_tests ancfit)
 include(Catch)
 catch_discover_tests(ancfit_tests)

@@ -4,7 +4,7 @@
 
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev \
   libboost-program-options-dev catch2 libfccp-dev libtomlplusplus-dev \
-  nlohmann-json3-dev liblapack-dev python3-matplotlib
+  nlohmann-json3-dev liblapack-dev python3-matplotlib libopenmpi-dev openmpi-bin
 JOBS ?= 2
 BUILD := build
 BUILD_SAN := build-sanitize

@@ -34,6 +34,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 LABELS = {
     "max_abs_x": "max |x| [m]",
@@ -186,6 +187,7 @@ def plot_oat(result, path, outdir):
                 ax.plot(data[comp], data["z"], "o", ms=3.5, mfc="none", color="k", label="data")
         for ax, comp in zip(axes, ("x", "y")):
             ax.axvline(0.0, color="0.6", lw=0.6)
+            ax.xaxis.set_major_locator(MaxNLocator(5))
             ax.set_xlabel(f"{comp} [m]")
             ax.grid(True, lw=0.3)
         axes[0].set_ylabel("depth z [m] (down)")
@@ -231,7 +233,8 @@ def plot_morris(result, path, outdir):
     nrows, ncols = panel_grid(len(outputs))
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.8 * ncols, 3.4 * nrows), squeeze=False)
     for i, (ax, o) in enumerate(zip(axes.flat, outputs)):
-        top = np.nanmax(np.concatenate([ms[i], sd[i]])) if np.any(np.isfinite(ms[i])) else 1.0
+        reach = ms[i] + np.where(np.isfinite(cf[i]), cf[i], 0.0)
+        top = np.nanmax(np.concatenate([reach, sd[i]])) if np.any(np.isfinite(ms[i])) else 1.0
         top = top if top > 0 else 1.0
         line = np.array([0.0, 1.1 * top])
         for ratio, style in ((0.1, ":"), (0.5, "--"), (1.0, "-")):

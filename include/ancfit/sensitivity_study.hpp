@@ -5,7 +5,8 @@
 //   SensitivityStudy study(base_case, parameters, data);   // what is varied, against what
 //   LocalResult  l = run_local(study, local_options);        // exact derivatives
 //   OatResult    o = run_oat(study, sweeps, run_options);    // profile families
-//   MorrisStudy  m = run_morris(study, morris_options, run_options);
+//   MorrisStudy  m = run_morris(study, morris_options, run_options);   // or study_design,
+//                                                                     // evaluate_design, analyse_study
 //   SobolStudy   s = run_sobol(study, sobol_options, run_options);
 //   write_study_outputs(directory, study, result, write_options);
 //
@@ -255,10 +256,11 @@ OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweep
 struct GlobalStudy {
   Eigen::MatrixXd design;                     // sampling coordinates
   std::vector<std::vector<double>> outputs;   // per row, empty when failed
-  std::vector<FailedRun> failures;
+  std::vector<FailedRun> failures;            // in row order
   int runs = 0;
   double wall_time_s = 0.0;
-  int threads = 1;
+  int threads = 1;                            // per process
+  int ranks = 1;                              // MPI processes the rows were split over
   unsigned seed = 1;
 };
 
@@ -272,10 +274,22 @@ struct SobolStudy : GlobalStudy {
   SobolResult indices;
 };
 
+// design -> evaluate_design -> analyse, on one process.
 MorrisStudy run_morris(const SensitivityStudy& study, const MorrisOptions& options,
                        const StudyRunOptions& run = {});
 SobolStudy run_sobol(const SensitivityStudy& study, const SobolOptions& options,
                      const StudyRunOptions& run = {});
+
+// The same steps separately, for a caller that spreads the rows over
+// processes (the MPI driver of the CLI): every process makes the same design
+// (same seed, same design), evaluates its rows with evaluate_design, one
+// gathers design, outputs and failures into the study and analyses.
+Eigen::MatrixXd study_design(const SensitivityStudy& study, const MorrisOptions& options);
+Eigen::MatrixXd study_design(const SensitivityStudy& study, const SobolOptions& options);
+// Fills `result.indices` from result.design and result.outputs (result.options
+// set); SolverError naming the failed-run count when too few runs are left.
+void analyse_study(const SensitivityStudy& study, MorrisStudy& result);
+void analyse_study(const SensitivityStudy& study, SobolStudy& result);
 
 // ---------------------------------------------------------------- output --
 

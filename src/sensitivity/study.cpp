@@ -182,6 +182,7 @@ void add_run_counts(json& j, int runs, const std::vector<FailedRun>& failures, d
   j["failures"] = failures_json(failures);
   j["wall_time_s"] = wall;
   j["threads"] = threads;
+  j["ranks"] = 1;
   j["seed"] = std::move(seed);
 }
 
@@ -340,8 +341,7 @@ SensitivityStudy::SensitivityStudy(Case base, std::vector<StudyParameter> parame
     : base_(std::move(base)), parameters_(std::move(parameters)), data_(std::move(data)) {
   std::set<std::string> seen;
   for (const StudyParameter& p : parameters_) {
-    if (!is_parameter(p.name)) get_parameter(base_, p.name);  // throws the list of keys
-    get_parameter(base_, p.name);                             // e.g. not a key of this material law
+    get_parameter(base_, p.name);  // InputError for an unknown key or one this case does not have
     if (!seen.insert(p.name).second) throw InputError("parameter '" + p.name + "' given twice");
     if (p.has_range) {
       if (!std::isfinite(p.lower) || !std::isfinite(p.upper) || !(p.lower < p.upper))
@@ -752,12 +752,7 @@ OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweep
 namespace {
 
 template <typename Analyse>
-void run_global(const SensitivityStudy& study, GlobalStudy& out, const char* method,
-                const StudyRunOptions& run, const Analyse& analyse) {
-  const auto start = Clock::now();
-  out.outputs = evaluate_design(study, out.design, 0, out.design.rows(), run, &out.failures);
-  out.runs = static_cast<int>(out.design.rows());
-  out.threads = resolved_threads(run.threads, static_cast<std::size_t>(out.runs));
+void analyse_or_explain(GlobalStudy& out, const char* method, const Analyse& analyse) {
   try {
     analyse();
   } catch (const SolverError& error) {
@@ -767,31 +762,54 @@ void run_global(const SensitivityStudy& study, GlobalStudy& out, const char* met
     if (!out.failures.empty()) message += " (first: " + out.failures.front().reason + ")";
     throw SolverError(message);
   }
+}
+
+template <typename Result>
+Result run_global(const SensitivityStudy& study, const decltype(Result::options)& options,
+                  const StudyRunOptions& run) {
+  const auto start = Clock::now();
+  Result out;
+  out.options = options;
+  out.seed = options.seed;
+  out.design = study_design(study, options);
+  out.outputs = evaluate_design(study, out.design, 0, out.design.rows(), run, &out.failures);
+  out.runs = static_cast<int>(out.design.rows());
+  out.threads = resolved_threads(run.threads, static_cast<std::size_t>(out.runs));
+  analyse_study(study, out);
   out.wall_time_s = seconds_since(start);
+  return out;
 }
 
 }  // namespace
 
+Eigen::MatrixXd study_design(const SensitivityStudy& study, const MorrisOptions& options) {
+  return morris_design(study.sampling_ranges("morris"), options);
+}
+
+Eigen::MatrixXd study_design(const SensitivityStudy& study, const SobolOptions& options) {
+  return saltelli_design(study.sampling_ranges("sobol"), options);
+}
+
+void analyse_study(const SensitivityStudy& study, MorrisStudy& out) {
+  out.runs = static_cast<int>(out.design.rows());
+  analyse_or_explain(out, "morris", [&] {
+    out.indices = morris_analyse(study.sampling_ranges("morris"), out.options, out.design, out.outputs);
+  });
+}
+
+void analyse_study(const SensitivityStudy& study, SobolStudy& out) {
+  out.runs = static_cast<int>(out.design.rows());
+  analyse_or_explain(out, "sobol", [&] {
+    out.indices = sobol_analyse(study.sampling_ranges("sobol"), out.options, out.design, out.outputs);
+  });
+}
+
 MorrisStudy run_morris(const SensitivityStudy& study, const MorrisOptions& options, const StudyRunOptions& run) {
-  MorrisStudy out;
-  out.options = options;
-  out.seed = options.seed;
-  const auto ranges = study.sampling_ranges("morris");
-  out.design = morris_design(ranges, options);
-  run_global(study, out, "morris", run,
-             [&] { out.indices = morris_analyse(ranges, options, out.design, out.outputs); });
-  return out;
+  return run_global<MorrisStudy>(study, options, run);
 }
 
 SobolStudy run_sobol(const SensitivityStudy& study, const SobolOptions& options, const StudyRunOptions& run) {
-  SobolStudy out;
-  out.options = options;
-  out.seed = options.seed;
-  const auto ranges = study.sampling_ranges("sobol");
-  out.design = saltelli_design(ranges, options);
-  run_global(study, out, "sobol", run,
-             [&] { out.indices = sobol_analyse(ranges, options, out.design, out.outputs); });
-  return out;
+  return run_global<SobolStudy>(study, options, run);
 }
 
 // ------------------------------------------------------------------- JSON --
@@ -903,6 +921,7 @@ json study_json(const SensitivityStudy& study, const MorrisStudy& r) {
   j["trajectories_excluded"] = r.indices.excluded;
   j["output_statistics"] = output_statistics(outs, r.outputs);
   add_run_counts(j, r.runs, r.failures, r.wall_time_s, r.threads, r.seed);
+  j["ranks"] = r.ranks;
   return j;
 }
 
@@ -921,6 +940,7 @@ json study_json(const SensitivityStudy& study, const SobolStudy& r) {
   j["base_rows_excluded"] = r.indices.excluded;
   j["output_statistics"] = output_statistics(outs, r.outputs);
   add_run_counts(j, r.runs, r.failures, r.wall_time_s, r.threads, r.seed);
+  j["ranks"] = r.ranks;
   return j;
 }
 
@@ -1002,6 +1022,7 @@ std::string study_report(const SensitivityStudy& study, const json& j) {
        << ")\n";
   md << "- " << j["runs"].get<int>() << " model runs, " << j["failed_runs"].get<int>() << " failed, "
      << g(j["wall_time_s"].get<double>(), 3) << " s on " << j["threads"].get<int>() << " thread(s)";
+  if (j.value("ranks", 1) > 1) md << " in each of " << j["ranks"].get<int>() << " MPI processes";
   if (j["seed"].is_number()) md << ", seed " << j["seed"].get<unsigned>();
   md << "\n";
   if (j["failed_runs"].get<int>() > 0) {

@@ -1,0 +1,348 @@
+// `ancfit sensitivity (CASE.toml | FIT.toml) --method local|oat|morris|sobol -o DIR [options]`
+//
+// Built with ANCFIT_WITH_MPI (CMake found MPI) and started by mpirun, the runs
+// of morris and sobol are split over the processes: every rank makes the same
+// design, rank r evaluates the contiguous rows [N r / size, N (r + 1) / size)
+// on its --threads, rank 0 gathers the rows in order, analyses and writes (the
+// same numbers as a serial run with the same seed).  local and oat run on
+// rank 0 alone.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "ancfit/errors.hpp"
+#include "ancfit/sensitivity_study.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+#ifdef ANCFIT_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace ancfit::cli {
+namespace {
+
+// The MPI world when started by a launcher (mpirun sets these), else one process.
+class Processes {
+ public:
+  Processes() {
+#ifdef ANCFIT_WITH_MPI
+    if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
+      int initialized = 0;
+      MPI_Initialized(&initialized);
+      if (!initialized) MPI_Init(nullptr, nullptr);
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+      MPI_Comm_size(MPI_COMM_WORLD, &size_);
+      active_ = true;
+    }
+#endif
+  }
+  ~Processes() {
+#ifdef ANCFIT_WITH_MPI
+    if (active_) MPI_Finalize();
+#endif
+  }
+  Processes(const Processes&) = delete;
+  Processes& operator=(const Processes&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  // Stops every process (an error on one rank during the collective part).
+  [[noreturn]] void abort(const std::string& message, int status) const {
+    print_error(message);
+#ifdef ANCFIT_WITH_MPI
+    if (active_) MPI_Abort(MPI_COMM_WORLD, status);
+#endif
+    std::exit(status);
+  }
+
+ private:
+  int rank_ = 0, size_ = 1;
+  bool active_ = false;
+};
+
+// Evaluates `result.design` over the processes and gathers outputs and
+// failures on rank 0 (on one process: all rows here).
+void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const StudyRunOptions& run,
+                     const Processes& processes) {
+  const Eigen::Index rows = result.design.rows();
+  result.runs = static_cast<int>(rows);
+  result.ranks = processes.size();
+  if (processes.size() == 1) {
+    result.outputs = evaluate_design(study, result.design, 0, rows, run, &result.failures);
+    return;
+  }
+#ifdef ANCFIT_WITH_MPI
+  const int size = processes.size(), rank = processes.rank();
+  auto first_row = [&](int r) { return static_cast<Eigen::Index>(rows * r / size); };
+  const Eigen::Index begin = first_row(rank), end = first_row(rank + 1);
+  StudyRunOptions local = run;
+  local.progress = run.progress && rank == 0;
+  std::vector<FailedRun> failures;
+  std::vector<std::vector<double>> mine;
+  try {
+    mine = evaluate_design(study, result.design, begin, end, local, &failures);
+  } catch (const std::exception& error) {
+    processes.abort(std::string("rank ") + std::to_string(rank) + ": " + error.what(), kExitInternal);
+  }
+  // Rows packed as (ok flag, outputs...); failures as "row\treason\n".
+  const int width = static_cast<int>(study.output_names().size()) + 1;
+  std::vector<double> packed;
+  packed.reserve(static_cast<std::size_t>((end - begin) * width));
+  for (const auto& y : mine) {
+    packed.push_back(y.empty() ? 0.0 : 1.0);
+    for (int o = 0; o + 1 < width; ++o) packed.push_back(y.empty() ? 0.0 : y[static_cast<std::size_t>(o)]);
+  }
+  std::string text;
+  for (const FailedRun& f : failures) {
+    std::string reason = f.reason;
+    for (char& c : reason)
+      if (c == '\n' || c == '\t') c = ' ';
+    text += std::to_string(f.row) + "\t" + reason + "\n";
+  }
+  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+  for (int r = 0; r < size; ++r) {
+    counts[static_cast<std::size_t>(r)] = static_cast<int>((first_row(r + 1) - first_row(r)) * width);
+    offsets[static_cast<std::size_t>(r)] = static_cast<int>(first_row(r) * width);
+  }
+  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(rows * width) : 0);
+  MPI_Gatherv(packed.data(), static_cast<int>(packed.size()), MPI_DOUBLE, all.data(), counts.data(),
+              offsets.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  const int length = static_cast<int>(text.size());
+  std::vector<int> lengths(static_cast<std::size_t>(size)), starts(static_cast<std::size_t>(size));
+  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  int total = 0;
+  for (int r = 0; r < size; ++r) starts[static_cast<std::size_t>(r)] = total, total += lengths[static_cast<std::size_t>(r)];
+  std::string reasons(rank == 0 ? static_cast<std::size_t>(total) : 0, '\0');
+  MPI_Gatherv(text.data(), length, MPI_CHAR, reasons.data(), lengths.data(), starts.data(), MPI_CHAR, 0,
+              MPI_COMM_WORLD);
+  if (rank != 0) return;
+  result.outputs.assign(static_cast<std::size_t>(rows), {});
+  for (Eigen::Index row = 0; row < rows; ++row) {
+    const double* p = all.data() + row * width;
+    if (p[0] == 1.0) result.outputs[static_cast<std::size_t>(row)].assign(p + 1, p + width);
+  }
+  std::istringstream in(reasons);
+  for (std::string line; std::getline(in, line);) {
+    const auto tab = line.find('\t');
+    FailedRun f;
+    f.row = std::stol(line.substr(0, tab));
+    f.reason = line.substr(tab + 1);
+    std::vector<double> sampling(static_cast<std::size_t>(result.design.cols()));
+    for (Eigen::Index c = 0; c < result.design.cols(); ++c)
+      sampling[static_cast<std::size_t>(c)] = result.design(f.row, c);
+    f.values = study.physical(sampling);
+    result.failures.push_back(f);  // ranks in order, rows in order within each: row order
+  }
+#else
+  (void)run;
+  processes.abort("sensitivity: built without MPI", kExitInternal);
+#endif
+}
+
+template <typename Result>
+Result run_spread(const SensitivityStudy& study, const decltype(Result::options)& options,
+                  const StudyRunOptions& run, const Processes& processes) {
+  const auto start = std::chrono::steady_clock::now();
+  Result result;
+  result.options = options;
+  result.seed = options.seed;
+  result.design = study_design(study, options);
+  evaluate_spread(study, result, run, processes);
+  result.threads = run.threads > 0 ? run.threads : static_cast<int>(std::thread::hardware_concurrency());
+  if (processes.rank() != 0) return result;
+  analyse_study(study, result);
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace
+
+int run_sensitivity(int argc, char** argv) {
+  namespace po = boost::program_options;
+  namespace fs = std::filesystem;
+  const Processes processes;
+  return run_guarded("sensitivity", [&] {
+    po::options_description visible(
+        "Usage: ancfit sensitivity (CASE.toml | FIT.toml) --method METHOD -o DIR [options]\n"
+        "Which parameter moves which part of the profile, and how much.  Methods:\n"
+        "  local   scaled sensitivities (p/sigma) dy/dp per marker from the exact derivatives,\n"
+        "          composite scaled sensitivity per parameter, (p/|y|) dy/dp of the outputs\n"
+        "  oat     one parameter at a time over --sweep ranges: profile families\n"
+        "  morris  Morris elementary effects: mu, mu*, sigma, bootstrap interval of mu*\n"
+        "  sobol   Sobol first-order and total indices (Saltelli design), bootstrap intervals\n"
+        "Outputs: max_abs_x, max_abs_y, s_at_max_abs_x, s_at_max_abs_y, bottom_z, top_force_x,\n"
+        "top_force_y, top_force_z and misfit (with data).  Parameters and ranges from --param\n"
+        "or, for a fit file, from its [[parameter]] bounds; the fit file's first case is the base\n"
+        "case and its data file gives the misfit.  Writes DIR/sensitivity.json, CSV tables,\n"
+        "DIR/report.md and DIR/plots/.  Under mpirun (a build with MPI) morris and sobol split\n"
+        "their runs over the processes (same results as one process for the same seed).\n\nOptions");
+    visible.add_options()("help,h", "show this help")(
+        "method,m", po::value<std::string>()->value_name("METHOD"), "local | oat | morris | sobol (required)")(
+        "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+        "param", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI[:log]")->composing(),
+        "a parameter and its range (repeatable; replaces a fit file's parameters); local needs no range: "
+        "NAME alone")(
+        "sweep", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI:STEP")->composing(),
+        "oat: sweep NAME over LO, LO+STEP, ..., HI, or NAME=V1,V2,... (repeatable)")(
+        "set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
+        "override a key of the base case (repeatable)")(
+        "data", po::value<std::string>()->value_name("RUN.csv"),
+        "tank run for the misfit output (and the markers of local)")(
+        "trajectories", po::value<int>()->value_name("N")->default_value(20), "morris: trajectories")(
+        "levels", po::value<int>()->value_name("L"),
+        "morris: grid levels (even, default 4); oat: points per parameter range when no --sweep (default 5)")(
+        "samples", po::value<int>()->value_name("N")->default_value(256),
+        "sobol: base samples N (a power of 2; N (k + 2) runs)")(
+        "bootstrap", po::value<int>()->value_name("B")->default_value(500), "morris/sobol: bootstrap resamples")(
+        "seed", po::value<unsigned>()->value_name("S")->default_value(1), "morris/sobol: seed")(
+        "sigma", po::value<double>()->value_name("M")->default_value(1e-3, "0.001"),
+        "local: sigma (m) of every marker when the data give none")(
+        "ds", po::value<double>()->value_name("M")->default_value(0.02, "0.02"), "oat: profile spacing in s (m)")(
+        "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
+        "force", "overwrite an existing DIR/sensitivity.json")("no-plots", "do not draw the plots")(
+        "quiet,q", "no progress on stderr");
+    po::options_description hidden;
+    hidden.add_options()("file", po::value<std::string>());
+    po::positional_options_description positional;
+    positional.add("file", 1);
+    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
+    if (args.count("help")) {
+      std::cout << visible << "\n";
+      return kExitOk;
+    }
+    if (!args.count("file")) throw UsageError("sensitivity: missing CASE.toml or FIT.toml");
+    if (!args.count("method")) throw UsageError("sensitivity: missing --method local|oat|morris|sobol");
+    if (!args.count("output")) throw UsageError("sensitivity: missing -o DIR");
+    const std::string method = args["method"].as<std::string>();
+    if (method != "local" && method != "oat" && method != "morris" && method != "sobol")
+      throw UsageError("sensitivity: --method: expected local, oat, morris or sobol, got '" + method + "'");
+    const fs::path directory = args["output"].as<std::string>();
+    const bool force = args.count("force") > 0;
+    if (!force && fs::exists(directory / "sensitivity.json"))
+      throw InputError((directory / "sensitivity.json").string() +
+                       ": exists; use --force to overwrite an earlier result");
+    auto list = [&](const char* key) {
+      return args.count(key) ? args[key].as<std::vector<std::string>>() : std::vector<std::string>{};
+    };
+    const int threads = args["threads"].as<int>();
+    if (threads < 0) throw InputError("--threads: expected a number >= 0, got " + std::to_string(threads));
+
+    // Parameters: --param NAME=LO:HI[:log] (local: NAME alone is enough).
+    std::vector<StudyParameter> params;
+    for (const std::string& text : list("param")) {
+      if (text.find('=') == std::string::npos) {
+        StudyParameter p;
+        p.name = text;
+        params.push_back(p);
+      } else {
+        params.push_back(parse_parameter_range(text));
+      }
+    }
+    std::vector<Sweep> sweeps;
+    for (const std::string& text : list("sweep")) sweeps.push_back(parse_sweep(text));
+    if (!sweeps.empty() && method != "oat") throw UsageError("sensitivity: --sweep is for --method oat");
+    // oat: the swept parameters are the study's parameters.
+    if (method == "oat" && !sweeps.empty()) {
+      std::vector<StudyParameter> swept;
+      for (const Sweep& s : sweeps) {
+        bool seen = false;
+        for (const auto& p : swept) seen |= p.name == s.parameter;
+        if (!seen) swept.push_back({s.parameter, 0.0, 0.0, false, false});
+      }
+      for (const auto& p : params)  // ranges given alongside are kept (for the JSON)
+        for (auto& q : swept)
+          if (q.name == p.name) q = p;
+      params = swept;
+    }
+    const std::filesystem::path data = args.count("data") ? args["data"].as<std::string>() : std::string();
+    StudySource source;
+    const SensitivityStudy study = make_study(args["file"].as<std::string>(), list("set"), params, data, &source);
+    if (study.parameters().empty())
+      throw UsageError("sensitivity: no parameters: give --param NAME=LO:HI (or a fit file)");
+
+    StudyRunOptions run;
+    run.threads = threads;
+    run.progress = args.count("quiet") == 0;
+    StudyWriteOptions write;
+    write.force = force;
+    write.plots = args.count("no-plots") == 0;
+    write.source = source.file.string();
+    const unsigned seed = args["seed"].as<unsigned>();
+    const bool spread = method == "morris" || method == "sobol";
+    if (processes.rank() != 0 && !spread) return kExitOk;  // local and oat: rank 0 alone
+    if (processes.size() > 1 && processes.rank() == 0 && !spread && run.progress)
+      std::fprintf(stderr, "ancfit: --method %s runs on rank 0 only\n", method.c_str());
+    nlohmann::json j;
+    if (method == "local") {
+      LocalOptions options;
+      options.default_sigma = args["sigma"].as<double>();
+      options.run = run;
+      const LocalResult r = run_local(study, options);
+      j = write_study_outputs(directory, study, r, write);
+      std::printf("local sensitivities of '%s' at %zu markers (sigma: %s):\n", study.base().name.c_str(),
+                  r.marker_z.size(), r.sigma_source.c_str());
+      for (std::size_t p = 0; p < r.values.size(); ++p)
+        std::printf("  %-32s value %-12.6g css %.4g\n", study.parameters()[p].name.c_str(), r.values[p],
+                    r.css(static_cast<Eigen::Index>(p)));
+    } else if (method == "oat") {
+      if (sweeps.empty()) {
+        const int points = args.count("levels") ? args["levels"].as<int>() : 5;
+        for (const auto& p : study.parameters()) sweeps.push_back(sweep_over_range(p, points));
+      }
+      const OatResult r = run_oat(study, sweeps, run, args["ds"].as<double>());
+      j = write_study_outputs(directory, study, r, write);
+      std::printf("one-at-a-time sweeps of '%s':\n", study.base().name.c_str());
+      for (const SweepResult& s : r.sweeps) {
+        std::printf("  %s:", s.parameter.c_str());
+        for (const SweepRun& sr : s.runs)
+          if (sr.ok) std::printf(" %g -> max|y| %.4g m;", sr.value, sr.outputs[1]);
+          else std::printf(" %g -> failed;", sr.value);
+        std::printf("\n");
+      }
+    } else if (method == "morris") {
+      MorrisOptions options;
+      options.trajectories = args["trajectories"].as<int>();
+      options.levels = args.count("levels") ? args["levels"].as<int>() : 4;
+      options.bootstrap = args["bootstrap"].as<int>();
+      options.seed = seed;
+      const MorrisStudy r = run_spread<MorrisStudy>(study, options, run, processes);
+      if (processes.rank() != 0) return kExitOk;
+      j = write_study_outputs(directory, study, r, write);
+      std::printf("morris: %d trajectories (%d used), mu* of max |y|:\n", options.trajectories, r.indices.used);
+      for (std::size_t p = 0; p < study.parameters().size(); ++p)
+        std::printf("  %-32s %.4g +- %.2g m\n", study.parameters()[p].name.c_str(),
+                    r.indices.mu_star(1, static_cast<Eigen::Index>(p)),
+                    r.indices.mu_star_conf(1, static_cast<Eigen::Index>(p)));
+    } else {
+      SobolOptions options;
+      options.base_samples = args["samples"].as<int>();
+      if (options.base_samples < 2)
+        throw InputError("--samples: expected a number >= 2, got " + std::to_string(options.base_samples));
+      if ((options.base_samples & (options.base_samples - 1)) != 0 && processes.rank() == 0)
+        std::fprintf(stderr, "ancfit: warning: --samples %d is not a power of 2; the Sobol points are not balanced\n",
+                     options.base_samples);
+      options.bootstrap = args["bootstrap"].as<int>();
+      options.seed = seed;
+      const SobolStudy r = run_spread<SobolStudy>(study, options, run, processes);
+      if (processes.rank() != 0) return kExitOk;
+      j = write_study_outputs(directory, study, r, write);
+      std::printf("sobol: N = %d (%d used), indices of max |y|:\n", options.base_samples, r.indices.used);
+      for (std::size_t p = 0; p < study.parameters().size(); ++p) {
+        const auto c = static_cast<Eigen::Index>(p);
+        std::printf("  %-32s S1 %.3f +- %.3f   ST %.3f +- %.3f\n", study.parameters()[p].name.c_str(),
+                    r.indices.S1(1, c), r.indices.S1_conf(1, c), r.indices.ST(1, c), r.indices.ST_conf(1, c));
+      }
+    }
+    std::printf("%d runs, %d failed, %.3g s on %d thread(s)%s; report: %s\n", j["runs"].get<int>(),
+                j["failed_runs"].get<int>(), j["wall_time_s"].get<double>(), j["threads"].get<int>(),
+                processes.size() > 1 && spread ? (" x " + std::to_string(processes.size()) + " MPI ranks").c_str() : "",
+                (directory / "report.md").string().c_str());
+    return kExitOk;
+  });
+}
+
+}  // namespace ancfit::cli
