@@ -325,7 +325,33 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   in.estimate = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
   for (const auto& fp : problem.parameters()) in.names.push_back(fp.label);
   in.sigma_given = problem.sigma_given();
-  result.uncertainty = analyse_uncertainty(in);
+  // Parameters fitted in log p are linearized in log p as well: the interval
+  // exp(log p +- t se_log) is asymmetric in p, as the likelihood of a scale
+  // parameter is; standard errors and covariance are mapped back to p by the
+  // delta method (se_p = p se_log).
+  std::vector<int> logs;
+  for (int j = 0; j < problem.num_parameters(); ++j)
+    if (problem.parameters()[j].transform == ParameterTransform::Log) logs.push_back(j);
+  for (int j : logs) {
+    in.jacobian.col(j) *= values[j];
+    in.estimate(j) = std::log(values[j]);
+    in.names[j] = "log(" + in.names[j] + ")";  // the sentences speak of log p
+  }
+  if (!logs.empty()) in.scale = Eigen::VectorXd::Ones(values.size());
+  for (int j = 0; j < problem.num_parameters() && !logs.empty(); ++j)
+    if (problem.parameters()[j].transform != ParameterTransform::Log)
+      in.scale(j) = values[j] != 0.0 ? std::abs(values[j]) : 1.0;
+  UncertaintyResult u = analyse_uncertainty(in);
+  for (int j : logs) {
+    u.names[j] = problem.parameters()[j].label;
+    const double p = values[j], se_log = u.std_error(j);
+    u.estimate(j) = p;
+    u.std_error(j) = p * se_log;
+    u.ci95[j] = {p * std::exp(-u.t_quantile * se_log), p * std::exp(u.t_quantile * se_log)};
+    u.covariance.row(j) *= p;
+    u.covariance.col(j) *= p;
+  }
+  result.uncertainty = u;
 }
 
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
