@@ -84,7 +84,7 @@ TEST_CASE("steady solver agrees with the transient run to steady state on the 25
   // Table 5.2 geometry, crossflow hydrodynamics, internal damping; a small
   // mesh to keep the suite fast.  model.md §8: within 1 % of the peak.
   const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
-  const Case c = read_case(file, {"mesh.elements=8", "transient.ramp_time=1.0"});
+  const Case c = read_case(file, {"mesh.elements=8", "transient.ramp_time=1.0", "transient.time_step=4e-3"});
   const Model model(c);
   const Eigen::VectorXd steady = solve_steady(model, SteadyOptions{}).coordinates;
   const TransientResult transient = run_transient(model, TransientOptions::from_case(c));
