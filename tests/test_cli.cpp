@@ -10,37 +10,17 @@
 #include <vector>
 
 #include "ancfit/version.hpp"
+#include "run_ancfit.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
 using ancfit::test::read_text;
+using ancfit::test::Run;
+using ancfit::test::run_ancfit;
+using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string shell_quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return quoted + "'";
-}
-
-// Runs `ancfit ARGS` (ARGS already shell-quoted where needed), capturing both streams.
-Run run_ancfit(const TempDir& dir, const std::string& arguments) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
-                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
-  const int raw = std::system(command.c_str());
-  Run run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = read_text(out);
-  run.err = read_text(err);
-  return run;
-}
 
 // A cantilever small enough to solve in a blink: hookean, 4 elements, no
 // gravity, no water, a side load at the tip.

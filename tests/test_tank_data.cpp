@@ -14,6 +14,7 @@
 
 #include "ancfit/errors.hpp"
 #include "ancfit/tank_data.hpp"
+#include "run_ancfit.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -22,6 +23,9 @@ using ancfit::InputError;
 using ancfit::TankMarker;
 using ancfit::TankRun;
 using ancfit::test::read_text;
+using ancfit::test::Run;
+using ancfit::test::run_ancfit;
+using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 
 // The message of the InputError `body` throws ("" if it throws none).
@@ -64,29 +68,6 @@ std::vector<double> ar1_series(std::mt19937& random, double phi, double innovati
 
 // --------------------------------------------------------------- CLI runs --
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string shell_quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return quoted + "'";
-}
-
-Run run_ancfit(const TempDir& dir, const std::string& arguments) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
-                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
-  const int raw = std::system(command.c_str());
-  Run run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = read_text(out);
-  run.err = read_text(err);
-  return run;
-}
 
 // Tracks of `markers` markers sampled every dt from t = 0 to t_end: in the
 // steady part (t >= t_steady) marker m sits at (mean_x[m], mean_y[m], z[m])
