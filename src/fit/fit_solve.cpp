@@ -350,6 +350,18 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
     u.ci95[j] = {p * std::exp(-u.t_quantile * se_log), p * std::exp(u.t_quantile * se_log)};
     u.covariance.row(j) *= p;
     u.covariance.col(j) *= p;
+    // The per-parameter sentence was written in log p: say it in p.
+    const std::string log_name = "log(" + problem.parameters()[j].label + ") = ";
+    for (std::string& statement : u.statements)
+      if (statement.rfind(log_name, 0) == 0 && std::isfinite(se_log)) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "%s = %.4g ± %.2g (relative standard error %.2g %%; 95 %% interval [%.4g, %.4g], "
+                      "linearized in log p)",
+                      problem.parameters()[j].label.c_str(), p, p * se_log, 100.0 * se_log,
+                      u.ci95[j][0], u.ci95[j][1]);
+        statement = text;
+      }
   }
   result.uncertainty = u;
 }
