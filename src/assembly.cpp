@@ -110,7 +110,9 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
   ElementMatrix stiffness, damping;
   for (int element = 0; element < mesh.num_elements(); ++element) {
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
-    if (spinning) spin_rate.noalias() = omega * (spin * element_e);
+    // The material rate seen by the viscous law; the hydrodynamic force sees
+    // only positional velocities, which are zero here.
+    if (spinning) spin_rate.noalias() = (level.damping * omega) * (spin * element_e);
     element_force(element, element_e, spinning ? &spin_rate : nullptr, level.flow, force,
                   jacobian ? &stiffness : nullptr, jacobian && spinning ? &damping : nullptr);
     if (spinning) {
@@ -121,7 +123,7 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
       const NodalMatrix inertia = omega * omega * nodal_matrix(g2e) * m;
       force += Eigen::Map<const ElementVector>(inertia.data());
       if (jacobian) {
-        stiffness.noalias() += omega * damping * spin;
+        stiffness.noalias() += (level.damping * omega) * damping * spin;
         stiffness.noalias() += omega * omega * expand_blocks(m) * spin * spin;
       }
     }

@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "ancfit/case_io.hpp"
+#include "ancfit/simulate.hpp"
 #include "support.hpp"
 
 using namespace ancfit;
@@ -84,5 +86,37 @@ TEST_CASE("steady solution does not depend on the material phase of the start", 
                   << " m; section gradient difference " << gradients);
     CHECK(centreline < 1e-8 * peak);
     CHECK(gradients < 1e-8);
+  }
+}
+
+TEST_CASE("drive power equals the internal dissipation of the relative equilibrium",
+          "[spin][damping]") {
+  // In the relative equilibrium the centreline is at rest, so gravity, the
+  // current and the elastic energy do no work: the power the top support
+  // puts in, torque_z omega, must all be dissipated by the Kelvin-Voigt
+  // stress, D = sum_e edot_e . Q_int(e_e, edot_e) with edot = omega G e.
+  // A second, independent route to the reported top torque.
+  const std::string file =
+      std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+  for (double xi : {0.02, 0.08}) {
+    Case c = read_case(file, {"mesh.elements=12", "damping.ratio=" + std::to_string(xi)});
+    const SimulationResult result = simulate(c);
+    const Model model(c);
+    const double omega = c.drive.omega();
+    const Eigen::VectorXd rate = omega * spin_operator(result.coordinates);
+    double dissipation = 0.0;
+    for (int element = 0; element < model.mesh().num_elements(); ++element) {
+      const Eigen::Index o = Mesh::element_offset(element);
+      const ElementVector e = result.coordinates.segment<kElementCoordinates>(o);
+      const ElementVector edot = rate.segment<kElementCoordinates>(o);
+      ElementVector force = ElementVector::Zero();
+      model.internal_forces().add(e, &edot, force, nullptr, nullptr);
+      dissipation += edot.dot(force);
+    }
+    const double drive_power = result.reactions.top_torque[2] * omega;
+    INFO("xi " << xi << ": drive power " << drive_power << " W, dissipation " << dissipation
+               << " W");
+    CHECK(dissipation > 0.0);
+    CHECK(drive_power == Approx(dissipation).epsilon(1e-6));
   }
 }

@@ -7,12 +7,14 @@
 //     dR/de = K + omega C G + omega^2 M G^2
 //   transient (one Newton iteration of an implicit step)
 //     R = M(e) eddot + F(e, edot),   S = M + c_velocity C + c_position K
-// The steady problem takes three continuation factors (LoadLevel): `loads`
-// for gravity, buoyancy, NR and user loads, `spin` for the drive speed and
-// `flow` for the hydrodynamic force, so that the solver can hang the pipe
-// first (a slender pipe without tension has almost no lateral stiffness),
-// then spin it up (a straight pipe spins in equilibrium at any speed), then
-// turn on the current.
+// The steady problem takes four continuation factors (LoadLevel): `loads`
+// for gravity, buoyancy, NR and user loads, `spin` for the drive speed,
+// `flow` for the hydrodynamic force and `damping` for the internal viscous
+// force, so that the solver can hang the pipe first (a slender pipe without
+// tension has almost no lateral stiffness), then spin it up (a straight pipe
+// spins in equilibrium at any speed), then turn on the current and last the
+// internal damping (whose torque twists a long pipe by radians:
+// docs/model-notes.md).
 // K = dF/de and C = dF/dedot.  R is on all coordinates (at a prescribed one
 // it is the support reaction); Jacobians on the free ones, as sparse banded
 // matrices whose pattern is fixed at construction, so assembly only adds.
@@ -30,6 +32,7 @@ struct LoadLevel {
   double loads = 1.0;  // gravity, buoyancy, bottom reaction, user loads
   double flow = 1.0;   // hydrodynamic force
   double spin = 1.0;   // drive speed
+  double damping = 1.0;  // internal (Kelvin-Voigt) viscous force of the spinning material
 };
 
 class Assembler {

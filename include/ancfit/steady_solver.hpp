@@ -1,9 +1,12 @@
 // Newton solver for the steady problem R(e) = 0 (assembly.hpp): the static
 // equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
 //
-// Newton with the exact Jacobian, a banded LU (LAPACK; the pattern is fixed), a backtracking line search on |R|,
-// and continuation in the load factor (loads and spin together) when a full
-// step does not converge.  A failure throws SolverError saying why.
+// Newton with the exact Jacobian and a banded LU (LAPACK; the pattern is
+// fixed), full steps (shortened only when a step leaves the domain of the
+// law), and, when the whole path does not converge in one step, continuation
+// along loads -> spin -> current -> internal damping with a secant predictor
+// that turns the nodal gradient frames.  A failure throws SolverError saying
+// why.
 #pragma once
 
 #include <Eigen/Core>
