@@ -27,6 +27,7 @@ LoadLevel level(double path) {
   return l;
 }
 constexpr double kPathEnd = 4.0;
+constexpr double kFloorBand = 100.0;
 
 std::string describe_path(double path) {
   std::ostringstream text;
@@ -143,18 +144,27 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     if (!trial_residual.allFinite()) return false;
     residual.swap(trial_residual);
     e.swap(trial);
+    const double previous_norm = residual_norm;
     residual_norm = free_norm(residual, constraints);
     const double scaled_step = alpha * scaled_norm(step);
     if (options_.verbose)
-      std::fprintf(stderr, "  newton %2d  factor %.4g  |R| %.3e N  step %.3e  alpha %.3g\n",
+      std::fprintf(stderr, "  newton %2d  path %.8g  |R| %.3e N  step %.3e  alpha %.3g\n",
                    iterations, factor, residual_norm, scaled_step, alpha);
     // A full Newton step this small means the previous iterate was already
     // converged to round-off (quadratic convergence): the residual can sit at
     // the round-off floor of the internal forces, above a tiny load's target.
     if (alpha == 1.0 && scaled_step <= options_.step_tolerance && std::isfinite(residual_norm))
       return true;
+    // Within 100 x the round-off target, a step that no longer halves |R| is
+    // round-off, not convergence failure: the floor estimate 100 eps E A is
+    // low for a long, soft pipe (1423 m: Newton stalls at 1e-4 N against
+    // 2.3e-5 N, 1e-8 of the weight of one element).
+    if (residual_norm <= kFloorBand * target && previous_norm <= kFloorBand * target &&
+        residual_norm > 0.5 * previous_norm)
+      return true;
     // Diverging: give the step back to the continuation early.
-    if (iteration >= 4 && residual_norm > 1e3 * initial_norm) return false;
+    if (iteration >= 4 && residual_norm > 1e3 * std::max(initial_norm, kFloorBand * target))
+      return false;
   }
   return residual_norm <= target;
 }
@@ -177,6 +187,13 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
               << solution.load_steps << " load steps and " << solution.iterations
               << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
               << " N)";
+      if (reached >= 3.0) {
+        // Past the current: the internal damping stage is what failed.
+        message << "; the internal damping did not come in: omega gamma_b = "
+                << std::abs(model_.omega()) * model_.damping().gamma_b
+                << " (its dissipation torque twists a long pipe and the path can turn back; "
+                   "see docs/model-notes.md, 'Internal damping of a long pipe')";
+      }
       throw SolverError(message.str());
     }
     const double factor = std::min(kPathEnd, reached + increment);
