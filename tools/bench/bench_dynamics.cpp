@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
               transient_time / steady_time, 100.0 * worst / peak, peak);
 
   std::fflush(stdout);
-  // Full scale: as shipped (xi = 0.05) and without internal damping; the
-  // damped case's continuation stalls (docs/performance.md).
+  // Full scale: as shipped (xi = 0.05) and without internal damping, whose
+  // twist makes the damped path long (docs/model-notes.md).
   for (const char* damping : {"damping.ratio=0.05", "damping.ratio=0"})
   for (int elements : {60, 2846}) {
     const Case full = read_case(source + "/experiments/fullscale/fullscale_1423m.toml",
