@@ -6,10 +6,8 @@
 #include <limits>
 #include <sstream>
 
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
-
 #include "ancfit/errors.hpp"
+#include "ancfit/path_predictor.hpp"
 
 namespace ancfit {
 namespace {
@@ -37,41 +35,6 @@ std::string describe_path(double path) {
   return text.str();
 }
 
-// Secant predictor along the path: positions extrapolated linearly, each
-// node's gradient frame turned on by the extrapolated rotation between the
-// last two solutions (Kabsch fit), plus the extrapolated change of its
-// stretch.  A linear extrapolation of turning gradients would stretch them
-// by angle^2 / 2: a 0.3 rad step of the damping twist then starts Newton
-// from section strains of 4 % (measured on the 1423 m pipe, 120 elements:
-// 1387 Newton iterations with the linear predictor, 722 with this one).
-Eigen::VectorXd predict(const Constraints& constraints, const Eigen::VectorXd& last,
-                        const Eigen::VectorXd& previous, double ratio) {
-  Eigen::VectorXd predicted = last + ratio * (last - previous);
-  const Eigen::Index nodes = last.size() / kCoordinatesPerNode;
-  for (Eigen::Index node = 0; node < nodes; ++node) {
-    const Eigen::Index o = kCoordinatesPerNode * node;
-    Eigen::Matrix3d correlation = Eigen::Matrix3d::Zero();
-    for (int g = 3; g < kCoordinatesPerNode; g += 3)
-      correlation += last.segment<3>(o + g) * previous.segment<3>(o + g).transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(correlation,
-                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d sign = Eigen::Matrix3d::Identity();
-    sign(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    const Eigen::Matrix3d turn = svd.matrixU() * sign * svd.matrixV().transpose();
-    const Eigen::AngleAxisd turn_axis(turn);
-    const Eigen::Matrix3d extrapolated_turn =
-        Eigen::AngleAxisd(ratio * turn_axis.angle(), turn_axis.axis()).toRotationMatrix();
-    for (int g = 3; g < kCoordinatesPerNode; g += 3) {
-      const Eigen::Vector3d now = last.segment<3>(o + g);
-      const Eigen::Vector3d stretch_change = now - turn * previous.segment<3>(o + g);
-      predicted.segment<3>(o + g) = extrapolated_turn * now + ratio * stretch_change;
-    }
-  }
-  // Prescribed coordinates belong to the path's end state, not the fit.
-  for (Eigen::Index i = 0; i < last.size(); ++i)
-    if (constraints.prescribed(static_cast<int>(i))) predicted(i) = last(i);
-  return predicted;
-}
 
 double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints) {
   double norm = 0.0;
@@ -200,8 +163,8 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
     ++solution.load_steps;
     e = last_converged;
     if (previous_reached >= 0.0)
-      e = predict(constraints, last_converged, previous_converged,
-                  (factor - reached) / (reached - previous_reached));
+      e = predict_on_path(constraints, last_converged, previous_converged,
+                          (factor - reached) / (reached - previous_reached));
     if (newton(e, factor, solution.iterations, residual_norm)) {
       previous_converged.swap(last_converged);
       previous_reached = reached;
