@@ -136,8 +136,46 @@ TEST_CASE("ancfit check says ok or what is wrong", "[cli]") {
   CHECK(broken.status == 2);
   CHECK_THAT(broken.err, Catch::Contains(syntax.string() + ":1:"));
 
-  const auto fit = dir.write("fit.toml", "[[case]]\nfile = \"good.toml\"\n");
-  CHECK(run_ancfit(dir, "check " + shell_quoted(fit.string())).status == 2);
+}
+
+TEST_CASE("ancfit check validates a fit file with the cases and runs it names", "[cli]") {
+  const TempDir dir;
+  dir.write("good.toml", kSmallCase);
+  // Markers at depth z below the waterline (the cantilever hangs from z = 0).
+  dir.write("run.csv", "z,x,y\n0.25,0.001,0.0\n0.5,0.004,0.0\n0.75,0.008,0.0\n");
+  const std::string parameters =
+      "[[parameter]]\nname = \"material.youngs_modulus\"\ninitial = 1.0e9\n"
+      "lower = 1.0e8\nupper = 1.0e10\n";
+  const auto fit = dir.write("fit.toml", "name = \"cli-fit\"\n[[case]]\nfile = \"good.toml\"\n"
+                                         "data = \"run.csv\"\n" + parameters);
+  const Run ok = run_ancfit(dir, "check " + shell_quoted(fit.string()));
+  CHECK(ok.status == 0);
+  CHECK(ok.out == fit.string() +
+                      ": ok (fit 'cli-fit', 1 case, 6 data, 1 free parameter: "
+                      "material.youngs_modulus)\n");
+
+  // Everything the fit names is read: a missing run, a marker below the
+  // pipe, an unknown parameter are errors naming the file that is wrong.
+  const auto missing = dir.write("missing.toml", "[[case]]\nfile = \"good.toml\"\n"
+                                                 "data = \"nowhere.csv\"\n" + parameters);
+  const Run no_run = run_ancfit(dir, "check " + shell_quoted(missing.string()));
+  CHECK(no_run.status == 2);
+  CHECK_THAT(no_run.err, Catch::Contains(missing.string()) && Catch::Contains("nowhere.csv"));
+
+  dir.write("deep.csv", "z,x,y\n0.5,0.004,0.0\n1.5,0.01,0.0\n");
+  const auto deep = dir.write("deep.toml", "[[case]]\nfile = \"good.toml\"\ndata = \"deep.csv\"\n" +
+                                               parameters);
+  const Run below = run_ancfit(dir, "check " + shell_quoted(deep.string()));
+  CHECK(below.status == 2);
+  CHECK_THAT(below.err, Catch::Contains("deep.csv:3"));
+
+  const auto unknown = dir.write(
+      "unknown.toml", "[[case]]\nfile = \"good.toml\"\ndata = \"run.csv\"\n"
+                      "[[parameter]]\nname = \"hydro.lift_scale\"\ninitial = 1.0\nlower = 0.5\n"
+                      "upper = 2.0\n");
+  const Run bad_name = run_ancfit(dir, "check " + shell_quoted(unknown.string()));
+  CHECK(bad_name.status == 2);
+  CHECK_THAT(bad_name.err, Catch::Contains(unknown.string()) && Catch::Contains("hydro.lift_scale"));
 }
 
 TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {

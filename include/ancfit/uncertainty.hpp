@@ -191,7 +191,7 @@ namespace detail {
 // Jacobian (min(n,p) x p).
 void analyse_identifiability(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor,
                              UncertaintyResult& r);
-std::string format_number(double v, int significant = 2);
+std::string format_significant(double v, int significant = 2);  // %.*g-like, trimmed
 }  // namespace detail
 
 }  // namespace ancfit

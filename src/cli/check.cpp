@@ -1,4 +1,4 @@
-// `ancfit check FILE`: validate a case file or a tank run (fit files: later).
+// `ancfit check FILE`: validate a case file, a fit specification or a tank run.
 #include <toml++/toml.h>
 
 #include <iostream>
@@ -8,6 +8,8 @@
 
 #include "ancfit/case_io.hpp"
 #include "ancfit/errors.hpp"
+#include "ancfit/fit.hpp"
+#include "ancfit/fit_spec.hpp"
 #include "ancfit/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -34,7 +36,9 @@ int run_check(int argc, char** argv) {
   return run_guarded("check", [&] {
     po::options_description visible(
         "Usage: ancfit check FILE [options]\n"
-        "Validates a case file (.toml) or a tank run (.csv) and says what is wrong.\n\nOptions");
+        "Validates a case file or a fit specification (.toml) or a tank run (.csv) and says\n"
+        "what is wrong.  A fit file is checked with everything it names: its case\n"
+        "files, their tank runs against the pipe, and its parameters.\n\nOptions");
     visible.add_options()
         ("help,h", "show this help")
         ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
@@ -69,8 +73,17 @@ int run_check(int argc, char** argv) {
     if (extension != ".toml")
       throw InputError(file + ": expected a .toml case or fit file or a .csv data file");
     if (is_fit_file(file)) {
-      print_error(file + ": fit files are checked from the calibration release on");
-      return kExitBadInput;
+      if (args.count("set")) throw UsageError("check: --set applies to case files, not to " + file);
+      // The same reading as `ancfit fit` up to the first forward solve.
+      const FitSpec spec = read_fit_spec(file);
+      const FitProblem problem(spec);
+      std::cout << file << ": ok (fit '" << spec.name << "', " << spec.cases.size()
+                << (spec.cases.size() == 1 ? " case, " : " cases, ") << problem.num_residuals()
+                << " data, " << problem.num_parameters() << " free parameter"
+                << (problem.num_parameters() == 1 ? "" : "s") << ":";
+      for (const FreeParameter& parameter : problem.parameters()) std::cout << " " << parameter.label;
+      std::cout << ")\n";
+      return kExitOk;
     }
     const auto overrides =
         args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
