@@ -1,10 +1,57 @@
 #include "ancfit/assembly.hpp"
 
 #include <algorithm>
+#include <thread>
+#include <vector>
 
 namespace ancfit {
+namespace {
 
-Assembler::Assembler(const Model& model, bool jacobians) : model_(model) {
+// Meshes from this size compute their elements on all cores by default;
+// below it the threads cost more than they save (and fits already run their
+// cases in parallel).
+constexpr int kParallelElements = 256;
+
+int threads_for(int requested, int elements) {
+  if (requested > 0) return std::min(requested, elements);
+  if (elements < kParallelElements) return 1;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Calls compute(element, force, stiffness) for every element, on `cores`
+// threads, and adds the results with add() in element order, so the sums are
+// bitwise the same however many threads computed them.
+template <class Compute, class Scatter>
+void for_each_element(int elements, int cores, bool jacobians, Compute compute, Scatter add) {
+  if (cores < 2) {
+    ElementVector force;
+    ElementMatrix stiffness;
+    for (int element = 0; element < elements; ++element) {
+      compute(element, force, stiffness);
+      add(element, force, stiffness);
+    }
+    return;
+  }
+  std::vector<ElementVector> forces(static_cast<std::size_t>(elements));
+  std::vector<ElementMatrix> stiffnesses(jacobians ? static_cast<std::size_t>(elements) : 1);
+  auto work = [&](int first, int last) {
+    for (int element = first; element < last; ++element)
+      compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
+  };
+  std::vector<std::thread> threads;
+  const int chunk = (elements + cores - 1) / cores;
+  for (int t = 1; t < cores; ++t)
+    threads.emplace_back(work, std::min(elements, t * chunk), std::min(elements, (t + 1) * chunk));
+  work(0, std::min(elements, chunk));
+  for (std::thread& thread : threads) thread.join();
+  for (int element = 0; element < elements; ++element)
+    add(element, forces[element], stiffnesses[jacobians ? element : 0]);
+}
+
+}  // namespace
+
+Assembler::Assembler(const Model& model, bool jacobians, int threads)
+    : model_(model), threads_(threads_for(threads, model.mesh().num_elements())) {
   if (!jacobians) return;
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
@@ -106,10 +153,10 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
   const bool spinning = omega != 0.0;
   const ElementMatrix spin = element_spin_operator();
   prepare(residual, jacobian, e.size());
-  ElementVector force, spin_rate;
-  ElementMatrix stiffness, damping;
-  for (int element = 0; element < mesh.num_elements(); ++element) {
+  const auto compute = [&](int element, ElementVector& force, ElementMatrix& stiffness) {
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
+    ElementVector spin_rate;
+    ElementMatrix damping;
     // The material rate seen by the viscous law; the hydrodynamic force sees
     // only positional velocities, which are zero here.
     if (spinning) spin_rate.noalias() = (level.damping * omega) * (spin * element_e);
@@ -127,9 +174,12 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
         stiffness.noalias() += omega * omega * expand_blocks(m) * spin * spin;
       }
     }
+  };
+  const auto add = [&](int element, const ElementVector& force, const ElementMatrix& stiffness) {
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
-  }
+  };
+  for_each_element(mesh.num_elements(), threads_, jacobian != nullptr, compute, add);
   add_global_loads(e, level.loads, 1.0, residual, jacobian);
 }
 
@@ -139,25 +189,27 @@ void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
                           Eigen::SparseMatrix<double>* jacobian) const {
   const Mesh& mesh = model_.mesh();
   prepare(residual, jacobian, e.size());
-  ElementVector force;
-  ElementMatrix stiffness, damping;
-  for (int element = 0; element < mesh.num_elements(); ++element) {
+  const auto compute = [&](int element, ElementVector& force, ElementMatrix& stiffness) {
     const Eigen::Index offset = Mesh::element_offset(element);
     const ElementVector element_e = e.segment<kElementCoordinates>(offset);
     const ElementVector element_edot = edot.segment<kElementCoordinates>(offset);
+    ElementMatrix damping;
     element_force(element, element_e, &element_edot, factor, force,
                   jacobian ? &stiffness : nullptr, jacobian ? &damping : nullptr);
     // The added mass depends on the tangent; its derivative is left out of
     // the iteration matrix (a modified Newton term, small beside K).
     const ElementMatrix mass = element_mass(element, element_e);
     force.noalias() += mass * eddot.segment<kElementCoordinates>(offset);
-    residual.segment<kElementCoordinates>(offset) += force;
     if (jacobian) {
       stiffness *= c_position;
       stiffness.noalias() += c_velocity * damping + mass;
-      scatter(element, stiffness, *jacobian);
     }
-  }
+  };
+  const auto add = [&](int element, const ElementVector& force, const ElementMatrix& stiffness) {
+    residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
+    if (jacobian) scatter(element, stiffness, *jacobian);
+  };
+  for_each_element(mesh.num_elements(), threads_, jacobian != nullptr, compute, add);
   add_global_loads(e, factor, c_position, residual, jacobian);
 }
 

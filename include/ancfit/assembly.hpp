@@ -38,7 +38,10 @@ struct LoadLevel {
 class Assembler {
  public:
   // `jacobians = false` skips the pattern: residuals only (cheaper to build).
-  explicit Assembler(const Model& model, bool jacobians = true);
+  // `threads`: elements computed on that many threads; 0 = all cores for
+  // meshes of 256 elements and more, one thread below.  The results do not
+  // depend on it (elements are summed in order).
+  explicit Assembler(const Model& model, bool jacobians = true, int threads = 0);
 
   void steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
               Eigen::SparseMatrix<double>* jacobian) const;
@@ -70,6 +73,7 @@ class Assembler {
   ElementMatrix element_mass(int element, const ElementVector& e) const;
 
   const Model& model_;
+  int threads_ = 1;
   Eigen::SparseMatrix<double> pattern_;
   std::vector<int> scatter_;  // per element, 24 x 24 (column-major): value index or -1
 };
