@@ -1,6 +1,7 @@
 #include "ancfit/assembly.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -12,10 +13,19 @@ namespace {
 // cases in parallel).
 constexpr int kParallelElements = 256;
 
+// Static initialization runs on the main thread.
+const std::thread::id kMainThread = std::this_thread::get_id();
+
 int threads_for(int requested, int elements) {
   if (requested > 0) return std::min(requested, elements);
   if (elements < kParallelElements) return 1;
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// By default only a solve on the main thread spreads its elements: the
+// fit's and the sensitivity study's pools already keep the cores busy.
+int threads_here(int configured, bool automatic) {
+  return automatic && std::this_thread::get_id() != kMainThread ? 1 : configured;
 }
 
 // Calls compute(element, force, stiffness) for every element, on `cores`
@@ -33,17 +43,26 @@ void for_each_element(int elements, int cores, bool jacobians, Compute compute, 
     return;
   }
   std::vector<ElementVector> forces(static_cast<std::size_t>(elements));
+  // Without Jacobians compute() does not touch its stiffness: one shared dummy.
   std::vector<ElementMatrix> stiffnesses(jacobians ? static_cast<std::size_t>(elements) : 1);
-  auto work = [&](int first, int last) {
-    for (int element = first; element < last; ++element)
-      compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
+  // An exception in a worker (bad_alloc) is carried to the caller, as on one thread.
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(cores));
+  auto work = [&](int thread, int first, int last) {
+    try {
+      for (int element = first; element < last; ++element)
+        compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
+    } catch (...) {
+      errors[thread] = std::current_exception();
+    }
   };
-  std::vector<std::thread> threads;
+  std::vector<std::jthread> threads;  // joined on every way out
   const int chunk = (elements + cores - 1) / cores;
   for (int t = 1; t < cores; ++t)
-    threads.emplace_back(work, std::min(elements, t * chunk), std::min(elements, (t + 1) * chunk));
-  work(0, std::min(elements, chunk));
-  for (std::thread& thread : threads) thread.join();
+    threads.emplace_back(work, t, std::min(elements, t * chunk), std::min(elements, (t + 1) * chunk));
+  work(0, 0, std::min(elements, chunk));
+  for (std::jthread& thread : threads) thread.join();
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
   for (int element = 0; element < elements; ++element)
     add(element, forces[element], stiffnesses[jacobians ? element : 0]);
 }
@@ -51,7 +70,9 @@ void for_each_element(int elements, int cores, bool jacobians, Compute compute, 
 }  // namespace
 
 Assembler::Assembler(const Model& model, bool jacobians, int threads)
-    : model_(model), threads_(threads_for(threads, model.mesh().num_elements())) {
+    : model_(model),
+      threads_(threads_for(threads, model.mesh().num_elements())),
+      automatic_threads_(threads <= 0) {
   if (!jacobians) return;
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
@@ -179,7 +200,8 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_, jacobian != nullptr, compute, add);
+  for_each_element(mesh.num_elements(), threads_here(threads_, automatic_threads_),
+                   jacobian != nullptr, compute, add);
   add_global_loads(e, level.loads, 1.0, residual, jacobian);
 }
 
@@ -209,7 +231,8 @@ void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_, jacobian != nullptr, compute, add);
+  for_each_element(mesh.num_elements(), threads_here(threads_, automatic_threads_),
+                   jacobian != nullptr, compute, add);
   add_global_loads(e, factor, c_position, residual, jacobian);
 }
 

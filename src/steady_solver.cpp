@@ -65,8 +65,13 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
   // forces of order E A, summed over the quadrature points).
   const double loads = model.loads().constant_force().lpNorm<Eigen::Infinity>();
   const double axial_stiffness = model.material().moduli().youngs * model.section().area();
-  target_ = std::max(options_.tolerance * loads,
-                     100.0 * std::numeric_limits<double>::epsilon() * axial_stiffness);
+  round_off_ = 100.0 * std::numeric_limits<double>::epsilon() * axial_stiffness;
+  target_ = std::max(options_.tolerance * loads, round_off_);
+  // Without spin or internal damping the damping stage changes nothing.
+  const DampingParameters& d = model.damping();
+  path_end_ = model.omega() != 0.0 && (d.gamma_b > 0.0 || d.gamma_d > 0.0 || d.gamma_s > 0.0)
+                  ? kPathEnd
+                  : kPathEnd - 1.0;
 }
 
 bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
@@ -118,15 +123,22 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     // the round-off floor of the internal forces, above a tiny load's target.
     if (alpha == 1.0 && scaled_step <= options_.step_tolerance && std::isfinite(residual_norm))
       return true;
-    // Within 100 x the round-off target, a step that no longer halves |R| is
-    // round-off, not convergence failure: the floor estimate 100 eps E A is
-    // low for a long, soft pipe (1423 m: Newton stalls at 1e-4 N against
-    // 2.3e-5 N, 1e-8 of the weight of one element).
-    if (residual_norm <= kFloorBand * target && previous_norm <= kFloorBand * target &&
-        residual_norm > 0.5 * previous_norm)
+    // Within 100 x the round-off floor, a step that no longer reduces |R| by
+    // a tenth is round-off, not a convergence failure: the floor estimate
+    // 100 eps E A is low for a long, soft pipe (1423 m: Newton stalls at 1e-4
+    // to 2e-3 N against 2.3e-5 N, 1e-8 to 1e-7 of the weight of one element).
+    // The better of the two iterates is the answer.
+    const double band = kFloorBand * round_off_;
+    if (residual_norm <= band && previous_norm <= band && residual_norm > 0.9 * previous_norm) {
+      if (residual_norm > previous_norm) {
+        e.swap(trial);  // trial holds the iterate before this step
+        assembler_.steady(e, level(factor), residual, &jacobian_);
+        residual_norm = free_norm(residual, constraints);
+      }
       return true;
+    }
     // Diverging: give the step back to the continuation early.
-    if (iteration >= 4 && residual_norm > 1e3 * std::max(initial_norm, kFloorBand * target))
+    if (iteration >= 4 && residual_norm > 1e3 * std::max(initial_norm, kFloorBand * round_off_))
       return false;
   }
   return residual_norm <= target;
@@ -139,18 +151,18 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
     for (int full : constraints.free_to_full()) e(full) = (*initial)(full);
   }
   SteadySolution solution;
-  double reached = 0.0, increment = kPathEnd, residual_norm = 0.0;
+  double reached = 0.0, increment = path_end_, residual_norm = 0.0;
   // Secant predictor along the load path from the last two converged states.
   Eigen::VectorXd last_converged = e, previous_converged;
   double previous_reached = -1.0;
-  while (reached < kPathEnd) {
+  while (reached < path_end_) {
     if (solution.load_steps >= options_.max_load_steps || increment < 1e-6) {
       std::ostringstream message;
       message << "steady solver did not converge: reached " << describe_path(reached) << " after "
               << solution.load_steps << " load steps and " << solution.iterations
               << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
               << " N)";
-      if (reached >= 3.0) {
+      if (reached >= 3.0 && path_end_ > 3.0) {
         // Past the current: the internal damping stage is what failed.
         message << "; the internal damping did not come in: omega gamma_b = "
                 << std::abs(model_.omega()) * model_.damping().gamma_b
@@ -159,7 +171,7 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
       }
       throw SolverError(message.str());
     }
-    const double factor = std::min(kPathEnd, reached + increment);
+    const double factor = std::min(path_end_, reached + increment);
     ++solution.load_steps;
     e = last_converged;
     if (previous_reached >= 0.0)

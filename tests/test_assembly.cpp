@@ -46,3 +46,41 @@ TEST_CASE("assembly on several threads is bitwise the assembly on one", "[assemb
     CHECK((r1 - r2).cwiseAbs().maxCoeff() == 0.0);
   }
 }
+
+TEST_CASE("assembled steady Jacobian matches central differences, damping stage included",
+          "[assembly][jacobian]") {
+  // dR/de = K + (d omega) C G + omega^2 M G^2 + hydro, on the tank case in a
+  // bent, turned state; at the end of the path and half way through the
+  // damping stage (LoadLevel::damping = 0.5).
+  const std::string file =
+      std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+  const Case c = read_case(file, {"mesh.elements=6", "damping.ratio=0.05"});
+  const Model model(c);
+  Eigen::VectorXd e = model.state_at_phase(0.4);
+  for (Eigen::Index i = 0; i < e.size(); ++i) e(i) += 2e-3 * std::sin(0.7 * static_cast<double>(i));
+  const Assembler assembler(model, true, 1);
+  const auto& free = model.constraints().free_to_full();
+  for (const LoadLevel level : {LoadLevel{}, LoadLevel{1.0, 1.0, 1.0, 0.5}}) {
+    Eigen::VectorXd residual, plus, minus;
+    Eigen::SparseMatrix<double> jacobian = assembler.pattern();
+    assembler.steady(e, level, residual, &jacobian);
+    const Eigen::MatrixXd exact(jacobian);
+    double worst = 0.0;
+    for (std::size_t j = 0; j < free.size(); ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(e(free[j])));
+      Eigen::VectorXd shifted = e;
+      shifted(free[j]) += h;
+      assembler.steady(shifted, level, plus, nullptr);
+      shifted(free[j]) -= 2.0 * h;
+      assembler.steady(shifted, level, minus, nullptr);
+      const double scale = exact.col(static_cast<Eigen::Index>(j)).cwiseAbs().maxCoeff();
+      for (std::size_t i = 0; i < free.size(); ++i) {
+        const double difference = (plus(free[i]) - minus(free[i])) / (2.0 * h);
+        worst = std::max(worst, std::abs(difference - exact(static_cast<Eigen::Index>(i),
+                                                            static_cast<Eigen::Index>(j))) / scale);
+      }
+    }
+    INFO("damping factor " << level.damping << ": worst relative column error " << worst);
+    CHECK(worst < 1e-6);
+  }
+}

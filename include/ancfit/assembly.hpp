@@ -39,8 +39,9 @@ class Assembler {
  public:
   // `jacobians = false` skips the pattern: residuals only (cheaper to build).
   // `threads`: elements computed on that many threads; 0 = all cores for
-  // meshes of 256 elements and more, one thread below.  The results do not
-  // depend on it (elements are summed in order).
+  // meshes of 256 elements and more when called from the main thread (inside
+  // a fit's or a study's worker pool: one), one thread below 256.  The
+  // results do not depend on it (elements are summed in order).
   explicit Assembler(const Model& model, bool jacobians = true, int threads = 0);
 
   void steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
@@ -74,6 +75,7 @@ class Assembler {
 
   const Model& model_;
   int threads_ = 1;
+  bool automatic_threads_ = true;
   Eigen::SparseMatrix<double> pattern_;
   std::vector<int> scatter_;  // per element, 24 x 24 (column-major): value index or -1
 };

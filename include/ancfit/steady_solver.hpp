@@ -69,7 +69,9 @@ class SteadySolver {
   BandedLU lu_;
   bool lu_current_ = false;  // lu_ factorizes jacobian_
   Eigen::VectorXd residual_;  // full residual at the last Newton iterate
-  double target_ = 0.0;  // N, |R_free|_inf at convergence
+  double target_ = 0.0;     // N, |R_free|_inf at convergence
+  double round_off_ = 0.0;  // N, the round-off floor 100 eps E A in target_
+  double path_end_ = 4.0;   // 3 when the damping stage has nothing to do
 };
 
 // Convenience: one solve with default options from the case's [solver] table.

@@ -77,7 +77,8 @@ int run_check(int argc, char** argv) {
       // The same reading as `ancfit fit` up to the first forward solve.
       const FitSpec spec = read_fit_spec(file);
       const FitProblem problem(spec);
-      std::cout << file << ": ok (fit '" << spec.name << "', " << spec.cases.size()
+      std::cout << file << ": ok (fit " << (spec.name.empty() ? "without a name" : "'" + spec.name + "'")
+                << ", " << spec.cases.size()
                 << (spec.cases.size() == 1 ? " case, " : " cases, ") << problem.num_residuals()
                 << " data, " << problem.num_parameters() << " free parameter"
                 << (problem.num_parameters() == 1 ? "" : "s") << ":";
