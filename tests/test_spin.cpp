@@ -4,6 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Geometry>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "ancfit/case_io.hpp"
 #include "ancfit/simulate.hpp"
@@ -96,10 +99,17 @@ TEST_CASE("drive power equals the internal dissipation of the relative equilibri
   // puts in, torque_z omega, must all be dissipated by the Kelvin-Voigt
   // stress, D = sum_e edot_e . Q_int(e_e, edot_e) with edot = omega G e.
   // A second, independent route to the reported top torque.
-  const std::string file =
-      std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
-  for (double xi : {0.02, 0.08}) {
-    Case c = read_case(file, {"mesh.elements=12", "damping.ratio=" + std::to_string(xi)});
+  // The tank case, and the 142.3 m pipe of Tab. 6.1 at 20 elements, whose
+  // solve needs the continuation (the damping comes in as its last stage).
+  const std::string source = ANCFIT_SOURCE_DIR;
+  const std::string tank = source + "/experiments/osaka/table52_250rpm.toml";
+  const std::string tenth = source + "/experiments/fullscale/tenth_142m.toml";
+  for (const auto& [file, settings] :
+       {std::pair{tank, std::vector<std::string>{"mesh.elements=12", "damping.ratio=0.02"}},
+        std::pair{tank, std::vector<std::string>{"mesh.elements=12", "damping.ratio=0.08"}},
+        std::pair{tenth, std::vector<std::string>{"mesh.elements=20"}}}) {
+    const Case c = read_case(file, settings);
+    const double xi = c.damping.ratio;
     const SimulationResult result = simulate(c);
     const Model model(c);
     const double omega = c.drive.omega();
