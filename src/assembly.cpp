@@ -16,16 +16,13 @@ constexpr int kParallelElements = 256;
 // Static initialization runs on the main thread.
 const std::thread::id kMainThread = std::this_thread::get_id();
 
+// Threads for one assembly.  By default (requested <= 0) only a solve on the
+// main thread spreads its elements: the fit's and the sensitivity study's
+// pools already keep the cores busy.
 int threads_for(int requested, int elements) {
   if (requested > 0) return std::min(requested, elements);
-  if (elements < kParallelElements) return 1;
+  if (elements < kParallelElements || std::this_thread::get_id() != kMainThread) return 1;
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
-// By default only a solve on the main thread spreads its elements: the
-// fit's and the sensitivity study's pools already keep the cores busy.
-int threads_here(int configured, bool automatic) {
-  return automatic && std::this_thread::get_id() != kMainThread ? 1 : configured;
 }
 
 // Calls compute(element, force, stiffness) for every element, on `cores`
@@ -70,9 +67,7 @@ void for_each_element(int elements, int cores, bool jacobians, Compute compute, 
 }  // namespace
 
 Assembler::Assembler(const Model& model, bool jacobians, int threads)
-    : model_(model),
-      threads_(threads_for(threads, model.mesh().num_elements())),
-      automatic_threads_(threads <= 0) {
+    : model_(model), requested_threads_(threads) {
   if (!jacobians) return;
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
@@ -200,7 +195,7 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_here(threads_, automatic_threads_),
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
                    jacobian != nullptr, compute, add);
   add_global_loads(e, level.loads, 1.0, residual, jacobian);
 }
@@ -231,7 +226,7 @@ void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_here(threads_, automatic_threads_),
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
                    jacobian != nullptr, compute, add);
   add_global_loads(e, factor, c_position, residual, jacobian);
 }

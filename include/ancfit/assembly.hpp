@@ -74,8 +74,7 @@ class Assembler {
   ElementMatrix element_mass(int element, const ElementVector& e) const;
 
   const Model& model_;
-  int threads_ = 1;
-  bool automatic_threads_ = true;
+  int requested_threads_ = 0;  // as given to the constructor
   Eigen::SparseMatrix<double> pattern_;
   std::vector<int> scatter_;  // per element, 24 x 24 (column-major): value index or -1
 };

@@ -56,11 +56,15 @@ int run_check(int argc, char** argv) {
     if (!args.count("file")) throw UsageError("check: missing FILE");
     const std::string file = args["file"].as<std::string>();
     const std::string extension = std::filesystem::path(file).extension().string();
+    if (extension != ".csv" && extension != ".toml")
+      throw InputError(file + ": expected a .toml case or fit file or a .csv data file");
+    const bool case_file = extension == ".toml" && !is_fit_file(file);
+    if (args.count("set") && !case_file)
+      throw UsageError("check: --set applies to case files, not to " + file);
 
     if (extension == ".csv") {
       // A tank run: the reader checks columns, numbers and sigma; without a
       // pipe only the waterline can be checked of the geometry.
-      if (args.count("set")) throw UsageError("check: --set applies to case files, not to " + file);
       const TankRun run = read_tank_run(file);
       check_tank_run_geometry(run, 0.0, std::numeric_limits<double>::infinity(), 0);
       const auto rpm = run.number("rpm");
@@ -70,10 +74,7 @@ int run_check(int argc, char** argv) {
                 << (run.has_sigma() ? "given" : "not given") << ")\n";
       return kExitOk;
     }
-    if (extension != ".toml")
-      throw InputError(file + ": expected a .toml case or fit file or a .csv data file");
-    if (is_fit_file(file)) {
-      if (args.count("set")) throw UsageError("check: --set applies to case files, not to " + file);
+    if (!case_file) {
       // The same reading as `ancfit fit` up to the first forward solve.
       const FitSpec spec = read_fit_spec(file);
       const FitProblem problem(spec);
