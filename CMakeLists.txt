@@ -31,6 +31,8 @@ file(GLOB_RECURSE ANCFIT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(ancfit_core STATIC ${ANCFIT_SOURCES})
 target_include_directories(ancfit_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
+# Private headers live beside their sources (src/<layer>/*.hpp).
+target_include_directories(ancfit_core PRIVATE src)
 target_compile_definitions(ancfit_core PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(ancfit_core PUBLIC Eigen3::Eigen Ceres::ceres NLopt::nlopt
@@ -62,6 +64,8 @@ enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
 target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
+# Unit tests of private parts (the path predictor) reach src/ directly.
+target_include_directories(ancfit_tests PRIVATE src)
 target_compile_definitions(ancfit_tests PRIVATE
   ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANCFIT_BINARY="$<TARGET_FILE:ancfit>"
   ANCFIT_MPIEXEC="${ANCFIT_MPIEXEC}")

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "ancfit/case.hpp"
-#include "ancfit/material.hpp"
-#include "ancfit/model.hpp"
-#include "ancfit/steady_solver.hpp"
+#include "ancfit/case/case.hpp"
+#include "ancfit/fem/material.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
 
 namespace ancfit::test {
 

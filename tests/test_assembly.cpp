@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "ancfit/assembly.hpp"
-#include "ancfit/case_io.hpp"
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/case/case_io.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

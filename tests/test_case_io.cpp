@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
 #include "temp_dir.hpp"
 
 using ancfit::Case;

@@ -5,10 +5,10 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "ancfit/element.hpp"
-#include "ancfit/internal_forces.hpp"
-#include "ancfit/mesh.hpp"
-#include "ancfit/quadrature.hpp"
+#include "ancfit/fem/element.hpp"
+#include "ancfit/fem/internal_forces.hpp"
+#include "ancfit/model/mesh.hpp"
+#include "ancfit/fem/quadrature.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

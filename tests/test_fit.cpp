@@ -5,15 +5,15 @@
 #include <cmath>
 #include <sstream>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/fit.hpp"
-#include "ancfit/fit_report.hpp"
-#include "ancfit/fit_spec.hpp"
-#include "ancfit/forward_model.hpp"
-#include "ancfit/parameters.hpp"
-#include "ancfit/simulate.hpp"
-#include "ancfit/synthetic.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/fit.hpp"
+#include "ancfit/fit/fit_report.hpp"
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/case/parameters.hpp"
+#include "ancfit/solvers/simulate.hpp"
+#include "ancfit/data/synthetic.hpp"
 #include "temp_dir.hpp"
 
 using namespace ancfit;

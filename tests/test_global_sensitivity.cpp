@@ -11,8 +11,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/global_sensitivity.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/sensitivity/global_sensitivity.hpp"
 
 using namespace ancfit;
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/case.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/force_table.hpp"
-#include "ancfit/hydrodynamics.hpp"
+#include "ancfit/case/case.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/model/force_table.hpp"
+#include "ancfit/model/hydrodynamics.hpp"
 #include "temp_dir.hpp"
 
 namespace {

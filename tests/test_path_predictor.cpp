@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-#include "ancfit/path_predictor.hpp"
+#include "solvers/path_predictor.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

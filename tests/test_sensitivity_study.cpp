@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/forward_model.hpp"
-#include "ancfit/sensitivity_study.hpp"
-#include "ancfit/synthetic.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/sensitivity/sensitivity_study.hpp"
+#include "ancfit/data/synthetic.hpp"
+#include "ancfit/data/tank_data.hpp"
 #include "temp_dir.hpp"
 
 namespace {

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/simulate.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/solvers/simulate.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

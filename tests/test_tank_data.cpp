@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/data/tank_data.hpp"
 #include "run_ancfit.hpp"
 #include "temp_dir.hpp"
 

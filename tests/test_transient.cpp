@@ -2,8 +2,8 @@
 // and the transient run to steady state against the steady solver.
 #include <catch2/catch.hpp>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/transient_solver.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/solvers/transient_solver.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

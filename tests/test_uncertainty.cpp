@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/uncertainty.hpp"
+#include "ancfit/fit/uncertainty.hpp"
 
 using ancfit::analyse_uncertainty;
 using ancfit::collinearity_index;

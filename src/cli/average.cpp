@@ -9,8 +9,8 @@
 #include <limits>
 #include <string>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

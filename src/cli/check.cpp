@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/fit.hpp"
-#include "ancfit/fit_spec.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/fit.hpp"
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

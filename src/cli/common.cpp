@@ -2,7 +2,7 @@
 
 #include <iostream>
 
-#include "ancfit/errors.hpp"
+#include "ancfit/general/errors.hpp"
 
 namespace ancfit::cli {
 

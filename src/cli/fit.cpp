@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <iostream>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/fit.hpp"
-#include "ancfit/fit_report.hpp"
-#include "ancfit/fit_spec.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/fit.hpp"
+#include "ancfit/fit/fit_report.hpp"
+#include "ancfit/fit/fit_spec.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

@@ -14,8 +14,8 @@
 #include <sstream>
 #include <thread>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/sensitivity_study.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/atomic_file.hpp"
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/profile.hpp"
-#include "ancfit/simulate.hpp"
+#include "ancfit/general/atomic_file.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/data/profile.hpp"
+#include "ancfit/solvers/simulate.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

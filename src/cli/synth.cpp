@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/synthetic.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/data/synthetic.hpp"
+#include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

@@ -8,7 +8,7 @@
 // digits in floating point and does not read back what "%.17g" wrote (about
 // two values in three come back a few ulps off), and it reads an empty cell
 // as 0.
-#include "ancfit/tank_data.hpp"
+#include "ancfit/data/tank_data.hpp"
 
 // fccp copies file names with strncpy into fixed buffers, on purpose.
 #pragma GCC diagnostic push
@@ -27,8 +27,8 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "ancfit/atomic_file.hpp"
-#include "ancfit/errors.hpp"
+#include "ancfit/general/atomic_file.hpp"
+#include "ancfit/general/errors.hpp"
 
 namespace ancfit {
 namespace {

@@ -48,8 +48,8 @@
 #include <libfccp/csv.h>
 #pragma GCC diagnostic pop
 
-#include "ancfit/errors.hpp"
-#include "ancfit/tank_data.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/data/tank_data.hpp"
 
 namespace ancfit {
 namespace {

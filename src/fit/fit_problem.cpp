@@ -3,10 +3,10 @@
 #include <sstream>
 #include <thread>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/fit.hpp"
-#include "ancfit/parameters.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/fit.hpp"
+#include "ancfit/case/parameters.hpp"
 
 namespace ancfit {
 

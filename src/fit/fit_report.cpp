@@ -1,4 +1,4 @@
-#include "ancfit/fit_report.hpp"
+#include "ancfit/fit/fit_report.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "ancfit/atomic_file.hpp"
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
+#include "ancfit/general/atomic_file.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
 #include "ancfit/version.hpp"
 
 namespace ancfit {

@@ -11,8 +11,8 @@
 #include <limits>
 #include <mutex>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/fit.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/fit/fit.hpp"
 
 namespace ancfit {
 namespace {

@@ -1,4 +1,4 @@
-#include "ancfit/fit_spec.hpp"
+#include "ancfit/fit/fit_spec.hpp"
 
 #include <toml++/toml.h>
 
@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/parameters.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/case/parameters.hpp"
 
 namespace ancfit {
 namespace {

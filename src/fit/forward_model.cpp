@@ -1,29 +1,21 @@
-#include "ancfit/forward_model.hpp"
+#include "ancfit/fit/forward_model.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "ancfit/assembly.hpp"
-#include "ancfit/case_io.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/model.hpp"
-#include "ancfit/parameters.hpp"
-#include "ancfit/steady_solver.hpp"
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/case/parameters.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
 
 namespace ancfit {
 namespace {
 
 Eigen::Vector3d position(const Eigen::VectorXd& e, int element, double xi, double h) {
   return centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)), xi, h);
-}
-
-SteadyOptions options_from(const Case& c) {
-  SteadyOptions o;
-  o.max_iterations = c.solver.max_iterations;
-  o.tolerance = c.solver.tolerance;
-  o.max_load_steps = c.solver.max_load_steps;
-  return o;
 }
 
 // Full residual at fixed free coordinates `e` for the case c (prescribed
@@ -106,7 +98,7 @@ ForwardEvaluation ForwardModel::evaluate(const std::vector<double>& values, bool
 ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
                                       const std::vector<double>& values) const {
   const Model model(c);
-  SteadySolver solver(model, options_from(c));
+  SteadySolver solver(model, SteadyOptions::from_case(c));
   Eigen::VectorXd start;
   {
     std::lock_guard<std::mutex> lock(warm_start_mutex_);

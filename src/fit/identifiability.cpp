@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/uncertainty.hpp"
+#include "ancfit/fit/uncertainty.hpp"
 
 namespace ancfit {
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <thread>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/global_sensitivity.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/sensitivity/global_sensitivity.hpp"
 
 namespace ancfit {
 

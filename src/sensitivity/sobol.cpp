@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "ancfit/errors.hpp"
-#include "ancfit/global_sensitivity.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/sensitivity/global_sensitivity.hpp"
 
 namespace ancfit {
 

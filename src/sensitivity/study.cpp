@@ -1,6 +1,6 @@
 // Sensitivity studies of a case: the outputs of a run, the local, one-at-a-
 // time, Morris and Sobol drivers, and sensitivity.json / CSV / report.md.
-#include "ancfit/sensitivity_study.hpp"
+#include "ancfit/sensitivity/sensitivity_study.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -14,13 +14,13 @@
 #include <sstream>
 #include <thread>
 
-#include "ancfit/atomic_file.hpp"
-#include "ancfit/case_io.hpp"
-#include "ancfit/element.hpp"
-#include "ancfit/errors.hpp"
-#include "ancfit/mesh.hpp"
-#include "ancfit/model.hpp"
-#include "ancfit/parameters.hpp"
+#include "ancfit/general/atomic_file.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/fem/element.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/model/mesh.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/case/parameters.hpp"
 #include "ancfit/version.hpp"
 
 #ifndef ANCFIT_TOOLS_DIR

@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
-#include "ancfit/assembly.hpp"
-#include "ancfit/case_io.hpp"
-#include "ancfit/model.hpp"
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/model/model.hpp"
 
 using namespace ancfit;
 

@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/model.hpp"
-#include "ancfit/steady_solver.hpp"
-#include "ancfit/transient_solver.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
+#include "ancfit/solvers/transient_solver.hpp"
 
 using namespace ancfit;
 

@@ -10,10 +10,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "ancfit/case_io.hpp"
-#include "ancfit/fit.hpp"
-#include "ancfit/fit_spec.hpp"
-#include "ancfit/synthetic.hpp"
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/fit/fit.hpp"
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/data/synthetic.hpp"
 
 using namespace ancfit;
 namespace fs = std::filesystem;

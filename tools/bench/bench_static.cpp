@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "ancfit/assembly.hpp"
-#include "ancfit/case.hpp"
-#include "ancfit/model.hpp"
-#include "ancfit/steady_solver.hpp"
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/case/case.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
 
 using namespace ancfit;
 

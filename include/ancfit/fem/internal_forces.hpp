@@ -1,0 +1,72 @@
+// Elastic and viscous (Kelvin–Voigt) generalized forces of one element, with
+// their exact Jacobians, free of Poisson and volumetric locking.
+//
+// The continuum force is Q = integral B(e)^T S dV, B = dE/de (Voigt), with the
+// Green strain E = (D^T D - I)/2 of D = [r_x r_y r_z] in the material axes of
+// the straight reference element.  The 24-DOF element cannot let r_y, r_z vary
+// across the section, so a plain 3D law is too stiff in bending by
+// (lambda + 2 mu)/E.  The cure (docs/locking.md): the strain energy is split as
+//   integral_V W_beam(E) dV + integral_L A [W(E_c) - W_beam(E_c)] dx,
+// W_beam = E_Y/2 E_xx^2 + mu/2 (gamma_xy^2 + gamma_xz^2) Poisson-free, E_c the
+// strain on the centreline: the variation of the strain across the section
+// (bending, torsion) sees Young's modulus and the shear modulus, the mean state
+// the full finite-strain law with all its couplings.  The viscous law is split
+// the same way.  With `locking_cure = false` the whole law is integrated over
+// the volume (the locked element, for comparison).
+#pragma once
+
+#include <vector>
+
+#include "ancfit/fem/element.hpp"
+#include "ancfit/fem/material.hpp"
+#include "ancfit/fem/section.hpp"
+
+namespace ancfit {
+
+// Linear viscous law S_visc = D_visc Edot (Voigt), and its Poisson-free beam
+// part: (normal, shear) coefficients used for the variation across the section.
+struct ViscousLaw {
+  Matrix6 full = Matrix6::Zero();
+  double beam_normal = 0.0;  // E_Y gamma_b
+  double beam_shear = 0.0;   // mu gamma_d
+  bool active() const { return beam_normal != 0.0 || beam_shear != 0.0 || full.any(); }
+};
+
+// The law for the small-strain moduli and dissipation factors gamma_d
+// (deviatoric), gamma_s (volumetric), gamma_b (bending).
+ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s,
+                            double gamma_b);
+
+struct ElementQuadratureOptions {
+  int axial_points = 5;
+  bool locking_cure = true;
+};
+
+class ElementInternalForces {
+ public:
+  ElementInternalForces(double length, const AnnulusSection& section, const MaterialLaw& material,
+                        const ViscousLaw& viscous, const ElementQuadratureOptions& options);
+
+  // Adds the internal force at coordinates e and velocities edot (may be
+  // null: no viscous force) to Q, dQ/de to *stiffness and dQ/dedot to
+  // *damping when those are not null.
+  void add(const ElementVector& e, const ElementVector* edot, ElementVector& force,
+           ElementMatrix* stiffness, ElementMatrix* damping) const;
+
+  // Elastic strain energy at e (for tests: Q is its gradient).
+  double strain_energy(const ElementVector& e) const;
+
+ private:
+  struct Point {
+    ShapeGradients gradients;
+    double weight;
+  };
+  const MaterialLaw& material_;
+  ViscousLaw viscous_;
+  bool locking_cure_;
+  double beam_normal_modulus_, beam_shear_modulus_;
+  std::vector<Point> volume_points_;      // whole section, every axial station
+  std::vector<Point> centreline_points_;  // weight = w_axial * A
+};
+
+}  // namespace ancfit

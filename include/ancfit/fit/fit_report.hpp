@@ -1,0 +1,22 @@
+// What a fit leaves on disk (interfaces.md "Fit result"): result.json,
+// profiles.csv, calibrated/<case>.toml with provenance, report.md, plots.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "ancfit/fit/fit.hpp"
+
+namespace ancfit {
+
+nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& result);
+
+// Writes every output into `directory` (created), each file atomically.
+// Throws InputError when result.json exists and `force` is false.
+void write_fit_outputs(const FitProblem& problem, const FitResult& result,
+                       const std::filesystem::path& directory, bool force, bool plots);
+
+// 64-bit FNV-1a of a file's bytes, as hex (provenance of the data files).
+std::string file_hash(const std::filesystem::path& path);
+
+}  // namespace ancfit

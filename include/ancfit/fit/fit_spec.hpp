@@ -1,0 +1,59 @@
+// The fit specification (a TOML file under fits/, interfaces.md "Fit
+// specification"): cases with their tank runs, free parameters, solver.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ancfit/case/case.hpp"
+
+namespace ancfit {
+
+enum class ParameterScope { Shared, PerCase };
+enum class ParameterTransform { None, Log };
+
+struct FitParameterSpec {
+  std::string name;  // dotted case path, e.g. hydro.fy_scale
+  double initial = 0.0, lower = 0.0, upper = 0.0;
+  ParameterScope scope = ParameterScope::Shared;
+  ParameterTransform transform = ParameterTransform::None;
+};
+
+struct FitCaseSpec {
+  std::filesystem::path file;  // absolute
+  std::filesystem::path data;  // absolute
+  double weight = 1.0;
+  std::vector<std::string> overrides;  // `set = ["key=value", ...]` applied to the case
+};
+
+enum class MatchBy { Depth, ArcLength };
+
+struct FitSolverSpec {
+  std::string backend = "ceres";                    // ceres | nlopt
+  std::string algorithm = "levenberg-marquardt";    // ceres: levenberg-marquardt | dogleg
+  std::string local_algorithm = "LN_BOBYQA";        // nlopt G_MLSL_LDS local optimizer
+  std::string jacobian = "exact";                   // exact | central
+  int multistart = 0;
+  unsigned seed = 1;
+  std::string loss = "none";                        // none | huber | cauchy
+  double loss_scale = 0.0;                          // 0: 1.345 (huber), 2.385 (cauchy)
+  int max_iterations = 100;                         // ceres iterations / nlopt evaluations x 10
+  int threads = 2;                                  // cases solved concurrently
+  MatchBy match = MatchBy::Depth;
+};
+
+struct FitSpec {
+  std::string name;
+  std::filesystem::path source;
+  std::vector<FitCaseSpec> cases;
+  std::vector<FitParameterSpec> parameters;
+  FitSolverSpec solver;
+};
+
+// Throws InputError "<file>:<line>: <key>: expected ..." for anything wrong
+// (unknown keys, missing files, bounds not containing the initial value,
+// non-positive bounds with transform = "log", unknown parameter paths ...).
+FitSpec read_fit_spec(const std::filesystem::path& path);
+
+}  // namespace ancfit

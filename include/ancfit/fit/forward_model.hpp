@@ -1,0 +1,75 @@
+// The forward model as a function of named parameters: model x, y at the
+// markers of a tank run, and their exact derivatives.
+//
+// Derivatives by implicit differentiation of the steady solve: with
+// R(e*(p), p) = 0, J de/dp = -dR/dp, one back-substitution per parameter with
+// the LU of the last Newton Jacobian.  dR/dp is taken at the fixed solution
+// by a central difference of the residual alone (no solve): exact to round-off
+// for the parameters that enter R linearly (load scales, NR, xi, gravity,
+// densities) and O(h^2) ~ 1e-10 relative for the others.  At a marker's
+// measured depth z the model's s moves with p: dx/dp|_z = dx/dp|_s -
+// (x_s / z_s) dz/dp|_s.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ancfit/case/case.hpp"
+
+namespace ancfit {
+
+struct MarkerLocation {
+  double z = 0.0;                // measured depth (m)
+  std::optional<double> s;       // arc length, when matching by s
+};
+
+enum class DerivativeMethod { Exact, Central };
+
+struct ForwardEvaluation {
+  Eigen::VectorXd x, y;          // at the markers
+  Eigen::MatrixXd dx_dp, dy_dp;  // markers x parameters (when requested)
+  Eigen::VectorXd coordinates;   // the solution
+  int newton_iterations = 0;
+};
+
+class ForwardModel {
+ public:
+  ForwardModel(Case base, std::vector<std::string> parameters, std::vector<MarkerLocation> markers);
+
+  // The case with the parameter values written in.
+  Case case_at(const std::vector<double>& values) const;
+
+  // Solves at `values`; throws SolverError (or InputError for impossible
+  // values) on failure.  Warm-starts from the previous solution.
+  ForwardEvaluation evaluate(const std::vector<double>& values, bool derivatives,
+                             DerivativeMethod method = DerivativeMethod::Exact) const;
+
+  const std::vector<std::string>& parameters() const { return parameters_; }
+  const std::vector<MarkerLocation>& markers() const { return markers_; }
+  const Case& base() const { return base_; }
+
+ private:
+  ForwardEvaluation solve(const Case& c, bool derivatives, const std::vector<double>& values) const;
+
+  Case base_;
+  std::vector<std::string> parameters_;
+  std::vector<MarkerLocation> markers_;
+  mutable std::mutex warm_start_mutex_;
+  mutable Eigen::VectorXd warm_start_;
+};
+
+// Centreline position at depth z (the first crossing from the top): s, x, y
+// and the local derivatives; throws SolverError when z is not reached.
+struct DepthPoint {
+  int element;
+  double xi, s;
+  Eigen::Vector3d position, tangent;  // r and dr/ds (unnormalized r_x)
+};
+DepthPoint locate_depth(const Eigen::VectorXd& coordinates, int elements, double element_length,
+                        double z);
+
+}  // namespace ancfit

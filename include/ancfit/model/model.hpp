@@ -1,0 +1,74 @@
+// The discrete model of one validated case: mesh, section, material, internal
+// damping, end conditions, loads and mass.  Built once; solvers only read it.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "ancfit/model/boundary.hpp"
+#include "ancfit/case/case.hpp"
+#include "ancfit/model/damping.hpp"
+#include "ancfit/model/hydro_loads.hpp"
+#include "ancfit/model/hydrodynamics.hpp"
+#include "ancfit/fem/internal_forces.hpp"
+#include "ancfit/model/loads.hpp"
+#include "ancfit/fem/material.hpp"
+#include "ancfit/model/mesh.hpp"
+#include "ancfit/fem/section.hpp"
+
+namespace ancfit {
+
+using MassBlocks = Eigen::Matrix<double, kElementBlocks, kElementBlocks>;
+
+class Model {
+ public:
+  explicit Model(const Case& c);
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  const Case& spec() const { return case_; }
+  const Mesh& mesh() const { return mesh_; }
+  const AnnulusSection& section() const { return section_; }
+  const MaterialLaw& material() const { return *material_; }
+  const DampingParameters& damping() const { return damping_; }
+  const Constraints& constraints() const { return constraints_; }
+  const ExternalLoads& loads() const { return *loads_; }
+  const ElementInternalForces& internal_forces() const { return *internal_forces_; }
+  // Hydrodynamic force (null for hydro.model = "none") and its integration
+  // with the added mass over the submerged part.
+  const HydroForce* hydro_force() const { return hydro_force_.get(); }
+  const HydroLoads& hydro_loads() const { return *hydro_loads_; }
+  // Mass of element k as m (x) I_3: structure (with rotary inertia) plus the
+  // bore water of its submerged part on the centreline.
+  const MassBlocks& element_mass(int element) const { return element_mass_[element]; }
+  // Drive speed about +z, rad/s.
+  double omega() const { return case_.drive.omega(); }
+
+  // All coordinates with the prescribed ones at their values at time t (the
+  // top gradients turned about +z by omega t); free ones at the reference.
+  Eigen::VectorXd prescribed_state(double time) const { return state_at_phase(omega() * time); }
+  // The reference coordinates with every section (and so the driven top)
+  // turned about +z by `phase`: the same straight pipe at another material phase.
+  Eigen::VectorXd state_at_phase(double phase) const;
+
+ private:
+  Case case_;
+  Mesh mesh_;
+  AnnulusSection section_;
+  std::unique_ptr<MaterialLaw> material_;
+  DampingParameters damping_;
+  Constraints constraints_;
+  std::unique_ptr<ExternalLoads> loads_;
+  std::unique_ptr<ElementInternalForces> internal_forces_;
+  std::vector<MassBlocks> element_mass_;
+  std::unique_ptr<HydroForce> hydro_force_;
+  std::unique_ptr<HydroLoads> hydro_loads_;
+};
+
+// The spin operator G of the relative equilibrium: G (r, r_x, r_y, r_z) =
+// (0, 0, r_z, -r_y) per node, so that edot = omega G e.
+Eigen::VectorXd spin_operator(const Eigen::VectorXd& e);
+ElementMatrix element_spin_operator();
+
+}  // namespace ancfit

@@ -1,0 +1,84 @@
+// One forward solve of a case, end to end: case -> model -> solver -> profile.
+//
+// This is the library entry point the CLI (`ancfit simulate`) and the fit use.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "ancfit/case/case.hpp"
+#include "ancfit/model/damping.hpp"
+#include "ancfit/data/profile.hpp"
+
+namespace ancfit {
+
+class Model;
+
+struct SimulateOptions {
+  bool quiet = true;             // false: progress on stderr
+  bool record_history = false;   // transient: marker time histories
+  // Steady: follow the solve with a short perturbed transient from the
+  // relative equilibrium and report whether the perturbation grows.
+  bool check_stability = false;
+};
+
+// Marker positions in time (transient runs): markers every 0.1 m of
+// reference depth below the waterline, as in the tank.
+struct MarkerHistory {
+  std::vector<double> marker_s;             // m, arc length of each marker
+  std::vector<double> time;                 // s
+  std::vector<std::vector<Vec3>> position;  // [time][marker]
+};
+
+// Whether the steady state is dynamically stable (docs/model-notes.md, "Stability check").
+struct StabilityReport {
+  bool checked = false;
+  std::string verdict;            // "stable", "unstable" or "marginal"
+  double amplification = 0.0;     // deviation, last third / first third of the run
+  double growth_rate = 0.0;       // 1/s, ln(amplification) / elapsed
+  double duration = 0.0;          // s simulated
+  double initial_deviation = 0.0; // m
+};
+
+struct Reactions {
+  Vec3 top_force{0, 0, 0};   // N, force of the top support on the pipe
+  Vec3 top_torque{0, 0, 0};  // N m, about the top node
+  Vec3 bottom_force{0, 0, 0};  // N, force of the bottom support on the pipe
+};
+
+struct SimulationResult {
+  bool converged = false;
+  int iterations = 0;          // Newton iterations, all load steps
+  int load_steps = 0;          // continuation steps taken
+  double residual_norm = 0.0;  // final, infinity norm of the free residual (N)
+  double wall_time_s = 0.0;
+  Eigen::VectorXd coordinates;  // all nodal coordinates, 12 per node
+                                // (transient: averaged over the last revolutions)
+  std::string method = "steady";
+  bool settled = true;          // transient: the profile stopped changing
+  double simulated_time = 0.0;  // transient: s
+  MarkerHistory history;
+  StabilityReport stability;
+  Reactions reactions;
+  DampingParameters damping;
+  std::shared_ptr<const Model> model;
+};
+
+// Throws SolverError when the solve fails (the message says why).
+SimulationResult simulate(const Case& c, const SimulateOptions& options = {});
+
+// Profile at the mesh nodes (ds <= 0) or every ds of arc length (ends included).
+Profile result_profile(const SimulationResult& r, double ds = 0.0);
+
+// The summary object of interfaces.md (converged, iterations, max_abs_x, ...).
+nlohmann::json summary_json(const SimulationResult& r);
+
+// "t,marker,s,x,y,z" per time and marker, atomically.
+void write_history_csv(const MarkerHistory& history, const std::string& path);
+
+// Markers every 0.1 m below the waterline (reference s of each).
+std::vector<double> marker_arc_lengths(const Case& c);
+
+}  // namespace ancfit

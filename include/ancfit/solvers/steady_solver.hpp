@@ -1,0 +1,84 @@
+// Newton solver for the steady problem R(e) = 0 (assembly.hpp): the static
+// equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
+//
+// Newton with the exact Jacobian and a banded LU (LAPACK; the pattern is
+// fixed), full steps (shortened only when a step leaves the domain of the
+// law), and, when the whole path does not converge in one step, continuation
+// along loads -> spin -> current -> internal damping with a secant predictor
+// that turns the nodal gradient frames.  A failure throws SolverError saying
+// why.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/solvers/banded_lu.hpp"
+#include "ancfit/model/model.hpp"
+
+namespace ancfit {
+
+struct SteadyOptions {
+  int max_iterations = 30;   // per load step
+  double tolerance = 1e-10;  // |R|_inf <= tolerance * |loads|_inf (or round-off)
+  int max_load_steps = 64;
+  // Converged also when a full Newton step is below this (positions / L,
+  // gradients as they are): the previous iterate was exact to round-off.
+  double step_tolerance = 1e-10;
+  bool verbose = false;      // one line per iteration on stderr
+  // Material phase of the relative equilibrium, rad: the driven top's
+  // gradients (and the default start) turned about +z by it.  The centreline
+  // of the solution does not depend on it.
+  double phase = 0.0;
+
+  // The case's [solver] table (iterations, tolerance, load steps); the rest
+  // at the defaults above.  The one place that maps a Case to these options.
+  static SteadyOptions from_case(const Case& c);
+};
+
+struct SteadySolution {
+  Eigen::VectorXd coordinates;  // all coordinates
+  Eigen::VectorXd residual;     // full residual at the solution (reactions on prescribed)
+  bool converged = false;
+  int iterations = 0;
+  int load_steps = 0;
+  double residual_norm = 0.0;   // |R_free|_inf, N
+};
+
+class SteadySolver {
+ public:
+  SteadySolver(const Model& model, const SteadyOptions& options);
+
+  // Solves from `initial` (all coordinates; the prescribed ones are reset to
+  // the options' phase) or from the straight pipe at that phase.  Throws
+  // SolverError.
+  SteadySolution solve(const Eigen::VectorXd* initial = nullptr);
+
+  // The LU of dR/de (free x free) at the last solution: for implicit
+  // differentiation, de/dp = -J^-1 dR/dp.
+  const BandedLU& factorization();
+  const Eigen::SparseMatrix<double>& jacobian() const { return jacobian_; }
+  const Assembler& assembler() const { return assembler_; }
+
+ private:
+  // Newton at a fixed factor; true when converged.  Updates e in place.
+  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm);
+  double scaled_norm(const Eigen::VectorXd& free_step) const;
+
+  const Model& model_;
+  SteadyOptions options_;
+  Assembler assembler_;
+  Eigen::SparseMatrix<double> jacobian_;
+  BandedLU lu_;
+  bool lu_current_ = false;  // lu_ factorizes jacobian_
+  Eigen::VectorXd residual_;  // full residual at the last Newton iterate
+  double target_ = 0.0;     // N, |R_free|_inf at convergence
+  double round_off_ = 0.0;  // N, the round-off floor 100 eps E A in target_
+  double path_end_ = 4.0;   // 3 when the damping stage has nothing to do
+};
+
+// Convenience: one solve with default options from the case's [solver] table.
+SteadySolution solve_steady(const Model& model, const SteadyOptions& options);
+
+}  // namespace ancfit

@@ -1,0 +1,64 @@
+#include "ancfit/data/synthetic.hpp"
+
+#include <cstdio>
+#include <random>
+
+#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/model/mesh.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/case/parameters.hpp"
+#include "ancfit/solvers/simulate.hpp"
+
+namespace ancfit {
+
+TankRun synthesize_run(const Case& c, double noise, unsigned seed,
+                       const std::vector<std::string>& overrides, double spacing) {
+  const SimulationResult result = simulate(c);
+  const Mesh& mesh = result.model->mesh();
+  // Depth of the deformed bottom end: markers only above it.
+  const ElementVector last = result.coordinates.segment<kElementCoordinates>(
+      Mesh::element_offset(mesh.num_elements() - 1));
+  const double bottom_z = centreline_position(last, 1.0, mesh.element_length()).z();
+  std::mt19937_64 generator(seed);
+  std::normal_distribution<double> gaussian(0.0, 1.0);
+  TankRun run;
+  auto number = [](double v) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return std::string(text);
+  };
+  run.set("synthetic", "true");
+  run.set("case", c.source.string());
+  run.set("name", c.name);
+  run.set("rpm", number(c.drive.rpm));
+  run.set("current_speed", number(c.environment.current_speed));
+  run.set("length_in_air", number(c.environment.length_in_air));
+  run.set("noise", number(noise));
+  run.set("seed", std::to_string(seed));
+  for (std::size_t i = 0; i < overrides.size(); ++i) run.set("set_" + std::to_string(i), overrides[i]);
+  for (const char* key : {"hydro.fy_scale", "damping.ratio", "bottom_reaction.nr_percent",
+                          "material.shear_modulus", "material.c10", "material.c01",
+                          "material.bulk_modulus"}) {
+    try {
+      run.set(std::string("true.") + key, number(get_parameter(c, key)));
+    } catch (const std::exception&) {
+      // Not a parameter of this material law.
+    }
+  }
+  for (int k = 1;; ++k) {
+    const double z = spacing * k;
+    if (z > bottom_z - 1e-9 || z > c.pipe.length - c.environment.length_in_air) break;
+    const DepthPoint point = locate_depth(result.coordinates, mesh.num_elements(), mesh.element_length(), z);
+    TankMarker marker;
+    marker.z = z;
+    marker.s = point.s;
+    marker.x = point.position.x() + noise * gaussian(generator);
+    marker.y = point.position.y() + noise * gaussian(generator);
+    if (noise > 0.0) marker.sigma_x = noise, marker.sigma_y = noise;
+    marker.id = "M" + std::to_string(k);
+    run.markers.push_back(marker);
+  }
+  return run;
+}
+
+}  // namespace ancfit

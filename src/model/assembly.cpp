@@ -1,0 +1,243 @@
+#include "ancfit/model/assembly.hpp"
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+#include <vector>
+
+namespace ancfit {
+namespace {
+
+// Meshes from this size compute their elements on all cores by default;
+// below it the threads cost more than they save (and fits already run their
+// cases in parallel).
+constexpr int kParallelElements = 256;
+
+// Static initialization runs on the main thread.
+const std::thread::id kMainThread = std::this_thread::get_id();
+
+// Threads for one assembly.  By default (requested <= 0) only a solve on the
+// main thread spreads its elements: the fit's and the sensitivity study's
+// pools already keep the cores busy.
+int threads_for(int requested, int elements) {
+  if (requested > 0) return std::min(requested, elements);
+  if (elements < kParallelElements || std::this_thread::get_id() != kMainThread) return 1;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Calls compute(element, force, stiffness) for every element, on `cores`
+// threads, and adds the results with add() in element order, so the sums are
+// bitwise the same however many threads computed them.
+template <class Compute, class Scatter>
+void for_each_element(int elements, int cores, bool jacobians, Compute compute, Scatter add) {
+  if (cores < 2) {
+    ElementVector force;
+    ElementMatrix stiffness;
+    for (int element = 0; element < elements; ++element) {
+      compute(element, force, stiffness);
+      add(element, force, stiffness);
+    }
+    return;
+  }
+  std::vector<ElementVector> forces(static_cast<std::size_t>(elements));
+  // Without Jacobians compute() does not touch its stiffness: one shared dummy.
+  std::vector<ElementMatrix> stiffnesses(jacobians ? static_cast<std::size_t>(elements) : 1);
+  // An exception in a worker (bad_alloc) is carried to the caller, as on one thread.
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(cores));
+  auto work = [&](int thread, int first, int last) {
+    try {
+      for (int element = first; element < last; ++element)
+        compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
+    } catch (...) {
+      errors[thread] = std::current_exception();
+    }
+  };
+  std::vector<std::jthread> threads;  // joined on every way out
+  const int chunk = (elements + cores - 1) / cores;
+  for (int t = 1; t < cores; ++t)
+    threads.emplace_back(work, t, std::min(elements, t * chunk), std::min(elements, (t + 1) * chunk));
+  work(0, 0, std::min(elements, chunk));
+  for (std::jthread& thread : threads) thread.join();
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
+  for (int element = 0; element < elements; ++element)
+    add(element, forces[element], stiffnesses[jacobians ? element : 0]);
+}
+
+}  // namespace
+
+Assembler::Assembler(const Model& model, bool jacobians, int threads)
+    : model_(model), requested_threads_(threads) {
+  if (!jacobians) return;
+  const Constraints& constraints = model.constraints();
+  const int elements = model.mesh().num_elements();
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<std::size_t>(elements) * kElementCoordinates * kElementCoordinates);
+  for (int element = 0; element < elements; ++element) {
+    const int offset = static_cast<int>(Mesh::element_offset(element));
+    for (int b = 0; b < kElementCoordinates; ++b)
+      for (int a = 0; a < kElementCoordinates; ++a) {
+        const int row = constraints.free_index(offset + a), col = constraints.free_index(offset + b);
+        if (row >= 0 && col >= 0) triplets.emplace_back(row, col, 0.0);
+      }
+  }
+  pattern_.resize(constraints.num_free(), constraints.num_free());
+  pattern_.setFromTriplets(triplets.begin(), triplets.end());
+  pattern_.makeCompressed();
+
+  // Where each element entry lands in the compressed value array.
+  scatter_.assign(static_cast<std::size_t>(elements) * kElementCoordinates * kElementCoordinates, -1);
+  const int* outer = pattern_.outerIndexPtr();
+  const int* inner = pattern_.innerIndexPtr();
+  for (int element = 0; element < elements; ++element) {
+    const int offset = static_cast<int>(Mesh::element_offset(element));
+    for (int b = 0; b < kElementCoordinates; ++b) {
+      const int col = constraints.free_index(offset + b);
+      if (col < 0) continue;
+      for (int a = 0; a < kElementCoordinates; ++a) {
+        const int row = constraints.free_index(offset + a);
+        if (row < 0) continue;
+        const int* found = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
+        scatter_[(static_cast<std::size_t>(element) * kElementCoordinates + b) * kElementCoordinates + a] =
+            static_cast<int>(found - inner);
+      }
+    }
+  }
+}
+
+void Assembler::scatter(int element, const ElementMatrix& block,
+                              Eigen::SparseMatrix<double>& target) const {
+  double* values = target.valuePtr();
+  const int* map = scatter_.data() +
+                   static_cast<std::size_t>(element) * kElementCoordinates * kElementCoordinates;
+  const double* source = block.data();  // column-major, as the map
+  for (int i = 0; i < kElementCoordinates * kElementCoordinates; ++i)
+    if (map[i] >= 0) values[map[i]] += source[i];
+}
+
+void Assembler::prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian,
+                        Eigen::Index size) const {
+  residual.setZero(size);
+  if (jacobian) {
+    if (jacobian->nonZeros() != pattern_.nonZeros()) *jacobian = pattern_;
+    std::fill(jacobian->valuePtr(), jacobian->valuePtr() + jacobian->nonZeros(), 0.0);
+  }
+}
+
+void Assembler::element_force(int element, const ElementVector& e, const ElementVector* edot,
+                              double factor, ElementVector& force, ElementMatrix* stiffness,
+                              ElementMatrix* damping) const {
+  force.setZero();
+  if (stiffness) stiffness->setZero();
+  if (damping) damping->setZero();
+  model_.internal_forces().add(e, edot, force, stiffness, damping);
+  // The hydrodynamic force is external: F = Q_int - factor Q_hydro.
+  ElementVector hydro = ElementVector::Zero();
+  ElementMatrix hydro_stiffness, hydro_damping;
+  if (stiffness) hydro_stiffness.setZero();
+  if (damping) hydro_damping.setZero();
+  model_.hydro_loads().add_force(element, e, edot, factor, hydro,
+                                 stiffness ? &hydro_stiffness : nullptr,
+                                 damping ? &hydro_damping : nullptr);
+  force -= hydro;
+  if (stiffness) *stiffness -= hydro_stiffness;
+  if (damping) *damping -= hydro_damping;
+}
+
+void Assembler::add_global_loads(const Eigen::VectorXd& e, double factor,
+                                 double jacobian_scale, Eigen::VectorXd& residual,
+                                 Eigen::SparseMatrix<double>* jacobian) const {
+  residual.noalias() -= factor * model_.loads().constant_force();
+  Eigen::VectorXd external = Eigen::VectorXd::Zero(e.size());
+  const ElementJacobianSink sink = [&](int element, const ElementMatrix& block) {
+    scatter(element, -jacobian_scale * block, *jacobian);
+  };
+  model_.loads().add_configuration_dependent(e, factor, external, jacobian ? &sink : nullptr);
+  residual -= external;
+}
+
+ElementMatrix Assembler::element_mass(int element, const ElementVector& e) const {
+  ElementMatrix m = expand_blocks(model_.element_mass(element));
+  model_.hydro_loads().add_added_mass(element, e, m);
+  return m;
+}
+
+void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
+                       Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const {
+  const Mesh& mesh = model_.mesh();
+  const double omega = level.spin * model_.omega();
+  const bool spinning = omega != 0.0;
+  const ElementMatrix spin = element_spin_operator();
+  prepare(residual, jacobian, e.size());
+  const auto compute = [&](int element, ElementVector& force, ElementMatrix& stiffness) {
+    const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
+    ElementVector spin_rate;
+    ElementMatrix damping;
+    // The material rate seen by the viscous law; the hydrodynamic force sees
+    // only positional velocities, which are zero here.
+    if (spinning) spin_rate.noalias() = (level.damping * omega) * (spin * element_e);
+    element_force(element, element_e, spinning ? &spin_rate : nullptr, level.flow, force,
+                  jacobian ? &stiffness : nullptr, jacobian && spinning ? &damping : nullptr);
+    if (spinning) {
+      // omega^2 M G^2 e: the section's centripetal inertia (structural mass;
+      // the water's added mass acts on the centreline, which is at rest).
+      const MassBlocks& m = model_.element_mass(element);
+      const ElementVector g2e = spin * (spin * element_e);
+      const NodalMatrix inertia = omega * omega * nodal_matrix(g2e) * m;
+      force += Eigen::Map<const ElementVector>(inertia.data());
+      if (jacobian) {
+        stiffness.noalias() += (level.damping * omega) * damping * spin;
+        stiffness.noalias() += omega * omega * expand_blocks(m) * spin * spin;
+      }
+    }
+  };
+  const auto add = [&](int element, const ElementVector& force, const ElementMatrix& stiffness) {
+    residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
+    if (jacobian) scatter(element, stiffness, *jacobian);
+  };
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
+                   jacobian != nullptr, compute, add);
+  add_global_loads(e, level.loads, 1.0, residual, jacobian);
+}
+
+void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
+                          const Eigen::VectorXd& eddot, double factor, double c_velocity,
+                          double c_position, Eigen::VectorXd& residual,
+                          Eigen::SparseMatrix<double>* jacobian) const {
+  const Mesh& mesh = model_.mesh();
+  prepare(residual, jacobian, e.size());
+  const auto compute = [&](int element, ElementVector& force, ElementMatrix& stiffness) {
+    const Eigen::Index offset = Mesh::element_offset(element);
+    const ElementVector element_e = e.segment<kElementCoordinates>(offset);
+    const ElementVector element_edot = edot.segment<kElementCoordinates>(offset);
+    ElementMatrix damping;
+    element_force(element, element_e, &element_edot, factor, force,
+                  jacobian ? &stiffness : nullptr, jacobian ? &damping : nullptr);
+    // The added mass depends on the tangent; its derivative is left out of
+    // the iteration matrix (a modified Newton term, small beside K).
+    const ElementMatrix mass = element_mass(element, element_e);
+    force.noalias() += mass * eddot.segment<kElementCoordinates>(offset);
+    if (jacobian) {
+      stiffness *= c_position;
+      stiffness.noalias() += c_velocity * damping + mass;
+    }
+  };
+  const auto add = [&](int element, const ElementVector& force, const ElementMatrix& stiffness) {
+    residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
+    if (jacobian) scatter(element, stiffness, *jacobian);
+  };
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
+                   jacobian != nullptr, compute, add);
+  add_global_loads(e, factor, c_position, residual, jacobian);
+}
+
+void Assembler::mass(const Eigen::VectorXd& e, Eigen::SparseMatrix<double>& mass) const {
+  if (mass.nonZeros() != pattern_.nonZeros()) mass = pattern_;
+  std::fill(mass.valuePtr(), mass.valuePtr() + mass.nonZeros(), 0.0);
+  for (int element = 0; element < model_.mesh().num_elements(); ++element)
+    scatter(element,
+            element_mass(element, e.segment<kElementCoordinates>(Mesh::element_offset(element))),
+            mass);
+}
+
+}  // namespace ancfit

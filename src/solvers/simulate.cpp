@@ -1,0 +1,264 @@
+#include "ancfit/solvers/simulate.hpp"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include "ancfit/general/atomic_file.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
+#include "ancfit/solvers/transient_solver.hpp"
+
+namespace ancfit {
+namespace {
+
+Vec3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+Reactions compute_reactions(const Model& model, const Eigen::VectorXd& e,
+                            const Eigen::VectorXd& residual) {
+  // R = Q_int - Q_ext at a prescribed coordinate is the generalized force of
+  // the support on the pipe.  The moment of the gradient forces is
+  // sum_g g x Q_g (a virtual rotation turns each gradient g by dtheta x g).
+  const Constraints& constraints = model.constraints();
+  auto held = [&](int full) { return constraints.prescribed(full) ? residual(full) : 0.0; };
+  auto generalized = [&](int offset) {
+    return Eigen::Vector3d(held(offset), held(offset + 1), held(offset + 2));
+  };
+  Reactions reactions;
+  reactions.top_force = to_array(generalized(0));
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+  for (int gradient = 3; gradient < kCoordinatesPerNode; gradient += 3)
+    torque += Eigen::Vector3d(e.segment<3>(gradient)).cross(generalized(gradient));
+  reactions.top_torque = to_array(torque);
+  reactions.bottom_force =
+      to_array(generalized(static_cast<int>(Mesh::node_offset(model.mesh().num_nodes() - 1))));
+  return reactions;
+}
+
+
+Vec3 position_at(const Mesh& mesh, const Eigen::VectorXd& e, double s) {
+  const auto [element, xi] = mesh.locate(s);
+  return to_array(centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)),
+                                      xi, mesh.element_length()));
+}
+
+double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
+                                const Eigen::VectorXd& b) {
+  double deviation = 0.0;
+  for (int node = 0; node < model.mesh().num_nodes(); ++node)
+    deviation = std::max(deviation, (a.segment<3>(Mesh::node_offset(node)) -
+                                     b.segment<3>(Mesh::node_offset(node))).norm());
+  return deviation;
+}
+
+// A short transient from a perturbed relative equilibrium: the steady state
+// of the same case with an extra lateral load (5 % of the lateral load the
+// supports carry), released under the true loads.  The perturbation is a
+// displacement field the element can represent, with the velocities of the
+// relative equilibrium, so the run starts smoothly; its deviation from the
+// steady shape then decays (stable) or grows (whirl).
+StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
+                                const Reactions& reactions, bool verbose) {
+  const Case& c = model.spec();
+  StabilityReport report;
+  report.checked = true;
+  const Mesh& mesh = model.mesh();
+  const double lateral_support =
+      std::hypot(reactions.top_force[0], reactions.top_force[1]) +
+      std::hypot(reactions.bottom_force[0], reactions.bottom_force[1]);
+  const double weight_per_length = c.pipe.density * model.section().area() * 9.81;
+  Case perturbed = c;
+  LoadSpec kick;
+  kick.kind = LoadKind::Distributed;
+  kick.s_from = 0.0;
+  kick.s_to = mesh.length();
+  const double q = std::max(0.05 * lateral_support / mesh.length(), 1e-3 * weight_per_length);
+  kick.force = {q / std::sqrt(2.0), q / std::sqrt(2.0), 0.0};
+  perturbed.loads.push_back(kick);
+  const Model perturbed_model(perturbed);
+  // The case's tolerance too (an earlier copy of these lines dropped it).
+  const SteadyOptions steady_options = SteadyOptions::from_case(c);
+  SteadySolver perturbed_solver(perturbed_model, steady_options);
+  const Eigen::VectorXd start = perturbed_solver.solve(&steady).coordinates;
+  const Eigen::VectorXd velocity = model.omega() * spin_operator(start);
+
+  TransientOptions options = TransientOptions::from_case(c);
+  options.verbose = verbose;
+  const double omega = std::abs(model.omega());
+  const double omega_b = std::max(model.damping().omega_b, 1e-6);
+  const double revolution = omega > 0.0 ? 2.0 * std::numbers::pi / omega : 0.0;
+  report.duration = std::max(5.0 * revolution, 6.0 * std::numbers::pi / omega_b);
+  TransientSolver solver(model, options);
+  solver.start_from(start, velocity);
+  std::vector<double> deviations;
+  while (solver.time() < report.duration) {
+    solver.step();
+    deviations.push_back(max_centreline_deviation(model, solver.coordinates(), steady));
+  }
+  const std::size_t third = std::max<std::size_t>(deviations.size() / 3, 1);
+  double first = 0.0, last = 0.0;
+  for (std::size_t i = 0; i < third; ++i) first = std::max(first, deviations[i]);
+  for (std::size_t i = deviations.size() - third; i < deviations.size(); ++i)
+    last = std::max(last, deviations[i]);
+  report.initial_deviation = max_centreline_deviation(model, start, steady);
+  report.amplification = last / std::max(first, 1e-300);
+  // The maxima of the first and last thirds lie about 2/3 of the run apart.
+  report.growth_rate =
+      std::log(std::max(report.amplification, 1e-300)) / (2.0 / 3.0 * report.duration);
+  report.verdict = report.amplification < 0.9   ? "stable"
+                   : report.amplification > 1.1 ? "unstable"
+                                                : "marginal";
+  return report;
+}
+
+}  // namespace
+
+std::vector<double> marker_arc_lengths(const Case& c) {
+  std::vector<double> s;
+  const double waterline = c.environment.length_in_air;
+  for (int k = 1;; ++k) {
+    const double depth = 0.1 * k;
+    if (waterline + depth > c.pipe.length + 1e-12) break;
+    s.push_back(waterline + depth);
+  }
+  return s;
+}
+
+SimulationResult simulate(const Case& c, const SimulateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto model = std::make_shared<const Model>(c);
+  SimulationResult result;
+  result.model = model;
+  result.damping = model->damping();
+  if (c.solver.method == SolverMethod::Steady) {
+    SteadyOptions steady = SteadyOptions::from_case(c);
+    steady.verbose = !options.quiet;
+    const SteadySolution solution = solve_steady(*model, steady);
+    result.converged = solution.converged;
+    result.iterations = solution.iterations;
+    result.load_steps = solution.load_steps;
+    result.residual_norm = solution.residual_norm;
+    result.coordinates = solution.coordinates;
+    result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
+    if (options.check_stability)
+      result.stability =
+          check_stability(*model, solution.coordinates, result.reactions, !options.quiet);
+  } else {
+    result.method = "transient";
+    TransientOptions transient = TransientOptions::from_case(c);
+    transient.verbose = !options.quiet;
+    const std::vector<double> markers = marker_arc_lengths(c);
+    if (options.record_history) result.history.marker_s = markers;
+    TransientObserver observer;
+    if (options.record_history)
+      observer = [&](double t, const Eigen::VectorXd& e, const Eigen::VectorXd&) {
+        result.history.time.push_back(t);
+        std::vector<Vec3> row;
+        row.reserve(markers.size());
+        for (double s : markers) row.push_back(position_at(model->mesh(), e, s));
+        result.history.position.push_back(std::move(row));
+      };
+    const TransientResult run = run_transient(*model, transient, observer);
+    result.converged = true;  // every step converged (a failure throws)
+    result.settled = run.settled;
+    result.simulated_time = run.time;
+    result.iterations = run.newton_iterations;
+    result.coordinates = run.averaged_coordinates;
+    result.reactions = compute_reactions(*model, run.averaged_coordinates, run.averaged_residual);
+  }
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+void write_history_csv(const MarkerHistory& history, const std::string& path) {
+  std::string text = "t,marker,s,x,y,z\n";
+  char line[256];
+  for (std::size_t i = 0; i < history.time.size(); ++i)
+    for (std::size_t m = 0; m < history.marker_s.size(); ++m) {
+      const Vec3& p = history.position[i][m];
+      std::snprintf(line, sizeof line, "%.9g,%zu,%.17g,%.17g,%.17g,%.17g\n", history.time[i], m,
+                    history.marker_s[m], p[0], p[1], p[2]);
+      text += line;
+    }
+  write_file_atomically(path, text);
+}
+
+Profile result_profile(const SimulationResult& r, double ds) {
+  const Mesh& mesh = r.model->mesh();
+  Profile profile;
+  auto add = [&](double s) {
+    const auto [element, xi] = mesh.locate(s);
+    const ElementVector e = r.coordinates.segment<kElementCoordinates>(Mesh::element_offset(element));
+    const Eigen::Vector3d p = centreline_position(e, xi, mesh.element_length());
+    profile.s.push_back(s);
+    profile.x.push_back(p.x());
+    profile.y.push_back(p.y());
+    profile.z.push_back(p.z());
+  };
+  if (ds <= 0.0) {
+    for (int node = 0; node < mesh.num_nodes(); ++node) add(mesh.node_s(node));
+  } else {
+    const int intervals = static_cast<int>(std::ceil(mesh.length() / ds - 1e-9));
+    for (int i = 0; i < intervals; ++i) add(i * ds);
+    add(mesh.length());
+  }
+  return profile;
+}
+
+nlohmann::json summary_json(const SimulationResult& r) {
+  // Extremes over a fine sampling of the centreline (20 points per element).
+  const Mesh& mesh = r.model->mesh();
+  const Profile fine = result_profile(r, mesh.element_length() / 20.0);
+  std::size_t at_x = 0, at_y = 0;
+  for (std::size_t i = 0; i < fine.size(); ++i) {
+    if (std::abs(fine.x[i]) > std::abs(fine.x[at_x])) at_x = i;
+    if (std::abs(fine.y[i]) > std::abs(fine.y[at_y])) at_y = i;
+  }
+  const Case& c = r.model->spec();
+  nlohmann::json j;
+  j["name"] = c.name;
+  j["converged"] = r.converged;
+  j["iterations"] = r.iterations;
+  j["load_steps"] = r.load_steps;
+  j["residual_norm"] = r.residual_norm;
+  j["max_abs_x"] = std::abs(fine.x[at_x]);
+  j["max_abs_y"] = std::abs(fine.y[at_y]);
+  j["s_at_max_abs_x"] = fine.s[at_x];
+  j["s_at_max_abs_y"] = fine.s[at_y];
+  j["bottom_z"] = fine.z.back();
+  j["top_force"] = r.reactions.top_force;
+  j["top_torque"] = r.reactions.top_torque;
+  j["bottom_force"] = r.reactions.bottom_force;
+  j["omega_b"] = r.damping.omega_b;
+  j["gamma_b"] = r.damping.gamma_b;
+  j["gamma_d"] = r.damping.gamma_d;
+  j["gamma_s"] = r.damping.gamma_s;
+  j["damping_ratio"] = c.damping.ratio;
+  j["rpm"] = c.drive.rpm;
+  j["elements"] = c.mesh.elements;
+  j["material"] = to_string(c.material.model);
+  j["locking_cure"] = c.material.locking_cure;
+  j["dry_weight"] = r.model->loads().dry_weight();
+  j["bottom_reaction"] = r.model->loads().bottom_reaction();
+  j["method"] = r.method;
+  if (r.method == "transient") {
+    j["settled"] = r.settled;
+    j["simulated_time_s"] = r.simulated_time;
+  }
+  j["hydro"] = r.model->hydro_force() ? r.model->hydro_force()->describe() : "none";
+  if (r.stability.checked)
+    j["stability"] = {{"verdict", r.stability.verdict},
+                      {"amplification", r.stability.amplification},
+                      {"growth_rate_per_s", r.stability.growth_rate},
+                      {"duration_s", r.stability.duration},
+                      {"initial_deviation_m", r.stability.initial_deviation}};
+  j["wall_time_s"] = r.wall_time_s;
+  return j;
+}
+
+}  // namespace ancfit
