@@ -19,6 +19,7 @@
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/data/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/solvers/simulate.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -115,10 +116,14 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
   CHECK(local.failures.empty());
   CHECK(local.sigma_source.find("1 mm") != std::string::npos);
   CHECK_FALSE(local.markers_from_data);
-  // Markers every 0.1 m below the waterline, down to the bottom (z = 3.0 m).
-  REQUIRE(local.marker_z.size() == 30);
+  // Markers every 0.1 m below the waterline, down to the deformed bottom
+  // (2.998 m: the bending shortens the pipe by more than its weight stretches it).
+  const double bottom_z = summary_json(simulate(base))["bottom_z"].get<double>();
+  const auto expected_markers = static_cast<std::size_t>(std::floor(bottom_z / 0.1 + 1e-9));
+  REQUIRE(expected_markers >= 29);
+  REQUIRE(local.marker_z.size() == expected_markers);
   CHECK(local.marker_z.front() == Approx(0.1));
-  CHECK(local.marker_z.back() == Approx(3.0));
+  CHECK(local.marker_z.back() == Approx(0.1 * static_cast<double>(expected_markers)));
 
   std::vector<MarkerLocation> markers;
   for (double z : local.marker_z) markers.push_back({z, {}});
@@ -135,8 +140,9 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
     const double error = std::max((local.ss_x.col(c) - fx).cwiseAbs().maxCoeff(),
                                   (local.ss_y.col(c) - fy).cwiseAbs().maxCoeff());
     CHECK(error / size < 1e-5);
-    // css: rms over the 30 markers, x and y.
-    const double css = std::sqrt((fx.squaredNorm() + fy.squaredNorm()) / 60.0);
+    // css: rms over the markers, x and y.
+    const double css =
+        std::sqrt((fx.squaredNorm() + fy.squaredNorm()) / static_cast<double>(2 * markers.size()));
     CHECK(local.css(c) == Approx(css).epsilon(1e-5));
   }
   // The lift is proportional to fy_scale and (at a 10 % rms shape change)
@@ -264,12 +270,19 @@ TEST_CASE("The misfit output is the fit objective against a tank run", "[sensiti
   CHECK(study.outputs({1.5}).back() < 1e-20);  // m^2: the model reproduces its own markers
   const double off = study.outputs({1.0}).back();
   CHECK(off > 1e-4);
-  // Unweighted sum of squares: at fy = 1 the y deflection is 2/3 of the
-  // data's, so the misfit is about (1/3)^2 sum y^2 (x hardly changes).
+  // Unweighted sum of squares against the markers of a run synthesized at
+  // fy = 1 on the same 0.1 m depth grid: sum (x1 - x)^2 + (y1 - y)^2 over
+  // the data's markers (the pipe at fy = 1 bends less and reaches deeper).
   const TankRun data = read_tank_run(run_file);
-  double sum_y2 = 0.0;
-  for (const auto& m : data.markers) sum_y2 += m.y * m.y;
-  CHECK(off == Approx(sum_y2 / 9.0).epsilon(0.15));
+  const TankRun at_one = synthesize_run(small_tank({"hydro.fy_scale=1.0"}), 0.0, 1);
+  REQUIRE(at_one.markers.size() >= data.markers.size());
+  double expected = 0.0;
+  for (std::size_t i = 0; i < data.markers.size(); ++i) {
+    REQUIRE(at_one.markers[i].z == Approx(data.markers[i].z).margin(1e-12));
+    expected += std::pow(at_one.markers[i].x - data.markers[i].x, 2) +
+                std::pow(at_one.markers[i].y - data.markers[i].y, 2);
+  }
+  CHECK(off == Approx(expected).epsilon(1e-9));
   // Local with data: the data's markers, sigma assumed (the run gives none).
   LocalOptions options;
   options.run = quiet(1);

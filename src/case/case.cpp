@@ -14,6 +14,14 @@ const char* to_string(MaterialModel model) {
   return "unknown";
 }
 
+const char* to_string(ElementFormulation element) {
+  switch (element) {
+    case ElementFormulation::ElasticLine: return "elastic-line";
+    case ElementFormulation::Continuum: return "continuum";
+  }
+  return "?";
+}
+
 const char* to_string(EndCondition end) {
   switch (end) {
     case EndCondition::Clamped: return "clamped";

@@ -54,7 +54,7 @@ constexpr std::array kHydroKeys = {
     "added_mass_coefficient"sv, "drag"sv,       "lift"sv,            "tangential_drag"sv,
     "table"sv,          "table_reference_speed"sv, "table_interpolation"sv, "table_degree"sv};
 constexpr std::array kLoadKeys = {"kind"sv, "force"sv, "moment"sv, "s_from"sv, "s_to"sv, "s"sv};
-constexpr std::array kMeshKeys = {"elements"sv, "axial_points"sv, "radial_points"sv,
+constexpr std::array kMeshKeys = {"elements"sv, "element"sv, "axial_points"sv, "radial_points"sv,
                                   "angular_points"sv};
 constexpr std::array kSolverKeys = {"method"sv, "max_iterations"sv, "tolerance"sv,
                                     "max_load_steps"sv};
@@ -501,6 +501,10 @@ class CaseReader {
     if (const auto* node = root.get("load")) c.loads = read_loads(*node);
     if (const auto* t = table(root, "mesh")) {
       integer(*t, "mesh", "elements", c.mesh.elements);
+      choice(*t, "mesh", "element",
+             Choices<ElementFormulation>{{"elastic-line", ElementFormulation::ElasticLine},
+                                         {"continuum", ElementFormulation::Continuum}},
+             c.mesh.element);
       integer(*t, "mesh", "axial_points", c.mesh.axial_points);
       integer(*t, "mesh", "radial_points", c.mesh.radial_points);
       integer(*t, "mesh", "angular_points", c.mesh.angular_points);

@@ -171,6 +171,7 @@ std::string case_to_toml(const Case& c) {
 
   out << "\n[mesh]\n";
   integer("elements", c.mesh.elements);
+  word("element", to_string(c.mesh.element));
   integer("axial_points", c.mesh.axial_points);
   integer("radial_points", c.mesh.radial_points);
   integer("angular_points", c.mesh.angular_points);

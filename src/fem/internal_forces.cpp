@@ -7,105 +7,277 @@
 namespace ancfit {
 namespace {
 
-using Matrix3 = Eigen::Matrix3d;
+// Every strain component of both formulations is a quadratic form of the
+// nodal vectors e_k (docs/element.md):  E_i = 1/2 <G_i, C> - offset_i, with
+// C_kl = e_k . e_l the element's 8x8 Gram matrix and G_i symmetric and
+// constant.  Then dE_i/de_k = sum_l G_i,kl e_l (the 3x8 matrix E G_i), the
+// second derivative is G_i (x) I_3, and the force sum_i S_i dE_i/de is
+// E G_s with G_s = sum_i S_i G_i: one 8x8 matrix gives the force and the
+// geometric stiffness.  Across the section a component is a polynomial in
+// (y, z): G_i = sum_m phi_m(y, z) G_i,m over the monomials below.
 
-// Voigt component -> tensor index pair.
-constexpr int kPair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 2}, {0, 2}, {0, 1}};
-// The beam components integrated over the volume: xx, xz, xy.
-constexpr std::array<int, 3> kBeamComponents = {0, 4, 5};
-constexpr std::array<int, 6> kAllComponents = {0, 1, 2, 3, 4, 5};
+using Block = Eigen::Matrix<double, kElementBlocks, kElementBlocks>;
+using Shape = Eigen::Matrix<double, kElementBlocks, 1>;
+using Row = Eigen::Matrix<double, 1, kElementCoordinates>;
 
-template <int Rows>
-using Operator = Eigen::Matrix<double, Rows, kElementCoordinates>;
-template <int Rows>
-using VectorR = Eigen::Matrix<double, Rows, 1>;
-template <int Rows>
-using MatrixR = Eigen::Matrix<double, Rows, Rows>;
+// Voigt components (material.hpp): xx, yy, zz, yz, xz, xy (engineering shear).
+constexpr int kXX = 0, kYY = 1, kZZ = 2, kYZ = 3, kXZ = 4, kXY = 5;
+// Section monomials phi_m: 1, y, z, y^2, y z, z^2.
+constexpr int kMonomials = 6;
+constexpr int kOne = 0, kY = 1, kZ = 2, kYSquared = 3, kYZProduct = 4, kZSquared = 5;
+using Monomials = std::array<double, kMonomials>;
+Monomials monomials(double y, double z) { return {1.0, y, z, y * y, y * z, z * z}; }
 
-// B = dE/de for the selected Voigt components, from D = [r_x r_y r_z].
-// The same function with Ddot in place of D gives d(B edot)/de.
-template <int Rows>
-Operator<Rows> strain_operator(const ShapeGradients& nd, const Matrix3& d,
-                               const std::array<int, Rows>& components) {
-  Operator<Rows> b;
-  for (int row = 0; row < Rows; ++row) {
-    const int i = kPair[components[row]][0], j = kPair[components[row]][1];
-    for (int k = 0; k < kElementBlocks; ++k) {
-      if (i == j)
-        b.template block<1, 3>(row, 3 * k) = nd(k, i) * d.col(i).transpose();
-      else
-        b.template block<1, 3>(row, 3 * k) =
-            (nd(k, i) * d.col(j) + nd(k, j) * d.col(i)).transpose();
+// Nodal blocks: r1, r1_x, r1_y, r1_z, r2, r2_x, r2_y, r2_z.
+constexpr int kX1 = 1, kY1 = 2, kZ1 = 3, kX2 = 5, kY2 = 6, kZ2 = 7;
+
+// (E u) . (E v) = 1/2 <sym(u, v), C>.
+Block sym(const Shape& u, const Shape& v) { return u * v.transpose() + v * u.transpose(); }
+Block square(const Shape& u) { return u * u.transpose(); }
+Shape unit(int block) { return Shape::Unit(block); }
+
+}  // namespace
+
+// One strain component at one axial station: its terms G_i,m.
+struct ElementInternalForces::Component {
+  std::array<int, kMonomials> monomial{};
+  std::array<Block, kMonomials> g;
+  int count = 0;
+  double offset = 0.0;
+  void add(int m, const Block& term) {
+    for (int t = 0; t < count; ++t)
+      if (monomial[t] == m) {
+        g[t] += term;
+        return;
+      }
+    monomial[count] = m;
+    g[count++] = term;
+  }
+};
+
+struct ElementInternalForces::Station {
+  double weight;  // axial Gauss weight times the element length, m
+  std::array<Component, 6> component;
+};
+
+struct ElementInternalForces::SectionPoint {
+  Monomials phi;
+  double weight;  // m^2
+};
+
+namespace {
+
+using Component = ElementInternalForces::Component;
+using Station = ElementInternalForces::Station;
+
+// The strain polynomial of one axial station xi (docs/element.md).
+std::array<Component, 6> station_strain(ElementFormulation formulation, double xi,
+                                        double length) {
+  const double xi2 = xi * xi;
+  // Coefficients of r_x, r_y, r_z on the centreline and of r_y,x, r_z,x.
+  Shape rx, ry = Shape::Zero(), rz = Shape::Zero(), ry_x = Shape::Zero(), rz_x = Shape::Zero();
+  rx << (6.0 * xi2 - 6.0 * xi) / length, 1.0 - 4.0 * xi + 3.0 * xi2, 0.0, 0.0,
+      (6.0 * xi - 6.0 * xi2) / length, 3.0 * xi2 - 2.0 * xi, 0.0, 0.0;
+  ry(kY1) = 1.0 - xi, ry(kY2) = xi;
+  rz(kZ1) = 1.0 - xi, rz(kZ2) = xi;
+  ry_x(kY1) = -1.0 / length, ry_x(kY2) = 1.0 / length;
+  rz_x(kZ1) = -1.0 / length, rz_x(kZ2) = 1.0 / length;
+
+  std::array<Component, 6> c;
+  c[kXX].offset = c[kYY].offset = c[kZZ].offset = 0.5;
+  // E_xx = (|r_x|^2 - 1)/2 + y k_z + z k_y + |y r_y,x + z r_z,x|^2 / 2.
+  c[kXX].add(kOne, square(rx));
+  c[kXX].add(kYSquared, square(ry_x));
+  c[kXX].add(kYZProduct, sym(ry_x, rz_x));
+  c[kXX].add(kZSquared, square(rz_x));
+
+  if (formulation == ElementFormulation::Continuum) {
+    // D = [r_x + y r_y,x + z r_z,x, r_y, r_z] everywhere.
+    c[kXX].add(kY, sym(rx, ry_x));
+    c[kXX].add(kZ, sym(rx, rz_x));
+    c[kYY].add(kOne, square(ry));
+    c[kZZ].add(kOne, square(rz));
+    c[kYZ].add(kOne, sym(ry, rz));
+    c[kXZ].add(kOne, sym(rx, rz));
+    c[kXZ].add(kY, sym(ry_x, rz));
+    c[kXZ].add(kZ, sym(rz_x, rz));
+    c[kXY].add(kOne, sym(rx, ry));
+    c[kXY].add(kY, sym(ry_x, ry));
+    c[kXY].add(kZ, sym(rz_x, ry));
+    return c;
+  }
+
+  // Elastic line.  Bending: the fibre stretch y r_x . r_y,x becomes
+  // -y r_xx . r_y (the same where r_x . r_y = 0), with r_xx from the cubic
+  // centreline: a curvature linear along the element, as in a cubic Hermite
+  // beam (exact for the linear rows of docs/element.md).  Of a uniformly bent
+  // element (turn phi), the pointwise product with the interpolated r_y is
+  // short by phi^2/12 on average (r_y shortens between the nodes) and the
+  // product tied at the nodes, where r_y has its true length, long by
+  // phi^2/12; their mean is exact to O(phi^4) (docs/element.md derives it).
+  Shape rxx0, rxx1;  // r_xx at xi = 0 and at xi = 1
+  const double l2 = length * length;
+  rxx0 << -6.0 / l2, -4.0 / length, 0.0, 0.0, 6.0 / l2, -2.0 / length, 0.0, 0.0;
+  rxx1 << 6.0 / l2, 2.0 / length, 0.0, 0.0, -6.0 / l2, 4.0 / length, 0.0, 0.0;
+  const Shape rxx = (1.0 - xi) * rxx0 + xi * rxx1;
+  auto tied = [xi](const Block& node1, const Block& node2) -> Block {
+    return (1.0 - xi) * node1 + xi * node2;
+  };
+  c[kXX].add(kY, -0.5 * (tied(sym(rxx0, unit(kY1)), sym(rxx1, unit(kY2))) + sym(rxx, ry)));
+  c[kXX].add(kZ, -0.5 * (tied(sym(rxx0, unit(kZ1)), sym(rxx1, unit(kZ2))) + sym(rxx, rz)));
+  // Transverse and shear strains of the centreline tied at the nodes: a
+  // linearly interpolated r_y shortens between the nodes when the section
+  // turns (curvature-thickness locking), and r_x . r_y cannot vanish inside
+  // an element with a cubic centreline and a linear r_y (shear locking).
+  c[kYY].add(kOne, tied(square(unit(kY1)), square(unit(kY2))));
+  c[kZZ].add(kOne, tied(square(unit(kZ1)), square(unit(kZ2))));
+  c[kYZ].add(kOne, tied(sym(unit(kY1), unit(kZ1)), sym(unit(kY2), unit(kZ2))));
+  c[kXZ].add(kOne, tied(sym(unit(kX1), unit(kZ1)), sym(unit(kX2), unit(kZ2))));
+  c[kXY].add(kOne, tied(sym(unit(kX1), unit(kY1)), sym(unit(kX2), unit(kY2))));
+  // Torsion as in the continuum element; y r_y,x . r_y = y d/dx |r_y|^2 / 2
+  // (and z r_z,x . r_z) from the nodal lengths.
+  c[kXZ].add(kY, sym(ry_x, rz));
+  c[kXZ].add(kZ, (square(unit(kZ2)) - square(unit(kZ1))) / length);
+  c[kXY].add(kY, (square(unit(kY2)) - square(unit(kY1))) / length);
+  c[kXY].add(kZ, sym(rz_x, ry));
+  return c;
+}
+
+// The terms of one station at the element's state: 1/2 <G, C> and its
+// gradient E G (a row over the 24 coordinates), and with velocities the rate
+// <G, E^T Edot> and its gradient with respect to e, Edot G.
+struct Evaluated {
+  std::array<double, kMonomials> value{}, rate{};
+  std::array<Row, kMonomials> gradient, gradient_rate;
+};
+
+// The nodal matrix with the element's first node moved to the origin.  Every
+// shape vector that reaches a position block sums to zero over the two
+// (r_x, r_xx are translation-invariant), so G_k0 + G_k4 = 0: the strains and
+// their gradients are unchanged, and the Gram matrix holds products of
+// element-sized vectors instead of absolute positions (on the 1423 m pipe
+// |r|^2 / l^2 ~ 1e7 would cost seven digits of every strain).
+NodalMatrix relative(const ElementVector& e) {
+  NodalMatrix n = nodal_matrix(e);
+  n.col(4) -= n.col(0);
+  n.col(0).setZero();
+  return n;
+}
+
+struct State {
+  NodalMatrix nodal;
+  Block gram;
+  const NodalMatrix* nodal_rate = nullptr;
+  Block gram_rate;
+  bool jacobians = false;
+};
+
+void evaluate(const Component& component, const State& s, Evaluated& out) {
+  for (int t = 0; t < component.count; ++t) {
+    const Block& g = component.g[t];
+    out.value[t] = 0.5 * g.cwiseProduct(s.gram).sum();
+    if (s.jacobians) {
+      const NodalMatrix eg = s.nodal * g;
+      out.gradient[t] = Eigen::Map<const Row>(eg.data());
+    }
+    if (s.nodal_rate) {
+      out.rate[t] = g.cwiseProduct(s.gram_rate).sum();
+      if (s.jacobians) {
+        const NodalMatrix rg = *s.nodal_rate * g;
+        out.gradient_rate[t] = Eigen::Map<const Row>(rg.data());
+      }
     }
   }
-  return b;
 }
 
 template <int Rows>
-VectorR<Rows> green_strain(const Matrix3& d, const std::array<int, Rows>& components) {
-  VectorR<Rows> strain;
-  for (int row = 0; row < Rows; ++row) {
-    const int i = kPair[components[row]][0], j = kPair[components[row]][1];
-    strain(row) = i == j ? 0.5 * (d.col(i).squaredNorm() - 1.0) : d.col(i).dot(d.col(j));
-  }
-  return strain;
-}
+using Vector = Eigen::Matrix<double, Rows, 1>;
+template <int Rows>
+using Square = Eigen::Matrix<double, Rows, Rows>;
+template <int Rows>
+using Operator = Eigen::Matrix<double, Rows, kElementCoordinates>;
+
+// Strain, strain rate and their gradients of the selected components at a
+// section point with monomials phi.
+template <int Rows>
+struct PointStrain {
+  Vector<Rows> strain, rate;
+  Operator<Rows> b, b_rate;  // dE/de, d(B edot)/de
+};
 
 template <int Rows>
-Matrix3 stress_tensor(const VectorR<Rows>& stress, const std::array<int, Rows>& components) {
-  Matrix3 s = Matrix3::Zero();
+void point_strain(const std::array<Component, 6>& c, const std::array<Evaluated, 6>& ev,
+                  const std::array<int, Rows>& components, const Monomials& phi, const State& s,
+                  PointStrain<Rows>& p) {
   for (int row = 0; row < Rows; ++row) {
-    const int i = kPair[components[row]][0], j = kPair[components[row]][1];
-    s(i, j) += stress(row);
-    if (i != j) s(j, i) += stress(row);
+    const Component& comp = c[components[row]];
+    const Evaluated& e = ev[components[row]];
+    p.strain(row) = -comp.offset;
+    p.rate(row) = 0.0;
+    if (s.jacobians) p.b.row(row).setZero();
+    if (s.nodal_rate && s.jacobians) p.b_rate.row(row).setZero();
+    for (int t = 0; t < comp.count; ++t) {
+      const double f = phi[comp.monomial[t]];
+      if (f == 0.0) continue;
+      p.strain(row) += f * e.value[t];
+      if (s.jacobians) p.b.row(row) += f * e.gradient[t];
+      if (s.nodal_rate) {
+        p.rate(row) += f * e.rate[t];
+        if (s.jacobians) p.b_rate.row(row) += f * e.gradient_rate[t];
+      }
+    }
   }
-  return s;
 }
 
 struct Accumulator {
-  NodalMatrix force = NodalMatrix::Zero();
-  Eigen::Matrix<double, kElementBlocks, kElementBlocks> geometric =
-      Eigen::Matrix<double, kElementBlocks, kElementBlocks>::Zero();
+  Block stress_weighted = Block::Zero();  // G_s = sum w S_i G_i
   ElementMatrix material = ElementMatrix::Zero();
   ElementMatrix damping = ElementMatrix::Zero();
+  // Per station: sum over points of w S_i phi_m, the factor of G_i,m in G_s.
+  std::array<std::array<double, kMonomials>, 6> coefficient{};
+
+  void flush(const std::array<Component, 6>& c) {
+    for (int i = 0; i < 6; ++i)
+      for (int t = 0; t < c[i].count; ++t) {
+        if (coefficient[i][t] != 0.0) stress_weighted.noalias() += coefficient[i][t] * c[i].g[t];
+        coefficient[i][t] = 0.0;
+      }
+  }
 };
 
-// One quadrature point: elastic stress/tangent given, viscous stress from the
-// strain rate B edot.  Q += w B^T S is accumulated as w D S Nd^T.
+// Deposits the point's stress (weight included) into G_s, and its
+// tangent, viscous matrix and rate terms into the Jacobians.
 template <int Rows>
-void accumulate_point(const ShapeGradients& nd, const Matrix3& d, const Matrix3* d_rate,
-                      const std::array<int, Rows>& components, const VectorR<Rows>& elastic_stress,
-                      const MatrixR<Rows>& elastic_tangent, const MatrixR<Rows>* viscous,
-                      const ElementVector* edot, double weight, bool want_jacobians,
-                      Accumulator& acc) {
-  const Operator<Rows> b = strain_operator<Rows>(nd, d, components);
-  VectorR<Rows> stress = elastic_stress;
-  if (viscous && edot) stress.noalias() += *viscous * (b * *edot);
-  const Matrix3 s = stress_tensor<Rows>(stress, components);
-  acc.force.noalias() += weight * (d * s * nd.transpose());
-  if (!want_jacobians) return;
-  acc.geometric.noalias() += weight * (nd * s * nd.transpose());
-  acc.material.noalias() += b.transpose() * ((weight * elastic_tangent) * b);
+void deposit(const std::array<Component, 6>& c, const std::array<int, Rows>& components,
+             const Monomials& phi, const PointStrain<Rows>& p, const Vector<Rows>& stress,
+             const Square<Rows>* tangent, const Square<Rows>* viscous, const State& s,
+             double weight, Accumulator& acc) {
+  for (int row = 0; row < Rows; ++row) {
+    const Component& comp = c[components[row]];
+    for (int t = 0; t < comp.count; ++t)
+      acc.coefficient[components[row]][t] += weight * stress(row) * phi[comp.monomial[t]];
+  }
+  if (!s.jacobians) return;
+  if (tangent) acc.material.noalias() += p.b.transpose() * ((weight * *tangent) * p.b);
   if (viscous) {
-    const Operator<Rows> weighted_viscous_b = (weight * *viscous) * b;
-    acc.damping.noalias() += b.transpose() * weighted_viscous_b;
-    if (d_rate) {
-      const Operator<Rows> b_rate = strain_operator<Rows>(nd, *d_rate, components);
-      acc.material.noalias() += b.transpose() * ((weight * *viscous) * b_rate);
-    }
+    const Operator<Rows> weighted = (weight * *viscous) * p.b;
+    acc.damping.noalias() += p.b.transpose() * weighted;
+    acc.material.noalias() += weighted.transpose() * p.b_rate;
   }
 }
 
-// Embeds the 3 beam components into a 6-vector / 6x6 matrix.
-Vector6 embed_beam(const VectorR<3>& beam) {
+constexpr std::array<int, 3> kBeamComponents = {kXX, kXZ, kXY};
+constexpr std::array<int, 6> kAllComponents = {kXX, kYY, kZZ, kYZ, kXZ, kXY};
+
+Vector6 embed_beam(const Vector<3>& beam) {
   Vector6 full = Vector6::Zero();
   for (int row = 0; row < 3; ++row) full(kBeamComponents[row]) = beam(row);
   return full;
 }
-Matrix6 embed_beam(const MatrixR<3>& beam) {
+Matrix6 embed_beam(const Square<3>& beam) {
   Matrix6 full = Matrix6::Zero();
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) full(kBeamComponents[r], kBeamComponents[c]) = beam(r, c);
+    for (int col = 0; col < 3; ++col) full(kBeamComponents[r], kBeamComponents[col]) = beam(r, col);
   return full;
 }
 
@@ -130,98 +302,118 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
       viscous_(viscous),
       locking_cure_(options.locking_cure),
       beam_normal_modulus_(material.moduli().youngs),
-      beam_shear_modulus_(material.moduli().shear) {
-  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0)) {
-    const double axial_weight = axial.weight * length;
-    for (const auto& p : section.points())
-      volume_points_.push_back(
-          {shape_gradients(axial.x, p.y, p.z, length), axial_weight * p.weight});
-    centreline_points_.push_back(
-        {shape_gradients(axial.x, 0.0, 0.0, length), axial_weight * section.area()});
-  }
+      beam_shear_modulus_(material.moduli().shear),
+      area_(section.area()) {
+  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0))
+    stations_.push_back(
+        {axial.weight * length, station_strain(options.formulation, axial.x, length)});
+  for (const auto& p : section.points()) section_points_.push_back({monomials(p.y, p.z), p.weight});
 }
+
+ElementInternalForces::~ElementInternalForces() = default;
 
 void ElementInternalForces::add(const ElementVector& e, const ElementVector* edot,
                                 ElementVector& force, ElementMatrix* stiffness,
                                 ElementMatrix* damping) const {
-  const auto nodal = nodal_matrix(e);
-  const bool want_jacobians = stiffness || damping;
-  const bool viscous_on = edot && viscous_.active();
-  const ElementVector* rate = viscous_on ? edot : nullptr;
+  State s;
+  s.nodal = relative(e);
+  s.gram.noalias() = s.nodal.transpose() * s.nodal;
+  s.jacobians = stiffness || damping;
+  NodalMatrix nodal_rate;
+  if (edot && viscous_.active()) {
+    nodal_rate = relative(*edot);
+    s.nodal_rate = &nodal_rate;
+    s.gram_rate.noalias() = s.nodal.transpose() * nodal_rate;
+  }
+  const bool viscous_on = s.nodal_rate != nullptr;
   Accumulator acc;
 
-  const MatrixR<3> beam_elastic =
+  const Square<3> beam_elastic =
       Eigen::Vector3d(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_).asDiagonal();
-  const MatrixR<3> beam_viscous =
+  const Square<3> beam_viscous =
       Eigen::Vector3d(viscous_.beam_normal, viscous_.beam_shear, viscous_.beam_shear).asDiagonal();
-  const MatrixR<6> centre_viscous = viscous_.full - embed_beam(beam_viscous);
+  const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
+  const Monomials centreline = monomials(0.0, 0.0);
 
-  auto velocity_gradient = [&](const ShapeGradients& nd) -> Matrix3 {
-    return nodal_matrix(*edot) * nd;
-  };
-
-  if (locking_cure_) {
-    for (const Point& p : volume_points_) {
-      const Matrix3 d = nodal * p.gradients;
-      const VectorR<3> strain = green_strain<3>(d, kBeamComponents);
-      Matrix3 d_rate;
-      if (rate && want_jacobians) d_rate = velocity_gradient(p.gradients);
-      accumulate_point<3>(p.gradients, d, rate && want_jacobians ? &d_rate : nullptr,
-                          kBeamComponents, beam_elastic * strain, beam_elastic,
-                          rate ? &beam_viscous : nullptr, rate, p.weight, want_jacobians, acc);
-    }
-    for (const Point& p : centreline_points_) {
-      const Matrix3 d = nodal * p.gradients;
-      const Vector6 strain = green_strain<6>(d, kAllComponents);
+  std::array<Evaluated, 6> evaluated;
+  for (const Station& station : stations_) {
+    for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
+    if (locking_cure_) {
+      // The variation across the section with the Poisson-free beam law.
+      PointStrain<3> p;
+      for (const SectionPoint& q : section_points_) {
+        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+        Vector<3> stress = beam_elastic * p.strain;
+        if (viscous_on) stress.noalias() += beam_viscous * p.rate;
+        deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
+                   viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
+      }
+      // The mean state with the full law, less its beam part.
+      PointStrain<6> c;
+      point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
       Vector6 stress;
       Matrix6 tangent;
-      material_.stress(strain, stress, want_jacobians ? &tangent : nullptr);
-      const VectorR<3> beam_strain = green_strain<3>(d, kBeamComponents);
-      stress -= embed_beam(VectorR<3>(beam_elastic * beam_strain));
-      if (want_jacobians) tangent -= embed_beam(beam_elastic);
-      Matrix3 d_rate;
-      if (rate && want_jacobians) d_rate = velocity_gradient(p.gradients);
-      accumulate_point<6>(p.gradients, d, rate && want_jacobians ? &d_rate : nullptr,
-                          kAllComponents, stress, tangent, rate ? &centre_viscous : nullptr, rate,
-                          p.weight, want_jacobians, acc);
-    }
-  } else {
-    for (const Point& p : volume_points_) {
-      const Matrix3 d = nodal * p.gradients;
-      const Vector6 strain = green_strain<6>(d, kAllComponents);
-      Vector6 stress;
-      Matrix6 tangent;
-      material_.stress(strain, stress, want_jacobians ? &tangent : nullptr);
-      Matrix3 d_rate;
-      if (rate && want_jacobians) d_rate = velocity_gradient(p.gradients);
-      accumulate_point<6>(p.gradients, d, rate && want_jacobians ? &d_rate : nullptr,
-                          kAllComponents, stress, tangent, rate ? &viscous_.full : nullptr, rate,
-                          p.weight, want_jacobians, acc);
+      material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
+      const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
+      stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
+      if (s.jacobians) tangent -= embed_beam(beam_elastic);
+      if (viscous_on) stress.noalias() += centre_viscous * c.rate;
+      deposit<6>(station.component, kAllComponents, centreline, c, stress,
+                 s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
+                 station.weight * area_, acc);
+      acc.flush(station.component);
+    } else {
+      PointStrain<6> p;
+      for (const SectionPoint& q : section_points_) {
+        point_strain<6>(station.component, evaluated, kAllComponents, q.phi, s, p);
+        Vector6 stress;
+        Matrix6 tangent;
+        material_.stress(p.strain, stress, s.jacobians ? &tangent : nullptr);
+        if (viscous_on) stress.noalias() += viscous_.full * p.rate;
+        deposit<6>(station.component, kAllComponents, q.phi, p, stress,
+                   s.jacobians ? &tangent : nullptr, viscous_on ? &viscous_.full : nullptr, s,
+                   station.weight * q.weight, acc);
+      }
+      acc.flush(station.component);
     }
   }
 
-  force += Eigen::Map<const ElementVector>(acc.force.data());
-  if (stiffness) *stiffness += acc.material + expand_blocks(acc.geometric);
+  const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
+  force += Eigen::Map<const ElementVector>(nodal_force.data());
+  if (stiffness) *stiffness += acc.material + expand_blocks(acc.stress_weighted);
   if (damping) *damping += acc.damping;
 }
 
 double ElementInternalForces::strain_energy(const ElementVector& e) const {
-  const auto nodal = nodal_matrix(e);
-  double energy = 0.0;
-  auto beam_energy = [&](const Matrix3& d) {
-    const VectorR<3> strain = green_strain<3>(d, kBeamComponents);
+  State s;
+  s.nodal = relative(e);
+  s.gram.noalias() = s.nodal.transpose() * s.nodal;
+  const Monomials centreline = monomials(0.0, 0.0);
+  auto beam_energy = [&](const Vector<3>& strain) {
     return 0.5 * (beam_normal_modulus_ * strain(0) * strain(0) +
                   beam_shear_modulus_ * (strain(1) * strain(1) + strain(2) * strain(2)));
   };
-  if (locking_cure_) {
-    for (const Point& p : volume_points_) energy += p.weight * beam_energy(nodal * p.gradients);
-    for (const Point& p : centreline_points_) {
-      const Matrix3 d = nodal * p.gradients;
-      energy += p.weight * (material_.energy(green_strain<6>(d, kAllComponents)) - beam_energy(d));
+  double energy = 0.0;
+  std::array<Evaluated, 6> evaluated;
+  for (const Station& station : stations_) {
+    for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
+    if (locking_cure_) {
+      PointStrain<3> p;
+      for (const SectionPoint& q : section_points_) {
+        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+        energy += station.weight * q.weight * beam_energy(p.strain);
+      }
+      PointStrain<6> c;
+      point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
+      const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
+      energy += station.weight * area_ * (material_.energy(c.strain) - beam_energy(beam_strain));
+    } else {
+      PointStrain<6> p;
+      for (const SectionPoint& q : section_points_) {
+        point_strain<6>(station.component, evaluated, kAllComponents, q.phi, s, p);
+        energy += station.weight * q.weight * material_.energy(p.strain);
+      }
     }
-  } else {
-    for (const Point& p : volume_points_)
-      energy += p.weight * material_.energy(green_strain<6>(nodal * p.gradients, kAllComponents));
   }
   return energy;
 }

@@ -20,7 +20,7 @@ Model::Model(const Case& c)
       make_viscous_law(material_->moduli(), damping_.gamma_d, damping_.gamma_s, damping_.gamma_b);
   internal_forces_ = std::make_unique<ElementInternalForces>(
       mesh_.element_length(), section_, *material_, viscous,
-      ElementQuadratureOptions{c.mesh.axial_points, c.material.locking_cure});
+      ElementQuadratureOptions{c.mesh.axial_points, c.material.locking_cure, c.mesh.element});
 
   const double h = mesh_.element_length();
   const MassBlocks structural = element_mass_blocks(h, c.pipe.density, section_.area(),

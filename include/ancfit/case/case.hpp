@@ -103,8 +103,17 @@ struct LoadSpec {
   double s = 0.0;                   // point
 };
 
+// The element's strain interpolation (docs/element.md).  ElasticLine: the
+// bending curvature from the centreline's second derivative r_xx against the
+// nodal section gradients, transverse and shear strains tied at the nodes
+// (converges like a cubic Hermite beam, no curvature-thickness locking).
+// Continuum: the thesis' fully parameterized element, strains from
+// D = [r_x r_y r_z] everywhere (curvature constant per element, h^2).
+enum class ElementFormulation { ElasticLine, Continuum };
+
 struct MeshSpec {
   int elements = 30;
+  ElementFormulation element = ElementFormulation::ElasticLine;
   int axial_points = 5;    // Gauss points along each element
   int radial_points = 2;   // Gauss-Legendre in r (weight r dr)
   int angular_points = 8;  // evenly spaced angles
@@ -148,5 +157,6 @@ struct Case {
 // Names as they appear in case files (for summaries and errors).
 const char* to_string(MaterialModel);
 const char* to_string(EndCondition);
+const char* to_string(ElementFormulation);
 
 }  // namespace ancfit

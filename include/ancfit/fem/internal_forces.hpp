@@ -1,9 +1,12 @@
 // Elastic and viscous (Kelvin–Voigt) generalized forces of one element, with
 // their exact Jacobians, free of Poisson and volumetric locking.
 //
-// The continuum force is Q = integral B(e)^T S dV, B = dE/de (Voigt), with the
-// Green strain E = (D^T D - I)/2 of D = [r_x r_y r_z] in the material axes of
-// the straight reference element.  The 24-DOF element cannot let r_y, r_z vary
+// The continuum force is Q = integral B(e)^T S dV, B = dE/de (Voigt), with a
+// Green strain E in the material axes of the straight reference element:
+// E = (D^T D - I)/2 of D = [r_x r_y r_z] in the thesis' continuum element,
+// or the elastic-line interpolation of the same 24 coordinates (default:
+// curvature from r_xx, transverse and shear strains tied at the nodes;
+// docs/element.md).  The 24-DOF element cannot let r_y, r_z vary
 // across the section, so a plain 3D law is too stiff in bending by
 // (lambda + 2 mu)/E.  The cure (docs/locking.md): the strain energy is split as
 //   integral_V W_beam(E) dV + integral_L A [W(E_c) - W_beam(E_c)] dx,
@@ -40,12 +43,16 @@ ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, dou
 struct ElementQuadratureOptions {
   int axial_points = 5;
   bool locking_cure = true;
+  ElementFormulation formulation = ElementFormulation::ElasticLine;  // case.hpp
 };
 
 class ElementInternalForces {
  public:
   ElementInternalForces(double length, const AnnulusSection& section, const MaterialLaw& material,
                         const ViscousLaw& viscous, const ElementQuadratureOptions& options);
+  ~ElementInternalForces();
+  ElementInternalForces(const ElementInternalForces&) = delete;
+  ElementInternalForces& operator=(const ElementInternalForces&) = delete;
 
   // Adds the internal force at coordinates e and velocities edot (may be
   // null: no viscous force) to Q, dQ/de to *stiffness and dQ/dedot to
@@ -56,17 +63,21 @@ class ElementInternalForces {
   // Elastic strain energy at e (for tests: Q is its gradient).
   double strain_energy(const ElementVector& e) const;
 
+  // The strain interpolation, in internal_forces.cpp: each component at each
+  // axial station is a quadratic form of the nodal vectors, a polynomial in
+  // the section coordinates.
+  struct Component;
+  struct Station;
+  struct SectionPoint;
+
  private:
-  struct Point {
-    ShapeGradients gradients;
-    double weight;
-  };
   const MaterialLaw& material_;
   ViscousLaw viscous_;
   bool locking_cure_;
   double beam_normal_modulus_, beam_shear_modulus_;
-  std::vector<Point> volume_points_;      // whole section, every axial station
-  std::vector<Point> centreline_points_;  // weight = w_axial * A
+  double area_;
+  std::vector<Station> stations_;
+  std::vector<SectionPoint> section_points_;
 };
 
 }  // namespace ancfit
