@@ -60,8 +60,8 @@ TEST_CASE("locked element (cure off) is too stiff by (lambda + 2 mu) / E", "[sta
 
 TEST_CASE("clamped-guided pipe under uniform load: q L^4 / (384 E I) at mid-length",
           "[statics]") {
-  // The element's curvature is constant per element (r_y is linear), so the
-  // error falls as h^2: -1.5 % at 16 elements, -0.34 % at 32, -0.04 % at 64.
+  // The elastic-line element is nodally exact here (test_element_accuracy.cpp);
+  // these meshes keep the three laws' finite-strain paths in the check.
   for (auto [law, elements, tolerance] :
        {std::tuple{MaterialModel::Hookean, 32, 0.01}, std::tuple{MaterialModel::NeoHookean, 32, 0.01},
         std::tuple{MaterialModel::MooneyRivlin, 64, 0.002}}) {
@@ -85,7 +85,7 @@ TEST_CASE("large deflection of a cantilever matches Mattiasson (1981)", "[static
   const double w_ref[] = {0.30172, 0.49346, 0.71379, 0.81061};
   const double u_ref[] = {0.05643, 0.16064, 0.38763, 0.55500};
   for (int i = 0; i < 4; ++i) {
-    Case c = bare_pipe(40);  // 20 elements: -1.3 % at P L^2/EI = 10 (docs/verification.md)
+    Case c = bare_pipe(40);  // 10 elements: test_element_accuracy.cpp
     const double length = c.pipe.length, ei = c.material.youngs_modulus * second_moment(c);
     c.loads = {point_load(length, {load[i] * ei / (length * length), 0.0, 0.0})};
     const Eigen::VectorXd e = solve(c);
