@@ -1,6 +1,7 @@
 #include "ancfit/fem/internal_forces.hpp"
 
 #include <array>
+#include <cmath>
 
 #include "ancfit/fem/quadrature.hpp"
 
@@ -26,6 +27,9 @@ constexpr int kXX = 0, kYY = 1, kZZ = 2, kYZ = 3, kXZ = 4, kXY = 5;
 constexpr int kMonomials = 6;
 constexpr int kOne = 0, kY = 1, kZ = 2, kYSquared = 3, kYZProduct = 4, kZSquared = 5;
 using Monomials = std::array<double, kMonomials>;
+// The 3-point Gauss-Legendre abscissae on [0, 1].
+const std::array<double, 3> kAxialTyingPoints = {0.5 - 0.5 * std::sqrt(0.6), 0.5,
+                                                 0.5 + 0.5 * std::sqrt(0.6)};
 Monomials monomials(double y, double z) { return {1.0, y, z, y * y, y * z, z * z}; }
 
 // Nodal blocks: r1, r1_x, r1_y, r1_z, r2, r2_x, r2_y, r2_z.
@@ -73,11 +77,15 @@ using Station = ElementInternalForces::Station;
 // The strain polynomial of one axial station xi (docs/element.md).
 std::array<Component, 6> station_strain(ElementFormulation formulation, double xi,
                                         double length) {
-  const double xi2 = xi * xi;
   // Coefficients of r_x, r_y, r_z on the centreline and of r_y,x, r_z,x.
-  Shape rx, ry = Shape::Zero(), rz = Shape::Zero(), ry_x = Shape::Zero(), rz_x = Shape::Zero();
-  rx << (6.0 * xi2 - 6.0 * xi) / length, 1.0 - 4.0 * xi + 3.0 * xi2, 0.0, 0.0,
-      (6.0 * xi - 6.0 * xi2) / length, 3.0 * xi2 - 2.0 * xi, 0.0, 0.0;
+  auto tangent = [length](double at) {
+    Shape rx;
+    rx << (6.0 * at * at - 6.0 * at) / length, 1.0 - 4.0 * at + 3.0 * at * at, 0.0, 0.0,
+        (6.0 * at - 6.0 * at * at) / length, 3.0 * at * at - 2.0 * at, 0.0, 0.0;
+    return rx;
+  };
+  const Shape rx = tangent(xi);
+  Shape ry = Shape::Zero(), rz = Shape::Zero(), ry_x = Shape::Zero(), rz_x = Shape::Zero();
   ry(kY1) = 1.0 - xi, ry(kY2) = xi;
   rz(kZ1) = 1.0 - xi, rz(kZ2) = xi;
   ry_x(kY1) = -1.0 / length, ry_x(kY2) = 1.0 / length;
@@ -86,13 +94,13 @@ std::array<Component, 6> station_strain(ElementFormulation formulation, double x
   std::array<Component, 6> c;
   c[kXX].offset = c[kYY].offset = c[kZZ].offset = 0.5;
   // E_xx = (|r_x|^2 - 1)/2 + y k_z + z k_y + |y r_y,x + z r_z,x|^2 / 2.
-  c[kXX].add(kOne, square(rx));
   c[kXX].add(kYSquared, square(ry_x));
   c[kXX].add(kYZProduct, sym(ry_x, rz_x));
   c[kXX].add(kZSquared, square(rz_x));
 
   if (formulation == ElementFormulation::Continuum) {
     // D = [r_x + y r_y,x + z r_z,x, r_y, r_z] everywhere.
+    c[kXX].add(kOne, square(rx));
     c[kXX].add(kY, sym(rx, ry_x));
     c[kXX].add(kZ, sym(rx, rz_x));
     c[kYY].add(kOne, square(ry));
@@ -123,6 +131,18 @@ std::array<Component, 6> station_strain(ElementFormulation formulation, double x
   auto tied = [xi](const Block& node1, const Block& node2) -> Block {
     return (1.0 - xi) * node1 + xi * node2;
   };
+  // Axial strain of the centreline: (|r_x|^2 - 1)/2 interpolated through the
+  // three Gauss points (quadratic), the space of u' of a cubic centreline.
+  // Pointwise, the quartic part of w'^2/2 in a bent element has no axial
+  // displacement to balance it (membrane locking: -0.29 % vs -0.18 % on the
+  // tank case at 12 elements); two points leave an axial mode free and move
+  // the mesh limit (docs/element.md).
+  for (const auto& tying : kAxialTyingPoints) {
+    double lagrange = 1.0;
+    for (const double other : kAxialTyingPoints)
+      if (other != tying) lagrange *= (xi - other) / (tying - other);
+    c[kXX].add(kOne, lagrange * square(tangent(tying)));
+  }
   c[kXX].add(kY, -0.5 * (tied(sym(rxx0, unit(kY1)), sym(rxx1, unit(kY2))) + sym(rxx, ry)));
   c[kXX].add(kZ, -0.5 * (tied(sym(rxx0, unit(kZ1)), sym(rxx1, unit(kZ2))) + sym(rxx, rz)));
   // Transverse and shear strains of the centreline tied at the nodes: a

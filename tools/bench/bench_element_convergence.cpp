@@ -2,6 +2,7 @@
 // the relative error against closed forms or published values at several
 // meshes, and the wall time of each solve, measured in this one run.
 //   build/bench_element_convergence [--tank]   (--tank adds the 250 rpm case vs 240 elements)
+#include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
@@ -96,6 +97,75 @@ void clamped_guided() {
       std::printf("%14s %9d %+12.3e %10.2f\n", name(f), n, node_x(s.e, n / 2) / expected - 1.0,
                   1e3 * s.seconds);
     }
+}
+
+// Clamped at the top, pinned at the bottom, uniform load: w(L/2) = q L^4 / (192 E I).
+void clamped_pinned() {
+  std::printf("\nclamped-pinned, uniform load: mid-length vs q L^4 / (192 E I)\n");
+  std::printf("%14s %9s %12s\n", "element", "elements", "error");
+  for (ElementFormulation f : {ElementFormulation::Continuum, ElementFormulation::ElasticLine})
+    for (int n : {4, 8, 12, 16, 32}) {
+      Case c = bare_pipe(n, f);
+      c.boundary = {EndCondition::Clamped, EndCondition::Pinned};
+      const double length = c.pipe.length, ei = kYoungs * second_moment(c);
+      for (double level : {1e-3, 0.1, 1.0, 7.0}) {
+      const double q = level * ei / std::pow(length, 3);
+      c.loads = {load(LoadKind::Distributed, 0.0, length, {q, 0.0, 0.0})};
+      const Solved s = solve(c);
+      Case fine = c; fine.mesh.elements = 96;
+      const Solved sf = solve(fine);
+      std::printf("%14s %9d %6.3f %+12.3e vs 96: %+12.3e\n", name(f), n, level,
+                  node_x(s.e, n / 2) / (q * std::pow(length, 4) / (192.0 * ei)) - 1.0, node_x(s.e, n / 2) / node_x(sf.e, 48) - 1.0);
+      }
+    }
+}
+
+// Clamped-guided beam-column (guided: lateral position and slope held, the
+// end slides axially), uniform load q and an axial end force N (tension > 0):
+// w(L/2) of E I w'''' - N w'' = q, w = w' = 0 at both ends.  General
+// solution C1 + C2 x + C3 c(kx) + C4 s(kx) + particular, a 4x4 system.
+double beam_column_mid(double q, double axial, double ei, double length) {
+  const double k = std::sqrt(std::abs(axial) / ei);
+  const bool tension = axial > 0.0;
+  auto c = [&](double x) { return tension ? std::cosh(k * x) : std::cos(k * x); };
+  auto s = [&](double x) { return tension ? std::sinh(k * x) : std::sin(k * x); };
+  auto c_x = [&](double x) { return tension ? k * std::sinh(k * x) : -k * std::sin(k * x); };
+  auto s_x = [&](double x) { return k * (tension ? std::cosh(k * x) : std::cos(k * x)); };
+  // Particular: -q x^2 / (2 N) (N w'' = -q with w'''' = 0).
+  auto particular = [&](double x) { return -q * x * x / (2.0 * axial); };
+  auto particular_x = [&](double x) { return -q * x / axial; };
+  Eigen::Matrix4d m;
+  Eigen::Vector4d rhs;
+  m << 1, 0, c(0), s(0), 0, 1, c_x(0), s_x(0), 1, length, c(length), s(length), 0, 1, c_x(length),
+      s_x(length);
+  rhs << -particular(0), -particular_x(0), -particular(length), -particular_x(length);
+  const Eigen::Vector4d coef = m.fullPivLu().solve(rhs);
+  const double x = 0.5 * length;
+  return coef(0) + coef(1) * x + coef(2) * c(x) + coef(3) * s(x) + particular(x);
+}
+
+void beam_column() {
+  std::printf("\nclamped-guided beam-column, uniform load + axial end force: mid-length vs closed form\n");
+  std::printf("%14s %22s %9s %12s\n", "element", "axial force", "elements", "error");
+  for (ElementFormulation f : {ElementFormulation::Continuum, ElementFormulation::ElasticLine})
+    for (double factor : {-0.6, 10.0, 100.0})
+      for (int n : {8, 12, 24, 48}) {
+        Case c = bare_pipe(n, f);
+        c.boundary = {EndCondition::Clamped, EndCondition::Guided};
+        const double length = c.pipe.length, ei = kYoungs * second_moment(c);
+        // factor < 0: compression, a share of P_cr = 4 pi^2 E I / L^2 (clamped-clamped); > 0: tension (k L)^2 = factor.
+        const double axial = factor < 0.0 ? factor * 4.0 * std::pow(std::numbers::pi, 2) * ei / (length * length)
+                                          : factor * ei / (length * length);
+        const double q = 1e-5 * ei / std::pow(length, 3);
+        c.loads = {load(LoadKind::Distributed, 0.0, length, {q, 0.0, 0.0}),
+                   load(LoadKind::Point, length, length, {0.0, 0.0, axial})};
+        const Solved s = solve(c);
+        char label[64];
+        std::snprintf(label, sizeof label, factor < 0 ? "%.1f P_cr compression" : "(kL)^2 = %.0f tension",
+                      std::abs(factor));
+        std::printf("%14s %22s %9d %+12.3e\n", name(f), label, n,
+                    node_x(s.e, n / 2) / beam_column_mid(q, axial, ei, length) - 1.0);
+      }
 }
 
 void cantilever() {
@@ -197,6 +267,8 @@ void tank(const std::string& source_dir) {
 
 int main(int argc, char** argv) {
   clamped_guided();
+  clamped_pinned();
+  beam_column();
   cantilever();
   elastica();
   frequency();
