@@ -35,7 +35,7 @@ double clamped_guided_error(int elements, ElementFormulation element, MaterialMo
 TEST_CASE("elastic-line element: clamped-guided uniform load exact at 8 elements",
           "[element][accuracy]") {
   // A cubic Hermite beam with a consistent load is exact at the nodes;
-  // measured -8e-11 (Hookean, nu = 0.3).  The continuum element: -6.2 %.
+  // measured -5e-11 (Hookean, nu = 0.3).  The continuum element: -6.2 %.
   for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::MooneyRivlin})
     for (double nu : {0.3, 0.46}) {
       const double error = clamped_guided_error(8, ElementFormulation::ElasticLine, law, nu);
@@ -68,7 +68,7 @@ TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elemen
       c.loads = {point_load(length, {force, 0.0, 0.0})};
       const double error = node_coordinates(solve(c), 4)(0) /
                                (force * std::pow(length, 3) / (3.0 * ei)) - 1.0;
-      // Measured -1.7e-9; at nu = 0.4995 -1.2e-7 (the near-incompressible
+      // Measured -1.5e-9; at nu = 0.4995 -1.2e-7 (the near-incompressible
       // centreline law couples the pointwise E_xx with the node-tied E_yy).
       INFO(to_string(law) << " nu = " << nu << ": error " << error);
       CHECK(std::abs(error) < (nu > 0.49 ? 5e-7 : 1e-8));
@@ -78,8 +78,8 @@ TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elemen
 TEST_CASE("elastic-line element: Mattiasson elastica at 10 elements, no locking at 4",
           "[element][accuracy][large]") {
   // P L^2 / EI -> tip w / L, u / L (Mattiasson 1981).  Measured at 10
-  // elements: P = 10: -0.12 % / -0.10 %; P = 5: -0.072 % / -0.076 %.  At 4
-  // elements (up to 35 degrees per element) -1.5 %; the continuum element
+  // elements: P = 10: -0.10 % / -0.087 %; P = 5: -0.057 % / -0.059 %.  At 4
+  // elements (up to 35 degrees per element) -1.4 %; the continuum element
   // locks there (-46 % / -75 %).
   const double load[] = {5.0, 10.0};
   const double w_ref[] = {0.71379, 0.81061};
@@ -124,7 +124,7 @@ TEST_CASE("elastic-line element: first clamped-clamped bending frequency at 8 el
 
 TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements vs 120", "[element][accuracy][tank]") {
   // max |x|, max |y| of the damped spinning pipe in the current: measured
-  // -6.4e-4 / -5.5e-4 at 16 elements against 240 (12: -2.9e-3 / -2.3e-3;
+  // -4.1e-4 / -3.8e-4 at 16 elements against 240 (12: -1.75e-3 / -1.42e-3;
   // the continuum element -2.3 % at 16).
   const Case base = read_case(std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml");
   auto peaks = [&](int elements) {
