@@ -54,7 +54,7 @@ constexpr std::array kHydroKeys = {
     "added_mass_coefficient"sv, "drag"sv,       "lift"sv,            "tangential_drag"sv,
     "table"sv,          "table_reference_speed"sv, "table_interpolation"sv, "table_degree"sv};
 constexpr std::array kLoadKeys = {"kind"sv, "force"sv, "moment"sv, "s_from"sv, "s_to"sv, "s"sv};
-constexpr std::array kMeshKeys = {"elements"sv, "element"sv, "axial_points"sv, "radial_points"sv,
+constexpr std::array kMeshKeys = {"elements"sv, "element"sv, "tolerance"sv, "axial_points"sv, "radial_points"sv,
                                   "angular_points"sv};
 constexpr std::array kSolverKeys = {"method"sv, "max_iterations"sv, "tolerance"sv,
                                     "max_load_steps"sv};
@@ -410,6 +410,7 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
 
   const auto& mesh = c.mesh;
   check.integer_in(mesh.elements, 1, 100000, "mesh.elements");
+  check.in_interval(mesh.tolerance, 0.0, 1.0, false, "mesh.tolerance");
   check.integer_in(mesh.axial_points, 2, 10, "mesh.axial_points");
   check.integer_in(mesh.radial_points, 1, 10, "mesh.radial_points");
   check.integer_in(mesh.angular_points, 8, 64, "mesh.angular_points");
@@ -500,7 +501,14 @@ class CaseReader {
     if (const auto* t = table(root, "hydro")) read_hydro(*t, c.hydro);
     if (const auto* node = root.get("load")) c.loads = read_loads(*node);
     if (const auto* t = table(root, "mesh")) {
-      integer(*t, "mesh", "elements", c.mesh.elements);
+      if (const auto* node = t->get("elements"); node && node->is_string()) {
+        if (node->as_string()->get() != "auto")
+          type_error("mesh.elements", *node, "an integer or \"auto\"");
+        c.mesh.auto_elements = true;
+      } else {
+        integer(*t, "mesh", "elements", c.mesh.elements);
+      }
+      number(*t, "mesh", "tolerance", c.mesh.tolerance);
       choice(*t, "mesh", "element",
              Choices<ElementFormulation>{{"elastic-line", ElementFormulation::ElasticLine},
                                          {"continuum", ElementFormulation::Continuum}},

@@ -170,7 +170,11 @@ std::string case_to_toml(const Case& c) {
   }
 
   out << "\n[mesh]\n";
-  integer("elements", c.mesh.elements);
+  if (c.mesh.auto_elements)
+    word("elements", "auto");
+  else
+    integer("elements", c.mesh.elements);
+  if (c.mesh.tolerance > 0.0) number("tolerance", c.mesh.tolerance);
   word("element", to_string(c.mesh.element));
   integer("axial_points", c.mesh.axial_points);
   integer("radial_points", c.mesh.radial_points);

@@ -38,6 +38,16 @@ void print_summary(const std::string& case_name, const nlohmann::json& summary) 
     std::printf("  transient: %s after %.4g s simulated\n",
                 summary.value("settled", false) ? "settled" : "NOT settled",
                 number("simulated_time_s"));
+  if (const auto mesh = summary.find("mesh_error"); mesh != summary.end()) {
+    if (mesh->contains("note"))
+      std::printf("  mesh error: %s\n", (*mesh)["note"].get<std::string>().c_str());
+    else
+      std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
+                  (*mesh)["profile_m"].get<double>(), (*mesh)["relative_to_peak"].get<double>(),
+                  summary.value("elements", 0),
+                  summary.value("elements_auto", false) ? " (chosen by mesh.elements = \"auto\")" : "",
+                  (*mesh)["compared_with_elements"].get<int>());
+  }
   if (const auto stability = summary.find("stability"); stability != summary.end())
     std::printf("  stability: %s (perturbation amplified x%.3g over %.3g s)\n",
                 (*stability)["verdict"].get<std::string>().c_str(),
@@ -74,6 +84,8 @@ int run_simulate(int argc, char** argv) {
          "transient: write marker time histories (t,marker,s,x,y,z)")
         ("check-stability", "steady: check by a short perturbed transient whether the state "
                             "is dynamically stable (reported in the summary)")
+        ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
+                          "profile's discretization error")
         ("quiet,q", "no progress on stderr");
     po::options_description hidden;
     hidden.add_options()("case", po::value<std::string>());
@@ -106,6 +118,7 @@ int run_simulate(int argc, char** argv) {
     options.quiet = args.count("quiet") > 0;
     options.record_history = !history_path.empty();
     options.check_stability = args.count("check-stability") > 0;
+    options.estimate_mesh_error = !summary_path.empty() && args.count("no-mesh-error") == 0;
     if (options.record_history && c.solver.method != SolverMethod::Transient)
       throw InputError("--history: needs solver.method = \"transient\" (set it with --set "
                        "solver.method=transient)");

@@ -10,6 +10,7 @@
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
+#include "ancfit/solvers/mesh_error.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
 #include "ancfit/solvers/transient_solver.hpp"
 
@@ -128,7 +129,10 @@ std::vector<double> marker_arc_lengths(const Case& c) {
   return s;
 }
 
-SimulationResult simulate(const Case& c, const SimulateOptions& options) {
+namespace {
+
+// One solve on the case's own mesh.
+SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   auto model = std::make_shared<const Model>(c);
   SimulationResult result;
@@ -172,6 +176,66 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options) {
   }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+// The extra solves of a mesh-error estimate: quiet, no history, no stability check.
+SimulateOptions trial_options() {
+  SimulateOptions o;
+  o.quiet = true;
+  return o;
+}
+
+// mesh.elements = "auto": the auto sequence from 6 elements until the
+// estimate against the previous mesh is under the tolerance.
+SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
+  if (c.solver.method != SolverMethod::Steady)
+    throw InputError(c.name + ": mesh.elements = \"auto\" needs solver.method = \"steady\" (each "
+                     "trial mesh is a full solve)");
+  const auto start = std::chrono::steady_clock::now();
+  const double tolerance = c.mesh.tolerance > 0.0 ? c.mesh.tolerance : kDefaultMeshTolerance;
+  constexpr int kLargestAutoMesh = 4096;
+  Case trial = c;
+  trial.mesh.elements = 6;
+  SimulationResult previous = simulate_once(trial, trial_options());
+  for (;;) {
+    trial.mesh.elements = next_auto_mesh(trial.mesh.elements);
+    if (trial.mesh.elements > kLargestAutoMesh)
+      throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
+                        std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
+                        std::to_string(tolerance) + " of the peak");
+    SimulationResult current = simulate_once(trial, trial_options());
+    const MeshErrorEstimate estimate = compare_meshes(current, previous);
+    if (!options.quiet)
+      std::fprintf(stderr, "  auto mesh: %d elements, estimated error %.3g of the peak (tolerance %.3g)\n",
+                   trial.mesh.elements, estimate.relative(), tolerance);
+    if (estimate.relative() <= tolerance) {
+      if (options.check_stability || options.record_history || !options.quiet)
+        current = simulate_once(trial, options);  // the chosen mesh with everything asked for
+      current.mesh_error = estimate;
+      current.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return current;
+    }
+    previous = std::move(current);
+  }
+}
+
+}  // namespace
+
+SimulationResult simulate(const Case& c, const SimulateOptions& options) {
+  if (c.mesh.auto_elements) return simulate_auto(c, options);
+  SimulationResult result = simulate_once(c, options);
+  if (options.estimate_mesh_error && result.method == "steady") {
+    Case coarse = c;
+    coarse.mesh.elements = coarser_mesh(c.mesh.elements);
+    try {
+      result.mesh_error = compare_meshes(result, simulate_once(coarse, trial_options()));
+    } catch (const SolverError& error) {
+      result.mesh_error_note = "not estimated: the solve on " + std::to_string(coarse.mesh.elements) +
+                               " elements failed (" + error.what() + ")";
+    }
+  }
   return result;
 }
 
@@ -241,6 +305,19 @@ nlohmann::json summary_json(const SimulationResult& r) {
   j["damping_ratio"] = c.damping.ratio;
   j["rpm"] = c.drive.rpm;
   j["elements"] = c.mesh.elements;
+  j["element"] = to_string(c.mesh.element);
+  if (c.mesh.auto_elements) j["elements_auto"] = true;
+  if (r.mesh_error) {
+    const MeshErrorEstimate& m = *r.mesh_error;
+    j["mesh_error"] = {{"profile_m", m.profile},
+                       {"relative_to_peak", m.relative()},
+                       {"max_abs_x_m", m.max_abs_x},
+                       {"max_abs_y_m", m.max_abs_y},
+                       {"compared_with_elements", m.coarse_elements},
+                       {"order", m.order}};
+  } else if (!r.mesh_error_note.empty()) {
+    j["mesh_error"] = {{"note", r.mesh_error_note}};
+  }
   j["material"] = to_string(c.material.model);
   j["locking_cure"] = c.material.locking_cure;
   j["dry_weight"] = r.model->loads().dry_weight();

@@ -1,7 +1,7 @@
 // Issue 3 benchmarks, measured in one run:
 //  1. steady solve vs transient run to steady state on the same tank mesh
 //     (the 250 rpm case of Table 5.2), their ratio and profile difference;
-//  2. steady solves of the full-scale 1423 m pipe at 60 and 2846 elements.
+//  2. steady solves of the full-scale 1423 m pipe at 30 and 2846 elements.
 //   build/bench_dynamics [tank_elements]
 #include <chrono>
 #include <cstdio>
@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   // Full scale: as shipped (xi = 0.05) and without internal damping, whose
   // twist makes the damped path long (docs/model-notes.md).
   for (const char* damping : {"damping.ratio=0.05", "damping.ratio=0"})
-  for (int elements : {60, 2846}) {
+  for (int elements : {30, 2846}) {  // 30: the shipped mesh (experiments/README.md)
     const Case full = read_case(source + "/experiments/fullscale/fullscale_1423m.toml",
                                 {"mesh.elements=" + std::to_string(elements), damping});
     const Model model(full);

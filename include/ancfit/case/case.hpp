@@ -113,6 +113,14 @@ enum class ElementFormulation { ElasticLine, Continuum };
 
 struct MeshSpec {
   int elements = 30;
+  // mesh.elements = "auto": the smallest mesh of the sequence 6, 8, 12, 16,
+  // 24, ... whose estimated discretization error (solvers/mesh_error.hpp) is
+  // under `tolerance`; `elements` is then the mesh chosen.
+  bool auto_elements = false;
+  // The mesh-error tolerance: in simulate a fraction of the peak lateral
+  // deflection (default 1e-4), in a fit units of the data's sigma (default
+  // 0.1).  0: the default of the context.
+  double tolerance = 0.0;
   ElementFormulation element = ElementFormulation::ElasticLine;
   int axial_points = 5;    // Gauss points along each element
   int radial_points = 2;   // Gauss-Legendre in r (weight r dr)

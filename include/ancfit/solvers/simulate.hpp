@@ -6,11 +6,14 @@
 #include <Eigen/Core>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "ancfit/case/case.hpp"
 #include "ancfit/model/damping.hpp"
 #include "ancfit/data/profile.hpp"
+#include "ancfit/solvers/mesh_error.hpp"
 
 namespace ancfit {
 
@@ -22,7 +25,15 @@ struct SimulateOptions {
   // Steady: follow the solve with a short perturbed transient from the
   // relative equilibrium and report whether the perturbation grows.
   bool check_stability = false;
+  // Steady: a second solve on a coarser mesh estimates the profile's
+  // discretization error (mesh_error.hpp).  Always done for mesh.elements =
+  // "auto", where it picks the mesh.
+  bool estimate_mesh_error = false;
 };
+
+// mesh.tolerance default of simulate: the estimated mesh error as a fraction
+// of the peak lateral deflection.
+inline constexpr double kDefaultMeshTolerance = 1e-4;
 
 // Marker positions in time (transient runs): markers every 0.1 m of
 // reference depth below the waterline, as in the tank.
@@ -63,6 +74,8 @@ struct SimulationResult {
   StabilityReport stability;
   Reactions reactions;
   DampingParameters damping;
+  std::optional<MeshErrorEstimate> mesh_error;
+  std::string mesh_error_note;  // why there is no estimate, when asked for one
   std::shared_ptr<const Model> model;
 };
 

@@ -1,0 +1,46 @@
+// Discretization error of a steady solution, estimated a posteriori from a
+// second solve on a coarser mesh (Richardson): for an element whose error
+// falls as h^p,
+//   u_n - u  ~  (u_n - u_m) / ((n / m)^p - 1),   m < n elements,
+// with p = 4 for the elastic-line element and 2 for the continuum element
+// (docs/element.md measures both).  Where the mesh is pre-asymptotic and the
+// error falls faster, the estimate is high: it errs on the safe side.
+#pragma once
+
+#include <vector>
+
+#include "ancfit/case/case.hpp"
+
+namespace ancfit {
+
+struct SimulationResult;
+
+// The order p of the element's error in the deflection.
+double element_order(ElementFormulation element);
+
+// mesh.elements = "auto" tries 6, 8, 12, 16, 24, 32, 48, ... (steps of 4/3
+// and 3/2, so that every estimate compares with the mesh tried before).
+int next_auto_mesh(int elements);
+// The coarser mesh an estimate at `elements` compares with: the auto
+// sequence's previous member at or below elements * 3/4, at least 2.
+int coarser_mesh(int elements);
+
+struct MeshErrorEstimate {
+  int elements = 0, coarse_elements = 0;
+  double order = 0.0;
+  // m: the largest estimated error of the lateral position (x, y) along the
+  // pipe, compared at equal arc length, and of the two peaks.
+  double profile = 0.0;
+  double max_abs_x = 0.0, max_abs_y = 0.0;
+  double peak = 0.0;  // m: the largest lateral deflection of the finer solution
+  // profile / peak; 0 for a straight pipe.
+  double relative() const { return peak > 0.0 ? profile / peak : 0.0; }
+};
+
+// Compares two steady solutions of the same case on two meshes.
+MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationResult& coarse);
+
+// Richardson factor 1 / ((n/m)^p - 1) of the difference u_n - u_m.
+double richardson_factor(int elements, int coarse_elements, double order);
+
+}  // namespace ancfit
