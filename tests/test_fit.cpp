@@ -32,10 +32,10 @@ const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0
 struct Twin {
   test::TempDir dir;
   std::vector<std::string> data;
-  explicit Twin(unsigned seed, const std::vector<std::string>& truth = kTruth) {
+  explicit Twin(unsigned seed, const std::vector<std::string>& truth = kTruth, double noise = 0.0015) {
     for (int rpm : {200, 250, 300}) {
       const Case c = read_case(tank_case(rpm), truth);
-      const TankRun run = synthesize_run(c, 0.0015, seed + rpm, truth);
+      const TankRun run = synthesize_run(c, noise, seed + rpm, truth);
       const auto path = dir.path() / ("run_" + std::to_string(rpm) + ".csv");
       write_tank_run(run, path);
       data.push_back(path.string());
@@ -45,7 +45,8 @@ struct Twin {
 
 // A fit file over the twin's runs; `parameters` is TOML for the [[parameter]] tables.
 std::filesystem::path write_fit(const Twin& twin, const std::string& parameters,
-                                const std::string& solver = "", const std::string& name = "fit.toml") {
+                                const std::string& solver = "", const std::string& name = "fit.toml",
+                                const std::vector<std::string>& case_set = kTruth) {
   std::ostringstream text;
   text << "name = \"twin\"\n";
   const int rpms[] = {200, 250, 300};
@@ -53,7 +54,7 @@ std::filesystem::path write_fit(const Twin& twin, const std::string& parameters,
   {
     // The cases carry the truth; the fit overwrites the values it fits.
     text << "[[case]]\nfile = \"" << tank_case(rpms[i]) << "\"\ndata = \"" << twin.data[i] << "\"\nset = [";
-    for (const auto& assignment : kTruth) text << "\"" << assignment << "\", ";
+    for (const auto& assignment : case_set) text << "\"" << assignment << "\", ";
     text << "]\n";
   }
   text << parameters << "\n[solver]\n" << solver << "\n";
@@ -125,6 +126,58 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
                     << " m), relative difference " << error);
       CHECK(error < 1e-5);
     }
+  }
+}
+
+TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and the fit on the default 30",
+          "[fit][twin]") {
+  // 0.3 mm marker noise; the fit's cases carry the truth except the mesh
+  // (the case files' 30 elastic-line elements) and start from neutral values.
+  const std::vector<std::string> truth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
+                                          "bottom_reaction.nr_percent=22.5", "mesh.elements=240"};
+  const std::vector<std::string> fit_cases = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
+                                              "bottom_reaction.nr_percent=22.5"};
+  const Twin twin(1, truth, 0.0003);
+  const double expected[] = {1.75, 0.02, 22.5};
+  {
+    const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "fit.toml", fit_cases)));
+    REQUIRE(problem.cases()[0].model->base().mesh.elements == 30);
+    const FitResult result = run_fit(problem, quiet());
+    for (int j = 0; j < 3; ++j) {
+      const double error = (result.best.values[j] - expected[j]) / result.uncertainty.std_error(j);
+      INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- "
+                                        << result.uncertainty.std_error(j) << ", truth " << expected[j]
+                                        << ", " << error << " standard errors");
+      CHECK(result.best.converged);
+      CHECK(std::abs(error) < 3.0);
+    }
+    // The estimated mesh error stays far below the warning level.
+    for (const CaseMeshError& m : result.mesh_error) {
+      INFO("mesh error " << m.max_sigma << " sigma (" << m.max_m << " m)");
+      REQUIRE(m.estimated());
+      CHECK(m.max_sigma < 0.1);
+    }
+  }
+  {
+    // The thesis' element on 20 elements: the estimates are biased by more
+    // than 3 standard errors, and the fit says so through its mesh error.
+    std::vector<std::string> coarse = fit_cases;
+    coarse.push_back("mesh.element=continuum");
+    coarse.push_back("mesh.elements=20");
+    const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "coarse.toml", coarse)));
+    const FitResult result = run_fit(problem, quiet());
+    double worst = 0.0;
+    for (int j = 0; j < 3; ++j)
+      worst = std::max(worst, std::abs(result.best.values[j] - expected[j]) / result.uncertainty.std_error(j));
+    INFO("continuum, 20 elements: largest bias " << worst << " standard errors");
+    CHECK(worst > 3.0);
+    for (const CaseMeshError& m : result.mesh_error) {
+      INFO("mesh error " << m.max_sigma << " sigma");
+      CHECK(m.max_sigma > kFitMeshWarning);
+    }
+    const auto lines = mesh_error_statements(problem, result);
+    REQUIRE(lines.size() == 3);
+    CHECK(lines[0].find("WARNING") != std::string::npos);
   }
 }
 

@@ -76,6 +76,7 @@ int run_fit(int argc, char** argv) {
                     result.best.values[i]);
     }
     for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());
+    for (const auto& line : mesh_error_statements(problem, result)) std::printf("  - %s\n", line.c_str());
     std::printf("report: %s\n", (directory / "report.md").string().c_str());
     return result.interrupted ? kExitSolverFailed : kExitOk;
   });

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <future>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/case/parameters.hpp"
+#include "ancfit/solvers/simulate.hpp"
 
 namespace ancfit {
 
@@ -58,6 +60,29 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
       }
       markers.push_back(location);
       if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
+    }
+    if (bases[k].mesh.auto_elements) {
+      // The mesh at the starting values: error under mesh.tolerance sigma at
+      // every marker; without sigma in the data, under mesh.tolerance of the
+      // data's peak deflection (simulate's rule, default 1e-4).
+      std::vector<double> initial;
+      for (int j : fc.parameter_index) initial.push_back(parameters_[j].initial);
+      const Case start = ForwardModel(bases[k], names, markers).case_at(initial);
+      Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
+      double tolerance = bases[k].mesh.tolerance > 0.0 ? bases[k].mesh.tolerance : kDefaultFitMeshTolerance;
+      if (!sigma) {
+        double peak = 0.0;
+        for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
+        scale_x.setConstant(std::max(peak, 1e-12));
+        scale_y = scale_x;
+        tolerance = bases[k].mesh.tolerance > 0.0 ? bases[k].mesh.tolerance : kDefaultMeshTolerance;
+      }
+      bases[k].mesh.elements = choose_fit_mesh(start, markers, scale_x, scale_y, tolerance);
+      bases[k].mesh.auto_elements = false;
+      std::ostringstream note;
+      note << "mesh.elements = \"auto\": " << bases[k].mesh.elements << " elements (estimated error under "
+           << tolerance << (sigma ? " sigma at every marker" : " of the data's peak") << " at the starting values)";
+      fc.mesh_note = note.str();
     }
     fc.model = std::make_unique<ForwardModel>(bases[k], names, markers);
     num_residuals_ += 2 * static_cast<int>(m);

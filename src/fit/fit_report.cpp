@@ -43,6 +43,43 @@ std::string file_hash(const fs::path& path) {
   return text;
 }
 
+namespace {
+
+nlohmann::json mesh_error_json(const FitResult& result, std::size_t k) {
+  if (k >= result.mesh_error.size()) return nullptr;
+  const CaseMeshError& m = result.mesh_error[k];
+  if (!m.estimated()) return {{"note", m.note}};
+  return {{"max_sigma", finite_or_null(m.max_sigma)},
+          {"max_m", m.max_m},
+          {"elements", m.elements},
+          {"compared_with_elements", m.coarse_elements},
+          {"warning", m.max_sigma > kFitMeshWarning}};
+}
+
+}  // namespace
+
+// Sentences on the discretization error, for the report and the terminal.
+std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result) {
+  std::vector<std::string> lines;
+  for (std::size_t k = 0; k < result.mesh_error.size() && k < problem.cases().size(); ++k) {
+    const CaseMeshError& m = result.mesh_error[k];
+    const std::string& name = problem.cases()[k].name;
+    if (!problem.cases()[k].mesh_note.empty()) lines.push_back(name + ": " + problem.cases()[k].mesh_note);
+    if (!m.estimated()) {
+      lines.push_back(name + ": mesh error " + m.note);
+      continue;
+    }
+    std::ostringstream s;
+    s << name << ": mesh error up to " << format(m.max_sigma) << " sigma (" << format(m.max_m)
+      << " m) at a marker on " << m.elements << " elements (against " << m.coarse_elements << ")";
+    if (m.max_sigma > kFitMeshWarning)
+      s << "; WARNING: above " << kFitMeshWarning
+        << " sigma, the discretization biases the estimates: refine mesh.elements or set it to \"auto\"";
+    lines.push_back(s.str());
+  }
+  return lines;
+}
+
 nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& result) {
   const UncertaintyResult& u = result.uncertainty;
   nlohmann::json j;
@@ -89,7 +126,9 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
                      {"weight", problem.cases()[k].weight},
                      {"objective", result.case_objective[k]},
                      {"objective_x", result.case_objective_x[k]},
-                     {"objective_y", result.case_objective_y[k]}});
+                     {"objective_y", result.case_objective_y[k]},
+                     {"elements", problem.cases()[k].model->base().mesh.elements},
+                     {"mesh_error", mesh_error_json(result, k)}});
   j["cases"] = cases;
   nlohmann::json optima = nlohmann::json::array();
   for (const FitOptimum& o : result.distinct_optima)
@@ -181,6 +220,8 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
   for (std::size_t k = 0; k < problem.cases().size(); ++k)
     md << "| " << problem.cases()[k].name << " | " << format(result.case_objective[k]) << " | "
        << format(result.case_objective_x[k]) << " | " << format(result.case_objective_y[k]) << " |\n";
+  md << "\n## Discretization error\n\n";
+  for (const auto& line : mesh_error_statements(problem, result)) md << "- " << line << "\n";
   md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";
 
   write_file_atomically(directory / "profiles.csv", csv);

@@ -404,6 +404,18 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
   analyse_at(problem, result.best.values, result);
   result.best.objective = result.residual.squaredNorm();
+  // The discretization error per case at the best point, in sigma (the
+  // estimated one when the data give none).
+  const double sigma_unit =
+      problem.sigma_given() ? 1.0 : std::sqrt(result.uncertainty.variance_factor);
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    const FitCase& fc = problem.cases()[k];
+    CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
+                                          fc.model->markers(), fc.sigma_x, fc.sigma_y);
+    if (!problem.sigma_given())
+      error.max_sigma = sigma_unit > 0.0 && std::isfinite(sigma_unit) ? error.max_m / sigma_unit : NAN;
+    result.mesh_error.push_back(error);
+  }
   if (options.profile_likelihood) profile_likelihood(problem, options, log, result);
   result.failed_evaluations = log.failures.load();
   result.wall_time_s = log.elapsed();

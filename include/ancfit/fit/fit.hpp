@@ -18,6 +18,7 @@
 #include "ancfit/fit/fit_spec.hpp"
 #include "ancfit/fit/forward_model.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/fit/fit_mesh_error.hpp"
 #include "ancfit/fit/uncertainty.hpp"
 
 namespace ancfit {
@@ -37,6 +38,7 @@ struct FitCase {
   std::vector<int> parameter_index;  // global index of each of the model's parameters
   std::unique_ptr<ForwardModel> model;
   Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
+  std::string mesh_note;  // how mesh.elements = "auto" chose the mesh (empty otherwise)
 };
 
 class FitProblem {
@@ -91,6 +93,10 @@ struct FitResult {
   Eigen::VectorXd residual;                // weighted, at the best point
   std::vector<double> case_objective, case_objective_x, case_objective_y;
   int failed_evaluations = 0;
+  // Per case, at the best point: the estimated discretization error of the
+  // model at the markers (fit_mesh_error.hpp), in units of sigma (given, or
+  // estimated as sqrt(SSR/(n - p)) when the data give none).
+  std::vector<CaseMeshError> mesh_error;
   bool interrupted = false;
   double wall_time_s = 0.0;
   // Profile likelihood (on request): per parameter, grid and objective.

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "ancfit/fit/fit.hpp"
@@ -15,6 +17,10 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
 // Throws InputError when result.json exists and `force` is false.
 void write_fit_outputs(const FitProblem& problem, const FitResult& result,
                        const std::filesystem::path& directory, bool force, bool plots);
+
+// One line per case on its estimated mesh error (with a WARNING above
+// kFitMeshWarning sigma) and on how "auto" chose its mesh.
+std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result);
 
 // 64-bit FNV-1a of a file's bytes, as hex (provenance of the data files).
 std::string file_hash(const std::filesystem::path& path);

@@ -1,0 +1,75 @@
+#include "ancfit/fit/fit_mesh_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ancfit/general/errors.hpp"
+#include "ancfit/solvers/mesh_error.hpp"
+
+namespace ancfit {
+namespace {
+
+ForwardEvaluation markers_on(const Case& c, int elements, const std::vector<MarkerLocation>& markers) {
+  Case on = c;
+  on.mesh.elements = elements;
+  on.mesh.auto_elements = false;
+  const ForwardModel model(on, {}, markers);
+  return model.evaluate({}, false);
+}
+
+// Largest Richardson-scaled difference at the markers, in sigma and in m.
+void scaled_difference(const ForwardEvaluation& fine, const ForwardEvaluation& coarse, double factor,
+                       const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
+                       CaseMeshError& out) {
+  for (Eigen::Index i = 0; i < fine.x.size(); ++i) {
+    const double dx = factor * std::abs(fine.x(i) - coarse.x(i));
+    const double dy = factor * std::abs(fine.y(i) - coarse.y(i));
+    out.max_m = std::max({out.max_m, dx, dy});
+    out.max_sigma = std::max({out.max_sigma, dx / sigma_x(i), dy / sigma_y(i)});
+  }
+}
+
+}  // namespace
+
+CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& markers,
+                              const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y) {
+  CaseMeshError out;
+  out.elements = c.mesh.elements;
+  out.coarse_elements = coarser_mesh(c.mesh.elements);
+  try {
+    const ForwardEvaluation fine = markers_on(c, out.elements, markers);
+    const ForwardEvaluation coarse = markers_on(c, out.coarse_elements, markers);
+    scaled_difference(fine, coarse,
+                      richardson_factor(out.elements, out.coarse_elements, element_order(c.mesh.element)),
+                      sigma_x, sigma_y, out);
+  } catch (const SolverError& error) {
+    out.note = "not estimated: the solve on " + std::to_string(out.coarse_elements) +
+               " elements failed (" + error.what() + ")";
+  }
+  return out;
+}
+
+int choose_fit_mesh(const Case& c, const std::vector<MarkerLocation>& markers,
+                    const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
+                    double tolerance) {
+  constexpr int kLargestAutoMesh = 4096;
+  const double order = element_order(c.mesh.element);
+  int elements = 6;
+  ForwardEvaluation previous = markers_on(c, elements, markers);
+  for (;;) {
+    const int next = next_auto_mesh(elements);
+    if (next > kLargestAutoMesh)
+      throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
+                        std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
+                        std::to_string(tolerance) + " sigma at the markers");
+    const ForwardEvaluation current = markers_on(c, next, markers);
+    CaseMeshError estimate;
+    scaled_difference(current, previous, richardson_factor(next, elements, order), sigma_x, sigma_y,
+                      estimate);
+    elements = next;
+    if (estimate.max_sigma <= tolerance) return elements;
+    previous = current;
+  }
+}
+
+}  // namespace ancfit
