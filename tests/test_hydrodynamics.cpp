@@ -441,6 +441,41 @@ TEST_CASE("table: the shipped nominal table is the nominal crossflow model", "[h
   }
 }
 
+TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossflow force at another",
+          "[hydro][table]") {
+  // The nominal table is the crossflow law at U_ref = 0.3 m/s and 200 / 250 /
+  // 300 rpm.  At U = 0.2 m/s and 200 rpm the spin ratio is that of 300 rpm
+  // at 0.3 m/s; at 0.25 m/s and 225 rpm, of 270 rpm (between the tables: the
+  // nominal lift is linear in a, so the blend is exact); at 0.4 and 300, of
+  // 225 rpm.  Indexed by rpm, the first would read the 200 rpm table: its
+  // lift is a third short.
+  Case c = tank_case(HydroModel::Table);
+  c.hydro.table =
+      std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
+  c.hydro.table_interpolation = TableInterpolation::Bilinear;
+  REQUIRE(c.hydro.table_reference_speed == 0.3);
+  Case crossflow = tank_case(HydroModel::Crossflow);
+  for (const auto& [speed, rpm] : std::vector<std::pair<double, double>>{{0.2, 200}, {0.25, 225}, {0.4, 300}}) {
+    c.environment.current_speed = crossflow.environment.current_speed = speed;
+    c.drive.rpm = crossflow.drive.rpm = rpm;
+    const auto table = make_hydro_force(c);
+    const auto reference = make_hydro_force(crossflow);
+    for (const auto& [tilt, oblique] :
+         std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
+      const Vector3d r_x = tangent_at(tilt * kDeg, oblique * kDeg);
+      const Vector3d f = table->force(r_x, Vector3d::Zero(), nullptr, nullptr);
+      const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
+      INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique
+                  << ": table " << f.transpose() << ", crossflow " << g.transpose());
+      CHECK((f - g).norm() < 1e-6 * g.norm());
+    }
+  }
+  c.environment.current_speed = 0.2;
+  c.drive.rpm = 200;
+  CHECK(make_hydro_force(c)->describe().find("the table's 300 rpm at U_ref = 0.3 m/s") !=
+        std::string::npos);
+}
+
 // ---------------------------------------------------------------------------
 // Bad tables: InputError naming the file and the line.
 

@@ -22,8 +22,12 @@
 // Both are evaluated at the angles clamped to the grid's range (no
 // extrapolation; the derivative across a clamped edge is zero).
 // Between rpm grids: linear in the signed rpm, clamped outside the range.
-// The table force is then scaled by (U/U_ref)^2 (no density scaling: the
-// table is taken to be for the case's water); in transient use the drag
+// The table is indexed by spin ratio a = (D/2) omega / U, on which the force
+// coefficients depend: a case at rpm n and current U reads the table at
+// n U_ref / U (the rpm with the same a at the table's speed), and the force
+// is then scaled by (U/U_ref)^2 (no density scaling: the table is taken to
+// be for the case's water).  So a table made at one U gives the force at
+// another (the thesis' CFD was at 0.3 m/s only, its tank runs at 0.1-0.3); in transient use the drag
 // damping -1/2 rho_w D C_D |v_n| rdot_n is added, C_D = hydro.drag at the
 // spin ratio of the current (D/2)|omega|/U (C_D(0) when U = 0); then
 // fx/fy/fz_scale.

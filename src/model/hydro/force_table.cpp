@@ -474,11 +474,23 @@ T safe_atan2(const T& y, const T& x) {
   return atan2(y, x);
 }
 
+// The table's rpm at the reference speed with the case's spin ratio
+// a = (D/2) omega / U: the force coefficients are functions of a (and the
+// angles), so a table made at U_ref holds the case's coefficients at
+// rpm U_ref / U.  Without current the force is zero anyway (U^2).
+double equivalent_table_rpm(const Case& c) {
+  const double current = c.environment.current_speed, reference = c.hydro.table_reference_speed;
+  return current > 0.0 ? c.drive.rpm * reference / current : c.drive.rpm;
+}
+
 class TableForce final : public HydroForce {
  public:
   TableForce(const Case& c, std::shared_ptr<const ForceTable> table)
       : table_(std::move(table)),
-        interpolator_(*table_, c.drive.rpm, c.hydro.table_interpolation, c.hydro.table_degree),
+        interpolator_(*table_, equivalent_table_rpm(c), c.hydro.table_interpolation,
+                      c.hydro.table_degree),
+        rpm_(c.drive.rpm),
+        table_rpm_(equivalent_table_rpm(c)),
         method_(c.hydro.table_interpolation),
         degree_(c.hydro.table_degree),
         current_(c.environment.current_speed),
@@ -511,9 +523,10 @@ class TableForce final : public HydroForce {
     text += method_ == TableInterpolation::Polynomial
                 ? "least-squares polynomial of degree " + std::to_string(degree_)
                 : std::string("bilinear");
-    text += " in tilt and oblique), " + interpolator_.describe() + ", U = " + number(current_, 4) +
-            " m/s vs U_ref = " + number(reference_, 4) +
-            " m/s: scaled by (U/U_ref)^2 = " + number(factor_, 4) +
+    text += " in tilt and oblique), indexed by spin ratio: " + number(rpm_, 6) + " rpm at U = " +
+            number(current_, 4) + " m/s is a = " + number(spin_ratio_, 4) + ", the table's " +
+            number(table_rpm_, 6) + " rpm at U_ref = " + number(reference_, 4) + " m/s; " +
+            interpolator_.describe() + "; scaled by (U/U_ref)^2 = " + number(factor_, 4) +
             ", transient drag damping C_D = " + number(drag_coefficient_, 3) +
             " at a = " + number(spin_ratio_, 3);
     if (scale_ != Eigen::Vector3d::Ones())
@@ -560,6 +573,7 @@ class TableForce final : public HydroForce {
 
   std::shared_ptr<const ForceTable> table_;
   ForceTableInterpolator interpolator_;
+  double rpm_, table_rpm_;  // the case's, and the table's at the same spin ratio
   TableInterpolation method_;
   int degree_;
   double current_, reference_, factor_;
