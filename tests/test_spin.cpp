@@ -120,7 +120,7 @@ TEST_CASE("drive power equals the internal dissipation of the relative equilibri
       const ElementVector e = result.coordinates.segment<kElementCoordinates>(o);
       const ElementVector edot = rate.segment<kElementCoordinates>(o);
       ElementVector force = ElementVector::Zero();
-      model.internal_forces().add(e, &edot, force, nullptr, nullptr);
+      model.internal_forces(element).add(e, &edot, force, nullptr, nullptr);
       dissipation += edot.dot(force);
     }
     const double drive_power = result.reactions.top_torque[2] * omega;

@@ -54,7 +54,7 @@ constexpr std::array kHydroKeys = {
     "added_mass_coefficient"sv, "drag"sv,       "lift"sv,            "tangential_drag"sv,
     "table"sv,          "table_reference_speed"sv, "table_interpolation"sv, "table_degree"sv};
 constexpr std::array kLoadKeys = {"kind"sv, "force"sv, "moment"sv, "s_from"sv, "s_to"sv, "s"sv};
-constexpr std::array kMeshKeys = {"elements"sv, "element"sv, "tolerance"sv, "axial_points"sv, "radial_points"sv,
+constexpr std::array kMeshKeys = {"elements"sv, "element"sv, "tolerance"sv, "grading"sv, "axial_points"sv, "radial_points"sv,
                                   "angular_points"sv};
 constexpr std::array kSolverKeys = {"method"sv, "max_iterations"sv, "tolerance"sv,
                                     "max_load_steps"sv};
@@ -411,6 +411,7 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
   const auto& mesh = c.mesh;
   check.integer_in(mesh.elements, 1, 100000, "mesh.elements");
   check.in_interval(mesh.tolerance, 0.0, 1.0, false, "mesh.tolerance");
+  check.in_interval(mesh.grading, 1.0, 1000.0, true, "mesh.grading");
   check.integer_in(mesh.axial_points, 2, 10, "mesh.axial_points");
   check.integer_in(mesh.radial_points, 1, 10, "mesh.radial_points");
   check.integer_in(mesh.angular_points, 8, 64, "mesh.angular_points");
@@ -509,6 +510,7 @@ class CaseReader {
         integer(*t, "mesh", "elements", c.mesh.elements);
       }
       number(*t, "mesh", "tolerance", c.mesh.tolerance);
+      number(*t, "mesh", "grading", c.mesh.grading);
       choice(*t, "mesh", "element",
              Choices<ElementFormulation>{{"elastic-line", ElementFormulation::ElasticLine},
                                          {"continuum", ElementFormulation::Continuum}},

@@ -175,6 +175,7 @@ std::string case_to_toml(const Case& c) {
   else
     integer("elements", c.mesh.elements);
   if (c.mesh.tolerance > 0.0) number("tolerance", c.mesh.tolerance);
+  number("grading", c.mesh.grading);
   word("element", to_string(c.mesh.element));
   integer("axial_points", c.mesh.axial_points);
   integer("radial_points", c.mesh.radial_points);

@@ -18,7 +18,8 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
   // Depth of the deformed bottom end: markers only above it.
   const ElementVector last = result.coordinates.segment<kElementCoordinates>(
       Mesh::element_offset(mesh.num_elements() - 1));
-  const double bottom_z = centreline_position(last, 1.0, mesh.element_length()).z();
+  const double bottom_z =
+      centreline_position(last, 1.0, mesh.element_length(mesh.num_elements() - 1)).z();
   std::mt19937_64 generator(seed);
   std::normal_distribution<double> gaussian(0.0, 1.0);
   TankRun run;
@@ -48,7 +49,7 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
   for (int k = 1;; ++k) {
     const double z = spacing * k;
     if (z > bottom_z - 1e-9 || z > c.pipe.length - c.environment.length_in_air) break;
-    const DepthPoint point = locate_depth(result.coordinates, mesh.num_elements(), mesh.element_length(), z);
+    const DepthPoint point = locate_depth(result.coordinates, mesh, z);
     TankMarker marker;
     marker.z = z;
     marker.s = point.s;

@@ -318,7 +318,8 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
                                              const MaterialLaw& material,
                                              const ViscousLaw& viscous,
                                              const ElementQuadratureOptions& options)
-    : material_(material),
+    : length_(length),
+      material_(material),
       viscous_(viscous),
       locking_cure_(options.locking_cure),
       beam_normal_modulus_(material.moduli().youngs),

@@ -33,9 +33,10 @@ Eigen::VectorXd residual_at(const Case& c, const Eigen::VectorXd& e, Eigen::Vect
 
 }  // namespace
 
-DepthPoint locate_depth(const Eigen::VectorXd& e, int elements, double h, double z) {
+DepthPoint locate_depth(const Eigen::VectorXd& e, const Mesh& mesh, double z) {
   // The first element whose end nodes bracket z, then Newton/bisection in xi.
-  for (int element = 0; element < elements; ++element) {
+  for (int element = 0; element < mesh.num_elements(); ++element) {
+    const double h = mesh.element_length(element);
     const double z0 = position(e, element, 0.0, h).z(), z1 = position(e, element, 1.0, h).z();
     if ((z0 - z) * (z1 - z) > 0.0) continue;
     double lo = 0.0, hi = 1.0, xi = (z - z0) / (z1 - z0 == 0.0 ? 1.0 : z1 - z0);
@@ -52,7 +53,7 @@ DepthPoint locate_depth(const Eigen::VectorXd& e, int elements, double h, double
       xi = next;
     }
     const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
-    return {element, xi, (element + xi) * h, centreline_position(ee, xi, h),
+    return {element, xi, mesh.node_s(element) + xi * h, centreline_position(ee, xi, h),
             centreline_tangent(ee, xi, h)};
   }
   std::ostringstream message;
@@ -124,8 +125,6 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
   out.coordinates = solution.coordinates;
   out.newton_iterations = solution.iterations;
   const Eigen::VectorXd& e = solution.coordinates;
-  const int elements = model.mesh().num_elements();
-  const double h = model.mesh().element_length();
   const Eigen::Index m = static_cast<Eigen::Index>(markers_.size());
   out.x.resize(m);
   out.y.resize(m);
@@ -136,10 +135,11 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
     DepthPoint point;
     if (marker.s) {
       const auto [element, xi] = model.mesh().locate(*marker.s);
+      const double h = model.mesh().element_length(element);
       const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
       point = {element, xi, *marker.s, centreline_position(ee, xi, h), centreline_tangent(ee, xi, h)};
     } else {
-      point = locate_depth(e, elements, h, marker.z);
+      point = locate_depth(e, model.mesh(), marker.z);
     }
     out.x(i) = point.position.x();
     out.y(i) = point.position.y();
@@ -173,7 +173,8 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
   out.dy_dp.resize(m, p);
   for (Eigen::Index i = 0; i < m; ++i) {
     const DepthPoint& point = points[i];
-    const ShapeValues n = shape_values(point.xi, 0.0, 0.0, h);
+    const ShapeValues n =
+        shape_values(point.xi, 0.0, 0.0, model.mesh().element_length(point.element));
     const Eigen::Index offset = Mesh::element_offset(point.element);
     for (int j = 0; j < p; ++j) {
       Eigen::Vector3d dr = Eigen::Vector3d::Zero();

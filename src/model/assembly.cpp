@@ -130,7 +130,7 @@ void Assembler::element_force(int element, const ElementVector& e, const Element
   force.setZero();
   if (stiffness) stiffness->setZero();
   if (damping) damping->setZero();
-  model_.internal_forces().add(e, edot, force, stiffness, damping);
+  model_.internal_forces(element).add(e, edot, force, stiffness, damping);
   // The hydrodynamic force is external: F = Q_int - factor Q_hydro.
   ElementVector hydro = ElementVector::Zero();
   ElementMatrix hydro_stiffness, hydro_damping;

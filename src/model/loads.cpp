@@ -55,13 +55,14 @@ ExternalLoads::ExternalLoads(const Case& c, const Mesh& mesh, const AnnulusSecti
 
 void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, double s_from,
                                     double s_to) {
-  const double h = mesh_.element_length();
   for (int element = 0; element < mesh_.num_elements(); ++element) {
-    const double start = std::max(s_from, element * h), end = std::min(s_to, (element + 1) * h);
+    const double h = mesh_.element_length(element), element_start = mesh_.node_s(element);
+    const double start = std::max(s_from, element_start);
+    const double end = std::min(s_to, mesh_.node_s(element + 1));
     if (end <= start) continue;
     // Shape functions are cubic in xi: 2 Gauss points on the overlap are exact.
     for (const auto& q : gauss_legendre(2, start, end)) {
-      const ShapeValues n = shape_values(q.x / h - element, 0.0, 0.0, h);
+      const ShapeValues n = shape_values((q.x - element_start) / h, 0.0, 0.0, h);
       for (int k = 0; k < kElementBlocks; ++k)
         constant_.segment<3>(Mesh::element_offset(element) + 3 * k) +=
             q.weight * n(k) * force_per_length;
@@ -71,7 +72,7 @@ void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, dou
 
 void ExternalLoads::add_point(const Eigen::Vector3d& force, double s) {
   const auto [element, xi] = mesh_.locate(s);
-  const ShapeValues n = shape_values(xi, 0.0, 0.0, mesh_.element_length());
+  const ShapeValues n = shape_values(xi, 0.0, 0.0, mesh_.element_length(element));
   for (int k = 0; k < kElementBlocks; ++k)
     constant_.segment<3>(Mesh::element_offset(element) + 3 * k) += n(k) * force;
 }
@@ -79,9 +80,8 @@ void ExternalLoads::add_point(const Eigen::Vector3d& force, double s) {
 void ExternalLoads::add_configuration_dependent(const Eigen::VectorXd& e, double factor,
                                                 Eigen::VectorXd& force,
                                                 const ElementJacobianSink* jacobian) const {
-  const double h = mesh_.element_length();
   for (const PointMoment& m : moments_) {
-    const ShapeGradients nd = shape_gradients(m.xi, 0.0, 0.0, h);
+    const ShapeGradients nd = shape_gradients(m.xi, 0.0, 0.0, mesh_.element_length(m.element));
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(m.element));
     const Eigen::Matrix3d gradients = nodal_matrix(element_e) * nd;  // [r_x r_y r_z]
     const Eigen::Matrix3d half_cross = 0.5 * factor * cross_matrix(m.moment);

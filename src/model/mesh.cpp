@@ -5,8 +5,20 @@
 
 namespace ancfit {
 
-Mesh::Mesh(double length, int elements, double length_in_air)
+Mesh::Mesh(double length, int elements, double length_in_air, double grading)
     : length_(length), length_in_air_(length_in_air), elements_(elements) {
+  // Element k has length proportional to ratio^min(k, n - 1 - k), the ratio
+  // chosen so that the middle one is `grading` times the end ones.
+  const int deepest = (elements - 1) / 2;
+  const double ratio = deepest > 0 ? std::pow(grading, 1.0 / deepest) : 1.0;
+  std::vector<double> size(elements);
+  double total = 0.0;
+  for (int k = 0; k < elements; ++k) total += size[k] = std::pow(ratio, std::min(k, elements - 1 - k));
+  node_s_.assign(elements + 1, 0.0);
+  for (int k = 0; k < elements; ++k) node_s_[k + 1] = node_s_[k] + length * size[k] / total;
+  node_s_.back() = length;
+  if (grading == 1.0)  // exactly the equal spacing (and the numbers) of an ungraded mesh
+    for (int node = 0; node <= elements; ++node) node_s_[node] = node * (length / elements);
   reference_.setZero(num_coordinates());
   for (int node = 0; node < num_nodes(); ++node) {
     auto q = reference_.segment<kCoordinatesPerNode>(node_offset(node));
@@ -18,9 +30,16 @@ Mesh::Mesh(double length, int elements, double length_in_air)
 }
 
 std::pair<int, double> Mesh::locate(double s) const {
-  const double h = element_length();
-  const int element = std::clamp(static_cast<int>(std::floor(s / h)), 0, elements_ - 1);
-  return {element, std::clamp(s / h - element, 0.0, 1.0)};
+  const auto after = std::upper_bound(node_s_.begin(), node_s_.end(), s);
+  const int element =
+      std::clamp(static_cast<int>(after - node_s_.begin()) - 1, 0, elements_ - 1);
+  return {element, std::clamp((s - node_s_[element]) / element_length(element), 0.0, 1.0)};
+}
+
+double Mesh::shortest_element() const {
+  double shortest = element_length(0);
+  for (int k = 1; k < elements_; ++k) shortest = std::min(shortest, element_length(k));
+  return shortest;
 }
 
 Eigen::Vector3d centreline_position(const ElementVector& e, double xi, double length) {

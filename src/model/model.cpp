@@ -9,7 +9,7 @@ namespace ancfit {
 
 Model::Model(const Case& c)
     : case_(c),
-      mesh_(c.pipe.length, c.mesh.elements, c.environment.length_in_air),
+      mesh_(c.pipe.length, c.mesh.elements, c.environment.length_in_air, c.mesh.grading),
       section_(c.pipe.outer_diameter, c.pipe.inner_diameter, c.mesh.radial_points,
                c.mesh.angular_points),
       material_(make_material(c.material)),
@@ -18,23 +18,35 @@ Model::Model(const Case& c)
   loads_ = std::make_unique<ExternalLoads>(case_, mesh_, section_);
   const ViscousLaw viscous =
       make_viscous_law(material_->moduli(), damping_.gamma_d, damping_.gamma_s, damping_.gamma_b);
-  internal_forces_ = std::make_unique<ElementInternalForces>(
-      mesh_.element_length(), section_, *material_, viscous,
-      ElementQuadratureOptions{c.mesh.axial_points, c.material.locking_cure, c.mesh.element});
-
-  const double h = mesh_.element_length();
-  const MassBlocks structural = element_mass_blocks(h, c.pipe.density, section_.area(),
-                                                    section_.second_moment(), 0.0);
+  const ElementQuadratureOptions quadrature{c.mesh.axial_points, c.material.locking_cure,
+                                            c.mesh.element};
   const double bore_mass_per_length =
       c.pipe.flooded ? c.environment.water_density * section_.inner_area() : 0.0;
   for (int element = 0; element < mesh_.num_elements(); ++element) {
-    MassBlocks m = structural;
+    const double h = mesh_.element_length(element);
+    // One set of internal forces per distinct element length (one on an
+    // equal mesh; a graded mesh has its lengths in pairs).
+    if (internal_forces_.empty() || internal_forces_.back()->length() != h) {
+      bool found = false;
+      for (std::size_t k = 0; k < internal_forces_.size() && !found; ++k)
+        if (internal_forces_[k]->length() == h) element_forces_.push_back(k), found = true;
+      if (!found) {
+        internal_forces_.push_back(
+            std::make_unique<ElementInternalForces>(h, section_, *material_, viscous, quadrature));
+        element_forces_.push_back(internal_forces_.size() - 1);
+      }
+    } else {
+      element_forces_.push_back(internal_forces_.size() - 1);
+    }
+    MassBlocks m = element_mass_blocks(h, c.pipe.density, section_.area(), section_.second_moment(),
+                                       0.0);
     // Bore water below the waterline: centreline mass over the submerged part.
-    const double start = std::max(element * h, c.environment.length_in_air);
-    const double end = (element + 1) * h;
+    const double element_start = mesh_.node_s(element);
+    const double start = std::max(element_start, c.environment.length_in_air);
+    const double end = mesh_.node_s(element + 1);
     if (bore_mass_per_length > 0.0 && end > start) {
       for (const auto& q : gauss_legendre(4, start, end)) {
-        const ShapeValues n = shape_values(q.x / h - element, 0.0, 0.0, h);
+        const ShapeValues n = shape_values((q.x - element_start) / h, 0.0, 0.0, h);
         m += q.weight * bore_mass_per_length * n * n.transpose();
       }
     }

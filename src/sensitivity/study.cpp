@@ -99,9 +99,9 @@ Eigen::Vector3d marker_position(const SimulationResult& r, const MarkerLocation&
   if (marker.s) {
     const auto [element, xi] = mesh.locate(*marker.s);
     return centreline_position(r.coordinates.segment<kElementCoordinates>(Mesh::element_offset(element)),
-                               xi, mesh.element_length());
+                               xi, mesh.element_length(element));
   }
-  return locate_depth(r.coordinates, mesh.num_elements(), mesh.element_length(), marker.z).position;
+  return locate_depth(r.coordinates, mesh, marker.z).position;
 }
 
 json matrix_json(const Eigen::MatrixXd& m, const std::vector<std::string>& rows,

@@ -38,7 +38,7 @@ MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationR
   const double factor =
       richardson_factor(estimate.elements, estimate.coarse_elements, estimate.order);
   // Equal arc lengths on both meshes: 20 points per element of the finer.
-  const double ds = fine.model->mesh().element_length() / 20.0;
+  const double ds = fine.model->mesh().shortest_element() / 20.0;
   const Profile a = result_profile(fine, ds), b = result_profile(coarse, ds);
   const std::size_t n = std::min(a.size(), b.size());
   double peak_x_a = 0.0, peak_y_a = 0.0, peak_x_b = 0.0, peak_y_b = 0.0;

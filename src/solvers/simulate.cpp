@@ -44,7 +44,7 @@ Reactions compute_reactions(const Model& model, const Eigen::VectorXd& e,
 Vec3 position_at(const Mesh& mesh, const Eigen::VectorXd& e, double s) {
   const auto [element, xi] = mesh.locate(s);
   return to_array(centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)),
-                                      xi, mesh.element_length()));
+                                      xi, mesh.element_length(element)));
 }
 
 double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
@@ -258,7 +258,7 @@ Profile result_profile(const SimulationResult& r, double ds) {
   auto add = [&](double s) {
     const auto [element, xi] = mesh.locate(s);
     const ElementVector e = r.coordinates.segment<kElementCoordinates>(Mesh::element_offset(element));
-    const Eigen::Vector3d p = centreline_position(e, xi, mesh.element_length());
+    const Eigen::Vector3d p = centreline_position(e, xi, mesh.element_length(element));
     profile.s.push_back(s);
     profile.x.push_back(p.x());
     profile.y.push_back(p.y());
@@ -277,7 +277,7 @@ Profile result_profile(const SimulationResult& r, double ds) {
 nlohmann::json summary_json(const SimulationResult& r) {
   // Extremes over a fine sampling of the centreline (20 points per element).
   const Mesh& mesh = r.model->mesh();
-  const Profile fine = result_profile(r, mesh.element_length() / 20.0);
+  const Profile fine = result_profile(r, mesh.shortest_element() / 20.0);
   std::size_t at_x = 0, at_y = 0;
   for (std::size_t i = 0; i < fine.size(); ++i) {
     if (std::abs(fine.x[i]) > std::abs(fine.x[at_x])) at_x = i;

@@ -121,6 +121,10 @@ struct MeshSpec {
   // deflection (default 1e-4), in a fit units of the data's sigma (default
   // 0.1).  0: the default of the context.
   double tolerance = 0.0;
+  // Ratio of the longest (middle) element to the two end ones, the lengths
+  // growing geometrically from each end (bending boundary layers at the top
+  // and at the bottom support); 1 = equal elements.
+  double grading = 1.0;
   ElementFormulation element = ElementFormulation::ElasticLine;
   int axial_points = 5;    // Gauss points along each element
   int radial_points = 2;   // Gauss-Legendre in r (weight r dr)

@@ -63,6 +63,8 @@ class ElementInternalForces {
   // Elastic strain energy at e (for tests: Q is its gradient).
   double strain_energy(const ElementVector& e) const;
 
+  double length() const { return length_; }  // reference element length, m
+
   // The strain interpolation, in internal_forces.cpp: each component at each
   // axial station is a quadratic form of the nodal vectors, a polynomial in
   // the section coordinates.
@@ -71,6 +73,7 @@ class ElementInternalForces {
   struct SectionPoint;
 
  private:
+  double length_;
   const MaterialLaw& material_;
   ViscousLaw viscous_;
   bool locking_cure_;

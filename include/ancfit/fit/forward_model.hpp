@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/model/mesh.hpp"
 
 namespace ancfit {
 
@@ -69,7 +70,6 @@ struct DepthPoint {
   double xi, s;
   Eigen::Vector3d position, tangent;  // r and dr/ds (unnormalized r_x)
 };
-DepthPoint locate_depth(const Eigen::VectorXd& coordinates, int elements, double element_length,
-                        double z);
+DepthPoint locate_depth(const Eigen::VectorXd& coordinates, const Mesh& mesh, double z);
 
 }  // namespace ancfit

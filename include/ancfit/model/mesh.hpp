@@ -1,4 +1,6 @@
-// The straight reference mesh: equal elements from the top (s = 0) down.
+// The straight reference mesh from the top (s = 0) down: equal elements, or
+// graded toward both ends (the bending boundary layers at the top and at the
+// bottom support).
 //
 // Global coordinates, 12 per node (r, r_x, r_y, r_z); element k owns nodes k
 // and k + 1, so its 24 coordinates are the contiguous segment [12 k, 12 k + 24).
@@ -6,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "ancfit/fem/element.hpp"
 
@@ -13,14 +16,18 @@ namespace ancfit {
 
 class Mesh {
  public:
-  Mesh(double length, int elements, double length_in_air);
+  // `grading` >= 1 is the ratio of the longest (middle) element to the two
+  // end elements; the lengths grow geometrically from each end to the middle.
+  // 1: equal elements.
+  Mesh(double length, int elements, double length_in_air, double grading = 1.0);
 
   int num_elements() const { return elements_; }
   int num_nodes() const { return elements_ + 1; }
   int num_coordinates() const { return kCoordinatesPerNode * num_nodes(); }
   double length() const { return length_; }
-  double element_length() const { return length_ / elements_; }
-  double node_s(int node) const { return node * element_length(); }
+  double element_length(int element) const { return node_s_[element + 1] - node_s_[element]; }
+  double shortest_element() const;
+  double node_s(int node) const { return node_s_[node]; }
   // Reference z of arc length s (z down, 0 at the waterline).
   double reference_z(double s) const { return s - length_in_air_; }
 
@@ -35,6 +42,7 @@ class Mesh {
  private:
   double length_, length_in_air_;
   int elements_;
+  std::vector<double> node_s_;  // arc length of each node, m
   Eigen::VectorXd reference_;
 };
 

@@ -34,7 +34,10 @@ class Model {
   const DampingParameters& damping() const { return damping_; }
   const Constraints& constraints() const { return constraints_; }
   const ExternalLoads& loads() const { return *loads_; }
-  const ElementInternalForces& internal_forces() const { return *internal_forces_; }
+  // The internal forces of element k (elements of equal length share one).
+  const ElementInternalForces& internal_forces(int element) const {
+    return *internal_forces_[element_forces_[element]];
+  }
   // Hydrodynamic force (null for hydro.model = "none") and its integration
   // with the added mass over the submerged part.
   const HydroForce* hydro_force() const { return hydro_force_.get(); }
@@ -60,7 +63,8 @@ class Model {
   DampingParameters damping_;
   Constraints constraints_;
   std::unique_ptr<ExternalLoads> loads_;
-  std::unique_ptr<ElementInternalForces> internal_forces_;
+  std::vector<std::unique_ptr<ElementInternalForces>> internal_forces_;
+  std::vector<std::size_t> element_forces_;  // per element, its entry in internal_forces_
   std::vector<MassBlocks> element_mass_;
   std::unique_ptr<HydroForce> hydro_force_;
   std::unique_ptr<HydroLoads> hydro_loads_;

@@ -9,15 +9,15 @@ namespace ancfit {
 HydroLoads::HydroLoads(const Mesh& mesh, const HydroForce* force, double added_mass_per_length,
                        double length_in_air)
     : mesh_(mesh), force_(force), added_mass_per_length_(added_mass_per_length) {
-  const double h = mesh.element_length();
   stations_.resize(mesh.num_elements());
   for (int element = 0; element < mesh.num_elements(); ++element) {
-    const double start = std::max(element * h, length_in_air), end = (element + 1) * h;
+    const double h = mesh.element_length(element), element_start = mesh.node_s(element);
+    const double start = std::max(element_start, length_in_air), end = mesh.node_s(element + 1);
     if (end <= start) continue;
     // 4 points on the submerged part: the force law is not polynomial, and
     // this matches the element's own axial rule in accuracy.
     for (const auto& q : gauss_legendre(4, start, end))
-      stations_[element].push_back({q.x / h - element, q.weight});
+      stations_[element].push_back({(q.x - element_start) / h, q.weight});
   }
 }
 
@@ -25,7 +25,7 @@ void HydroLoads::add_force(int element, const ElementVector& e, const ElementVec
                            double factor, ElementVector& force, ElementMatrix* stiffness,
                            ElementMatrix* damping) const {
   if (!force_ || factor == 0.0) return;
-  const double h = mesh_.element_length();
+  const double h = mesh_.element_length(element);
   const auto nodal = nodal_matrix(e);
   for (const Station& station : stations_[element]) {
     const ShapeValues n = shape_values(station.xi, 0.0, 0.0, h);
@@ -50,7 +50,7 @@ void HydroLoads::add_force(int element, const ElementVector& e, const ElementVec
 
 void HydroLoads::add_added_mass(int element, const ElementVector& e, ElementMatrix& mass) const {
   if (added_mass_per_length_ == 0.0) return;
-  const double h = mesh_.element_length();
+  const double h = mesh_.element_length(element);
   const auto nodal = nodal_matrix(e);
   for (const Station& station : stations_[element]) {
     const ShapeValues n = shape_values(station.xi, 0.0, 0.0, h);
