@@ -147,6 +147,10 @@ void require_same_case(const Case& a, const Case& b) {
     CHECK(a.loads[i].s == b.loads[i].s);
   }
   CHECK(a.mesh.elements == b.mesh.elements);
+  CHECK(a.mesh.element == b.mesh.element);
+  CHECK(a.mesh.auto_elements == b.mesh.auto_elements);
+  CHECK(a.mesh.tolerance == b.mesh.tolerance);
+  CHECK(a.mesh.grading == b.mesh.grading);
   CHECK(a.mesh.axial_points == b.mesh.axial_points);
   CHECK(a.mesh.radial_points == b.mesh.radial_points);
   CHECK(a.mesh.angular_points == b.mesh.angular_points);
@@ -465,6 +469,10 @@ TEST_CASE("impossible values are errors naming the file and the key", "[case_io]
       {"load = [1, 2]", "load.0"},
       {"[mesh]\nelements = 0", "mesh.elements"},
       {"[mesh]\nelements = 100001", "mesh.elements"},
+      {"[mesh]\nelements = \"many\"", "mesh.elements"},
+      {"[mesh]\nelement = \"cubic\"", "mesh.element"},
+      {"[mesh]\ngrading = 0.5", "mesh.grading"},
+      {"[mesh]\ntolerance = -1", "mesh.tolerance"},
       {"[mesh]\nelements = 99999999999", "mesh.elements"},
       {"[mesh]\naxial_points = 1", "mesh.axial_points"},
       {"[mesh]\naxial_points = 11", "mesh.axial_points"},
@@ -693,7 +701,8 @@ TEST_CASE("case_to_toml writes a file that reads back to the same case", "[case_
       "lift = [[0.1, -0.3]]\n"
       "[[load]]\nkind = \"point\"\ns = 0.1\nforce = [0.1, 0.2, 0.3]\nmoment = [1e-9, 2, 3]\n"
       "[[load]]\nkind = \"distributed\"\ns_from = 1\ns_to = 2\nforce = [3, 2, 1]\n"
-      "[mesh]\nelements = 7\naxial_points = 4\nradial_points = 3\nangular_points = 12\n"
+      "[mesh]\nelements = 7\nelement = \"continuum\"\ngrading = 2.5\naxial_points = 4\n"
+      "radial_points = 3\nangular_points = 12\n"
       "[solver]\nmethod = \"transient\"\nmax_iterations = 5\ntolerance = 3e-7\n"
       "max_load_steps = 2\n"
       "[transient]\ntime_step = 1e-4\nend_time = 3\nramp_time = 0.5\nspectral_radius = 0\n"
@@ -703,6 +712,8 @@ TEST_CASE("case_to_toml writes a file that reads back to the same case", "[case_
       "[material]\nmodel = \"mooney-rivlin\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.4999\n"
       "c01_fraction = 0.3\n[damping]\nreference_frequency = \"clamped-free\"\n",
       dir.path() / "mr.toml"));
+  cases.push_back(parse_case("[mesh]\nelements = \"auto\"\ntolerance = 0.001\n", dir.path() / "auto.toml"));
+  REQUIRE(cases.back().mesh.auto_elements);
   for (const Case& original : cases) {
     const std::string text = ancfit::case_to_toml(original);
     INFO(text);

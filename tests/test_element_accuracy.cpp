@@ -9,6 +9,7 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/model/assembly.hpp"
+#include "ancfit/model/mesh.hpp"
 #include "ancfit/solvers/simulate.hpp"
 #include "support.hpp"
 
@@ -122,7 +123,33 @@ TEST_CASE("elastic-line element: first clamped-clamped bending frequency at 8 el
   CHECK(lowest == Approx(expected).epsilon(2e-4));
 }
 
-TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements vs 120", "[element][accuracy][tank]") {
+TEST_CASE("graded mesh: node positions, and a linear beam still nodally exact", "[element][accuracy][mesh]") {
+  const Mesh mesh(3.0, 8, 0.0, 4.0);
+  CHECK(mesh.node_s(8) == 3.0);
+  CHECK(mesh.element_length(3) / mesh.element_length(0) == Approx(4.0).epsilon(1e-12));
+  CHECK(mesh.element_length(4) / mesh.element_length(7) == Approx(4.0).epsilon(1e-12));
+  CHECK(mesh.node_s(4) == Approx(1.5).epsilon(1e-14));  // symmetric
+  for (int k = 0; k < 8; ++k) CHECK(mesh.element_length(k) == Approx(mesh.element_length(7 - k)));
+  const auto [element, xi] = mesh.locate(mesh.node_s(5) + 0.25 * mesh.element_length(5));
+  CHECK(element == 5);
+  CHECK(xi == Approx(0.25));
+  const Mesh equal(3.0, 8, 0.0, 1.0);
+  for (int node = 0; node <= 8; ++node) CHECK(equal.node_s(node) == node * (3.0 / 8));
+
+  // Clamped-guided uniform load on 8 graded elements (mid node at L/2): the
+  // Hermite beam is nodally exact on any mesh.
+  Case c = bare_pipe(8);
+  c.mesh.grading = 4.0;
+  c.boundary = {EndCondition::Clamped, EndCondition::Guided};
+  const double length = c.pipe.length, ei = c.material.youngs_modulus * second_moment(c);
+  const double q = 1e-3 * ei / std::pow(length, 3);
+  c.loads = {distributed_load(0.0, length, {q, 0.0, 0.0})};
+  const double error = node_coordinates(solve(c), 4)(0) / (q * std::pow(length, 4) / (384.0 * ei)) - 1.0;
+  INFO("graded clamped-guided: error " << error);
+  CHECK(std::abs(error) < 1e-8);
+}
+
+TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 graded, vs 120", "[element][accuracy][tank]") {
   // max |x|, max |y| of the damped spinning pipe in the current: measured
   // -4.1e-4 / -3.8e-4 at 16 elements against 240 (12: -1.75e-3 / -1.42e-3;
   // the continuum element -2.3 % at 16).
@@ -138,4 +165,17 @@ TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements vs 120", "[ele
                          << fine.first << ", " << fine.second);
   CHECK(coarse.first == Approx(fine.first).epsilon(1e-3));
   CHECK(coarse.second == Approx(fine.second).epsilon(1e-3));
+  // 12 elements graded 2 (middle / end element) toward the two supports:
+  // measured -7.0e-4 / -6.3e-4 against 240 (uniform: -1.75e-3 / -1.42e-3).
+  auto graded_peaks = [&](int elements, double grading) {
+    Case c = base;
+    c.mesh.elements = elements;
+    c.mesh.grading = grading;
+    const nlohmann::json j = summary_json(simulate(c));
+    return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
+  };
+  const auto graded = graded_peaks(12, 2.0);
+  INFO("12 elements graded 2: x " << graded.first << " m, y " << graded.second << " m");
+  CHECK(graded.first == Approx(fine.first).epsilon(1e-3));
+  CHECK(graded.second == Approx(fine.second).epsilon(1e-3));
 }

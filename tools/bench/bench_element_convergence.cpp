@@ -242,11 +242,15 @@ void tank(const std::string& source_dir) {
   std::printf("%14s %9s %12s %12s %10s\n", "element", "elements", "x error", "y error",
               "time [ms]");
   const Case base = read_case(source_dir + "/experiments/osaka/table52_250rpm.toml");
-  for (ElementFormulation f : {ElementFormulation::Continuum, ElementFormulation::ElasticLine}) {
+  for (ElementFormulation f : {ElementFormulation::Continuum, ElementFormulation::ElasticLine})
+  for (double grading : {1.0, 2.0}) {
+    if (grading != 1.0 && f == ElementFormulation::Continuum) continue;
+    if (grading != 1.0) std::printf("  (elastic line, mesh.grading = %.1f)\n", grading);
     auto peaks = [&](int n, double& seconds) {
       Case c = base;
       c.mesh.elements = n;
       c.mesh.element = f;
+      c.mesh.grading = n == 240 ? 1.0 : grading;
       const auto start = std::chrono::steady_clock::now();
       const SimulationResult r = simulate(c);
       seconds = seconds_since(start);
