@@ -28,11 +28,15 @@ std::string tank_case(int rpm) { return kSource + "/experiments/osaka/table52_" 
 const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
                                          "bottom_reaction.nr_percent=22.5", "mesh.elements=10"};
 
-// Synthetic runs at 200/250/300 rpm with 1.5 mm noise, in a temporary directory.
+// Synthetic runs at 200/250/300 rpm with 1.5 mm noise, in a temporary
+// directory, synthesized on 8 times the truth's mesh (no inverse crime: the
+// fits of kTruth run on 10 elements).
 struct Twin {
   test::TempDir dir;
   std::vector<std::string> data;
-  explicit Twin(unsigned seed, const std::vector<std::string>& truth = kTruth, double noise = 0.0015) {
+  explicit Twin(unsigned seed, std::vector<std::string> truth = kTruth, double noise = 0.0015) {
+    const int fit_elements = read_case(tank_case(250), truth).mesh.elements;
+    truth.push_back("mesh.elements=" + std::to_string(8 * fit_elements));
     for (int rpm : {200, 250, 300}) {
       const Case c = read_case(tank_case(rpm), truth);
       const TankRun run = synthesize_run(c, noise, seed + rpm, truth);
@@ -133,11 +137,9 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
           "[fit][twin]") {
   // 0.3 mm marker noise; the fit's cases carry the truth except the mesh
   // (the case files' 30 elastic-line elements) and start from neutral values.
-  const std::vector<std::string> truth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
-                                          "bottom_reaction.nr_percent=22.5", "mesh.elements=240"};
   const std::vector<std::string> fit_cases = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
                                               "bottom_reaction.nr_percent=22.5"};
-  const Twin twin(1, truth, 0.0003);
+  const Twin twin(1, fit_cases, 0.0003);  // synthesized on 8 x 30 = 240 elements
   const double expected[] = {1.75, 0.02, 22.5};
   {
     const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "fit.toml", fit_cases)));
@@ -178,22 +180,6 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
     const auto lines = mesh_error_statements(problem, result);
     REQUIRE(lines.size() == 3);
     CHECK(lines[0].find("WARNING") != std::string::npos);
-  }
-}
-
-TEST_CASE("twin experiment recovers fy_scale, xi and NR within 3 standard errors", "[fit][twin]") {
-  const Twin twin(1);
-  const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters)));
-  const FitResult result = run_fit(problem, quiet());
-  const double truth[] = {1.75, 0.02, 22.5};
-  for (int j = 0; j < 3; ++j) {
-    const double error = (result.best.values[j] - truth[j]) / result.uncertainty.std_error(j);
-    INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- "
-                                      << result.uncertainty.std_error(j) << ", truth " << truth[j]
-                                      << ", " << error << " standard errors");
-    CHECK(result.best.converged);
-    CHECK(std::abs(error) < 3.0);
-    CHECK(result.uncertainty.identifiable[j]);
   }
 }
 
