@@ -17,6 +17,7 @@
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/simulate.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
+#include "../../tests/support.hpp"
 
 using namespace ancfit;
 
@@ -24,32 +25,16 @@ namespace {
 
 constexpr double kYoungs = 0.640e9;
 
-// The tank pipe (Table 3.1) as a bare Hookean structure, nu = 0.3.
+// The tank pipe (Table 3.1) as a bare Hookean structure, nu = 0.3 (the
+// tests' builder, tests/support.hpp).
 Case bare_pipe(int elements, ElementFormulation element) {
-  Case c;
-  c.name = "bench-convergence";
-  c.pipe = PipeSpec{3.155, 0.01905, 0.01588, 2160.0, false};
-  c.material.model = MaterialModel::Hookean;
-  c.material.youngs_modulus = kYoungs;
-  c.material.poisson_ratio = 0.3;
-  c.environment.gravity = 0.0;
-  c.environment.water_density = 0.0;
-  c.environment.length_in_air = 0.0;
-  c.boundary = {EndCondition::Clamped, EndCondition::Free};
-  c.hydro.model = HydroModel::None;
-  c.mesh.elements = elements;
+  Case c = test::bare_pipe(elements, 0.3);
   c.mesh.element = element;
   return c;
 }
 
-double second_moment(const Case& c) {
-  return std::numbers::pi / 64.0 *
-         (std::pow(c.pipe.outer_diameter, 4) - std::pow(c.pipe.inner_diameter, 4));
-}
-double area(const Case& c) {
-  return std::numbers::pi / 4.0 *
-         (std::pow(c.pipe.outer_diameter, 2) - std::pow(c.pipe.inner_diameter, 2));
-}
+using test::area;
+using test::second_moment;
 
 LoadSpec load(LoadKind kind, double s_from, double s_to, Vec3 force) {
   LoadSpec l;
