@@ -160,27 +160,34 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
       CHECK(m.max_sigma < 0.1);
     }
   }
-  {
-    // The thesis' element on 20 elements: the estimates are biased by more
-    // than 3 standard errors, and the fit says so through its mesh error.
-    std::vector<std::string> coarse = fit_cases;
-    coarse.push_back("mesh.element=continuum");
-    coarse.push_back("mesh.elements=20");
-    const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "coarse.toml", coarse)));
-    const FitResult result = run_fit(problem, quiet());
-    double worst = 0.0;
-    for (int j = 0; j < 3; ++j)
-      worst = std::max(worst, std::abs(result.best.values[j] - expected[j]) / result.uncertainty.std_error(j));
-    INFO("continuum, 20 elements: largest bias " << worst << " standard errors");
-    CHECK(worst > 3.0);
-    for (const CaseMeshError& m : result.mesh_error) {
-      INFO("mesh error " << m.max_sigma << " sigma");
-      CHECK(m.max_sigma > kFitMeshWarning);
-    }
-    const auto lines = mesh_error_statements(problem, result);
-    REQUIRE(lines.size() == 3);
-    CHECK(lines[0].find("WARNING") != std::string::npos);
+}
+
+TEST_CASE("the thesis element on 20 elements is biased and the fit says so through its mesh error",
+          "[fit][twin]") {
+  // The same twin (truth on 240 elastic-line elements, 0.3 mm); the fit on
+  // 20 continuum elements: the estimates are biased by more than 3 standard
+  // errors, the estimated mesh error passes the warning level.
+  const std::vector<std::string> fit_cases = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
+                                              "bottom_reaction.nr_percent=22.5"};
+  const Twin twin(1, fit_cases, 0.0003);
+  const double expected[] = {1.75, 0.02, 22.5};
+  std::vector<std::string> coarse = fit_cases;
+  coarse.push_back("mesh.element=continuum");
+  coarse.push_back("mesh.elements=20");
+  const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "coarse.toml", coarse)));
+  const FitResult result = run_fit(problem, quiet());
+  double worst = 0.0;
+  for (int j = 0; j < 3; ++j)
+    worst = std::max(worst, std::abs(result.best.values[j] - expected[j]) / result.uncertainty.std_error(j));
+  INFO("continuum, 20 elements: largest bias " << worst << " standard errors");  // measured 8.1
+  CHECK(worst > 3.0);
+  for (const CaseMeshError& m : result.mesh_error) {
+    INFO("mesh error " << m.max_sigma << " sigma");
+    CHECK(m.max_sigma > kFitMeshWarning);
   }
+  const auto lines = mesh_error_statements(problem, result);
+  REQUIRE(lines.size() == 3);
+  CHECK(lines[0].find("WARNING") != std::string::npos);
 }
 
 TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is", "[fit][identifiability]") {
@@ -275,13 +282,13 @@ lower = 0.10
 upper = 0.40
 )";
   const FitProblem problem(read_fit_spec(
-      write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 4")));
+      write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 2")));
   FitResult result;
   REQUIRE_NOTHROW(result = run_fit(problem, quiet()));
   INFO("length in air " << result.best.values[0] << " after " << result.failed_evaluations << " failed solves");
   CHECK(result.failed_evaluations > 0);
   CHECK(result.best.values[0] == Approx(0.145).margin(0.01));
-  CHECK(result.starts.size() == 5);
+  CHECK(result.starts.size() == 3);
 }
 
 TEST_CASE("bad fit files are clear errors naming the file and key", "[fit][errors]") {

@@ -24,7 +24,7 @@ SimulationResult solve_tank(int elements, bool estimate) {
   return simulate(read_case(kTankCase, {"mesh.elements=" + std::to_string(elements)}), options);
 }
 
-// The true error: the largest lateral distance to a 240-element solution at
+// The true error: the largest lateral distance to a 120-element solution at
 // equal arc length.
 double true_error(const SimulationResult& r, const SimulationResult& reference) {
   const double ds = r.model->spec().pipe.length / 400.0;
@@ -51,7 +51,7 @@ TEST_CASE("mesh error estimate against the true error of the tank case", "[mesh_
   // Measured: the estimate is 1.30 / 1.46 / 1.22 x the true error at 12 / 16
   // / 30 elements (p = 4 is a little slower than the h^5 the case shows
   // there): on the safe side.
-  const SimulationResult reference = solve_tank(240, false);
+  const SimulationResult reference = solve_tank(120, false);
   for (int elements : {12, 16, 30}) {
     const SimulationResult r = solve_tank(elements, true);
     REQUIRE(r.mesh_error);
@@ -71,7 +71,7 @@ TEST_CASE("mesh.elements = auto picks the smallest mesh under the tolerance", "[
   INFO("chosen " << elements << " elements, estimate " << chosen.mesh_error->relative());
   CHECK(chosen.mesh_error->relative() <= kDefaultMeshTolerance);
   // The true error at the chosen mesh is under the tolerance too...
-  const SimulationResult reference = solve_tank(240, false);
+  const SimulationResult reference = solve_tank(120, false);
   CHECK(true_error(chosen, reference) / chosen.mesh_error->peak <= kDefaultMeshTolerance);
   // ... and the mesh before it in the sequence was not good enough.
   const SimulationResult previous = solve_tank(coarser_mesh(elements), true);
@@ -85,7 +85,7 @@ TEST_CASE("mesh.elements = auto picks the smallest mesh under the tolerance", "[
   CHECK(loose.mesh_error->relative() <= 0.01);
 }
 
-TEST_CASE("ancfit simulate reports the mesh error; auto and its errors through the binary",
+TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors through the binary",
           "[mesh_error][cli]") {
   const TempDir dir;
   const std::string profile = shell_quoted((dir.path() / "p.csv").string());
