@@ -37,10 +37,14 @@ build-sanitize: deps
 test-release: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The same suite again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The same suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+# less the two longest transient runs (about 400 s together there; the
+# transient solver is sanitized through the other transient tests, and these
+# two run in the Release pass), to keep the pass under 10 minutes.
+SANITIZE_SKIP := steady solver agrees with the transient run|transient run settles on the steady relative equilibrium
 test-sanitize: build-sanitize
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS)
+	  ctest --output-on-failure -j $(JOBS) -E '$(SANITIZE_SKIP)'
 
 test: test-release test-sanitize
 

@@ -15,6 +15,11 @@ using namespace ancfit;
 
 namespace {
 
+// Both element formulations, with the locking cure on and off.
+const std::vector<std::pair<bool, ElementFormulation>> kVariants = {
+    {true, ElementFormulation::ElasticLine}, {false, ElementFormulation::ElasticLine},
+    {true, ElementFormulation::Continuum}, {false, ElementFormulation::Continuum}};
+
 ElementVector reference_element(double length) {
   Mesh mesh(length, 1, 0.0);
   return mesh.reference_coordinates();
@@ -126,8 +131,8 @@ TEST_CASE("elastic force is the gradient of the strain energy", "[element][jacob
   const double length = 0.2;
   const AnnulusSection section(0.01905, 0.01588, 2, 8);
   for (const auto& law : all_laws()) {
-    for (bool cure : {true, false}) {
-      const ElementInternalForces forces(length, section, *law.law, ViscousLaw{}, {5, cure});
+    for (auto [cure, element] : kVariants) {
+      const ElementInternalForces forces(length, section, *law.law, ViscousLaw{}, {5, cure, element});
       const ElementVector e = deformed_element(length, 7);
       ElementVector q = ElementVector::Zero();
       forces.add(e, nullptr, q, nullptr, nullptr);
@@ -139,7 +144,7 @@ TEST_CASE("elastic force is the gradient of the strain energy", "[element][jacob
         minus(i) -= h;
         numeric(i) = (forces.strain_energy(plus) - forces.strain_energy(minus)) / (2 * h);
       }
-      INFO(law.name << " cure " << cure);
+      INFO(law.name << " cure " << cure << " " << to_string(element));
       CHECK((q - numeric).norm() / q.norm() < 1e-6);
     }
   }
@@ -150,8 +155,8 @@ TEST_CASE("stiffness and damping Jacobians match central differences", "[element
   const AnnulusSection section(0.01905, 0.01588, 2, 8);
   for (const auto& law : all_laws()) {
     const ViscousLaw viscous = make_viscous_law(law.law->moduli(), 0.004, 0.007, 0.005);
-    for (bool cure : {true, false}) {
-      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure});
+    for (auto [cure, element] : kVariants) {
+      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure, element});
       const ElementVector e = deformed_element(length, 11);
       const ElementVector rate = random_rate(3);
       ElementVector q = ElementVector::Zero();
@@ -176,7 +181,7 @@ TEST_CASE("stiffness and damping Jacobians match central differences", "[element
         forces.add(e, &rate_minus, q_minus, nullptr, nullptr);
         numeric_damping.col(i) = (q_plus - q_minus) / 2e-3;
       }
-      INFO(law.name << " cure " << cure << ": stiffness error "
+      INFO(law.name << " cure " << cure << " " << to_string(element) << ": stiffness error "
                     << relative_error(stiffness, numeric_stiffness) << ", damping error "
                     << relative_error(damping, numeric_damping));
       CHECK(relative_error(stiffness, numeric_stiffness) < 1e-6);
@@ -204,14 +209,14 @@ TEST_CASE("rigid motion gives zero elastic and viscous force", "[element][rigid]
   }
   for (const auto& law : all_laws()) {
     const ViscousLaw viscous = make_viscous_law(law.law->moduli(), 0.01, 0.01, 0.01);
-    for (bool cure : {true, false}) {
-      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure});
+    for (auto [cure, element] : kVariants) {
+      const ElementInternalForces forces(length, section, *law.law, viscous, {5, cure, element});
       ElementVector q = ElementVector::Zero();
       forces.add(moved, &rate, q, nullptr, nullptr);
       // Round-off scale: the force of a unit strain, E A (a non-objective
       // strain measure would give forces of order E A for this rotation).
       const double scale = law.law->moduli().youngs * section.area();
-      INFO(law.name << " cure " << cure << ": |Q| = " << q.norm() << " N");
+      INFO(law.name << " cure " << cure << " " << to_string(element) << ": |Q| = " << q.norm() << " N");
       CHECK(q.norm() < 1e-13 * scale);
     }
   }

@@ -45,6 +45,11 @@ TEST_CASE("auto mesh sequence and the coarser mesh of an estimate", "[mesh_error
   CHECK(coarser_mesh(30) == 16);
   CHECK(coarser_mesh(240) == 128);
   CHECK(richardson_factor(30, 15, 4.0) == Approx(1.0 / 15.0));
+  // Below 3 elements there is nothing coarser: no estimate, and a note.
+  CHECK(coarser_mesh(2) >= 2);
+  const SimulationResult two = solve_tank(2, true);
+  CHECK_FALSE(two.mesh_error);
+  CHECK(two.mesh_error_note.find("no coarser mesh") != std::string::npos);
 }
 
 TEST_CASE("mesh error estimate against the true error of the tank case", "[mesh_error]") {
@@ -122,7 +127,8 @@ TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors throu
   run = run_ancfit(dir, "simulate " + tank + " -o " + profile +
                             " --set mesh.elements=auto --set solver.method=transient");
   CHECK(run.status == 2);
-  CHECK(run.err.find("needs solver.method = \"steady\"") != std::string::npos);
+  CHECK(run.err.find("mesh.elements") != std::string::npos);
+  CHECK(run.err.find("\"auto\" needs the steady solver") != std::string::npos);
 
   run = run_ancfit(dir, "simulate " + tank + " -o " + profile + " --set mesh.tolerance=-1");
   CHECK(run.status == 2);

@@ -410,13 +410,18 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
 
   const auto& mesh = c.mesh;
   check.integer_in(mesh.elements, 1, 100000, "mesh.elements");
-  check.in_interval(mesh.tolerance, 0.0, 1.0, false, "mesh.tolerance");
+  // A fraction of the peak in simulate, sigma in a fit.
+  check.in_interval(mesh.tolerance, 0.0, 100.0, false, "mesh.tolerance");
   check.in_interval(mesh.grading, 1.0, 1000.0, true, "mesh.grading");
   check.integer_in(mesh.axial_points, 2, 10, "mesh.axial_points");
   check.integer_in(mesh.radial_points, 1, 10, "mesh.radial_points");
   check.integer_in(mesh.angular_points, 8, 64, "mesh.angular_points");
 
   const auto& solver = c.solver;
+  // Each trial mesh of "auto" is a full solve: steady only.
+  check.require(!mesh.auto_elements || solver.method == SolverMethod::Steady, "mesh.elements",
+                "an integer with solver.method = \"transient\" (\"auto\" needs the steady solver)",
+                "\"auto\"");
   check.at_least(solver.max_iterations, 1, "solver.max_iterations");
   check.positive(solver.tolerance, "solver.tolerance");
   check.at_least(solver.max_load_steps, 1, "solver.max_load_steps");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "ancfit/general/errors.hpp"
 #include "ancfit/solvers/mesh_error.hpp"
@@ -36,6 +37,11 @@ CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& 
   CaseMeshError out;
   out.elements = c.mesh.elements;
   out.coarse_elements = coarser_mesh(c.mesh.elements);
+  if (out.coarse_elements >= out.elements) {
+    out.note = "not estimated: " + std::to_string(out.elements) +
+               " element(s) leave no coarser mesh to compare with";
+    return out;
+  }
   try {
     const ForwardEvaluation fine = markers_on(c, out.elements, markers);
     const ForwardEvaluation coarse = markers_on(c, out.coarse_elements, markers);
@@ -43,8 +49,8 @@ CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& 
                       richardson_factor(out.elements, out.coarse_elements, element_order(c.mesh.element)),
                       sigma_x, sigma_y, out);
   } catch (const SolverError& error) {
-    out.note = "not estimated: the solve on " + std::to_string(out.coarse_elements) +
-               " elements failed (" + error.what() + ")";
+    out.note = "not estimated: a solve on " + std::to_string(out.elements) + " or " +
+               std::to_string(out.coarse_elements) + " elements failed (" + error.what() + ")";
   }
   return out;
 }
@@ -54,22 +60,31 @@ int choose_fit_mesh(const Case& c, const std::vector<MarkerLocation>& markers,
                     double tolerance) {
   constexpr int kLargestAutoMesh = 4096;
   const double order = element_order(c.mesh.element);
-  int elements = 6;
-  ForwardEvaluation previous = markers_on(c, elements, markers);
-  for (;;) {
-    const int next = next_auto_mesh(elements);
-    if (next > kLargestAutoMesh)
-      throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
-                        std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
-                        std::to_string(tolerance) + " sigma at the markers");
-    const ForwardEvaluation current = markers_on(c, next, markers);
-    CaseMeshError estimate;
-    scaled_difference(current, previous, richardson_factor(next, elements, order), sigma_x, sigma_y,
-                      estimate);
-    elements = next;
-    if (estimate.max_sigma <= tolerance) return elements;
-    previous = current;
+  std::optional<ForwardEvaluation> previous;
+  int previous_elements = 0;
+  std::string last_failure;
+  for (int elements = 6; elements <= kLargestAutoMesh; elements = next_auto_mesh(elements)) {
+    std::optional<ForwardEvaluation> current;
+    try {
+      current = markers_on(c, elements, markers);
+    } catch (const SolverError& error) {  // passed over: compare two converged meshes
+      last_failure = error.what();
+      previous.reset();
+      continue;
+    }
+    if (previous) {
+      CaseMeshError estimate;
+      scaled_difference(*current, *previous, richardson_factor(elements, previous_elements, order),
+                        sigma_x, sigma_y, estimate);
+      if (estimate.max_sigma <= tolerance) return elements;
+    }
+    previous = std::move(current);
+    previous_elements = elements;
   }
+  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
+                    std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
+                    std::to_string(tolerance) + " sigma at the markers" +
+                    (last_failure.empty() ? std::string() : " (last failed solve: " + last_failure + ")"));
 }
 
 }  // namespace ancfit

@@ -61,29 +61,6 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
       markers.push_back(location);
       if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
     }
-    if (bases[k].mesh.auto_elements) {
-      // The mesh at the starting values: error under mesh.tolerance sigma at
-      // every marker; without sigma in the data, under mesh.tolerance of the
-      // data's peak deflection (simulate's rule, default 1e-4).
-      std::vector<double> initial;
-      for (int j : fc.parameter_index) initial.push_back(parameters_[j].initial);
-      const Case start = ForwardModel(bases[k], names, markers).case_at(initial);
-      Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
-      double tolerance = bases[k].mesh.tolerance > 0.0 ? bases[k].mesh.tolerance : kDefaultFitMeshTolerance;
-      if (!sigma) {
-        double peak = 0.0;
-        for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
-        scale_x.setConstant(std::max(peak, 1e-12));
-        scale_y = scale_x;
-        tolerance = bases[k].mesh.tolerance > 0.0 ? bases[k].mesh.tolerance : kDefaultMeshTolerance;
-      }
-      bases[k].mesh.elements = choose_fit_mesh(start, markers, scale_x, scale_y, tolerance);
-      bases[k].mesh.auto_elements = false;
-      std::ostringstream note;
-      note << "mesh.elements = \"auto\": " << bases[k].mesh.elements << " elements (estimated error under "
-           << tolerance << (sigma ? " sigma at every marker" : " of the data's peak") << " at the starting values)";
-      fc.mesh_note = note.str();
-    }
     fc.model = std::make_unique<ForwardModel>(bases[k], names, markers);
     num_residuals_ += 2 * static_cast<int>(m);
     cases_.push_back(std::move(fc));
@@ -95,6 +72,34 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
   if (num_residuals_ < num_parameters())
     throw InputError(spec.source.string() + ": fewer data (" + std::to_string(num_residuals_) +
                      ") than free parameters (" + std::to_string(num_parameters()) + ")");
+  // mesh.elements = "auto": after the cheap checks, the mesh at the starting
+  // values with an error under mesh.tolerance sigma at every marker; without
+  // sigma in the data, under mesh.tolerance of the data's peak deflection
+  // (simulate's rule, default 1e-4).
+  for (FitCase& fc : cases_) {
+    Case base = fc.model->base();
+    if (!base.mesh.auto_elements) continue;
+    std::vector<double> initial;
+    for (int j : fc.parameter_index) initial.push_back(parameters_[j].initial);
+    const Case start = fc.model->case_at(initial);
+    Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
+    double tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
+    if (!sigma_given_) {
+      double peak = 0.0;
+      for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
+      scale_x.setConstant(std::max(peak, 1e-12));
+      scale_y = scale_x;
+      tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
+    }
+    base.mesh.elements = choose_fit_mesh(start, fc.model->markers(), scale_x, scale_y, tolerance);
+    base.mesh.auto_elements = false;
+    std::ostringstream note;
+    note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under "
+         << tolerance << (sigma_given_ ? " sigma at every marker" : " of the data's peak")
+         << " at the starting values)";
+    fc.mesh_note = note.str();
+    fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers());
+  }
 }
 
 std::vector<double> FitProblem::case_values(int k, const std::vector<double>& p) const {

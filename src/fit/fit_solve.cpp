@@ -412,8 +412,12 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     const FitCase& fc = problem.cases()[k];
     CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
                                           fc.model->markers(), fc.sigma_x, fc.sigma_y);
+    // Residuals are sqrt(w) (model - data): the estimated noise of case k is
+    // sqrt(s2 / w_k) metres.
     if (!problem.sigma_given())
-      error.max_sigma = sigma_unit > 0.0 && std::isfinite(sigma_unit) ? error.max_m / sigma_unit : NAN;
+      error.max_sigma = sigma_unit > 0.0 && std::isfinite(sigma_unit)
+                            ? error.max_m * std::sqrt(fc.weight) / sigma_unit
+                            : NAN;
     result.mesh_error.push_back(error);
   }
   if (options.profile_likelihood) profile_likelihood(problem, options, log, result);

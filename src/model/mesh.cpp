@@ -8,17 +8,21 @@ namespace ancfit {
 Mesh::Mesh(double length, int elements, double length_in_air, double grading)
     : length_(length), length_in_air_(length_in_air), elements_(elements) {
   // Element k has length proportional to ratio^min(k, n - 1 - k), the ratio
-  // chosen so that the middle one is `grading` times the end ones.
+  // chosen so that the middle one is `grading` times the end ones.  The
+  // lengths are kept as computed (not as node differences), so that an equal
+  // mesh has L/n exactly and the two halves of a graded one pair up bitwise.
   const int deepest = (elements - 1) / 2;
   const double ratio = deepest > 0 ? std::pow(grading, 1.0 / deepest) : 1.0;
   std::vector<double> size(elements);
   double total = 0.0;
   for (int k = 0; k < elements; ++k) total += size[k] = std::pow(ratio, std::min(k, elements - 1 - k));
+  length_of_.resize(elements);
   node_s_.assign(elements + 1, 0.0);
-  for (int k = 0; k < elements; ++k) node_s_[k + 1] = node_s_[k] + length * size[k] / total;
+  for (int k = 0; k < elements; ++k) {
+    length_of_[k] = grading == 1.0 ? length / elements : length * (size[k] / total);
+    node_s_[k + 1] = grading == 1.0 ? (k + 1) * (length / elements) : node_s_[k] + length_of_[k];
+  }
   node_s_.back() = length;
-  if (grading == 1.0)  // exactly the equal spacing (and the numbers) of an ungraded mesh
-    for (int node = 0; node <= elements; ++node) node_s_[node] = node * (length / elements);
   reference_.setZero(num_coordinates());
   for (int node = 0; node < num_nodes(); ++node) {
     auto q = reference_.segment<kCoordinatesPerNode>(node_offset(node));

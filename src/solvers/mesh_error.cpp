@@ -37,7 +37,7 @@ MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationR
   estimate.order = element_order(fine.model->spec().mesh.element);
   const double factor =
       richardson_factor(estimate.elements, estimate.coarse_elements, estimate.order);
-  // Equal arc lengths on both meshes: 20 points per element of the finer.
+  // Equal arc lengths on both meshes: 20 points per shortest element of the finer.
   const double ds = fine.model->mesh().shortest_element() / 20.0;
   const Profile a = result_profile(fine, ds), b = result_profile(coarse, ds);
   const std::size_t n = std::min(a.size(), b.size());

@@ -196,29 +196,44 @@ SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
   const double tolerance = c.mesh.tolerance > 0.0 ? c.mesh.tolerance : kDefaultMeshTolerance;
   constexpr int kLargestAutoMesh = 4096;
   Case trial = c;
-  trial.mesh.elements = 6;
-  SimulationResult previous = simulate_once(trial, trial_options());
-  for (;;) {
-    trial.mesh.elements = next_auto_mesh(trial.mesh.elements);
-    if (trial.mesh.elements > kLargestAutoMesh)
-      throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
-                        std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
-                        std::to_string(tolerance) + " of the peak");
-    SimulationResult current = simulate_once(trial, trial_options());
-    const MeshErrorEstimate estimate = compare_meshes(current, previous);
-    if (!options.quiet)
-      std::fprintf(stderr, "  auto mesh: %d elements, estimated error %.3g of the peak (tolerance %.3g)\n",
-                   trial.mesh.elements, estimate.relative(), tolerance);
-    if (estimate.relative() <= tolerance) {
-      if (options.check_stability || options.record_history || !options.quiet)
-        current = simulate_once(trial, options);  // the chosen mesh with everything asked for
-      current.mesh_error = estimate;
-      current.wall_time_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return current;
+  std::optional<SimulationResult> previous;
+  std::string last_failure;
+  for (trial.mesh.elements = 6; trial.mesh.elements <= kLargestAutoMesh;
+       trial.mesh.elements = next_auto_mesh(trial.mesh.elements)) {
+    // A trial mesh whose solve fails is passed over: the estimate compares
+    // two converged meshes.
+    std::optional<SimulationResult> current;
+    try {
+      current = simulate_once(trial, trial_options());
+    } catch (const SolverError& error) {
+      last_failure = error.what();
+      if (!options.quiet)
+        std::fprintf(stderr, "  auto mesh: %d elements: the solve failed, trying the next mesh\n",
+                     trial.mesh.elements);
+      previous.reset();
+      continue;
+    }
+    if (previous) {
+      const MeshErrorEstimate estimate = compare_meshes(*current, *previous);
+      if (!options.quiet)
+        std::fprintf(stderr, "  auto mesh: %d elements, estimated error %.3g of the peak (tolerance %.3g)\n",
+                     trial.mesh.elements, estimate.relative(), tolerance);
+      if (estimate.relative() <= tolerance) {
+        if (options.check_stability)
+          current->stability = check_stability(*current->model, current->coordinates,
+                                               current->reactions, !options.quiet);
+        current->mesh_error = estimate;
+        current->wall_time_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return std::move(*current);
+      }
     }
     previous = std::move(current);
   }
+  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
+                    std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
+                    std::to_string(tolerance) + " of the peak" +
+                    (last_failure.empty() ? std::string() : " (last failed solve: " + last_failure + ")"));
 }
 
 }  // namespace
@@ -229,6 +244,11 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options) {
   if (options.estimate_mesh_error && result.method == "steady") {
     Case coarse = c;
     coarse.mesh.elements = coarser_mesh(c.mesh.elements);
+    if (coarse.mesh.elements >= c.mesh.elements) {
+      result.mesh_error_note = "not estimated: " + std::to_string(c.mesh.elements) +
+                               " element(s) leave no coarser mesh to compare with";
+      return result;
+    }
     try {
       result.mesh_error = compare_meshes(result, simulate_once(coarse, trial_options()));
     } catch (const SolverError& error) {
@@ -275,7 +295,7 @@ Profile result_profile(const SimulationResult& r, double ds) {
 }
 
 nlohmann::json summary_json(const SimulationResult& r) {
-  // Extremes over a fine sampling of the centreline (20 points per element).
+  // Extremes over a fine sampling of the centreline (20 points per shortest element).
   const Mesh& mesh = r.model->mesh();
   const Profile fine = result_profile(r, mesh.shortest_element() / 20.0);
   std::size_t at_x = 0, at_y = 0;

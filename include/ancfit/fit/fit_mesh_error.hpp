@@ -1,7 +1,8 @@
 // The discretization error of a fit's forward model, per case and in units
 // of the data's sigma: the model at the markers on the case's mesh against
-// a coarser mesh, Richardson-scaled (solvers/mesh_error.hpp).  Without sigma
-// in the data the unit is the metre.
+// a coarser mesh, Richardson-scaled (solvers/mesh_error.hpp).  The sigma is
+// the data's; without one in the data the caller converts max_m to the
+// estimated residual standard deviation (fit_solve.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,7 +33,8 @@ CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& 
 
 // mesh.elements = "auto" in a fit: the smallest mesh of the auto sequence
 // whose estimated error at the markers is under `tolerance` sigma at `c`
-// (the starting values).  Throws SolverError past 4096 elements.
+// (the starting values); a trial mesh whose solve fails is passed over.
+// Throws SolverError past 4096 elements.
 int choose_fit_mesh(const Case& c, const std::vector<MarkerLocation>& markers,
                     const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
                     double tolerance);

@@ -17,15 +17,15 @@ namespace ancfit {
 class Mesh {
  public:
   // `grading` >= 1 is the ratio of the longest (middle) element to the two
-  // end elements; the lengths grow geometrically from each end to the middle.
-  // 1: equal elements.
+  // end elements; the lengths grow geometrically from each end to the middle
+  // (no effect below 3 elements).  1: equal elements.
   Mesh(double length, int elements, double length_in_air, double grading = 1.0);
 
   int num_elements() const { return elements_; }
   int num_nodes() const { return elements_ + 1; }
   int num_coordinates() const { return kCoordinatesPerNode * num_nodes(); }
   double length() const { return length_; }
-  double element_length(int element) const { return node_s_[element + 1] - node_s_[element]; }
+  double element_length(int element) const { return length_of_[element]; }
   double shortest_element() const;
   double node_s(int node) const { return node_s_[node]; }
   // Reference z of arc length s (z down, 0 at the waterline).
@@ -42,7 +42,8 @@ class Mesh {
  private:
   double length_, length_in_air_;
   int elements_;
-  std::vector<double> node_s_;  // arc length of each node, m
+  std::vector<double> node_s_;     // arc length of each node, m
+  std::vector<double> length_of_;  // length of each element, m
   Eigen::VectorXd reference_;
 };
 

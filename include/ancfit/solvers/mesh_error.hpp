@@ -22,7 +22,8 @@ double element_order(ElementFormulation element);
 // and 3/2, so that every estimate compares with the mesh tried before).
 int next_auto_mesh(int elements);
 // The coarser mesh an estimate at `elements` compares with: the auto
-// sequence's previous member at or below elements * 3/4, at least 2.
+// sequence's member at or below elements * 3/4, at least 2 (so no estimate
+// is possible below 3 elements: the result is not smaller than `elements`).
 int coarser_mesh(int elements);
 
 struct MeshErrorEstimate {
