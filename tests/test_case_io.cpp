@@ -475,6 +475,7 @@ TEST_CASE("impossible values are errors naming the file and the key", "[case_io]
       {"[mesh]\ntolerance = -1", "mesh.tolerance"},
       {"[mesh]\nelements = 99999999999", "mesh.elements"},
       {"[mesh]\naxial_points = 1", "mesh.axial_points"},
+      {"[mesh]\naxial_points = 2", "mesh.axial_points"},  // the elastic line needs 3
       {"[mesh]\naxial_points = 11", "mesh.axial_points"},
       {"[mesh]\nradial_points = 0", "mesh.radial_points"},
       {"[mesh]\nradial_points = 11", "mesh.radial_points"},

@@ -413,7 +413,10 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
   // A fraction of the peak in simulate, sigma in a fit.
   check.in_interval(mesh.tolerance, 0.0, 100.0, false, "mesh.tolerance");
   check.in_interval(mesh.grading, 1.0, 1000.0, true, "mesh.grading");
-  check.integer_in(mesh.axial_points, 2, 10, "mesh.axial_points");
+  // The elastic line's axial strain is quadratic along the element: 2 points
+  // would leave one of its modes without energy.
+  check.integer_in(mesh.axial_points, mesh.element == ElementFormulation::ElasticLine ? 3 : 2, 10,
+                   "mesh.axial_points");
   check.integer_in(mesh.radial_points, 1, 10, "mesh.radial_points");
   check.integer_in(mesh.angular_points, 8, 64, "mesh.angular_points");
 
