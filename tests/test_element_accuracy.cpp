@@ -154,9 +154,10 @@ TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 grad
   // -4.1e-4 / -3.8e-4 at 16 elements against 240 (12: -1.75e-3 / -1.42e-3;
   // the continuum element -2.3 % at 16).
   const Case base = read_case(std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml");
-  auto peaks = [&](int elements) {
+  auto peaks = [&](int elements, double grading = 1.0) {
     Case c = base;
     c.mesh.elements = elements;
+    c.mesh.grading = grading;
     const nlohmann::json j = summary_json(simulate(c));
     return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
   };
@@ -167,14 +168,7 @@ TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 grad
   CHECK(coarse.second == Approx(fine.second).epsilon(1e-3));
   // 12 elements graded 2 (middle / end element) toward the two supports:
   // measured -7.0e-4 / -6.3e-4 against 240 (uniform: -1.75e-3 / -1.42e-3).
-  auto graded_peaks = [&](int elements, double grading) {
-    Case c = base;
-    c.mesh.elements = elements;
-    c.mesh.grading = grading;
-    const nlohmann::json j = summary_json(simulate(c));
-    return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
-  };
-  const auto graded = graded_peaks(12, 2.0);
+  const auto graded = peaks(12, 2.0);
   INFO("12 elements graded 2: x " << graded.first << " m, y " << graded.second << " m");
   CHECK(graded.first == Approx(fine.first).epsilon(1e-3));
   CHECK(graded.second == Approx(fine.second).epsilon(1e-3));

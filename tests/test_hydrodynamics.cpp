@@ -419,26 +419,40 @@ TEST_CASE("table: transient drag damping, zero in the steady state", "[hydro][ta
   CHECK(h->describe().find("transient drag damping C_D = 1.03 at a = 0.831") != std::string::npos);
 }
 
-TEST_CASE("table: the shipped nominal table is the nominal crossflow model", "[hydro][table]") {
+namespace {
+
+// The shipped nominal table (bilinear) against the crossflow law at current
+// speed U and rpm, at grid and off-grid pipe angles.
+void check_nominal_table_is_crossflow(double speed, double rpm) {
   Case c = tank_case(HydroModel::Table);
   c.hydro.table =
       std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
   c.hydro.table_interpolation = TableInterpolation::Bilinear;
+  REQUIRE(c.hydro.table_reference_speed == 0.3);
   Case crossflow = tank_case(HydroModel::Crossflow);
-  const std::string first_line = test::read_text(c.hydro.table).substr(0, 200);
-  CHECK(first_line.find("NOT CFD") != std::string::npos);
-  for (double rpm : {200.0, 250.0, 300.0}) {
-    c.drive.rpm = crossflow.drive.rpm = rpm;
-    const auto table = make_hydro_force(c);
-    const auto reference = make_hydro_force(crossflow);
-    for (const auto& [tilt, oblique] :
-         std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
-      const Vector3d r_x = tangent_at(tilt * kDeg, oblique * kDeg);
-      const Vector3d f = table->force(r_x, Vector3d::Zero(), nullptr, nullptr);
-      const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
-      CHECK((f - g).norm() < 1e-6 * g.norm());
-    }
+  c.environment.current_speed = crossflow.environment.current_speed = speed;
+  c.drive.rpm = crossflow.drive.rpm = rpm;
+  const auto table = make_hydro_force(c);
+  const auto reference = make_hydro_force(crossflow);
+  for (const auto& [tilt, oblique] :
+       std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
+    const Vector3d r_x = tangent_at(tilt * kDeg, oblique * kDeg);
+    const Vector3d f = table->force(r_x, Vector3d::Zero(), nullptr, nullptr);
+    const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
+    INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique
+                << ": table " << f.transpose() << ", crossflow " << g.transpose());
+    CHECK((f - g).norm() < 1e-6 * g.norm());
   }
+}
+
+}  // namespace
+
+TEST_CASE("table: the shipped nominal table is the nominal crossflow model", "[hydro][table]") {
+  const std::string first_line =
+      test::read_text(std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv")
+          .substr(0, 200);
+  CHECK(first_line.find("NOT CFD") != std::string::npos);
+  for (double rpm : {200.0, 250.0, 300.0}) check_nominal_table_is_crossflow(0.3, rpm);
 }
 
 TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossflow force at another",
@@ -449,27 +463,11 @@ TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossfl
   // nominal lift is linear in a, so the blend is exact); at 0.4 and 300, of
   // 225 rpm.  Indexed by rpm, the first would read the 200 rpm table: its
   // lift is a third short.
+  for (const auto& [speed, rpm] : std::vector<std::pair<double, double>>{{0.2, 200}, {0.25, 225}, {0.4, 300}})
+    check_nominal_table_is_crossflow(speed, rpm);
   Case c = tank_case(HydroModel::Table);
   c.hydro.table =
       std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
-  c.hydro.table_interpolation = TableInterpolation::Bilinear;
-  REQUIRE(c.hydro.table_reference_speed == 0.3);
-  Case crossflow = tank_case(HydroModel::Crossflow);
-  for (const auto& [speed, rpm] : std::vector<std::pair<double, double>>{{0.2, 200}, {0.25, 225}, {0.4, 300}}) {
-    c.environment.current_speed = crossflow.environment.current_speed = speed;
-    c.drive.rpm = crossflow.drive.rpm = rpm;
-    const auto table = make_hydro_force(c);
-    const auto reference = make_hydro_force(crossflow);
-    for (const auto& [tilt, oblique] :
-         std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
-      const Vector3d r_x = tangent_at(tilt * kDeg, oblique * kDeg);
-      const Vector3d f = table->force(r_x, Vector3d::Zero(), nullptr, nullptr);
-      const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
-      INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique
-                  << ": table " << f.transpose() << ", crossflow " << g.transpose());
-      CHECK((f - g).norm() < 1e-6 * g.norm());
-    }
-  }
   c.environment.current_speed = 0.2;
   c.drive.rpm = 200;
   CHECK(make_hydro_force(c)->describe().find("the table's 300 rpm at U_ref = 0.3 m/s") !=
