@@ -1,35 +1,32 @@
-// Names of the case enums as they appear in case files, and rpm -> rad/s.
+// Names of the case enums as they appear in case files (spelled once, in the
+// schema), the small-strain moduli of a hyperelastic law, and rpm -> rad/s.
 #include "ancfit/case/case.hpp"
 
 #include <numbers>
 
+#include "ancfit/case/schema.hpp"
+#include "ancfit/fem/material.hpp"
+
 namespace ancfit {
 
 const char* to_string(MaterialModel model) {
-  switch (model) {
-    case MaterialModel::Hookean: return "hookean";
-    case MaterialModel::NeoHookean: return "neo-hookean";
-    case MaterialModel::MooneyRivlin: return "mooney-rivlin";
-  }
-  return "unknown";
+  return choice_name("material", "model", static_cast<int>(model)).c_str();
 }
 
 const char* to_string(ElementFormulation element) {
-  switch (element) {
-    case ElementFormulation::ElasticLine: return "elastic-line";
-    case ElementFormulation::Continuum: return "continuum";
-  }
-  return "?";
+  return choice_name("mesh", "element", static_cast<int>(element)).c_str();
 }
 
 const char* to_string(EndCondition end) {
-  switch (end) {
-    case EndCondition::Clamped: return "clamped";
-    case EndCondition::Pinned: return "pinned";
-    case EndCondition::Guided: return "guided";
-    case EndCondition::Free: return "free";
-  }
-  return "unknown";
+  return choice_name("boundary", "top", static_cast<int>(end)).c_str();
+}
+
+void fill_small_strain_moduli(MaterialSpec& material) {
+  if (material.model == MaterialModel::Hookean) return;
+  const SmallStrainModuli moduli =
+      moduli_from_shear_bulk(2.0 * (material.c10 + material.c01), material.bulk_modulus);
+  material.youngs_modulus = moduli.youngs;
+  material.poisson_ratio = moduli.poisson;
 }
 
 double DriveSpec::omega() const { return rpm * 2.0 * std::numbers::pi / 60.0; }

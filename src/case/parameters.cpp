@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <stdexcept>
 
+#include "ancfit/case/schema.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fem/material.hpp"
 
@@ -12,15 +14,7 @@ namespace {
 
 bool hyperelastic(const Case& c) { return c.material.model != MaterialModel::Hookean; }
 
-// Keeps youngs_modulus / poisson_ratio of a hyperelastic law equal to its
-// small-strain values, as read_case does.
-void refresh_material(Case& c) {
-  if (!hyperelastic(c)) return;
-  const SmallStrainModuli m =
-      moduli_from_shear_bulk(2.0 * (c.material.c10 + c.material.c01), c.material.bulk_modulus);
-  c.material.youngs_modulus = m.youngs;
-  c.material.poisson_ratio = m.poisson;
-}
+void refresh_material(Case& c) { fill_small_strain_moduli(c.material); }
 
 double c01_fraction(const Case& c) {
   const double sum = c.material.c10 + c.material.c01;
@@ -38,19 +32,16 @@ struct Accessor {
 };
 
 
-template <typename Member>
-Accessor plain(Member member) {
-  return {[member](const Case& c) { return member(const_cast<Case&>(c)); },
-          [member](Case& c, double v) { member(c) = v; }};
-}
-
 const std::map<std::string, Accessor>& accessors() {
   static const std::map<std::string, Accessor> table = [] {
     std::map<std::string, Accessor> t;
-    t["pipe.length"] = plain([](Case& c) -> double& { return c.pipe.length; });
-    t["pipe.outer_diameter"] = plain([](Case& c) -> double& { return c.pipe.outer_diameter; });
-    t["pipe.inner_diameter"] = plain([](Case& c) -> double& { return c.pipe.inner_diameter; });
-    t["pipe.density"] = plain([](Case& c) -> double& { return c.pipe.density; });
+    // The plain numeric keys the schema marks as parameters; the material's
+    // and the reference frequency's below keep the case consistent.
+    for (const CaseKey& key : case_schema()) {
+      if (!key.parameter || key.handling != KeyHandling::Generic) continue;
+      t[key.dotted()] = {[&key](const Case& c) { return std::get<double>(key.get(c)); },
+                         [&key](Case& c, double v) { key.set(c, v); }};
+    }
     t["material.c10"] = {[](const Case& c) { return c.material.c10; },
                          [](Case& c, double v) { c.material.c10 = v; refresh_material(c); }};
     t["material.c01"] = {[](const Case& c) { return c.material.c01; },
@@ -107,7 +98,6 @@ const std::map<std::string, Accessor>& accessors() {
           c.material.bulk_modulus = m.bulk;
           refresh_material(c);
         }};
-    t["damping.ratio"] = plain([](Case& c) -> double& { return c.damping.ratio; });
     t["damping.reference_frequency"] = {
         [](const Case& c) {
           if (c.damping.reference != ReferenceFrequency::Given)
@@ -119,18 +109,9 @@ const std::map<std::string, Accessor>& accessors() {
           c.damping.reference = ReferenceFrequency::Given;
           c.damping.reference_frequency = v;
         }};
-    t["environment.gravity"] = plain([](Case& c) -> double& { return c.environment.gravity; });
-    t["environment.water_density"] = plain([](Case& c) -> double& { return c.environment.water_density; });
-    t["environment.current_speed"] = plain([](Case& c) -> double& { return c.environment.current_speed; });
-    t["environment.length_in_air"] = plain([](Case& c) -> double& { return c.environment.length_in_air; });
-    t["drive.rpm"] = plain([](Case& c) -> double& { return c.drive.rpm; });
-    t["bottom_reaction.nr_percent"] = plain([](Case& c) -> double& { return c.bottom_reaction.nr_percent; });
-    t["hydro.fx_scale"] = plain([](Case& c) -> double& { return c.hydro.fx_scale; });
-    t["hydro.fy_scale"] = plain([](Case& c) -> double& { return c.hydro.fy_scale; });
-    t["hydro.fz_scale"] = plain([](Case& c) -> double& { return c.hydro.fz_scale; });
-    t["hydro.added_mass_coefficient"] = plain([](Case& c) -> double& { return c.hydro.added_mass_coefficient; });
-    t["hydro.tangential_drag"] = plain([](Case& c) -> double& { return c.hydro.tangential_drag; });
-    t["hydro.table_reference_speed"] = plain([](Case& c) -> double& { return c.hydro.table_reference_speed; });
+    for (const CaseKey& key : case_schema())
+      if (key.parameter && !t.count(key.dotted()))
+        throw std::logic_error("parameters: no accessor for " + key.dotted());
     return t;
   }();
   return table;

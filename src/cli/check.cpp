@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
+#include "ancfit/case/schema.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_spec.hpp"
@@ -36,11 +37,13 @@ int run_check(int argc, char** argv) {
   return run_guarded("check", [&] {
     po::options_description visible(
         "Usage: ancfit check FILE [options]\n"
+        "       ancfit check --keys\n"
         "Validates a case file or a fit specification (.toml) or a tank run (.csv) and says\n"
         "what is wrong.  A fit file is checked with everything it names: its case\n"
         "files, their tank runs against the pipe, and its parameters.\n\nOptions");
     visible.add_options()
         ("help,h", "show this help")
+        ("keys", "print the reference of every case-file key (docs/case-keys.md) and exit")
         ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
          "override a case key before checking (repeatable)");
     po::options_description hidden;
@@ -51,6 +54,10 @@ int run_check(int argc, char** argv) {
     const auto args = parse_arguments(argc, argv, visible, hidden, positional);
     if (args.count("help")) {
       std::cout << visible << "\n";
+      return kExitOk;
+    }
+    if (args.count("keys")) {
+      std::cout << case_keys_markdown();
       return kExitOk;
     }
     if (!args.count("file")) throw UsageError("check: missing FILE");

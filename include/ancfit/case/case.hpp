@@ -171,4 +171,10 @@ const char* to_string(MaterialModel);
 const char* to_string(EndCondition);
 const char* to_string(ElementFormulation);
 
+// youngs_modulus and poisson_ratio of a hyperelastic law set to its
+// small-strain values from c10 + c01 and bulk_modulus (a Hookean law is left
+// alone).  Every path that changes those constants calls this, so a written
+// and re-read case is bit-identical.
+void fill_small_strain_moduli(MaterialSpec& material);
+
 }  // namespace ancfit

@@ -1,0 +1,98 @@
+// The case schema: one declaration per case-file key.
+//
+// Each key is declared once, in src/case/schema.cpp: its table and name, type,
+// unit, allowed values and a one-line meaning, and (for the keys stored as
+// one field of a Case) how to get and set it.  The reader, the validator, the
+// writer, `--set`, the fit's parameter paths, `ancfit check` and the key
+// reference docs/case-keys.md all come from this list.  Keys whose reading
+// needs more than one value (the material's parameter sets, a name-or-number
+// reference frequency, "auto" elements, [[load]] tables) are declared here
+// too and read by hand in case_io.cpp.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "ancfit/case/case.hpp"
+
+namespace ancfit {
+
+enum class KeyType { Number, Integer, Boolean, String, Choice, Path, NumberPairs, Vector3 };
+
+// The value of a plain key: Choice keys by their spelling.
+using KeyValue =
+    std::variant<double, int, bool, std::string, std::vector<std::array<double, 2>>, Vec3>;
+
+// The range validate() checks.  `expected()` is the "expected ..." half of
+// the message, `text()` the same for the key reference.
+struct KeyBound {
+  enum class Kind {
+    None,
+    Finite,
+    Positive,
+    NonNegative,
+    HalfOpen,        // [lo, hi)
+    Closed,          // [lo, hi]
+    Open,            // (lo, hi)
+    IntegerRange,    // lo..hi
+    IntegerAtLeast,  // >= lo
+  };
+  Kind kind = Kind::None;
+  double lo = 0.0, hi = 0.0;
+
+  bool admits(double value) const;
+  std::string expected() const;
+  std::string text() const;
+};
+
+// How a key is read, written and validated.
+enum class KeyHandling {
+  Generic,     // through get/set and the bound
+  ReadByHand,  // read by case_io.cpp; written and validated through get and the bound
+  ByHand,      // read, written and validated by hand (the schema documents it)
+};
+
+struct CaseKey {
+  std::string table;  // "" at the top level; "load" for each [[load]] table
+  std::string name;
+  KeyType type = KeyType::Number;
+  std::string unit;  // SI, "" for a pure number or a word
+  KeyBound bound;
+  std::string doc;  // one line
+  std::vector<std::string> choices;  // Choice keys, in the order of their enum
+  KeyHandling handling = KeyHandling::Generic;
+  // The default as the reference shows it; empty: the value in Case{}.
+  std::string default_text;
+  // Plain keys (not ByHand): the field of the Case.
+  std::function<KeyValue(const Case&)> get;
+  std::function<void(Case&, const KeyValue&)> set;
+  // When the key means something for a case (written and validated only
+  // then); null: always.  `write_if` narrows the writing further.
+  std::function<bool(const Case&)> applies;
+  std::function<bool(const Case&)> write_if;
+  bool written = true;     // false: an input alias (material.shear_modulus)
+  bool parameter = false;  // a number that fits and sensitivity studies may vary
+
+  // "pipe.length", "name", "load.<index>.force".
+  std::string dotted() const;
+  bool applies_to(const Case& c) const { return !applies || applies(c); }
+};
+
+// Every key, in file order (the order case_to_toml writes them).
+const std::vector<CaseKey>& case_schema();
+
+// The declaration of table.name, or null.
+const CaseKey* find_case_key(std::string_view table, std::string_view name);
+
+// The spelling of an enum value of a Choice key ("material", "model", 2 ->
+// "mooney-rivlin").
+const std::string& choice_name(std::string_view table, std::string_view name, int value);
+
+// The key reference (docs/case-keys.md) in Markdown.
+std::string case_keys_markdown();
+
+}  // namespace ancfit
