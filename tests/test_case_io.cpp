@@ -693,7 +693,7 @@ TEST_CASE("case_to_toml writes a file that reads back to the same case", "[case_
       "[material]\nmodel = \"neo-hookean\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.46\n"
       "locking_cure = false\n"
       "[damping]\nratio = 0.1\nreference_frequency = 12.345678901234567\nsplit = \"htun2020\"\n"
-      "[environment]\ngravity = -1e-300\ncurrent_speed = 0.1\n"
+      "[environment]\ngravity = 1e-300\ncurrent_speed = 0.1\n"
       "[drive]\nrpm = -123.456\n"
       "[boundary]\ntop = \"free\"\nbottom = \"clamped\"\n"
       "[bottom_reaction]\nnr_percent = -5.5\nbasis = \"submerged-weight\"\n"

@@ -129,7 +129,7 @@ TEST_CASE("ancfit check says ok or what is wrong", "[cli]") {
   const Run wrong = run_ancfit(dir, "check " + shell_quoted(bad.string()));
   CHECK(wrong.status == 2);
   CHECK(wrong.err == "ancfit: " + bad.string() +
-                         ":2: mesh.elements: expected an integer in [1, 100000], got -4\n");
+                         ":2: mesh.elements: expected an integer in [2, 10000], got -4\n");
 
   const auto syntax = dir.write("syntax.toml", "[mesh\n");
   const Run broken = run_ancfit(dir, "check " + shell_quoted(syntax.string()));

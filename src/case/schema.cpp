@@ -155,15 +155,16 @@ std::vector<CaseKey> declare_keys() {
   b.table = "damping";
   b.number("ratio", "", half_open(0.0, 1.0), "internal (Kelvin-Voigt) damping ratio xi at the reference frequency", ANCFIT_FIELD(damping.ratio)).parameter = true;
   {
-    CaseKey& reference = b.by_hand("reference_frequency", KeyType::Number, "rad/s", "\"clamped-clamped\"", "the first bending frequency of the named beam, or a frequency > 0 (a number, rad/s)");
+    CaseKey& reference = b.by_hand("reference_frequency", KeyType::Number, "rad/s", "\"clamped-clamped\"", "the first bending frequency of the named beam, or a frequency (a number, rad/s)");
+    reference.bound = positive;
     reference.choices = {"clamped-clamped", "clamped-free", "pinned-pinned"};  // ReferenceFrequency's order
     reference.parameter = true;
   }
   b.choice("split", {"uniform", "htun2020"}, "how the damping is shared between the beam and the section parts", ANCFIT_FIELD(damping.split));
 
   b.table = "environment";
-  for (auto* key : {&b.number("gravity", "m/s^2", finite, "gravitational acceleration along +z (down)", ANCFIT_FIELD(environment.gravity)),
-                    &b.number("water_density", "kg/m^3", non_negative, "density of the water", ANCFIT_FIELD(environment.water_density)),
+  for (auto* key : {&b.number("gravity", "m/s^2", non_negative, "gravitational acceleration along +z (down)", ANCFIT_FIELD(environment.gravity)),
+                    &b.number("water_density", "kg/m^3", non_negative, "density of the water (0 only with hydro.model = \"none\": a beam in vacuum)", ANCFIT_FIELD(environment.water_density)),
                     &b.number("current_speed", "m/s", finite, "current (towing) speed along +x", ANCFIT_FIELD(environment.current_speed)),
                     &b.number("length_in_air", "m", {}, "length of pipe above the waterline (>= 0 and < pipe.length)", ANCFIT_FIELD(environment.length_in_air))})
     key->parameter = true;
@@ -206,7 +207,11 @@ std::vector<CaseKey> declare_keys() {
   b.by_hand("s", KeyType::Number, "m", "required", "arc length of a point load, in [0, pipe.length]");
 
   b.table = "mesh";
-  b.by_hand("elements", KeyType::Integer, "", "30", "number of elements, 1 to 100000, or \"auto\" (steady only: the smallest of 6, 8, 12, 16, 24, ... within mesh.tolerance)");
+  // One element has no free lateral coordinate between a clamped top and a
+  // guided bottom; 10000 elements of a 1423 m pipe are 0.14 m long, 5 x finer
+  // than the reference mesh of docs/element.md.
+  b.by_hand("elements", KeyType::Integer, "", "30", "number of elements, or \"auto\" (steady only: the smallest of 6, 8, 12, 16, 24, ... within mesh.tolerance)")
+      .bound = integers(2, 10000);
   b.number("tolerance", "", half_open(0.0, 100.0), "mesh-error tolerance: fraction of the peak deflection in simulate, units of sigma in a fit; 0: 1e-4 / 0.1", ANCFIT_FIELD(mesh.tolerance))
       .write_if = [](const Case& c) { return c.mesh.tolerance > 0.0; };
   b.number("grading", "", closed(1.0, 1000.0), "ratio of the middle element's length to the end ones' (1: equal elements)", ANCFIT_FIELD(mesh.grading));
@@ -219,7 +224,7 @@ std::vector<CaseKey> declare_keys() {
   b.table = "solver";
   b.choice("method", {"steady", "transient"}, "steady relative equilibrium (Newton) or generalized-alpha time integration", ANCFIT_FIELD(solver.method));
   b.integer("max_iterations", at_least(1), "Newton iterations per load step", ANCFIT_FIELD(solver.max_iterations));
-  b.number("tolerance", "", positive, "relative residual at which Newton stops", ANCFIT_FIELD(solver.tolerance));
+  b.number("tolerance", "", {Kind::OpenClosed, 0.0, 1e-3}, "residual, relative to the loads, at which Newton stops (above 1e-3 an unmoved pipe would pass)", ANCFIT_FIELD(solver.tolerance));
   b.integer("max_load_steps", at_least(1), "continuation steps before giving up", ANCFIT_FIELD(solver.max_load_steps));
 
   b.table = "transient";
@@ -288,6 +293,7 @@ bool KeyBound::admits(double v) const {
     case Kind::HalfOpen: return std::isfinite(v) && v >= lo && v < hi;
     case Kind::Closed: return std::isfinite(v) && v >= lo && v <= hi;
     case Kind::Open: return std::isfinite(v) && v > lo && v < hi;
+    case Kind::OpenClosed: return std::isfinite(v) && v > lo && v <= hi;
     case Kind::IntegerRange: return v >= lo && v <= hi;
     case Kind::IntegerAtLeast: return v >= lo;
   }
@@ -308,6 +314,7 @@ std::string KeyBound::expected() const {
     case Kind::HalfOpen: return "a number in [" + a + ", " + b + ")";
     case Kind::Closed: return "a number in [" + a + ", " + b + "]";
     case Kind::Open: return "a number in (" + a + ", " + b + ")";
+    case Kind::OpenClosed: return "a number in (" + a + ", " + b + "]";
     case Kind::IntegerRange: return "an integer in [" + a + ", " + b + "]";
     case Kind::IntegerAtLeast: return "an integer >= " + a;
   }
@@ -329,6 +336,7 @@ std::string KeyBound::text() const {
     case Kind::Closed:
     case Kind::IntegerRange: return "[" + a + ", " + b + "]";
     case Kind::Open: return "(" + a + ", " + b + ")";
+    case Kind::OpenClosed: return "(" + a + ", " + b + "]";
     case Kind::IntegerAtLeast: return ">= " + a;
   }
   return "";

@@ -99,7 +99,7 @@ void check_hydro(const Checker& check, const HydroSpec& hydro) {
 
 void check_mesh_and_solver(const Checker& check, const Case& c) {
   const auto& mesh = c.mesh;
-  check.integer_in(mesh.elements, 1, 100000, "mesh.elements");
+  check.bound(find_case_key("mesh", "elements")->bound, mesh.elements, true, "mesh.elements");
   // The elastic line's axial strain is quadratic along the element: 2 points
   // would leave one of its modes without energy.
   check.integer_in(mesh.axial_points, mesh.element == ElementFormulation::ElasticLine ? 3 : 2, 10,
@@ -125,7 +125,14 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
                 format_number(pipe.inner_diameter));
   check_material(check, c.material);
   if (c.damping.reference == ReferenceFrequency::Given)
-    check.positive(c.damping.reference_frequency, "damping.reference_frequency");
+    check.bound(find_case_key("damping", "reference_frequency")->bound,
+                c.damping.reference_frequency, false, "damping.reference_frequency");
+  check.require(c.environment.water_density > 0 || c.hydro.model == HydroModel::None,
+                "environment.water_density",
+                "a number > 0 with hydro.model = \"" +
+                    choice_name("hydro", "model", static_cast<int>(c.hydro.model)) +
+                    "\" (0 is a beam in vacuum: hydro.model = \"none\")",
+                "0");
   const double in_air = c.environment.length_in_air;
   check.require(std::isfinite(in_air) && in_air >= 0 && in_air < pipe.length,
                 "environment.length_in_air",

@@ -8,6 +8,7 @@
 
 #include "ancfit/general/errors.hpp"
 #include "solvers/path_predictor.hpp"
+#include "solvers/residual_scale.hpp"
 
 namespace ancfit {
 namespace {
@@ -37,9 +38,7 @@ std::string describe_path(double path) {
 
 
 double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints) {
-  double norm = 0.0;
-  for (int full : constraints.free_to_full()) norm = std::max(norm, std::abs(residual(full)));
-  return norm;
+  return free_max_norm(residual, constraints.free_to_full());
 }
 
 }  // namespace
@@ -73,8 +72,10 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
   // forces of order E A, summed over the quadrature points).
   const double loads = model.loads().constant_force().lpNorm<Eigen::Infinity>();
   const double axial_stiffness = model.material().moduli().youngs * model.section().area();
-  round_off_ = 100.0 * std::numeric_limits<double>::epsilon() * axial_stiffness;
-  target_ = std::max(options_.tolerance * loads, round_off_);
+  const ResidualScale scale =
+      residual_scale(options_.tolerance, loads, axial_stiffness, "steady solver");
+  round_off_ = scale.round_off;
+  target_ = scale.target;
   // Without spin or internal damping the damping stage changes nothing.
   const DampingParameters& d = model.damping();
   path_end_ = model.omega() != 0.0 && (d.gamma_b > 0.0 || d.gamma_d > 0.0 || d.gamma_s > 0.0)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ancfit/general/errors.hpp"
+#include "solvers/residual_scale.hpp"
 
 namespace ancfit {
 
@@ -49,8 +50,7 @@ TransientSolver::TransientSolver(const Model& model, const TransientOptions& opt
   lu_ = BandedLU(iteration_matrix_);
   const double loads = model.loads().constant_force().lpNorm<Eigen::Infinity>();
   const double axial_stiffness = model.material().moduli().youngs * model.section().area();
-  target_ = std::max(options.tolerance * loads,
-                     100.0 * std::numeric_limits<double>::epsilon() * axial_stiffness);
+  target_ = residual_scale(options.tolerance, loads, axial_stiffness, "transient solver").target;
 }
 
 double TransientSolver::load_factor(double t) const { return ramp_.value(t); }
@@ -134,9 +134,8 @@ void TransientSolver::step() {
   for (int iteration = 0;; ++iteration) {
     assembler_.transient(e_, edot_, eddot_, factor, c_velocity, c_position, residual_,
                          &iteration_matrix_);
-    double norm = 0.0;
-    for (Eigen::Index i = 0; i < n_free; ++i) norm = std::max(norm, std::abs(residual_(free_to_full[i])));
-    if (!std::isfinite(norm)) break;
+    const double norm = free_max_norm(residual_, free_to_full);
+    if (!std::isfinite(norm)) break;  // reported below
     if (norm <= target_ && iteration > 0) break;
     if (iteration >= options_.max_iterations) {
       std::ostringstream message;

@@ -38,6 +38,7 @@ struct KeyBound {
     HalfOpen,        // [lo, hi)
     Closed,          // [lo, hi]
     Open,            // (lo, hi)
+    OpenClosed,      // (lo, hi]
     IntegerRange,    // lo..hi
     IntegerAtLeast,  // >= lo
   };

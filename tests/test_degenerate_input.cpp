@@ -1,0 +1,74 @@
+// Degenerate input never reports success: magnitudes that double precision
+// cannot resolve or that overflow are solver errors (exit 3) with a message,
+// impossible values are input errors (exit 2) naming the key.  Each case here
+// was reported "converged after 0 Newton iterations" with NaN forces before.
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
+#include "run_ancfit.hpp"
+
+namespace {
+
+const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+
+ancfit::SteadySolution solve_with(const std::string& assignment) {
+  const ancfit::Case c = ancfit::read_case(kTankCase, {assignment});
+  const ancfit::Model model(c);
+  return ancfit::solve_steady(model, ancfit::SteadyOptions::from_case(c));
+}
+
+}  // namespace
+
+TEST_CASE("magnitudes double precision cannot carry are solver errors, not results",
+          "[reliability]") {
+  // The tank case itself solves (the control).
+  CHECK(solve_with("drive.rpm=250").converged);
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH(solve_with("material.youngs_modulus=1e300"), Contains("not finite"));
+  CHECK_THROWS_WITH(solve_with("material.youngs_modulus=1e22"), Contains("round-off floor"));
+  CHECK_THROWS_AS(solve_with("material.youngs_modulus=1e-300"), ancfit::SolverError);
+  CHECK_THROWS_AS(solve_with("pipe.length=1e300"), ancfit::SolverError);
+  CHECK_THROWS_AS(solve_with("environment.current_speed=1e300"), ancfit::SolverError);
+}
+
+TEST_CASE("values no solve can use are input errors naming the key", "[reliability]") {
+  const auto message = [](const std::string& assignment) {
+    try {
+      ancfit::read_case(kTankCase, {assignment});
+    } catch (const ancfit::InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("accepted");
+  };
+  using Catch::Matchers::EndsWith;
+  CHECK_THAT(message("mesh.elements=1"), EndsWith("mesh.elements: expected an integer in [2, 10000], got 1"));
+  CHECK_THAT(message("mesh.elements=100000"), EndsWith("expected an integer in [2, 10000], got 100000"));
+  CHECK_THAT(message("solver.tolerance=1e300"), EndsWith("solver.tolerance: expected a number in (0, 0.001], got 1e+300"));
+  CHECK_THAT(message("environment.gravity=-1"), EndsWith("environment.gravity: expected a number >= 0, got -1"));
+  CHECK_THAT(message("environment.water_density=0"),
+             EndsWith("expected a number > 0 with hydro.model = \"crossflow\" (0 is a beam in vacuum: "
+                      "hydro.model = \"none\"), got 0"));
+  // A beam in vacuum may have no water.
+  CHECK(message("environment.water_density=0 ") != "accepted");
+  CHECK_NOTHROW(ancfit::read_case(kTankCase, {"environment.water_density=0", "hydro.model=none"}));
+}
+
+TEST_CASE("a solver failure exits 3 with the solver's message and writes no output",
+          "[reliability][cli]") {
+  ancfit::test::TempDir dir;
+  const auto profile = dir.path() / "p.csv";
+  const auto run = ancfit::test::run_ancfit(
+      dir, "simulate " + ancfit::test::shell_quoted(kTankCase) + " -o " +
+               ancfit::test::shell_quoted(profile.string()) +
+               " --set material.youngs_modulus=1e22 --quiet");
+  CHECK(run.status == 3);
+  CHECK(run.err.find("ancfit: steady solver: the loads") == 0);
+  CHECK(run.err.find("round-off floor") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(profile));
+}
