@@ -32,6 +32,7 @@ struct Accessor {
 };
 
 
+// Long by design: one entry per reparameterized key, read best side by side.
 const std::map<std::string, Accessor>& accessors() {
   static const std::map<std::string, Accessor> table = [] {
     std::map<std::string, Accessor> t;

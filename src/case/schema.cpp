@@ -112,6 +112,8 @@ bool mooney_rivlin(const Case& c) { return c.material.model == MaterialModel::Mo
 // A field of the case, for the const and the non-const Case alike.
 #define ANCFIT_FIELD(path) [](auto& c) -> auto& { return c.path; }
 
+// Long by design: the whole schema, one statement per key in file order,
+// reads best as one list.
 std::vector<CaseKey> declare_keys() {
   Builder b;
   b.add("name", KeyType::String, "", {}, "the case's name in summaries, reports and plots");

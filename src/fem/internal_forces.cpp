@@ -74,55 +74,45 @@ namespace {
 using Component = ElementInternalForces::Component;
 using Station = ElementInternalForces::Station;
 
-// The strain polynomial of one axial station xi (docs/element.md).
-std::array<Component, 6> station_strain(ElementFormulation formulation, double xi,
-                                        double length) {
-  // Coefficients of r_x, r_y, r_z on the centreline and of r_y,x, r_z,x.
-  auto tangent = [length](double at) {
-    Shape rx;
-    rx << (6.0 * at * at - 6.0 * at) / length, 1.0 - 4.0 * at + 3.0 * at * at, 0.0, 0.0,
-        (6.0 * at - 6.0 * at * at) / length, 3.0 * at * at - 2.0 * at, 0.0, 0.0;
-    return rx;
-  };
-  const Shape rx = tangent(xi);
+// Coefficients of r_x on the centreline at xi (cubic Hermite).
+Shape centreline_tangent(double at, double length) {
+  Shape rx;
+  rx << (6.0 * at * at - 6.0 * at) / length, 1.0 - 4.0 * at + 3.0 * at * at, 0.0, 0.0,
+      (6.0 * at - 6.0 * at * at) / length, 3.0 * at * at - 2.0 * at, 0.0, 0.0;
+  return rx;
+}
+
+// Gradient coefficients of one station: r_y, r_z on the centreline and r_y,x, r_z,x.
+struct SectionShapes {
   Shape ry = Shape::Zero(), rz = Shape::Zero(), ry_x = Shape::Zero(), rz_x = Shape::Zero();
-  ry(kY1) = 1.0 - xi, ry(kY2) = xi;
-  rz(kZ1) = 1.0 - xi, rz(kZ2) = xi;
-  ry_x(kY1) = -1.0 / length, ry_x(kY2) = 1.0 / length;
-  rz_x(kZ1) = -1.0 / length, rz_x(kZ2) = 1.0 / length;
+};
 
-  std::array<Component, 6> c;
-  c[kXX].offset = c[kYY].offset = c[kZZ].offset = 0.5;
-  // E_xx = (|r_x|^2 - 1)/2 + y k_z + z k_y + |y r_y,x + z r_z,x|^2 / 2.
-  c[kXX].add(kYSquared, square(ry_x));
-  c[kXX].add(kYZProduct, sym(ry_x, rz_x));
-  c[kXX].add(kZSquared, square(rz_x));
+// The thesis' element: D = [r_x + y r_y,x + z r_z,x, r_y, r_z] everywhere.
+void add_continuum_strain(std::array<Component, 6>& c, const Shape& rx, const SectionShapes& g) {
+  c[kXX].add(kOne, square(rx));
+  c[kXX].add(kY, sym(rx, g.ry_x));
+  c[kXX].add(kZ, sym(rx, g.rz_x));
+  c[kYY].add(kOne, square(g.ry));
+  c[kZZ].add(kOne, square(g.rz));
+  c[kYZ].add(kOne, sym(g.ry, g.rz));
+  c[kXZ].add(kOne, sym(rx, g.rz));
+  c[kXZ].add(kY, sym(g.ry_x, g.rz));
+  c[kXZ].add(kZ, sym(g.rz_x, g.rz));
+  c[kXY].add(kOne, sym(rx, g.ry));
+  c[kXY].add(kY, sym(g.ry_x, g.ry));
+  c[kXY].add(kZ, sym(g.rz_x, g.ry));
+}
 
-  if (formulation == ElementFormulation::Continuum) {
-    // D = [r_x + y r_y,x + z r_z,x, r_y, r_z] everywhere.
-    c[kXX].add(kOne, square(rx));
-    c[kXX].add(kY, sym(rx, ry_x));
-    c[kXX].add(kZ, sym(rx, rz_x));
-    c[kYY].add(kOne, square(ry));
-    c[kZZ].add(kOne, square(rz));
-    c[kYZ].add(kOne, sym(ry, rz));
-    c[kXZ].add(kOne, sym(rx, rz));
-    c[kXZ].add(kY, sym(ry_x, rz));
-    c[kXZ].add(kZ, sym(rz_x, rz));
-    c[kXY].add(kOne, sym(rx, ry));
-    c[kXY].add(kY, sym(ry_x, ry));
-    c[kXY].add(kZ, sym(rz_x, ry));
-    return c;
-  }
-
-  // Elastic line.  Bending: the fibre stretch y r_x . r_y,x becomes
-  // -y r_xx . r_y (the same where r_x . r_y = 0), with r_xx from the cubic
-  // centreline: a curvature linear along the element, as in a cubic Hermite
-  // beam (exact for the linear rows of docs/element.md).  Of a uniformly bent
-  // element (turn phi), the pointwise product with the interpolated r_y is
-  // short by phi^2/12 on average (r_y shortens between the nodes) and the
-  // product tied at the nodes, where r_y has its true length, long by
-  // phi^2/12; their mean is exact to O(phi^4) (docs/element.md derives it).
+// Elastic line.  Bending: the fibre stretch y r_x . r_y,x becomes
+// -y r_xx . r_y (the same where r_x . r_y = 0), with r_xx from the cubic
+// centreline: a curvature linear along the element, as in a cubic Hermite
+// beam (exact for the linear rows of docs/element.md).  Of a uniformly bent
+// element (turn phi), the pointwise product with the interpolated r_y is
+// short by phi^2/12 on average (r_y shortens between the nodes) and the
+// product tied at the nodes, where r_y has its true length, long by
+// phi^2/12; their mean is exact to O(phi^4) (docs/element.md derives it).
+void add_elastic_line_strain(std::array<Component, 6>& c, double xi, double length,
+                             const SectionShapes& g) {
   Shape rxx0, rxx1;  // r_xx at xi = 0 and at xi = 1
   const double l2 = length * length;
   rxx0 << -6.0 / l2, -4.0 / length, 0.0, 0.0, 6.0 / l2, -2.0 / length, 0.0, 0.0;
@@ -141,10 +131,10 @@ std::array<Component, 6> station_strain(ElementFormulation formulation, double x
     double lagrange = 1.0;
     for (const double other : kAxialTyingPoints)
       if (other != tying) lagrange *= (xi - other) / (tying - other);
-    c[kXX].add(kOne, lagrange * square(tangent(tying)));
+    c[kXX].add(kOne, lagrange * square(centreline_tangent(tying, length)));
   }
-  c[kXX].add(kY, -0.5 * (tied(sym(rxx0, unit(kY1)), sym(rxx1, unit(kY2))) + sym(rxx, ry)));
-  c[kXX].add(kZ, -0.5 * (tied(sym(rxx0, unit(kZ1)), sym(rxx1, unit(kZ2))) + sym(rxx, rz)));
+  c[kXX].add(kY, -0.5 * (tied(sym(rxx0, unit(kY1)), sym(rxx1, unit(kY2))) + sym(rxx, g.ry)));
+  c[kXX].add(kZ, -0.5 * (tied(sym(rxx0, unit(kZ1)), sym(rxx1, unit(kZ2))) + sym(rxx, g.rz)));
   // Transverse and shear strains of the centreline tied at the nodes: a
   // linearly interpolated r_y shortens between the nodes when the section
   // turns (curvature-thickness locking), and r_x . r_y cannot vanish inside
@@ -156,10 +146,31 @@ std::array<Component, 6> station_strain(ElementFormulation formulation, double x
   c[kXY].add(kOne, tied(sym(unit(kX1), unit(kY1)), sym(unit(kX2), unit(kY2))));
   // Torsion as in the continuum element; y r_y,x . r_y = y d/dx |r_y|^2 / 2
   // (and z r_z,x . r_z) from the nodal lengths.
-  c[kXZ].add(kY, sym(ry_x, rz));
+  c[kXZ].add(kY, sym(g.ry_x, g.rz));
   c[kXZ].add(kZ, (square(unit(kZ2)) - square(unit(kZ1))) / length);
   c[kXY].add(kY, (square(unit(kY2)) - square(unit(kY1))) / length);
-  c[kXY].add(kZ, sym(rz_x, ry));
+  c[kXY].add(kZ, sym(g.rz_x, g.ry));
+}
+
+// The strain polynomial of one axial station xi (docs/element.md).
+std::array<Component, 6> station_strain(ElementFormulation formulation, double xi,
+                                        double length) {
+  SectionShapes g;
+  g.ry(kY1) = 1.0 - xi, g.ry(kY2) = xi;
+  g.rz(kZ1) = 1.0 - xi, g.rz(kZ2) = xi;
+  g.ry_x(kY1) = -1.0 / length, g.ry_x(kY2) = 1.0 / length;
+  g.rz_x(kZ1) = -1.0 / length, g.rz_x(kZ2) = 1.0 / length;
+
+  std::array<Component, 6> c;
+  c[kXX].offset = c[kYY].offset = c[kZZ].offset = 0.5;
+  // E_xx = (|r_x|^2 - 1)/2 + y k_z + z k_y + |y r_y,x + z r_z,x|^2 / 2.
+  c[kXX].add(kYSquared, square(g.ry_x));
+  c[kXX].add(kYZProduct, sym(g.ry_x, g.rz_x));
+  c[kXX].add(kZSquared, square(g.rz_x));
+  if (formulation == ElementFormulation::Continuum)
+    add_continuum_strain(c, centreline_tangent(xi, length), g);
+  else
+    add_elastic_line_strain(c, xi, length, g);
   return c;
 }
 
