@@ -4,12 +4,15 @@
 
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev \
   libboost-program-options-dev catch2 libfccp-dev libtomlplusplus-dev \
-  nlohmann-json3-dev liblapack-dev python3-matplotlib libopenmpi-dev openmpi-bin
+  nlohmann-json3-dev liblapack-dev python3-matplotlib libopenmpi-dev openmpi-bin \
+  clang libclang-rt-14-dev
 JOBS ?= 2
 BUILD := build
 BUILD_SAN := build-sanitize
+BUILD_FUZZ := build-fuzz
+FUZZ_SECONDS ?= 120
 
-.PHONY: all deps build build-sanitize test test-release test-sanitize demo bench clean
+.PHONY: all deps build build-sanitize build-fuzz test test-release test-sanitize fuzz fuzz-smoke demo bench clean
 
 all: build
 
@@ -38,15 +41,28 @@ test-release: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # The same suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
-# less the two longest transient runs (about 400 s together there; the
+# less the three longest transient runs (about 450 s together there; the
 # transient solver is sanitized through the other transient tests, and these
-# two run in the Release pass), to keep the pass under 10 minutes.
-SANITIZE_SKIP := steady solver agrees with the transient run|transient run settles on the steady relative equilibrium
+# three run in the Release pass), to keep the pass under 10 minutes.
+SANITIZE_SKIP := steady solver agrees with the transient run|transient run settles on the steady relative equilibrium|generalized-alpha conserves energy
 test-sanitize: build-sanitize
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -E '$(SANITIZE_SKIP)'
 
 test: test-release test-sanitize
+
+# libFuzzer targets of the four readers (case, fit, tank run, force table),
+# built with clang and ASan/UBSan; each runs FUZZ_SECONDS (tools/run_fuzzers.sh).
+build-fuzz: deps
+	CXX=clang++ CC=clang cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANCFIT_FUZZ=ON
+	cmake --build $(BUILD_FUZZ) -j $(JOBS) --target fuzz_targets
+
+fuzz: build-fuzz
+	./tools/run_fuzzers.sh $(BUILD_FUZZ) $(FUZZ_SECONDS)
+
+# The short run CI does after the tests.
+fuzz-smoke: FUZZ_SECONDS = 20
+fuzz-smoke: fuzz
 
 demo: build
 	./tools/demo.sh $(BUILD)/ancfit
@@ -55,4 +71,4 @@ bench: build
 	$(BUILD)/bench_static
 
 clean:
-	rm -rf $(BUILD) $(BUILD_SAN)
+	rm -rf $(BUILD) $(BUILD_SAN) $(BUILD_FUZZ)

@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <map>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/model/assembly.hpp"
@@ -172,4 +173,36 @@ TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 grad
   INFO("12 elements graded 2: x " << graded.first << " m, y " << graded.second << " m");
   CHECK(graded.first == Approx(fine.first).epsilon(1e-3));
   CHECK(graded.second == Approx(fine.second).epsilon(1e-3));
+}
+
+TEST_CASE("Mooney-Rivlin and neo-Hookean laws at large bending: the elastica at P L^2/EI = 10",
+          "[element][accuracy][large]") {
+  // Bending strains reach D/2 * M/EI = 3 % at the root here.  The hyperelastic
+  // laws (small-strain E and nu equal to the Hookean ones) stay on
+  // Mattiasson's elastica: measured -0.157 % in w, -0.134 % in u at nu = 0.46
+  // and 10 elements, as the Hookean law.
+  const double w_ref = 0.81061, u_ref = 0.55500;
+  std::map<MaterialModel, std::pair<double, double>> tip;
+  for (MaterialModel law :
+       {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
+    Case c = bare_pipe(10);
+    set_material(c, law, 0.640e9, 0.46);
+    const double length = c.pipe.length, ei = 0.640e9 * second_moment(c);
+    c.loads = {point_load(length, {10.0 * ei / (length * length), 0.0, 0.0})};
+    const auto end = node_coordinates(solve(c), 10);
+    tip[law] = {end(0) / length, (length - end(2)) / length};
+    INFO(to_string(law) << ": w/L " << tip[law].first << ", u/L " << tip[law].second);
+    CHECK(tip[law].first == Approx(w_ref).epsilon(2.5e-3));
+    CHECK(tip[law].second == Approx(u_ref).epsilon(2.0e-3));
+  }
+  // The laws against each other.  Measured: 3e-9 in w, 2e-8 in u: the beam
+  // part of the strain energy is the same for every law (docs/locking.md);
+  // the laws differ in the section part, which bending hardly strains.
+  const auto& hookean = tip[MaterialModel::Hookean];
+  for (MaterialModel law : {MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
+    INFO(to_string(law) << " - hookean: w " << tip[law].first - hookean.first << ", u "
+                        << tip[law].second - hookean.second);
+    CHECK(std::abs(tip[law].first - hookean.first) < 2e-8);
+    CHECK(std::abs(tip[law].second - hookean.second) < 1e-7);
+  }
 }

@@ -1,6 +1,9 @@
 // The transient solver: free vibration against the Euler–Bernoulli frequency,
-// and the transient run to steady state against the steady solver.
+// energy conservation and dissipation, and the transient run to steady state
+// against the steady solver.
 #include <catch2/catch.hpp>
+
+#include <map>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/solvers/transient_solver.hpp"
@@ -98,4 +101,83 @@ TEST_CASE("steady solver agrees with the transient run to steady state on the 25
                   << worst << " m = " << worst / peak << " of the peak " << peak << " m");
   CHECK(transient.settled);
   CHECK(worst < 0.01 * peak);
+}
+
+namespace {
+
+// Strain energy of e relative to the undeformed e0: the work of the internal
+// forces along the straight path, 6-point Gauss-Legendre (the forces are
+// smooth; the closed path integral of a hyperelastic force field is zero).
+double strain_energy(const Assembler& assembler, const Model& model, const Eigen::VectorXd& e0,
+                     const Eigen::VectorXd& e) {
+  static const double x[] = {0.2386191860831969, 0.6612093864662645, 0.9324695142031521};
+  static const double w[] = {0.4679139345726910, 0.3607615730654786, 0.1713244923791704};
+  const auto& free = model.constraints().free_to_full();
+  const Eigen::VectorXd step = e - e0;
+  Eigen::VectorXd residual;
+  double energy = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (double sign : {-1.0, 1.0}) {
+      const double t = 0.5 * (1.0 + sign * x[i]);
+      assembler.steady(e0 + t * step, LoadLevel{1.0, 1.0, 1.0, 1.0}, residual, nullptr);
+      for (int full : free) energy += 0.5 * w[i] * residual(full) * step(full);
+    }
+  return energy;
+}
+
+}  // namespace
+
+TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates it below",
+          "[transient]") {
+  // Free vibration of a cantilever from a static tip deflection of 5 % of L
+  // (nonlinear internal forces), no damping, no loads: T + U is constant for
+  // the exact motion.  Step T1 / 200: at T1 / 100 and rho_inf = 1 Newton
+  // fails after about 16 periods (no dissipation of the stiff modes).
+  Case loaded = bare_pipe(8, 0.3);
+  const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
+  loaded.loads = {point_load(length, {0.15 * ei / (length * length), 0.0, 0.0})};
+  const Eigen::VectorXd deflected = solve(loaded);
+  Case released = loaded;
+  released.loads.clear();
+  const Model model(released);
+  const Assembler assembler(model);
+  Eigen::SparseMatrix<double> mass = assembler.pattern();
+  assembler.mass(deflected, mass);
+  const Eigen::VectorXd e0 = model.prescribed_state(0.0);
+  const double omega1 = std::pow(1.875104 / length, 2) *
+                        std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+  const double period = 2.0 * std::numbers::pi / omega1;
+  const double initial = strain_energy(assembler, model, e0, deflected);
+  const auto& free = model.constraints().free_to_full();
+  REQUIRE(initial > 0.0);
+
+  std::map<double, double> drift;  // rho_inf -> max |E(t) / E(0) - 1|
+  std::map<double, double> final_ratio;
+  for (double rho : {1.0, 0.6}) {
+    TransientOptions options;
+    options.time_step = period / 200.0;
+    options.spectral_radius = rho;
+    options.tolerance = 1e-10;
+    TransientSolver solver(model, options);
+    solver.start_from(deflected, Eigen::VectorXd::Zero(deflected.size()));
+    double worst = 0.0, ratio = 1.0;
+    for (int step = 1; solver.time() < 4.0 * period; ++step) {
+      solver.step();
+      if (step % 5 != 0) continue;  // sampled: the energy costs 6 residuals
+      // The mass matrix is over the free coordinates.
+      Eigen::VectorXd v(free.size());
+      for (std::size_t i = 0; i < free.size(); ++i) v(Eigen::Index(i)) = solver.velocities()(free[i]);
+      const double kinetic = 0.5 * v.dot(mass * v);
+      ratio = (kinetic + strain_energy(assembler, model, e0, solver.coordinates())) / initial;
+      worst = std::max(worst, std::abs(ratio - 1.0));
+    }
+    drift[rho] = worst;
+    final_ratio[rho] = ratio;
+  }
+  INFO("drift at rho 1: " << drift[1.0] << "; E/E0 after 4 T1 at rho 0.6: " << final_ratio[0.6]);
+  // Measured: drift 7.5e-6 at rho 1 (sampled every 5 steps; the
+  // nonlinearity of a 5 % tip deflection), loss 3.9e-3 at rho 0.6 (5.6e-4
+  // at 0.9).
+  CHECK(drift[1.0] < 3e-5);
+  CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.3));
 }
