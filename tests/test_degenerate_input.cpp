@@ -72,3 +72,16 @@ TEST_CASE("a solver failure exits 3 with the solver's message and writes no outp
   CHECK(run.err.find("round-off floor") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(profile));
 }
+
+TEST_CASE("a damping stage that cannot come in says so, with omega gamma_b", "[reliability]") {
+  // The 1423 m pipe at the clamped-clamped default reference: the damping
+  // path turns back (docs/model-notes.md); the message names the stage.
+  const ancfit::Case c = ancfit::read_case(
+      std::string(ANCFIT_SOURCE_DIR) + "/experiments/fullscale/fullscale_1423m.toml",
+      {"damping.reference_frequency=clamped-clamped", "mesh.elements=20"});
+  const ancfit::Model model(c);
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH(ancfit::solve_steady(model, ancfit::SteadyOptions::from_case(c)),
+                    Contains("current factor 1 and damping factor 0") &&
+                        Contains("the internal damping did not come in: omega gamma_b = 615.6"));
+}
