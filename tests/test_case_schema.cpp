@@ -62,7 +62,7 @@ const std::vector<std::string> kBases = {
 
 }  // namespace
 
-TEST_CASE("every plain schema key round-trips read, write, read with a value not its default",
+TEST_CASE("every plain schema key round-trips read then write then read with a value not its default",
           "[case_schema]") {
   ancfit::test::TempDir dir;
   int keys_tested = 0;

@@ -25,7 +25,7 @@ ancfit::SteadySolution solve_with(const std::string& assignment) {
 
 }  // namespace
 
-TEST_CASE("magnitudes double precision cannot carry are solver errors, not results",
+TEST_CASE("magnitudes double precision cannot carry are solver errors and not results",
           "[reliability]") {
   // The tank case itself solves (the control).
   CHECK(solve_with("drive.rpm=250").converged);
@@ -73,7 +73,7 @@ TEST_CASE("a solver failure exits 3 with the solver's message and writes no outp
   CHECK_FALSE(std::filesystem::exists(profile));
 }
 
-TEST_CASE("a damping stage that cannot come in says so, with omega gamma_b", "[reliability]") {
+TEST_CASE("a damping stage that cannot come in says so with omega gamma_b", "[reliability]") {
   // The 1423 m pipe at the clamped-clamped default reference: the damping
   // path turns back (docs/model-notes.md); the message names the stage.
   const ancfit::Case c = ancfit::read_case(

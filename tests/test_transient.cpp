@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <map>
+#include <vector>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/solvers/transient_solver.hpp"
@@ -180,4 +181,100 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
   // at 0.9).
   CHECK(drift[1.0] < 3e-5);
   CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.3));
+}
+
+TEST_CASE("free vibration decays at the damping ratio with the uniform and the htun2020 split",
+          "[transient][damping]") {
+  // xi is defined at the reference frequency: released from a static
+  // deflection, the first clamped-clamped bending mode (the reference) must
+  // decay with logarithmic decrement 2 pi xi / sqrt(1 - xi^2), whichever way
+  // the split shares the dissipation (htun2020: gamma_d from the first
+  // torsional mode pi/(2L) sqrt(mu/rho), gamma_s keeping gamma_b).
+  for (DampingSplit split : {DampingSplit::Uniform, DampingSplit::Htun2020}) {
+    Case loaded = bare_pipe(16, 0.3);
+    loaded.boundary = {EndCondition::Clamped, EndCondition::Clamped};
+    loaded.damping.ratio = 0.02;
+    loaded.damping.split = split;
+    const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
+    loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
+    const Eigen::VectorXd deflected = solve(loaded);
+    Case released = loaded;
+    released.loads.clear();
+    const Model model(released);
+    const double omega = std::pow(4.730040744862704 / length, 2) *
+                         std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+    TransientOptions options;
+    options.time_step = 2.0 * std::numbers::pi / omega / 200.0;
+    options.spectral_radius = 1.0;  // no numerical dissipation
+    TransientSolver solver(model, options);
+    solver.start_from(deflected, Eigen::VectorXd::Zero(deflected.size()));
+    const Eigen::Index mid = 12 * 8;
+    std::vector<double> peaks;  // |x| at successive extrema of the mid-length motion
+    double before = solver.coordinates()(mid), current = before;
+    while (peaks.size() < 5) {
+      solver.step();
+      const double next = solver.coordinates()(mid);
+      if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
+          solver.time() > options.time_step * 2)
+        peaks.push_back(std::abs(current));
+      before = current;
+      current = next;
+    }
+    // Half periods between extrema: decrement per period from peaks 2 apart.
+    const double decrement = std::log(peaks[0] / peaks[4]) / 2.0;
+    const double xi = decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi +
+                                            decrement * decrement);
+    // Measured 0.019902 with either split (-0.5 %: higher modes of the
+    // released static shape).
+    INFO((split == DampingSplit::Uniform ? "uniform" : "htun2020") << ": xi from the decay " << xi);
+    CHECK(xi == Approx(0.02).epsilon(0.015));
+  }
+}
+
+TEST_CASE("torsional free vibration decays at xi with the htun2020 split", "[transient][damping]") {
+  // The split's purpose: the first torsional mode of a clamped-free pipe,
+  // omega_t = pi/(2L) sqrt(mu/rho), decays at xi too (the uniform split gives
+  // it xi omega_t / omega_b, 22 x more here).  Released from a static twist.
+  Case twisted = bare_pipe(16, 0.3);
+  twisted.damping.ratio = 0.02;
+  twisted.damping.split = DampingSplit::Htun2020;
+  const double length = twisted.pipe.length;
+  const double shear = twisted.material.youngs_modulus / (2.0 * (1.0 + 0.3));
+  const double polar = 2.0 * second_moment(twisted);
+  twisted.loads = {point_load(length, {0.0, 0.0, 0.0}, {0.0, 0.0, 1e-3 * shear * polar / length})};
+  const Eigen::VectorXd start = solve(twisted);
+  Case released = twisted;
+  released.loads.clear();
+  const Model model(released);
+  const double omega_t = std::numbers::pi / (2.0 * length) * std::sqrt(shear / twisted.pipe.density);
+  TransientOptions options;
+  options.time_step = 2.0 * std::numbers::pi / omega_t / 200.0;
+  options.spectral_radius = 1.0;
+  TransientSolver solver(model, options);
+  solver.start_from(start, Eigen::VectorXd::Zero(start.size()));
+  // The end section's turn: the x-y components of its r_y.
+  const auto angle = [&] {
+    const auto tip = node_coordinates(solver.coordinates(), 16);
+    return std::atan2(tip(7), tip(6));
+  };
+  std::vector<double> peaks;
+  double before = angle(), current = before;
+  while (peaks.size() < 15) {
+    solver.step();
+    const double next = angle();
+    if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
+        solver.time() > options.time_step * 2)
+      peaks.push_back(std::abs(current));
+    before = current;
+    current = next;
+  }
+  // The static twist holds higher torsional modes (19 % of the tip angle),
+  // which htun2020 damps in proportion to their frequency: the decrement
+  // falls from 0.176 over the first period to 0.1265 over the fifth.  Measured
+  // after five periods, over two.
+  const double decrement = std::log(peaks[10] / peaks[14]) / 2.0;
+  const double xi = decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi +
+                                          decrement * decrement);
+  INFO("torsion, htun2020: xi from the decay " << xi);
+  CHECK(xi == Approx(0.02).epsilon(0.01));
 }
