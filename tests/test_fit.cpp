@@ -3,9 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "ancfit/case/case_io.hpp"
+#include "ancfit/data/force_table_reader.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_report.hpp"
@@ -350,4 +352,72 @@ upper = 60.0
     CHECK(profile.interval[1] > result.best.values[j]);
     CHECK(width == Approx(wald).epsilon(0.15));
   }
+}
+
+namespace {
+
+// A copy of the shipped force table that the test can spoil, and the 250 rpm
+// tank case with the table model reading it, on a small mesh.
+struct OwnTable {
+  test::TempDir dir;
+  std::filesystem::path file = dir.path() / "forces.csv";
+  Case base;
+  OwnTable() {
+    std::filesystem::copy_file(kSource + "/experiments/tables/nominal_forces.csv", file);
+    base = read_case(tank_case(250), settings());
+  }
+  std::vector<std::string> settings() const {
+    return {"mesh.elements=10", "hydro.model=table", "hydro.table=" + file.string()};
+  }
+  // From here on any reading of the table fails.
+  void spoil() const {
+    dir.write("forces.csv", "not a force table\n");
+    REQUIRE_THROWS_AS(read_force_table(file), InputError);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a forward model reads its force table once, when it is built", "[fit][table]") {
+  const OwnTable own;
+  REQUIRE(own.base.hydro.model == HydroModel::Table);
+  const std::vector<MarkerLocation> markers = {{0.5, {}}, {1.5, {}}, {0.0, 2.4}};
+  const std::vector<std::string> names = {"hydro.fy_scale", "damping.ratio", "drive.rpm"};
+  const std::vector<double> values = {1.2, 0.03, 260.0};
+  const ForwardModel reference(own.base, names, markers);
+  const ForwardEvaluation expected = reference.evaluate(values, true);
+  const ForwardModel model(own.base, names, markers);
+  own.spoil();
+  // One Model per solve and per dR/dp residual: all from the table read above.
+  for (const DerivativeMethod method : {DerivativeMethod::Exact, DerivativeMethod::Central}) {
+    const ForwardEvaluation again = model.evaluate(values, true, method);
+    CHECK(again.x == expected.x);
+    CHECK(again.y == expected.y);
+    if (method == DerivativeMethod::Exact) CHECK(again.dy_dp == expected.dy_dp);
+  }
+  CHECK(ForwardModel(own.base, {}, markers, model.force_table()).evaluate({}, false).x.size() == 3);
+  CHECK_THROWS_AS(ForwardModel(own.base, {}, markers), InputError);
+}
+
+TEST_CASE("a fit reads no file inside its loop", "[fit][table]") {
+  const OwnTable own;
+  std::vector<std::string> truth_settings = own.settings();
+  truth_settings.push_back("hydro.fy_scale=1.5");
+  const Case truth = read_case(tank_case(250), truth_settings);
+  REQUIRE(truth.hydro.model == HydroModel::Table);
+  write_tank_run(synthesize_run(truth, 0.0, 1), own.dir.path() / "run.csv");
+  std::string set;
+  for (const auto& assignment : own.settings()) set += "\"" + assignment + "\", ";
+  const auto fit_file = own.dir.write(
+      "fit.toml", "name = \"own table\"\n[[case]]\nfile = \"" + tank_case(250) +
+                      "\"\ndata = \"run.csv\"\nset = [" + set +
+                      "]\n[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\n"
+                      "lower = 0.5\nupper = 3.0\n");
+  const FitProblem problem(read_fit_spec(fit_file));
+  own.spoil();
+  const FitResult result = run_fit(problem, quiet());
+  CHECK(result.failed_evaluations == 0);
+  CHECK(result.best.converged);
+  CHECK(result.best.values[0] == Approx(1.5).epsilon(1e-6));
+  CHECK(result.mesh_error.at(0).elements == 10);
 }

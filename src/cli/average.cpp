@@ -9,6 +9,7 @@
 #include <limits>
 #include <string>
 
+#include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
@@ -24,7 +25,7 @@ double finite_time(const po::variables_map& args, const char* option) {
   const double value = args[option].as<double>();
   if (!std::isfinite(value))
     throw InputError(std::string("--") + option + ": expected a finite time in s, got " +
-                     detail::format_number(value));
+                     format_number(value));
   return value;
 }
 
@@ -68,8 +69,8 @@ int run_average(int argc, char** argv) {
     if (args.count("to")) {
       to = finite_time(args, "to");
       if (!(to > from))
-        throw InputError("--to: expected a time after --from " + detail::format_number(from) +
-                         " s, got " + detail::format_number(to));
+        throw InputError("--to: expected a time after --from " + format_number(from) +
+                         " s, got " + format_number(to));
     }
 
     std::error_code error;

@@ -42,14 +42,11 @@
 #include <string>
 #include <unordered_map>
 
-// fccp copies file names with strncpy into fixed buffers, on purpose.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstringop-truncation"
-#include <libfccp/csv.h>
-#pragma GCC diagnostic pop
-
-#include "ancfit/general/errors.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/general/csv.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/text_file.hpp"
+#include "general/csv_reader.hpp"
 
 namespace ancfit {
 namespace {
@@ -164,23 +161,21 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
   const bool to_end = !(t_end > t_start);
   const auto in_window = [&](double t) { return t >= t_start && (to_end || t <= t_end); };
 
-  const std::string text = detail::read_whole_file(tracks);
+  const std::string text = read_text_file(tracks);
   TankRun run;
   run.source = tracks;
-  run.metadata = detail::parse_metadata(text, tracks);
+  run.metadata = parse_metadata(text, tracks);
 
-  io::CSVReader<6, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>,
-                io::throw_on_overflow, io::single_and_empty_line_comment<'#'>>
-      reader(tracks.string(), text.data(), text.data() + text.size());
+  QuotedCsvReader<6> reader(tracks.string(), text.data(), text.data() + text.size());
   try {
     reader.read_header(io::ignore_missing_column, "t", "marker", "x", "y", "z", "s");
   } catch (...) {
-    detail::rethrow_csv_error(tracks, reader.get_file_line(), kTrackColumns);
+    rethrow_csv_error(tracks, reader.get_file_line(), kTrackColumns);
   }
   const unsigned header_line = reader.get_file_line();
   for (const char* required : {"t", "marker", "x", "y", "z"})
     if (!reader.has_column(required))
-      throw InputError(detail::where(tracks, header_line) + "missing column '" + required +
+      throw InputError(where(tracks, header_line) + "missing column '" + required +
                        "' (expected " + kTrackColumns + ")");
   const bool has_s = reader.has_column("s");
 
@@ -194,20 +189,20 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
     try {
       got = reader.read_row(t, id, x, y, z, s);
     } catch (...) {
-      detail::rethrow_csv_error(tracks, reader.get_file_line(), kTrackColumns);
+      rethrow_csv_error(tracks, reader.get_file_line(), kTrackColumns);
     }
     if (!got) break;
     const unsigned line = reader.get_file_line();
     Sample sample{};
     sample.line = line;
-    sample.t = detail::parse_number(t, tracks, line, "t");
-    sample.x = detail::parse_number(x, tracks, line, "x");
-    sample.y = detail::parse_number(y, tracks, line, "y");
-    sample.z = detail::parse_number(z, tracks, line, "z");
-    sample.s = has_s ? detail::parse_number(s, tracks, line, "s") : 0.0;
+    sample.t = parse_number(t, tracks, line, "t");
+    sample.x = parse_number(x, tracks, line, "x");
+    sample.y = parse_number(y, tracks, line, "y");
+    sample.z = parse_number(z, tracks, line, "z");
+    sample.s = has_s ? parse_number(s, tracks, line, "s") : 0.0;
     const std::string marker = id ? id : "";
     if (marker.empty())
-      throw InputError(detail::where(tracks, line) +
+      throw InputError(where(tracks, line) +
                        "column marker: expected a marker id, got an empty cell");
     const auto [entry, inserted] = index_of.emplace(marker, track_list.size());
     if (inserted) track_list.push_back(Track{marker, {}});
@@ -215,7 +210,7 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
     ++rows;
   }
   if (rows == 0)
-    throw InputError(detail::where(tracks, header_line) +
+    throw InputError(where(tracks, header_line) +
                      "no data rows after the header (expected samples t, marker, x, y, z)");
 
   double used_first = std::numeric_limits<double>::infinity();
@@ -225,8 +220,8 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
   std::string tau_max_where, floored, unconverged;
   const auto window_text = [&] {
     std::string text = "[";
-    text.append(std::isfinite(t_start) ? detail::format_number(t_start) : std::string("start"));
-    text.append(", ").append(to_end ? std::string("end") : detail::format_number(t_end));
+    text.append(std::isfinite(t_start) ? format_number(t_start) : std::string("start"));
+    text.append(", ").append(to_end ? std::string("end") : format_number(t_end));
     return text.append("] s");
   };
 
@@ -238,9 +233,9 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
         // stable_sort keeps equal times in file order: [i - 1] is the earlier line.
         const Sample& earlier = track.samples[i - 1];
         const Sample& later = track.samples[i];
-        throw InputError(detail::where(tracks, later.line) + "column t: marker " +
+        throw InputError(where(tracks, later.line) + "column t: marker " +
                          quoted_id(track.id) + " has a second sample at t = " +
-                         detail::format_number(later.t) + " s (first on line " +
+                         format_number(later.t) + " s (first on line " +
                          std::to_string(earlier.line) + ")");
       }
 
@@ -256,12 +251,12 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
     }
     const std::size_t n = xs.size();
     if (n < kMinSamplesPerMarker)
-      throw InputError(detail::where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " +
+      throw InputError(where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " +
                        std::to_string(n) + " samples with t in " + window_text() +
                        " (expected at least " + std::to_string(kMinSamplesPerMarker) +
                        "; the file has " + std::to_string(track.samples.size()) +
-                       " for it, t = " + detail::format_number(track.samples.front().t) + ".." +
-                       detail::format_number(track.samples.back().t) + " s)");
+                       " for it, t = " + format_number(track.samples.front().t) + ".." +
+                       format_number(track.samples.back().t) + " s)");
     fewest = std::min(fewest, n);
     most = std::max(most, n);
 
@@ -295,7 +290,7 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
   const double shown_start = std::isfinite(t_start) ? t_start : used_first;
   const double shown_end = to_end ? used_last : t_end;
   run.set("averaged_from", tracks.string());
-  run.set("window", detail::format_number(shown_start) + ".." + detail::format_number(shown_end));
+  run.set("window", format_number(shown_start) + ".." + format_number(shown_end));
   run.set("samples", std::to_string(fewest));
   if (most != fewest) run.set("samples_max", std::to_string(most));
   run.set("tau_int_max", short_number(tau_max));
@@ -305,7 +300,7 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
           "(Sokal window c = 5; tau_int in samples)");
   if (!floored.empty())
     run.set("note_sigma_floor", "zero scatter, sigma set to " +
-                                    detail::format_number(kSigmaFloor) + " m for " + floored);
+                                    format_number(kSigmaFloor) + " m for " + floored);
   if (!unconverged.empty())
     run.set("note_tau_window",
             "autocorrelation window not reached within half the samples for " + unconverged +

@@ -10,11 +10,12 @@
 namespace ancfit {
 namespace {
 
-ForwardEvaluation markers_on(const Case& c, int elements, const std::vector<MarkerLocation>& markers) {
+ForwardEvaluation markers_on(const Case& c, const std::shared_ptr<const ForceTable>& table,
+                             int elements, const std::vector<MarkerLocation>& markers) {
   Case on = c;
   on.mesh.elements = elements;
   on.mesh.auto_elements = false;
-  const ForwardModel model(on, {}, markers);
+  const ForwardModel model(on, {}, markers, table);
   return model.evaluate({}, false);
 }
 
@@ -32,7 +33,8 @@ void scaled_difference(const ForwardEvaluation& fine, const ForwardEvaluation& c
 
 }  // namespace
 
-CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& markers,
+CaseMeshError case_mesh_error(const Case& c, const std::shared_ptr<const ForceTable>& table,
+                              const std::vector<MarkerLocation>& markers,
                               const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y) {
   CaseMeshError out;
   out.elements = c.mesh.elements;
@@ -43,8 +45,8 @@ CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& 
     return out;
   }
   try {
-    const ForwardEvaluation fine = markers_on(c, out.elements, markers);
-    const ForwardEvaluation coarse = markers_on(c, out.coarse_elements, markers);
+    const ForwardEvaluation fine = markers_on(c, table, out.elements, markers);
+    const ForwardEvaluation coarse = markers_on(c, table, out.coarse_elements, markers);
     scaled_difference(fine, coarse,
                       richardson_factor(out.elements, out.coarse_elements, element_order(c.mesh.element)),
                       sigma_x, sigma_y, out);
@@ -55,7 +57,8 @@ CaseMeshError case_mesh_error(const Case& c, const std::vector<MarkerLocation>& 
   return out;
 }
 
-int choose_fit_mesh(const Case& c, const std::vector<MarkerLocation>& markers,
+int choose_fit_mesh(const Case& c, const std::shared_ptr<const ForceTable>& table,
+                    const std::vector<MarkerLocation>& markers,
                     const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
                     double tolerance) {
   constexpr int kLargestAutoMesh = 4096;
@@ -66,7 +69,7 @@ int choose_fit_mesh(const Case& c, const std::vector<MarkerLocation>& markers,
   for (int elements = 6; elements <= kLargestAutoMesh; elements = next_auto_mesh(elements)) {
     std::optional<ForwardEvaluation> current;
     try {
-      current = markers_on(c, elements, markers);
+      current = markers_on(c, table, elements, markers);
     } catch (const SolverError& error) {  // passed over: compare two converged meshes
       last_failure = error.what();
       previous.reset();

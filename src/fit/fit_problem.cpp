@@ -91,14 +91,16 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
       scale_y = scale_x;
       tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
     }
-    base.mesh.elements = choose_fit_mesh(start, fc.model->markers(), scale_x, scale_y, tolerance);
+    base.mesh.elements = choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(),
+                                         scale_x, scale_y, tolerance);
     base.mesh.auto_elements = false;
     std::ostringstream note;
     note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under "
          << tolerance << (sigma_given_ ? " sigma at every marker" : " of the data's peak")
          << " at the starting values)";
     fc.mesh_note = note.str();
-    fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers());
+    fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(),
+                                              fc.model->force_table());
   }
 }
 

@@ -411,7 +411,8 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
     const FitCase& fc = problem.cases()[k];
     CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
-                                          fc.model->markers(), fc.sigma_x, fc.sigma_y);
+                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x,
+                                          fc.sigma_y);
     // Residuals are sqrt(w) (model - data): the estimated noise of case k is
     // sqrt(s2 / w_k) metres.
     if (!problem.sigma_given())

@@ -100,26 +100,8 @@ class Reader {
   fs::path file_;
 };
 
-}  // namespace
-
-FitSpec read_fit_spec(const fs::path& path) {
-  Reader r(path);
-  toml::table root;
-  try {
-    root = toml::parse_file(path.string());
-  } catch (const toml::parse_error& error) {
-    std::ostringstream m;
-    m << path.string() << ":" << error.source().begin.line << ":" << error.source().begin.column
-      << ": " << error.description();
-    throw InputError(m.str());
-  } catch (const std::exception&) {
-    throw InputError(path.string() + ": cannot open");
-  }
-  r.only(root, {"name", "case", "parameter", "solver"}, "");
-  FitSpec spec;
-  spec.source = fs::absolute(path);
-  spec.name = r.text(root, "name", "name", path.stem().string());
-
+// The [[case]] tables: case file, tank run, weight, --set overrides.
+void read_cases(const Reader& r, const toml::table& root, FitSpec& spec) {
   const toml::array* cases = root["case"].as_array();
   if (!cases || cases->empty()) r.fail(&root, "case", "expected at least one [[case]]");
   for (std::size_t i = 0; i < cases->size(); ++i) {
@@ -142,7 +124,10 @@ FitSpec read_fit_spec(const fs::path& path) {
     }
     spec.cases.push_back(std::move(c));
   }
+}
 
+// The [[parameter]] tables: name, initial value, bounds, scope, transform.
+void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
   const toml::array* parameters = root["parameter"].as_array();
   if (!parameters || parameters->empty())
     r.fail(&root, "parameter", "expected at least one [[parameter]]");
@@ -178,37 +163,64 @@ FitSpec read_fit_spec(const fs::path& path) {
       r.fail(t->get("lower"), prefix + "lower", "expected lower > 0 with transform = \"log\"");
     spec.parameters.push_back(p);
   }
+}
 
-  if (const toml::node* node = root.get("solver")) {
-    const toml::table* t = node->as_table();
-    if (!t) r.fail(node, "solver", "expected a table");
-    r.only(*t, {"backend", "algorithm", "local_algorithm", "jacobian", "multistart", "seed", "loss",
-                "loss_scale", "max_iterations", "threads", "match"},
-           "solver.");
-    FitSolverSpec& s = spec.solver;
-    s.backend = r.choice(*t, "backend", "solver.backend", "ceres", {"ceres", "nlopt"});
-    const std::set<std::string> nlopt_algorithms = {
-        "LN_BOBYQA", "LN_SBPLX",   "LN_NELDERMEAD", "LN_COBYLA", "GN_DIRECT_L",
-        "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS",    "LD_LBFGS",  "LD_SLSQP"};
-    s.algorithm = s.backend == "ceres"
-                      ? r.choice(*t, "algorithm", "solver.algorithm", "levenberg-marquardt",
-                                 {"levenberg-marquardt", "dogleg"})
-                      : r.choice(*t, "algorithm", "solver.algorithm", "LN_BOBYQA", nlopt_algorithms);
-    s.local_algorithm = r.choice(*t, "local_algorithm", "solver.local_algorithm", "LN_BOBYQA",
-                                 {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA", "LD_LBFGS",
-                                  "LD_SLSQP"});
-    s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"});
-    s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0);
-    s.seed = static_cast<unsigned>(r.integer(*t, "seed", "solver.seed", 1, 0));
-    s.loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
-    s.loss_scale = r.number(*t, "loss_scale", "solver.loss_scale", 0.0);
-    if (s.loss_scale < 0.0) r.fail(t->get("loss_scale"), "solver.loss_scale", "expected a number >= 0");
-    s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1);
-    s.threads = r.integer(*t, "threads", "solver.threads", 2, 1);
-    s.match = r.choice(*t, "match", "solver.match", "depth", {"depth", "arc-length"}) == "depth"
-                  ? MatchBy::Depth
-                  : MatchBy::ArcLength;
+// The [solver] table (optional: every key has a default).
+void read_solver(const Reader& r, const toml::table& root, FitSpec& spec) {
+  const toml::node* node = root.get("solver");
+  if (!node) return;
+  const toml::table* t = node->as_table();
+  if (!t) r.fail(node, "solver", "expected a table");
+  r.only(*t, {"backend", "algorithm", "local_algorithm", "jacobian", "multistart", "seed", "loss",
+              "loss_scale", "max_iterations", "threads", "match"},
+         "solver.");
+  FitSolverSpec& s = spec.solver;
+  s.backend = r.choice(*t, "backend", "solver.backend", "ceres", {"ceres", "nlopt"});
+  const std::set<std::string> nlopt_algorithms = {
+      "LN_BOBYQA", "LN_SBPLX",   "LN_NELDERMEAD", "LN_COBYLA", "GN_DIRECT_L",
+      "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS",    "LD_LBFGS",  "LD_SLSQP"};
+  s.algorithm = s.backend == "ceres"
+                    ? r.choice(*t, "algorithm", "solver.algorithm", "levenberg-marquardt",
+                               {"levenberg-marquardt", "dogleg"})
+                    : r.choice(*t, "algorithm", "solver.algorithm", "LN_BOBYQA", nlopt_algorithms);
+  s.local_algorithm = r.choice(*t, "local_algorithm", "solver.local_algorithm", "LN_BOBYQA",
+                               {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA", "LD_LBFGS",
+                                "LD_SLSQP"});
+  s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"});
+  s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0);
+  s.seed = static_cast<unsigned>(r.integer(*t, "seed", "solver.seed", 1, 0));
+  s.loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
+  s.loss_scale = r.number(*t, "loss_scale", "solver.loss_scale", 0.0);
+  if (s.loss_scale < 0.0) r.fail(t->get("loss_scale"), "solver.loss_scale", "expected a number >= 0");
+  s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1);
+  s.threads = r.integer(*t, "threads", "solver.threads", 2, 1);
+  s.match = r.choice(*t, "match", "solver.match", "depth", {"depth", "arc-length"}) == "depth"
+                ? MatchBy::Depth
+                : MatchBy::ArcLength;
+}
+
+}  // namespace
+
+FitSpec read_fit_spec(const fs::path& path) {
+  Reader r(path);
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& error) {
+    std::ostringstream m;
+    m << path.string() << ":" << error.source().begin.line << ":" << error.source().begin.column
+      << ": " << error.description();
+    throw InputError(m.str());
+  } catch (const std::exception&) {
+    throw InputError(path.string() + ": cannot open");
   }
+  r.only(root, {"name", "case", "parameter", "solver"}, "");
+  FitSpec spec;
+  spec.source = fs::absolute(path);
+  spec.name = r.text(root, "name", "name", path.stem().string());
+  read_cases(r, root, spec);
+  read_parameters(r, root, spec);
+  read_solver(r, root, spec);
   return spec;
 }
 

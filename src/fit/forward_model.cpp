@@ -4,8 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "ancfit/model/assembly.hpp"
 #include "ancfit/case/case_io.hpp"
+#include "ancfit/data/force_table_reader.hpp"
+#include "ancfit/model/assembly.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
@@ -20,8 +21,9 @@ Eigen::Vector3d position(const Eigen::VectorXd& e, int element, double xi, doubl
 
 // Full residual at fixed free coordinates `e` for the case c (prescribed
 // coordinates replaced by c's own).
-Eigen::VectorXd residual_at(const Case& c, const Eigen::VectorXd& e, Eigen::VectorXd* prescribed) {
-  const Model model(c);
+Eigen::VectorXd residual_at(const Case& c, const std::shared_ptr<const ForceTable>& table,
+                            const Eigen::VectorXd& e, Eigen::VectorXd* prescribed) {
+  const Model model(c, table);
   Eigen::VectorXd state = model.state_at_phase(0.0);
   for (int full : model.constraints().free_to_full()) state(full) = e(full);
   if (prescribed) *prescribed = state;
@@ -65,6 +67,17 @@ ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters,
                            std::vector<MarkerLocation> markers)
     : base_(std::move(base)), parameters_(std::move(parameters)), markers_(std::move(markers)) {
   for (const auto& p : parameters_) get_parameter(base_, p);  // names checked once
+  force_table_ = read_case_force_table(base_);
+}
+
+ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters,
+                           std::vector<MarkerLocation> markers,
+                           std::shared_ptr<const ForceTable> table)
+    : base_(std::move(base)),
+      parameters_(std::move(parameters)),
+      markers_(std::move(markers)),
+      force_table_(std::move(table)) {
+  for (const auto& p : parameters_) get_parameter(base_, p);  // names checked once
 }
 
 Case ForwardModel::case_at(const std::vector<double>& values) const {
@@ -98,7 +111,7 @@ ForwardEvaluation ForwardModel::evaluate(const std::vector<double>& values, bool
 
 ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
                                       const std::vector<double>& values) const {
-  const Model model(c);
+  const Model model(c, force_table_);
   SteadySolver solver(model, SteadyOptions::from_case(c));
   Eigen::VectorXd start;
   {
@@ -159,8 +172,8 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
     plus[j] += step;
     minus[j] -= step;
     Eigen::VectorXd state_plus, state_minus;
-    const Eigen::VectorXd r_plus = residual_at(case_at(plus), e, &state_plus);
-    const Eigen::VectorXd r_minus = residual_at(case_at(minus), e, &state_minus);
+    const Eigen::VectorXd r_plus = residual_at(case_at(plus), force_table_, e, &state_plus);
+    const Eigen::VectorXd r_minus = residual_at(case_at(minus), force_table_, e, &state_minus);
     prescribed_rate.col(j) = (state_plus - state_minus) / (2.0 * step);  // zero on free coordinates
     for (std::size_t i = 0; i < free_to_full.size(); ++i)
       rhs(i, j) = -(r_plus(free_to_full[i]) - r_minus(free_to_full[i])) / (2.0 * step);

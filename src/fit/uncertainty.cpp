@@ -3,6 +3,8 @@
 // The conventions are documented in include/ancfit/fit/uncertainty.hpp.
 #include "ancfit/fit/uncertainty.hpp"
 
+#include "identifiability.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -51,7 +53,10 @@ double student_t_quantile(double probability, double dof) {
   return boost::math::quantile(boost::math::students_t_distribution<double>(dof), probability);
 }
 
-UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
+namespace {
+
+// Sizes, finiteness and the tolerances' ranges (std::invalid_argument).
+void check_input(const UncertaintyInput& in) {
   const Eigen::Index n = in.jacobian.rows();
   const Eigen::Index p = in.jacobian.cols();
   require(in.residual.size() == n, "residual has " + std::to_string(in.residual.size()) +
@@ -72,7 +77,12 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
   require(in.collinearity_threshold >= 1.0, "collinearity_threshold must be >= 1");
   for (Eigen::Index j = 0; j < in.scale.size(); ++j)
     require(std::isfinite(in.scale(j)) && in.scale(j) > 0.0, "scale must be finite and > 0");
+}
 
+// Sizes, names, column scales, the variance factor and the t quantile.
+UncertaintyResult conventions(const UncertaintyInput& in) {
+  const Eigen::Index n = in.jacobian.rows();
+  const Eigen::Index p = in.jacobian.cols();
   UncertaintyResult r;
   r.n = static_cast<int>(n);
   r.p = static_cast<int>(p);
@@ -96,11 +106,15 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
   else
     r.variance_factor = r.dof > 0 ? r.ssr / r.dof : kInf;
   r.t_quantile = (r.dof > 0 || in.sigma_given) ? student_t_quantile(0.975, r.dof) : kInf;
+  return r;
+}
+
+// The SVD of the scaled Jacobian `js`, the rank decision (both tests) and
+// which parameters are identifiable.
+void decide_rank(const UncertaintyInput& in, const Eigen::MatrixXd& js, UncertaintyResult& r) {
+  const Eigen::Index n = js.rows(), p = js.cols();
   const double s2 = r.variance_factor;
   const bool noise_test = std::isfinite(s2);
-
-  // Scaled Jacobian and its SVD (all p right singular vectors).
-  const Eigen::MatrixXd js = in.jacobian * r.scale.asDiagonal();
   r.singular_values = Eigen::VectorXd::Zero(p);
   r.right_singular_vectors = Eigen::MatrixXd::Identity(p, p);
   if (n > 0 && p > 0) {
@@ -132,7 +146,15 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
       if (!r.direction_determined[i]) dropped += w(j, i) * w(j, i);
     r.identifiable[j] = std::sqrt(dropped) <= in.involvement_tolerance;
   }
+}
 
+// Covariance, correlation, standard errors and intervals over the
+// determined directions.
+void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
+  const Eigen::Index p = r.p;
+  const double s2 = r.variance_factor;
+  const Eigen::VectorXd& sv = r.singular_values;
+  const Eigen::MatrixXd& w = r.right_singular_vectors;
   // Shape of the covariance in scaled coordinates, over determined directions.
   Eigen::MatrixXd shape = Eigen::MatrixXd::Zero(p, p);
   for (Eigen::Index i = 0; i < p; ++i)
@@ -163,16 +185,27 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
     const double half = r.t_quantile * r.std_error(j);
     r.ci95[j] = {in.estimate(j) - half, in.estimate(j) + half};
   }
+}
+
+}  // namespace
+
+UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
+  check_input(in);
+  UncertaintyResult r = conventions(in);
+  const Eigen::MatrixXd js = in.jacobian * r.scale.asDiagonal();
+  decide_rank(in, js, r);
+  fill_covariance(in, r);
 
   // QR of the scaled Jacobian: the columns of R have the inner products of
   // the columns of Js, so every subset is analysed on a small matrix.
-  const Eigen::Index m = std::min(n, p);
-  Eigen::MatrixXd r_factor = Eigen::MatrixXd::Zero(m, p);
+  const Eigen::Index m = std::min(js.rows(), js.cols());
+  Eigen::MatrixXd r_factor = Eigen::MatrixXd::Zero(m, js.cols());
   if (m > 0) {
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
     r_factor = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
   }
-  detail::analyse_identifiability(in, r_factor, r);
+  const identifiability::Analysis analysis = identifiability::analyse(in, r_factor, r);
+  r.statements = identifiability::statements(in, r, analysis);
   return r;
 }
 

@@ -2,19 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
+#include "ancfit/data/force_table_reader.hpp"
 #include "ancfit/fem/quadrature.hpp"
 
 namespace ancfit {
 
-Model::Model(const Case& c)
+Model::Model(const Case& c) : Model(c, read_case_force_table(c)) {}
+
+Model::Model(const Case& c, std::shared_ptr<const ForceTable> table)
     : case_(c),
       mesh_(c.pipe.length, c.mesh.elements, c.environment.length_in_air, c.mesh.grading),
       section_(c.pipe.outer_diameter, c.pipe.inner_diameter, c.mesh.radial_points,
                c.mesh.angular_points),
       material_(make_material(c.material)),
       damping_(damping_parameters(c)),
-      constraints_(c.boundary, mesh_.num_nodes()) {
+      constraints_(c.boundary, mesh_.num_nodes()),
+      force_table_(std::move(table)) {
   loads_ = std::make_unique<ExternalLoads>(case_, mesh_, section_);
   const ViscousLaw viscous =
       make_viscous_law(material_->moduli(), damping_.gamma_d, damping_.gamma_s, damping_.gamma_b);
@@ -53,7 +58,7 @@ Model::Model(const Case& c)
     element_mass_.push_back(m);
   }
 
-  hydro_force_ = make_hydro_force(case_);
+  hydro_force_ = make_hydro_force(case_, force_table_);
   const double added_mass_per_length =
       c.environment.water_density * c.hydro.added_mass_coefficient * section_.outer_area();
   hydro_loads_ = std::make_unique<HydroLoads>(mesh_, hydro_force_.get(), added_mass_per_length,

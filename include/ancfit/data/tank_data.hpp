@@ -99,24 +99,8 @@ inline constexpr double kSigmaFloor = 1e-6;
 inline constexpr std::size_t kMinSamplesPerMarker = 10;
 
 namespace detail {
-// Shared by the readers in src/data/ (not for use elsewhere).
-
-// The whole file; InputError "<path>: cannot open" when it cannot be read.
-std::string read_whole_file(const std::filesystem::path& path);
-// The "# key = value" lines of `text`, in order; InputError on a repeated key.
-std::vector<std::pair<std::string, std::string>> parse_metadata(const std::string& text,
-                                                                const std::filesystem::path& path);
-// A finite number from a CSV cell; InputError naming file, line and column.
-double parse_number(const char* cell, const std::filesystem::path& path, unsigned line,
-                    const char* column);
-// "<path>:<line>: " (or "<path>: " for line 0), as the case reader writes.
-std::string where(const std::filesystem::path& path, unsigned line);
-// Call inside a catch block: rethrows the current fast-cpp-csv-parser error
-// as an InputError naming the file and line; `columns` describes the expected
-// header for column errors.  Other exceptions are rethrown unchanged.
-[[noreturn]] void rethrow_csv_error(const std::filesystem::path& path, unsigned line,
-                                    const std::string& columns);
-// Shortest text that reads back as the same double.
+// The shortest text that reads back as the same double: format_number of
+// general/csv.hpp under its former name, still used by cli/check.cpp.
 std::string format_number(double value);
 }  // namespace detail
 

@@ -37,9 +37,17 @@ struct ForwardEvaluation {
   int newton_iterations = 0;
 };
 
+struct ForceTable;
+
+// The case's input files are read once, by the constructor: evaluate() reads
+// none (a fit calls it inside its loop, and builds a Model per derivative).
 class ForwardModel {
  public:
+  // Reads the base case's force table (hydro.model = "table").
   ForwardModel(Case base, std::vector<std::string> parameters, std::vector<MarkerLocation> markers);
+  // With the table already read (another ForwardModel's force_table()).
+  ForwardModel(Case base, std::vector<std::string> parameters, std::vector<MarkerLocation> markers,
+               std::shared_ptr<const ForceTable> table);
 
   // The case with the parameter values written in.
   Case case_at(const std::vector<double>& values) const;
@@ -52,6 +60,8 @@ class ForwardModel {
   const std::vector<std::string>& parameters() const { return parameters_; }
   const std::vector<MarkerLocation>& markers() const { return markers_; }
   const Case& base() const { return base_; }
+  // Null unless hydro.model = "table".
+  const std::shared_ptr<const ForceTable>& force_table() const { return force_table_; }
 
  private:
   ForwardEvaluation solve(const Case& c, bool derivatives, const std::vector<double>& values) const;
@@ -59,6 +69,7 @@ class ForwardModel {
   Case base_;
   std::vector<std::string> parameters_;
   std::vector<MarkerLocation> markers_;
+  std::shared_ptr<const ForceTable> force_table_;
   mutable std::mutex warm_start_mutex_;
   mutable Eigen::VectorXd warm_start_;
 };

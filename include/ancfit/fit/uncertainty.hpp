@@ -1,8 +1,9 @@
 // Uncertainty and identifiability of a least-squares fit, from the weighted
 // Jacobian at the optimum (calibration.md §4 and §5).  Pure linear algebra:
 // no model code.  Implemented in src/fit/uncertainty.cpp (covariance,
-// intervals, JSON) and src/fit/identifiability.cpp (statements in words,
-// Brun's collinearity index).
+// intervals, JSON), src/fit/identifiability.cpp (parameter groups, Brun's
+// collinearity index) and src/fit/identifiability_statements.cpp (the
+// statements in words).
 //
 // Conventions (all of them chosen here, and why):
 //
@@ -183,15 +184,5 @@ double student_t_quantile(double probability, double dof);
 // Brun's collinearity index of the columns of `columns` (each normalized to
 // unit length); +inf when a column is zero or the columns are collinear.
 double collinearity_index(const Eigen::MatrixXd& columns);
-
-namespace detail {
-// Used by analyse_uncertainty (identifiability.cpp); exposed for tests.
-// Fills statements, subsets and largest_identifiable_subset of `r`, whose
-// other fields are already set.  `r_factor` is the R of a QR of the scaled
-// Jacobian (min(n,p) x p).
-void analyse_identifiability(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor,
-                             UncertaintyResult& r);
-std::string format_significant(double v, int significant = 2);  // %.*g-like, trimmed
-}  // namespace detail
 
 }  // namespace ancfit

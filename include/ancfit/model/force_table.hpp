@@ -1,17 +1,7 @@
-// The thesis' hydrodynamic force tables (model.md §6, model = "table").
+// The thesis' hydrodynamic force tables (model.md §6, model = "table"):
+// interpolating a table already read, and the table force.
 //
-// File format (CSV, read with fast-cpp-csv-parser): lines starting with '#'
-// and blank lines are comments; the first other line is the header, which
-// must name exactly the columns rpm, tilt_deg, oblique_deg, fx, fy, fz (any
-// order, no others); every further line is one point: the force per unit
-// length (N/m, global x, y, z) at the reference current speed
-// hydro.table_reference_speed, at the tilt theta = atan2(t_x, t_z) and the
-// oblique angle alpha = atan2(t_y, t_z) of the pipe axis t, both in degrees
-// in [-180, 180], for the given (signed) rpm.  Rows may come in any order.
-// For every rpm the (tilt, oblique) points must form a full rectangular grid
-// with at least 2 values per axis and no duplicate point.  Every cell is a
-// finite number.  Errors are InputError "<file>:<line>: [column <n> (<name>): ]
-// <what was expected>".
+// The file format and its reading are in data/force_table_reader.hpp.
 //
 // Interpolation in (theta, alpha), per rpm:
 //  - polynomial: least-squares surface of total degree d (all theta^i alpha^j,
@@ -41,26 +31,10 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/data/force_table_reader.hpp"
 #include "ancfit/model/hydrodynamics.hpp"
 
 namespace ancfit {
-
-// The table of one rpm, angles in radians.
-struct ForceGrid {
-  double rpm = 0.0;
-  std::vector<double> tilt;              // rad, strictly increasing, size >= 2
-  std::vector<double> oblique;           // rad, strictly increasing, size >= 2
-  std::array<Eigen::MatrixXd, 3> force;  // force[k](i, j): component k at tilt[i], oblique[j], N/m
-  int first_line = 0;                    // file line of the rpm's first row (for messages)
-};
-
-struct ForceTable {
-  std::filesystem::path file;
-  std::vector<ForceGrid> grids;  // rpm strictly increasing, at least one
-};
-
-// Reads and checks a table file (InputError on any defect).
-ForceTable read_force_table(const std::filesystem::path& file);
 
 // tilt = atan2(t_x, t_z), oblique = atan2(t_y, t_z) of a tangent (any positive
 // multiple of t gives the same angles).
@@ -124,9 +98,9 @@ class ForceTableInterpolator {
 };
 
 // The table model for c with an already read table (a transient ramp can
-// build one per step without re-reading the file).  make_hydro_force reads
-// c.hydro.table and calls this.  InputError if the current is negative (the
-// table is for a current along +x).
+// build one per step without re-reading the file; make_hydro_force calls
+// this).  InputError if the current is negative (the table is for a current
+// along +x).
 std::unique_ptr<HydroForce> make_table_force(const Case& c,
                                              std::shared_ptr<const ForceTable> table);
 

@@ -26,9 +26,16 @@ class HydroForce {
   virtual std::string describe() const = 0;
 };
 
-// The model named by the case (hydro.model): crossflow, table; nullptr for none.
-// Reads the table file for model = "table" (InputError naming file, line and
-// column on bad content).
+struct ForceTable;
+
+// The model named by the case (hydro.model): crossflow, table; nullptr for
+// none.  `table` is the case's table already read (read_case_force_table,
+// data/force_table_reader.hpp); std::invalid_argument when it is null for
+// model = "table".
+std::unique_ptr<HydroForce> make_hydro_force(const Case& c,
+                                             std::shared_ptr<const ForceTable> table);
+// The same, reading the case's table first (InputError naming file, line and
+// column on bad content): for callers that build one force.
 std::unique_ptr<HydroForce> make_hydro_force(const Case& c);
 
 // The crossflow model of c (whatever hydro.model says): drag and Magnus lift

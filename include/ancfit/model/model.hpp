@@ -1,5 +1,7 @@
 // The discrete model of one validated case: mesh, section, material, internal
 // damping, end conditions, loads and mass.  Built once; solvers only read it.
+// It reads no file itself when given the case's inputs already read (the
+// force table), so that a fit or a study building many models reads once.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +25,10 @@ using MassBlocks = Eigen::Matrix<double, kElementBlocks, kElementBlocks>;
 
 class Model {
  public:
+  // `table`: the case's force table (read_case_force_table), null unless
+  // hydro.model = "table".
+  Model(const Case& c, std::shared_ptr<const ForceTable> table);
+  // Reads the case's force table first (for callers that build one model).
   explicit Model(const Case& c);
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
@@ -41,6 +47,9 @@ class Model {
   // Hydrodynamic force (null for hydro.model = "none") and its integration
   // with the added mass over the submerged part.
   const HydroForce* hydro_force() const { return hydro_force_.get(); }
+  // The force table the model was built with (null unless hydro.model = "table"),
+  // for a model of a modified case without reading it again.
+  const std::shared_ptr<const ForceTable>& force_table() const { return force_table_; }
   const HydroLoads& hydro_loads() const { return *hydro_loads_; }
   // Mass of element k as m (x) I_3: structure (with rotary inertia) plus the
   // bore water of its submerged part on the centreline.
@@ -66,6 +75,7 @@ class Model {
   std::vector<std::unique_ptr<ElementInternalForces>> internal_forces_;
   std::vector<std::size_t> element_forces_;  // per element, its entry in internal_forces_
   std::vector<MassBlocks> element_mass_;
+  std::shared_ptr<const ForceTable> force_table_;
   std::unique_ptr<HydroForce> hydro_force_;
   std::unique_ptr<HydroLoads> hydro_loads_;
 };

@@ -29,14 +29,8 @@
 namespace ancfit {
 namespace {
 
-using Jet6 = ceres::Jet<double, 6>;
-constexpr double kNormalSpeedFloor = 1e-12;  // m/s
-
-inline double value_of(double x) { return x; }
-template <int N>
-inline double value_of(const ceres::Jet<double, N>& x) {
-  return x.a;
-}
+using hydro_detail::kNormalSpeedFloor;
+using hydro_detail::value_of;
 
 // interpolate_coefficient() for doubles and Jets: the segment is chosen by
 // the value; the derivative is the segment's slope (the right-hand one at a
@@ -74,7 +68,7 @@ std::string describe_pairs(const std::vector<std::array<double, 2>>& pairs) {
   return text;
 }
 
-class CrossflowForce final : public HydroForce {
+class CrossflowForce final : public hydro_detail::JetForce<CrossflowForce> {
  public:
   explicit CrossflowForce(const Case& c)
       : half_rho_d_(0.5 * c.environment.water_density * c.pipe.outer_diameter),
@@ -87,15 +81,7 @@ class CrossflowForce final : public HydroForce {
         drag_(c.hydro.drag),
         lift_(c.hydro.lift) {}
 
-  Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
-                        Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const override {
-    return hydro_detail::force_with_jacobians(*this, r_x, velocity, d_tangent, d_velocity);
-  }
-
-  template <typename Law>
-  friend Eigen::Vector3d hydro_detail::force_with_jacobians(const Law&, const Eigen::Vector3d&,
-                                                            const Eigen::Vector3d&,
-                                                            Eigen::Matrix3d*, Eigen::Matrix3d*);
+  friend class hydro_detail::JetForce<CrossflowForce>;
 
   std::string describe() const override {
     const HydroSpec defaults;

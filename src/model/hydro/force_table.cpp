@@ -1,146 +1,28 @@
-// Hydrodynamic force tables: reading, checking, interpolating (force_table.hpp)
-// and the table force model (model.md §6, model = "table").
-#include "jet_force.hpp"
+// Hydrodynamic force tables: interpolating a table already read
+// (force_table.hpp) and the table force (model.md §6, model = "table").
 #include "ancfit/model/force_table.hpp"
 
 #include <ceres/jet.h>
 
-// fast-cpp-csv-parser copies file names with strncpy into fixed buffers
-// (always terminated); GCC's truncation warning about it is noise.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstringop-truncation"
-#include <libfccp/csv.h>
-#pragma GCC diagnostic pop
-
 #include <Eigen/QR>
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <map>
-#include <numbers>
-#include <set>
 #include <sstream>
-#include <string_view>
-#include <system_error>
 #include <utility>
 
 #include "ancfit/general/errors.hpp"
+#include "jet_force.hpp"
 
 namespace ancfit {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kColumns = 6;
-constexpr std::array<const char*, kColumns> kColumnNames = {"rpm", "tilt_deg", "oblique_deg",
-                                                            "fx",  "fy",       "fz"};
-constexpr double kDegree = std::numbers::pi / 180.0;
-
-using CommentPolicy = io::single_and_empty_line_comment<'#'>;
-using Reader = io::CSVReader<kColumns, io::trim_chars<' ', '\t'>, io::no_quote_escape<','>,
-                             io::throw_on_overflow, CommentPolicy>;
-
 std::string number(double x, int precision = 10) {
   std::ostringstream out;
   out.precision(precision);
   out << x;
   return out.str();
-}
-
-std::string expected_columns() { return "rpm, tilt_deg, oblique_deg, fx, fy, fz"; }
-
-[[noreturn]] void fail(const std::string& file, unsigned line, const std::string& what) {
-  throw InputError(file + ":" + std::to_string(line) + ": " + what);
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-struct Row {
-  double value[kColumns];  // rpm, tilt_deg, oblique_deg, fx, fy, fz (by logical column)
-  unsigned line;
-};
-
-// Parses one cell (already trimmed by the reader).
-double parse_cell(const char* text, const std::string& file, unsigned line, int column,
-                  const char* name) {
-  const std::string where = "column " + std::to_string(column) + " (" + name + "): ";
-  std::string_view cell = trim(text ? std::string_view(text) : std::string_view());
-  if (cell.empty()) fail(file, line, where + "expected a number, got an empty cell");
-  std::string_view digits = cell;
-  if (digits.front() == '+') {
-    digits.remove_prefix(1);
-    if (digits.empty() || digits.front() == '-' || digits.front() == '+')
-      fail(file, line, where + "expected a number, got \"" + std::string(cell) + "\"");
-  }
-  double x = 0.0;
-  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), x);
-  if (error == std::errc::result_out_of_range)
-    fail(file, line, where + "expected a finite number, got \"" + std::string(cell) + "\"");
-  if (error != std::errc() || end != digits.data() + digits.size())
-    fail(file, line, where + "expected a number, got \"" + std::string(cell) + "\"");
-  if (!std::isfinite(x))
-    fail(file, line, where + "expected a finite number, got \"" + std::string(cell) + "\"");
-  return x;
-}
-
-// Reads the header by hand (to name positions in messages), returns, for each
-// file column, the logical column (index into kColumnNames).
-std::array<int, kColumns> read_header(Reader& reader, const std::string& file) {
-  char* line = nullptr;
-  do {
-    line = reader.next_line();
-    if (!line)
-      throw InputError(file + ": no header line (expected the columns " + expected_columns() + ")");
-  } while (CommentPolicy::is_comment(line));
-  const unsigned line_number = reader.get_file_line();
-  std::string_view text(line);
-  if (line_number == 1 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // BOM
-
-  std::vector<std::string> cells;
-  for (std::size_t start = 0;;) {
-    const std::size_t comma = text.find(',', start);
-    cells.emplace_back(
-        trim(text.substr(start, comma == std::string_view::npos ? text.npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-
-  std::array<int, kColumns> logical{};
-  std::array<int, kColumns> position;  // file column (1-based) of each logical column, 0 = absent
-  position.fill(0);
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const int column = static_cast<int>(i) + 1;
-    const auto it = std::find_if(kColumnNames.begin(), kColumnNames.end(),
-                                 [&](const char* name) { return cells[i] == name; });
-    if (it == kColumnNames.end())
-      fail(file, line_number,
-           "column " + std::to_string(column) + ": unexpected column \"" + cells[i] +
-               "\" in the header (expected exactly the columns " + expected_columns() + ")");
-    const int k = static_cast<int>(it - kColumnNames.begin());
-    if (position[k] != 0)
-      fail(file, line_number,
-           "column " + std::to_string(column) + ": column \"" + cells[i] +
-               "\" appears twice in the header (first in column " + std::to_string(position[k]) +
-               ")");
-    position[k] = column;
-    logical[i] = k;
-  }
-  for (int k = 0; k < kColumns; ++k)
-    if (position[k] == 0)
-      fail(file, line_number,
-           std::string("missing column \"") + kColumnNames[k] +
-               "\" in the header (expected the columns " + expected_columns() + ")");
-  reader.set_header(cells[0], cells[1], cells[2], cells[3], cells[4], cells[5]);
-  return logical;
-}
-
-std::string point_text(double rpm, double tilt, double oblique) {
-  return "rpm " + number(rpm) + ", tilt_deg " + number(tilt) + ", oblique_deg " + number(oblique);
 }
 
 // Column-major least squares helpers.
@@ -163,128 +45,6 @@ std::size_t cell_of(const std::vector<double>& grid, double x) {
 }
 
 }  // namespace
-
-ForceTable read_force_table(const fs::path& path) {
-  const std::string file = path.string();
-  std::error_code error;
-  if (!fs::is_regular_file(path, error))
-    throw InputError(file + ": cannot open the force table (no such file)");
-  std::unique_ptr<Reader> reader;
-  try {
-    reader = std::make_unique<Reader>(file);
-  } catch (const io::error::base&) {
-    throw InputError(file + ": cannot open the force table");
-  }
-
-  std::vector<Row> rows;
-  try {
-    const std::array<int, kColumns> logical = read_header(*reader, file);
-    char* cell[kColumns];
-    for (;;) {
-      bool more = false;
-      try {
-        more = reader->read_row(cell[0], cell[1], cell[2], cell[3], cell[4], cell[5]);
-      } catch (const io::error::too_few_columns&) {
-        fail(file, reader->get_file_line(),
-             "expected 6 columns (" + expected_columns() + "), found fewer");
-      } catch (const io::error::too_many_columns&) {
-        fail(file, reader->get_file_line(),
-             "expected 6 columns (" + expected_columns() + "), found more");
-      }
-      if (!more) break;
-      Row row{};
-      row.line = reader->get_file_line();
-      for (int i = 0; i < kColumns; ++i)
-        row.value[logical[i]] =
-            parse_cell(cell[i], file, row.line, i + 1, kColumnNames[logical[i]]);
-      for (int k : {1, 2}) {
-        if (std::abs(row.value[k]) > 180.0) {
-          const int column =
-              static_cast<int>(std::find(logical.begin(), logical.end(), k) - logical.begin()) + 1;
-          fail(file, row.line,
-               "column " + std::to_string(column) + " (" + kColumnNames[k] +
-                   "): expected an angle in degrees within [-180, 180], got " +
-                   number(row.value[k]));
-        }
-      }
-      rows.push_back(row);
-    }
-  } catch (const io::error::base& e) {
-    // Anything else the parser objects to (e.g. a line longer than 2^24).
-    fail(file, reader->get_file_line(), e.what());
-  }
-  if (rows.empty())
-    throw InputError(file + ": no data rows after the header (expected rows of " +
-                     expected_columns() + ")");
-
-  // Duplicates, in file order.
-  {
-    std::map<std::array<double, 3>, unsigned> seen;
-    for (const Row& row : rows) {
-      const std::array<double, 3> key = {row.value[0], row.value[1], row.value[2]};
-      const auto [it, inserted] = seen.emplace(key, row.line);
-      if (!inserted)
-        fail(file, row.line,
-             "duplicate point " + point_text(key[0], key[1], key[2]) + " (also at line " +
-                 std::to_string(it->second) + ")");
-    }
-  }
-
-  // Group by rpm (exact values as read), in increasing rpm.
-  std::map<double, std::vector<const Row*>> by_rpm;
-  for (const Row& row : rows) by_rpm[row.value[0]].push_back(&row);
-
-  ForceTable table;
-  table.file = path;
-  for (const auto& [rpm, group] : by_rpm) {
-    const unsigned first = group.front()->line;
-    std::set<double> tilt_set, oblique_set;
-    for (const Row* row : group) {
-      tilt_set.insert(row->value[1]);
-      oblique_set.insert(row->value[2]);
-    }
-    const std::vector<double> tilts(tilt_set.begin(), tilt_set.end());
-    const std::vector<double> obliques(oblique_set.begin(), oblique_set.end());
-    const auto too_few = [&](const char* axis, const std::vector<double>& values) {
-      if (values.size() >= 2) return;
-      fail(file, first,
-           "rpm " + number(rpm) + ": only 1 " + axis + " value (" + number(values.front()) +
-               "); each rpm needs at least 2 tilt_deg and 2 oblique_deg values (the rows of rpm " +
-               number(rpm) + " start here)");
-    };
-    too_few("tilt_deg", tilts);
-    too_few("oblique_deg", obliques);
-
-    ForceGrid grid;
-    grid.rpm = rpm;
-    grid.first_line = static_cast<int>(first);
-    const auto nt = static_cast<Eigen::Index>(tilts.size());
-    const auto na = static_cast<Eigen::Index>(obliques.size());
-    Eigen::MatrixXi filled = Eigen::MatrixXi::Zero(nt, na);
-    for (auto& f : grid.force) f.setZero(nt, na);
-    for (const Row* row : group) {
-      const auto i = std::lower_bound(tilts.begin(), tilts.end(), row->value[1]) - tilts.begin();
-      const auto j =
-          std::lower_bound(obliques.begin(), obliques.end(), row->value[2]) - obliques.begin();
-      filled(i, j) = 1;
-      for (int k = 0; k < 3; ++k) grid.force[k](i, j) = row->value[3 + k];
-    }
-    for (Eigen::Index i = 0; i < nt; ++i)
-      for (Eigen::Index j = 0; j < na; ++j)
-        if (!filled(i, j))
-          fail(file, first,
-               "rpm " + number(rpm) + ": no row for tilt_deg " + number(tilts[i]) +
-                   ", oblique_deg " + number(obliques[j]) +
-                   " (each rpm needs every tilt_deg with every oblique_deg: " + std::to_string(nt) +
-                   " x " + std::to_string(na) + " = " + std::to_string(nt * na) + " rows, found " +
-                   std::to_string(group.size()) + "; the rows of rpm " + number(rpm) +
-                   " start here)");
-    for (double t : tilts) grid.tilt.push_back(t * kDegree);
-    for (double a : obliques) grid.oblique.push_back(a * kDegree);
-    table.grids.push_back(std::move(grid));
-  }
-  return table;
-}
 
 double tilt_angle(const Eigen::Vector3d& t) { return std::atan2(t.x(), t.z()); }
 double oblique_angle(const Eigen::Vector3d& t) { return std::atan2(t.y(), t.z()); }
@@ -460,11 +220,8 @@ std::string ForceTableInterpolator::describe() const {
 
 namespace {
 
-using Jet6 = ceres::Jet<double, 6>;
-constexpr double kNormalSpeedFloor = 1e-12;  // m/s
-
-inline double value_of(double x) { return x; }
-inline double value_of(const Jet6& x) { return x.a; }
+using hydro_detail::kNormalSpeedFloor;
+using hydro_detail::value_of;
 
 // atan2 that stays finite (derivative zero) where y = x = 0.
 template <typename T>
@@ -483,7 +240,7 @@ double equivalent_table_rpm(const Case& c) {
   return current > 0.0 ? c.drive.rpm * reference / current : c.drive.rpm;
 }
 
-class TableForce final : public HydroForce {
+class TableForce final : public hydro_detail::JetForce<TableForce> {
  public:
   TableForce(const Case& c, std::shared_ptr<const ForceTable> table)
       : table_(std::move(table)),
@@ -508,15 +265,7 @@ class TableForce final : public HydroForce {
     damping_ = 0.5 * c.environment.water_density * c.pipe.outer_diameter * drag_coefficient_;
   }
 
-  Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
-                        Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const override {
-    return hydro_detail::force_with_jacobians(*this, r_x, velocity, d_tangent, d_velocity);
-  }
-
-  template <typename Law>
-  friend Eigen::Vector3d hydro_detail::force_with_jacobians(const Law&, const Eigen::Vector3d&,
-                                                            const Eigen::Vector3d&,
-                                                            Eigen::Matrix3d*, Eigen::Matrix3d*);
+  friend class hydro_detail::JetForce<TableForce>;
 
   std::string describe() const override {
     std::string text = "table " + table_->file.filename().string() + " (";
