@@ -14,6 +14,7 @@
 
 #include "ancfit/general/errors.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/general/text_file.hpp"
 #include "run_ancfit.hpp"
 #include "temp_dir.hpp"
 
@@ -578,4 +579,13 @@ TEST_CASE("ancfit check validates a tank run", "[cli][data]") {
   CHECK(high.status == 2);
   CHECK_THAT(high.err, Catch::Contains(above.string() + ":2:") &&
                            Catch::Contains("above the waterline"));
+}
+
+TEST_CASE("read_text_file names the file it cannot open, a directory too", "[tank_data][text_file]") {
+  using ancfit::read_text_file;
+  const ancfit::test::TempDir dir;
+  CHECK(read_text_file(dir.write("a.txt", "x,y\n1,2\n")) == "x,y\n1,2\n");
+  CHECK_THROWS_WITH(read_text_file(dir.path()), dir.path().string() + ": cannot open");
+  CHECK_THROWS_WITH(read_text_file(dir.path() / "none.csv"),
+                    (dir.path() / "none.csv").string() + ": cannot open");
 }

@@ -155,17 +155,16 @@ SeriesMean mean_with_error(std::span<const double> x, double window_factor) {
   return result;
 }
 
-TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
-  if (std::isnan(t_start) || std::isnan(t_end))
-    throw std::invalid_argument("average_tracks: the window bounds are NaN");
-  const bool to_end = !(t_end > t_start);
-  const auto in_window = [&](double t) { return t >= t_start && (to_end || t <= t_end); };
+namespace {
 
-  const std::string text = read_text_file(tracks);
-  TankRun run;
-  run.source = tracks;
-  run.metadata = parse_metadata(text, tracks);
+struct TrackFile {
+  std::vector<Track> tracks;  // in order of first appearance
+  bool has_s = false;
+};
 
+// Every row of the file, read and checked, in the window or not: nothing is
+// skipped unseen.  Grouped by marker.
+TrackFile read_tracks(const fs::path& tracks, const std::string& text) {
   QuotedCsvReader<6> reader(tracks.string(), text.data(), text.data() + text.size());
   try {
     reader.read_header(io::ignore_missing_column, "t", "marker", "x", "y", "z", "s");
@@ -177,10 +176,8 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
     if (!reader.has_column(required))
       throw InputError(where(tracks, header_line) + "missing column '" + required +
                        "' (expected " + kTrackColumns + ")");
-  const bool has_s = reader.has_column("s");
-
-  // Every row is read and checked, in the window or not: nothing is skipped unseen.
-  std::vector<Track> track_list;
+  TrackFile file;
+  file.has_s = reader.has_column("s");
   std::unordered_map<std::string, std::size_t> index_of;
   std::size_t rows = 0;
   for (;;) {
@@ -199,111 +196,142 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
     sample.x = parse_number(x, tracks, line, "x");
     sample.y = parse_number(y, tracks, line, "y");
     sample.z = parse_number(z, tracks, line, "z");
-    sample.s = has_s ? parse_number(s, tracks, line, "s") : 0.0;
+    sample.s = file.has_s ? parse_number(s, tracks, line, "s") : 0.0;
     const std::string marker = id ? id : "";
     if (marker.empty())
       throw InputError(where(tracks, line) +
                        "column marker: expected a marker id, got an empty cell");
-    const auto [entry, inserted] = index_of.emplace(marker, track_list.size());
-    if (inserted) track_list.push_back(Track{marker, {}});
-    track_list[entry->second].samples.push_back(sample);
+    const auto [entry, inserted] = index_of.emplace(marker, file.tracks.size());
+    if (inserted) file.tracks.push_back(Track{marker, {}});
+    file.tracks[entry->second].samples.push_back(sample);
     ++rows;
   }
   if (rows == 0)
     throw InputError(where(tracks, header_line) +
                      "no data rows after the header (expected samples t, marker, x, y, z)");
+  return file;
+}
 
+// The window [t_start, t_end] (t_end <= t_start: to the end of the file).
+struct Window {
+  double start, end;
+  bool to_end;
+  bool contains(double t) const { return t >= start && (to_end || t <= end); }
+  std::string text() const {
+    std::string text = "[";
+    text.append(std::isfinite(start) ? format_number(start) : std::string("start"));
+    text.append(", ").append(to_end ? std::string("end") : format_number(end));
+    return text.append("] s");
+  }
+};
+
+// What the averaging of all tracks says in the run's metadata.
+struct AverageNotes {
   double used_first = std::numeric_limits<double>::infinity();
   double used_last = -std::numeric_limits<double>::infinity();
   std::size_t fewest = std::numeric_limits<std::size_t>::max(), most = 0;
   double tau_max = 0.0;
   std::string tau_max_where, floored, unconverged;
-  const auto window_text = [&] {
-    std::string text = "[";
-    text.append(std::isfinite(t_start) ? format_number(t_start) : std::string("start"));
-    text.append(", ").append(to_end ? std::string("end") : format_number(t_end));
-    return text.append("] s");
-  };
+};
 
-  for (Track& track : track_list) {
-    std::stable_sort(track.samples.begin(), track.samples.end(),
-                     [](const Sample& a, const Sample& b) { return a.t < b.t; });
-    for (std::size_t i = 1; i < track.samples.size(); ++i)
-      if (track.samples[i].t == track.samples[i - 1].t) {
-        // stable_sort keeps equal times in file order: [i - 1] is the earlier line.
-        const Sample& earlier = track.samples[i - 1];
-        const Sample& later = track.samples[i];
-        throw InputError(where(tracks, later.line) + "column t: marker " +
-                         quoted_id(track.id) + " has a second sample at t = " +
-                         format_number(later.t) + " s (first on line " +
-                         std::to_string(earlier.line) + ")");
-      }
-
-    std::vector<double> xs, ys, zs, ss;
-    for (const Sample& sample : track.samples) {
-      if (!in_window(sample.t)) continue;
-      xs.push_back(sample.x);
-      ys.push_back(sample.y);
-      zs.push_back(sample.z);
-      ss.push_back(sample.s);
-      used_first = std::min(used_first, sample.t);
-      used_last = std::max(used_last, sample.t);
+// One marker: the means over the window, sigma the standard errors of the
+// means of x and y.  `track` is sorted by t.
+TankMarker average_track(Track& track, const fs::path& tracks, const Window& window, bool has_s,
+                         AverageNotes& notes) {
+  std::stable_sort(track.samples.begin(), track.samples.end(),
+                   [](const Sample& a, const Sample& b) { return a.t < b.t; });
+  for (std::size_t i = 1; i < track.samples.size(); ++i)
+    if (track.samples[i].t == track.samples[i - 1].t) {
+      // stable_sort keeps equal times in file order: [i - 1] is the earlier line.
+      const Sample& earlier = track.samples[i - 1];
+      const Sample& later = track.samples[i];
+      throw InputError(where(tracks, later.line) + "column t: marker " + quoted_id(track.id) +
+                       " has a second sample at t = " + format_number(later.t) +
+                       " s (first on line " + std::to_string(earlier.line) + ")");
     }
-    const std::size_t n = xs.size();
-    if (n < kMinSamplesPerMarker)
-      throw InputError(where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " +
-                       std::to_string(n) + " samples with t in " + window_text() +
-                       " (expected at least " + std::to_string(kMinSamplesPerMarker) +
-                       "; the file has " + std::to_string(track.samples.size()) +
-                       " for it, t = " + format_number(track.samples.front().t) + ".." +
-                       format_number(track.samples.back().t) + " s)");
-    fewest = std::min(fewest, n);
-    most = std::max(most, n);
 
-    TankMarker marker;
-    marker.id = track.id;
-    marker.z = precise_mean(zs);
-    if (has_s) marker.s = precise_mean(ss);
-    for (const auto& [series, coordinate] : {std::pair{&xs, 'x'}, std::pair{&ys, 'y'}}) {
-      const SeriesMean stats = mean_with_error(*series, 5.0);
-      double sigma = stats.sigma;
-      const std::string name = track.id + " " + coordinate;
-      if (!(sigma >= kSigmaFloor)) {
-        sigma = kSigmaFloor;
-        floored += (floored.empty() ? "" : ", ") + name;
-      }
-      if (!stats.window_found)
-        unconverged += (unconverged.empty() ? "" : ", ") + name + " (tau_int >= " +
-                       short_number(stats.tau_int) + " of " + std::to_string(n) + " samples)";
-      if (stats.tau_int > tau_max) {
-        tau_max = stats.tau_int;
-        tau_max_where = name;
-      }
-      (coordinate == 'x' ? marker.x : marker.y) = stats.mean;
-      (coordinate == 'x' ? marker.sigma_x : marker.sigma_y) = sigma;
-    }
-    run.markers.push_back(std::move(marker));
+  std::vector<double> xs, ys, zs, ss;
+  for (const Sample& sample : track.samples) {
+    if (!window.contains(sample.t)) continue;
+    xs.push_back(sample.x);
+    ys.push_back(sample.y);
+    zs.push_back(sample.z);
+    ss.push_back(sample.s);
+    notes.used_first = std::min(notes.used_first, sample.t);
+    notes.used_last = std::max(notes.used_last, sample.t);
   }
+  const std::size_t n = xs.size();
+  if (n < kMinSamplesPerMarker)
+    throw InputError(where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " +
+                     std::to_string(n) + " samples with t in " + window.text() +
+                     " (expected at least " + std::to_string(kMinSamplesPerMarker) +
+                     "; the file has " + std::to_string(track.samples.size()) +
+                     " for it, t = " + format_number(track.samples.front().t) + ".." +
+                     format_number(track.samples.back().t) + " s)");
+  notes.fewest = std::min(notes.fewest, n);
+  notes.most = std::max(notes.most, n);
+
+  TankMarker marker;
+  marker.id = track.id;
+  marker.z = precise_mean(zs);
+  if (has_s) marker.s = precise_mean(ss);
+  for (const auto& [series, coordinate] : {std::pair{&xs, 'x'}, std::pair{&ys, 'y'}}) {
+    const SeriesMean stats = mean_with_error(*series, 5.0);
+    double sigma = stats.sigma;
+    const std::string name = track.id + " " + coordinate;
+    if (!(sigma >= kSigmaFloor)) {
+      sigma = kSigmaFloor;
+      notes.floored += (notes.floored.empty() ? "" : ", ") + name;
+    }
+    if (!stats.window_found)
+      notes.unconverged += (notes.unconverged.empty() ? "" : ", ") + name + " (tau_int >= " +
+                           short_number(stats.tau_int) + " of " + std::to_string(n) + " samples)";
+    if (stats.tau_int > notes.tau_max) {
+      notes.tau_max = stats.tau_int;
+      notes.tau_max_where = name;
+    }
+    (coordinate == 'x' ? marker.x : marker.y) = stats.mean;
+    (coordinate == 'x' ? marker.sigma_x : marker.sigma_y) = sigma;
+  }
+  return marker;
+}
+
+}  // namespace
+
+TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
+  if (std::isnan(t_start) || std::isnan(t_end))
+    throw std::invalid_argument("average_tracks: the window bounds are NaN");
+  const Window window{t_start, t_end, !(t_end > t_start)};
+
+  const std::string text = read_text_file(tracks);
+  TankRun run;
+  run.source = tracks;
+  run.metadata = parse_metadata(text, tracks);
+  TrackFile file = read_tracks(tracks, text);
+
+  AverageNotes notes;
+  for (Track& track : file.tracks)
+    run.markers.push_back(average_track(track, tracks, window, file.has_s, notes));
   std::stable_sort(run.markers.begin(), run.markers.end(),
                    [](const TankMarker& a, const TankMarker& b) { return a.z < b.z; });
 
-  const double shown_start = std::isfinite(t_start) ? t_start : used_first;
-  const double shown_end = to_end ? used_last : t_end;
+  const double shown_start = std::isfinite(t_start) ? t_start : notes.used_first;
+  const double shown_end = window.to_end ? notes.used_last : t_end;
   run.set("averaged_from", tracks.string());
   run.set("window", format_number(shown_start) + ".." + format_number(shown_end));
-  run.set("samples", std::to_string(fewest));
-  if (most != fewest) run.set("samples_max", std::to_string(most));
-  run.set("tau_int_max", short_number(tau_max));
-  run.set("tau_int_max_at", tau_max_where);
+  run.set("samples", std::to_string(notes.fewest));
+  if (notes.most != notes.fewest) run.set("samples_max", std::to_string(notes.most));
+  run.set("tau_int_max", short_number(notes.tau_max));
+  run.set("tau_int_max_at", notes.tau_max_where);
   run.set("sigma_method",
           "standard error of the mean with the integrated autocorrelation time "
           "(Sokal window c = 5; tau_int in samples)");
-  if (!floored.empty())
-    run.set("note_sigma_floor", "zero scatter, sigma set to " +
-                                    format_number(kSigmaFloor) + " m for " + floored);
-  if (!unconverged.empty())
+  if (!notes.floored.empty())
+    run.set("note_sigma_floor", "zero scatter, sigma set to " + format_number(kSigmaFloor) +
+                                    " m for " + notes.floored);
+  if (!notes.unconverged.empty())
     run.set("note_tau_window",
-            "autocorrelation window not reached within half the samples for " + unconverged +
+            "autocorrelation window not reached within half the samples for " + notes.unconverged +
                 "; sigma may be too small, average over a longer window");
   return run;
 }

@@ -1,3 +1,7 @@
+// The least-squares problem of a fit (fit_problem.hpp): free parameters,
+// tank runs and their forward models, weighted residuals and Jacobians.
+#include "ancfit/fit/fit_problem.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <future>
@@ -6,63 +10,113 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
-#include "ancfit/fit/fit.hpp"
 #include "ancfit/case/parameters.hpp"
+#include "ancfit/fit/fit_mesh_error.hpp"
 #include "ancfit/solvers/simulate.hpp"
 
 namespace ancfit {
 
-FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
-  derivatives_ = spec.solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
-  // Global parameters: shared ones once, per-case ones once per case.
-  std::vector<Case> bases;
-  for (const FitCaseSpec& cs : spec.cases) bases.push_back(read_case(cs.file, cs.overrides));
+namespace {
+
+// Global parameters: shared ones once, per-case ones once per case.
+std::vector<FreeParameter> free_parameters(const FitSpec& spec, const std::vector<Case>& bases) {
+  std::vector<FreeParameter> parameters;
   for (const FitParameterSpec& p : spec.parameters) {
     if (p.scope == ParameterScope::Shared) {
-      parameters_.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform});
+      parameters.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform});
     } else {
       for (std::size_t k = 0; k < spec.cases.size(); ++k)
-        parameters_.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]",
-                               p.initial, p.lower, p.upper, p.transform});
+        parameters.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]",
+                              p.initial, p.lower, p.upper, p.transform});
     }
   }
+  return parameters;
+}
+
+// Case k of the fit: its tank run, the markers to match, sigma (1 when the
+// run gives none) and the forward model over the case's own parameters.
+FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
+                      const std::vector<FreeParameter>& parameters) {
+  FitCase fc;
+  fc.name = base.name;
+  fc.weight = spec.cases[k].weight;
+  fc.run = read_tank_run(spec.cases[k].data);
+  std::vector<std::string> names;
+  for (std::size_t j = 0; j < parameters.size(); ++j) {
+    const FreeParameter& p = parameters[j];
+    if (p.case_index < 0 || p.case_index == static_cast<int>(k)) {
+      names.push_back(p.name);
+      fc.parameter_index.push_back(static_cast<int>(j));
+    }
+  }
+  check_tank_run_geometry(fc.run, base.environment.length_in_air, base.pipe.length,
+                          static_cast<int>(names.size()));
+  std::vector<MarkerLocation> markers;
+  const Eigen::Index m = static_cast<Eigen::Index>(fc.run.markers.size());
+  fc.sigma_x = Eigen::VectorXd::Ones(m);
+  fc.sigma_y = Eigen::VectorXd::Ones(m);
+  const bool sigma = fc.run.has_sigma();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const TankMarker& tm = fc.run.markers[i];
+    MarkerLocation location{tm.z, {}};
+    if (spec.solver.match == MatchBy::ArcLength) {
+      if (!tm.s)
+        throw InputError(fc.run.source.string() + ":" + std::to_string(tm.line) +
+                         ": s: missing; solver.match = \"arc-length\" needs an s column");
+      location.s = tm.s;
+    }
+    markers.push_back(location);
+    if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
+  }
+  fc.model = std::make_unique<ForwardModel>(base, names, markers);
+  return fc;
+}
+
+// mesh.elements = "auto": the mesh at the starting values with an error
+// under mesh.tolerance sigma at every marker; without sigma in the data,
+// under mesh.tolerance of the data's peak deflection (simulate's rule,
+// default 1e-4).
+void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters, bool sigma_given) {
+  Case base = fc.model->base();
+  if (!base.mesh.auto_elements) return;
+  std::vector<double> initial;
+  for (int j : fc.parameter_index) initial.push_back(parameters[j].initial);
+  const Case start = fc.model->case_at(initial);
+  Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
+  double tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
+  if (!sigma_given) {
+    double peak = 0.0;
+    for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
+    scale_x.setConstant(std::max(peak, 1e-12));
+    scale_y = scale_x;
+    tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
+  }
+  base.mesh.elements = choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(),
+                                       scale_x, scale_y, tolerance);
+  base.mesh.auto_elements = false;
+  std::ostringstream note;
+  note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under "
+       << tolerance << (sigma_given ? " sigma at every marker" : " of the data's peak")
+       << " at the starting values)";
+  fc.mesh_note = note.str();
+  fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(),
+                                            fc.model->force_table());
+}
+
+}  // namespace
+
+FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
+  derivatives_ = spec.solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
+  std::vector<Case> bases;
+  for (const FitCaseSpec& cs : spec.cases) bases.push_back(read_case(cs.file, cs.overrides));
+  parameters_ = free_parameters(spec, bases);
   bool any_sigma = false, all_sigma = true;
   for (std::size_t k = 0; k < spec.cases.size(); ++k) {
-    FitCase fc;
-    fc.name = bases[k].name;
-    fc.weight = spec.cases[k].weight;
-    fc.run = read_tank_run(spec.cases[k].data);
-    std::vector<std::string> names;
-    for (std::size_t j = 0; j < parameters_.size(); ++j) {
-      const FreeParameter& p = parameters_[j];
-      if (p.case_index < 0 || p.case_index == static_cast<int>(k)) {
-        names.push_back(p.name);
-        fc.parameter_index.push_back(static_cast<int>(j));
-      }
-    }
-    check_tank_run_geometry(fc.run, bases[k].environment.length_in_air, bases[k].pipe.length,
-                            static_cast<int>(names.size()));
-    std::vector<MarkerLocation> markers;
-    const Eigen::Index m = static_cast<Eigen::Index>(fc.run.markers.size());
-    fc.sigma_x = Eigen::VectorXd::Ones(m);
-    fc.sigma_y = Eigen::VectorXd::Ones(m);
+    FitCase fc = make_fit_case(spec, k, bases[k], parameters_);
     const bool sigma = fc.run.has_sigma();
     any_sigma |= sigma;
     all_sigma &= sigma;
-    for (Eigen::Index i = 0; i < m; ++i) {
-      const TankMarker& tm = fc.run.markers[i];
-      MarkerLocation location{tm.z, {}};
-      if (spec.solver.match == MatchBy::ArcLength) {
-        if (!tm.s)
-          throw InputError(fc.run.source.string() + ":" + std::to_string(tm.line) +
-                           ": s: missing; solver.match = \"arc-length\" needs an s column");
-        location.s = tm.s;
-      }
-      markers.push_back(location);
-      if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
-    }
-    fc.model = std::make_unique<ForwardModel>(bases[k], names, markers);
-    num_residuals_ += 2 * static_cast<int>(m);
+    num_residuals_ += 2 * static_cast<int>(fc.run.markers.size());
     cases_.push_back(std::move(fc));
   }
   if (any_sigma && !all_sigma)
@@ -72,36 +126,8 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
   if (num_residuals_ < num_parameters())
     throw InputError(spec.source.string() + ": fewer data (" + std::to_string(num_residuals_) +
                      ") than free parameters (" + std::to_string(num_parameters()) + ")");
-  // mesh.elements = "auto": after the cheap checks, the mesh at the starting
-  // values with an error under mesh.tolerance sigma at every marker; without
-  // sigma in the data, under mesh.tolerance of the data's peak deflection
-  // (simulate's rule, default 1e-4).
-  for (FitCase& fc : cases_) {
-    Case base = fc.model->base();
-    if (!base.mesh.auto_elements) continue;
-    std::vector<double> initial;
-    for (int j : fc.parameter_index) initial.push_back(parameters_[j].initial);
-    const Case start = fc.model->case_at(initial);
-    Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
-    double tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
-    if (!sigma_given_) {
-      double peak = 0.0;
-      for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
-      scale_x.setConstant(std::max(peak, 1e-12));
-      scale_y = scale_x;
-      tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
-    }
-    base.mesh.elements = choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(),
-                                         scale_x, scale_y, tolerance);
-    base.mesh.auto_elements = false;
-    std::ostringstream note;
-    note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under "
-         << tolerance << (sigma_given_ ? " sigma at every marker" : " of the data's peak")
-         << " at the starting values)";
-    fc.mesh_note = note.str();
-    fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(),
-                                              fc.model->force_table());
-  }
+  // After the cheap checks: the automatic mesh solves the model many times.
+  for (FitCase& fc : cases_) choose_auto_mesh(fc, parameters_, sigma_given_);
 }
 
 std::vector<double> FitProblem::case_values(int k, const std::vector<double>& p) const {

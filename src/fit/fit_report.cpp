@@ -148,17 +148,10 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   return j;
 }
 
-void write_fit_outputs(const FitProblem& problem, const FitResult& result, const fs::path& directory,
-                       bool force, bool plots) {
-  std::error_code error;
-  fs::create_directories(directory / "calibrated", error);
-  if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
-  if (!force && fs::exists(directory / "result.json"))
-    throw InputError((directory / "result.json").string() +
-                     ": exists; use --force to overwrite an earlier result");
-  const nlohmann::json json = fit_result_json(problem, result);
+namespace {
 
-  // profiles.csv: every marker with the model at the best point.
+// profiles.csv: every marker with the model at the best point.
+std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
   std::string csv = "case,z,x_measured,y_measured,x_model,y_model,sigma_x,sigma_y\n";
   char line[512];
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
@@ -172,8 +165,12 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
       csv += line;
     }
   }
+  return csv;
+}
 
-  // Calibrated cases with provenance.
+// calibrated/<case>.toml: each case at the best point, with provenance.
+void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
+                            const nlohmann::json& json, const fs::path& directory) {
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const FitCase& fc = problem.cases()[k];
     const Case calibrated = fc.model->case_at(problem.case_values(static_cast<int>(k), result.best.values));
@@ -193,8 +190,11 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
     }
     write_file_atomically(directory / "calibrated" / (fc.name + ".toml"), head.str() + case_to_toml(calibrated));
   }
+}
 
-  // report.md for a person.
+// report.md for a person.
+std::string report_markdown(const FitProblem& problem, const FitResult& result,
+                            const nlohmann::json& json) {
   std::ostringstream md;
   md << "# Fit `" << problem.spec().name << "`\n\n"
      << "- fit file: `" << problem.spec().source.string() << "`\n"
@@ -223,9 +223,27 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
   md << "\n## Discretization error\n\n";
   for (const auto& line : mesh_error_statements(problem, result)) md << "- " << line << "\n";
   md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";
+  return md.str();
+}
+
+}  // namespace
+
+void write_fit_outputs(const FitProblem& problem, const FitResult& result, const fs::path& directory,
+                       bool force, bool plots) {
+  std::error_code error;
+  fs::create_directories(directory / "calibrated", error);
+  if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
+  if (!force && fs::exists(directory / "result.json"))
+    throw InputError((directory / "result.json").string() +
+                     ": exists; use --force to overwrite an earlier result");
+  const nlohmann::json json = fit_result_json(problem, result);
+
+  const std::string csv = profiles_csv(problem, result);
+  write_calibrated_cases(problem, result, json, directory);
+  const std::string report = report_markdown(problem, result, json);
 
   write_file_atomically(directory / "profiles.csv", csv);
-  write_file_atomically(directory / "report.md", md.str());
+  write_file_atomically(directory / "report.md", report);
   write_file_atomically(directory / "result.json", json.dump(2) + "\n");
 
   if (plots) {

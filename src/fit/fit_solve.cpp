@@ -1,6 +1,8 @@
 // The optimizers: Ceres (trust region on the residual vector, exact
 // Jacobian) and NLopt (on the objective, exact gradient for LD_*), seeded
 // multi-start, and the uncertainty analysis at the optimum.
+#include "ancfit/fit/fit_solve.hpp"
+
 #include <ceres/ceres.h>
 #include <nlopt.hpp>
 
@@ -12,7 +14,6 @@
 #include <mutex>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/fit/fit.hpp"
 
 namespace ancfit {
 namespace {

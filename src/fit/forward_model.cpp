@@ -109,10 +109,7 @@ ForwardEvaluation ForwardModel::evaluate(const std::vector<double>& values, bool
   return result;
 }
 
-ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
-                                      const std::vector<double>& values) const {
-  const Model model(c, force_table_);
-  SteadySolver solver(model, SteadyOptions::from_case(c));
+SteadySolution ForwardModel::solve_warm(SteadySolver& solver, Eigen::Index coordinates) const {
   Eigen::VectorXd start;
   {
     std::lock_guard<std::mutex> lock(warm_start_mutex_);
@@ -122,7 +119,7 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
   // parameter point (another geometry, say) may fail where a cold start does not.
   SteadySolution solution;
   bool solved = false;
-  if (start.size() == model.mesh().num_coordinates()) {
+  if (start.size() == coordinates) {
     try {
       solution = solver.solve(&start);
       solved = true;
@@ -134,6 +131,14 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
     std::lock_guard<std::mutex> lock(warm_start_mutex_);
     warm_start_ = solution.coordinates;
   }
+  return solution;
+}
+
+ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
+                                      const std::vector<double>& values) const {
+  const Model model(c, force_table_);
+  SteadySolver solver(model, SteadyOptions::from_case(c));
+  const SteadySolution solution = solve_warm(solver, model.mesh().num_coordinates());
   ForwardEvaluation out;
   out.coordinates = solution.coordinates;
   out.newton_iterations = solution.iterations;
@@ -158,8 +163,15 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
     out.y(i) = point.position.y();
     points.push_back(point);
   }
-  if (!derivatives) return out;
+  if (derivatives) marker_derivatives(model, solver, e, points, values, out);
+  return out;
+}
 
+void ForwardModel::marker_derivatives(const Model& model, SteadySolver& solver,
+                                      const Eigen::VectorXd& e,
+                                      const std::vector<DepthPoint>& points,
+                                      const std::vector<double>& values,
+                                      ForwardEvaluation& out) const {
   // Implicit differentiation: de_free/dp = -J^-1 (dR/dp at fixed e_free).
   const Constraints& constraints = model.constraints();
   const auto& free_to_full = constraints.free_to_full();
@@ -182,6 +194,7 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
   Eigen::MatrixXd de_dp = prescribed_rate;
   for (std::size_t i = 0; i < free_to_full.size(); ++i) de_dp.row(free_to_full[i]) = rhs.row(i);
 
+  const Eigen::Index m = static_cast<Eigen::Index>(markers_.size());
   out.dx_dp.resize(m, p);
   out.dy_dp.resize(m, p);
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -197,7 +210,6 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
       out.dy_dp(i, j) = dr.y();
     }
   }
-  return out;
 }
 
 }  // namespace ancfit

@@ -1,5 +1,6 @@
 // Synthetic tank runs: the model at a case's values, sampled like the tank
-// (markers every 0.1 m of depth below the waterline), plus Gaussian noise.
+// (markers every kMarkerSpacing = 0.1 m of depth below the waterline), plus
+// Gaussian noise.
 #pragma once
 
 #include <string>
@@ -15,6 +16,7 @@ namespace ancfit {
 // the seed, the noise, the case file, every `--set` override and the values
 // of the calibration parameters used.
 TankRun synthesize_run(const Case& c, double noise, unsigned seed,
-                       const std::vector<std::string>& overrides = {}, double spacing = 0.1);
+                       const std::vector<std::string>& overrides = {},
+                       double spacing = kMarkerSpacing);
 
 }  // namespace ancfit

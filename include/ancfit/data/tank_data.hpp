@@ -24,6 +24,10 @@
 
 namespace ancfit {
 
+// The tank's markers stand every 0.1 m of depth below the waterline; a model
+// is sampled like them where no data give the markers (synthetic runs).
+inline constexpr double kMarkerSpacing = 0.1;  // m
+
 struct TankMarker {
   double z = 0.0, x = 0.0, y = 0.0;                 // m
   std::optional<double> s, sigma_x, sigma_y;        // m

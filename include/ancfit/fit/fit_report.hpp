@@ -7,7 +7,7 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
-#include "ancfit/fit/fit.hpp"
+#include "ancfit/fit/fit_solve.hpp"
 
 namespace ancfit {
 

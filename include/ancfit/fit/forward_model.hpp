@@ -38,6 +38,10 @@ struct ForwardEvaluation {
 };
 
 struct ForceTable;
+class Model;
+class SteadySolver;
+struct SteadySolution;
+struct DepthPoint;
 
 // The case's input files are read once, by the constructor: evaluate() reads
 // none (a fit calls it inside its loop, and builds a Model per derivative).
@@ -65,6 +69,12 @@ class ForwardModel {
 
  private:
   ForwardEvaluation solve(const Case& c, bool derivatives, const std::vector<double>& values) const;
+  // The steady solution, warm-started from the previous one when it fits.
+  SteadySolution solve_warm(SteadySolver& solver, Eigen::Index coordinates) const;
+  // dx/dp, dy/dp at the markers' points of the solution e of `model`.
+  void marker_derivatives(const Model& model, SteadySolver& solver, const Eigen::VectorXd& e,
+                          const std::vector<DepthPoint>& points, const std::vector<double>& values,
+                          ForwardEvaluation& out) const;
 
   Case base_;
   std::vector<std::string> parameters_;

@@ -1,0 +1,77 @@
+// Calibration: the weighted least-squares problem over several tank runs
+// (its solution is in fit_solve.hpp).
+//
+//   minimize  sum_cases weight_c sum_markers ((x_model - x) / sigma_x)^2 + (y ...)^2
+//
+// The free parameters are the fit file's [[parameter]] entries, one value
+// when shared, one per case when per-case.  The optimizer works in
+// transformed coordinates (log for transform = "log"); everything reported
+// is in parameter units.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ancfit/data/tank_data.hpp"
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/fit/forward_model.hpp"
+
+namespace ancfit {
+
+struct FreeParameter {
+  std::string name;   // dotted case path
+  int case_index;     // -1 when shared
+  std::string label;  // name, or name[case] when per-case
+  double initial, lower, upper;
+  ParameterTransform transform;
+};
+
+struct FitCase {
+  std::string name;      // the case's own name
+  double weight = 1.0;
+  TankRun run;
+  std::vector<int> parameter_index;  // global index of each of the model's parameters
+  std::unique_ptr<ForwardModel> model;
+  Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
+  std::string mesh_note;  // how mesh.elements = "auto" chose the mesh (empty otherwise)
+};
+
+class FitProblem {
+ public:
+  explicit FitProblem(const FitSpec& spec);
+
+  int num_parameters() const { return static_cast<int>(parameters_.size()); }
+  int num_residuals() const { return num_residuals_; }
+  bool sigma_given() const { return sigma_given_; }
+  const std::vector<FreeParameter>& parameters() const { return parameters_; }
+  const std::vector<FitCase>& cases() const { return cases_; }
+  const FitSpec& spec() const { return spec_; }
+
+  // Weighted residuals of case k (2 per marker: x then y) at the global
+  // parameter values p, and d r / d p (global columns) when J is not null.
+  // Throws SolverError / InputError when the forward solve fails.
+  void case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r,
+                      Eigen::MatrixXd* jacobian) const;
+  // All cases, concurrently (spec.solver.threads).
+  void residuals(const std::vector<double>& p, Eigen::VectorXd& r, Eigen::MatrixXd* jacobian) const;
+  // Model x, y of case k at the markers.
+  ForwardEvaluation case_model(int k, const std::vector<double>& p) const;
+  std::vector<double> case_values(int k, const std::vector<double>& p) const;
+
+  // Transformed coordinates of the optimizer.
+  double to_internal(int j, double value) const;
+  double from_internal(int j, double internal) const;
+  double internal_derivative(int j, double internal) const;  // d value / d internal
+
+ private:
+  FitSpec spec_;
+  std::vector<FreeParameter> parameters_;
+  std::vector<FitCase> cases_;
+  int num_residuals_ = 0;
+  bool sigma_given_ = true;
+  DerivativeMethod derivatives_ = DerivativeMethod::Exact;
+};
+
+}  // namespace ancfit
