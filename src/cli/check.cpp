@@ -9,6 +9,7 @@
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/schema.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_spec.hpp"
 #include "ancfit/data/tank_data.hpp"
@@ -77,7 +78,7 @@ int run_check(int argc, char** argv) {
       const auto rpm = run.number("rpm");
       std::cout << file << ": ok (tank run, " << run.markers.size()
                 << (run.markers.size() == 1 ? " marker" : " markers") << ", rpm = "
-                << (rpm ? detail::format_number(*rpm) : std::string("not given")) << ", sigma "
+                << (rpm ? format_number(*rpm) : std::string("not given")) << ", sigma "
                 << (run.has_sigma() ? "given" : "not given") << ")\n";
       return kExitOk;
     }

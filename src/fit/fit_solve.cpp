@@ -1,6 +1,8 @@
 // The optimizers: Ceres (trust region on the residual vector, exact
 // Jacobian) and NLopt (on the objective, exact gradient for LD_*), seeded
 // multi-start, and the uncertainty analysis at the optimum.
+#include "ancfit/fit/fit_solve.hpp"
+
 #include <ceres/ceres.h>
 #include <nlopt.hpp>
 
@@ -12,7 +14,6 @@
 #include <mutex>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/fit/fit.hpp"
 
 namespace ancfit {
 namespace {
@@ -411,7 +412,8 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
     const FitCase& fc = problem.cases()[k];
     CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
-                                          fc.model->markers(), fc.sigma_x, fc.sigma_y);
+                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x,
+                                          fc.sigma_y);
     // Residuals are sqrt(w) (model - data): the estimated noise of case k is
     // sqrt(s2 / w_k) metres.
     if (!problem.sigma_given())

@@ -24,6 +24,10 @@
 
 namespace ancfit {
 
+// The tank's markers stand every 0.1 m of depth below the waterline; a model
+// is sampled like them where no data give the markers (synthetic runs).
+inline constexpr double kMarkerSpacing = 0.1;  // m
+
 struct TankMarker {
   double z = 0.0, x = 0.0, y = 0.0;                 // m
   std::optional<double> s, sigma_x, sigma_y;        // m
@@ -97,27 +101,5 @@ TankRun average_tracks(const std::filesystem::path& tracks, double t_start, doub
 inline constexpr double kSigmaFloor = 1e-6;
 // The fewest samples per marker average_tracks accepts.
 inline constexpr std::size_t kMinSamplesPerMarker = 10;
-
-namespace detail {
-// Shared by the readers in src/data/ (not for use elsewhere).
-
-// The whole file; InputError "<path>: cannot open" when it cannot be read.
-std::string read_whole_file(const std::filesystem::path& path);
-// The "# key = value" lines of `text`, in order; InputError on a repeated key.
-std::vector<std::pair<std::string, std::string>> parse_metadata(const std::string& text,
-                                                                const std::filesystem::path& path);
-// A finite number from a CSV cell; InputError naming file, line and column.
-double parse_number(const char* cell, const std::filesystem::path& path, unsigned line,
-                    const char* column);
-// "<path>:<line>: " (or "<path>: " for line 0), as the case reader writes.
-std::string where(const std::filesystem::path& path, unsigned line);
-// Call inside a catch block: rethrows the current fast-cpp-csv-parser error
-// as an InputError naming the file and line; `columns` describes the expected
-// header for column errors.  Other exceptions are rethrown unchanged.
-[[noreturn]] void rethrow_csv_error(const std::filesystem::path& path, unsigned line,
-                                    const std::string& columns);
-// Shortest text that reads back as the same double.
-std::string format_number(double value);
-}  // namespace detail
 
 }  // namespace ancfit

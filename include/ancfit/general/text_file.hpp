@@ -1,4 +1,4 @@
-// Reading a whole text file, with the error every reader reports.
+// Reading a whole input file into memory (case files, tank runs, tracks).
 #pragma once
 
 #include <filesystem>
@@ -6,8 +6,9 @@
 
 namespace ancfit {
 
-// The bytes of `path`.  Throws InputError "<path>: cannot open" (a missing
-// file or a directory) or "<path>: cannot read".
+// The bytes of the file, unchanged.  InputError "<path>: cannot open" when it
+// is missing, unreadable or a directory, "<path>: cannot read" when reading
+// fails midway.
 std::string read_text_file(const std::filesystem::path& path);
 
 }  // namespace ancfit
