@@ -11,6 +11,7 @@
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/solvers/simulate.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "support.hpp"
 
 using namespace ancfit;

@@ -20,6 +20,7 @@
 #include "ancfit/data/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/solvers/simulate.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "temp_dir.hpp"
 
 namespace {

@@ -11,6 +11,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/data/profile.hpp"
 #include "ancfit/solvers/simulate.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -20,39 +21,29 @@ namespace {
 namespace po = boost::program_options;
 
 // A few lines for a person; the JSON summary is the complete record.
-void print_summary(const std::string& case_name, const nlohmann::json& summary) {
-  const auto number = [&](const char* key) { return summary.value(key, 0.0); };
-  const bool converged = summary.value("converged", false);
-  std::printf("case '%s': %s after %d Newton iterations (%.3g s)\n", case_name.c_str(),
-              converged ? "converged" : "NOT converged", summary.value("iterations", 0),
-              number("wall_time_s"));
-  std::printf("  max |x| = %.6g m at s = %.6g m\n", number("max_abs_x"), number("s_at_max_abs_x"));
-  std::printf("  max |y| = %.6g m at s = %.6g m\n", number("max_abs_y"), number("s_at_max_abs_y"));
-  std::printf("  bottom z = %.6g m\n", number("bottom_z"));
-  if (const auto force = summary.find("top_force"); force != summary.end() && force->size() == 3)
-    std::printf("  top force = (%.6g, %.6g, %.6g) N\n", (*force)[0].get<double>(),
-                (*force)[1].get<double>(), (*force)[2].get<double>());
+void print_summary(const SimulationSummary& s) {
+  std::printf("case '%s': %s after %d Newton iterations (%.3g s)\n", s.name.c_str(),
+              s.converged ? "converged" : "NOT converged", s.iterations, s.wall_time_s);
+  std::printf("  max |x| = %.6g m at s = %.6g m\n", s.max_abs_x, s.s_at_max_abs_x);
+  std::printf("  max |y| = %.6g m at s = %.6g m\n", s.max_abs_y, s.s_at_max_abs_y);
+  std::printf("  bottom z = %.6g m\n", s.bottom_z);
+  const Vec3& force = s.reactions.top_force;
+  std::printf("  top force = (%.6g, %.6g, %.6g) N\n", force[0], force[1], force[2]);
   std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n",
-              number("omega_b"), number("gamma_d"), number("gamma_s"));
-  if (summary.value("method", "") == "transient")
-    std::printf("  transient: %s after %.4g s simulated\n",
-                summary.value("settled", false) ? "settled" : "NOT settled",
-                number("simulated_time_s"));
-  if (const auto mesh = summary.find("mesh_error"); mesh != summary.end()) {
-    if (mesh->contains("note"))
-      std::printf("  mesh error: %s\n", (*mesh)["note"].get<std::string>().c_str());
-    else
-      std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
-                  (*mesh)["profile_m"].get<double>(), (*mesh)["relative_to_peak"].get<double>(),
-                  summary.value("elements", 0),
-                  summary.value("elements_auto", false) ? " (chosen by mesh.elements = \"auto\")" : "",
-                  (*mesh)["compared_with_elements"].get<int>());
-  }
-  if (const auto stability = summary.find("stability"); stability != summary.end())
+              s.damping.omega_b, s.damping.gamma_d, s.damping.gamma_s);
+  if (s.method == "transient")
+    std::printf("  transient: %s after %.4g s simulated\n", s.settled ? "settled" : "NOT settled",
+                s.simulated_time_s);
+  if (s.mesh_error)
+    std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
+                s.mesh_error->profile, s.mesh_error->relative(), s.elements,
+                s.elements_auto ? " (chosen by mesh.elements = \"auto\")" : "",
+                s.mesh_error->coarse_elements);
+  else if (!s.mesh_error_note.empty())
+    std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
+  if (s.stability.checked)
     std::printf("  stability: %s (perturbation amplified x%.3g over %.3g s)\n",
-                (*stability)["verdict"].get<std::string>().c_str(),
-                (*stability)["amplification"].get<double>(),
-                (*stability)["duration_s"].get<double>());
+                s.stability.verdict.c_str(), s.stability.amplification, s.stability.duration);
 }
 
 void require_directory_of(const std::string& path) {
@@ -126,9 +117,9 @@ int run_simulate(int argc, char** argv) {
     if (!history_path.empty()) write_history_csv(result.history, history_path);
 
     write_profile_csv(result_profile(result, ds), profile_path);
-    const nlohmann::json summary = summary_json(result);
-    if (!summary_path.empty()) write_file_atomically(summary_path, summary.dump(2) + "\n");
-    print_summary(c.name, summary);
+    const SimulationSummary summary = summarize(result);
+    if (!summary_path.empty()) write_file_atomically(summary_path, summary_json(summary).dump(2) + "\n");
+    print_summary(summary);
 
     if (!result.converged) {
       print_error(c.source.string() + ": the solve did not converge (outputs written anyway)");

@@ -21,6 +21,7 @@
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "ancfit/version.hpp"
 
 #ifndef ANCFIT_TOOLS_DIR
@@ -397,11 +398,10 @@ std::vector<double> SensitivityStudy::physical(const std::vector<double>& row) c
 
 std::vector<double> SensitivityStudy::outputs_of(const SimulationResult& r) const {
   if (!r.converged) throw SolverError("the solve did not converge");
-  const json s = summary_json(r);
-  std::vector<double> y = {s["max_abs_x"].get<double>(),      s["max_abs_y"].get<double>(),
-                           s["s_at_max_abs_x"].get<double>(), s["s_at_max_abs_y"].get<double>(),
-                           s["bottom_z"].get<double>(),       r.reactions.top_force[0],
-                           r.reactions.top_force[1],          r.reactions.top_force[2]};
+  const SimulationSummary s = summarize(r);
+  std::vector<double> y = {s.max_abs_x,      s.max_abs_y,           s.s_at_max_abs_x,
+                           s.s_at_max_abs_y, s.bottom_z,            s.reactions.top_force[0],
+                           s.reactions.top_force[1], s.reactions.top_force[2]};
   if (data_) {
     const double root_weight = std::sqrt(data_->weight);
     double misfit = 0.0;
@@ -551,8 +551,7 @@ LocalResult run_local(const SensitivityStudy& study, const LocalOptions& options
     markers = study.data()->markers;
     out.markers_from_data = true;
   } else {
-    const json summary = summary_json(base_run);
-    markers = default_markers(study.base(), summary["bottom_z"].get<double>());
+    markers = default_markers(study.base(), summarize(base_run).bottom_z);
   }
   if (markers.empty()) throw InputError("local: no markers below the waterline");
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
-#include <sstream>
 
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/errors.hpp"
@@ -292,70 +291,6 @@ Profile result_profile(const SimulationResult& r, double ds) {
     add(mesh.length());
   }
   return profile;
-}
-
-nlohmann::json summary_json(const SimulationResult& r) {
-  // Extremes over a fine sampling of the centreline (20 points per shortest element).
-  const Mesh& mesh = r.model->mesh();
-  const Profile fine = result_profile(r, mesh.shortest_element() / 20.0);
-  std::size_t at_x = 0, at_y = 0;
-  for (std::size_t i = 0; i < fine.size(); ++i) {
-    if (std::abs(fine.x[i]) > std::abs(fine.x[at_x])) at_x = i;
-    if (std::abs(fine.y[i]) > std::abs(fine.y[at_y])) at_y = i;
-  }
-  const Case& c = r.model->spec();
-  nlohmann::json j;
-  j["name"] = c.name;
-  j["converged"] = r.converged;
-  j["iterations"] = r.iterations;
-  j["load_steps"] = r.load_steps;
-  j["residual_norm"] = r.residual_norm;
-  j["max_abs_x"] = std::abs(fine.x[at_x]);
-  j["max_abs_y"] = std::abs(fine.y[at_y]);
-  j["s_at_max_abs_x"] = fine.s[at_x];
-  j["s_at_max_abs_y"] = fine.s[at_y];
-  j["bottom_z"] = fine.z.back();
-  j["top_force"] = r.reactions.top_force;
-  j["top_torque"] = r.reactions.top_torque;
-  j["bottom_force"] = r.reactions.bottom_force;
-  j["omega_b"] = r.damping.omega_b;
-  j["gamma_b"] = r.damping.gamma_b;
-  j["gamma_d"] = r.damping.gamma_d;
-  j["gamma_s"] = r.damping.gamma_s;
-  j["damping_ratio"] = c.damping.ratio;
-  j["rpm"] = c.drive.rpm;
-  j["elements"] = c.mesh.elements;
-  j["element"] = to_string(c.mesh.element);
-  if (c.mesh.auto_elements) j["elements_auto"] = true;
-  if (r.mesh_error) {
-    const MeshErrorEstimate& m = *r.mesh_error;
-    j["mesh_error"] = {{"profile_m", m.profile},
-                       {"relative_to_peak", m.relative()},
-                       {"max_abs_x_m", m.max_abs_x},
-                       {"max_abs_y_m", m.max_abs_y},
-                       {"compared_with_elements", m.coarse_elements},
-                       {"order", m.order}};
-  } else if (!r.mesh_error_note.empty()) {
-    j["mesh_error"] = {{"note", r.mesh_error_note}};
-  }
-  j["material"] = to_string(c.material.model);
-  j["locking_cure"] = c.material.locking_cure;
-  j["dry_weight"] = r.model->loads().dry_weight();
-  j["bottom_reaction"] = r.model->loads().bottom_reaction();
-  j["method"] = r.method;
-  if (r.method == "transient") {
-    j["settled"] = r.settled;
-    j["simulated_time_s"] = r.simulated_time;
-  }
-  j["hydro"] = r.model->hydro_force() ? r.model->hydro_force()->describe() : "none";
-  if (r.stability.checked)
-    j["stability"] = {{"verdict", r.stability.verdict},
-                      {"amplification", r.stability.amplification},
-                      {"growth_rate_per_s", r.stability.growth_rate},
-                      {"duration_s", r.stability.duration},
-                      {"initial_deviation_m", r.stability.initial_deviation}};
-  j["wall_time_s"] = r.wall_time_s;
-  return j;
 }
 
 }  // namespace ancfit

@@ -16,6 +16,7 @@
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/simulate.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
 #include "../../tests/support.hpp"
 

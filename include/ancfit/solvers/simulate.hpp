@@ -85,9 +85,6 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options = {});
 // Profile at the mesh nodes (ds <= 0) or every ds of arc length (ends included).
 Profile result_profile(const SimulationResult& r, double ds = 0.0);
 
-// The summary object of interfaces.md (converged, iterations, max_abs_x, ...).
-nlohmann::json summary_json(const SimulationResult& r);
-
 // "t,marker,s,x,y,z" per time and marker, atomically.
 void write_history_csv(const MarkerHistory& history, const std::string& path);
 
