@@ -10,6 +10,7 @@
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/plot.hpp"
 #include "ancfit/version.hpp"
 
 namespace ancfit {
@@ -228,15 +229,7 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
   write_file_atomically(directory / "report.md", md.str());
   write_file_atomically(directory / "result.json", json.dump(2) + "\n");
 
-  if (plots) {
-    const fs::path script = fs::path(ANCFIT_TOOLS_DIR) / "plot_fit.py";
-    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string command = python + " '" + script.string() + "' '" + directory.string() + "' > '" +
-                                (directory / "plots.log").string() + "' 2>&1";
-    if (std::system(command.c_str()) != 0)
-      std::fprintf(stderr, "ancfit: warning: plotting failed (see %s); the results are written\n",
-                   (directory / "plots.log").string().c_str());
-  }
+  if (plots) draw_plots("plot_fit.py", directory);
 }
 
 }  // namespace ancfit

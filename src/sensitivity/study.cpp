@@ -18,15 +18,12 @@
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/fem/element.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/plot.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/solvers/summary.hpp"
 #include "ancfit/version.hpp"
-
-#ifndef ANCFIT_TOOLS_DIR
-#define ANCFIT_TOOLS_DIR "tools"
-#endif
 
 namespace ancfit {
 namespace fs = std::filesystem;
@@ -1214,15 +1211,7 @@ void finish(const fs::path& directory, const SensitivityStudy& study, json& j, c
   if (!options.source.empty()) j["source"] = options.source;
   write_file_atomically(directory / "report.md", study_report(study, j));
   write_file_atomically(directory / "sensitivity.json", j.dump(2) + "\n");
-  if (options.plots) {
-    const fs::path script = fs::path(ANCFIT_TOOLS_DIR) / "plot_sensitivity.py";
-    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string command = python + " '" + script.string() + "' '" + directory.string() + "' > '" +
-                                (directory / "plots.log").string() + "' 2>&1";
-    if (std::system(command.c_str()) != 0)
-      std::fprintf(stderr, "ancfit: warning: plotting failed (see %s); the results are written\n",
-                   (directory / "plots.log").string().c_str());
-  }
+  if (options.plots) draw_plots("plot_sensitivity.py", directory);
 }
 
 std::string csv_field(const std::string& text) {

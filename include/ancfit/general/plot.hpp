@@ -1,0 +1,14 @@
+// Drawing the plots of a result directory with the project's Python scripts.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace ancfit {
+
+// Runs `python3 tools/<script> DIRECTORY`, its output going to
+// DIRECTORY/plots.log.  The results are written before the plots are drawn,
+// so a failure (no Python, no matplotlib) is a warning on stderr, not an error.
+void draw_plots(const std::string& script, const std::filesystem::path& directory);
+
+}  // namespace ancfit
