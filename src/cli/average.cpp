@@ -39,26 +39,19 @@ int run_average(int argc, char** argv) {
         "sorted by depth.  sigma is the standard error of the mean with the integrated\n"
         "autocorrelation time (Sokal's windowing), since successive samples of an\n"
         "oscillating pipe are correlated.  '#' metadata lines are copied through.\n\nOptions");
+    add_help_option(visible);
     visible.add_options()
-        ("help,h", "show this help")
         ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
          "tank-run CSV to write (required)")
         ("from", po::value<double>()->value_name("T0"), "start of the window in s (default: first sample)")
         ("to", po::value<double>()->value_name("T1"), "end of the window in s (default: last sample)")
         ("force,f", "overwrite PROFILE.csv if it exists")
         ("quiet,q", "no notes on stderr");
-    po::options_description hidden;
-    hidden.add_options()("tracks", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("tracks", 1);
-
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("tracks")) throw UsageError("average: missing TRACKS.csv");
-    if (!args.count("output")) throw UsageError("average: missing -o PROFILE.csv");
+    const auto parsed = parse_command_line(argc, argv, visible, "tracks");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "tracks", "average", "TRACKS.csv");
+    require(args, "output", "average", "-o PROFILE.csv");
     const fs::path tracks = args["tracks"].as<std::string>();
     const fs::path output = args["output"].as<std::string>();
 
@@ -73,15 +66,10 @@ int run_average(int argc, char** argv) {
     }
 
     std::error_code error;
-    if (fs::exists(output, error)) {
-      if (fs::equivalent(tracks, output, error))
-        throw InputError(output.string() + ": is the tracks file itself (choose another output)");
-      if (!args.count("force"))
-        throw InputError(output.string() + ": exists (use --force to overwrite it)");
-    }
-    if (const fs::path parent = output.parent_path();
-        !parent.empty() && !fs::is_directory(parent, error))
-      throw InputError(output.string() + ": cannot write (no directory " + parent.string() + ")");
+    if (fs::exists(output, error) && fs::equivalent(tracks, output, error))
+      throw InputError(output.string() + ": is the tracks file itself (choose another output)");
+    refuse_overwrite(output, args.count("force") > 0, " (use --force to overwrite it)");
+    require_directory_of(output);
 
     const TankRun run = average_tracks(tracks, from, to);
     write_tank_run(run, output);

@@ -39,21 +39,12 @@ int run_check(int argc, char** argv) {
         "Validates a case file or a fit specification (.toml) or a tank run (.csv) and says\n"
         "what is wrong.  A fit file is checked with everything it names: its case\n"
         "files, their tank runs against the pipe, and its parameters.\n\nOptions");
-    visible.add_options()
-        ("help,h", "show this help")
-        ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
-         "override a case key before checking (repeatable)");
-    po::options_description hidden;
-    hidden.add_options()("file", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("file", 1);
-
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("file")) throw UsageError("check: missing FILE");
+    add_help_option(visible);
+    add_set_option(visible, "override a case key before checking (repeatable)");
+    const auto parsed = parse_command_line(argc, argv, visible, "file");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "file", "check", "FILE");
     const std::string file = args["file"].as<std::string>();
     const std::string extension = std::filesystem::path(file).extension().string();
     if (extension != ".csv" && extension != ".toml")
@@ -87,9 +78,7 @@ int run_check(int argc, char** argv) {
       std::cout << ")\n";
       return kExitOk;
     }
-    const auto overrides =
-        args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
-    const Case c = read_case(file, overrides);
+    const Case c = read_case(file, values_of(args, "set"));
     std::cout << file << ": ok (case '" << c.name << "', " << to_string(c.material.model) << ", "
               << c.mesh.elements << " elements)\n";
     return kExitOk;

@@ -47,4 +47,51 @@ po::variables_map parse_arguments(int argc, char** argv, const po::options_descr
   return values;
 }
 
+std::optional<po::variables_map> parse_command_line(int argc, char** argv,
+                                                    const po::options_description& visible,
+                                                    const char* positional) {
+  po::options_description hidden;
+  hidden.add_options()(positional, po::value<std::string>());
+  po::positional_options_description positions;
+  positions.add(positional, 1);
+  po::variables_map args = parse_arguments(argc, argv, visible, hidden, positions);
+  if (args.count("help")) {
+    std::cout << visible << "\n";
+    return std::nullopt;
+  }
+  return args;
+}
+
+void add_help_option(po::options_description& visible) {
+  visible.add_options()("help,h", "show this help");
+}
+
+void add_set_option(po::options_description& visible, const char* description) {
+  visible.add_options()(
+      "set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(), description);
+}
+
+void require(const po::variables_map& args, const char* key, const std::string& command,
+             const std::string& what) {
+  if (!args.count(key)) throw UsageError(command + ": missing " + what);
+}
+
+std::vector<std::string> values_of(const po::variables_map& args, const char* key) {
+  return args.count(key) ? args[key].as<std::vector<std::string>>() : std::vector<std::string>{};
+}
+
+void refuse_overwrite(const std::filesystem::path& file, bool force, const std::string& advice) {
+  std::error_code error;
+  if (!force && std::filesystem::exists(file, error))
+    throw InputError(file.string() + ": exists" + advice);
+}
+
+void require_directory_of(const std::filesystem::path& path) {
+  if (path.empty()) return;
+  const std::filesystem::path parent = path.parent_path();
+  std::error_code error;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, error))
+    throw InputError(path.string() + ": cannot write (no directory " + parent.string() + ")");
+}
+
 }  // namespace ancfit::cli

@@ -1,11 +1,15 @@
-// Plumbing shared by the subcommands: option parsing and the mapping from
-// exceptions to the exit statuses of interfaces.md.
+// Plumbing shared by the subcommands: option parsing, the options every
+// command spells the same way, the checks before a command writes, and the
+// mapping from exceptions to the exit statuses of interfaces.md.
 #pragma once
 
 #include <boost/program_options.hpp>
+#include <filesystem>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ancfit::cli {
 
@@ -31,6 +35,34 @@ boost::program_options::variables_map parse_arguments(
     int argc, char** argv, const boost::program_options::options_description& visible,
     const boost::program_options::options_description& hidden,
     const boost::program_options::positional_options_description& positional);
+
+// The same for a command with one positional argument named `positional`;
+// with --help, prints `visible` on stdout and returns nothing (the command
+// then exits with kExitOk).
+std::optional<boost::program_options::variables_map> parse_command_line(
+    int argc, char** argv, const boost::program_options::options_description& visible,
+    const char* positional);
+
+// The options whose spelling every command shares.  `description` is the
+// command's own help line for it.
+void add_help_option(boost::program_options::options_description& visible);
+void add_set_option(boost::program_options::options_description& visible, const char* description);
+
+// UsageError "<command>: missing <what>" unless `key` was given.
+void require(const boost::program_options::variables_map& args, const char* key,
+             const std::string& command, const std::string& what);
+
+// The values of a repeatable option (empty when not given), e.g. --set.
+std::vector<std::string> values_of(const boost::program_options::variables_map& args, const char* key);
+
+// InputError "<file>: exists<advice>" when `file` exists and not `force`:
+// a command refuses to overwrite an earlier result unless told to.
+void refuse_overwrite(const std::filesystem::path& file, bool force, const std::string& advice);
+inline constexpr const char* kOverwriteResult = "; use --force to overwrite an earlier result";
+
+// InputError when the directory `path` is to be written in does not exist,
+// checked before a long run rather than after it.  An empty path passes.
+void require_directory_of(const std::filesystem::path& path);
 
 // "ancfit: <message>" on stderr.
 void print_error(const std::string& message);

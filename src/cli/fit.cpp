@@ -27,27 +27,19 @@ int run_fit(int argc, char** argv) {
         "Calibrates the cases of a fit file against their tank runs; writes DIR/result.json,\n"
         "DIR/profiles.csv, DIR/calibrated/*.toml, DIR/report.md and DIR/plots/.\n"
         "Ctrl-C stops the optimizer and writes the best point so far.\n\nOptions");
-    visible.add_options()("help,h", "show this help")(
+    add_help_option(visible);
+    visible.add_options()(
         "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
         "force", "overwrite an existing result in DIR")(
         "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
         "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
-    po::options_description hidden;
-    hidden.add_options()("fit", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("fit", 1);
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("fit")) throw UsageError("fit: missing FIT.toml");
-    if (!args.count("output")) throw UsageError("fit: missing -o DIR");
+    const auto parsed = parse_command_line(argc, argv, visible, "fit");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "fit", "fit", "FIT.toml");
+    require(args, "output", "fit", "-o DIR");
     const std::filesystem::path directory = args["output"].as<std::string>();
-    const bool force = args.count("force") > 0;
-    if (!force && std::filesystem::exists(directory / "result.json"))
-      throw InputError((directory / "result.json").string() +
-                       ": exists; use --force to overwrite an earlier result");
+    refuse_overwrite(directory / "result.json", args.count("force") > 0, kOverwriteResult);
 
     const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
     const FitProblem problem(spec);

@@ -65,7 +65,8 @@ class Processes {
 };
 
 // Evaluates `result.design` over the processes and gathers outputs and
-// failures on rank 0 (on one process: all rows here).
+// failures on rank 0 (on one process: all rows here).  One function of ~80
+// lines: its collectives must run in the same order on every rank.
 void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const StudyRunOptions& run,
                      const Processes& processes) {
   const Eigen::Index rows = result.design.rows();
@@ -159,190 +160,241 @@ Result run_spread(const SensitivityStudy& study, const decltype(Result::options)
   return result;
 }
 
+namespace po = boost::program_options;
+
+po::options_description sensitivity_options() {
+  po::options_description visible(
+      "Usage: ancfit sensitivity (CASE.toml | FIT.toml) --method METHOD -o DIR [options]\n"
+      "Which parameter moves which part of the profile, and how much.  Methods:\n"
+      "  local   scaled sensitivities (p/sigma) dy/dp per marker from the exact derivatives,\n"
+      "          composite scaled sensitivity per parameter, (p/|y|) dy/dp of the outputs\n"
+      "  oat     one parameter at a time over --sweep ranges: profile families\n"
+      "  morris  Morris elementary effects: mu, mu*, sigma, bootstrap interval of mu*\n"
+      "  sobol   Sobol first-order and total indices (Saltelli design), bootstrap intervals\n"
+      "Outputs: max_abs_x, max_abs_y, s_at_max_abs_x, s_at_max_abs_y, bottom_z, top_force_x,\n"
+      "top_force_y, top_force_z and misfit (with data).  Parameters and ranges from --param\n"
+      "or, for a fit file, from its [[parameter]] bounds; the fit file's first case is the base\n"
+      "case and its data file gives the misfit.  Writes DIR/sensitivity.json, CSV tables,\n"
+      "DIR/report.md and DIR/plots/.  Under mpirun (a build with MPI) morris and sobol split\n"
+      "their runs over the processes (same results as one process for the same seed).\n\nOptions");
+  add_help_option(visible);
+  visible.add_options()(
+      "method,m", po::value<std::string>()->value_name("METHOD"), "local | oat | morris | sobol (required)")(
+      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+      "param", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI[:log]")->composing(),
+      "a parameter and its range (repeatable; replaces a fit file's parameters); local needs no range: "
+      "NAME alone")(
+      "sweep", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI:STEP")->composing(),
+      "oat: sweep NAME over LO, LO+STEP, ..., HI, or NAME=V1,V2,... (repeatable)");
+  add_set_option(visible, "override a key of the base case (repeatable)");
+  visible.add_options()(
+      "data", po::value<std::string>()->value_name("RUN.csv"),
+      "tank run for the misfit output (and the markers of local)")(
+      "trajectories", po::value<int>()->value_name("N")->default_value(20), "morris: trajectories")(
+      "levels", po::value<int>()->value_name("L"),
+      "morris: grid levels (even, default 4); oat: points per parameter range when no --sweep (default 5)")(
+      "samples", po::value<int>()->value_name("N")->default_value(256),
+      "sobol: base samples N (a power of 2; N (k + 2) runs)")(
+      "bootstrap", po::value<int>()->value_name("B")->default_value(500), "morris/sobol: bootstrap resamples")(
+      "seed", po::value<unsigned>()->value_name("S")->default_value(1), "morris/sobol: seed")(
+      "sigma", po::value<double>()->value_name("M")->default_value(1e-3, "0.001"),
+      "local: sigma (m) of every marker when the data give none")(
+      "ds", po::value<double>()->value_name("M")->default_value(0.02, "0.02"), "oat: profile spacing in s (m)")(
+      "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
+      "force", "overwrite an existing DIR/sensitivity.json")("no-plots", "do not draw the plots")(
+      "quiet,q", "no progress on stderr");
+  return visible;
+}
+
+// --param NAME=LO:HI[:log] (local: NAME alone is enough).
+std::vector<StudyParameter> given_parameters(const po::variables_map& args) {
+  std::vector<StudyParameter> params;
+  for (const std::string& text : values_of(args, "param")) {
+    if (text.find('=') == std::string::npos) {
+      StudyParameter p;
+      p.name = text;
+      params.push_back(p);
+    } else {
+      params.push_back(parse_parameter_range(text));
+    }
+  }
+  return params;
+}
+
+// oat: the swept parameters are the study's parameters; ranges given
+// alongside are kept (for the JSON).
+std::vector<StudyParameter> swept_parameters(const std::vector<Sweep>& sweeps,
+                                             const std::vector<StudyParameter>& params) {
+  std::vector<StudyParameter> swept;
+  for (const Sweep& s : sweeps) {
+    bool seen = false;
+    for (const auto& p : swept) seen |= p.name == s.parameter;
+    if (!seen) swept.push_back({s.parameter, 0.0, 0.0, false, false});
+  }
+  for (const auto& p : params)
+    for (auto& q : swept)
+      if (q.name == p.name) q = p;
+  return swept;
+}
+
+// What every method's run reports on its last line.
+struct RunCounts {
+  int runs = 0, failed = 0, threads = 1;
+  double wall_time_s = 0.0;
+};
+
+template <typename Result>
+RunCounts counts_of(const Result& r) {
+  return {r.runs, static_cast<int>(r.failures.size()), r.threads, r.wall_time_s};
+}
+
+// The parts of the command line every method reads.
+struct MethodContext {
+  const po::variables_map& args;
+  const SensitivityStudy& study;
+  const std::filesystem::path& directory;
+  const StudyRunOptions& run;
+  const StudyWriteOptions& write;
+  const Processes& processes;
+};
+
+RunCounts run_local_method(const MethodContext& m) {
+  LocalOptions options;
+  options.default_sigma = m.args["sigma"].as<double>();
+  options.run = m.run;
+  const LocalResult r = run_local(m.study, options);
+  write_study_outputs(m.directory, m.study, r, m.write);
+  std::printf("local sensitivities of '%s' at %zu markers (sigma: %s):\n", m.study.base().name.c_str(),
+              r.marker_z.size(), r.sigma_source.c_str());
+  for (std::size_t p = 0; p < r.values.size(); ++p)
+    std::printf("  %-32s value %-12.6g css %.4g\n", m.study.parameters()[p].name.c_str(), r.values[p],
+                r.css(static_cast<Eigen::Index>(p)));
+  return counts_of(r);
+}
+
+RunCounts run_oat_method(const MethodContext& m, std::vector<Sweep> sweeps) {
+  if (sweeps.empty()) {
+    const int points = m.args.count("levels") ? m.args["levels"].as<int>() : 5;
+    for (const auto& p : m.study.parameters()) sweeps.push_back(sweep_over_range(p, points));
+  }
+  const OatResult r = run_oat(m.study, sweeps, m.run, m.args["ds"].as<double>());
+  write_study_outputs(m.directory, m.study, r, m.write);
+  std::printf("one-at-a-time sweeps of '%s':\n", m.study.base().name.c_str());
+  for (const SweepResult& s : r.sweeps) {
+    std::printf("  %s:", s.parameter.c_str());
+    for (const SweepRun& sr : s.runs)
+      if (sr.ok) std::printf(" %g -> max|y| %.4g m;", sr.value, sr.outputs[1]);
+      else std::printf(" %g -> failed;", sr.value);
+    std::printf("\n");
+  }
+  return counts_of(r);
+}
+
+// Morris and Sobol: the rows spread over the processes; rank 0 writes the
+// files (nothing on the other ranks, which only evaluate rows).
+template <typename Result>
+std::optional<Result> spread_and_write(const MethodContext& m, decltype(Result::options) options) {
+  options.bootstrap = m.args["bootstrap"].as<int>();
+  options.seed = m.args["seed"].as<unsigned>();
+  Result r = run_spread<Result>(m.study, options, m.run, m.processes);
+  if (m.processes.rank() != 0) return std::nullopt;
+  write_study_outputs(m.directory, m.study, r, m.write);
+  return r;
+}
+
+std::optional<RunCounts> run_morris_method(const MethodContext& m) {
+  MorrisOptions options;
+  options.trajectories = m.args["trajectories"].as<int>();
+  options.levels = m.args.count("levels") ? m.args["levels"].as<int>() : 4;
+  const std::optional<MorrisStudy> r = spread_and_write<MorrisStudy>(m, options);
+  if (!r) return std::nullopt;
+  const MorrisResult& indices = r->indices;
+  std::printf("morris: %d trajectories (%d used), mu* of max |y|:\n", options.trajectories, indices.used);
+  for (std::size_t p = 0; p < m.study.parameters().size(); ++p)
+    std::printf("  %-32s %.4g +- %.2g m\n", m.study.parameters()[p].name.c_str(),
+                indices.mu_star(1, static_cast<Eigen::Index>(p)), indices.mu_star_conf(1, static_cast<Eigen::Index>(p)));
+  return counts_of(*r);
+}
+
+std::optional<RunCounts> run_sobol_method(const MethodContext& m) {
+  SobolOptions options;
+  options.base_samples = m.args["samples"].as<int>();
+  if (options.base_samples < 2)
+    throw InputError("--samples: expected a number >= 2, got " + std::to_string(options.base_samples));
+  if ((options.base_samples & (options.base_samples - 1)) != 0 && m.processes.rank() == 0)
+    std::fprintf(stderr, "ancfit: warning: --samples %d is not a power of 2; the Sobol points are not balanced\n",
+                 options.base_samples);
+  const std::optional<SobolStudy> r = spread_and_write<SobolStudy>(m, options);
+  if (!r) return std::nullopt;
+  const SobolResult& indices = r->indices;
+  std::printf("sobol: N = %d (%d used), indices of max |y|:\n", options.base_samples, indices.used);
+  for (std::size_t p = 0; p < m.study.parameters().size(); ++p) {
+    const auto c = static_cast<Eigen::Index>(p);
+    std::printf("  %-32s S1 %.3f +- %.3f   ST %.3f +- %.3f\n", m.study.parameters()[p].name.c_str(),
+                indices.S1(1, c), indices.S1_conf(1, c), indices.ST(1, c), indices.ST_conf(1, c));
+  }
+  return counts_of(*r);
+}
+
+int sensitivity_command(int argc, char** argv, const Processes& processes) {
+  namespace fs = std::filesystem;
+  const po::options_description visible = sensitivity_options();
+  const auto parsed = parse_command_line(argc, argv, visible, "file");
+  if (!parsed) return kExitOk;
+  const po::variables_map& args = *parsed;
+  require(args, "file", "sensitivity", "CASE.toml or FIT.toml");
+  require(args, "method", "sensitivity", "--method local|oat|morris|sobol");
+  require(args, "output", "sensitivity", "-o DIR");
+  const std::string method = args["method"].as<std::string>();
+  if (method != "local" && method != "oat" && method != "morris" && method != "sobol")
+    throw UsageError("sensitivity: --method: expected local, oat, morris or sobol, got '" + method + "'");
+  const fs::path directory = args["output"].as<std::string>();
+  const bool force = args.count("force") > 0;
+  refuse_overwrite(directory / "sensitivity.json", force, kOverwriteResult);
+  const int threads = args["threads"].as<int>();
+  if (threads < 0) throw InputError("--threads: expected a number >= 0, got " + std::to_string(threads));
+
+  std::vector<StudyParameter> params = given_parameters(args);
+  std::vector<Sweep> sweeps;
+  for (const std::string& text : values_of(args, "sweep")) sweeps.push_back(parse_sweep(text));
+  if (!sweeps.empty() && method != "oat") throw UsageError("sensitivity: --sweep is for --method oat");
+  if (method == "oat" && !sweeps.empty()) params = swept_parameters(sweeps, params);
+  const fs::path data = args.count("data") ? args["data"].as<std::string>() : std::string();
+  StudySource source;
+  const SensitivityStudy study =
+      make_study(args["file"].as<std::string>(), values_of(args, "set"), params, data, &source);
+  if (study.parameters().empty())
+    throw UsageError("sensitivity: no parameters: give --param NAME=LO:HI (or a fit file)");
+
+  StudyRunOptions run;
+  run.threads = threads;
+  run.progress = args.count("quiet") == 0;
+  StudyWriteOptions write;
+  write.force = force;
+  write.plots = args.count("no-plots") == 0;
+  write.source = source.file.string();
+  const bool spread = method == "morris" || method == "sobol";
+  if (processes.rank() != 0 && !spread) return kExitOk;  // local and oat: rank 0 alone
+  if (processes.size() > 1 && processes.rank() == 0 && !spread && run.progress)
+    std::fprintf(stderr, "ancfit: --method %s runs on rank 0 only\n", method.c_str());
+  const MethodContext context{args, study, directory, run, write, processes};
+  const std::optional<RunCounts> counts = method == "local"    ? run_local_method(context)
+                                          : method == "oat"    ? run_oat_method(context, sweeps)
+                                          : method == "morris" ? run_morris_method(context)
+                                                               : run_sobol_method(context);
+  if (!counts) return kExitOk;
+  std::printf("%d runs, %d failed, %.3g s on %d thread(s)%s; report: %s\n", counts->runs, counts->failed,
+              counts->wall_time_s, counts->threads,
+              processes.size() > 1 && spread ? (" x " + std::to_string(processes.size()) + " MPI ranks").c_str() : "",
+              (directory / "report.md").string().c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int run_sensitivity(int argc, char** argv) {
-  namespace po = boost::program_options;
-  namespace fs = std::filesystem;
   const Processes processes;
-  return run_guarded("sensitivity", [&] {
-    po::options_description visible(
-        "Usage: ancfit sensitivity (CASE.toml | FIT.toml) --method METHOD -o DIR [options]\n"
-        "Which parameter moves which part of the profile, and how much.  Methods:\n"
-        "  local   scaled sensitivities (p/sigma) dy/dp per marker from the exact derivatives,\n"
-        "          composite scaled sensitivity per parameter, (p/|y|) dy/dp of the outputs\n"
-        "  oat     one parameter at a time over --sweep ranges: profile families\n"
-        "  morris  Morris elementary effects: mu, mu*, sigma, bootstrap interval of mu*\n"
-        "  sobol   Sobol first-order and total indices (Saltelli design), bootstrap intervals\n"
-        "Outputs: max_abs_x, max_abs_y, s_at_max_abs_x, s_at_max_abs_y, bottom_z, top_force_x,\n"
-        "top_force_y, top_force_z and misfit (with data).  Parameters and ranges from --param\n"
-        "or, for a fit file, from its [[parameter]] bounds; the fit file's first case is the base\n"
-        "case and its data file gives the misfit.  Writes DIR/sensitivity.json, CSV tables,\n"
-        "DIR/report.md and DIR/plots/.  Under mpirun (a build with MPI) morris and sobol split\n"
-        "their runs over the processes (same results as one process for the same seed).\n\nOptions");
-    visible.add_options()("help,h", "show this help")(
-        "method,m", po::value<std::string>()->value_name("METHOD"), "local | oat | morris | sobol (required)")(
-        "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
-        "param", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI[:log]")->composing(),
-        "a parameter and its range (repeatable; replaces a fit file's parameters); local needs no range: "
-        "NAME alone")(
-        "sweep", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI:STEP")->composing(),
-        "oat: sweep NAME over LO, LO+STEP, ..., HI, or NAME=V1,V2,... (repeatable)")(
-        "set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
-        "override a key of the base case (repeatable)")(
-        "data", po::value<std::string>()->value_name("RUN.csv"),
-        "tank run for the misfit output (and the markers of local)")(
-        "trajectories", po::value<int>()->value_name("N")->default_value(20), "morris: trajectories")(
-        "levels", po::value<int>()->value_name("L"),
-        "morris: grid levels (even, default 4); oat: points per parameter range when no --sweep (default 5)")(
-        "samples", po::value<int>()->value_name("N")->default_value(256),
-        "sobol: base samples N (a power of 2; N (k + 2) runs)")(
-        "bootstrap", po::value<int>()->value_name("B")->default_value(500), "morris/sobol: bootstrap resamples")(
-        "seed", po::value<unsigned>()->value_name("S")->default_value(1), "morris/sobol: seed")(
-        "sigma", po::value<double>()->value_name("M")->default_value(1e-3, "0.001"),
-        "local: sigma (m) of every marker when the data give none")(
-        "ds", po::value<double>()->value_name("M")->default_value(0.02, "0.02"), "oat: profile spacing in s (m)")(
-        "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
-        "force", "overwrite an existing DIR/sensitivity.json")("no-plots", "do not draw the plots")(
-        "quiet,q", "no progress on stderr");
-    po::options_description hidden;
-    hidden.add_options()("file", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("file", 1);
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("file")) throw UsageError("sensitivity: missing CASE.toml or FIT.toml");
-    if (!args.count("method")) throw UsageError("sensitivity: missing --method local|oat|morris|sobol");
-    if (!args.count("output")) throw UsageError("sensitivity: missing -o DIR");
-    const std::string method = args["method"].as<std::string>();
-    if (method != "local" && method != "oat" && method != "morris" && method != "sobol")
-      throw UsageError("sensitivity: --method: expected local, oat, morris or sobol, got '" + method + "'");
-    const fs::path directory = args["output"].as<std::string>();
-    const bool force = args.count("force") > 0;
-    if (!force && fs::exists(directory / "sensitivity.json"))
-      throw InputError((directory / "sensitivity.json").string() +
-                       ": exists; use --force to overwrite an earlier result");
-    auto list = [&](const char* key) {
-      return args.count(key) ? args[key].as<std::vector<std::string>>() : std::vector<std::string>{};
-    };
-    const int threads = args["threads"].as<int>();
-    if (threads < 0) throw InputError("--threads: expected a number >= 0, got " + std::to_string(threads));
-
-    // Parameters: --param NAME=LO:HI[:log] (local: NAME alone is enough).
-    std::vector<StudyParameter> params;
-    for (const std::string& text : list("param")) {
-      if (text.find('=') == std::string::npos) {
-        StudyParameter p;
-        p.name = text;
-        params.push_back(p);
-      } else {
-        params.push_back(parse_parameter_range(text));
-      }
-    }
-    std::vector<Sweep> sweeps;
-    for (const std::string& text : list("sweep")) sweeps.push_back(parse_sweep(text));
-    if (!sweeps.empty() && method != "oat") throw UsageError("sensitivity: --sweep is for --method oat");
-    // oat: the swept parameters are the study's parameters.
-    if (method == "oat" && !sweeps.empty()) {
-      std::vector<StudyParameter> swept;
-      for (const Sweep& s : sweeps) {
-        bool seen = false;
-        for (const auto& p : swept) seen |= p.name == s.parameter;
-        if (!seen) swept.push_back({s.parameter, 0.0, 0.0, false, false});
-      }
-      for (const auto& p : params)  // ranges given alongside are kept (for the JSON)
-        for (auto& q : swept)
-          if (q.name == p.name) q = p;
-      params = swept;
-    }
-    const std::filesystem::path data = args.count("data") ? args["data"].as<std::string>() : std::string();
-    StudySource source;
-    const SensitivityStudy study = make_study(args["file"].as<std::string>(), list("set"), params, data, &source);
-    if (study.parameters().empty())
-      throw UsageError("sensitivity: no parameters: give --param NAME=LO:HI (or a fit file)");
-
-    StudyRunOptions run;
-    run.threads = threads;
-    run.progress = args.count("quiet") == 0;
-    StudyWriteOptions write;
-    write.force = force;
-    write.plots = args.count("no-plots") == 0;
-    write.source = source.file.string();
-    const unsigned seed = args["seed"].as<unsigned>();
-    const bool spread = method == "morris" || method == "sobol";
-    if (processes.rank() != 0 && !spread) return kExitOk;  // local and oat: rank 0 alone
-    if (processes.size() > 1 && processes.rank() == 0 && !spread && run.progress)
-      std::fprintf(stderr, "ancfit: --method %s runs on rank 0 only\n", method.c_str());
-    nlohmann::json j;
-    if (method == "local") {
-      LocalOptions options;
-      options.default_sigma = args["sigma"].as<double>();
-      options.run = run;
-      const LocalResult r = run_local(study, options);
-      j = write_study_outputs(directory, study, r, write);
-      std::printf("local sensitivities of '%s' at %zu markers (sigma: %s):\n", study.base().name.c_str(),
-                  r.marker_z.size(), r.sigma_source.c_str());
-      for (std::size_t p = 0; p < r.values.size(); ++p)
-        std::printf("  %-32s value %-12.6g css %.4g\n", study.parameters()[p].name.c_str(), r.values[p],
-                    r.css(static_cast<Eigen::Index>(p)));
-    } else if (method == "oat") {
-      if (sweeps.empty()) {
-        const int points = args.count("levels") ? args["levels"].as<int>() : 5;
-        for (const auto& p : study.parameters()) sweeps.push_back(sweep_over_range(p, points));
-      }
-      const OatResult r = run_oat(study, sweeps, run, args["ds"].as<double>());
-      j = write_study_outputs(directory, study, r, write);
-      std::printf("one-at-a-time sweeps of '%s':\n", study.base().name.c_str());
-      for (const SweepResult& s : r.sweeps) {
-        std::printf("  %s:", s.parameter.c_str());
-        for (const SweepRun& sr : s.runs)
-          if (sr.ok) std::printf(" %g -> max|y| %.4g m;", sr.value, sr.outputs[1]);
-          else std::printf(" %g -> failed;", sr.value);
-        std::printf("\n");
-      }
-    } else if (method == "morris") {
-      MorrisOptions options;
-      options.trajectories = args["trajectories"].as<int>();
-      options.levels = args.count("levels") ? args["levels"].as<int>() : 4;
-      options.bootstrap = args["bootstrap"].as<int>();
-      options.seed = seed;
-      const MorrisStudy r = run_spread<MorrisStudy>(study, options, run, processes);
-      if (processes.rank() != 0) return kExitOk;
-      j = write_study_outputs(directory, study, r, write);
-      std::printf("morris: %d trajectories (%d used), mu* of max |y|:\n", options.trajectories, r.indices.used);
-      for (std::size_t p = 0; p < study.parameters().size(); ++p)
-        std::printf("  %-32s %.4g +- %.2g m\n", study.parameters()[p].name.c_str(),
-                    r.indices.mu_star(1, static_cast<Eigen::Index>(p)),
-                    r.indices.mu_star_conf(1, static_cast<Eigen::Index>(p)));
-    } else {
-      SobolOptions options;
-      options.base_samples = args["samples"].as<int>();
-      if (options.base_samples < 2)
-        throw InputError("--samples: expected a number >= 2, got " + std::to_string(options.base_samples));
-      if ((options.base_samples & (options.base_samples - 1)) != 0 && processes.rank() == 0)
-        std::fprintf(stderr, "ancfit: warning: --samples %d is not a power of 2; the Sobol points are not balanced\n",
-                     options.base_samples);
-      options.bootstrap = args["bootstrap"].as<int>();
-      options.seed = seed;
-      const SobolStudy r = run_spread<SobolStudy>(study, options, run, processes);
-      if (processes.rank() != 0) return kExitOk;
-      j = write_study_outputs(directory, study, r, write);
-      std::printf("sobol: N = %d (%d used), indices of max |y|:\n", options.base_samples, r.indices.used);
-      for (std::size_t p = 0; p < study.parameters().size(); ++p) {
-        const auto c = static_cast<Eigen::Index>(p);
-        std::printf("  %-32s S1 %.3f +- %.3f   ST %.3f +- %.3f\n", study.parameters()[p].name.c_str(),
-                    r.indices.S1(1, c), r.indices.S1_conf(1, c), r.indices.ST(1, c), r.indices.ST_conf(1, c));
-      }
-    }
-    std::printf("%d runs, %d failed, %.3g s on %d thread(s)%s; report: %s\n", j["runs"].get<int>(),
-                j["failed_runs"].get<int>(), j["wall_time_s"].get<double>(), j["threads"].get<int>(),
-                processes.size() > 1 && spread ? (" x " + std::to_string(processes.size()) + " MPI ranks").c_str() : "",
-                (directory / "report.md").string().c_str());
-    return kExitOk;
-  });
+  return run_guarded("sensitivity", [&] { return sensitivity_command(argc, argv, processes); });
 }
 
 }  // namespace ancfit::cli

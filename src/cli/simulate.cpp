@@ -46,14 +46,6 @@ void print_summary(const SimulationSummary& s) {
                 s.stability.verdict.c_str(), s.stability.amplification, s.stability.duration);
 }
 
-void require_directory_of(const std::string& path) {
-  if (path.empty()) return;
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code error;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, error))
-    throw InputError(path + ": cannot write (no directory " + parent.string() + ")");
-}
-
 }  // namespace
 
 int run_simulate(int argc, char** argv) {
@@ -61,16 +53,16 @@ int run_simulate(int argc, char** argv) {
     po::options_description visible(
         "Usage: ancfit simulate CASE.toml -o PROFILE.csv [options]\n"
         "Forward solve of a case; writes the deformed centreline (s,x,y,z).\n\nOptions");
+    add_help_option(visible);
     visible.add_options()
-        ("help,h", "show this help")
         ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
          "profile CSV to write (required)")
         ("summary", po::value<std::string>()->value_name("SUMMARY.json"),
          "also write the summary JSON")
         ("ds", po::value<double>()->value_name("DS")->default_value(0.0, "0"),
-         "arc-length spacing of the profile rows in m (0: one row per mesh node)")
-        ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
-         "override a case key by its dotted path (repeatable), e.g. drive.rpm=300")
+         "arc-length spacing of the profile rows in m (0: one row per mesh node)");
+    add_set_option(visible, "override a case key by its dotted path (repeatable), e.g. drive.rpm=300");
+    visible.add_options()
         ("history", po::value<std::string>()->value_name("FILE.csv"),
          "transient: write marker time histories (t,marker,s,x,y,z)")
         ("check-stability", "steady: check by a short perturbed transient whether the state "
@@ -78,18 +70,11 @@ int run_simulate(int argc, char** argv) {
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("quiet,q", "no progress on stderr");
-    po::options_description hidden;
-    hidden.add_options()("case", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("case", 1);
-
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("case")) throw UsageError("simulate: missing CASE.toml");
-    if (!args.count("output")) throw UsageError("simulate: missing -o PROFILE.csv");
+    const auto parsed = parse_command_line(argc, argv, visible, "case");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "case", "simulate", "CASE.toml");
+    require(args, "output", "simulate", "-o PROFILE.csv");
     const double ds = args["ds"].as<double>();
     if (!(ds >= 0.0)) {
       std::ostringstream got;
@@ -101,10 +86,7 @@ int run_simulate(int argc, char** argv) {
     const std::string history_path = args.count("history") ? args["history"].as<std::string>() : "";
     // Fail before a long solve, not after it, when an output cannot be placed.
     for (const auto& path : {profile_path, summary_path, history_path}) require_directory_of(path);
-    const auto overrides =
-        args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
-
-    const Case c = read_case(args["case"].as<std::string>(), overrides);
+    const Case c = read_case(args["case"].as<std::string>(), values_of(args, "set"));
     SimulateOptions options;
     options.quiet = args.count("quiet") > 0;
     options.record_history = !history_path.empty();
