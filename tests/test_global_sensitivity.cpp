@@ -12,7 +12,9 @@
 #include <stdexcept>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/sensitivity/global_sensitivity.hpp"
+#include "ancfit/sensitivity/morris.hpp"
+#include "ancfit/sensitivity/sample_runner.hpp"
+#include "ancfit/sensitivity/sobol.hpp"
 
 using namespace ancfit;
 

@@ -8,7 +8,8 @@
 #include <string>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/sensitivity/global_sensitivity.hpp"
+#include "ancfit/sensitivity/morris.hpp"
+#include "sensitivity/gsa_detail.hpp"
 
 namespace ancfit {
 

@@ -15,7 +15,8 @@
 #include <thread>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/sensitivity/global_sensitivity.hpp"
+#include "ancfit/sensitivity/sample_runner.hpp"
+#include "sensitivity/gsa_detail.hpp"
 
 namespace ancfit {
 

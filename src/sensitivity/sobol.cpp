@@ -10,7 +10,8 @@
 #include <string>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/sensitivity/global_sensitivity.hpp"
+#include "ancfit/sensitivity/sobol.hpp"
+#include "sensitivity/gsa_detail.hpp"
 
 namespace ancfit {
 

@@ -23,6 +23,7 @@
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/solvers/summary.hpp"
+#include "sensitivity/gsa_detail.hpp"
 #include "ancfit/version.hpp"
 
 namespace ancfit {
