@@ -10,6 +10,12 @@
 //   SobolStudy   s = run_sobol(study, sobol_options, run_options);
 //   write_study_outputs(directory, study, result, write_options);
 //
+// Sources (src/sensitivity/): study.cpp (the study, its outputs, make_study),
+// study_arguments.cpp (--param, --sweep), local.cpp, oat.cpp, global_study.cpp
+// (evaluate_design, Morris and Sobol drivers), study_json.cpp, study_csv.cpp,
+// study_report.cpp and study_write.cpp (the files); the estimators themselves
+// are morris.hpp, sobol.hpp and sample_runner.hpp.
+//
 // Outputs (scalar quantities of interest), in this order and with these
 // names: max_abs_x, max_abs_y, s_at_max_abs_x, s_at_max_abs_y (m; as
 // `simulate --summary` reports them, over a sampling of 20 points per
@@ -317,13 +323,9 @@ struct StudyWriteOptions {
 // DIR/plots/*.png|svg, every file atomically; sensitivity.json last.
 // InputError when DIR/sensitivity.json exists and not force.  Plotting
 // failures are a warning on stderr, not an error.  Returns the JSON.
+// Result: LocalResult, OatResult, MorrisStudy or SobolStudy.
+template <typename Result>
 nlohmann::json write_study_outputs(const std::filesystem::path& directory, const SensitivityStudy& study,
-                                   const LocalResult& result, const StudyWriteOptions& options);
-nlohmann::json write_study_outputs(const std::filesystem::path& directory, const SensitivityStudy& study,
-                                   const OatResult& result, const StudyWriteOptions& options);
-nlohmann::json write_study_outputs(const std::filesystem::path& directory, const SensitivityStudy& study,
-                                   const MorrisStudy& result, const StudyWriteOptions& options);
-nlohmann::json write_study_outputs(const std::filesystem::path& directory, const SensitivityStudy& study,
-                                   const SobolStudy& result, const StudyWriteOptions& options);
+                                   const Result& result, const StudyWriteOptions& options);
 
 }  // namespace ancfit

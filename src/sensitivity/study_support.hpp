@@ -1,0 +1,54 @@
+// Small helpers of the sensitivity-study sources (study.cpp, local.cpp,
+// oat.cpp, global_study.cpp, the JSON, CSV and report writers); private to
+// src/sensitivity/.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+namespace ancfit::study_detail {
+
+using Clock = std::chrono::steady_clock;
+
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+inline nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+// %g with `digits` significant digits: numbers in messages and the report.
+inline std::string g(double v, int digits = 6) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
+  return text;
+}
+
+// Round-trip precision: numbers in the CSV tables.
+inline std::string full(double v) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+inline std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// The worker threads a pool of `threads` (0: all cores) uses for `runs` runs.
+inline int resolved_threads(int threads, std::size_t runs) {
+  long t = threads > 0 ? threads : static_cast<long>(std::thread::hardware_concurrency());
+  t = std::max(1L, std::min<long>(t, static_cast<long>(std::max<std::size_t>(runs, 1))));
+  return static_cast<int>(t);
+}
+
+}  // namespace ancfit::study_detail
