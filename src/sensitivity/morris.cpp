@@ -134,27 +134,16 @@ Eigen::MatrixXd morris_design(const std::vector<ParameterRange>& ranges, const M
   return design;
 }
 
-MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const MorrisOptions& options,
-                            const Eigen::MatrixXd& design,
-                            const std::vector<std::vector<double>>& outputs) {
-  gsa_detail::check_ranges(ranges, "morris");
-  if (options.bootstrap < 0)
-    throw InputError("morris: bootstrap must be >= 0, got " + std::to_string(options.bootstrap));
-  const int k = static_cast<int>(ranges.size());
-  if (design.cols() != k)
-    throw std::invalid_argument("morris_analyse: design has " + std::to_string(design.cols()) +
-                                " columns for " + std::to_string(k) + " parameters");
-  if (design.rows() == 0 || design.rows() % (k + 1) != 0)
-    throw std::invalid_argument("morris_analyse: design rows (" + std::to_string(design.rows()) +
-                                ") are not a positive multiple of k + 1 = " + std::to_string(k + 1));
-  if (static_cast<Eigen::Index>(outputs.size()) != design.rows())
-    throw std::invalid_argument("morris_analyse: " + std::to_string(outputs.size()) + " outputs for " +
-                                std::to_string(design.rows()) + " design rows");
-  const int r = static_cast<int>(design.rows() / (k + 1));
+namespace {
 
-  // Which parameter each step moves, and by what fraction of its range.
-  std::vector<int> moved(static_cast<std::size_t>(r) * k);
-  std::vector<double> step(static_cast<std::size_t>(r) * k);
+// Which parameter each step of the r trajectories moves (`moved`), and by
+// what fraction of its range (`step`); invalid_argument for a design that is
+// not a Morris design.
+void read_steps(const std::vector<ParameterRange>& ranges, const Eigen::MatrixXd& design, int r,
+                std::vector<int>& moved, std::vector<double>& step) {
+  const int k = static_cast<int>(ranges.size());
+  moved.assign(static_cast<std::size_t>(r) * k, 0);
+  step.assign(static_cast<std::size_t>(r) * k, 0.0);
   for (int t = 0; t < r; ++t) {
     std::vector<char> seen(static_cast<std::size_t>(k), 0);
     for (int m = 0; m < k; ++m) {
@@ -177,6 +166,62 @@ MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const Mor
           (design(row + 1, changed) - design(row, changed)) / (range.upper - range.lower);
     }
   }
+}
+
+// mu, mu* and sigma of the elementary effects at(u, o, i) of the used trajectories.
+template <typename Effect>
+void estimate(const Effect& at, int n_used, int n_out, int k, MorrisResult& result) {
+  result.mu = result.mu_star = result.sigma = Eigen::MatrixXd::Zero(n_out, k);
+  for (int u = 0; u < n_used; ++u)
+    for (int o = 0; o < n_out; ++o)
+      for (int i = 0; i < k; ++i) {
+        result.mu(o, i) += at(u, o, i);
+        result.mu_star(o, i) += std::abs(at(u, o, i));
+      }
+  result.mu /= double(n_used);
+  result.mu_star /= double(n_used);
+  for (int u = 0; u < n_used; ++u)
+    for (int o = 0; o < n_out; ++o)
+      for (int i = 0; i < k; ++i) {
+        const double d = at(u, o, i) - result.mu(o, i);
+        result.sigma(o, i) += d * d;
+      }
+  result.sigma = (result.sigma / double(n_used - 1)).cwiseSqrt();
+}
+
+// Bootstrap half-width of mu* over the used trajectories.
+template <typename Effect>
+void bootstrap_interval(const MorrisOptions& options, const Effect& at, int n_used, int n_out, int k,
+                        MorrisResult& result) {
+  const double z = gsa_detail::two_sided_z(options.confidence);
+  std::seed_seq seeds{options.seed, 0x426f6f74u /* bootstrap stream */};
+  std::mt19937 generator(seeds);
+  const int b_count = options.bootstrap;
+  Eigen::MatrixXd replicates = Eigen::MatrixXd::Zero(b_count, static_cast<Eigen::Index>(n_out) * k);
+  for (int b = 0; b < b_count; ++b)
+    for (int draw = 0; draw < n_used; ++draw) {
+      const int u = static_cast<int>(uniform_index(generator(), static_cast<std::size_t>(n_used)));
+      for (int o = 0; o < n_out; ++o)
+        for (int i = 0; i < k; ++i) replicates(b, static_cast<Eigen::Index>(o) * k + i) += std::abs(at(u, o, i));
+    }
+  replicates /= double(n_used);
+  for (int o = 0; o < n_out; ++o)
+    for (int i = 0; i < k; ++i) {
+      const auto column = replicates.col(static_cast<Eigen::Index>(o) * k + i);
+      result.mu_star_conf(o, i) = z * gsa_detail::sample_std(std::vector<double>(column.begin(), column.end()));
+    }
+}
+
+}  // namespace
+
+MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const MorrisOptions& options,
+                            const Eigen::MatrixXd& design,
+                            const std::vector<std::vector<double>>& outputs) {
+  const int r = gsa_detail::check_analysis_input(ranges, options.bootstrap, design, outputs, "morris", 1);
+  const int k = static_cast<int>(ranges.size());
+  std::vector<int> moved;
+  std::vector<double> step;
+  read_steps(ranges, design, r, moved, step);
 
   MorrisResult result;
   std::vector<char> usable;
@@ -212,46 +257,10 @@ MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const Mor
   }
   auto at = [&](int u, int o, int i) { return ee[(static_cast<std::size_t>(u) * n_out + o) * k + i]; };
 
-  result.mu = result.mu_star = result.sigma = Eigen::MatrixXd::Zero(n_out, k);
-  for (int u = 0; u < n_used; ++u)
-    for (int o = 0; o < n_out; ++o)
-      for (int i = 0; i < k; ++i) {
-        result.mu(o, i) += at(u, o, i);
-        result.mu_star(o, i) += std::abs(at(u, o, i));
-      }
-  result.mu /= double(n_used);
-  result.mu_star /= double(n_used);
-  for (int u = 0; u < n_used; ++u)
-    for (int o = 0; o < n_out; ++o)
-      for (int i = 0; i < k; ++i) {
-        const double d = at(u, o, i) - result.mu(o, i);
-        result.sigma(o, i) += d * d;
-      }
-  result.sigma = (result.sigma / double(n_used - 1)).cwiseSqrt();
-
-  // Bootstrap over the used trajectories.
+  estimate(at, n_used, n_out, k, result);
   result.mu_star_conf =
       Eigen::MatrixXd::Constant(n_out, k, std::numeric_limits<double>::quiet_NaN());
-  if (options.bootstrap > 0) {
-    const double z = gsa_detail::two_sided_z(options.confidence);
-    std::seed_seq seeds{options.seed, 0x426f6f74u /* bootstrap stream */};
-    std::mt19937 generator(seeds);
-    const int b_count = options.bootstrap;
-    Eigen::MatrixXd replicates = Eigen::MatrixXd::Zero(b_count, static_cast<Eigen::Index>(n_out) * k);
-    for (int b = 0; b < b_count; ++b)
-      for (int draw = 0; draw < n_used; ++draw) {
-        const int u = static_cast<int>(uniform_index(generator(), static_cast<std::size_t>(n_used)));
-        for (int o = 0; o < n_out; ++o)
-          for (int i = 0; i < k; ++i) replicates(b, static_cast<Eigen::Index>(o) * k + i) += std::abs(at(u, o, i));
-      }
-    replicates /= double(n_used);
-    for (int o = 0; o < n_out; ++o)
-      for (int i = 0; i < k; ++i) {
-        const auto column = replicates.col(static_cast<Eigen::Index>(o) * k + i);
-        result.mu_star_conf(o, i) =
-            z * gsa_detail::sample_std(std::vector<double>(column.begin(), column.end()));
-      }
-  }
+  if (options.bootstrap > 0) bootstrap_interval(options, at, n_used, n_out, k, result);
   return result;
 }
 

@@ -157,6 +157,26 @@ void check_ranges(const std::vector<ParameterRange>& ranges, const char* method)
                        std::to_string(range.lower) + ", " + std::to_string(range.upper) + "]");
 }
 
+int check_analysis_input(const std::vector<ParameterRange>& ranges, int bootstrap,
+                         const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs,
+                         const std::string& method, int extra) {
+  check_ranges(ranges, method.c_str());
+  if (bootstrap < 0) throw InputError(method + ": bootstrap must be >= 0, got " + std::to_string(bootstrap));
+  const int k = static_cast<int>(ranges.size());
+  const std::string function = method + "_analyse";
+  if (design.cols() != k)
+    throw std::invalid_argument(function + ": design has " + std::to_string(design.cols()) + " columns for " +
+                                std::to_string(k) + " parameters");
+  if (design.rows() == 0 || design.rows() % (k + extra) != 0)
+    throw std::invalid_argument(function + ": design rows (" + std::to_string(design.rows()) +
+                                ") are not a positive multiple of k + " + std::to_string(extra) + " = " +
+                                std::to_string(k + extra));
+  if (static_cast<Eigen::Index>(outputs.size()) != design.rows())
+    throw std::invalid_argument(function + ": " + std::to_string(outputs.size()) + " outputs for " +
+                                std::to_string(design.rows()) + " design rows");
+  return static_cast<int>(design.rows() / (k + extra));
+}
+
 std::size_t uniform_index(std::uint64_t draw, std::size_t n) {
   // Multiply-shift (Lemire); the bias, at most n / 2^32, is immaterial here.
   return static_cast<std::size_t>((draw * n) >> 32);

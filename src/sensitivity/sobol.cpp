@@ -119,23 +119,50 @@ Eigen::MatrixXd saltelli_design(const std::vector<ParameterRange>& ranges, const
   return design;
 }
 
+namespace {
+
+// Bootstrap half-widths of S1 and ST over the used base rows.
+void bootstrap_intervals(const SobolOptions& options, const std::vector<Blocks>& per_output,
+                         const std::vector<std::size_t>& used, SobolResult& result) {
+  const int n_out = static_cast<int>(per_output.size());
+  const int k = static_cast<int>(result.S1.cols());
+  std::vector<double> s1(static_cast<std::size_t>(k)), st(static_cast<std::size_t>(k));
+  const double z = gsa_detail::two_sided_z(options.confidence);
+  std::seed_seq seeds{options.seed, 0x426f6f74u /* bootstrap stream */};
+  std::mt19937 generator(seeds);
+  const int b_count = options.bootstrap;
+  // replicates[(o * k + i)][b]
+  std::vector<std::vector<double>> rep_s1(static_cast<std::size_t>(n_out) * k,
+                                          std::vector<double>(static_cast<std::size_t>(b_count)));
+  std::vector<std::vector<double>> rep_st = rep_s1;
+  std::vector<std::size_t> sample(used.size());
+  for (int b = 0; b < b_count; ++b) {
+    for (auto& j : sample) j = used[gsa_detail::uniform_index(generator(), used.size())];
+    for (int o = 0; o < n_out; ++o) {
+      estimate(per_output[static_cast<std::size_t>(o)], sample, s1.data(), st.data());
+      for (int i = 0; i < k; ++i) {
+        const std::size_t c = static_cast<std::size_t>(o) * k + i;
+        rep_s1[c][static_cast<std::size_t>(b)] = s1[static_cast<std::size_t>(i)];
+        rep_st[c][static_cast<std::size_t>(b)] = st[static_cast<std::size_t>(i)];
+      }
+    }
+  }
+  for (int o = 0; o < n_out; ++o)
+    for (int i = 0; i < k; ++i) {
+      const std::size_t c = static_cast<std::size_t>(o) * k + i;
+      result.S1_conf(o, i) = z * gsa_detail::sample_std(rep_s1[c]);
+      result.ST_conf(o, i) = z * gsa_detail::sample_std(rep_st[c]);
+    }
+}
+
+}  // namespace
+
 SobolResult sobol_analyse(const std::vector<ParameterRange>& ranges, const SobolOptions& options,
                           const Eigen::MatrixXd& design,
                           const std::vector<std::vector<double>>& outputs) {
-  gsa_detail::check_ranges(ranges, "sobol");
-  if (options.bootstrap < 0)
-    throw InputError("sobol: bootstrap must be >= 0, got " + std::to_string(options.bootstrap));
+  const std::size_t n =
+      static_cast<std::size_t>(gsa_detail::check_analysis_input(ranges, options.bootstrap, design, outputs, "sobol", 2));
   const int k = static_cast<int>(ranges.size());
-  if (design.cols() != k)
-    throw std::invalid_argument("sobol_analyse: design has " + std::to_string(design.cols()) +
-                                " columns for " + std::to_string(k) + " parameters");
-  if (design.rows() == 0 || design.rows() % (k + 2) != 0)
-    throw std::invalid_argument("sobol_analyse: design rows (" + std::to_string(design.rows()) +
-                                ") are not a positive multiple of k + 2 = " + std::to_string(k + 2));
-  if (static_cast<Eigen::Index>(outputs.size()) != design.rows())
-    throw std::invalid_argument("sobol_analyse: " + std::to_string(outputs.size()) + " outputs for " +
-                                std::to_string(design.rows()) + " design rows");
-  const std::size_t n = static_cast<std::size_t>(design.rows() / (k + 2));
 
   SobolResult result;
   std::vector<char> usable;
@@ -179,34 +206,7 @@ SobolResult sobol_analyse(const std::vector<ParameterRange>& ranges, const Sobol
   const double nan = std::numeric_limits<double>::quiet_NaN();
   result.S1_conf = Eigen::MatrixXd::Constant(n_out, k, nan);
   result.ST_conf = Eigen::MatrixXd::Constant(n_out, k, nan);
-  if (options.bootstrap > 0) {
-    const double z = gsa_detail::two_sided_z(options.confidence);
-    std::seed_seq seeds{options.seed, 0x426f6f74u /* bootstrap stream */};
-    std::mt19937 generator(seeds);
-    const int b_count = options.bootstrap;
-    // replicates[(o * k + i)][b]
-    std::vector<std::vector<double>> rep_s1(static_cast<std::size_t>(n_out) * k,
-                                            std::vector<double>(static_cast<std::size_t>(b_count)));
-    std::vector<std::vector<double>> rep_st = rep_s1;
-    std::vector<std::size_t> sample(used.size());
-    for (int b = 0; b < b_count; ++b) {
-      for (auto& j : sample) j = used[gsa_detail::uniform_index(generator(), used.size())];
-      for (int o = 0; o < n_out; ++o) {
-        estimate(per_output[static_cast<std::size_t>(o)], sample, s1.data(), st.data());
-        for (int i = 0; i < k; ++i) {
-          const std::size_t c = static_cast<std::size_t>(o) * k + i;
-          rep_s1[c][static_cast<std::size_t>(b)] = s1[static_cast<std::size_t>(i)];
-          rep_st[c][static_cast<std::size_t>(b)] = st[static_cast<std::size_t>(i)];
-        }
-      }
-    }
-    for (int o = 0; o < n_out; ++o)
-      for (int i = 0; i < k; ++i) {
-        const std::size_t c = static_cast<std::size_t>(o) * k + i;
-        result.S1_conf(o, i) = z * gsa_detail::sample_std(rep_s1[c]);
-        result.ST_conf(o, i) = z * gsa_detail::sample_std(rep_st[c]);
-      }
-  }
+  if (options.bootstrap > 0) bootstrap_intervals(options, per_output, used, result);
   return result;
 }
 
