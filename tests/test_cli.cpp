@@ -217,3 +217,34 @@ TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
   REQUIRE(spaced.status == 0);
   CHECK(lines_of(read_text(fine)).size() == 12);
 }
+
+TEST_CASE("every command that writes a result refuses to overwrite it without --force", "[cli]") {
+  // One check (cli/common refuse_overwrite) with each command's own message, exit 2,
+  // before any work is done.
+  const TempDir dir;
+  const std::string small = shell_quoted(dir.write("small.toml", kSmallCase).string());
+  const auto taken = dir.write("taken.csv", "x\n");
+  const auto result_dir = dir.path() / "result";
+  dir.write("result/result.json", "{}");
+  dir.write("result/sensitivity.json", "{}");
+  const std::string fit = shell_quoted(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml");
+  const struct {
+    std::string arguments, message;
+  } commands[] = {
+      {"synth " + small + " -o " + shell_quoted(taken.string()),
+       taken.string() + ": exists; use --force to overwrite"},
+      {"average " + small + " -o " + shell_quoted(taken.string()),
+       taken.string() + ": exists (use --force to overwrite it)"},
+      {"fit " + fit + " -o " + shell_quoted(result_dir.string()),
+       (result_dir / "result.json").string() + ": exists; use --force to overwrite an earlier result"},
+      {"sensitivity " + small + " --method local --param drive.rpm -o " + shell_quoted(result_dir.string()),
+       (result_dir / "sensitivity.json").string() + ": exists; use --force to overwrite an earlier result"},
+  };
+  for (const auto& command : commands) {
+    INFO(command.arguments);
+    const Run run = run_ancfit(dir, command.arguments);
+    CHECK(run.status == 2);
+    CHECK(run.err == "ancfit: " + command.message + "\n");
+  }
+  CHECK(read_text(taken) == "x\n");
+}
