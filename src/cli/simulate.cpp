@@ -11,6 +11,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/data/profile.hpp"
 #include "ancfit/solvers/simulate.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -20,47 +21,29 @@ namespace {
 namespace po = boost::program_options;
 
 // A few lines for a person; the JSON summary is the complete record.
-void print_summary(const std::string& case_name, const nlohmann::json& summary) {
-  const auto number = [&](const char* key) { return summary.value(key, 0.0); };
-  const bool converged = summary.value("converged", false);
-  std::printf("case '%s': %s after %d Newton iterations (%.3g s)\n", case_name.c_str(),
-              converged ? "converged" : "NOT converged", summary.value("iterations", 0),
-              number("wall_time_s"));
-  std::printf("  max |x| = %.6g m at s = %.6g m\n", number("max_abs_x"), number("s_at_max_abs_x"));
-  std::printf("  max |y| = %.6g m at s = %.6g m\n", number("max_abs_y"), number("s_at_max_abs_y"));
-  std::printf("  bottom z = %.6g m\n", number("bottom_z"));
-  if (const auto force = summary.find("top_force"); force != summary.end() && force->size() == 3)
-    std::printf("  top force = (%.6g, %.6g, %.6g) N\n", (*force)[0].get<double>(),
-                (*force)[1].get<double>(), (*force)[2].get<double>());
+void print_summary(const SimulationSummary& s) {
+  std::printf("case '%s': %s after %d Newton iterations (%.3g s)\n", s.name.c_str(),
+              s.converged ? "converged" : "NOT converged", s.iterations, s.wall_time_s);
+  std::printf("  max |x| = %.6g m at s = %.6g m\n", s.max_abs_x, s.s_at_max_abs_x);
+  std::printf("  max |y| = %.6g m at s = %.6g m\n", s.max_abs_y, s.s_at_max_abs_y);
+  std::printf("  bottom z = %.6g m\n", s.bottom_z);
+  const Vec3& force = s.reactions.top_force;
+  std::printf("  top force = (%.6g, %.6g, %.6g) N\n", force[0], force[1], force[2]);
   std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n",
-              number("omega_b"), number("gamma_d"), number("gamma_s"));
-  if (summary.value("method", "") == "transient")
-    std::printf("  transient: %s after %.4g s simulated\n",
-                summary.value("settled", false) ? "settled" : "NOT settled",
-                number("simulated_time_s"));
-  if (const auto mesh = summary.find("mesh_error"); mesh != summary.end()) {
-    if (mesh->contains("note"))
-      std::printf("  mesh error: %s\n", (*mesh)["note"].get<std::string>().c_str());
-    else
-      std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
-                  (*mesh)["profile_m"].get<double>(), (*mesh)["relative_to_peak"].get<double>(),
-                  summary.value("elements", 0),
-                  summary.value("elements_auto", false) ? " (chosen by mesh.elements = \"auto\")" : "",
-                  (*mesh)["compared_with_elements"].get<int>());
-  }
-  if (const auto stability = summary.find("stability"); stability != summary.end())
+              s.damping.omega_b, s.damping.gamma_d, s.damping.gamma_s);
+  if (s.method == "transient")
+    std::printf("  transient: %s after %.4g s simulated\n", s.settled ? "settled" : "NOT settled",
+                s.simulated_time_s);
+  if (s.mesh_error)
+    std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
+                s.mesh_error->profile, s.mesh_error->relative(), s.elements,
+                s.elements_auto ? " (chosen by mesh.elements = \"auto\")" : "",
+                s.mesh_error->coarse_elements);
+  else if (!s.mesh_error_note.empty())
+    std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
+  if (s.stability.checked)
     std::printf("  stability: %s (perturbation amplified x%.3g over %.3g s)\n",
-                (*stability)["verdict"].get<std::string>().c_str(),
-                (*stability)["amplification"].get<double>(),
-                (*stability)["duration_s"].get<double>());
-}
-
-void require_directory_of(const std::string& path) {
-  if (path.empty()) return;
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code error;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, error))
-    throw InputError(path + ": cannot write (no directory " + parent.string() + ")");
+                s.stability.verdict.c_str(), s.stability.amplification, s.stability.duration);
 }
 
 }  // namespace
@@ -70,16 +53,16 @@ int run_simulate(int argc, char** argv) {
     po::options_description visible(
         "Usage: ancfit simulate CASE.toml -o PROFILE.csv [options]\n"
         "Forward solve of a case; writes the deformed centreline (s,x,y,z).\n\nOptions");
+    add_help_option(visible);
     visible.add_options()
-        ("help,h", "show this help")
         ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
          "profile CSV to write (required)")
         ("summary", po::value<std::string>()->value_name("SUMMARY.json"),
          "also write the summary JSON")
         ("ds", po::value<double>()->value_name("DS")->default_value(0.0, "0"),
-         "arc-length spacing of the profile rows in m (0: one row per mesh node)")
-        ("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
-         "override a case key by its dotted path (repeatable), e.g. drive.rpm=300")
+         "arc-length spacing of the profile rows in m (0: one row per mesh node)");
+    add_set_option(visible, "override a case key by its dotted path (repeatable), e.g. drive.rpm=300");
+    visible.add_options()
         ("history", po::value<std::string>()->value_name("FILE.csv"),
          "transient: write marker time histories (t,marker,s,x,y,z)")
         ("check-stability", "steady: check by a short perturbed transient whether the state "
@@ -87,18 +70,11 @@ int run_simulate(int argc, char** argv) {
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("quiet,q", "no progress on stderr");
-    po::options_description hidden;
-    hidden.add_options()("case", po::value<std::string>());
-    po::positional_options_description positional;
-    positional.add("case", 1);
-
-    const auto args = parse_arguments(argc, argv, visible, hidden, positional);
-    if (args.count("help")) {
-      std::cout << visible << "\n";
-      return kExitOk;
-    }
-    if (!args.count("case")) throw UsageError("simulate: missing CASE.toml");
-    if (!args.count("output")) throw UsageError("simulate: missing -o PROFILE.csv");
+    const auto parsed = parse_command_line(argc, argv, visible, "case");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "case", "simulate", "CASE.toml");
+    require(args, "output", "simulate", "-o PROFILE.csv");
     const double ds = args["ds"].as<double>();
     if (!(ds >= 0.0)) {
       std::ostringstream got;
@@ -110,10 +86,7 @@ int run_simulate(int argc, char** argv) {
     const std::string history_path = args.count("history") ? args["history"].as<std::string>() : "";
     // Fail before a long solve, not after it, when an output cannot be placed.
     for (const auto& path : {profile_path, summary_path, history_path}) require_directory_of(path);
-    const auto overrides =
-        args.count("set") ? args["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
-
-    const Case c = read_case(args["case"].as<std::string>(), overrides);
+    const Case c = read_case(args["case"].as<std::string>(), values_of(args, "set"));
     SimulateOptions options;
     options.quiet = args.count("quiet") > 0;
     options.record_history = !history_path.empty();
@@ -126,9 +99,9 @@ int run_simulate(int argc, char** argv) {
     if (!history_path.empty()) write_history_csv(result.history, history_path);
 
     write_profile_csv(result_profile(result, ds), profile_path);
-    const nlohmann::json summary = summary_json(result);
-    if (!summary_path.empty()) write_file_atomically(summary_path, summary.dump(2) + "\n");
-    print_summary(c.name, summary);
+    const SimulationSummary summary = summarize(result);
+    if (!summary_path.empty()) write_file_atomically(summary_path, summary_json(summary).dump(2) + "\n");
+    print_summary(summary);
 
     if (!result.converged) {
       print_error(c.source.string() + ": the solve did not converge (outputs written anyway)");
