@@ -731,3 +731,15 @@ TEST_CASE("case_keys lists every accepted key", "[case_io]") {
   CHECK(std::find(keys.begin(), keys.end(), "load.<index>.force") != keys.end());
   CHECK(std::find(keys.begin(), keys.end(), "transient.average_revolutions") != keys.end());
 }
+
+TEST_CASE("validate() of a case built in code does not look at its files", "[case_io]") {
+  // A fit validates the case of every evaluation; the model already has the
+  // force table, so a table file moved away mid-fit must not matter.
+  Case c;
+  c.hydro.model = ancfit::HydroModel::Table;
+  c.hydro.table = "/nonexistent/forces.csv";
+  CHECK_NOTHROW(ancfit::validate(c, "built"));
+  c.hydro.table.clear();
+  CHECK_THROWS_WITH(ancfit::validate(c, "built"),
+                    Catch::Contains("hydro.table: expected a force table file"));
+}

@@ -383,7 +383,7 @@ Case parse_case(const std::string& toml_text, const std::filesystem::path& sourc
       source.empty() ? fs::current_path() : fs::absolute(source).parent_path();
   Case c = CaseReader(origins, base_directory).read(root);
   c.source = source;
-  validate_case(c, [&](const std::string& key) { return origins.of(key); });
+  validate_case(c, [&](const std::string& key) { return origins.of(key); }, true);
   return c;
 }
 

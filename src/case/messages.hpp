@@ -98,7 +98,8 @@ std::optional<std::string> canonical_case_key(std::string_view dotted);
 std::string apply_override(toml::table& root, const std::string& assignment,
                            const std::string& file);
 
-// Range and consistency checks of a case read or built in code.
-void validate_case(const Case& c, const OriginOf& origin_of);
+// Range and consistency checks of a case read or built in code; with
+// `check_files`, also that the files it names exist.
+void validate_case(const Case& c, const OriginOf& origin_of, bool check_files);
 
 }  // namespace ancfit::case_detail

@@ -86,12 +86,13 @@ void check_loads(const Checker& check, const Case& c) {
   }
 }
 
-void check_hydro(const Checker& check, const HydroSpec& hydro) {
+void check_hydro(const Checker& check, const HydroSpec& hydro, bool check_files) {
   check_coefficient_table(check, hydro.drag, "hydro.drag", true);
   check_coefficient_table(check, hydro.lift, "hydro.lift", false);
   if (hydro.model != HydroModel::Table) return;
   check.require(!hydro.table.empty(), "hydro.table",
                 "a force table file (required for model \"table\")", "nothing");
+  if (!check_files) return;
   std::error_code error;
   check.require(fs::is_regular_file(hydro.table, error), "hydro.table", "an existing file",
                 in_quotes(hydro.table.string()));
@@ -112,7 +113,7 @@ void check_mesh_and_solver(const Checker& check, const Case& c) {
 
 }  // namespace
 
-void validate_case(const Case& c, const OriginOf& origin_of) {
+void validate_case(const Case& c, const OriginOf& origin_of, bool check_files) {
   const Checker check(origin_of);
   check.require(!c.name.empty(), "name", "a non-empty string", "an empty string");
   check_bounds(check, c);
@@ -144,7 +145,7 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
   check.require(!(c.boundary.top == EndCondition::Free && c.boundary.bottom == EndCondition::Free),
                 "boundary.bottom", "a supported end when the top is free (a free-free pipe floats)",
                 "\"free\"");
-  check_hydro(check, c.hydro);
+  check_hydro(check, c.hydro, check_files);
   check_loads(check, c);
   check_mesh_and_solver(check, c);
 }
@@ -152,7 +153,9 @@ void validate_case(const Case& c, const OriginOf& origin_of) {
 }  // namespace case_detail
 
 void validate(const Case& c, const std::string& where) {
-  case_detail::validate_case(c, [&](const std::string& key) { return where + ": " + key; });
+  // The files were checked when the case was read; a fit validates every
+  // evaluation's case and must not touch them again (the model has the table).
+  case_detail::validate_case(c, [&](const std::string& key) { return where + ": " + key; }, false);
 }
 
 }  // namespace ancfit

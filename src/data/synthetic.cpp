@@ -46,9 +46,9 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
       // Not a parameter of this material law.
     }
   }
-  for (int k = 1;; ++k) {
-    const double z = spacing * k;
-    if (z > bottom_z - 1e-9 || z > c.pipe.length - c.environment.length_in_air) break;
+  const std::vector<double> depths = marker_depths(deepest_marker_depth(c, bottom_z), spacing);
+  for (std::size_t k = 1; k <= depths.size(); ++k) {
+    const double z = depths[k - 1];
     const DepthPoint point = locate_depth(result.coordinates, mesh, z);
     TankMarker marker;
     marker.z = z;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ancfit/case/markers.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/solvers/summary.hpp"
@@ -13,12 +14,7 @@ using namespace study_detail;
 
 std::vector<MarkerLocation> default_markers(const Case& c, double bottom_z, double spacing) {
   std::vector<MarkerLocation> markers;
-  const double deepest = std::min(bottom_z, c.pipe.length - c.environment.length_in_air) - 1e-9;
-  for (int k = 1;; ++k) {
-    const double z = spacing * k;
-    if (z > deepest) break;
-    markers.push_back({z, {}});
-  }
+  for (double z : marker_depths(deepest_marker_depth(c, bottom_z), spacing)) markers.push_back({z, {}});
   return markers;
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "ancfit/case/markers.hpp"
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
@@ -118,13 +119,10 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
 }  // namespace
 
 std::vector<double> marker_arc_lengths(const Case& c) {
+  // Undeformed arc lengths of the marker depths, down to the pipe's end.
   std::vector<double> s;
   const double waterline = c.environment.length_in_air;
-  for (int k = 1;; ++k) {
-    const double depth = 0.1 * k;
-    if (waterline + depth > c.pipe.length + 1e-12) break;
-    s.push_back(waterline + depth);
-  }
+  for (double depth : marker_depths(c.pipe.length - waterline + 1e-12)) s.push_back(waterline + depth);
   return s;
 }
 

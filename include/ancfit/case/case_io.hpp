@@ -25,7 +25,8 @@ Case parse_case(const std::string& toml_text, const std::filesystem::path& sourc
                 const std::vector<std::string>& overrides = {});
 
 // Checks the physical consistency of a case built in code (read_case already
-// does this).  Throws InputError "<where>: <key>: expected ...".
+// does this, and also that the files it names exist; this does not look at
+// files).  Throws InputError "<where>: <key>: expected ...".
 void validate(const Case& c, const std::string& where);
 
 // A complete case file for `c`: every key, materials in their canonical

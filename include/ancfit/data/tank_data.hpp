@@ -22,11 +22,9 @@
 #include <utility>
 #include <vector>
 
-namespace ancfit {
+#include "ancfit/case/markers.hpp"  // kMarkerSpacing
 
-// The tank's markers stand every 0.1 m of depth below the waterline; a model
-// is sampled like them where no data give the markers (synthetic runs).
-inline constexpr double kMarkerSpacing = 0.1;  // m
+namespace ancfit {
 
 struct TankMarker {
   double z = 0.0, x = 0.0, y = 0.0;                 // m

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/case/markers.hpp"
 #include "ancfit/case/case.hpp"
 #include "ancfit/fit/fit_spec.hpp"
 #include "ancfit/fit/forward_model.hpp"
@@ -217,7 +218,7 @@ LocalResult run_local(const SensitivityStudy& study, const LocalOptions& options
 
 // Markers every 0.1 m of depth below the waterline, down to the deformed
 // bottom of the base case and the bottom of the pipe.
-std::vector<MarkerLocation> default_markers(const Case& c, double bottom_z, double spacing = 0.1);
+std::vector<MarkerLocation> default_markers(const Case& c, double bottom_z, double spacing = kMarkerSpacing);
 
 // -------------------------------------------------------------------- oat --
 
