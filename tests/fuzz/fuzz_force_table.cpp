@@ -1,5 +1,5 @@
 // The CFD force-table reader on arbitrary bytes.
-#include "ancfit/model/force_table.hpp"
+#include "ancfit/data/force_table_reader.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
