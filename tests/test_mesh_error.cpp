@@ -106,12 +106,12 @@ TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors throu
   CHECK(j["mesh_error"]["relative_to_peak"].get<double>() < 1e-4);
   CHECK(run.out.find("mesh error: about") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate " + tank + " -o " + profile + " --summary " + summary +
+  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile + " --summary " + summary +
                             " --quiet --no-mesh-error");
   REQUIRE(run.status == 0);
   CHECK_FALSE(nlohmann::json::parse(read_text(summary_path)).contains("mesh_error"));
 
-  run = run_ancfit(dir, "simulate " + tank + " -o " + profile + " --summary " + summary +
+  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile + " --summary " + summary +
                             " --quiet --set mesh.elements=auto");
   REQUIRE(run.status == 0);
   j = nlohmann::json::parse(read_text(summary_path));
@@ -119,18 +119,18 @@ TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors throu
   CHECK(j["elements"] == 24);
   CHECK(run.out.find("chosen by mesh.elements = \"auto\"") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate " + tank + " -o " + profile + " --set mesh.elements=many");
+  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile + " --set mesh.elements=many");
   CHECK(run.status == 2);
   CHECK(run.err.find("mesh.elements") != std::string::npos);
   CHECK(run.err.find("\"auto\"") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate " + tank + " -o " + profile +
+  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile +
                             " --set mesh.elements=auto --set solver.method=transient");
   CHECK(run.status == 2);
   CHECK(run.err.find("mesh.elements") != std::string::npos);
   CHECK(run.err.find("\"auto\" needs the steady solver") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate " + tank + " -o " + profile + " --set mesh.tolerance=-1");
+  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile + " --set mesh.tolerance=-1");
   CHECK(run.status == 2);
   CHECK(run.err.find("mesh.tolerance") != std::string::npos);
 }

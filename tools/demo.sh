@@ -8,7 +8,7 @@ ANCFIT=${1:-build/ancfit}
 cd "$(dirname "$0")/.."
 mkdir -p out
 echo "== ancfit simulate experiments/osaka/table52_250rpm.toml"
-"$ANCFIT" simulate experiments/osaka/table52_250rpm.toml -o out/table52_250rpm.csv \
+"$ANCFIT" simulate --force experiments/osaka/table52_250rpm.toml -o out/table52_250rpm.csv \
   --summary out/table52_250rpm.json --quiet
 echo "   profile: out/table52_250rpm.csv, summary: out/table52_250rpm.json"
 echo

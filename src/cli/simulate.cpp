@@ -1,9 +1,10 @@
-// `ancfit simulate CASE.toml -o PROFILE.csv [--summary S.json] [--ds DS] [--set K=V ...]`
+// `ancfit simulate CASE.toml -o PROFILE.csv [--summary S.json] [--ds DS] [--set K=V ...] [--force]`
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ancfit/general/atomic_file.hpp"
@@ -46,6 +47,26 @@ void print_summary(const SimulationSummary& s) {
                 s.stability.verdict.c_str(), s.stability.amplification, s.stability.duration);
 }
 
+// Fails before a long solve, not after it, when an output cannot be placed,
+// would overwrite a file without --force, or is named twice (the second
+// write would replace the first: -o s.csv --summary s.csv lost the profile).
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs, bool force) {
+  std::vector<std::pair<std::string, std::filesystem::path>> seen;
+  for (const auto& [option, path] : outputs) {
+    if (option != "-o" && path.empty()) continue;
+    if (path.empty()) throw InputError(option + ": expected a file name, got an empty one");
+    require_directory_of(path);
+    refuse_overwrite(path, force, " (use --force to overwrite it)");
+    std::error_code error;
+    const std::filesystem::path resolved = std::filesystem::weakly_canonical(path, error);
+    for (const auto& [other_option, other] : seen)
+      if (resolved == other)
+        throw InputError(option + " " + path + ": the same file as " + other_option +
+                         "; give each output its own file");
+    seen.emplace_back(option, resolved);
+  }
+}
+
 }  // namespace
 
 int run_simulate(int argc, char** argv) {
@@ -69,6 +90,7 @@ int run_simulate(int argc, char** argv) {
                             "is dynamically stable (reported in the summary)")
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
+        ("force", "overwrite outputs that exist")
         ("quiet,q", "no progress on stderr");
     const auto parsed = parse_command_line(argc, argv, visible, "case");
     if (!parsed) return kExitOk;
@@ -84,8 +106,8 @@ int run_simulate(int argc, char** argv) {
     const std::string profile_path = args["output"].as<std::string>();
     const std::string summary_path = args.count("summary") ? args["summary"].as<std::string>() : "";
     const std::string history_path = args.count("history") ? args["history"].as<std::string>() : "";
-    // Fail before a long solve, not after it, when an output cannot be placed.
-    for (const auto& path : {profile_path, summary_path, history_path}) require_directory_of(path);
+    check_outputs({{"-o", profile_path}, {"--summary", summary_path}, {"--history", history_path}},
+                  args.count("force") > 0);
     const Case c = read_case(args["case"].as<std::string>(), values_of(args, "set"));
     SimulateOptions options;
     options.quiet = args.count("quiet") > 0;
