@@ -47,9 +47,12 @@ int run_fit(int argc, char** argv) {
     options.quiet = args.count("quiet") > 0;
     options.profile_likelihood = args.count("profile-likelihood") > 0;
     options.interrupt = &interrupted;
+    // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
     std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
     const FitResult result = run_fit(problem, options);
     std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
     write_fit_outputs(problem, result, directory, true, args.count("no-plots") == 0);
 
     const UncertaintyResult& u = result.uncertainty;

@@ -199,6 +199,8 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result,
   std::ostringstream md;
   md << "# Fit `" << problem.spec().name << "`\n\n"
      << "- fit file: `" << problem.spec().source.string() << "`\n"
+     << (result.interrupted ? "- **interrupted** (SIGINT or SIGTERM): the best point reached so far\n"
+                            : "")
      << "- " << (json["converged"].get<bool>() ? "converged" : "**not converged**") << " ("
      << result.best.message << "); " << result.starts.size() << " start(s), "
      << result.distinct_optima.size() << " distinct optimum/optima; " << result.failed_evaluations

@@ -84,7 +84,9 @@ class Progress final : public ceres::IterationCallback {
     if (!log_.quiet)
       std::fprintf(stderr, "  iteration %3d  objective %.6e  |step| %.2e  elapsed %.1f s\n",
                    s.iteration, 2.0 * s.cost, s.step_norm, log_.elapsed());
-    if (interrupt_ && interrupt_->load()) return ceres::SOLVER_ABORT;
+    // Stop with the last accepted iterate as a usable solution (SOLVER_ABORT
+    // would make Ceres call it unusable and lose it).
+    if (interrupt_ && interrupt_->load()) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     return ceres::SOLVER_CONTINUE;
   }
 
@@ -422,7 +424,9 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
                             : NAN;
     result.mesh_error.push_back(error);
   }
-  if (options.profile_likelihood) profile_likelihood(problem, options, log, result);
+  // Interrupted: the best point now, without the minutes of profiles.
+  if (options.profile_likelihood && !result.interrupted)
+    profile_likelihood(problem, options, log, result);
   result.failed_evaluations = log.failures.load();
   result.wall_time_s = log.elapsed();
   return result;
