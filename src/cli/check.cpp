@@ -3,11 +3,15 @@
 
 #include <iostream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/schema.hpp"
+#include "ancfit/data/force_table_reader.hpp"
+#include "ancfit/general/text_file.hpp"
+#include "ancfit/model/model.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
 #include "ancfit/fit/fit.hpp"
@@ -30,6 +34,18 @@ bool is_fit_file(const std::string& path) {
   } catch (const toml::parse_error&) {
     return false;
   }
+}
+
+// A CFD force table rather than a tank run: its header (the first line that
+// is not a comment or blank) names tilt_deg.
+bool is_force_table(const std::string& path) {
+  std::istringstream text(read_text_file(path));
+  for (std::string line; std::getline(text, line);) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    return line.find("tilt_deg") != std::string::npos;
+  }
+  return false;
 }
 
 }  // namespace
@@ -62,6 +78,14 @@ int run_check(int argc, char** argv) {
     if (args.count("set") && !case_file)
       throw UsageError("check: --set applies to case files, not to " + file);
 
+    if (extension == ".csv" && is_force_table(file)) {
+      const ForceTable table = read_force_table(file);
+      std::size_t points = 0;
+      for (const ForceGrid& grid : table.grids) points += grid.tilt.size() * grid.oblique.size();
+      std::cout << file << ": ok (force table, " << table.grids.size()
+                << (table.grids.size() == 1 ? " rpm, " : " rpm values, ") << points << " points)\n";
+      return kExitOk;
+    }
     if (extension == ".csv") {
       // A tank run: the reader checks columns, numbers and sigma; without a
       // pipe only the waterline can be checked of the geometry.
@@ -88,8 +112,13 @@ int run_check(int argc, char** argv) {
       return kExitOk;
     }
     const Case c = read_case(file, values_of(args, "set"));
+    // Everything short of the solve: the force table it names, the damping
+    // split, the material law and the mesh.
+    const Model model(c, read_case_force_table(c));
     std::cout << file << ": ok (case '" << c.name << "', " << to_string(c.material.model) << ", "
-              << c.mesh.elements << " elements)\n";
+              << c.mesh.elements << " elements"
+              << (c.hydro.model == HydroModel::Table ? ", force table " + c.hydro.table.string() : "")
+              << ")\n";
     return kExitOk;
   });
 }

@@ -1,5 +1,6 @@
 #include "ancfit/fit/fit_spec.hpp"
 
+#include <limits>
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -75,13 +76,21 @@ class Reader {
     return value;
   }
 
+  // `maximum`: what a run can do (2147483648 starts would wrap to a negative
+  // int and silently run none).
   int integer(const toml::table& t, const std::string& key, const std::string& path, int fallback,
-              int minimum) const {
+              int minimum, int maximum = std::numeric_limits<int>::max()) const {
     const toml::node* node = t.get(key);
     if (!node) return fallback;
     if (!node->is_integer()) fail(node, path, "expected an integer");
     const int64_t v = *node->value<int64_t>();
-    if (v < minimum) fail(node, path, "expected an integer >= " + std::to_string(minimum));
+    if (v < minimum || v > maximum)
+      fail(node, path,
+           (maximum == std::numeric_limits<int>::max()
+                ? "expected an integer >= " + std::to_string(minimum)
+                : "expected an integer in [" + std::to_string(minimum) + ", " +
+                      std::to_string(maximum) + "]") +
+               ", got " + std::to_string(v));
     return static_cast<int>(v);
   }
 
@@ -187,13 +196,14 @@ void read_solver(const Reader& r, const toml::table& root, FitSpec& spec) {
                                {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA", "LD_LBFGS",
                                 "LD_SLSQP"});
   s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"});
-  s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0);
+  // Each start is a whole fit: 10000 are days of the demo's.
+  s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0, 10000);
   s.seed = static_cast<unsigned>(r.integer(*t, "seed", "solver.seed", 1, 0));
   s.loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
   s.loss_scale = r.number(*t, "loss_scale", "solver.loss_scale", 0.0);
   if (s.loss_scale < 0.0) r.fail(t->get("loss_scale"), "solver.loss_scale", "expected a number >= 0");
-  s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1);
-  s.threads = r.integer(*t, "threads", "solver.threads", 2, 1);
+  s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1, 1000000);
+  s.threads = r.integer(*t, "threads", "solver.threads", 2, 1, 1024);
   s.match = r.choice(*t, "match", "solver.match", "depth", {"depth", "arc-length"}) == "depth"
                 ? MatchBy::Depth
                 : MatchBy::ArcLength;
