@@ -221,3 +221,34 @@ TEST_CASE("rigid motion gives zero elastic and viscous force", "[element][rigid]
     }
   }
 }
+
+TEST_CASE("closed-form section sums equal the point-by-point sums", "[element][jacobian]") {
+  // The same discrete model two ways (BeamMoments): force, stiffness,
+  // damping and energy agree to round-off.  Measured below 1e-15.
+  const double length = 0.2;
+  const AnnulusSection section(0.01905, 0.01588, 2, 8);
+  for (const auto& law : all_laws()) {
+    const ViscousLaw viscous = make_viscous_law(law.law->moduli(), 0.004, 0.007, 0.005);
+    for (ElementFormulation element : {ElementFormulation::ElasticLine, ElementFormulation::Continuum}) {
+      ElementQuadratureOptions closed{5, true, element};
+      ElementQuadratureOptions points = closed;
+      points.closed_form_section = false;
+      const ElementInternalForces a(length, section, *law.law, viscous, closed);
+      const ElementInternalForces b(length, section, *law.law, viscous, points);
+      const ElementVector e = deformed_element(length, 5, 0.2);
+      const ElementVector rate = random_rate(9);
+      ElementVector qa = ElementVector::Zero(), qb = ElementVector::Zero();
+      ElementMatrix ka = ElementMatrix::Zero(), kb = ElementMatrix::Zero();
+      ElementMatrix ca = ElementMatrix::Zero(), cb = ElementMatrix::Zero();
+      a.add(e, &rate, qa, &ka, &ca);
+      b.add(e, &rate, qb, &kb, &cb);
+      INFO(law.name << " " << to_string(element) << ": force " << (qa - qb).norm() / qb.norm()
+                    << ", stiffness " << relative_error(ka, kb) << ", damping "
+                    << relative_error(ca, cb));
+      CHECK((qa - qb).norm() < 1e-13 * qb.norm());
+      CHECK(relative_error(ka, kb) < 1e-13);
+      CHECK(relative_error(ca, cb) < 1e-13);
+      CHECK(a.strain_energy(e) == Approx(b.strain_energy(e)).epsilon(1e-12));
+    }
+  }
+}

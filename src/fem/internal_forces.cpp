@@ -1,7 +1,9 @@
 #include "ancfit/fem/internal_forces.hpp"
 
+#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "ancfit/fem/quadrature.hpp"
 
@@ -59,9 +61,19 @@ struct ElementInternalForces::Component {
   }
 };
 
+// Of one beam component (xx, xz, xy) at one station: the section sums
+// M_tu = sum_q w_station w_q phi_t(q) phi_u(q) over its monomials t, u, and
+// the lower Cholesky factor of M, so that a linear law's section sum of
+// b^T D b is D (E L)(E L)^T with E the term gradients.
+struct ElementInternalForces::BeamMoments {
+  Eigen::Matrix<double, kMonomials, kMonomials> moment = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
+  Eigen::Matrix<double, kMonomials, kMonomials> factor = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
+};
+
 struct ElementInternalForces::Station {
   double weight;  // axial Gauss weight times the element length, m
   std::array<Component, 6> component;
+  std::array<BeamMoments, 3> beam;  // of kBeamComponents
 };
 
 struct ElementInternalForces::SectionPoint {
@@ -312,6 +324,75 @@ Matrix6 embed_beam(const Square<3>& beam) {
   return full;
 }
 
+// The beam part of one station with its section sums in closed form
+// (BeamMoments): the linear beam law makes every sum over the section points
+// a moment matrix of the strain monomials.  Adds the stress coefficients and
+// the station's share of the Jacobians to `acc`.
+void add_beam_closed_form(const ElementInternalForces::Station& station,
+                          const std::array<Evaluated, 6>& evaluated, const State& s,
+                          const Vector<3>& modulus, const Vector<3>& viscous_modulus,
+                          bool viscous_on, Accumulator& acc) {
+  constexpr int kMaxColumns = 3 * kMonomials;
+  Eigen::Matrix<double, kElementCoordinates, kMaxColumns> elastic, viscous, rate;
+  int columns = 0;
+  for (int r = 0; r < 3; ++r) {
+    const int i = kBeamComponents[r];
+    const Component& comp = station.component[i];
+    const Evaluated& ev = evaluated[i];
+    const auto& beam = station.beam[r];
+    const int n = comp.count;
+    Eigen::Matrix<double, kMonomials, 1> stress = Eigen::Matrix<double, kMonomials, 1>::Zero();
+    for (int u = 0; u < n; ++u) {
+      double value = modulus(r) * (ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0));
+      if (viscous_on) value += viscous_modulus(r) * ev.rate[u];
+      stress(u) = value;
+    }
+    for (int t = 0; t < n; ++t) {
+      double sum = 0.0;
+      for (int u = 0; u < n; ++u) sum += beam.moment(t, u) * stress(u);
+      acc.coefficient[i][t] += sum;
+    }
+    if (!s.jacobians) continue;
+    const double root = std::sqrt(modulus(r));
+    const double viscous_root = viscous_on ? std::sqrt(viscous_modulus(r)) : 0.0;
+    for (int k = 0; k < n; ++k, ++columns) {
+      Row column = Row::Zero(), rate_column = Row::Zero();
+      for (int t = k; t < n; ++t) {
+        column.noalias() += beam.factor(t, k) * ev.gradient[t];
+        if (viscous_on) rate_column.noalias() += beam.factor(t, k) * ev.gradient_rate[t];
+      }
+      elastic.col(columns) = root * column.transpose();
+      if (viscous_on) {
+        viscous.col(columns) = viscous_root * column.transpose();
+        rate.col(columns) = viscous_root * rate_column.transpose();
+      }
+    }
+  }
+  if (!s.jacobians) return;
+  const auto e = elastic.leftCols(columns);
+  acc.material.noalias() += e * e.transpose();
+  if (viscous_on) {
+    const auto v = viscous.leftCols(columns);
+    acc.damping.noalias() += v * v.transpose();
+    acc.material.noalias() += v * rate.leftCols(columns).transpose();
+  }
+}
+
+double beam_energy_closed_form(const ElementInternalForces::Station& station,
+                               const std::array<Evaluated, 6>& evaluated,
+                               const Vector<3>& modulus) {
+  double energy = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    const Component& comp = station.component[kBeamComponents[r]];
+    const Evaluated& ev = evaluated[kBeamComponents[r]];
+    Eigen::Matrix<double, kMonomials, 1> a = Eigen::Matrix<double, kMonomials, 1>::Zero();
+    for (int u = 0; u < comp.count; ++u)
+      a(u) = ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0);
+    energy += 0.5 * modulus(r) * a.dot(station.beam[r].moment * a);
+  }
+  return energy;
+}
+
 }  // namespace
 
 ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s,
@@ -333,13 +414,34 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
       material_(material),
       viscous_(viscous),
       locking_cure_(options.locking_cure),
+      closed_form_section_(options.closed_form_section),
       beam_normal_modulus_(material.moduli().youngs),
       beam_shear_modulus_(material.moduli().shear),
       area_(section.area()) {
-  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0))
-    stations_.push_back(
-        {axial.weight * length, station_strain(options.formulation, axial.x, length)});
   for (const auto& p : section.points()) section_points_.push_back({monomials(p.y, p.z), p.weight});
+  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0)) {
+    Station station{axial.weight * length, station_strain(options.formulation, axial.x, length), {}};
+    for (int r = 0; r < 3; ++r) {
+      const Component& comp = station.component[kBeamComponents[r]];
+      BeamMoments& beam = station.beam[r];
+      bool has_constant = false;
+      for (int t = 0; t < comp.count; ++t) has_constant |= comp.monomial[t] == kOne;
+      if (comp.offset != 0.0 && !has_constant)
+        throw std::logic_error("internal forces: a strain offset without a constant term");
+      for (const SectionPoint& q : section_points_)
+        for (int t = 0; t < comp.count; ++t)
+          for (int u = 0; u < comp.count; ++u)
+            beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
+                                 q.phi[comp.monomial[u]];
+      // The monomials are independent on the section points: M is positive definite.
+      const Eigen::MatrixXd m = beam.moment.topLeftCorner(comp.count, comp.count);
+      const Eigen::LLT<Eigen::MatrixXd> llt(m);
+      if (llt.info() != Eigen::Success)
+        throw std::logic_error("internal forces: singular section moments (too few section points)");
+      beam.factor.topLeftCorner(comp.count, comp.count) = llt.matrixL();
+    }
+    stations_.push_back(std::move(station));
+  }
 }
 
 ElementInternalForces::~ElementInternalForces() = default;
@@ -372,13 +474,18 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
     if (locking_cure_) {
       // The variation across the section with the Poisson-free beam law.
-      PointStrain<3> p;
-      for (const SectionPoint& q : section_points_) {
-        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
-        Vector<3> stress = beam_elastic * p.strain;
-        if (viscous_on) stress.noalias() += beam_viscous * p.rate;
-        deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
-                   viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
+      if (closed_form_section_) {
+        add_beam_closed_form(station, evaluated, s, beam_elastic.diagonal(),
+                             beam_viscous.diagonal(), viscous_on, acc);
+      } else {
+        PointStrain<3> p;
+        for (const SectionPoint& q : section_points_) {
+          point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+          Vector<3> stress = beam_elastic * p.strain;
+          if (viscous_on) stress.noalias() += beam_viscous * p.rate;
+          deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
+                     viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
+        }
       }
       // The mean state with the full law, less its beam part.
       PointStrain<6> c;
@@ -430,10 +537,16 @@ double ElementInternalForces::strain_energy(const ElementVector& e) const {
   for (const Station& station : stations_) {
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
     if (locking_cure_) {
-      PointStrain<3> p;
-      for (const SectionPoint& q : section_points_) {
-        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
-        energy += station.weight * q.weight * beam_energy(p.strain);
+      if (closed_form_section_) {
+        energy += beam_energy_closed_form(
+            station, evaluated,
+            Vector<3>(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_));
+      } else {
+        PointStrain<3> p;
+        for (const SectionPoint& q : section_points_) {
+          point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+          energy += station.weight * q.weight * beam_energy(p.strain);
+        }
       }
       PointStrain<6> c;
       point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);

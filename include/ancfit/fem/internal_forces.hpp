@@ -44,6 +44,11 @@ struct ElementQuadratureOptions {
   int axial_points = 5;
   bool locking_cure = true;
   ElementFormulation formulation = ElementFormulation::ElasticLine;  // case.hpp
+  // With the locking cure: the beam part's section sums as moment matrices of
+  // the strain monomials (the same discrete model as summing the section
+  // points one by one, about 2 x faster per element; false: point by point,
+  // kept for tools/bench/bench_static's comparison).
+  bool closed_form_section = true;
 };
 
 class ElementInternalForces {
@@ -71,12 +76,14 @@ class ElementInternalForces {
   struct Component;
   struct Station;
   struct SectionPoint;
+  struct BeamMoments;
 
  private:
   double length_;
   const MaterialLaw& material_;
   ViscousLaw viscous_;
   bool locking_cure_;
+  bool closed_form_section_;
   double beam_normal_modulus_, beam_shear_modulus_;
   double area_;
   std::vector<Station> stations_;
