@@ -324,17 +324,49 @@ Matrix6 embed_beam(const Square<3>& beam) {
   return full;
 }
 
+// The Jacobian terms of one element, stacked over its stations so that each
+// becomes one matrix product at the end (small products one by one cost
+// more in packing than in arithmetic).  Beam part: columns (E L) scaled by
+// the square roots of the moduli; centreline: rows of B and of the weighted
+// tangent times B.
+struct JacobianStack {
+  static constexpr int kMaxStations = 10;
+  static constexpr int kMaxColumns = 3 * kMonomials * kMaxStations;
+  static constexpr int kMaxRows = 6 * kMaxStations;
+  Eigen::Matrix<double, kElementCoordinates, kMaxColumns> beam_elastic, beam_viscous, beam_rate;
+  int columns = 0;
+  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, tangent_b, viscous_b, rate_b;
+  int rows = 0;
+
+  // (E L)(E L)^T is symmetric: its lower half by a rank update, mirrored.
+  static void add_gram(const Eigen::Ref<const Eigen::Matrix<double, kElementCoordinates, Eigen::Dynamic>>& columns,
+                       ElementMatrix& out) {
+    ElementMatrix gram = ElementMatrix::Zero();
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(columns);
+    gram.triangularView<Eigen::StrictlyUpper>() = gram.transpose();
+    out += gram;
+  }
+
+  void add_to(ElementMatrix& material, ElementMatrix& damping, bool viscous_on) const {
+    add_gram(beam_elastic.leftCols(columns), material);
+    material.noalias() += b.topRows(rows).transpose() * tangent_b.topRows(rows);
+    if (!viscous_on) return;
+    const auto v = beam_viscous.leftCols(columns);
+    add_gram(v, damping);
+    material.noalias() += v * beam_rate.leftCols(columns).transpose();
+    damping.noalias() += b.topRows(rows).transpose() * viscous_b.topRows(rows);
+    material.noalias() += viscous_b.topRows(rows).transpose() * rate_b.topRows(rows);
+  }
+};
+
 // The beam part of one station with its section sums in closed form
 // (BeamMoments): the linear beam law makes every sum over the section points
-// a moment matrix of the strain monomials.  Adds the stress coefficients and
-// the station's share of the Jacobians to `acc`.
+// a moment matrix of the strain monomials.  Adds the stress coefficients to
+// `acc` and the station's Jacobian columns to `stack`.
 void add_beam_closed_form(const ElementInternalForces::Station& station,
                           const std::array<Evaluated, 6>& evaluated, const State& s,
                           const Vector<3>& modulus, const Vector<3>& viscous_modulus,
-                          bool viscous_on, Accumulator& acc) {
-  constexpr int kMaxColumns = 3 * kMonomials;
-  Eigen::Matrix<double, kElementCoordinates, kMaxColumns> elastic, viscous, rate;
-  int columns = 0;
+                          bool viscous_on, Accumulator& acc, JacobianStack& stack) {
   for (int r = 0; r < 3; ++r) {
     const int i = kBeamComponents[r];
     const Component& comp = station.component[i];
@@ -355,27 +387,39 @@ void add_beam_closed_form(const ElementInternalForces::Station& station,
     if (!s.jacobians) continue;
     const double root = std::sqrt(modulus(r));
     const double viscous_root = viscous_on ? std::sqrt(viscous_modulus(r)) : 0.0;
-    for (int k = 0; k < n; ++k, ++columns) {
+    for (int k = 0; k < n; ++k, ++stack.columns) {
       Row column = Row::Zero(), rate_column = Row::Zero();
       for (int t = k; t < n; ++t) {
         column.noalias() += beam.factor(t, k) * ev.gradient[t];
         if (viscous_on) rate_column.noalias() += beam.factor(t, k) * ev.gradient_rate[t];
       }
-      elastic.col(columns) = root * column.transpose();
+      stack.beam_elastic.col(stack.columns) = root * column.transpose();
       if (viscous_on) {
-        viscous.col(columns) = viscous_root * column.transpose();
-        rate.col(columns) = viscous_root * rate_column.transpose();
+        stack.beam_viscous.col(stack.columns) = viscous_root * column.transpose();
+        stack.beam_rate.col(stack.columns) = viscous_root * rate_column.transpose();
       }
     }
   }
-  if (!s.jacobians) return;
-  const auto e = elastic.leftCols(columns);
-  acc.material.noalias() += e * e.transpose();
-  if (viscous_on) {
-    const auto v = viscous.leftCols(columns);
-    acc.damping.noalias() += v * v.transpose();
-    acc.material.noalias() += v * rate.leftCols(columns).transpose();
+}
+
+// The centreline's stress into `acc` and its Jacobian rows into `stack`
+// (deposit<6> with the products left to JacobianStack::add_to).
+void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
+                    const Vector6& stress, const Matrix6* tangent, const Matrix6* viscous,
+                    const State& s, double weight, Accumulator& acc, JacobianStack& stack) {
+  for (int row = 0; row < 6; ++row) {
+    const Component& comp = c[kAllComponents[row]];
+    for (int t = 0; t < comp.count; ++t)
+      if (comp.monomial[t] == kOne) acc.coefficient[kAllComponents[row]][t] += weight * stress(row);
   }
+  if (!s.jacobians) return;
+  stack.b.middleRows<6>(stack.rows) = p.b;
+  stack.tangent_b.middleRows<6>(stack.rows) = (weight * *tangent) * p.b;
+  if (viscous) {
+    stack.viscous_b.middleRows<6>(stack.rows) = (weight * *viscous) * p.b;
+    stack.rate_b.middleRows<6>(stack.rows) = p.b_rate;
+  }
+  stack.rows += 6;
 }
 
 double beam_energy_closed_form(const ElementInternalForces::Station& station,
@@ -419,6 +463,8 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
       beam_shear_modulus_(material.moduli().shear),
       area_(section.area()) {
   for (const auto& p : section.points()) section_points_.push_back({monomials(p.y, p.z), p.weight});
+  if (options.axial_points > JacobianStack::kMaxStations)
+    throw std::logic_error("internal forces: more than 10 axial points");
   for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0)) {
     Station station{axial.weight * length, station_strain(options.formulation, axial.x, length), {}};
     for (int r = 0; r < 3; ++r) {
@@ -469,6 +515,9 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
   const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
   const Monomials centreline = monomials(0.0, 0.0);
 
+  // Per thread: about 100 KB, too much for every call's stack frame.
+  thread_local JacobianStack stack;
+  stack.columns = stack.rows = 0;
   std::array<Evaluated, 6> evaluated;
   for (const Station& station : stations_) {
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
@@ -476,7 +525,7 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       // The variation across the section with the Poisson-free beam law.
       if (closed_form_section_) {
         add_beam_closed_form(station, evaluated, s, beam_elastic.diagonal(),
-                             beam_viscous.diagonal(), viscous_on, acc);
+                             beam_viscous.diagonal(), viscous_on, acc, stack);
       } else {
         PointStrain<3> p;
         for (const SectionPoint& q : section_points_) {
@@ -497,9 +546,14 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
       if (s.jacobians) tangent -= embed_beam(beam_elastic);
       if (viscous_on) stress.noalias() += centre_viscous * c.rate;
-      deposit<6>(station.component, kAllComponents, centreline, c, stress,
-                 s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
-                 station.weight * area_, acc);
+      if (closed_form_section_)
+        deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr,
+                       viscous_on ? &centre_viscous : nullptr, s, station.weight * area_, acc,
+                       stack);
+      else
+        deposit<6>(station.component, kAllComponents, centreline, c, stress,
+                   s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
+                   station.weight * area_, acc);
       acc.flush(station.component);
     } else {
       PointStrain<6> p;
@@ -517,6 +571,8 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
     }
   }
 
+  if (s.jacobians && closed_form_section_ && locking_cure_)
+    stack.add_to(acc.material, acc.damping, viscous_on);
   const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
   force += Eigen::Map<const ElementVector>(nodal_force.data());
   if (stiffness) *stiffness += acc.material + expand_blocks(acc.stress_weighted);
