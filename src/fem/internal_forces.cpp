@@ -1,7 +1,9 @@
 #include "ancfit/fem/internal_forces.hpp"
 
+#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "ancfit/fem/quadrature.hpp"
 
@@ -59,9 +61,19 @@ struct ElementInternalForces::Component {
   }
 };
 
+// Of one beam component (xx, xz, xy) at one station: the section sums
+// M_tu = sum_q w_station w_q phi_t(q) phi_u(q) over its monomials t, u, and
+// the lower Cholesky factor of M, so that a linear law's section sum of
+// b^T D b is D (E L)(E L)^T with E the term gradients.
+struct ElementInternalForces::BeamMoments {
+  Eigen::Matrix<double, kMonomials, kMonomials> moment = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
+  Eigen::Matrix<double, kMonomials, kMonomials> factor = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
+};
+
 struct ElementInternalForces::Station {
   double weight;  // axial Gauss weight times the element length, m
   std::array<Component, 6> component;
+  std::array<BeamMoments, 3> beam;  // of kBeamComponents
 };
 
 struct ElementInternalForces::SectionPoint {
@@ -312,6 +324,119 @@ Matrix6 embed_beam(const Square<3>& beam) {
   return full;
 }
 
+// The Jacobian terms of one element, stacked over its stations so that each
+// becomes one matrix product at the end (small products one by one cost
+// more in packing than in arithmetic).  Beam part: columns (E L) scaled by
+// the square roots of the moduli; centreline: rows of B and of the weighted
+// tangent times B.
+struct JacobianStack {
+  static constexpr int kMaxStations = 10;
+  static constexpr int kMaxColumns = 3 * kMonomials * kMaxStations;
+  static constexpr int kMaxRows = 6 * kMaxStations;
+  Eigen::Matrix<double, kElementCoordinates, kMaxColumns> beam_elastic, beam_viscous, beam_rate;
+  int columns = 0;
+  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, tangent_b, viscous_b, rate_b;
+  int rows = 0;
+
+  // (E L)(E L)^T is symmetric: its lower half by a rank update, mirrored.
+  static void add_gram(const Eigen::Ref<const Eigen::Matrix<double, kElementCoordinates, Eigen::Dynamic>>& columns,
+                       ElementMatrix& out) {
+    ElementMatrix gram = ElementMatrix::Zero();
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(columns);
+    gram.triangularView<Eigen::StrictlyUpper>() = gram.transpose();
+    out += gram;
+  }
+
+  void add_to(ElementMatrix& material, ElementMatrix& damping, bool viscous_on) const {
+    add_gram(beam_elastic.leftCols(columns), material);
+    material.noalias() += b.topRows(rows).transpose() * tangent_b.topRows(rows);
+    if (!viscous_on) return;
+    const auto v = beam_viscous.leftCols(columns);
+    add_gram(v, damping);
+    material.noalias() += v * beam_rate.leftCols(columns).transpose();
+    damping.noalias() += b.topRows(rows).transpose() * viscous_b.topRows(rows);
+    material.noalias() += viscous_b.topRows(rows).transpose() * rate_b.topRows(rows);
+  }
+};
+
+// The beam part of one station with its section sums in closed form
+// (BeamMoments): the linear beam law makes every sum over the section points
+// a moment matrix of the strain monomials.  Adds the stress coefficients to
+// `acc` and the station's Jacobian columns to `stack`.
+void add_beam_closed_form(const ElementInternalForces::Station& station,
+                          const std::array<Evaluated, 6>& evaluated, const State& s,
+                          const Vector<3>& modulus, const Vector<3>& viscous_modulus,
+                          bool viscous_on, Accumulator& acc, JacobianStack& stack) {
+  for (int r = 0; r < 3; ++r) {
+    const int i = kBeamComponents[r];
+    const Component& comp = station.component[i];
+    const Evaluated& ev = evaluated[i];
+    const auto& beam = station.beam[r];
+    const int n = comp.count;
+    Eigen::Matrix<double, kMonomials, 1> stress = Eigen::Matrix<double, kMonomials, 1>::Zero();
+    for (int u = 0; u < n; ++u) {
+      double value = modulus(r) * (ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0));
+      if (viscous_on) value += viscous_modulus(r) * ev.rate[u];
+      stress(u) = value;
+    }
+    for (int t = 0; t < n; ++t) {
+      double sum = 0.0;
+      for (int u = 0; u < n; ++u) sum += beam.moment(t, u) * stress(u);
+      acc.coefficient[i][t] += sum;
+    }
+    if (!s.jacobians) continue;
+    const double root = std::sqrt(modulus(r));
+    const double viscous_root = viscous_on ? std::sqrt(viscous_modulus(r)) : 0.0;
+    for (int k = 0; k < n; ++k, ++stack.columns) {
+      Row column = Row::Zero(), rate_column = Row::Zero();
+      for (int t = k; t < n; ++t) {
+        column.noalias() += beam.factor(t, k) * ev.gradient[t];
+        if (viscous_on) rate_column.noalias() += beam.factor(t, k) * ev.gradient_rate[t];
+      }
+      stack.beam_elastic.col(stack.columns) = root * column.transpose();
+      if (viscous_on) {
+        stack.beam_viscous.col(stack.columns) = viscous_root * column.transpose();
+        stack.beam_rate.col(stack.columns) = viscous_root * rate_column.transpose();
+      }
+    }
+  }
+}
+
+// The centreline's stress into `acc` and its Jacobian rows into `stack`
+// (deposit<6> with the products left to JacobianStack::add_to).
+void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
+                    const Vector6& stress, const Matrix6* tangent, const Matrix6* viscous,
+                    const State& s, double weight, Accumulator& acc, JacobianStack& stack) {
+  for (int row = 0; row < 6; ++row) {
+    const Component& comp = c[kAllComponents[row]];
+    for (int t = 0; t < comp.count; ++t)
+      if (comp.monomial[t] == kOne) acc.coefficient[kAllComponents[row]][t] += weight * stress(row);
+  }
+  if (!s.jacobians) return;
+  stack.b.middleRows<6>(stack.rows) = p.b;
+  stack.tangent_b.middleRows<6>(stack.rows) = (weight * *tangent) * p.b;
+  if (viscous) {
+    stack.viscous_b.middleRows<6>(stack.rows) = (weight * *viscous) * p.b;
+    stack.rate_b.middleRows<6>(stack.rows) = p.b_rate;
+  }
+  stack.rows += 6;
+}
+
+double beam_energy_closed_form(const ElementInternalForces::Station& station,
+                               const std::array<Evaluated, 6>& evaluated,
+                               const Vector<3>& modulus) {
+  double energy = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    const Component& comp = station.component[kBeamComponents[r]];
+    const Evaluated& ev = evaluated[kBeamComponents[r]];
+    Eigen::Matrix<double, kMonomials, 1> a = Eigen::Matrix<double, kMonomials, 1>::Zero();
+    for (int u = 0; u < comp.count; ++u)
+      a(u) = ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0);
+    energy += 0.5 * modulus(r) * a.dot(station.beam[r].moment * a);
+  }
+  return energy;
+}
+
 }  // namespace
 
 ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s,
@@ -333,13 +458,36 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
       material_(material),
       viscous_(viscous),
       locking_cure_(options.locking_cure),
+      closed_form_section_(options.closed_form_section),
       beam_normal_modulus_(material.moduli().youngs),
       beam_shear_modulus_(material.moduli().shear),
       area_(section.area()) {
-  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0))
-    stations_.push_back(
-        {axial.weight * length, station_strain(options.formulation, axial.x, length)});
   for (const auto& p : section.points()) section_points_.push_back({monomials(p.y, p.z), p.weight});
+  if (options.axial_points > JacobianStack::kMaxStations)
+    throw std::logic_error("internal forces: more than 10 axial points");
+  for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0)) {
+    Station station{axial.weight * length, station_strain(options.formulation, axial.x, length), {}};
+    for (int r = 0; r < 3; ++r) {
+      const Component& comp = station.component[kBeamComponents[r]];
+      BeamMoments& beam = station.beam[r];
+      bool has_constant = false;
+      for (int t = 0; t < comp.count; ++t) has_constant |= comp.monomial[t] == kOne;
+      if (comp.offset != 0.0 && !has_constant)
+        throw std::logic_error("internal forces: a strain offset without a constant term");
+      for (const SectionPoint& q : section_points_)
+        for (int t = 0; t < comp.count; ++t)
+          for (int u = 0; u < comp.count; ++u)
+            beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
+                                 q.phi[comp.monomial[u]];
+      // The monomials are independent on the section points: M is positive definite.
+      const Eigen::MatrixXd m = beam.moment.topLeftCorner(comp.count, comp.count);
+      const Eigen::LLT<Eigen::MatrixXd> llt(m);
+      if (llt.info() != Eigen::Success)
+        throw std::logic_error("internal forces: singular section moments (too few section points)");
+      beam.factor.topLeftCorner(comp.count, comp.count) = llt.matrixL();
+    }
+    stations_.push_back(std::move(station));
+  }
 }
 
 ElementInternalForces::~ElementInternalForces() = default;
@@ -367,18 +515,26 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
   const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
   const Monomials centreline = monomials(0.0, 0.0);
 
+  // Per thread: about 100 KB, too much for every call's stack frame.
+  thread_local JacobianStack stack;
+  stack.columns = stack.rows = 0;
   std::array<Evaluated, 6> evaluated;
   for (const Station& station : stations_) {
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
     if (locking_cure_) {
       // The variation across the section with the Poisson-free beam law.
-      PointStrain<3> p;
-      for (const SectionPoint& q : section_points_) {
-        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
-        Vector<3> stress = beam_elastic * p.strain;
-        if (viscous_on) stress.noalias() += beam_viscous * p.rate;
-        deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
-                   viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
+      if (closed_form_section_) {
+        add_beam_closed_form(station, evaluated, s, beam_elastic.diagonal(),
+                             beam_viscous.diagonal(), viscous_on, acc, stack);
+      } else {
+        PointStrain<3> p;
+        for (const SectionPoint& q : section_points_) {
+          point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+          Vector<3> stress = beam_elastic * p.strain;
+          if (viscous_on) stress.noalias() += beam_viscous * p.rate;
+          deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
+                     viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
+        }
       }
       // The mean state with the full law, less its beam part.
       PointStrain<6> c;
@@ -390,9 +546,14 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
       if (s.jacobians) tangent -= embed_beam(beam_elastic);
       if (viscous_on) stress.noalias() += centre_viscous * c.rate;
-      deposit<6>(station.component, kAllComponents, centreline, c, stress,
-                 s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
-                 station.weight * area_, acc);
+      if (closed_form_section_)
+        deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr,
+                       viscous_on ? &centre_viscous : nullptr, s, station.weight * area_, acc,
+                       stack);
+      else
+        deposit<6>(station.component, kAllComponents, centreline, c, stress,
+                   s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
+                   station.weight * area_, acc);
       acc.flush(station.component);
     } else {
       PointStrain<6> p;
@@ -410,6 +571,8 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
     }
   }
 
+  if (s.jacobians && closed_form_section_ && locking_cure_)
+    stack.add_to(acc.material, acc.damping, viscous_on);
   const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
   force += Eigen::Map<const ElementVector>(nodal_force.data());
   if (stiffness) *stiffness += acc.material + expand_blocks(acc.stress_weighted);
@@ -430,10 +593,16 @@ double ElementInternalForces::strain_energy(const ElementVector& e) const {
   for (const Station& station : stations_) {
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
     if (locking_cure_) {
-      PointStrain<3> p;
-      for (const SectionPoint& q : section_points_) {
-        point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
-        energy += station.weight * q.weight * beam_energy(p.strain);
+      if (closed_form_section_) {
+        energy += beam_energy_closed_form(
+            station, evaluated,
+            Vector<3>(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_));
+      } else {
+        PointStrain<3> p;
+        for (const SectionPoint& q : section_points_) {
+          point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
+          energy += station.weight * q.weight * beam_energy(p.strain);
+        }
       }
       PointStrain<6> c;
       point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
