@@ -420,7 +420,7 @@ TEST_CASE("impossible values are errors naming the file and the key", "[case_io]
       {"[environment]\nwater_density = -1", "environment.water_density"},
       {"[environment]\ncurrent_speed = inf", "environment.current_speed"},
       {"[environment]\nlength_in_air = -0.1", "environment.length_in_air"},
-      {"[pipe]\nlength = 2\n[environment]\nlength_in_air = 2", "environment.length_in_air"},
+      {"[environment]\nlength_in_air = inf", "environment.length_in_air"},
       {"[drive]\nrpm = inf", "drive.rpm"},
       {"[boundary]\ntop = \"guided\"", "boundary.top"},
       {"[boundary]\ntop = \"welded\"", "boundary.top"},

@@ -73,3 +73,17 @@ TEST_CASE("check bounds a fit's multistart to what can run", "[cli][check]") {
   CHECK(run.err.find("solver.multistart: expected an integer in [0, 10000], got 2147483648") !=
         std::string::npos);
 }
+
+TEST_CASE("a fit whose data names a directory says so", "[cli][check]") {
+  ancfit::test::TempDir dir;
+  const std::string fit = replace_first(
+      ancfit::test::read_text(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml"),
+      "data = \"../experiments/osaka/runs/synthetic_200rpm.csv\"",
+      "data = \"../experiments/osaka/runs\"");
+  const auto file = dir.write("fits/dir.toml", fit);
+  std::filesystem::create_directory_symlink(std::string(ANCFIT_SOURCE_DIR) + "/experiments",
+                                            dir.path() / "experiments");
+  const auto run = run_ancfit(dir, "check " + shell_quoted(file.string()));
+  CHECK(run.status == 2);
+  CHECK(run.err.find("expected a file, got the directory") != std::string::npos);
+}

@@ -3,6 +3,7 @@
 
 #include <tuple>
 
+#include "ancfit/case/case_io.hpp"
 #include "support.hpp"
 
 using namespace ancfit;
@@ -160,4 +161,30 @@ TEST_CASE("pipe hanging under its own weight stretches by w L^2 / (2 E A)", "[st
       weight_per_length * length * length / (2.0 * c.material.youngs_modulus * area(c));
   INFO("elongation " << elongation << " m, expected " << expected);
   CHECK(elongation == Approx(expected).epsilon(0.01));
+}
+
+TEST_CASE("a pipe entirely in air is a dry bench test: the same as in vacuum", "[statics][dry]") {
+  // length_in_air >= pipe.length: no buoyancy, no bore water, no hydro.  The
+  // same as the pipe with no water at all (a second route), for a waterline
+  // at the bottom and far below it.
+  ancfit::Case vacuum = ancfit::test::bare_pipe(12);
+  vacuum.environment.gravity = 9.81;
+  vacuum.pipe.flooded = true;
+  vacuum.boundary = {ancfit::EndCondition::Clamped, ancfit::EndCondition::Free};
+  vacuum.loads = {ancfit::test::point_load(vacuum.pipe.length, {0.05, 0.0, 0.0})};
+  const Eigen::VectorXd reference = ancfit::test::solve(vacuum);
+  for (double in_air : {vacuum.pipe.length, 2.0 * vacuum.pipe.length}) {
+    ancfit::Case dry = vacuum;
+    dry.environment.water_density = 1000.0;
+    dry.environment.length_in_air = in_air;
+    REQUIRE_NOTHROW(ancfit::validate(dry, "dry"));
+    const Eigen::VectorXd e = ancfit::test::solve(dry);
+    // Positions relative to the waterline move with it: compare displacements.
+    const ancfit::Model model_dry(dry), model_vacuum(vacuum);
+    const Eigen::VectorXd u_dry = e - model_dry.prescribed_state(0.0);
+    const Eigen::VectorXd u_vacuum = reference - model_vacuum.prescribed_state(0.0);
+    INFO("length_in_air " << in_air << ": |u_dry - u_vacuum| " << (u_dry - u_vacuum).norm());
+    CHECK((u_dry - u_vacuum).norm() < 1e-12 * u_vacuum.norm());
+    CHECK(u_vacuum.norm() > 1e-3);
+  }
 }

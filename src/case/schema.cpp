@@ -168,7 +168,7 @@ std::vector<CaseKey> declare_keys() {
   for (auto* key : {&b.number("gravity", "m/s^2", non_negative, "gravitational acceleration along +z (down)", ANCFIT_FIELD(environment.gravity)),
                     &b.number("water_density", "kg/m^3", non_negative, "density of the water (0 only with hydro.model = \"none\": a beam in vacuum)", ANCFIT_FIELD(environment.water_density)),
                     &b.number("current_speed", "m/s", finite, "current (towing) speed along +x", ANCFIT_FIELD(environment.current_speed)),
-                    &b.number("length_in_air", "m", {}, "length of pipe above the waterline (>= 0 and < pipe.length)", ANCFIT_FIELD(environment.length_in_air))})
+                    &b.number("length_in_air", "m", non_negative, "length of pipe above the waterline; >= pipe.length: entirely in air (a dry bench test)", ANCFIT_FIELD(environment.length_in_air))})
     key->parameter = true;
 
   b.table = "drive";

@@ -134,11 +134,6 @@ void validate_case(const Case& c, const OriginOf& origin_of, bool check_files) {
                     choice_name("hydro", "model", static_cast<int>(c.hydro.model)) +
                     "\" (0 is a beam in vacuum: hydro.model = \"none\")",
                 "0");
-  const double in_air = c.environment.length_in_air;
-  check.require(std::isfinite(in_air) && in_air >= 0 && in_air < pipe.length,
-                "environment.length_in_air",
-                "a number >= 0 and < pipe.length = " + format_number(pipe.length),
-                format_number(in_air));
   check.require(c.boundary.top != EndCondition::Guided, "boundary.top",
                 "\"clamped\", \"pinned\" or \"free\" (the guide is at the bottom)",
                 "\"guided\"");

@@ -4,6 +4,8 @@
 #include <random>
 
 #include "ancfit/fit/forward_model.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
@@ -59,6 +61,11 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
     marker.id = "M" + std::to_string(k);
     run.markers.push_back(marker);
   }
+  if (run.markers.empty())
+    throw InputError(c.source.string() + ": no marker below the waterline (the tank's markers are "
+                     "every " + format_number(spacing) + " m of depth below it; environment.length_in_air = " +
+                     format_number(c.environment.length_in_air) + " m of pipe.length = " +
+                     format_number(c.pipe.length) + " m)");
   return run;
 }
 

@@ -98,6 +98,8 @@ class Reader {
     const fs::path relative = text(t, key, path);
     const fs::path resolved = (file_.parent_path() / relative).lexically_normal();
     std::error_code error;
+    if (fs::is_directory(resolved, error))
+      fail(t.get(key), path, "expected a file, got the directory " + resolved.string());
     if (!fs::is_regular_file(resolved, error))
       fail(t.get(key), path, "no such file: " + resolved.string());
     return fs::absolute(resolved);

@@ -21,7 +21,8 @@ ExternalLoads::ExternalLoads(const Case& c, const Mesh& mesh, const AnnulusSecti
     : mesh_(mesh), constant_(Eigen::VectorXd::Zero(mesh.num_coordinates())) {
   const double g = c.environment.gravity, rho_w = c.environment.water_density;
   const double length = mesh.length(), waterline = c.environment.length_in_air;
-  const double submerged_length = length - waterline;
+  // A waterline at or below the bottom: a pipe entirely in air.
+  const double submerged_length = std::max(0.0, length - waterline);
   const Eigen::Vector3d down(0.0, 0.0, 1.0);
 
   const double pipe_weight_per_length = c.pipe.density * section.area() * g;
