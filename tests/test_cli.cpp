@@ -1,6 +1,9 @@
 // The `ancfit` executable as a user's script sees it: exit statuses, messages,
 // and the files `simulate` writes.
 #include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
@@ -203,11 +206,15 @@ TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
     INFO(key);
     CHECK(json.contains(key));
   }
-  CHECK(json["converged"] == true);
   CHECK(json["top_force"].size() == 3);
   CHECK(json["top_torque"].size() == 3);
-  // A tip load along +x bends the cantilever toward +x, most at the tip.
-  CHECK(json["max_abs_x"].get<double>() > 0.0);
+  // A tip load along +x bends the cantilever toward +x, most at the tip, by
+  // P L^3 / (3 E I) (7.2 mm; the elastic line is exact for it at 4 elements,
+  // the 0.7 % rotation shortens it by about 1e-5).
+  const double second_moment = std::numbers::pi / 64.0 * (std::pow(0.02, 4) - std::pow(0.016, 4));
+  CHECK(json["max_abs_x"].get<double>() == Approx(0.1 / (3.0 * 1.0e9 * second_moment)).epsilon(1e-4));
+  // The top holds the load: its reaction balances P.
+  CHECK(json["top_force"][0].get<double>() == Approx(-0.1).epsilon(1e-6));
   CHECK(json["s_at_max_abs_x"].get<double>() == Approx(1.0));
 
   // With --ds the rows are at that spacing, ends included.

@@ -104,7 +104,7 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       {"material.c10", "material.c01", "material.bulk_modulus"},
       {"material.shear_modulus", "material.c01_fraction", "pipe.density"},
       {"drive.rpm", "environment.current_speed", "environment.length_in_air",
-       "hydro.added_mass_coefficient"}};
+       "pipe.outer_diameter"}};
   for (const auto& names : groups) {
     const ForwardModel model(base, names, markers);
     std::vector<double> values;
@@ -131,6 +131,9 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group
                     << " m), relative difference " << error);
       CHECK(error < 1e-5);
+      // Every parameter here moves the profile (added_mass_coefficient, once
+      // in this list, is absent from the steady residual: 0 = 0 proved nothing).
+      if (names[j] != "material.c01_fraction") CHECK(size > 1e-3 * group);
     }
   }
 }

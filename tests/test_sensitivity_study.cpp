@@ -345,10 +345,9 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
 
 TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitivity][cli][mpi]") {
   const std::string mpiexec = ANCFIT_MPIEXEC;
-  if (mpiexec.empty() || !std::filesystem::exists(mpiexec)) {
-    WARN("built without MPI: the mpirun check is skipped");
-    return;
-  }
+  // make test installs Open MPI: a build without it is a broken build.
+  if (mpiexec.empty() || !std::filesystem::exists(mpiexec))
+    FAIL("built without MPI (ANCFIT_MPIEXEC empty): the mpirun driver is not tested");
   const TempDir dir;
   const std::string study = "sensitivity " + shell_quoted(kTankCase) +
                             " --method sobol --samples 4 --bootstrap 50 --seed 5 --set mesh.elements=8"
