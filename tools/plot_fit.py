@@ -158,7 +158,7 @@ def sigma_of(d, key):
 
 def plot_profiles(cases, outdir):
     nrows, ncols = panel_grid(len(cases))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 5.2 * nrows), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.0 * ncols, 5.4 * nrows), squeeze=False, sharey=True)
     for ax, (case, d) in zip(axes.flat, cases.items()):
         z = d["z"]
         for comp, color, marker in (("x", "C0", "o"), ("y", "C1", "s")):
@@ -171,7 +171,7 @@ def plot_profiles(cases, outdir):
         ax.axvline(0.0, color="0.6", lw=0.6)
         if z.min() <= 0.0 <= z.max() or z.min() < 0.0:
             ax.axhline(0.0, color="tab:blue", lw=0.6, ls="--")  # waterline
-        ax.set_title(f"case {case}")
+        ax.set_title(f"{case}", fontsize=9)
         ax.set_xlabel("x, y [m]")
         ax.grid(True, lw=0.3)
     for ax in axes[:, 0]:
@@ -187,7 +187,7 @@ def plot_profiles(cases, outdir):
 def plot_residuals(cases, outdir):
     weighted = all(sigma_of(d, "sigma_x") is not None and sigma_of(d, "sigma_y") is not None for d in cases.values())
     nrows, ncols = panel_grid(len(cases))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 5.2 * nrows), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.0 * ncols, 5.4 * nrows), squeeze=False, sharey=True)
     for ax, (case, d) in zip(axes.flat, cases.items()):
         z = d["z"]
         for comp, color, marker in (("x", "C0", "o"), ("y", "C1", "s")):
@@ -202,7 +202,8 @@ def plot_residuals(cases, outdir):
         rms = math.sqrt(np.mean(np.concatenate([
             ((d["x_measured"] - d["x_model"]) / (d["sigma_x"] if weighted else 1.0)) ** 2,
             ((d["y_measured"] - d["y_model"]) / (d["sigma_y"] if weighted else 1.0)) ** 2])))
-        ax.set_title(f"case {case}  (rms {rms:.3g}{'' if weighted else ' m'})")
+        # Two lines: long case names side by side overlapped on one.
+        ax.set_title(f"{case}\nrms {rms:.3g}{'' if weighted else ' m'}", fontsize=9)
         ax.set_xlabel("(measured - model) / sigma" if weighted else "measured - model [m]")
         ax.grid(True, lw=0.3)
     for ax in axes[:, 0]:
