@@ -492,6 +492,8 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
 
 ElementInternalForces::~ElementInternalForces() = default;
 
+// Long by design: one pass over the stations, the section treatments (closed
+// form, point by point, no cure) side by side on one shared accumulator.
 void ElementInternalForces::add(const ElementVector& e, const ElementVector* edot,
                                 ElementVector& force, ElementMatrix* stiffness,
                                 ElementMatrix* damping) const {
