@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
+#include "ancfit/case/parameters.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/fit/forward_model.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/data/synthetic.hpp"
@@ -224,6 +226,83 @@ TEST_CASE("Morris: the same seed gives identical results with 1 and 2 threads", 
   const nlohmann::json j = study_json(study, one);
   CHECK(j["mu_star"]["max_abs_y"]["hydro.fy_scale"].get<double>() == one.indices.mu_star(1, 0));
   CHECK(j["seed"] == 7);
+}
+
+namespace {
+
+// A Morris result made by hand (no model runs): 2 parameters, the 8 outputs.
+MorrisStudy hand_made_morris() {
+  MorrisStudy r;
+  const Eigen::Index outputs = static_cast<Eigen::Index>(study_output_names().size());
+  r.indices.mu = r.indices.mu_star = r.indices.sigma = r.indices.mu_star_conf = Eigen::MatrixXd::Zero(outputs, 2);
+  r.indices.mu_star.row(1) << 0.0123456789, 0.00234567;   // max |y|
+  r.indices.mu.row(1) << -0.0123456789, 0.0001;
+  r.indices.sigma.row(1) << 0.00456789, 0.003;
+  r.indices.mu_star_conf.row(1) << 0.000987654, NAN;
+  r.indices.used = 5;
+  r.options.levels = 4;
+  r.runs = 15;
+  r.wall_time_s = 1.5;
+  r.threads = 2;
+  r.seed = 11;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("The study report is a view of the typed result", "[sensitivity]") {
+  const SensitivityStudy study(small_tank(), {ranged("hydro.fy_scale", 1.0, 2.0),
+                                              ranged("bottom_reaction.nr_percent", 20.0, 35.0)});
+  MorrisStudy morris = hand_made_morris();
+  const auto& i = morris.indices;
+  std::string md = study_report(study, morris);
+  // The numbers are the struct's, "%.3g" for mu*, "%.2g" for its interval and sigma/mu*.
+  CHECK_THAT(md, Catch::Contains("1. `hydro.fy_scale`: mu* = " + format_significant(i.mu_star(1, 0), 3) + " m ± " +
+                                 format_significant(i.mu_star_conf(1, 0), 2) + "; lowers max |y|; sigma/mu* = " +
+                                 format_significant(i.sigma(1, 0) / i.mu_star(1, 0), 2) + ": monotonic\n"));
+  CHECK_THAT(md, Catch::Contains("2. `bottom_reaction.nr_percent`: mu* = " + format_significant(i.mu_star(1, 1), 3) +
+                                 " m; raises max |y| (not always in the same direction)"));
+  CHECK_THAT(md, Catch::Contains("5 trajectories, 4 levels"));
+  CHECK_THAT(md, Catch::Contains("- 15 model runs, 0 failed, 1.5 s on 2 thread(s), seed 11\n"));
+  CHECK_THAT(md, Catch::Contains("`hydro.fy_scale` (base " + format_significant(get_parameter(study.base(), "hydro.fy_scale"), 6) +
+                                 ", range 1 to 2)"));
+  // Change the result and the report follows it: the ranking swaps.
+  morris.indices.mu_star(1, 1) = 0.5;
+  morris.failures.push_back({3, {1.0, 20.0}, "a reason"});
+  morris.indices.excluded = 1;
+  md = study_report(study, morris, "elsewhere.toml");
+  CHECK_THAT(md, Catch::Contains("1. `bottom_reaction.nr_percent`: mu* = 0.5 m"));
+  CHECK_THAT(md, Catch::Contains("2. `hydro.fy_scale`: mu* = " + format_significant(i.mu_star(1, 0), 3) + " m"));
+  CHECK_THAT(md, Catch::Contains("(from `elsewhere.toml`)"));
+  CHECK_THAT(md, Catch::Contains("**1 run(s) failed** and are left out (1 trajectories dropped, 5 used). First: a reason"));
+}
+
+TEST_CASE("The local report writes the css and scaled sensitivities of the result", "[sensitivity]") {
+  const SensitivityStudy study(small_tank(), {named("hydro.fy_scale"), named("bottom_reaction.nr_percent")});
+  const Eigen::Index outputs = static_cast<Eigen::Index>(study_output_names().size());
+  LocalResult r;
+  r.values = {1.75, 0.0};
+  r.scale = {1.75, 1.0};
+  r.scale_basis = {"|p|", "1"};
+  r.css = Eigen::Vector2d(0.5, 123.456789);
+  r.output_values = std::vector<double>(static_cast<std::size_t>(outputs), 0.25);
+  r.output_values[2] = NAN;
+  r.scaled_sensitivity = Eigen::MatrixXd::Constant(outputs, 2, 0.01);
+  r.scaled_sensitivity(1, 0) = 0.876543;
+  r.scaled_sensitivity(0, 1) = -0.0654321;
+  r.sigma_source = "assumed 0.001 m";
+  const std::string md = study_report(study, r);
+  // Ranked by css, "%.6g" for the value and scale, "%.3g" for the css.
+  CHECK_THAT(md, Catch::Contains("| 1 | `bottom_reaction.nr_percent` | 0 | 1 (1: the value is 0, no range) | " +
+                                 format_significant(r.css(1), 3) + " |\n| 2 | `hydro.fy_scale` | 1.75 | 1.75 (the value) | 0.5 |\n"));
+  CHECK_THAT(md, Catch::Contains("- A 1 % change of `hydro.fy_scale` moves the markers by 0.005 sigma (rms): "
+                                 "**hard to estimate from these markers**.\n"));
+  CHECK_THAT(md, Catch::Contains("sigma: assumed 0.001 m."));
+  CHECK_THAT(md, Catch::Contains("| max_abs_y | 0.25 m | " + format_significant(r.scaled_sensitivity(1, 0), 3) + " | 0.01 |\n"));
+  CHECK_THAT(md, Catch::Contains("| s_at_max_abs_x | n/a |"));
+  CHECK_THAT(md, Catch::Contains("- A 1 % increase of `hydro.fy_scale` increases max |y| by " +
+                                 format_significant(r.scaled_sensitivity(1, 0), 2) + " %.\n"));
+  CHECK_THAT(md, Catch::Contains("- A 1 % increase of `bottom_reaction.nr_percent` decreases max |x| by 0.065 %.\n"));
 }
 
 TEST_CASE("Sweeps behave physically on the tank case", "[sensitivity]") {

@@ -170,10 +170,7 @@ json study_json(const SensitivityStudy& study, const LocalResult& r) {
 }
 
 json study_json(const SensitivityStudy& study, const OatResult& r) {
-  std::vector<std::string> swept;
-  for (const auto& sweep : r.sweeps)
-    if (std::find(swept.begin(), swept.end(), sweep.parameter) == swept.end()) swept.push_back(sweep.parameter);
-  json j = common_json(study, "oat", swept);
+  json j = common_json(study, "oat", swept_parameters(r));
   json values = json::object(), profiles = json::object(), outputs = json::object(), ok = json::object();
   json sweeps = json::array();
   for (const SweepResult& sweep : r.sweeps) {

@@ -1,48 +1,70 @@
-// report.md: the study's result in plain words.
+// report.md: the study's result in plain words, a view of the typed result
+// (as sensitivity.json and the CSV tables are).  Numbers are
+// format_significant (printf "%.<digits>g"): 6 digits for parameter values,
+// 3 for indices and outputs, 2 for intervals and ratios, 4 in the sweep
+// tables.  An index that is not finite (null in sensitivity.json) is left
+// out or written "n/a".
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
+#include "ancfit/case/parameters.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "sensitivity/study_support.hpp"
 
 namespace ancfit {
-using json = nlohmann::json;
-using namespace study_detail;
 
 namespace {
 
-double number_at(const json& j, const std::string& a, const std::string& b) {
-  if (!j.contains(a) || !j[a].contains(b) || !j[a][b].is_number()) return NAN;
-  return j[a][b].get<double>();
+// The value, or NaN when it is not finite (what sensitivity.json writes null for).
+double defined(double v) { return std::isfinite(v) ? v : NAN; }
+
+double at(const Eigen::MatrixXd& m, std::size_t row, std::size_t column) {
+  return defined(m(static_cast<Eigen::Index>(row), static_cast<Eigen::Index>(column)));
 }
+
+std::vector<double> row_of(const Eigen::MatrixXd& m, std::size_t row) {
+  std::vector<double> v(static_cast<std::size_t>(m.cols()));
+  for (std::size_t p = 0; p < v.size(); ++p) v[p] = at(m, row, p);
+  return v;
+}
+
+std::string significant(double v, int digits = 6) { return format_significant(v, digits); }
 
 std::string percent(double v) {
   const double p = 100.0 * v;
-  return g(std::abs(p) >= 10.0 ? std::round(p) : std::round(p * 10.0) / 10.0, 3);
+  return significant(std::abs(p) >= 10.0 ? std::round(p) : std::round(p * 10.0) / 10.0, 3);
 }
 
 std::string with_unit(double v, const std::string& unit) {
-  return unit.empty() ? g(v, 3) : g(v, 3) + " " + unit;
+  return unit.empty() ? significant(v, 3) : significant(v, 3) + " " + unit;
 }
 
 // `a` with enough digits to tell it from `b`.
 std::string distinct(double a, double b) {
   for (int digits = 3; digits < 10; ++digits)
-    if (g(a, digits) != g(b, digits)) return g(a, digits);
-  return g(a, 3);
+    if (significant(a, digits) != significant(b, digits)) return significant(a, digits);
+  return significant(a, 3);
 }
 
-// Order of the parameters by decreasing value (NaN last).
-std::vector<std::string> ranked(const json& row, const std::vector<std::string>& names) {
-  std::vector<std::string> order = names;
-  auto value = [&](const std::string& n) {
-    return row.contains(n) && row[n].is_number() ? std::abs(row[n].get<double>()) : -1.0;
-  };
+// Indices of `values` by decreasing |value| (not finite last, ties in order).
+std::vector<std::size_t> ranked(const std::vector<double>& values) {
+  std::vector<std::size_t> order(values.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto magnitude = [&](std::size_t i) { return std::isfinite(values[i]) ? std::abs(values[i]) : -1.0; };
   std::stable_sort(order.begin(), order.end(),
-                   [&](const std::string& a, const std::string& b) { return value(a) > value(b); });
+                   [&](std::size_t a, std::size_t b) { return magnitude(a) > magnitude(b); });
   return order;
 }
+
+std::size_t output_index(const SensitivityStudy& study, const std::string& name) {
+  const auto& names = study.output_names();
+  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+}
+
+bool sigma_given(const SensitivityStudy& study) { return study.has_data() && study.data()->sigma_given; }
 
 std::string nonlinearity(double ratio) {
   // Garcia Sanchez et al. (2014) bands of sigma / mu*.
@@ -53,236 +75,293 @@ std::string nonlinearity(double ratio) {
   return "non-linear, non-monotonic or interacting";
 }
 
-// The case, parameters, outputs, data and run counts.
-void report_header(std::ostringstream& md, const SensitivityStudy& study, const json& j,
-                   const std::vector<std::string>& params, const std::vector<std::string>& outs) {
-  const bool sigma_given = study.has_data() && study.data()->sigma_given;
-  const std::string method = j["method"].get<std::string>();
-  md << "# Sensitivity study (" << method << ") of `" << study.base().name << "`\n\n";
-  md << "- case: `" << j["case_file"].get<std::string>() << "`";
-  if (j.contains("source") && j["source"].is_string() && j["source"] != j["case_file"])
-    md << " (from `" << j["source"].get<std::string>() << "`)";
+// What the header says of a study, whatever its method.
+struct ReportRuns {
+  std::string method;
+  std::vector<std::string> parameters;  // the reported ones, in order
+  int runs = 0;
+  const std::vector<FailedRun>& failures;
+  double wall_time_s = 0.0;
+  int threads = 1, ranks = 1;
+  std::optional<unsigned> seed;  // morris and sobol
+  std::string dropped;           // " (... dropped, ... used)" after failed global runs
+  std::string source;            // the file the study was made from, when given
+};
+
+void report_parameters(std::ostringstream& md, const SensitivityStudy& study, const ReportRuns& run) {
   md << "\n- parameters:";
   const char* separator = " ";
-  for (const auto& p : j["ranges"]) {
-    if (std::find(params.begin(), params.end(), p["name"].get<std::string>()) == params.end()) continue;
-    md << separator << "`" << p["name"].get<std::string>() << "` (base " << g(p["base"].get<double>());
+  for (const StudyParameter& p : study.parameters()) {
+    if (std::find(run.parameters.begin(), run.parameters.end(), p.name) == run.parameters.end()) continue;
+    md << separator << "`" << p.name << "` (base " << significant(get_parameter(study.base(), p.name));
     separator = "; ";
-    if (p["lower"].is_number())
-      md << ", range " << g(p["lower"].get<double>()) << " to " << g(p["upper"].get<double>())
-         << (p["sampling"] == "log" ? ", sampled log-uniformly" : "");
+    if (p.has_range)
+      md << ", range " << significant(p.lower) << " to " << significant(p.upper)
+         << (p.log ? ", sampled log-uniformly" : "");
     md << ")";
   }
+}
+
+// The case, parameters, outputs, data and run counts.
+void report_header(std::ostringstream& md, const SensitivityStudy& study, const ReportRuns& run) {
+  const std::string case_file = study.base().source.string();
+  md << "# Sensitivity study (" << run.method << ") of `" << study.base().name << "`\n\n";
+  md << "- case: `" << case_file << "`";
+  if (!run.source.empty() && run.source != case_file) md << " (from `" << run.source << "`)";
+  report_parameters(md, study, run);
   md << "\n- outputs: ";
+  const auto& outs = study.output_names();
   for (std::size_t o = 0; o < outs.size(); ++o) md << (o ? ", " : "") << "`" << outs[o] << "`";
   md << "\n";
   if (study.has_data())
     md << "- misfit to `" << study.data()->run.source.string() << "` ("
-       << (sigma_given ? "weights 1/sigma from the data, dimensionless"
-                       : "no sigma in the data: unweighted, in m^2")
+       << (sigma_given(study) ? "weights 1/sigma from the data, dimensionless"
+                              : "no sigma in the data: unweighted, in m^2")
        << ")\n";
-  md << "- " << j["runs"].get<int>() << " model runs, " << j["failed_runs"].get<int>() << " failed, "
-     << g(j["wall_time_s"].get<double>(), 3) << " s on " << j["threads"].get<int>() << " thread(s)";
-  if (j.value("ranks", 1) > 1) md << " in each of " << j["ranks"].get<int>() << " MPI processes";
-  if (j["seed"].is_number()) md << ", seed " << j["seed"].get<unsigned>();
+  const int failed = static_cast<int>(run.failures.size());
+  md << "- " << run.runs << " model runs, " << failed << " failed, " << significant(run.wall_time_s, 3) << " s on "
+     << run.threads << " thread(s)";
+  if (run.ranks > 1) md << " in each of " << run.ranks << " MPI processes";
+  if (run.seed) md << ", seed " << *run.seed;
   md << "\n";
-  if (j["failed_runs"].get<int>() > 0) {
-    md << "\n**" << j["failed_runs"].get<int>() << " run(s) failed** and are left out";
-    if (method == "morris")
-      md << " (" << j["trajectories_excluded"].get<int>() << " trajectories dropped, "
-         << j["trajectories_used"].get<int>() << " used)";
-    if (method == "sobol")
-      md << " (" << j["base_rows_excluded"].get<int>() << " base rows dropped, " << j["base_rows_used"].get<int>()
-         << " used)";
-    md << ". First: " << j["failures"][0]["reason"].get<std::string>() << " (all in sensitivity.json `failures`).\n";
-  }
+  if (failed > 0)
+    md << "\n**" << failed << " run(s) failed** and are left out" << run.dropped
+       << ". First: " << run.failures.front().reason << " (all in sensitivity.json `failures`).\n";
 }
 
-void sobol_section(std::ostringstream& md, const SensitivityStudy&, const json& j,
-                   const std::vector<std::string>& params, const std::vector<std::string>& outs) {
-  const double conf = j["confidence"].get<double>();
-  md << "\n## Share of the variance (Sobol indices)\n\nFirst-order index S1: the share of the variance of the output "
-        "that the parameter explains alone; total index ST: with all its interactions. Intervals: "
-     << percent(conf) << " % bootstrap (" << j["bootstrap"].get<int>() << " resamples) over "
-     << j["base_rows_used"].get<int>() << " base samples, clipped to 0–100 %.\n";
-  for (const auto& o : outs) {
-    md << "\n### " << output_label(o) << " (`" << o << "`)\n\n";
-    bool defined = false;
-    for (const auto& p : params) defined |= std::isfinite(number_at(j["S1"], o, p));
-    if (!defined) {
-      md << "Constant over the study: no variance to share.\n";
+// " (a–b %)": the interval v ± c clipped to [0, 1], empty when c is not finite.
+std::string sobol_interval(double v, double c) {
+  if (!std::isfinite(c)) return std::string();
+  return " (" + percent(std::clamp(v - c, 0.0, 1.0)) + "–" + percent(std::clamp(v + c, 0.0, 1.0)) + " %)";
+}
+
+void sobol_output(std::ostringstream& md, const SensitivityStudy& study, const SobolResult& r, std::size_t o) {
+  const std::string& output = study.output_names()[o];
+  const auto params = study.parameter_names();
+  md << "\n### " << output_label(output) << " (`" << output << "`)\n\n";
+  bool any = false;
+  for (std::size_t p = 0; p < params.size(); ++p) any |= std::isfinite(at(r.S1, o, p));
+  if (!any) {
+    md << "Constant over the study: no variance to share.\n";
+    return;
+  }
+  double sum = 0.0;
+  for (std::size_t p : ranked(row_of(r.ST, o))) {
+    const double s1 = at(r.S1, o, p), c1 = at(r.S1_conf, o, p);
+    const double st = at(r.ST, o, p), ct = at(r.ST_conf, o, p);
+    if (!std::isfinite(s1)) continue;
+    sum += s1;
+    if (std::isfinite(c1) && s1 + c1 < 0.01 && std::isfinite(ct) && st + ct < 0.01) {
+      md << "- `" << params[p] << "` has no detectable effect on " << output_label(output) << " (S1 "
+         << percent(s1) << " %, ST " << percent(st) << " %).\n";
       continue;
     }
-    double sum = 0.0;
-    for (const auto& p : ranked(j["ST"][o], params)) {
-      const double s1 = number_at(j["S1"], o, p), c1 = number_at(j["S1_conf"], o, p);
-      const double st = number_at(j["ST"], o, p), ct = number_at(j["ST_conf"], o, p);
-      if (!std::isfinite(s1)) continue;
-      sum += s1;
-      auto interval = [](double v, double c) {
-        if (!std::isfinite(c)) return std::string();
-        return " (" + percent(std::clamp(v - c, 0.0, 1.0)) + "–" + percent(std::clamp(v + c, 0.0, 1.0)) + " %)";
-      };
-      if (std::isfinite(c1) && s1 + c1 < 0.01 && std::isfinite(ct) && st + ct < 0.01) {
-        md << "- `" << p << "` has no detectable effect on " << output_label(o) << " (S1 " << percent(s1)
-           << " %, ST " << percent(st) << " %).\n";
-        continue;
-      }
-      md << "- `" << p << "` explains " << percent(std::max(s1, 0.0)) << " %" << interval(s1, c1)
-         << " of the variance of " << output_label(o) << "; with its interactions " << percent(std::max(st, 0.0))
-         << " %" << interval(st, ct) << ".\n";
+    md << "- `" << params[p] << "` explains " << percent(std::max(s1, 0.0)) << " %" << sobol_interval(s1, c1)
+       << " of the variance of " << output_label(output) << "; with its interactions "
+       << percent(std::max(st, 0.0)) << " %" << sobol_interval(st, ct) << ".\n";
+  }
+  if (sum < 0.9)
+    md << "- The first-order shares add up to " << percent(sum) << " %: the rest comes from interactions.\n";
+  else
+    md << "- The first-order shares add up to " << percent(sum) << " %: the parameters act nearly additively.\n";
+}
+
+void sobol_section(std::ostringstream& md, const SensitivityStudy& study, const SobolStudy& r) {
+  md << "\n## Share of the variance (Sobol indices)\n\nFirst-order index S1: the share of the variance of the output "
+        "that the parameter explains alone; total index ST: with all its interactions. Intervals: "
+     << percent(r.options.confidence) << " % bootstrap (" << r.options.bootstrap << " resamples) over "
+     << r.indices.used << " base samples, clipped to 0–100 %.\n";
+  for (std::size_t o = 0; o < study.output_names().size(); ++o) sobol_output(md, study, r.indices, o);
+}
+
+void morris_output(std::ostringstream& md, const SensitivityStudy& study, const MorrisResult& r, std::size_t o) {
+  const std::string& output = study.output_names()[o];
+  const auto params = study.parameter_names();
+  const std::string unit = output_unit(output, sigma_given(study));
+  md << "\n### " << output_label(output) << " (`" << output << "`)\n\n";
+  const auto order = ranked(row_of(r.mu_star, o));
+  const double top = at(r.mu_star, o, order.front());
+  int rank = 0;
+  for (std::size_t p : order) {
+    const double ms = at(r.mu_star, o, p), conf = at(r.mu_star_conf, o, p);
+    const double mu = at(r.mu, o, p), sd = at(r.sigma, o, p);
+    if (!std::isfinite(ms)) continue;
+    md << ++rank << ". `" << params[p] << "`: mu* = " << with_unit(ms, unit);
+    if (std::isfinite(conf)) md << " ± " << significant(conf, 2);
+    if (!(ms > 0.01 * top) || ms == 0.0) {
+      md << " — no noticeable influence\n";
+      continue;
     }
-    if (sum < 0.9)
-      md << "- The first-order shares add up to " << percent(sum) << " %: the rest comes from interactions.\n";
-    else
-      md << "- The first-order shares add up to " << percent(sum) << " %: the parameters act nearly additively.\n";
+    md << "; " << (mu >= 0 ? "raises" : "lowers") << " " << output_label(output)
+       << (std::abs(mu) < 0.8 * ms ? " (not always in the same direction)" : "") << "; sigma/mu* = "
+       << significant(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
   }
 }
 
-void morris_section(std::ostringstream& md, const SensitivityStudy& study, const json& j,
-                    const std::vector<std::string>& params, const std::vector<std::string>& outs) {
-  const bool sigma_given = study.has_data() && study.data()->sigma_given;
+void morris_section(std::ostringstream& md, const SensitivityStudy& study, const MorrisStudy& r) {
   md << "\n## Ranking by mu* (Morris elementary effects)\n\nmu*: the mean absolute change of the output when the "
         "parameter moves across its whole range (the elementary effects scaled to the range; "
-     << j["trajectories_used"].get<int>() << " trajectories, " << j["levels"].get<int>()
-     << " levels; ± " << percent(j["confidence"].get<double>())
+     << r.indices.used << " trajectories, " << r.options.levels << " levels; ± " << percent(r.options.confidence)
      << " % bootstrap half-width). sigma/mu* (Garcia Sanchez et al. 2014): < 0.1 nearly linear, < 0.5 "
         "monotonic, < 1 almost monotonic, larger: non-linear, non-monotonic or interacting.\n";
-  for (const auto& o : outs) {
-    const std::string unit = output_unit(o, sigma_given);
-    md << "\n### " << output_label(o) << " (`" << o << "`)\n\n";
-    const auto order = ranked(j["mu_star"][o], params);
-    const double top = number_at(j["mu_star"], o, order.front());
-    int rank = 0;
-    for (const auto& p : order) {
-      const double ms = number_at(j["mu_star"], o, p), conf = number_at(j["mu_star_conf"], o, p);
-      const double mu = number_at(j["mu"], o, p), sd = number_at(j["sigma"], o, p);
-      if (!std::isfinite(ms)) continue;
-      md << ++rank << ". `" << p << "`: mu* = " << with_unit(ms, unit);
-      if (std::isfinite(conf)) md << " ± " << g(conf, 2);
-      if (!(ms > 0.01 * top) || ms == 0.0) {
-        md << " — no noticeable influence\n";
-        continue;
-      }
-      md << "; " << (mu >= 0 ? "raises" : "lowers") << " " << output_label(o)
-         << (std::abs(mu) < 0.8 * ms ? " (not always in the same direction)" : "") << "; sigma/mu* = "
-         << g(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
-    }
-  }
+  for (std::size_t o = 0; o < study.output_names().size(); ++o) morris_output(md, study, r.indices, o);
 }
 
-void local_section(std::ostringstream& md, const SensitivityStudy& study, const json& j,
-                   const std::vector<std::string>& params, const std::vector<std::string>& outs) {
-  const bool sigma_given = study.has_data() && study.data()->sigma_given;
+std::string scale_basis_words(const std::string& basis) {
+  return basis == "|p|" ? "the value" : basis == "range" ? "range width: the value is 0" : "1: the value is 0, no range";
+}
+
+// The css table and a sentence per parameter.
+void local_css(std::ostringstream& md, const SensitivityStudy& study, const LocalResult& r) {
+  const auto params = study.parameter_names();
+  std::vector<double> css(params.size());
+  for (std::size_t p = 0; p < css.size(); ++p) css[p] = defined(r.css(static_cast<Eigen::Index>(p)));
   md << "\n## Composite scaled sensitivities\n\nss = (p / sigma) dy/dp at every marker, x and y, from the exact "
         "derivatives; css = rms of ss over the markers (PEST/UCODE). sigma: "
-     << j["sigma_source"].get<std::string>()
+     << r.sigma_source
      << ". A 1 % change of the parameter moves the markers by css/100 sigma (rms). As a rule (Hill and "
         "Tiedeman 2007) a parameter with css below 1 or below 1 % of the largest is hard to estimate from "
         "such data.\n\n| rank | parameter | value | scale | css |\n|---|---|---|---|---|\n";
-  const auto order = ranked(j["css"], params);
+  const auto order = ranked(css);
   double top = 0.0;
-  for (const auto& p : order)
-    if (j["css"][p].is_number()) top = std::max(top, j["css"][p].get<double>());
+  for (std::size_t p : order)
+    if (std::isfinite(css[p])) top = std::max(top, css[p]);
   int rank = 0;
-  for (const auto& p : order)
-    md << "| " << ++rank << " | `" << p << "` | " << g(j["values"][p].get<double>()) << " | "
-       << g(j["scale"][p].get<double>()) << " ("
-       << (j["scale_basis"][p] == "|p|"     ? "the value"
-           : j["scale_basis"][p] == "range" ? "range width: the value is 0"
-                                            : "1: the value is 0, no range")
-       << ") | "
-       << (j["css"][p].is_number() ? g(j["css"][p].get<double>(), 3) : "n/a") << " |\n";
+  for (std::size_t p : order)
+    md << "| " << ++rank << " | `" << params[p] << "` | " << significant(r.values[p]) << " | "
+       << significant(r.scale[p]) << " (" << scale_basis_words(r.scale_basis[p]) << ") | "
+       << (std::isfinite(css[p]) ? significant(css[p], 3) : "n/a") << " |\n";
   md << "\n";
-  for (const auto& p : order) {
-    if (!j["css"][p].is_number()) continue;
-    const double css = j["css"][p].get<double>();
-    md << "- A 1 % change of `" << p << "` moves the markers by " << g(css / 100.0, 2) << " sigma (rms)";
-    if (css < 1.0 || css < 0.01 * top) md << ": **hard to estimate from these markers**";
+  for (std::size_t p : order) {
+    if (!std::isfinite(css[p])) continue;
+    md << "- A 1 % change of `" << params[p] << "` moves the markers by " << significant(css[p] / 100.0, 2)
+       << " sigma (rms)";
+    if (css[p] < 1.0 || css[p] < 0.01 * top) md << ": **hard to estimate from these markers**";
     md << ".\n";
   }
+}
+
+// The scaled sensitivities of the outputs: a table and the sentences on max |x| and max |y|.
+void local_outputs(std::ostringstream& md, const SensitivityStudy& study, const LocalResult& r) {
+  const auto params = study.parameter_names();
+  const auto& outs = study.output_names();
   md << "\n## Outputs\n\nScaled sensitivity (p / |y|) dy/dp by central differences: the % change of the "
         "output per 1 % change of the parameter.\n\n| output | value |";
   for (const auto& p : params) md << " `" << p << "` |";
   md << "\n|---|---|";
   for (std::size_t p = 0; p < params.size(); ++p) md << "---|";
   md << "\n";
-  for (const auto& o : outs) {
-    md << "| " << o << " | " << (j["output_values"][o].is_number()
-                                     ? with_unit(j["output_values"][o].get<double>(), output_unit(o, sigma_given))
-                                     : "n/a")
-       << " |";
-    for (const auto& p : params) {
-      const double v = number_at(j["scaled_sensitivity"], o, p);
-      md << " " << (std::isfinite(v) ? g(v, 3) : "n/a") << " |";
+  for (std::size_t o = 0; o < outs.size(); ++o) {
+    const double value = defined(r.output_values[o]);
+    md << "| " << outs[o] << " | "
+       << (std::isfinite(value) ? with_unit(value, output_unit(outs[o], sigma_given(study))) : "n/a") << " |";
+    for (std::size_t p = 0; p < params.size(); ++p) {
+      const double v = at(r.scaled_sensitivity, o, p);
+      md << " " << (std::isfinite(v) ? significant(v, 3) : "n/a") << " |";
     }
     md << "\n";
   }
   md << "\n";
-  for (const auto& o : {"max_abs_x", "max_abs_y"})
-    for (const auto& p : params) {
-      const double v = number_at(j["scaled_sensitivity"], o, p);
+  for (const char* output : {"max_abs_x", "max_abs_y"})
+    for (std::size_t p = 0; p < params.size(); ++p) {
+      const double v = at(r.scaled_sensitivity, output_index(study, output), p);
       if (std::isfinite(v) && std::abs(v) >= 0.05)
-        md << "- A 1 % increase of `" << p << "` " << (v > 0 ? "increases" : "decreases") << " "
-           << output_label(o) << " by " << g(std::abs(v), 2) << " %.\n";
+        md << "- A 1 % increase of `" << params[p] << "` " << (v > 0 ? "increases" : "decreases") << " "
+           << output_label(output) << " by " << significant(std::abs(v), 2) << " %.\n";
     }
 }
 
-void oat_section(std::ostringstream& md, const SensitivityStudy&, const json& j,
-                 const std::vector<std::string>&, const std::vector<std::string>& outs) {
-  md << "\n## One-at-a-time sweeps\n\nThe other parameters at the base values. Profiles in `oat_<parameter>.csv`.\n";
-  for (const auto& sweep : j["sweeps"]) {
-    const std::string p = sweep["parameter"].get<std::string>();
-    md << "\n### `" << p << "`\n\n| " << p << " |";
-    for (const auto& o : outs) md << " " << o << " |";
-    md << "\n|---|";
-    for (std::size_t o = 0; o < outs.size(); ++o) md << "---|";
-    md << "\n";
-    const auto& values = sweep["values"];
-    for (std::size_t v = 0; v < values.size(); ++v) {
-      md << "| " << g(values[v].get<double>()) << " |";
-      for (const auto& o : outs) {
-        const auto& cell = sweep["outputs"][o][v];
-        md << " " << (cell.is_number() ? g(cell.get<double>(), 4) : std::string("failed")) << " |";
-      }
-      md << "\n";
+// The sweep's output `o` at run `v`, NaN when the run failed or is not finite.
+double sweep_output(const SweepResult& sweep, std::size_t v, std::size_t o) {
+  return sweep.runs[v].ok ? defined(sweep.runs[v].outputs[o]) : NAN;
+}
+
+void oat_sweep(std::ostringstream& md, const SensitivityStudy& study, const SweepResult& sweep) {
+  const auto& outs = study.output_names();
+  const std::string& p = sweep.parameter;
+  md << "\n### `" << p << "`\n\n| " << p << " |";
+  for (const auto& o : outs) md << " " << o << " |";
+  md << "\n|---|";
+  for (std::size_t o = 0; o < outs.size(); ++o) md << "---|";
+  md << "\n";
+  for (std::size_t v = 0; v < sweep.runs.size(); ++v) {
+    md << "| " << significant(sweep.runs[v].value) << " |";
+    for (std::size_t o = 0; o < outs.size(); ++o) {
+      const double cell = sweep_output(sweep, v, o);
+      md << " " << (std::isfinite(cell) ? significant(cell, 4) : std::string("failed")) << " |";
     }
     md << "\n";
-    for (const auto& o : {"max_abs_x", "max_abs_y", "bottom_z"}) {
-      std::vector<double> y;
-      for (const auto& cell : sweep["outputs"][o])
-        if (cell.is_number()) y.push_back(cell.get<double>());
-      if (y.size() < 2) continue;
-      bool up = true, down = true;
-      for (std::size_t i = 1; i < y.size(); ++i) up &= y[i] > y[i - 1], down &= y[i] < y[i - 1];
-      md << "- " << output_label(o) << " "
-         << (up ? "grows monotonically" : down ? "falls monotonically" : "changes non-monotonically")
-         << " from " << distinct(y.front(), y.back()) << " to " << distinct(y.back(), y.front()) << " m as `" << p
-         << "` goes from " << g(values.front().get<double>()) << " to " << g(values.back().get<double>())
-         << ".\n";
-    }
   }
+  md << "\n";
+  for (const char* output : {"max_abs_x", "max_abs_y", "bottom_z"}) {
+    std::vector<double> y;
+    for (std::size_t v = 0; v < sweep.runs.size(); ++v) {
+      const double cell = sweep_output(sweep, v, output_index(study, output));
+      if (std::isfinite(cell)) y.push_back(cell);
+    }
+    if (y.size() < 2) continue;
+    bool up = true, down = true;
+    for (std::size_t i = 1; i < y.size(); ++i) up &= y[i] > y[i - 1], down &= y[i] < y[i - 1];
+    md << "- " << output_label(output) << " "
+       << (up ? "grows monotonically" : down ? "falls monotonically" : "changes non-monotonically") << " from "
+       << distinct(y.front(), y.back()) << " to " << distinct(y.back(), y.front()) << " m as `" << p
+       << "` goes from " << significant(sweep.runs.front().value) << " to " << significant(sweep.runs.back().value)
+       << ".\n";
+  }
+}
+
+void oat_section(std::ostringstream& md, const SensitivityStudy& study, const OatResult& r) {
+  md << "\n## One-at-a-time sweeps\n\nThe other parameters at the base values. Profiles in `oat_<parameter>.csv`.\n";
+  for (const SweepResult& sweep : r.sweeps) oat_sweep(md, study, sweep);
+}
+
+template <typename Result>
+std::string dropped(const Result& r, const char* what) {
+  if (r.failures.empty()) return std::string();
+  std::ostringstream text;
+  text << " (" << r.indices.excluded << " " << what << " dropped, " << r.indices.used << " used)";
+  return text.str();
+}
+
+// The header, the method's section and the list of files.
+template <typename Result, typename Section>
+std::string report(const SensitivityStudy& study, const ReportRuns& run, const Result& r, Section section,
+                   const char* files) {
+  std::ostringstream md;
+  report_header(md, study, run);
+  section(md, study, r);
+  md << "\nFiles: `sensitivity.json`" << files << "; plots in `plots/` (PNG and SVG).\n";
+  return md.str();
+}
+
+void local_section(std::ostringstream& md, const SensitivityStudy& study, const LocalResult& r) {
+  local_css(md, study, r);
+  local_outputs(md, study, r);
 }
 
 }  // namespace
 
-std::string study_report(const SensitivityStudy& study, const json& j) {
-  const std::string method = j["method"].get<std::string>();
-  const std::vector<std::string> params = j["parameters"].get<std::vector<std::string>>();
-  const std::vector<std::string> outs = j["outputs"].get<std::vector<std::string>>();
-  std::ostringstream md;
-  report_header(md, study, j, params, outs);
-  if (method == "sobol") sobol_section(md, study, j, params, outs);
-  else if (method == "morris") morris_section(md, study, j, params, outs);
-  else if (method == "local") local_section(md, study, j, params, outs);
-  else if (method == "oat") oat_section(md, study, j, params, outs);
-  md << "\nFiles: `sensitivity.json`";
-  if (method == "local") md << ", `local.csv`, `local_css.csv`, `local_outputs.csv`";
-  if (method == "oat") md << ", `oat_<parameter>.csv`, `oat_outputs.csv`";
-  if (method == "morris") md << ", `morris.csv`, `samples.csv`";
-  if (method == "sobol") md << ", `sobol.csv`, `samples.csv`";
-  md << "; plots in `plots/` (PNG and SVG).\n";
-  return md.str();
+std::string study_report(const SensitivityStudy& study, const LocalResult& r, const std::string& source) {
+  const ReportRuns run{"local", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, 1,
+                       std::nullopt, "", source};
+  return report(study, run, r, local_section, ", `local.csv`, `local_css.csv`, `local_outputs.csv`");
+}
+
+std::string study_report(const SensitivityStudy& study, const OatResult& r, const std::string& source) {
+  const ReportRuns run{"oat", study_detail::swept_parameters(r), r.runs, r.failures, r.wall_time_s, r.threads, 1, std::nullopt, "", source};
+  return report(study, run, r, oat_section, ", `oat_<parameter>.csv`, `oat_outputs.csv`");
+}
+
+std::string study_report(const SensitivityStudy& study, const MorrisStudy& r, const std::string& source) {
+  const ReportRuns run{"morris", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, r.ranks,
+                       r.seed, dropped(r, "trajectories"), source};
+  return report(study, run, r, morris_section, ", `morris.csv`, `samples.csv`");
+}
+
+std::string study_report(const SensitivityStudy& study, const SobolStudy& r, const std::string& source) {
+  const ReportRuns run{"sobol", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, r.ranks,
+                       r.seed, dropped(r, "base rows"), source};
+  return report(study, run, r, sobol_section, ", `sobol.csv`, `samples.csv`");
 }
 
 }  // namespace ancfit

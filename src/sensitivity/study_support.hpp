@@ -10,6 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
+
+#include "ancfit/sensitivity/sensitivity_study.hpp"
 
 namespace ancfit::study_detail {
 
@@ -42,6 +45,14 @@ inline std::string trim(const std::string& s) {
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t");
   return s.substr(b, e - b + 1);
+}
+
+// The swept parameters of an OAT study, each once, in the order of the sweeps.
+inline std::vector<std::string> swept_parameters(const OatResult& r) {
+  std::vector<std::string> names;
+  for (const auto& sweep : r.sweeps)
+    if (std::find(names.begin(), names.end(), sweep.parameter) == names.end()) names.push_back(sweep.parameter);
+  return names;
 }
 
 // The worker threads a pool of `threads` (0: all cores) uses for `runs` runs.

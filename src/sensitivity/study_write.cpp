@@ -20,13 +20,6 @@ void prepare_directory(const fs::path& directory, bool force) {
                      ": exists; use --force to overwrite an earlier result");
 }
 
-void finish(const fs::path& directory, const SensitivityStudy& study, json& j, const StudyWriteOptions& options) {
-  if (!options.source.empty()) j["source"] = options.source;
-  write_file_atomically(directory / "report.md", study_report(study, j));
-  write_file_atomically(directory / "sensitivity.json", j.dump(2) + "\n");
-  if (options.plots) draw_plots("plot_sensitivity.py", directory);
-}
-
 }  // namespace
 
 template <typename Result>
@@ -34,8 +27,11 @@ json write_study_outputs(const fs::path& directory, const SensitivityStudy& stud
                          const StudyWriteOptions& options) {
   prepare_directory(directory, options.force);
   json j = study_json(study, r);
+  if (!options.source.empty()) j["source"] = options.source;
   for (const auto& [name, text] : study_tables(study, r)) write_file_atomically(directory / name, text);
-  finish(directory, study, j, options);
+  write_file_atomically(directory / "report.md", study_report(study, r, options.source));
+  write_file_atomically(directory / "sensitivity.json", j.dump(2) + "\n");
+  if (options.plots) draw_plots("plot_sensitivity.py", directory);
   return j;
 }
 

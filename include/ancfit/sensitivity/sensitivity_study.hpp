@@ -311,8 +311,13 @@ nlohmann::json study_json(const SensitivityStudy& study, const OatResult& result
 nlohmann::json study_json(const SensitivityStudy& study, const MorrisStudy& result);
 nlohmann::json study_json(const SensitivityStudy& study, const SobolStudy& result);
 
-// report.md in plain words.
-std::string study_report(const SensitivityStudy& study, const nlohmann::json& json);
+// report.md in plain words, a view of the result as study_json is; `source`
+// (when not empty and not the case file) is named as the file the study was
+// made from.
+std::string study_report(const SensitivityStudy& study, const LocalResult& result, const std::string& source = "");
+std::string study_report(const SensitivityStudy& study, const OatResult& result, const std::string& source = "");
+std::string study_report(const SensitivityStudy& study, const MorrisStudy& result, const std::string& source = "");
+std::string study_report(const SensitivityStudy& study, const SobolStudy& result, const std::string& source = "");
 
 struct StudyWriteOptions {
   bool force = false;   // overwrite an existing DIR/sensitivity.json
