@@ -264,8 +264,9 @@ TEST_CASE("The study report is a view of the typed result", "[sensitivity]") {
                                  " m; raises max |y| (not always in the same direction)"));
   CHECK_THAT(md, Catch::Contains("5 trajectories, 4 levels"));
   CHECK_THAT(md, Catch::Contains("- 15 model runs, 0 failed, 1.5 s on 2 thread(s), seed 11\n"));
-  CHECK_THAT(md, Catch::Contains("`hydro.fy_scale` (base " + format_significant(get_parameter(study.base(), "hydro.fy_scale"), 6) +
-                                 ", range 1 to 2)"));
+  CHECK_THAT(md,
+             Catch::Contains("`hydro.fy_scale` (base " +
+                             format_significant(get_parameter(study.base(), "hydro.fy_scale"), 6) + ", range 1 to 2)"));
   // Change the result and the report follows it: the ranking swaps.
   morris.indices.mu_star(1, 1) = 0.5;
   morris.failures.push_back({3, {1.0, 20.0}, "a reason"});
@@ -274,7 +275,8 @@ TEST_CASE("The study report is a view of the typed result", "[sensitivity]") {
   CHECK_THAT(md, Catch::Contains("1. `bottom_reaction.nr_percent`: mu* = 0.5 m"));
   CHECK_THAT(md, Catch::Contains("2. `hydro.fy_scale`: mu* = " + format_significant(i.mu_star(1, 0), 3) + " m"));
   CHECK_THAT(md, Catch::Contains("(from `elsewhere.toml`)"));
-  CHECK_THAT(md, Catch::Contains("**1 run(s) failed** and are left out (1 trajectories dropped, 5 used). First: a reason"));
+  CHECK_THAT(md,
+             Catch::Contains("**1 run(s) failed** and are left out (1 trajectories dropped, 5 used). First: a reason"));
 }
 
 TEST_CASE("The local report writes the css and scaled sensitivities of the result", "[sensitivity]") {
@@ -294,11 +296,13 @@ TEST_CASE("The local report writes the css and scaled sensitivities of the resul
   const std::string md = study_report(study, r);
   // Ranked by css, "%.6g" for the value and scale, "%.3g" for the css.
   CHECK_THAT(md, Catch::Contains("| 1 | `bottom_reaction.nr_percent` | 0 | 1 (1: the value is 0, no range) | " +
-                                 format_significant(r.css(1), 3) + " |\n| 2 | `hydro.fy_scale` | 1.75 | 1.75 (the value) | 0.5 |\n"));
+                                 format_significant(r.css(1), 3) +
+                                 " |\n| 2 | `hydro.fy_scale` | 1.75 | 1.75 (the value) | 0.5 |\n"));
   CHECK_THAT(md, Catch::Contains("- A 1 % change of `hydro.fy_scale` moves the markers by 0.005 sigma (rms): "
                                  "**hard to estimate from these markers**.\n"));
   CHECK_THAT(md, Catch::Contains("sigma: assumed 0.001 m."));
-  CHECK_THAT(md, Catch::Contains("| max_abs_y | 0.25 m | " + format_significant(r.scaled_sensitivity(1, 0), 3) + " | 0.01 |\n"));
+  CHECK_THAT(md, Catch::Contains("| max_abs_y | 0.25 m | " + format_significant(r.scaled_sensitivity(1, 0), 3) +
+                                 " | 0.01 |\n"));
   CHECK_THAT(md, Catch::Contains("| s_at_max_abs_x | n/a |"));
   CHECK_THAT(md, Catch::Contains("- A 1 % increase of `hydro.fy_scale` increases max |y| by " +
                                  format_significant(r.scaled_sensitivity(1, 0), 2) + " %.\n"));

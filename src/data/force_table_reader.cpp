@@ -8,7 +8,6 @@
 #include <map>
 #include <numbers>
 #include <set>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -16,6 +15,7 @@
 
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "general/csv_reader.hpp"
 
 namespace ancfit {
@@ -33,13 +33,6 @@ using Reader = io::CSVReader<kColumns, io::trim_chars<' ', '\t'>, io::no_quote_e
                              io::throw_on_overflow, CommentPolicy>;
 // For each file column, the logical column (index into kColumnNames).
 using ColumnOrder = std::array<int, kColumns>;
-
-std::string number(double x) {
-  std::ostringstream out;
-  out.precision(10);
-  out << x;
-  return out.str();
-}
 
 std::string expected_columns() { return "rpm, tilt_deg, oblique_deg, fx, fy, fz"; }
 
@@ -134,7 +127,7 @@ Row parse_row(char* const (&cell)[kColumns], const ColumnOrder& logical, const s
           static_cast<int>(std::find(logical.begin(), logical.end(), k) - logical.begin()) + 1;
       fail(file, row.line,
            "column " + std::to_string(column) + " (" + kColumnNames[k] +
-               "): expected an angle in degrees within [-180, 180], got " + number(row.value[k]));
+               "): expected an angle in degrees within [-180, 180], got " + format_significant(row.value[k], 10));
     }
   }
   return row;
@@ -170,7 +163,8 @@ std::vector<Row> read_rows(Reader& reader, const std::string& file) {
 }
 
 std::string point_text(double rpm, double tilt, double oblique) {
-  return "rpm " + number(rpm) + ", tilt_deg " + number(tilt) + ", oblique_deg " + number(oblique);
+  return "rpm " + format_significant(rpm, 10) + ", tilt_deg " + format_significant(tilt, 10) + ", oblique_deg " +
+         format_significant(oblique, 10);
 }
 
 // Duplicates, in file order.
@@ -199,9 +193,10 @@ ForceGrid make_grid(double rpm, const std::vector<const Row*>& group, const std:
   const auto too_few = [&](const char* axis, const std::vector<double>& values) {
     if (values.size() >= 2) return;
     fail(file, first,
-         "rpm " + number(rpm) + ": only 1 " + axis + " value (" + number(values.front()) +
+         "rpm " + format_significant(rpm, 10) + ": only 1 " + axis + " value (" +
+             format_significant(values.front(), 10) +
              "); each rpm needs at least 2 tilt_deg and 2 oblique_deg values (the rows of rpm " +
-             number(rpm) + " start here)");
+             format_significant(rpm, 10) + " start here)");
   };
   too_few("tilt_deg", tilts);
   too_few("oblique_deg", obliques);
@@ -224,11 +219,11 @@ ForceGrid make_grid(double rpm, const std::vector<const Row*>& group, const std:
     for (Eigen::Index j = 0; j < na; ++j)
       if (!filled(i, j))
         fail(file, first,
-             "rpm " + number(rpm) + ": no row for tilt_deg " + number(tilts[i]) +
-                 ", oblique_deg " + number(obliques[j]) +
+             "rpm " + format_significant(rpm, 10) + ": no row for tilt_deg " + format_significant(tilts[i], 10) +
+                 ", oblique_deg " + format_significant(obliques[j], 10) +
                  " (each rpm needs every tilt_deg with every oblique_deg: " + std::to_string(nt) +
                  " x " + std::to_string(na) + " = " + std::to_string(nt * na) + " rows, found " +
-                 std::to_string(group.size()) + "; the rows of rpm " + number(rpm) +
+                 std::to_string(group.size()) + "; the rows of rpm " + format_significant(rpm, 10) +
                  " start here)");
   for (double t : tilts) grid.tilt.push_back(t * kDegree);
   for (double a : obliques) grid.oblique.push_back(a * kDegree);

@@ -1,9 +1,9 @@
 #include "ancfit/data/synthetic.hpp"
 
-#include <cstdio>
 #include <random>
 
 #include "ancfit/fit/forward_model.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
@@ -23,25 +23,20 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
   std::mt19937_64 generator(seed);
   std::normal_distribution<double> gaussian(0.0, 1.0);
   TankRun run;
-  auto number = [](double v) {
-    char text[40];
-    std::snprintf(text, sizeof text, "%.17g", v);
-    return std::string(text);
-  };
   run.set("synthetic", "true");
   run.set("case", c.source.string());
   run.set("name", c.name);
-  run.set("rpm", number(c.drive.rpm));
-  run.set("current_speed", number(c.environment.current_speed));
-  run.set("length_in_air", number(c.environment.length_in_air));
-  run.set("noise", number(noise));
+  run.set("rpm", format_exact(c.drive.rpm));
+  run.set("current_speed", format_exact(c.environment.current_speed));
+  run.set("length_in_air", format_exact(c.environment.length_in_air));
+  run.set("noise", format_exact(noise));
   run.set("seed", std::to_string(seed));
   for (std::size_t i = 0; i < overrides.size(); ++i) run.set("set_" + std::to_string(i), overrides[i]);
   for (const char* key : {"hydro.fy_scale", "damping.ratio", "bottom_reaction.nr_percent",
                           "material.shear_modulus", "material.c10", "material.c01",
                           "material.bulk_modulus"}) {
     try {
-      run.set(std::string("true.") + key, number(get_parameter(c, key)));
+      run.set(std::string("true.") + key, format_exact(get_parameter(c, key)));
     } catch (const std::exception&) {
       // Not a parameter of this material law.
     }

@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string_view>
 #include <unordered_map>
@@ -19,6 +18,7 @@
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/general/text_file.hpp"
 #include "general/csv_reader.hpp"
 
@@ -189,12 +189,10 @@ void write_tank_run(const TankRun& run, const fs::path& path) {
   if (has_sigma) out += ",sigma_x,sigma_y";
   if (has_id) out += ",marker";
   out += "\n";
-  char cell[40];
   const auto add = [&](double value, const char* what) {
     if (!std::isfinite(value))
       throw std::invalid_argument(std::string("write_tank_run: ") + what + " is not finite");
-    std::snprintf(cell, sizeof cell, "%.17g", value);
-    out += cell;
+    out += format_exact(value);
   };
   for (const TankMarker& m : run.markers) {
     add(m.z, "z");

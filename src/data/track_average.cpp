@@ -34,7 +34,6 @@
 #include <algorithm>
 #include <complex>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <span>
@@ -45,6 +44,7 @@
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/general/text_file.hpp"
 #include "general/csv_reader.hpp"
 
@@ -64,12 +64,6 @@ struct Track {
   std::string id;
   std::vector<Sample> samples;  // all of the file's, then sorted by t
 };
-
-std::string short_number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", value);
-  return buffer;
-}
 
 std::string quoted_id(const std::string& id) { return "'" + id + "'"; }
 
@@ -285,7 +279,7 @@ TankMarker average_track(Track& track, const fs::path& tracks, const Window& win
     }
     if (!stats.window_found)
       notes.unconverged += (notes.unconverged.empty() ? "" : ", ") + name + " (tau_int >= " +
-                           short_number(stats.tau_int) + " of " + std::to_string(n) + " samples)";
+                           format_significant(stats.tau_int, 4) + " of " + std::to_string(n) + " samples)";
     if (stats.tau_int > notes.tau_max) {
       notes.tau_max = stats.tau_int;
       notes.tau_max_where = name;
@@ -321,7 +315,7 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
   run.set("window", format_number(shown_start) + ".." + format_number(shown_end));
   run.set("samples", std::to_string(notes.fewest));
   if (notes.most != notes.fewest) run.set("samples_max", std::to_string(notes.most));
-  run.set("tau_int_max", short_number(notes.tau_max));
+  run.set("tau_int_max", format_significant(notes.tau_max, 4));
   run.set("tau_int_max_at", notes.tau_max_where);
   run.set("sigma_method",
           "standard error of the mean with the integrated autocorrelation time "

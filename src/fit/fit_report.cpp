@@ -10,6 +10,7 @@
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/general/plot.hpp"
 #include "ancfit/version.hpp"
 
@@ -23,12 +24,6 @@ std::string now_utc() {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   char text[32];
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return text;
-}
-
-std::string format(double v) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.6g", v);
   return text;
 }
 
@@ -71,8 +66,9 @@ std::vector<std::string> mesh_error_statements(const FitProblem& problem, const 
       continue;
     }
     std::ostringstream s;
-    s << name << ": mesh error up to " << format(m.max_sigma) << " sigma (" << format(m.max_m)
-      << " m) at a marker on " << m.elements << " elements (against " << m.coarse_elements << ")";
+    s << name << ": mesh error up to " << format_significant(m.max_sigma, 6) << " sigma ("
+      << format_significant(m.max_m, 6) << " m) at a marker on " << m.elements << " elements (against "
+      << m.coarse_elements << ")";
     if (m.max_sigma > kFitMeshWarning)
       s << "; WARNING: above " << kFitMeshWarning
         << " sigma, the discretization biases the estimates: refine mesh.elements or set it to \"auto\"";
@@ -179,15 +175,16 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
     head << "# Calibrated by ancfit " << kVersion << " on " << now_utc() << "\n"
          << "# fit file: " << problem.spec().source.string() << "\n"
          << "# case file: " << problem.spec().cases[k].file.string() << "\n"
-         << "# data file: " << problem.spec().cases[k].data.string() << " ("
-         << file_hash(problem.spec().cases[k].data) << ")\n"
-         << "# objective: " << format(result.best.objective) << " (this case "
-         << format(result.case_objective[k]) << "), sigma " << json["sigma_convention"].get<std::string>()
-         << ", converged " << (json["converged"].get<bool>() ? "yes" : "no") << "\n";
+         << "# data file: " << problem.spec().cases[k].data.string() << " (" << file_hash(problem.spec().cases[k].data)
+         << ")\n"
+         << "# objective: " << format_significant(result.best.objective, 6) << " (this case "
+         << format_significant(result.case_objective[k], 6) << "), sigma "
+         << json["sigma_convention"].get<std::string>() << ", converged "
+         << (json["converged"].get<bool>() ? "yes" : "no") << "\n";
     for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
       const int j = fc.parameter_index[local];
-      head << "# fitted " << problem.parameters()[j].name << " = " << format(result.best.values[j])
-           << " +- " << format(result.uncertainty.std_error(j)) << " (standard error)\n";
+      head << "# fitted " << problem.parameters()[j].name << " = " << format_significant(result.best.values[j], 6)
+           << " +- " << format_significant(result.uncertainty.std_error(j), 6) << " (standard error)\n";
     }
     write_file_atomically(directory / "calibrated" / (fc.name + ".toml"), head.str() + case_to_toml(calibrated));
   }
@@ -202,25 +199,28 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result,
      << "- " << (json["converged"].get<bool>() ? "converged" : "**not converged**") << " ("
      << result.best.message << "); " << result.starts.size() << " start(s), "
      << result.distinct_optima.size() << " distinct optimum/optima; " << result.failed_evaluations
-     << " rejected forward solves; " << format(result.wall_time_s) << " s\n"
-     << "- objective (sum of squared weighted residuals) " << format(result.best.objective) << " over "
+     << " rejected forward solves; " << format_significant(result.wall_time_s, 6) << " s\n"
+     << "- objective (sum of squared weighted residuals) " << format_significant(result.best.objective, 6) << " over "
      << result.uncertainty.n << " data, " << result.uncertainty.dof << " degrees of freedom; sigma "
      << (problem.sigma_given() ? "given by the data files (weights 1/sigma)"
                                : "not given: equal weights, variance estimated as SSR/(n - p)")
      << "\n\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable |\n|---|---|---|---|---|\n";
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const auto& u = result.uncertainty;
-    md << "| " << problem.parameters()[i].label << " | " << format(result.best.values[i]) << " | "
-       << (std::isfinite(u.std_error(i)) ? format(u.std_error(i)) : "not determined") << " | "
-       << (std::isfinite(u.ci95[i][0]) ? "[" + format(u.ci95[i][0]) + ", " + format(u.ci95[i][1]) + "]" : "unbounded")
+    md << "| " << problem.parameters()[i].label << " | " << format_significant(result.best.values[i], 6) << " | "
+       << (std::isfinite(u.std_error(i)) ? format_significant(u.std_error(i), 6) : "not determined") << " | "
+       << (std::isfinite(u.ci95[i][0])
+               ? "[" + format_significant(u.ci95[i][0], 6) + ", " + format_significant(u.ci95[i][1], 6) + "]"
+               : "unbounded")
        << " | " << (u.identifiable[i] ? "yes" : "**no**") << " |\n";
   }
   md << "\n## Identifiability\n\n";
   for (const auto& s : result.uncertainty.statements) md << "- " << s << "\n";
   md << "\n## Objective by case\n\n| case | total | x | y |\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < problem.cases().size(); ++k)
-    md << "| " << problem.cases()[k].name << " | " << format(result.case_objective[k]) << " | "
-       << format(result.case_objective_x[k]) << " | " << format(result.case_objective_y[k]) << " |\n";
+    md << "| " << problem.cases()[k].name << " | " << format_significant(result.case_objective[k], 6) << " | "
+       << format_significant(result.case_objective_x[k], 6) << " | "
+       << format_significant(result.case_objective_y[k], 6) << " |\n";
   md << "\n## Discretization error\n\n";
   for (const auto& line : mesh_error_statements(problem, result)) md << "- " << line << "\n";
   md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";

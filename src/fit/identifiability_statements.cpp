@@ -5,11 +5,11 @@
 // uncertainty.hpp.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <string>
 #include <vector>
 
+#include "ancfit/general/format.hpp"
 #include "identifiability.hpp"
 
 namespace ancfit::identifiability {
@@ -20,20 +20,15 @@ constexpr double kWeakRatio = 1e-3;        // kept direction with s_i < 1e-3 s_m
 constexpr double kTermDrop = 0.005;        // term shown if its relative weight >= 0.005 of the largest
 constexpr double kCorrelationWarn = 0.95;  // |r| above which a pair is reported
 
-// %.*g, and nan, inf, -inf spelled out.
-std::string format_significant(double v, int significant) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
-  return buf;
-}
+// format_significant, with a NaN of either sign written "nan" (printf writes
+// "-nan" for the NaN of 0/0, whose sign bit is set).
+std::string significant(double v, int digits) { return std::isnan(v) ? "nan" : format_significant(v, digits); }
 
-std::string percent(double fraction) { return format_significant(100.0 * fraction, 2) + " %"; }
+std::string percent(double fraction) { return significant(100.0 * fraction, 2) + " %"; }
 
 // "±480 % of the parameter values", or "±1.9e+04 times the parameter values".
 std::string relative_spread(double fraction) {
-  if (fraction > 10.0) return "±" + format_significant(fraction, 2) + " times the parameter values";
+  if (fraction > 10.0) return "±" + significant(fraction, 2) + " times the parameter values";
   return "±" + percent(fraction) + " of the parameter values";
 }
 
@@ -73,7 +68,7 @@ std::string combination(const std::vector<int>& idx, const std::vector<double>& 
   for (std::size_t q = 0; q < shown.size(); ++q) {
     const std::size_t k = shown[q];
     const double c = raw[k] / norm;
-    const std::string mag = format_significant(std::abs(c), 2);
+    const std::string mag = significant(std::abs(c), 2);
     const std::string coef = (mag == "1") ? "" : mag + " ";
     if (q == 0)
       s += (c < 0.0 ? "-" : "") + coef + names[idx[k]];
@@ -110,7 +105,7 @@ std::string functional_text(const std::vector<int>& idx, const Eigen::VectorXd& 
 void overview(const UncertaintyResult& r, std::vector<std::string>& out) {
   const int p = r.p;
   const std::string cond = std::isfinite(r.condition_number)
-                               ? "condition number " + format_significant(r.condition_number, 2) + " of the scaled Jacobian"
+                               ? "condition number " + significant(r.condition_number, 2) + " of the scaled Jacobian"
                                : "the scaled Jacobian is rank deficient";
   if (r.rank == p && p == 1)
     out.push_back("The parameter is determined by the data (" + cond + ").");
@@ -125,15 +120,15 @@ void overview(const UncertaintyResult& r, std::vector<std::string>& out) {
   if (r.sigma_convention == "given") {
     if (r.dof > 0)
       out.push_back("Weights were 1/sigma (sigma given): variance factor 1 (" + np + "); SSR/(n - p) = " +
-                    format_significant(r.ssr, 3) + "/" + std::to_string(r.dof) + " = " +
-                    format_significant(r.ssr / r.dof, 2) + ", a value far from 1 means the sigmas are off.");
+                    significant(r.ssr, 3) + "/" + std::to_string(r.dof) + " = " +
+                    significant(r.ssr / r.dof, 2) + ", a value far from 1 means the sigmas are off.");
     else
       out.push_back("Weights were 1/sigma (sigma given) but n - p = " + std::to_string(r.dof) + " (" + np +
-                    "): the 95 % intervals use the normal quantile " + format_significant(r.t_quantile, 3) + ".");
+                    "): the 95 % intervals use the normal quantile " + significant(r.t_quantile, 3) + ".");
   } else {
     if (r.dof > 0)
       out.push_back("No sigma given: residual variance estimated as SSR/(n - p) = " +
-                    format_significant(r.variance_factor, 3) + " with n - p = " + std::to_string(r.dof) + " (" + np + ").");
+                    significant(r.variance_factor, 3) + " with n - p = " + std::to_string(r.dof) + " (" + np + ").");
     else
       out.push_back("No sigma given and n - p = " + std::to_string(r.dof) + " (" + np +
                     "): the residual variance cannot be estimated, so every standard error is unbounded.");
@@ -151,13 +146,13 @@ std::string singular_value_clause(const UncertaintyInput& in, const UncertaintyR
   bool noise = false;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     const int i = dirs[k];
-    s += (k ? ", " : "") + format_significant(sv(i), 2);
+    s += (k ? ", " : "") + significant(sv(i), 2);
     if (sv(i) > 0.0 && sv(i) > in.rank_tolerance * s_max) {  // dropped by the noise test only
       noise = true;
       worst = std::max(worst, std::sqrt(r.variance_factor) / sv(i));
     }
   }
-  s += " of " + format_significant(s_max, 2);
+  s += " of " + significant(s_max, 2);
   if (noise)
     s += "; the data fix " + std::string(dirs.size() > 1 ? "them" : "it") + " only to " + relative_spread(worst);
   return "(" + s + ")";
@@ -217,8 +212,8 @@ void weak_statements(const UncertaintyResult& r, std::vector<std::string>& out) 
   for (int i = 0; i < p; ++i) {
     if (!r.direction_determined[i] || !(sv(i) < kWeakRatio * s_max)) continue;
     std::string s = "the combination " + direction_text(all, r.right_singular_vectors.col(i), r.scale, r.names) +
-                    " is only weakly determined (singular value " + format_significant(sv(i), 2) + " of " +
-                    format_significant(s_max, 2);
+                    " is only weakly determined (singular value " + significant(sv(i), 2) + " of " +
+                    significant(s_max, 2);
     if (std::isfinite(s2)) s += "; " + relative_spread(std::sqrt(s2) / sv(i));
     out.push_back(s + ").");
   }
@@ -234,14 +229,14 @@ void parameter_statements(const UncertaintyResult& r, std::vector<std::string>& 
       out.push_back(names[j] + " is not identifiable: its standard error is unbounded (it takes part in a "
                                "combination the data do not determine).");
     } else if (!std::isfinite(se)) {
-      out.push_back(names[j] + " = " + format_significant(est, 4) +
+      out.push_back(names[j] + " = " + significant(est, 4) +
                     ": determined by the Jacobian, but its standard error is unbounded without an estimate of "
                     "the residual variance.");
     } else {
       const std::string rel = est != 0.0 ? "relative standard error " + percent(se / std::abs(est))
                                          : "relative standard error undefined at estimate 0";
-      out.push_back(names[j] + " = " + format_significant(est, 4) + " ± " + format_significant(se, 2) + " (" + rel +
-                    "; 95 % interval [" + format_significant(r.ci95[j][0], 4) + ", " + format_significant(r.ci95[j][1], 4) +
+      out.push_back(names[j] + " = " + significant(est, 4) + " ± " + significant(se, 2) + " (" + rel +
+                    "; 95 % interval [" + significant(r.ci95[j][0], 4) + ", " + significant(r.ci95[j][1], 4) +
                     "]).");
     }
   }
@@ -250,7 +245,7 @@ void parameter_statements(const UncertaintyResult& r, std::vector<std::string>& 
       const double c = r.correlation(j, k);
       if (r.identifiable[j] && r.identifiable[k] && std::isfinite(c) && std::abs(c) > kCorrelationWarn)
         out.push_back("Warning: " + names[j] + " and " + names[k] + " are strongly correlated (r = " +
-                      format_significant(c, 3) + "): the data mainly determine a combination of them.");
+                      significant(c, 3) + "): the data mainly determine a combination of them.");
     }
 }
 
@@ -264,10 +259,10 @@ void subset_statements(const UncertaintyInput& in, const UncertaintyResult& r, c
   const std::string how = analysis.enumerated ? "" : " (found greedily: p = " + std::to_string(p) + " > " +
                                                          std::to_string(in.max_subset_parameters) +
                                                          ", subsets not enumerated)";
-  const std::string rule = "collinearity index <= " + format_significant(thr, 3);
+  const std::string rule = "collinearity index <= " + significant(thr, 3);
   if (best.size() >= 2)
     out.push_back("Largest identifiable subset (" + rule + ")" + how + ": " + brace_names(best, names) +
-                  " (index " + format_significant(analysis.best_gamma, 3) + ").");
+                  " (index " + significant(analysis.best_gamma, 3) + ").");
   else if (best.size() == 1 && p >= 2)
     out.push_back("No two parameters are identifiable together (" + rule + ")" + how +
                   "; the best determined single one is " + names[best[0]] + ".");
@@ -278,7 +273,7 @@ void subset_statements(const UncertaintyInput& in, const UncertaintyResult& r, c
   for (const auto& s : r.subsets)
     if (s.members.size() == 2 && s.collinearity_index > thr)
       out.push_back("Not identifiable together: " + brace_names(s.members, names) + " (collinearity index " +
-                    format_significant(s.collinearity_index, 2) + " > " + format_significant(thr, 3) + ").");
+                    significant(s.collinearity_index, 2) + " > " + significant(thr, 3) + ").");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "ancfit/case/markers.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/solvers/summary.hpp"
 #include "sensitivity/study_support.hpp"
@@ -62,7 +63,7 @@ std::vector<MarkerLocation> set_markers(const SensitivityStudy& study, const Loc
   } else {
     out.sigma_x = Eigen::VectorXd::Constant(m, options.default_sigma);
     out.sigma_y = out.sigma_x;
-    out.sigma_source = "assumed " + g(options.default_sigma * 1e3) + " mm for every marker (" +
+    out.sigma_source = "assumed " + format_significant(options.default_sigma * 1e3, 6) + " mm for every marker (" +
                        (study.has_data() ? "the data file gives no sigma_x/sigma_y" : "no data file") + ")";
   }
   for (const auto& marker : markers) out.marker_z.push_back(marker.z), out.marker_s.push_back(marker.s);

@@ -1,5 +1,6 @@
 // The study: what is varied (parameters and ranges), against what (the base
 // case and the data), and the outputs of one run.
+#include "ancfit/general/format.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 
 #include <cmath>
@@ -104,9 +105,10 @@ SensitivityStudy::SensitivityStudy(Case base, std::vector<StudyParameter> parame
     if (p.has_range) {
       if (!std::isfinite(p.lower) || !std::isfinite(p.upper) || !(p.lower < p.upper))
         throw InputError("parameter '" + p.name + "': expected finite bounds with lower < upper, got [" +
-                         g(p.lower) + ", " + g(p.upper) + "]");
+                         format_significant(p.lower, 6) + ", " + format_significant(p.upper, 6) + "]");
       if (p.log && !(p.lower > 0.0))
-        throw InputError("parameter '" + p.name + "': log sampling needs lower > 0, got " + g(p.lower));
+        throw InputError("parameter '" + p.name + "': log sampling needs lower > 0, got " +
+                         format_significant(p.lower, 6));
     }
   }
   outputs_ = study_output_names();

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "sensitivity/study_support.hpp"
 
@@ -58,9 +59,10 @@ StudyParameter parse_parameter_range(const std::string& text) {
       throw InputError("--param '" + text + "': expected 'log' (or 'linear') after LO:HI, got '" + mode + "'");
   }
   if (!(p.lower < p.upper))
-    throw InputError("--param " + name + ": expected LO < HI, got " + g(p.lower) + ":" + g(p.upper));
+    throw InputError("--param " + name + ": expected LO < HI, got " + format_significant(p.lower, 6) + ":" +
+                     format_significant(p.upper, 6));
   if (p.log && !(p.lower > 0.0))
-    throw InputError("--param " + name + ": log sampling needs LO > 0, got " + g(p.lower));
+    throw InputError("--param " + name + ": log sampling needs LO > 0, got " + format_significant(p.lower, 6));
   return p;
 }
 
@@ -74,8 +76,10 @@ Sweep parse_sweep(const std::string& text) {
     const double lo = parse_double(parts[0], "--sweep " + name + ": LO");
     const double hi = parse_double(parts[1], "--sweep " + name + ": HI");
     const double step = parse_double(parts[2], "--sweep " + name + ": STEP");
-    if (!(hi > lo)) throw InputError("--sweep " + name + ": expected LO < HI, got " + g(lo) + ":" + g(hi));
-    if (!(step > 0.0)) throw InputError("--sweep " + name + ": expected STEP > 0, got " + g(step));
+    if (!(hi > lo))
+      throw InputError("--sweep " + name + ": expected LO < HI, got " + format_significant(lo, 6) + ":" +
+                       format_significant(hi, 6));
+    if (!(step > 0.0)) throw InputError("--sweep " + name + ": expected STEP > 0, got " + format_significant(step, 6));
     const double count = std::floor((hi - lo) / step + 1e-9);
     if (count > 1000) throw InputError("--sweep " + name + ": more than 1000 values; use a larger STEP");
     for (int i = 0; i <= static_cast<int>(count); ++i) {

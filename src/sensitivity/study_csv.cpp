@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "ancfit/general/format.hpp"
 #include "sensitivity/study_indices.hpp"
 #include "sensitivity/study_support.hpp"
 
@@ -30,9 +31,9 @@ std::string samples_csv(const SensitivityStudy& study, const GlobalStudy& r) {
     std::vector<double> sampling(static_cast<std::size_t>(r.design.cols()));
     for (Eigen::Index c = 0; c < r.design.cols(); ++c) sampling[static_cast<std::size_t>(c)] = r.design(row, c);
     csv << row;
-    for (double v : study.physical(sampling)) csv << "," << full(v);
+    for (double v : study.physical(sampling)) csv << "," << format_exact(v);
     const auto& y = r.outputs[static_cast<std::size_t>(row)];
-    for (std::size_t o = 0; o < study.output_names().size(); ++o) csv << "," << (y.empty() ? "" : full(y[o]));
+    for (std::size_t o = 0; o < study.output_names().size(); ++o) csv << "," << (y.empty() ? "" : format_exact(y[o]));
     csv << "," << (y.empty() ? "failed" : "ok") << "\n";
   }
   return csv.str();
@@ -50,7 +51,7 @@ std::string indices_csv(const SensitivityStudy& study, const NamedMatrices& colu
       csv << study.output_names()[o] << "," << csv_field(names[p]);
       for (const auto& c : columns) {
         const double v = (*c.second)(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(p));
-        csv << "," << (std::isfinite(v) ? full(v) : "");
+        csv << "," << (std::isfinite(v) ? format_exact(v) : "");
       }
       csv << "\n";
     }
@@ -72,26 +73,27 @@ CsvTables study_tables(const SensitivityStudy& study, const LocalResult& r) {
   for (std::size_t p = 0; p < names.size(); ++p)
     for (Eigen::Index i = 0; i < r.ss_x.rows(); ++i) {
       const auto jp = static_cast<Eigen::Index>(p);
-      local << full(r.marker_z[static_cast<std::size_t>(i)]) << "," << csv_field(names[p]) << ","
-            << full(r.ss_x(i, jp)) << "," << full(r.ss_y(i, jp)) << "," << full(r.dx_dp(i, jp)) << ","
-            << full(r.dy_dp(i, jp)) << "," << full(r.model_x(i)) << "," << full(r.model_y(i)) << ","
-            << full(r.sigma_x(i)) << "," << full(r.sigma_y(i)) << ","
-            << (r.marker_s[static_cast<std::size_t>(i)] ? full(*r.marker_s[static_cast<std::size_t>(i)]) : "")
+      local << format_exact(r.marker_z[static_cast<std::size_t>(i)]) << "," << csv_field(names[p]) << ","
+            << format_exact(r.ss_x(i, jp)) << "," << format_exact(r.ss_y(i, jp)) << "," << format_exact(r.dx_dp(i, jp))
+            << "," << format_exact(r.dy_dp(i, jp)) << "," << format_exact(r.model_x(i)) << ","
+            << format_exact(r.model_y(i)) << "," << format_exact(r.sigma_x(i)) << "," << format_exact(r.sigma_y(i))
+            << ","
+            << (r.marker_s[static_cast<std::size_t>(i)] ? format_exact(*r.marker_s[static_cast<std::size_t>(i)]) : "")
             << "\n";
     }
   std::ostringstream css;
   css << "parameter,value,scale,scale_basis,css\n";
   for (std::size_t p = 0; p < names.size(); ++p)
-    css << csv_field(names[p]) << "," << full(r.values[p]) << "," << full(r.scale[p]) << "," << r.scale_basis[p]
-        << "," << full(r.css(static_cast<Eigen::Index>(p))) << "\n";
+    css << csv_field(names[p]) << "," << format_exact(r.values[p]) << "," << format_exact(r.scale[p]) << ","
+        << r.scale_basis[p] << "," << format_exact(r.css(static_cast<Eigen::Index>(p))) << "\n";
   std::ostringstream outputs;
   outputs << "output,parameter,value,derivative,scaled_sensitivity\n";
   for (std::size_t o = 0; o < study.output_names().size(); ++o)
     for (std::size_t p = 0; p < names.size(); ++p) {
       const double d = r.output_derivative(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(p));
       const double s = r.scaled_sensitivity(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(p));
-      outputs << study.output_names()[o] << "," << csv_field(names[p]) << "," << full(r.output_values[o]) << ","
-              << (std::isfinite(d) ? full(d) : "") << "," << (std::isfinite(s) ? full(s) : "") << "\n";
+      outputs << study.output_names()[o] << "," << csv_field(names[p]) << "," << format_exact(r.output_values[o]) << ","
+              << (std::isfinite(d) ? format_exact(d) : "") << "," << (std::isfinite(s) ? format_exact(s) : "") << "\n";
     }
   return {{"local.csv", local.str()}, {"local_css.csv", css.str()}, {"local_outputs.csv", outputs.str()}};
 }
@@ -106,14 +108,14 @@ CsvTables study_tables(const SensitivityStudy& study, const OatResult& r) {
     std::string& csv = profiles[sweep.parameter];
     if (csv.empty()) csv = "value,s,x,y,z\n";
     for (const SweepRun& run : sweep.runs) {
-      outputs << csv_field(sweep.parameter) << "," << full(run.value);
+      outputs << csv_field(sweep.parameter) << "," << format_exact(run.value);
       for (std::size_t o = 0; o < study.output_names().size(); ++o)
-        outputs << "," << (run.ok ? full(run.outputs[o]) : "");
+        outputs << "," << (run.ok ? format_exact(run.outputs[o]) : "");
       outputs << "," << (run.ok ? "ok" : "failed") << "\n";
       if (!run.ok) continue;
       for (std::size_t i = 0; i < run.profile.size(); ++i)
-        csv += full(run.value) + "," + full(run.profile.s[i]) + "," + full(run.profile.x[i]) + "," +
-               full(run.profile.y[i]) + "," + full(run.profile.z[i]) + "\n";
+        csv += format_exact(run.value) + "," + format_exact(run.profile.s[i]) + "," + format_exact(run.profile.x[i]) +
+               "," + format_exact(run.profile.y[i]) + "," + format_exact(run.profile.z[i]) + "\n";
     }
   }
   CsvTables tables;

@@ -31,22 +31,20 @@ std::vector<double> row_of(const Eigen::MatrixXd& m, std::size_t row) {
   return v;
 }
 
-std::string significant(double v, int digits = 6) { return format_significant(v, digits); }
-
 std::string percent(double v) {
   const double p = 100.0 * v;
-  return significant(std::abs(p) >= 10.0 ? std::round(p) : std::round(p * 10.0) / 10.0, 3);
+  return format_significant(std::abs(p) >= 10.0 ? std::round(p) : std::round(p * 10.0) / 10.0, 3);
 }
 
 std::string with_unit(double v, const std::string& unit) {
-  return unit.empty() ? significant(v, 3) : significant(v, 3) + " " + unit;
+  return unit.empty() ? format_significant(v, 3) : format_significant(v, 3) + " " + unit;
 }
 
 // `a` with enough digits to tell it from `b`.
 std::string distinct(double a, double b) {
   for (int digits = 3; digits < 10; ++digits)
-    if (significant(a, digits) != significant(b, digits)) return significant(a, digits);
-  return significant(a, 3);
+    if (format_significant(a, digits) != format_significant(b, digits)) return format_significant(a, digits);
+  return format_significant(a, 3);
 }
 
 // Indices of `values` by decreasing |value| (not finite last, ties in order).
@@ -93,10 +91,10 @@ void report_parameters(std::ostringstream& md, const SensitivityStudy& study, co
   const char* separator = " ";
   for (const StudyParameter& p : study.parameters()) {
     if (std::find(run.parameters.begin(), run.parameters.end(), p.name) == run.parameters.end()) continue;
-    md << separator << "`" << p.name << "` (base " << significant(get_parameter(study.base(), p.name));
+    md << separator << "`" << p.name << "` (base " << format_significant(get_parameter(study.base(), p.name), 6);
     separator = "; ";
     if (p.has_range)
-      md << ", range " << significant(p.lower) << " to " << significant(p.upper)
+      md << ", range " << format_significant(p.lower, 6) << " to " << format_significant(p.upper, 6)
          << (p.log ? ", sampled log-uniformly" : "");
     md << ")";
   }
@@ -119,8 +117,8 @@ void report_header(std::ostringstream& md, const SensitivityStudy& study, const 
                               : "no sigma in the data: unweighted, in m^2")
        << ")\n";
   const int failed = static_cast<int>(run.failures.size());
-  md << "- " << run.runs << " model runs, " << failed << " failed, " << significant(run.wall_time_s, 3) << " s on "
-     << run.threads << " thread(s)";
+  md << "- " << run.runs << " model runs, " << failed << " failed, " << format_significant(run.wall_time_s, 3)
+     << " s on " << run.threads << " thread(s)";
   if (run.ranks > 1) md << " in each of " << run.ranks << " MPI processes";
   if (run.seed) md << ", seed " << *run.seed;
   md << "\n";
@@ -187,14 +185,14 @@ void morris_output(std::ostringstream& md, const SensitivityStudy& study, const 
     const double mu = at(r.mu, o, p), sd = at(r.sigma, o, p);
     if (!std::isfinite(ms)) continue;
     md << ++rank << ". `" << params[p] << "`: mu* = " << with_unit(ms, unit);
-    if (std::isfinite(conf)) md << " ± " << significant(conf, 2);
+    if (std::isfinite(conf)) md << " ± " << format_significant(conf, 2);
     if (!(ms > 0.01 * top) || ms == 0.0) {
       md << " — no noticeable influence\n";
       continue;
     }
     md << "; " << (mu >= 0 ? "raises" : "lowers") << " " << output_label(output)
        << (std::abs(mu) < 0.8 * ms ? " (not always in the same direction)" : "") << "; sigma/mu* = "
-       << significant(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
+       << format_significant(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
   }
 }
 
@@ -208,7 +206,9 @@ void morris_section(std::ostringstream& md, const SensitivityStudy& study, const
 }
 
 std::string scale_basis_words(const std::string& basis) {
-  return basis == "|p|" ? "the value" : basis == "range" ? "range width: the value is 0" : "1: the value is 0, no range";
+  return basis == "|p|"     ? "the value"
+         : basis == "range" ? "range width: the value is 0"
+                            : "1: the value is 0, no range";
 }
 
 // The css table and a sentence per parameter.
@@ -228,13 +228,13 @@ void local_css(std::ostringstream& md, const SensitivityStudy& study, const Loca
     if (std::isfinite(css[p])) top = std::max(top, css[p]);
   int rank = 0;
   for (std::size_t p : order)
-    md << "| " << ++rank << " | `" << params[p] << "` | " << significant(r.values[p]) << " | "
-       << significant(r.scale[p]) << " (" << scale_basis_words(r.scale_basis[p]) << ") | "
-       << (std::isfinite(css[p]) ? significant(css[p], 3) : "n/a") << " |\n";
+    md << "| " << ++rank << " | `" << params[p] << "` | " << format_significant(r.values[p], 6) << " | "
+       << format_significant(r.scale[p], 6) << " (" << scale_basis_words(r.scale_basis[p]) << ") | "
+       << (std::isfinite(css[p]) ? format_significant(css[p], 3) : "n/a") << " |\n";
   md << "\n";
   for (std::size_t p : order) {
     if (!std::isfinite(css[p])) continue;
-    md << "- A 1 % change of `" << params[p] << "` moves the markers by " << significant(css[p] / 100.0, 2)
+    md << "- A 1 % change of `" << params[p] << "` moves the markers by " << format_significant(css[p] / 100.0, 2)
        << " sigma (rms)";
     if (css[p] < 1.0 || css[p] < 0.01 * top) md << ": **hard to estimate from these markers**";
     md << ".\n";
@@ -257,7 +257,7 @@ void local_outputs(std::ostringstream& md, const SensitivityStudy& study, const 
        << (std::isfinite(value) ? with_unit(value, output_unit(outs[o], sigma_given(study))) : "n/a") << " |";
     for (std::size_t p = 0; p < params.size(); ++p) {
       const double v = at(r.scaled_sensitivity, o, p);
-      md << " " << (std::isfinite(v) ? significant(v, 3) : "n/a") << " |";
+      md << " " << (std::isfinite(v) ? format_significant(v, 3) : "n/a") << " |";
     }
     md << "\n";
   }
@@ -267,7 +267,7 @@ void local_outputs(std::ostringstream& md, const SensitivityStudy& study, const 
       const double v = at(r.scaled_sensitivity, output_index(study, output), p);
       if (std::isfinite(v) && std::abs(v) >= 0.05)
         md << "- A 1 % increase of `" << params[p] << "` " << (v > 0 ? "increases" : "decreases") << " "
-           << output_label(output) << " by " << significant(std::abs(v), 2) << " %.\n";
+           << output_label(output) << " by " << format_significant(std::abs(v), 2) << " %.\n";
     }
 }
 
@@ -285,10 +285,10 @@ void oat_sweep(std::ostringstream& md, const SensitivityStudy& study, const Swee
   for (std::size_t o = 0; o < outs.size(); ++o) md << "---|";
   md << "\n";
   for (std::size_t v = 0; v < sweep.runs.size(); ++v) {
-    md << "| " << significant(sweep.runs[v].value) << " |";
+    md << "| " << format_significant(sweep.runs[v].value, 6) << " |";
     for (std::size_t o = 0; o < outs.size(); ++o) {
       const double cell = sweep_output(sweep, v, o);
-      md << " " << (std::isfinite(cell) ? significant(cell, 4) : std::string("failed")) << " |";
+      md << " " << (std::isfinite(cell) ? format_significant(cell, 4) : std::string("failed")) << " |";
     }
     md << "\n";
   }
@@ -303,10 +303,12 @@ void oat_sweep(std::ostringstream& md, const SensitivityStudy& study, const Swee
     bool up = true, down = true;
     for (std::size_t i = 1; i < y.size(); ++i) up &= y[i] > y[i - 1], down &= y[i] < y[i - 1];
     md << "- " << output_label(output) << " "
-       << (up ? "grows monotonically" : down ? "falls monotonically" : "changes non-monotonically") << " from "
-       << distinct(y.front(), y.back()) << " to " << distinct(y.back(), y.front()) << " m as `" << p
-       << "` goes from " << significant(sweep.runs.front().value) << " to " << significant(sweep.runs.back().value)
-       << ".\n";
+       << (up     ? "grows monotonically"
+           : down ? "falls monotonically"
+                  : "changes non-monotonically")
+       << " from " << distinct(y.front(), y.back()) << " to " << distinct(y.back(), y.front()) << " m as `" << p
+       << "` goes from " << format_significant(sweep.runs.front().value, 6) << " to "
+       << format_significant(sweep.runs.back().value, 6) << ".\n";
   }
 }
 
@@ -348,7 +350,9 @@ std::string study_report(const SensitivityStudy& study, const LocalResult& r, co
 }
 
 std::string study_report(const SensitivityStudy& study, const OatResult& r, const std::string& source) {
-  const ReportRuns run{"oat", study_detail::swept_parameters(r), r.runs, r.failures, r.wall_time_s, r.threads, 1, std::nullopt, "", source};
+  const ReportRuns run{
+      "oat", study_detail::swept_parameters(r), r.runs, r.failures, r.wall_time_s, r.threads, 1, std::nullopt, "",
+      source};
   return report(study, run, r, oat_section, ", `oat_<parameter>.csv`, `oat_outputs.csv`");
 }
 

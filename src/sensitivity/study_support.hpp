@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -24,20 +23,6 @@ inline double seconds_since(Clock::time_point start) {
 
 inline nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-// %g with `digits` significant digits: numbers in messages and the report.
-inline std::string g(double v, int digits = 6) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*g", digits, v);
-  return text;
-}
-
-// Round-trip precision: numbers in the CSV tables.
-inline std::string full(double v) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
 }
 
 inline std::string trim(const std::string& s) {

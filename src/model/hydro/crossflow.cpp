@@ -21,9 +21,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 
 #include "jet_force.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/model/hydrodynamics.hpp"
 
 namespace ancfit {
@@ -47,12 +47,6 @@ T coefficient(const std::vector<std::array<double, 2>>& pairs, const T& a) {
   return T(pairs[i][1]) + slope * (a - T(pairs[i][0]));
 }
 
-std::string format(double x) {
-  std::ostringstream out;
-  out.precision(3);
-  out << x;
-  return out.str();
-}
 
 bool same_pairs(const std::vector<std::array<double, 2>>& a,
                 const std::vector<std::array<double, 2>>& b) {
@@ -62,9 +56,10 @@ bool same_pairs(const std::vector<std::array<double, 2>>& a,
 std::string describe_pairs(const std::vector<std::array<double, 2>>& pairs) {
   if (pairs.size() == 1 ||
       std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p[1] == pairs[0][1]; }))
-    return "= " + format(pairs.front()[1]);
+    return "= " + format_significant(pairs.front()[1], 3);
   std::string text = "(a, C) =";
-  for (const auto& [a, value] : pairs) text += " (" + format(a) + ", " + format(value) + ")";
+  for (const auto& [a, value] : pairs)
+    text += " (" + format_significant(a, 3) + ", " + format_significant(value, 3) + ")";
   return text;
 }
 
@@ -85,18 +80,18 @@ class CrossflowForce final : public hydro_detail::JetForce<CrossflowForce> {
 
   std::string describe() const override {
     const HydroSpec defaults;
-    std::string text = "crossflow, U = " + format(current_) + " m/s, rpm " +
-                       format(omega_ * 30.0 / std::numbers::pi);
+    std::string text = "crossflow, U = " + format_significant(current_, 3) + " m/s, rpm " +
+                       format_significant(omega_ * 30.0 / std::numbers::pi, 3);
     if (current_ != 0)
-      text += " (spin ratio a = " + format(radius_ * std::abs(omega_) / std::abs(current_)) +
+      text += " (spin ratio a = " + format_significant(radius_ * std::abs(omega_) / std::abs(current_), 3) +
               " at a vertical pipe)";
     text += ", C_D " + describe_pairs(drag_) + ", C_L " + describe_pairs(lift_);
     if (same_pairs(drag_, defaults.drag) && same_pairs(lift_, defaults.lift))
       text += " (nominal defaults, not calibrated)";
-    if (friction_ != 0) text += ", C_t = " + format(friction_ / std::numbers::pi);
+    if (friction_ != 0) text += ", C_t = " + format_significant(friction_ / std::numbers::pi, 3);
     if (scale_ != Eigen::Vector3d::Ones())
-      text += ", scales fx " + format(scale_.x()) + " fy " + format(scale_.y()) + " fz " +
-              format(scale_.z());
+      text += ", scales fx " + format_significant(scale_.x(), 3) + " fy " + format_significant(scale_.y(), 3) + " fz " +
+              format_significant(scale_.z(), 3);
     return text;
   }
 

@@ -1,5 +1,6 @@
 // Hydrodynamic force tables: interpolating a table already read
 // (force_table.hpp) and the table force (model.md §6, model = "table").
+#include "ancfit/general/format.hpp"
 #include "ancfit/model/force_table.hpp"
 
 #include <ceres/jet.h>
@@ -7,7 +8,6 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <utility>
 
 #include "ancfit/general/errors.hpp"
@@ -17,13 +17,6 @@ namespace ancfit {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string number(double x, int precision = 10) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << x;
-  return out.str();
-}
 
 // Column-major least squares helpers.
 void monomials(double xi, double eta, int degree, const std::vector<std::array<int, 2>>& powers,
@@ -68,7 +61,7 @@ GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation metho
   const auto m = static_cast<Eigen::Index>(powers_.size());
   if (degree_ < 0 || degree_ > 15 || nt < degree_ + 1 || na < degree_ + 1 || nt * na < m)
     throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " +
-                     number(rpm_) + ": a polynomial surface of degree " + std::to_string(degree_) +
+                     format_significant(rpm_, 10) + ": a polynomial surface of degree " + std::to_string(degree_) +
                      " (hydro.table_degree) has " + std::to_string(m) +
                      " coefficients and needs at least " + std::to_string(degree_ + 1) +
                      " tilt_deg and " + std::to_string(degree_ + 1) +
@@ -94,7 +87,7 @@ GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation metho
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
   if (qr.rank() < m)
     throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " +
-                     number(rpm_) + ": the grid does not determine a polynomial of degree " +
+                     format_significant(rpm_, 10) + ": the grid does not determine a polynomial of degree " +
                      std::to_string(degree_) + " (rank " + std::to_string(qr.rank()) + " < " +
                      std::to_string(m) + ")");
   coefficients_ = qr.solve(values);
@@ -198,21 +191,21 @@ Eigen::Vector3d ForceTableInterpolator::evaluate(double theta, double alpha,
 }
 
 std::string ForceTableInterpolator::describe() const {
-  const std::string here = "rpm " + number(rpm_, 6);
+  const std::string here = "rpm " + format_significant(rpm_, 6);
   const double lo = grids_.front().rpm(), hi = grids_.back().rpm();
   if (clamped_) {
     const double used = grids_[lower_].rpm();
     const std::string opposite =
         rpm_ * used < 0 ? " (spin opposite to the table's: its lift is not reversed)" : "";
     if (grids_.size() == 1)
-      return here + " but the table has only " + number(used, 6) + " rpm: clamped to it" + opposite;
-    return here + " outside the table's " + number(lo, 6) + ".." + number(hi, 6) +
-           " rpm: clamped to the " + number(used, 6) + " rpm table" + opposite;
+      return here + " but the table has only " + format_significant(used, 6) + " rpm: clamped to it" + opposite;
+    return here + " outside the table's " + format_significant(lo, 6) + ".." + format_significant(hi, 6) +
+           " rpm: clamped to the " + format_significant(used, 6) + " rpm table" + opposite;
   }
   if (lower_ == upper_) return here + " (one of the file's tables)";
-  return here + " between the " + number(grids_[lower_].rpm(), 6) + " and " +
-         number(grids_[upper_].rpm(), 6) + " rpm tables (weight " + number(weight_, 3) + " on " +
-         number(grids_[upper_].rpm(), 6) + ")";
+  return here + " between the " + format_significant(grids_[lower_].rpm(), 6) + " and " +
+         format_significant(grids_[upper_].rpm(), 6) + " rpm tables (weight " + format_significant(weight_, 3) +
+         " on " + format_significant(grids_[upper_].rpm(), 6) + ")";
 }
 
 // ---------------------------------------------------------------------------
@@ -258,7 +251,7 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
       throw InputError(table_->file.string() +
                        ": environment.current_speed: expected a current >= 0 for hydro.model "
                        "\"table\" (the table is for a current along +x), got " +
-                       number(current_));
+                       format_significant(current_, 10));
     const double radius = 0.5 * c.pipe.outer_diameter;
     spin_ratio_ = current_ > 0 ? radius * std::abs(c.drive.omega()) / current_ : 0.0;
     drag_coefficient_ = interpolate_coefficient(c.hydro.drag, spin_ratio_);
@@ -272,15 +265,15 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
     text += method_ == TableInterpolation::Polynomial
                 ? "least-squares polynomial of degree " + std::to_string(degree_)
                 : std::string("bilinear");
-    text += " in tilt and oblique), indexed by spin ratio: " + number(rpm_, 6) + " rpm at U = " +
-            number(current_, 4) + " m/s is a = " + number(spin_ratio_, 4) + ", the table's " +
-            number(table_rpm_, 6) + " rpm at U_ref = " + number(reference_, 4) + " m/s; " +
-            interpolator_.describe() + "; scaled by (U/U_ref)^2 = " + number(factor_, 4) +
-            ", transient drag damping C_D = " + number(drag_coefficient_, 3) +
-            " at a = " + number(spin_ratio_, 3);
+    text += " in tilt and oblique), indexed by spin ratio: " + format_significant(rpm_, 6) + " rpm at U = " +
+            format_significant(current_, 4) + " m/s is a = " + format_significant(spin_ratio_, 4) + ", the table's " +
+            format_significant(table_rpm_, 6) + " rpm at U_ref = " + format_significant(reference_, 4) + " m/s; " +
+            interpolator_.describe() + "; scaled by (U/U_ref)^2 = " + format_significant(factor_, 4) +
+            ", transient drag damping C_D = " + format_significant(drag_coefficient_, 3) +
+            " at a = " + format_significant(spin_ratio_, 3);
     if (scale_ != Eigen::Vector3d::Ones())
-      text += ", scales fx " + number(scale_.x(), 4) + " fy " + number(scale_.y(), 4) + " fz " +
-              number(scale_.z(), 4);
+      text += ", scales fx " + format_significant(scale_.x(), 4) + " fy " + format_significant(scale_.y(), 4) + " fz " +
+              format_significant(scale_.z(), 4);
     return text;
   }
 
