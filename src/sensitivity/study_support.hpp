@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
+
+#include "ancfit/sensitivity/sensitivity_study.hpp"
 
 namespace ancfit::study_detail {
 
@@ -23,25 +25,19 @@ inline nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-// %g with `digits` significant digits: numbers in messages and the report.
-inline std::string g(double v, int digits = 6) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*g", digits, v);
-  return text;
-}
-
-// Round-trip precision: numbers in the CSV tables.
-inline std::string full(double v) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
-
 inline std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t");
   return s.substr(b, e - b + 1);
+}
+
+// The swept parameters of an OAT study, each once, in the order of the sweeps.
+inline std::vector<std::string> swept_parameters(const OatResult& r) {
+  std::vector<std::string> names;
+  for (const auto& sweep : r.sweeps)
+    if (std::find(names.begin(), names.end(), sweep.parameter) == names.end()) names.push_back(sweep.parameter);
+  return names;
 }
 
 // The worker threads a pool of `threads` (0: all cores) uses for `runs` runs.
