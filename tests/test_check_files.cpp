@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "ancfit/data/force_table_reader.hpp"
 #include "run_ancfit.hpp"
 
 using ancfit::test::run_ancfit;
@@ -86,4 +87,19 @@ TEST_CASE("a fit whose data names a directory says so", "[cli][check]") {
   const auto run = run_ancfit(dir, "check " + shell_quoted(file.string()));
   CHECK(run.status == 2);
   CHECK(run.err.find("expected a file, got the directory") != std::string::npos);
+}
+
+TEST_CASE("a force table with a quoted header reads as the plain one", "[cli][check][hydro]") {
+  // Tank runs accept quoted header cells; force tables refused them.
+  ancfit::test::TempDir dir;
+  const std::string quoted = replace_first(ancfit::test::read_text(kTable), "rpm,tilt_deg,oblique_deg,fx,fy,fz",
+                                           "\"rpm\",\"tilt_deg\",\"oblique_deg\",\"fx\",\"fy\",\"fz\"");
+  const auto file = dir.write("quoted.csv", quoted);
+  const ancfit::ForceTable a = ancfit::read_force_table(file), b = ancfit::read_force_table(kTable);
+  REQUIRE(a.grids.size() == b.grids.size());
+  for (std::size_t k = 0; k < a.grids.size(); ++k)
+    for (int c = 0; c < 3; ++c) CHECK(a.grids[k].force[c] == b.grids[k].force[c]);
+  const auto run = run_ancfit(dir, "check " + shell_quoted(file.string()));
+  CHECK(run.status == 0);
+  CHECK(run.out == file.string() + ": ok (force table, 3 rpm values, 108 points)\n");
 }

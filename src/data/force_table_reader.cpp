@@ -29,8 +29,8 @@ constexpr std::array<const char*, kColumns> kColumnNames = {"rpm", "tilt_deg", "
 constexpr double kDegree = std::numbers::pi / 180.0;
 
 using CommentPolicy = io::single_and_empty_line_comment<'#'>;
-using Reader = io::CSVReader<kColumns, io::trim_chars<' ', '\t'>, io::no_quote_escape<','>,
-                             io::throw_on_overflow, CommentPolicy>;
+// Quoted cells as in tank runs.
+using Reader = QuotedCsvReader<kColumns>;
 // For each file column, the logical column (index into kColumnNames).
 using ColumnOrder = std::array<int, kColumns>;
 
@@ -108,7 +108,8 @@ ColumnOrder read_header(Reader& reader, const std::string& file) {
   const unsigned line_number = reader.get_file_line();
   std::string_view text(line);
   if (line_number == 1 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // BOM
-  const std::vector<std::string> cells = split_cells(text);
+  std::vector<std::string> cells = split_cells(text);
+  for (std::string& cell : cells) cell = unquote_cell(cell);
   const ColumnOrder logical = column_order(cells, file, line_number);
   reader.set_header(cells[0], cells[1], cells[2], cells[3], cells[4], cells[5]);
   return logical;

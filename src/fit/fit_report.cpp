@@ -83,7 +83,7 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   j["toolkit"] = std::string("ancfit ") + kVersion;
   j["fit"] = problem.spec().name;
   j["fit_file"] = problem.spec().source.string();
-  j["converged"] = result.best.converged && !result.interrupted;
+  j["converged"] = result.converged();
   j["interrupted"] = result.interrupted;
   j["message"] = result.best.message;
   j["objective"] = result.best.objective;
@@ -167,7 +167,7 @@ std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
 
 // calibrated/<case>.toml: each case at the best point, with provenance.
 void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
-                            const nlohmann::json& json, const fs::path& directory) {
+                            const fs::path& directory) {
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const FitCase& fc = problem.cases()[k];
     const Case calibrated = fc.model->case_at(problem.case_values(static_cast<int>(k), result.best.values));
@@ -179,8 +179,8 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
          << ")\n"
          << "# objective: " << format_significant(result.best.objective, 6) << " (this case "
          << format_significant(result.case_objective[k], 6) << "), sigma "
-         << json["sigma_convention"].get<std::string>() << ", converged "
-         << (json["converged"].get<bool>() ? "yes" : "no") << "\n";
+         << (problem.sigma_given() ? "given" : "estimated") << ", converged "
+         << (result.converged() ? "yes" : "no") << "\n";
     for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
       const int j = fc.parameter_index[local];
       head << "# fitted " << problem.parameters()[j].name << " = " << format_significant(result.best.values[j], 6)
@@ -191,14 +191,13 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
 }
 
 // report.md for a person.
-std::string report_markdown(const FitProblem& problem, const FitResult& result,
-                            const nlohmann::json& json) {
+std::string report_markdown(const FitProblem& problem, const FitResult& result) {
   std::ostringstream md;
   md << "# Fit `" << problem.spec().name << "`\n\n"
      << "- fit file: `" << problem.spec().source.string() << "`\n"
      << (result.interrupted ? "- **interrupted** (SIGINT or SIGTERM): the best point reached so far\n"
                             : "")
-     << "- " << (json["converged"].get<bool>() ? "converged" : "**not converged**") << " ("
+     << "- " << (result.converged() ? "converged" : "**not converged**") << " ("
      << result.best.message << "); " << result.starts.size() << " start(s), "
      << result.distinct_optima.size() << " distinct optimum/optima; " << result.failed_evaluations
      << " rejected forward solves; " << format_significant(result.wall_time_s, 6) << " s\n"
@@ -242,8 +241,8 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
   const nlohmann::json json = fit_result_json(problem, result);
 
   const std::string csv = profiles_csv(problem, result);
-  write_calibrated_cases(problem, result, json, directory);
-  const std::string report = report_markdown(problem, result, json);
+  write_calibrated_cases(problem, result, directory);
+  const std::string report = report_markdown(problem, result);
 
   write_file_atomically(directory / "profiles.csv", csv);
   write_file_atomically(directory / "report.md", report);

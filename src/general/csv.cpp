@@ -22,6 +22,16 @@ std::string_view trim_cell(std::string_view text) {
   return text.substr(first, last - first + 1);
 }
 
+std::string unquote_cell(std::string_view cell) {
+  if (cell.size() < 2 || cell.front() != '"' || cell.back() != '"') return std::string(cell);
+  std::string name;
+  for (std::size_t k = 1; k + 1 < cell.size(); ++k) {
+    name += cell[k];
+    if (cell[k] == '"' && k + 2 < cell.size() && cell[k + 1] == '"') ++k;
+  }
+  return name;
+}
+
 std::vector<std::string> split_cells(std::string_view line) {
   std::vector<std::string> cells;
   for (std::size_t start = 0;;) {

@@ -37,6 +37,8 @@ struct FitResult {
   std::vector<CaseMeshError> mesh_error;
   bool interrupted = false;
   double wall_time_s = 0.0;
+  // What result.json, report.md and the calibrated files call converged.
+  bool converged() const { return best.converged && !interrupted; }
   // Profile likelihood (on request): per parameter, grid and objective.
   struct Profile {
     int parameter;

@@ -20,6 +20,10 @@ std::string_view trim_cell(std::string_view text);
 // The cells of a header line: split at every comma (no quoting), trimmed.
 std::vector<std::string> split_cells(std::string_view line);
 
+// A header cell as a name: "\"rpm\"" -> "rpm" (a quoted cell, "" for a quote
+// inside, as fast-cpp-csv-parser's double_quote_escape reads tank runs).
+std::string unquote_cell(std::string_view cell);
+
 // What a cell holds as a number.  std::from_chars with a leading '+'
 // allowed, not fccp's parse<double> (it sums digits in floating point, so
 // "%.17g" does not read back, and reads an empty cell as 0).
