@@ -3,6 +3,7 @@
 // against the steady solver.
 #include <catch2/catch.hpp>
 
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -13,20 +14,37 @@
 using namespace ancfit;
 using namespace ancfit::test;
 
+namespace {
+
+// A clamped-clamped pipe released from its static deflection under a uniform
+// side load 1e-3 E I / L^3, and its Euler-Bernoulli first frequency.
+struct Released {
+  Case c;
+  Eigen::VectorXd deflected;
+  double omega = 0.0;
+};
+
+Released released_clamped_clamped(Case loaded) {
+  loaded.boundary = {EndCondition::Clamped, EndCondition::Clamped};
+  const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
+  loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
+  Released out{loaded, solve(loaded), 0.0};
+  out.c.loads.clear();
+  out.omega = std::pow(4.730040744862704 / length, 2) *
+              std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+  return out;
+}
+
+}  // namespace
+
 TEST_CASE("first bending frequency of a clamped-clamped pipe in vacuum", "[transient]") {
   // Released from the static deflection under a uniform load; the period of
   // the mid-length motion from its zero crossings.
   for (int elements : {24}) {  // 16 elements: +0.87 %
-    Case loaded = bare_pipe(elements, 0.3);
-    loaded.boundary = {EndCondition::Clamped, EndCondition::Clamped};
-    const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
-    loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
-    const Eigen::VectorXd deflected = solve(loaded);
-    Case released = loaded;
-    released.loads.clear();
-    const Model model(released);
-    const double expected = std::pow(4.730040744862704 / length, 2) *
-                            std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+    const Released released = released_clamped_clamped(bare_pipe(elements, 0.3));
+    const Eigen::VectorXd& deflected = released.deflected;
+    const Model model(released.c);
+    const double expected = released.omega;
     const double period = 2.0 * std::numbers::pi / expected;
     TransientOptions options;
     options.time_step = period / 200.0;
@@ -183,6 +201,33 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
   CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.3));
 }
 
+namespace {
+
+// |signal| at the first `count` extrema of a free vibration stepped by `solver`.
+std::vector<double> extrema(TransientSolver& solver, const std::function<double()>& signal,
+                            std::size_t count, double time_step) {
+  std::vector<double> peaks;
+  double before = signal(), current = before;
+  while (peaks.size() < count) {
+    solver.step();
+    const double next = signal();
+    if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
+        solver.time() > time_step * 2)
+      peaks.push_back(std::abs(current));
+    before = current;
+    current = next;
+  }
+  return peaks;
+}
+
+// The damping ratio from extrema `first` and `first + 4` (two periods apart).
+double damping_ratio(const std::vector<double>& peaks, std::size_t first) {
+  const double decrement = std::log(peaks[first] / peaks[first + 4]) / 2.0;
+  return decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi + decrement * decrement);
+}
+
+}  // namespace
+
 TEST_CASE("free vibration decays at the damping ratio with the uniform and the htun2020 split",
           "[transient][damping]") {
   // xi is defined at the reference frequency: released from a static
@@ -191,39 +236,22 @@ TEST_CASE("free vibration decays at the damping ratio with the uniform and the h
   // the split shares the dissipation (htun2020: gamma_d from the first
   // torsional mode pi/(2L) sqrt(mu/rho), gamma_s keeping gamma_b).
   for (DampingSplit split : {DampingSplit::Uniform, DampingSplit::Htun2020}) {
-    Case loaded = bare_pipe(16, 0.3);
-    loaded.boundary = {EndCondition::Clamped, EndCondition::Clamped};
-    loaded.damping.ratio = 0.02;
-    loaded.damping.split = split;
-    const double length = loaded.pipe.length, ei = loaded.material.youngs_modulus * second_moment(loaded);
-    loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
-    const Eigen::VectorXd deflected = solve(loaded);
-    Case released = loaded;
-    released.loads.clear();
-    const Model model(released);
-    const double omega = std::pow(4.730040744862704 / length, 2) *
-                         std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+    Case pipe = bare_pipe(16, 0.3);
+    pipe.damping.ratio = 0.02;
+    pipe.damping.split = split;
+    const Released released = released_clamped_clamped(pipe);
+    const Eigen::VectorXd& deflected = released.deflected;
+    const Model model(released.c);
+    const double omega = released.omega;
     TransientOptions options;
     options.time_step = 2.0 * std::numbers::pi / omega / 200.0;
     options.spectral_radius = 1.0;  // no numerical dissipation
     TransientSolver solver(model, options);
     solver.start_from(deflected, Eigen::VectorXd::Zero(deflected.size()));
-    const Eigen::Index mid = 12 * 8;
-    std::vector<double> peaks;  // |x| at successive extrema of the mid-length motion
-    double before = solver.coordinates()(mid), current = before;
-    while (peaks.size() < 5) {
-      solver.step();
-      const double next = solver.coordinates()(mid);
-      if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
-          solver.time() > options.time_step * 2)
-        peaks.push_back(std::abs(current));
-      before = current;
-      current = next;
-    }
-    // Half periods between extrema: decrement per period from peaks 2 apart.
-    const double decrement = std::log(peaks[0] / peaks[4]) / 2.0;
-    const double xi = decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi +
-                                            decrement * decrement);
+    const Eigen::Index mid = 12 * 8;  // the mid-length node's x
+    const auto peaks =
+        extrema(solver, [&] { return solver.coordinates()(mid); }, 5, options.time_step);
+    const double xi = damping_ratio(peaks, 0);
     // Measured 0.019902 with either split (-0.5 %: higher modes of the
     // released static shape).
     INFO((split == DampingSplit::Uniform ? "uniform" : "htun2020") << ": xi from the decay " << xi);
@@ -257,24 +285,11 @@ TEST_CASE("torsional free vibration decays at xi with the htun2020 split", "[tra
     const auto tip = node_coordinates(solver.coordinates(), 16);
     return std::atan2(tip(7), tip(6));
   };
-  std::vector<double> peaks;
-  double before = angle(), current = before;
-  while (peaks.size() < 15) {
-    solver.step();
-    const double next = angle();
-    if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
-        solver.time() > options.time_step * 2)
-      peaks.push_back(std::abs(current));
-    before = current;
-    current = next;
-  }
   // The static twist holds higher torsional modes (19 % of the tip angle),
   // which htun2020 damps in proportion to their frequency: the decrement
   // falls from 0.176 over the first period to 0.1265 over the fifth.  Measured
   // after five periods, over two.
-  const double decrement = std::log(peaks[10] / peaks[14]) / 2.0;
-  const double xi = decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi +
-                                          decrement * decrement);
+  const double xi = damping_ratio(extrema(solver, angle, 15, options.time_step), 10);
   INFO("torsion, htun2020: xi from the decay " << xi);
   CHECK(xi == Approx(0.02).epsilon(0.01));
 }
