@@ -3,7 +3,9 @@
 // key reference docs/case-keys.md is the schema's.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -116,6 +118,21 @@ TEST_CASE("every key read by hand round-trips through its own snippet", "[case_s
       {"mesh.elements", "[mesh]\nelements = \"auto\"\n"},
   };
   const std::string defaults = ancfit::case_to_toml(Case{});
+  using Check = std::function<bool(const Case&)>;
+  const std::map<std::string, Check> read_as_given = {
+      {"material.shear_modulus", [](const Case& c) { return 2.0 * (c.material.c10 + c.material.c01) == 3e7; }},
+      {"material.c01_fraction",
+       [](const Case& c) { return std::abs(c.material.c01 - 0.25 * 3e7 / 2.0) < 1e-9 * 3e7; }},
+      {"damping.reference_frequency", [](const Case& c) { return c.damping.reference_frequency == 12.5; }},
+      {"hydro.table", [](const Case& c) { return c.hydro.table.filename() == "forces.csv"; }},
+      {"load.<index>.kind", [](const Case& c) { return c.loads.at(0).kind == ancfit::LoadKind::Point; }},
+      {"load.<index>.force", [](const Case& c) { return c.loads.at(0).force == ancfit::Vec3{1.0, 2.0, 3.0}; }},
+      {"load.<index>.moment", [](const Case& c) { return c.loads.at(0).moment[0] == 0.5; }},
+      {"load.<index>.s_from", [](const Case& c) { return c.loads.at(0).s_from == 0.5; }},
+      {"load.<index>.s_to", [](const Case& c) { return c.loads.at(0).s_to == 2.5; }},
+      {"load.<index>.s", [](const Case& c) { return c.loads.at(0).s == 2.5; }},
+      {"mesh.elements", [](const Case& c) { return c.mesh.auto_elements; }},
+  };
   for (const CaseKey& key : ancfit::case_schema()) {
     if (key.handling != ancfit::KeyHandling::ByHand) continue;
     INFO(key.dotted());
@@ -124,6 +141,9 @@ TEST_CASE("every key read by hand round-trips through its own snippet", "[case_s
     const Case read = ancfit::parse_case(snippet->second, dir.path() / "hand.toml");
     const std::string text = ancfit::case_to_toml(read);
     CHECK(text != defaults);
+    // The key's own value arrived (not only the snippet's other lines).
+    REQUIRE(read_as_given.count(key.dotted()));
+    CHECK(read_as_given.at(key.dotted())(read));
     const Case copy = ancfit::parse_case(text, dir.path() / "copy.toml");
     CHECK(ancfit::case_to_toml(copy) == text);
   }

@@ -47,3 +47,14 @@ TEST_CASE("simulate refuses one file for two outputs and empty file names", "[cl
   CHECK(run.status == 2);
   CHECK(run.err == "ancfit: -o: expected a file name, got an empty one\n");
 }
+
+TEST_CASE("simulate refuses an empty summary or history name instead of skipping it", "[cli][outputs]") {
+  ancfit::test::TempDir dir;
+  const std::string p = shell_quoted((dir.path() / "p.csv").string());
+  for (const std::string option : {"--summary", "--history"}) {
+    INFO(option);
+    const auto run = run_ancfit(dir, "simulate " + kCase + " -o " + p + " " + option + " '' --quiet");
+    CHECK(run.status == 2);
+    CHECK(run.err == "ancfit: " + option + ": expected a file name, got an empty one\n");
+  }
+}

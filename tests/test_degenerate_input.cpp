@@ -55,7 +55,6 @@ TEST_CASE("values no solve can use are input errors naming the key", "[reliabili
              EndsWith("expected a number > 0 with hydro.model = \"crossflow\" (0 is a beam in vacuum: "
                       "hydro.model = \"none\"), got 0"));
   // A beam in vacuum may have no water.
-  CHECK(message("environment.water_density=0 ") != "accepted");
   CHECK_NOTHROW(ancfit::read_case(kTankCase, {"environment.water_density=0", "hydro.model=none"}));
 }
 

@@ -252,3 +252,21 @@ TEST_CASE("closed-form section sums equal the point-by-point sums", "[element][j
     }
   }
 }
+
+TEST_CASE("one ring of section points falls back to the point-by-point sums", "[element][jacobian]") {
+  // radial_points = 1 puts every point at one radius: 1, y^2 and z^2 are
+  // dependent there and the moment matrix singular (it threw, exit 4).
+  const double length = 0.2;
+  const AnnulusSection ring(0.01905, 0.01588, 1, 8);
+  const auto law = make_hookean(0.64e9, 0.46);
+  ElementQuadratureOptions closed{5, true, ElementFormulation::ElasticLine};
+  ElementQuadratureOptions points = closed;
+  points.closed_form_section = false;
+  const ElementInternalForces a(length, ring, *law, ViscousLaw{}, closed);
+  const ElementInternalForces b(length, ring, *law, ViscousLaw{}, points);
+  const ElementVector e = deformed_element(length, 5, 0.2);
+  ElementVector qa = ElementVector::Zero(), qb = ElementVector::Zero();
+  a.add(e, nullptr, qa, nullptr, nullptr);
+  b.add(e, nullptr, qb, nullptr, nullptr);
+  CHECK(qa == qb);
+}

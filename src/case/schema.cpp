@@ -86,8 +86,8 @@ struct Builder {
     bind_choice(key, ref);
     return key;
   }
-  // Declared for the docs, --set and the unknown-key check; case_io.cpp
-  // reads, writes and validates it.
+  // Declared for the docs, --set and the unknown-key check; case_reader.cpp
+  // reads it, case_writer.cpp writes it and validate.cpp checks it.
   CaseKey& by_hand(std::string name, KeyType type, std::string unit, std::string default_text,
                    std::string doc) {
     CaseKey& key = add(std::move(name), type, std::move(unit), {}, std::move(doc));

@@ -16,7 +16,12 @@ namespace {
 
 namespace po = boost::program_options;
 std::atomic<bool> interrupted{false};
-extern "C" void on_interrupt(int) { interrupted = true; }
+// A second signal then ends the process (the first one's writing may take a
+// while, and a batch system's SIGKILL follows SIGTERM anyway).
+extern "C" void on_interrupt(int signal_number) {
+  interrupted = true;
+  std::signal(signal_number, SIG_DFL);
+}
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,18 +51,20 @@ void print_summary(const SimulationSummary& s) {
 // Fails before a long solve, not after it, when an output cannot be placed,
 // would overwrite a file without --force, or is named twice (the second
 // write would replace the first: -o s.csv --summary s.csv lost the profile).
-void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs, bool force) {
+void check_outputs(const std::vector<std::pair<std::string, std::optional<std::string>>>& outputs,
+                   bool force) {
   std::vector<std::pair<std::string, std::filesystem::path>> seen;
   for (const auto& [option, path] : outputs) {
-    if (option != "-o" && path.empty()) continue;
-    if (path.empty()) throw InputError(option + ": expected a file name, got an empty one");
-    require_directory_of(path);
-    refuse_overwrite(path, force, " (use --force to overwrite it)");
+    if (!path) continue;  // not given
+    if (path->empty()) throw InputError(option + ": expected a file name, got an empty one");
+    require_directory_of(*path);
+    refuse_overwrite(*path, force, " (use --force to overwrite it)");
     std::error_code error;
-    const std::filesystem::path resolved = std::filesystem::weakly_canonical(path, error);
+    std::filesystem::path resolved = std::filesystem::weakly_canonical(*path, error);
+    if (error) resolved = std::filesystem::absolute(*path).lexically_normal();
     for (const auto& [other_option, other] : seen)
       if (resolved == other)
-        throw InputError(option + " " + path + ": the same file as " + other_option +
+        throw InputError(option + " " + *path + ": the same file as " + other_option +
                          "; give each output its own file");
     seen.emplace_back(option, resolved);
   }
@@ -106,7 +109,10 @@ int run_simulate(int argc, char** argv) {
     const std::string profile_path = args["output"].as<std::string>();
     const std::string summary_path = args.count("summary") ? args["summary"].as<std::string>() : "";
     const std::string history_path = args.count("history") ? args["history"].as<std::string>() : "";
-    check_outputs({{"-o", profile_path}, {"--summary", summary_path}, {"--history", history_path}},
+    const auto given = [&](const char* name) {
+      return args.count(name) ? std::optional<std::string>(args[name].as<std::string>()) : std::nullopt;
+    };
+    check_outputs({{"-o", given("output")}, {"--summary", given("summary")}, {"--history", given("history")}},
                   args.count("force") > 0);
     const Case c = read_case(args["case"].as<std::string>(), values_of(args, "set"));
     SimulateOptions options;

@@ -479,12 +479,21 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
           for (int u = 0; u < comp.count; ++u)
             beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
                                  q.phi[comp.monomial[u]];
-      // The monomials are independent on the section points: M is positive definite.
+      // M is positive definite when the monomials are independent on the
+      // section points; one ring of points (radial_points = 1) makes 1, y^2
+      // and z^2 dependent: that section is summed point by point.
       const Eigen::MatrixXd m = beam.moment.topLeftCorner(comp.count, comp.count);
       const Eigen::LLT<Eigen::MatrixXd> llt(m);
-      if (llt.info() != Eigen::Success)
-        throw std::logic_error("internal forces: singular section moments (too few section points)");
-      beam.factor.topLeftCorner(comp.count, comp.count) = llt.matrixL();
+      bool independent = llt.info() == Eigen::Success;
+      for (int t = 0; independent && t < comp.count; ++t) {
+        const double pivot = llt.matrixL().toDenseMatrix()(t, t);
+        // The share of monomial t that the earlier ones do not explain.
+        independent = std::isfinite(pivot) && pivot * pivot > 1e-10 * m(t, t);
+      }
+      if (!independent)
+        closed_form_section_ = false;
+      else
+        beam.factor.topLeftCorner(comp.count, comp.count) = llt.matrixL();
     }
     stations_.push_back(std::move(station));
   }

@@ -424,9 +424,14 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
                             : NAN;
     result.mesh_error.push_back(error);
   }
-  // Interrupted: the best point now, without the minutes of profiles.
-  if (options.profile_likelihood && !result.interrupted)
-    profile_likelihood(problem, options, log, result);
+  // Interrupted (during the starts or after them): the best point now,
+  // without the minutes of profiles; profiles cut short would be too narrow.
+  const auto interrupted = [&] { return options.interrupt && options.interrupt->load(); };
+  if (options.profile_likelihood && !interrupted()) profile_likelihood(problem, options, log, result);
+  if (interrupted()) {
+    result.interrupted = true;
+    result.profiles.clear();
+  }
   result.failed_evaluations = log.failures.load();
   result.wall_time_s = log.elapsed();
   return result;

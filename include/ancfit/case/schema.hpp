@@ -7,7 +7,7 @@
 // reference docs/case-keys.md all come from this list.  Keys whose reading
 // needs more than one value (the material's parameter sets, a name-or-number
 // reference frequency, "auto" elements, [[load]] tables) are declared here
-// too and read by hand in case_io.cpp.
+// too and read by hand in case_reader.cpp (written by hand in case_writer.cpp).
 #pragma once
 
 #include <array>
@@ -53,7 +53,7 @@ struct KeyBound {
 // How a key is read, written and validated.
 enum class KeyHandling {
   Generic,     // through get/set and the bound
-  ReadByHand,  // read by case_io.cpp; written and validated through get and the bound
+  ReadByHand,  // read by case_reader.cpp; written and validated through get and the bound
   ByHand,      // read, written and validated by hand (the schema documents it)
 };
 
