@@ -71,3 +71,48 @@ TEST_CASE("path predictor extrapolates the stretch of a frame that does not turn
   const Eigen::VectorXd linear = last + 2.0 * (last - previous);
   CHECK((predicted - linear).cwiseAbs().maxCoeff() < 1e-14);
 }
+
+TEST_CASE("turning Newton update applies a rigid rotation step exactly", "[steady]") {
+  // The linearized rigid rotation by theta about y through the top of a
+  // free pipe: added linearly it stretches every chord and frame by
+  // sqrt(1 + theta^2); the turning update must land on the exactly rotated
+  // pipe.  (A node with a prescribed gradient, as at a pinned end, takes
+  // the linear update.)
+  Case c = bare_pipe(6);
+  c.boundary = {EndCondition::Free, EndCondition::Free};
+  const Model model(c);
+  const Eigen::VectorXd e0 = model.mesh().reference_coordinates();
+  const double theta = 0.3;
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(e0.size());
+  for (Eigen::Index node = 0; node < e0.size() / 12; ++node)
+    for (int g = 0; g < 12; g += 3) {
+      const Eigen::Vector3d v = e0.segment<3>(12 * node + g) - (g == 0 ? Eigen::Vector3d(e0.segment<3>(0)) : Eigen::Vector3d::Zero());
+      step.segment<3>(12 * node + g) = theta * axis.cross(v);
+    }
+  for (int i = 0; i < e0.size(); ++i)
+    if (model.constraints().prescribed(i)) step(i) = 0.0;
+  Eigen::VectorXd turned = e0;
+  const double scale = apply_turning_step(model.constraints(), turned, step, 10.0);
+  CHECK(scale == 1.0);
+  const Eigen::Matrix3d rotation = Eigen::AngleAxisd(theta, axis).toRotationMatrix();
+  double error = 0.0, linear_stretch = 0.0;
+  for (Eigen::Index node = 0; node < e0.size() / 12; ++node)
+    for (int g = 0; g < 12; g += 3) {
+      const Eigen::Vector3d origin = g == 0 ? Eigen::Vector3d(e0.segment<3>(0)) : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d exact = origin + rotation * (e0.segment<3>(12 * node + g) - origin);
+      error = std::max(error, (turned.segment<3>(12 * node + g) - exact).norm());
+      if (g == 3)
+        linear_stretch = std::max(linear_stretch, (e0 + step).segment<3>(12 * node + g).norm() - 1.0);
+    }
+  INFO("turning update error " << error << ", linear update stretches by " << linear_stretch);
+  CHECK(linear_stretch == Approx(std::sqrt(1.0 + theta * theta) - 1.0).epsilon(1e-12));
+  CHECK(error < 1e-14 * c.pipe.length);
+
+  // Limited to 0.1 rad: the step is shortened to a third and still exact.
+  Eigen::VectorXd limited = e0;
+  CHECK(apply_turning_step(model.constraints(), limited, step, 0.1) == Approx(1.0 / 3.0).epsilon(1e-14));
+  const Eigen::Matrix3d third = Eigen::AngleAxisd(0.1, axis).toRotationMatrix();
+  const Eigen::Vector3d tip = e0.segment<3>(12 * 6) - e0.segment<3>(0);
+  CHECK((limited.segment<3>(12 * 6) - e0.segment<3>(0) - third * tip).norm() < 1e-14 * c.pipe.length);
+}

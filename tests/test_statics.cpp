@@ -4,6 +4,8 @@
 #include <tuple>
 
 #include "ancfit/case/case_io.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
 #include "support.hpp"
 
 using namespace ancfit;
@@ -187,4 +189,29 @@ TEST_CASE("a pipe entirely in air is a dry bench test: the same as in vacuum", "
     CHECK((u_dry - u_vacuum).norm() < 1e-12 * u_vacuum.norm());
     CHECK(u_vacuum.norm() > 1e-3);
   }
+}
+
+TEST_CASE("the elastica P L^2/EI = 5 at 24 elements in one load step of a few Newton iterations",
+          "[statics][large][steady]") {
+  // The turning Newton update (docs/model-notes.md): measured 9 iterations
+  // in one load step; the linear update needs 103 in 6 load steps and lands
+  // on the same tip to 4e-14 L.
+  Case c = bare_pipe(24);
+  const double length = c.pipe.length, ei = c.material.youngs_modulus * second_moment(c);
+  c.loads = {point_load(length, {5.0 * ei / (length * length), 0.0, 0.0})};
+  const Model model(c);
+  SteadyOptions options = SteadyOptions::from_case(c);
+  const SteadySolution turning = solve_steady(model, options);
+  options.newton_update = NewtonUpdate::Linear;
+  const SteadySolution linear = solve_steady(model, options);
+  const double w_turning = node_coordinates(turning.coordinates, 24)(0) / length;
+  const double w_linear = node_coordinates(linear.coordinates, 24)(0) / length;
+  INFO("turning: " << turning.iterations << " iterations in " << turning.load_steps
+                   << " load steps; linear: " << linear.iterations << " in " << linear.load_steps
+                   << "; w/L " << w_turning << " vs " << w_linear);
+  CHECK(turning.load_steps == 1);
+  CHECK(turning.iterations <= 12);
+  CHECK(linear.iterations >= 5 * turning.iterations);
+  CHECK(std::abs(w_turning - w_linear) < 1e-11);
+  CHECK(w_turning == Approx(0.71379).epsilon(2e-4));  // Mattiasson; measured +6.6e-5
 }

@@ -228,6 +228,7 @@ std::vector<CaseKey> declare_keys() {
   b.integer("max_iterations", at_least(1), "Newton iterations per load step", ANCFIT_FIELD(solver.max_iterations));
   b.number("tolerance", "", {Kind::OpenClosed, 0.0, 1e-3}, "residual, relative to the loads, at which Newton stops (above 1e-3 an unmoved pipe would pass)", ANCFIT_FIELD(solver.tolerance));
   b.integer("max_load_steps", at_least(1), "continuation steps before giving up", ANCFIT_FIELD(solver.max_load_steps));
+  b.choice("newton_update", {"turning", "linear"}, "Newton update of the steady solver: nodal frames and element chords turned exactly (at most 0.5 rad an iteration), or added linearly as before 2026-12 (docs/model-notes.md)", ANCFIT_FIELD(solver.newton_update));
 
   b.table = "transient";
   b.number("time_step", "s", positive, "time step", ANCFIT_FIELD(transient.time_step));

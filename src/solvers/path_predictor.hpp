@@ -22,3 +22,15 @@ Eigen::VectorXd predict_on_path(const Constraints& constraints, const Eigen::Vec
                                 const Eigen::VectorXd& previous, double ratio);
 
 }  // namespace ancfit
+
+namespace ancfit {
+
+// e += full_step (all coordinates; zero on the prescribed ones), with each
+// node's gradient frame turned by the skew part of the step's
+// dF F^-1 exactly instead of linearly (a linear update by an angle theta
+// stretches the frame by theta^2 / 2), and stretched by its symmetric part.
+// Nodes with a prescribed gradient take the linear update.
+double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
+                          const Eigen::VectorXd& full_step, double max_angle);
+
+}  // namespace ancfit

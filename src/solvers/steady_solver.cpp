@@ -13,35 +13,43 @@
 namespace ancfit {
 namespace {
 
-// The continuation parameter runs over [0, 4]: the loads, then the spin of
-// the (nearly straight) hanging pipe, then the current, then the internal
-// damping (its torque twists a long pipe by radians: docs/model-notes.md).
-// A solve tries the whole path in one step first.
-LoadLevel level(double path) {
-  LoadLevel l;
-  l.loads = std::clamp(path, 0.0, 1.0);
-  l.spin = std::clamp(path - 1.0, 0.0, 1.0);
-  l.flow = std::clamp(path - 2.0, 0.0, 1.0);
-  l.damping = std::clamp(path - 3.0, 0.0, 1.0);
+// The continuation parameter runs over [0, number of stages]: the loads,
+// then the spin of the (nearly straight) hanging pipe, then the current,
+// then the internal damping (its torque twists a long pipe by radians:
+// docs/model-notes.md), each stage over a unit of the path.  A solve tries
+// the whole path in one step first.
+LoadLevel level(const std::vector<PathStage>& stages, double path) {
+  LoadLevel l;  // a stage not on the path changes nothing: its factor stays 1
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const double factor = std::clamp(path - static_cast<double>(i), 0.0, 1.0);
+    switch (stages[i]) {
+      case PathStage::Loads: l.loads = factor; break;
+      case PathStage::Spin: l.spin = factor; break;
+      case PathStage::Flow: l.flow = factor; break;
+      case PathStage::Damping: l.damping = factor; break;
+    }
+  }
   return l;
 }
-constexpr double kPathEnd = 4.0;
 constexpr double kFloorBand = 100.0;
-
-std::string describe_path(double path) {
-  std::ostringstream text;
-  const LoadLevel l = level(path);
-  text << "load factor " << l.loads << ", spin factor " << l.spin << ", current factor "
-       << l.flow << " and damping factor " << l.damping;
-  return text.str();
-}
-
+// rad: the largest turn of a nodal frame in one Newton iteration (the step is
+// shortened to it); measured on the elastica P L^2/EI = 5 at 24 elements:
+// 9 iterations at 0.5, 7 at 1, 10 at 0.25, 32 without a limit.
+constexpr double kMaxTurnPerIteration = 0.5;
 
 double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints) {
   return free_max_norm(residual, constraints.free_to_full());
 }
 
 }  // namespace
+
+std::string SteadySolver::describe_path(double path) const {
+  std::ostringstream text;
+  const LoadLevel l = level(stages_, path);
+  text << "load factor " << l.loads << ", spin factor " << l.spin << ", current factor "
+       << l.flow << " and damping factor " << l.damping;
+  return text.str();
+}
 
 double SteadySolver::scaled_norm(const Eigen::VectorXd& step) const {
   // Positions relative to the pipe length, gradients as they are (dimensionless).
@@ -60,6 +68,7 @@ SteadyOptions SteadyOptions::from_case(const Case& c) {
   o.max_iterations = c.solver.max_iterations;
   o.tolerance = c.solver.tolerance;
   o.max_load_steps = c.solver.max_load_steps;
+  o.newton_update = c.solver.newton_update;
   return o;
 }
 
@@ -76,11 +85,18 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
       residual_scale(options_.tolerance, loads, axial_stiffness, "steady solver");
   round_off_ = scale.round_off;
   target_ = scale.target;
-  // Without spin or internal damping the damping stage changes nothing.
+  // Without spin or internal damping the damping stage changes nothing; the
+  // turning solver leaves out every stage that changes nothing (no spin, no
+  // hydrodynamic force), the linear one (the earlier solver) only that one.
   const DampingParameters& d = model.damping();
-  path_end_ = model.omega() != 0.0 && (d.gamma_b > 0.0 || d.gamma_d > 0.0 || d.gamma_s > 0.0)
-                  ? kPathEnd
-                  : kPathEnd - 1.0;
+  const bool spin = model.omega() != 0.0;
+  const bool damping = spin && (d.gamma_b > 0.0 || d.gamma_d > 0.0 || d.gamma_s > 0.0);
+  const bool adaptive = options_.newton_update == NewtonUpdate::Turning;
+  stages_ = {PathStage::Loads};
+  if (spin || !adaptive) stages_.push_back(PathStage::Spin);
+  if (model.hydro_force() || !adaptive) stages_.push_back(PathStage::Flow);
+  if (damping) stages_.push_back(PathStage::Damping);
+  path_end_ = static_cast<double>(stages_.size());
 }
 
 bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
@@ -88,8 +104,9 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
   const Constraints& constraints = model_.constraints();
   const int n_free = constraints.num_free();
   Eigen::VectorXd& residual = residual_;
-  Eigen::VectorXd trial_residual, rhs(n_free), step(n_free);
-  assembler_.steady(e, level(factor), residual, &jacobian_);
+  Eigen::VectorXd trial_residual, rhs(n_free), step(n_free), full_step;
+  const bool turning = options_.newton_update == NewtonUpdate::Turning;
+  assembler_.steady(e, level(stages_, factor), residual, &jacobian_);
   lu_current_ = false;
   residual_norm = free_norm(residual, constraints);
   const double target = target_, initial_norm = residual_norm;
@@ -112,8 +129,14 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     Eigen::VectorXd trial;
     for (int cut = 0; cut < 10; ++cut) {
       trial = e;
-      for (int i = 0; i < n_free; ++i) trial(constraints.free_to_full()[i]) += alpha * step(i);
-      assembler_.steady(trial, level(factor), trial_residual, &jacobian_);
+      if (turning) {
+        full_step.setZero(e.size());
+        for (int i = 0; i < n_free; ++i) full_step(constraints.free_to_full()[i]) = alpha * step(i);
+        alpha *= apply_turning_step(constraints, trial, full_step, kMaxTurnPerIteration);
+      } else {
+        for (int i = 0; i < n_free; ++i) trial(constraints.free_to_full()[i]) += alpha * step(i);
+      }
+      assembler_.steady(trial, level(stages_, factor), trial_residual, &jacobian_);
       if (trial_residual.allFinite()) break;
       alpha *= 0.5;
     }
@@ -141,7 +164,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     if (residual_norm <= band && previous_norm <= band && residual_norm > 0.9 * previous_norm) {
       if (residual_norm > previous_norm) {
         e.swap(trial);  // trial holds the iterate before this step
-        assembler_.steady(e, level(factor), residual, &jacobian_);
+        assembler_.steady(e, level(stages_, factor), residual, &jacobian_);
         residual_norm = free_norm(residual, constraints);
       }
       return true;
@@ -171,7 +194,7 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
               << solution.load_steps << " load steps and " << solution.iterations
               << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
               << " N)";
-      if (reached >= 3.0 && path_end_ > 3.0) {
+      if (stages_.back() == PathStage::Damping && reached >= path_end_ - 1.0) {
         // Past the current: the internal damping stage is what failed.
         message << "; the internal damping did not come in: omega gamma_b = "
                 << std::abs(model_.omega()) * model_.damping().gamma_b
@@ -180,21 +203,27 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
       }
       throw SolverError(message.str());
     }
-    const double factor = std::min(path_end_, reached + increment);
+    double factor = std::min(path_end_, reached + increment);
+    // No sliver of path left for a step of its own.
+    if (options_.newton_update == NewtonUpdate::Turning && path_end_ - factor < 0.25 * increment)
+      factor = path_end_;
     ++solution.load_steps;
     e = last_converged;
     if (previous_reached >= 0.0)
       e = predict_on_path(constraints, last_converged, previous_converged,
                           (factor - reached) / (reached - previous_reached));
-    if (newton(e, factor, solution.iterations, residual_norm)) {
+    const bool converged = newton(e, factor, solution.iterations, residual_norm);
+    if (converged) {
       previous_converged.swap(last_converged);
       previous_reached = reached;
       reached = factor;
       last_converged = e;
-      increment *= 2.0;
-    } else {
-      increment *= 0.5;
     }
+    // The largest step that converges: double after a success, halve after a
+    // failure.  (Tried: the next step from the last one's Newton iterations,
+    // sqrt(6 / n) or "keep it after more than 12": on the 1423 m pipe at 20
+    // and 36 elements the damping stage then runs into max_load_steps.)
+    increment *= converged ? 2.0 : 0.5;
   }
   // The last Newton iterate is the solution: jacobian_ and residual_ are at it.
   solution.coordinates = last_converged;

@@ -142,11 +142,19 @@ struct TransientSpec {
   int average_revolutions = 2;    // revolutions averaged for the output profile
 };
 
+// How the steady solver updates the coordinates (docs/model-notes.md,
+// "Turning Newton updates").
+enum class NewtonUpdate {
+  Turning,  // nodal frames and element chords turned exactly, <= 0.5 rad a step; idle stages skipped
+  Linear,   // e += step, every stage on the path (the solver before the turning update)
+};
+
 struct SolverSpec {
   SolverMethod method = SolverMethod::Steady;
   int max_iterations = 30;     // Newton iterations per load step
   double tolerance = 1e-10;    // relative residual
   int max_load_steps = 64;     // continuation steps before giving up
+  NewtonUpdate newton_update = NewtonUpdate::Turning;
 };
 
 struct Case {

@@ -2,16 +2,19 @@
 // equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
 //
 // Newton with the exact Jacobian and a banded LU (LAPACK; the pattern is
-// fixed), full steps (shortened only when a step leaves the domain of the
-// law), and, when the whole path does not converge in one step, continuation
-// along loads -> spin -> current -> internal damping with a secant predictor
-// that turns the nodal gradient frames.  A failure throws SolverError saying
-// why.
+// fixed); each step applied with the nodal frames and element chords turned
+// exactly and shortened to 0.5 rad of turn (solver.newton_update, docs/
+// model-notes.md), or linearly; and, when the whole path does not converge
+// in one step, continuation along loads -> spin -> current -> internal
+// damping with a secant predictor that turns the nodal gradient frames.  A
+// failure throws SolverError saying why.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/solvers/banded_lu.hpp"
@@ -23,6 +26,7 @@ struct SteadyOptions {
   int max_iterations = 30;   // per load step
   double tolerance = 1e-10;  // |R|_inf <= tolerance * |loads|_inf (or round-off)
   int max_load_steps = 64;
+  NewtonUpdate newton_update = NewtonUpdate::Turning;
   // Converged also when a full Newton step is below this (positions / L,
   // gradients as they are): the previous iterate was exact to round-off.
   double step_tolerance = 1e-10;
@@ -46,6 +50,9 @@ struct SteadySolution {
   double residual_norm = 0.0;   // |R_free|_inf, N
 };
 
+// One stage of the continuation path, in the order they come in.
+enum class PathStage { Loads, Spin, Flow, Damping };
+
 class SteadySolver {
  public:
   SteadySolver(const Model& model, const SteadyOptions& options);
@@ -65,6 +72,7 @@ class SteadySolver {
   // Newton at a fixed factor; true when converged.  Updates e in place.
   bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm);
   double scaled_norm(const Eigen::VectorXd& free_step) const;
+  std::string describe_path(double path) const;
 
   const Model& model_;
   SteadyOptions options_;
@@ -75,7 +83,8 @@ class SteadySolver {
   Eigen::VectorXd residual_;  // full residual at the last Newton iterate
   double target_ = 0.0;     // N, |R_free|_inf at convergence
   double round_off_ = 0.0;  // N, the round-off floor 100 eps E A in target_
-  double path_end_ = 4.0;   // 3 when the damping stage has nothing to do
+  std::vector<PathStage> stages_;  // the stages on the path, one unit of path each
+  double path_end_ = 4.0;          // stages_.size()
 };
 
 // Convenience: one solve with default options from the case's [solver] table.
