@@ -94,4 +94,16 @@ void require_directory_of(const std::filesystem::path& path) {
     throw InputError(path.string() + ": cannot write (no directory " + parent.string() + ")");
 }
 
+void require_creatable_directory(const std::filesystem::path& directory) {
+  std::error_code error;
+  std::filesystem::path existing = std::filesystem::absolute(directory, error);
+  if (error) return;  // left to the writing
+  while (!existing.empty() && !std::filesystem::exists(existing, error)) {
+    if (existing == existing.parent_path()) return;
+    existing = existing.parent_path();
+  }
+  if (!existing.empty() && !std::filesystem::is_directory(existing, error))
+    throw InputError(directory.string() + ": cannot create (" + existing.string() + " is not a directory)");
+}
+
 }  // namespace ancfit::cli

@@ -64,6 +64,11 @@ inline constexpr const char* kOverwriteResult = "; use --force to overwrite an e
 // checked before a long run rather than after it.  An empty path passes.
 void require_directory_of(const std::filesystem::path& path);
 
+// InputError "<directory>: cannot create (<ancestor> is not a directory)"
+// when the directory a command is to make cannot be made because the
+// nearest existing part of its path is a file; checked before a long run.
+void require_creatable_directory(const std::filesystem::path& directory);
+
 // "ancfit: <message>" on stderr.
 void print_error(const std::string& message);
 

@@ -45,6 +45,7 @@ int run_fit(int argc, char** argv) {
     require(args, "output", "fit", "-o DIR");
     const std::filesystem::path directory = args["output"].as<std::string>();
     refuse_overwrite(directory / "result.json", args.count("force") > 0, kOverwriteResult);
+    require_creatable_directory(directory);
 
     const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
     const FitProblem problem(spec);
