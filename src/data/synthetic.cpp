@@ -33,8 +33,12 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
   run.set("noise", format_exact(noise));
   run.set("seed", std::to_string(seed));
   for (std::size_t i = 0; i < overrides.size(); ++i) run.set("set_" + std::to_string(i), overrides[i]);
+  // The material constants of the case's law: a Hookean case has no c10, c01
+  // (their fields, unused, are 0: recording them said the pipe had no stiffness).
+  const bool hookean = c.material.model == MaterialModel::Hookean;
   for (const char* key : {"hydro.fy_scale", "damping.ratio", "bottom_reaction.nr_percent",
-                          "material.shear_modulus", "material.c10", "material.c01",
+                          "material.shear_modulus", hookean ? "material.youngs_modulus" : "material.c10",
+                          hookean ? "material.poisson_ratio" : "material.c01",
                           "material.bulk_modulus"}) {
     try {
       run.set(std::string("true.") + key, format_exact(get_parameter(c, key)));
