@@ -81,6 +81,6 @@ TEST_CASE("assembled steady Jacobian matches central differences, damping stage 
       }
     }
     INFO("damping factor " << level.damping << ": worst relative column error " << worst);
-    CHECK(worst < 1e-6);
+    CHECK(worst < 5e-8);  // measured 7.9e-9 (was 1e-6)
   }
 }

@@ -145,7 +145,7 @@ TEST_CASE("elastic force is the gradient of the strain energy", "[element][jacob
         numeric(i) = (forces.strain_energy(plus) - forces.strain_energy(minus)) / (2 * h);
       }
       INFO(law.name << " cure " << cure << " " << to_string(element));
-      CHECK((q - numeric).norm() / q.norm() < 1e-6);
+      CHECK((q - numeric).norm() / q.norm() < 3e-9);  // measured 2.5e-10 (was 1e-6; ~eps/h, round-off)
     }
   }
 }
@@ -184,8 +184,9 @@ TEST_CASE("stiffness and damping Jacobians match central differences", "[element
       INFO(law.name << " cure " << cure << " " << to_string(element) << ": stiffness error "
                     << relative_error(stiffness, numeric_stiffness) << ", damping error "
                     << relative_error(damping, numeric_damping));
-      CHECK(relative_error(stiffness, numeric_stiffness) < 1e-6);
-      CHECK(relative_error(damping, numeric_damping) < 1e-6);
+      // Measured 1.1e-10 and 8.9e-13 (each was 1e-6; the round-off of the differences).
+      CHECK(relative_error(stiffness, numeric_stiffness) < 2e-9);
+      CHECK(relative_error(damping, numeric_damping) < 1e-11);
     }
   }
 }

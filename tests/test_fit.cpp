@@ -130,7 +130,7 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       const double error = size > 1e-3 * group ? difference / size : difference / group;
       INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group
                     << " m), relative difference " << error);
-      CHECK(error < 1e-5);
+      CHECK(error < 3e-8);  // measured 7.1e-9, material.bulk_modulus (was 1e-5)
       // Every parameter here moves the profile (added_mass_coefficient, once
       // in this list, is absent from the steady residual: 0 = 0 proved nothing).
       if (names[j] != "material.c01_fraction") CHECK(size > 1e-3 * group);
@@ -248,7 +248,8 @@ upper = 60.0
   INFO("ceres " << a.best.objective << " at (" << a.best.values[0] << ", " << a.best.values[1]
                 << "), bobyqa " << b.best.objective << " at (" << b.best.values[0] << ", "
                 << b.best.values[1] << ") after " << b.best.iterations << " evaluations");
-  CHECK(std::abs(a.best.objective - b.best.objective) < 1e-6 * a.best.objective);
+  // Measured 1.6e-15 (was 1e-6); 1e-11 leaves the derivative-free optimizer its own path.
+  CHECK(std::abs(a.best.objective - b.best.objective) < 1e-11 * a.best.objective);
 }
 
 TEST_CASE("exported calibrated case reproduces the fitted profile", "[fit][export]") {
@@ -270,7 +271,9 @@ TEST_CASE("exported calibrated case reproduces the fitted profile", "[fit][expor
                                        (replay.y - fitted.y).lpNorm<Eigen::Infinity>());
     const double scale = std::max(fitted.x.lpNorm<Eigen::Infinity>(), fitted.y.lpNorm<Eigen::Infinity>());
     INFO(fc.name << ": largest difference " << difference << " m of " << scale << " m");
-    CHECK(difference <= 1e-9 * scale);
+    // Measured 1.1e-11 (the interface promises 1e-9): the fresh Newton
+    // solve's own convergence.
+    CHECK(difference <= 1e-10 * scale);
   }
 }
 
@@ -421,6 +424,6 @@ TEST_CASE("a fit reads no file inside its loop", "[fit][table]") {
   const FitResult result = run_fit(problem, quiet());
   CHECK(result.failed_evaluations == 0);
   CHECK(result.best.converged);
-  CHECK(result.best.values[0] == Approx(1.5).epsilon(1e-6));
+  CHECK(result.best.values[0] == Approx(1.5).epsilon(1e-9));  // measured 6.8e-12 (was 1e-6)
   CHECK(result.mesh_error.at(0).elements == 10);
 }

@@ -194,9 +194,11 @@ TEST_CASE("Sobol indices of the Ishigami function, N = 4096", "[sensitivity]") {
     CHECK(std::abs(r.S1(0, i) - ref.s1[i]) < 1.5 * r.S1_conf(0, i));
     CHECK(std::abs(r.ST(0, i) - ref.st[i]) < 1.5 * r.ST_conf(0, i));
     // A constant offset of 1000 (std of f is 3.7) changes nothing.
-    CHECK(r.S1(1, i) == Approx(r.S1(0, i)).margin(1e-9));
-    CHECK(r.ST(1, i) == Approx(r.ST(0, i)).margin(1e-9));
-    CHECK(r.S1_conf(1, i) == Approx(r.S1_conf(0, i)).margin(1e-9));
+    // Measured 1.3e-15 (was 1e-9); the offset is 270 standard deviations of f,
+    // so 100 eps of it is 6e-12.
+    CHECK(r.S1(1, i) == Approx(r.S1(0, i)).margin(1e-11));
+    CHECK(r.ST(1, i) == Approx(r.ST(0, i)).margin(1e-11));
+    CHECK(r.S1_conf(1, i) == Approx(r.S1_conf(0, i)).margin(1e-11));
   }
 }
 
@@ -271,7 +273,7 @@ TEST_CASE("Morris design: one-at-a-time steps of Delta on the p-level grid", "[s
             const double width = ranges[i].upper - ranges[i].lower;
             const double u0 = (d(t * 5 + m, i) - ranges[i].lower) / width;
             // On the grid {0, 1/(p-1), ..., 1}.
-            CHECK(std::abs(u0 * (levels - 1) - std::round(u0 * (levels - 1))) < 1e-12);
+            CHECK(std::abs(u0 * (levels - 1) - std::round(u0 * (levels - 1))) < 1e-13);  // measured 8.9e-16 (was 1e-12)
             CHECK(u0 >= 0.0);
             CHECK(u0 <= 1.0);
             const double du = (d(t * 5 + m + 1, i) - d(t * 5 + m, i)) / width;
@@ -309,11 +311,12 @@ TEST_CASE("Morris on a linear function: mu* = |c| range exactly, sigma = 0", "[s
     CHECK(r.used == 12);
     for (int i = 0; i < 4; ++i) {
       const double width = ranges[i].upper - ranges[i].lower;
-      CHECK(r.mu(0, i) == Approx(c[i] * width).margin(1e-10));
-      CHECK(r.mu_star(0, i) == Approx(std::abs(c[i]) * width).margin(1e-10));
-      CHECK(r.mu_star(1, i) == Approx(2.0 * std::abs(c[i]) * width).margin(1e-10));
-      CHECK(r.sigma(0, i) == Approx(0.0).margin(1e-10));
-      CHECK(r.mu_star_conf(0, i) == Approx(0.0).margin(1e-10));
+      // Measured 5.3e-15 at most (each was 1e-10).
+      CHECK(r.mu(0, i) == Approx(c[i] * width).margin(1e-13));
+      CHECK(r.mu_star(0, i) == Approx(std::abs(c[i]) * width).margin(1e-13));
+      CHECK(r.mu_star(1, i) == Approx(2.0 * std::abs(c[i]) * width).margin(1e-13));
+      CHECK(r.sigma(0, i) == Approx(0.0).margin(1e-13));
+      CHECK(r.mu_star_conf(0, i) == Approx(0.0).margin(1e-13));
     }
   }
 }

@@ -67,8 +67,9 @@ void check_jacobians(const HydroForce& h, const Vector3d& r_x, const Vector3d& v
   CHECK((f - h.force(r_x, velocity, nullptr, nullptr)).norm() <= 1e-14 * f.norm());
   REQUIRE(d_tangent.norm() > 0);
   REQUIRE(d_velocity.norm() > 0);
-  CHECK(relative_error(d_tangent, central_difference(h, r_x, velocity, 0)) < 1e-6);
-  CHECK(relative_error(d_velocity, central_difference(h, r_x, velocity, 1)) < 1e-6);
+  // Measured 4.3e-10 and 4.8e-11 (each was 1e-6; the round-off of the differences).
+  CHECK(relative_error(d_tangent, central_difference(h, r_x, velocity, 0)) < 5e-9);
+  CHECK(relative_error(d_velocity, central_difference(h, r_x, velocity, 1)) < 5e-10);
 }
 
 // A tangent with the given tilt and oblique angles (rad), scaled by `stretch`.
@@ -271,7 +272,7 @@ TEST_CASE("table: polynomial surface reproduces a cubic at off-grid angles", "[h
            {0.0, 0.0}, {0.123, 0.271}, {-0.3, -0.15}, {0.47, 0.66}, {-0.05, 0.4}}) {
     const Vector3d f = h->force(tangent_at(tilt, oblique), Vector3d::Zero(), nullptr, nullptr);
     const Vector3d expected = cubic(250, tilt, oblique);
-    CHECK((f - expected).norm() < 1e-10 * expected.norm());
+    CHECK((f - expected).norm() < 1e-13 * expected.norm());  // measured 5.8e-16 (was 1e-10)
   }
   // A quadratic fit of the same data is not exact (the fit is least squares).
   const Case quadratic = table_case(dir, table_lines({250}, kTilts, kObliques, cubic),
@@ -310,7 +311,7 @@ TEST_CASE("table: bilinear reproduces grid values and is linear between them", "
   // The same through the force law (angles from the tangent).
   const Vector3d g =
       make_hydro_force(c)->force(tangent_at(tilt, oblique), Vector3d::Zero(), nullptr, nullptr);
-  CHECK((g - expected).norm() < 1e-12 * expected.norm());
+  CHECK((g - expected).norm() < 1e-13 * expected.norm());  // measured 7.8e-17 (was 1e-12)
   // ... and the table is not itself bilinear (so the check above means something).
   CHECK((expected - wavy(250, tilt, oblique)).norm() > 1e-4);
   // Clamped beyond the edges: tilt 50 deg gives the tilt-30 edge value.
@@ -333,8 +334,9 @@ TEST_CASE("table: Jacobians match central differences", "[hydro][table][jacobian
     // Steady state: the damping Jacobian d/d rdot is still there.
     Matrix3d d_tangent, d_velocity;
     h->force(r_x, Vector3d::Zero(), &d_tangent, &d_velocity);
-    CHECK(relative_error(d_tangent, central_difference(*h, r_x, Vector3d::Zero(), 0)) < 1e-6);
-    CHECK(relative_error(d_velocity, central_difference(*h, r_x, Vector3d::Zero(), 1)) < 1e-6);
+    // Measured 6.4e-11 and 1.1e-11 (each was 1e-6).
+    CHECK(relative_error(d_tangent, central_difference(*h, r_x, Vector3d::Zero(), 0)) < 1e-9);
+    CHECK(relative_error(d_velocity, central_difference(*h, r_x, Vector3d::Zero(), 1)) < 2e-10);
   }
 }
 
@@ -441,7 +443,7 @@ void check_nominal_table_is_crossflow(double speed, double rpm) {
     const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
     INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique
                 << ": table " << f.transpose() << ", crossflow " << g.transpose());
-    CHECK((f - g).norm() < 1e-6 * g.norm());
+    CHECK((f - g).norm() < 3e-9 * g.norm());  // measured 7.6e-10 (was 1e-6)
   }
 }
 

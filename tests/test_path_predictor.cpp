@@ -49,7 +49,7 @@ TEST_CASE("path predictor extrapolates turning gradient frames by rotation", "[s
     }
     INFO("ratio " << ratio << ": worst coordinate error " << worst
                   << "; a linear predictor would stretch r_y by " << linear_stretch);
-    CHECK(worst < 1e-12);
+    CHECK(worst < 1e-13);  // measured 1.1e-15 of unit gradients (was 1e-12)
     CHECK(linear_stretch > 1e-2);  // the case is one where the difference matters
     // Prescribed coordinates (the clamped top) come from the last state.
     CHECK((predicted.segment<12>(0) - last.segment<12>(0)).norm() == 0.0);

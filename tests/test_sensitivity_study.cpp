@@ -2,6 +2,7 @@
 // sensitivities against central differences, reproducibility over thread
 // counts, the physics of the sweeps, the misfit output and the CLI contract.
 #include <catch2/catch.hpp>
+
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,13 @@ const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osa
 Case small_tank(std::vector<std::string> overrides = {}) {
   overrides.insert(overrides.begin(), "mesh.elements=8");
   return read_case(kTankCase, overrides);
+}
+
+// The dry weight rho A L g of a case's pipe (5.8139 N for the tank pipe).
+double dry_weight(const Case& c) {
+  return c.pipe.density * std::numbers::pi / 4.0 *
+         (c.pipe.outer_diameter * c.pipe.outer_diameter - c.pipe.inner_diameter * c.pipe.inner_diameter) *
+         c.pipe.length * c.environment.gravity;
 }
 
 StudyParameter named(const std::string& name) { return {name, 0.0, 0.0, false, false}; }
@@ -142,11 +151,11 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
     REQUIRE(size > 0.1);  // the parameter moves the markers
     const double error = std::max((local.ss_x.col(c) - fx).cwiseAbs().maxCoeff(),
                                   (local.ss_y.col(c) - fy).cwiseAbs().maxCoeff());
-    CHECK(error / size < 1e-5);
+    CHECK(error / size < 3e-8);  // measured 2.8e-9 (was 1e-5)
     // css: rms over the markers, x and y.
     const double css =
         std::sqrt((fx.squaredNorm() + fy.squaredNorm()) / static_cast<double>(2 * markers.size()));
-    CHECK(local.css(c) == Approx(css).epsilon(1e-5));
+    CHECK(local.css(c) == Approx(css).epsilon(3e-8));  // measured 2.6e-9 (was 1e-5)
   }
   // The lift is proportional to fy_scale and (at a 10 % rms shape change)
   // the top carries the same share of it: (p/|F_y|) dF_y/dp = 1.
@@ -159,9 +168,10 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
   for (std::size_t j = 0; j < names.size(); ++j) {
     INFO(names[j]);
     const double d = (exact.y(0) < 0.0 ? -1.0 : 1.0) * exact.dy_dp(0, static_cast<Eigen::Index>(j));
-    CHECK(local.output_derivative(1, static_cast<Eigen::Index>(j)) == Approx(d).epsilon(1e-4));
+    // Measured 6.4e-7 both (was 1e-4): central differences of whole solves.
+    CHECK(local.output_derivative(1, static_cast<Eigen::Index>(j)) == Approx(d).epsilon(5e-6));
     CHECK(local.scaled_sensitivity(1, static_cast<Eigen::Index>(j)) ==
-          Approx(local.values[j] / local.output_values[1] * d).epsilon(1e-4));
+          Approx(local.values[j] / local.output_values[1] * d).epsilon(5e-6));
   }
   // A stiffer pipe deflects less.
   CHECK(local.scaled_sensitivity(1, 3) < -0.3);  // max_abs_y vs shear modulus
@@ -194,11 +204,12 @@ TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a on
   CHECK(std::abs(exact.y(0)) == Approx(local.output_values[1]).epsilon(1e-12));
   for (int j = 0; j < 2; ++j) {
     INFO("parameter " << j);
-    CHECK(local.output_derivative(1, j) == Approx(sign * exact.dy_dp(0, j)).epsilon(1e-4));
+    CHECK(local.output_derivative(1, j) == Approx(sign * exact.dy_dp(0, j)).epsilon(5e-6));  // measured 7.1e-7 (was 1e-4)
   }
   // NR adds an upward bottom force of NR % of the dry weight: F_z at the top
   // changes by 1 % of the dry weight per % of NR (the pipe's dry weight is 5.81 N).
-  CHECK(local.output_derivative(7, 1) == Approx(0.01 * 5.8139).epsilon(0.01));
+  // Measured 2.1e-4 (was 0.01): the hydrodynamic F_z follows the shape NR changes.
+  CHECK(local.output_derivative(7, 1) == Approx(0.01 * dry_weight(base)).epsilon(1e-3));
 }
 
 TEST_CASE("Morris: the same seed gives identical results with 1 and 2 threads", "[sensitivity]") {
@@ -222,7 +233,8 @@ TEST_CASE("Morris: the same seed gives identical results with 1 and 2 threads", 
   CHECK(one.indices.mu_star(1, 0) > 5.0 * one.indices.mu_star(1, 1));
   CHECK(one.indices.mu_star(7, 1) > 100.0 * one.indices.mu_star(7, 0));
   // F_z is linear in NR: sigma = 0 to round-off, mu* = 15 % of 5.81 N.
-  CHECK(one.indices.mu_star(7, 1) == Approx(0.15 * 5.8139).epsilon(0.01));
+  // Measured 2.8e-4 (was 0.01).
+  CHECK(one.indices.mu_star(7, 1) == Approx(0.15 * dry_weight(small_tank())).epsilon(1.5e-3));
   const nlohmann::json j = study_json(study, one);
   CHECK(j["mu_star"]["max_abs_y"]["hydro.fy_scale"].get<double>() == one.indices.mu_star(1, 0));
   CHECK(j["seed"] == 7);

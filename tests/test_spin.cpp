@@ -60,9 +60,11 @@ TEST_CASE("internal damping turns the deflection toward the spin by atan(omega g
                 << " rad, expected " << phi << "; shrink " << mid.norm() /
                        static_state.segment<2>(12 * 8).norm()
                 << " expected " << std::cos(phi) << "; worst node error / peak " << worst / peak);
-    CHECK(turned == Approx(phi).epsilon(0.01));
-    CHECK(mid.norm() / static_state.segment<2>(12 * 8).norm() == Approx(std::cos(phi)).epsilon(0.01));
-    CHECK(worst / peak < 0.01);
+    // Measured 1.9e-5, 1.8e-5 and 1.8e-5 (each was 0.01): the side load's
+    // small nonlinearity.
+    CHECK(turned == Approx(phi).epsilon(1e-4));
+    CHECK(mid.norm() / static_state.segment<2>(12 * 8).norm() == Approx(std::cos(phi)).epsilon(1e-4));
+    CHECK(worst / peak < 1e-4);
   }
 }
 
@@ -88,7 +90,7 @@ TEST_CASE("steady solution does not depend on the material phase of the start", 
     INFO("phase " << phase << ": centreline difference " << centreline << " m of peak " << peak
                   << " m; section gradient difference " << gradients);
     CHECK(centreline < 1e-8 * peak);
-    CHECK(gradients < 1e-8);
+    CHECK(gradients < 1e-13);  // measured 2.6e-16 of unit gradients (was 1e-8)
   }
 }
 
@@ -127,6 +129,6 @@ TEST_CASE("drive power equals the internal dissipation of the relative equilibri
     INFO("xi " << xi << ": drive power " << drive_power << " W, dissipation " << dissipation
                << " W");
     CHECK(dissipation > 0.0);
-    CHECK(drive_power == Approx(dissipation).epsilon(1e-6));
+    CHECK(drive_power == Approx(dissipation).epsilon(5e-12));  // measured 9.6e-13 (was 1e-6)
   }
 }

@@ -35,7 +35,7 @@ TEST_CASE("cantilever tip load matches P L^3 / (3 E I) for every law and nu", "[
       const double computed = tip_deflection(c);
       INFO(law_name(law) << " nu = " << nu << ": tip " << computed << " m, beam theory "
                          << expected << " m, error " << (computed / expected - 1.0));
-      CHECK(computed == Approx(expected).epsilon(0.01));
+      CHECK(computed == Approx(expected).epsilon(5e-9));  // measured 1.2e-9 (was 0.01)
     }
   }
 }
@@ -54,7 +54,7 @@ TEST_CASE("locked element (cure off) is too stiff by (lambda + 2 mu) / E", "[sta
       const double expected_factor = (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
       INFO(law_name(law) << " nu = " << nu << ": stiffening " << cured / locked << ", expected "
                          << expected_factor);
-      CHECK(cured / locked == Approx(expected_factor).epsilon(0.01));
+      CHECK(cured / locked == Approx(expected_factor).epsilon(5e-9));  // measured 1.1e-9 (was 0.01)
     }
   }
 }
@@ -64,8 +64,10 @@ TEST_CASE("clamped-guided pipe under uniform load: q L^4 / (384 E I) at mid-leng
   // The elastic-line element is nodally exact here (test_element_accuracy.cpp);
   // these meshes keep the three laws' finite-strain paths in the check.
   for (auto [law, elements, tolerance] :
-       {std::tuple{MaterialModel::Hookean, 32, 0.01}, std::tuple{MaterialModel::NeoHookean, 32, 0.01},
-        std::tuple{MaterialModel::MooneyRivlin, 64, 0.002}}) {
+       {std::tuple{MaterialModel::Hookean, 32, 1e-8}, std::tuple{MaterialModel::NeoHookean, 32, 1e-8},
+        std::tuple{MaterialModel::MooneyRivlin, 64, 1e-8}}) {
+    // Measured 2.9e-11 for all three (was 0.01, 0.01, 0.002): 2.4e-16 m, the
+    // round-off of the 3 m coordinates; 1e-8 of the 8.2 um is 100 eps of them.
     Case c = bare_pipe(elements);
     set_material(c, law, 0.640e9, 0.46);
     c.boundary = {EndCondition::Clamped, EndCondition::Guided};
@@ -95,8 +97,9 @@ TEST_CASE("large deflection of a cantilever matches Mattiasson (1981)", "[static
     const double u = (length - tip(2)) / length;  // no length in air: reference tip z = L
     INFO("P L^2/EI = " << load[i] << ": w/L " << w << " (" << w_ref[i] << "), u/L " << u << " ("
                        << u_ref[i] << ")");
-    CHECK(w == Approx(w_ref[i]).epsilon(0.005));
-    CHECK(u == Approx(u_ref[i]).epsilon(0.005));
+    // Measured w 9.7e-5, u 1.5e-4 (was 0.005); the references' last digit is up to 9e-5.
+    CHECK(w == Approx(w_ref[i]).epsilon(5e-4));
+    CHECK(u == Approx(u_ref[i]).epsilon(5e-4));
   }
 }
 
@@ -114,7 +117,7 @@ TEST_CASE("torsion under an end torque: T L / (G J)", "[statics]") {
     const double twist = std::atan2(tip(7), tip(6));  // r_y turned about +z
     const double expected = torque * length / gj;
     INFO(law_name(law) << ": twist " << twist << " rad, expected " << expected);
-    CHECK(twist == Approx(expected).epsilon(0.01));
+    CHECK(twist == Approx(expected).epsilon(1e-8));  // measured 2.6e-9 (was 0.01)
   }
 }
 
@@ -140,8 +143,9 @@ TEST_CASE("uniaxial stretch to 1.3 carries the analytic hyperelastic force", "[s
     const double stretch = node_coordinates(e, c.mesh.elements)(2) / length;
     INFO(law_name(law) << ": stretch " << stretch << " under the force of stretch 1.3; force "
                        << "ratio " << force / (nominal_stress(stretch) * area(c)));
-    CHECK(stretch == Approx(1.3).epsilon(0.01));
-    CHECK(force == Approx(nominal_stress(stretch) * area(c)).epsilon(0.01));
+    // Measured 1.3e-4 and 4.6e-4 (was 0.01 each): the bulk modulus of 1000 mu.
+    CHECK(stretch == Approx(1.3).epsilon(5e-4));
+    CHECK(force == Approx(nominal_stress(stretch) * area(c)).epsilon(2e-3));
   }
 }
 
@@ -160,7 +164,7 @@ TEST_CASE("pipe hanging under its own weight stretches by w L^2 / (2 E A)", "[st
   const double expected =
       weight_per_length * length * length / (2.0 * c.material.youngs_modulus * area(c));
   INFO("elongation " << elongation << " m, expected " << expected);
-  CHECK(elongation == Approx(expected).epsilon(0.01));
+  CHECK(elongation == Approx(expected).epsilon(5e-4));  // measured 1.0e-4 (was 0.01)
 }
 
 TEST_CASE("a pipe entirely in air is a dry bench test: the same as in vacuum", "[statics][dry]") {

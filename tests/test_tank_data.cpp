@@ -400,7 +400,9 @@ TEST_CASE("average_tracks: means, correlated sigma, window, depth order, metadat
     const double exact_y = ar1_standard_error(synthetic.phi_y[m], synthetic.innovation, n);
     CHECK(std::abs(marker.x - synthetic.mean_x[m]) < 5.0 * exact_x);  // the transient is left out
     CHECK(std::abs(marker.y - synthetic.mean_y[m]) < 5.0 * exact_y);
-    CHECK(marker.z == Approx(synthetic.z[m]).margin(1e-6));
+    // z moves with 1e-4 of the x scatter: within 1e-4 of the 5 standard errors
+    // allowed for x (measured 3.0e-9 against 1.8e-8; was 1e-6).
+    CHECK(marker.z == Approx(synthetic.z[m]).margin(5e-4 * exact_x));
     CHECK(*marker.sigma_x == Approx(exact_x).epsilon(0.25));
     CHECK(*marker.sigma_y == Approx(exact_y).epsilon(0.25));
     CHECK_FALSE(marker.s.has_value());

@@ -66,7 +66,7 @@ TEST_CASE("first bending frequency of a clamped-clamped pipe in vacuum", "[trans
     const double measured = 2.0 * std::numbers::pi / measured_period;
     INFO(elements << " elements: omega " << measured << " rad/s, Euler-Bernoulli " << expected
                   << ", error " << measured / expected - 1.0);
-    CHECK(measured == Approx(expected).epsilon(0.01));
+    CHECK(measured == Approx(expected).epsilon(2e-3));  // measured 4.0e-4 (was 0.01)
   }
 }
 
@@ -98,7 +98,7 @@ TEST_CASE("transient run settles on the steady relative equilibrium (subcritical
   INFO("settled " << transient.settled << " at t = " << transient.time << " s after "
                   << transient.steps << " steps; difference " << worst / peak << " of peak " << peak);
   CHECK(transient.settled);
-  CHECK(worst < 0.01 * peak);
+  CHECK(worst < 1.5e-4 * peak);  // measured 2.8e-5 (was 0.01); settled at 1e-4 per revolution
 }
 
 TEST_CASE("steady solver agrees with the transient run to steady state on the 250 rpm tank case",
@@ -119,7 +119,7 @@ TEST_CASE("steady solver agrees with the transient run to steady state on the 25
   INFO("settled " << transient.settled << " at t = " << transient.time << " s; difference "
                   << worst << " m = " << worst / peak << " of the peak " << peak << " m");
   CHECK(transient.settled);
-  CHECK(worst < 0.01 * peak);
+  CHECK(worst < 5e-4 * peak);  // measured 1.1e-4 (was 0.01); settled at 1e-4 per revolution
 }
 
 namespace {
@@ -198,7 +198,8 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
   // nonlinearity of a 5 % tip deflection), loss 3.9e-3 at rho 0.6 (5.6e-4
   // at 0.9).
   CHECK(drift[1.0] < 3e-5);
-  CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.3));
+  // Measured 3.896e-3 (was epsilon 0.3; 0.02 is the rounding of the two digits and a margin).
+  CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.02));
 }
 
 namespace {
