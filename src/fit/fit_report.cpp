@@ -27,20 +27,6 @@ std::string now_utc() {
   return text;
 }
 
-}  // namespace
-
-std::string file_hash(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t hash = 1469598103934665603ull;
-  char c;
-  while (in.get(c)) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char text[32];
-  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
-  return text;
-}
-
-namespace {
-
 nlohmann::json mesh_error_json(const FitResult& result, std::size_t k) {
   if (k >= result.mesh_error.size()) return nullptr;
   const CaseMeshError& m = result.mesh_error[k];

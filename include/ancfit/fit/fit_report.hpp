@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ancfit/fit/fit_solve.hpp"
+#include "ancfit/general/file_hash.hpp"  // file_hash, of the data files
 
 namespace ancfit {
 
@@ -21,8 +22,5 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result,
 // One line per case on its estimated mesh error (with a WARNING above
 // kFitMeshWarning sigma) and on how "auto" chose its mesh.
 std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result);
-
-// 64-bit FNV-1a of a file's bytes, as hex (provenance of the data files).
-std::string file_hash(const std::filesystem::path& path);
 
 }  // namespace ancfit
