@@ -204,4 +204,8 @@ double FitProblem::internal_derivative(int j, double internal) const {
   return parameters_[j].transform == ParameterTransform::Log ? std::exp(internal) : 1.0;
 }
 
+void FitProblem::reset_warm_starts() const {
+  for (const FitCase& fc : cases_) fc.model->reset_warm_start();
+}
+
 }  // namespace ancfit

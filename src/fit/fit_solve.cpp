@@ -369,6 +369,8 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   result.uncertainty = u;
 }
 
+int fit_start_count(const FitProblem& problem) { return 1 + problem.spec().solver.multistart; }
+
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   // Ceres reports failed starts through glog as well; we log them ourselves.
   static const bool quiet_glog = [] {
@@ -379,12 +381,34 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   Log log{options.quiet};
   FitResult result;
   const auto start_points = starts(problem);
+  int earlier_failures = 0;  // of the starts taken from options.finished_starts
   for (std::size_t i = 0; i < start_points.size(); ++i) {
-    if (!options.quiet && start_points.size() > 1)
-      std::fprintf(stderr, "start %zu of %zu\n", i + 1, start_points.size());
-    FitOptimum optimum = problem.spec().solver.backend == "ceres"
-                             ? solve_ceres(problem, start_points[i], log, options)
-                             : solve_nlopt(problem, start_points[i], log, options);
+    const int index = static_cast<int>(i);
+    FitOptimum optimum;
+    const FinishedStart* known = nullptr;
+    if (options.finished_starts) {
+      const auto it = options.finished_starts->find(index);
+      if (it != options.finished_starts->end()) known = &it->second;
+    }
+    if (known) {
+      optimum = known->optimum;
+      earlier_failures += known->failed_evaluations;
+    } else {
+      if (!options.quiet && start_points.size() > 1)
+        std::fprintf(stderr, "start %zu of %zu\n", i + 1, start_points.size());
+      problem.reset_warm_starts();
+      const int failures_before = log.failures.load();
+      if (problem.spec().solver.backend == "ceres") {
+        optimum = solve_ceres(problem, start_points[i], log, options);
+      } else {
+        // NLopt's own generator (CRS, ISRES, MLSL) is seeded from the clock
+        // unless told: a seed per start makes each start reproducible.
+        nlopt::srand(static_cast<unsigned long>(problem.spec().solver.seed) * 1000003ul + i);
+        optimum = solve_nlopt(problem, start_points[i], log, options);
+      }
+      const bool stopped = options.interrupt && options.interrupt->load();
+      if (!stopped && options.on_start) options.on_start(index, {optimum, log.failures.load() - failures_before});
+    }
     result.starts.push_back(optimum);
     if (i == 0 || optimum.objective < result.best.objective) result.best = optimum;
     if (options.interrupt && options.interrupt->load()) {
@@ -405,6 +429,7 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
             [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
   if (!std::isfinite(result.best.objective))
     throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
+  problem.reset_warm_starts();  // the same analysis whichever start ran last
   analyse_at(problem, result.best.values, result);
   result.best.objective = result.residual.squaredNorm();
   // The discretization error per case at the best point, in sigma (the
@@ -432,7 +457,7 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     result.interrupted = true;
     result.profiles.clear();
   }
-  result.failed_evaluations = log.failures.load();
+  result.failed_evaluations = earlier_failures + log.failures.load();
   result.wall_time_s = log.elapsed();
   return result;
 }

@@ -109,6 +109,11 @@ ForwardEvaluation ForwardModel::evaluate(const std::vector<double>& values, bool
   return result;
 }
 
+void ForwardModel::reset_warm_start() const {
+  std::lock_guard<std::mutex> lock(warm_start_mutex_);
+  warm_start_.resize(0);
+}
+
 SteadySolution ForwardModel::solve_warm(SteadySolver& solver, Eigen::Index coordinates) const {
   Eigen::VectorXd start;
   {

@@ -59,6 +59,8 @@ class FitProblem {
   // Model x, y of case k at the markers.
   ForwardEvaluation case_model(int k, const std::vector<double>& p) const;
   std::vector<double> case_values(int k, const std::vector<double>& p) const;
+  // Every case's next forward solve starts cold (ForwardModel::reset_warm_start).
+  void reset_warm_starts() const;
 
   // Transformed coordinates of the optimizer.
   double to_internal(int j, double value) const;

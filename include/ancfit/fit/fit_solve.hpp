@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,13 +51,34 @@ struct FitResult {
   std::vector<Profile> profiles;
 };
 
+// One start of a multistart as a journal keeps it: its optimum and the
+// forward solves it rejected (summed into FitResult::failed_evaluations).
+struct FinishedStart {
+  FitOptimum optimum;
+  int failed_evaluations = 0;
+};
+
 struct FitOptions {
   bool quiet = false;
   bool profile_likelihood = false;
   int profile_points = 11;
   const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: stop, keep the best
+  // Resuming: starts already finished, by index (0: the fit file's initial
+  // values, then the seeded points), taken as they are instead of solved.
+  const std::map<int, FinishedStart>* finished_starts = nullptr;
+  // Called after each start solved now and not interrupted (e.g. to journal
+  // it).  If it throws, the fit stops with that exception.
+  std::function<void(int start, const FinishedStart& finished)> on_start;
 };
 
+// The number of starts of a fit: 1 + solver.multistart.
+int fit_start_count(const FitProblem& problem);
+
+// Every start, and the analysis after them, begins with cold forward solves
+// (FitProblem::reset_warm_starts): a start's result depends on its start
+// point alone, so a fit resumed with finished_starts ends bitwise as the
+// uninterrupted one.  NLopt's stochastic algorithms are seeded per start
+// (solver.seed and the start's index) for the same reason.
 FitResult run_fit(const FitProblem& problem, const FitOptions& options);
 
 // Objective split and uncertainty at given values (also used after a fit).

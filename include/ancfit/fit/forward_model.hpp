@@ -60,6 +60,11 @@ class ForwardModel {
   // values) on failure.  Warm-starts from the previous solution.
   ForwardEvaluation evaluate(const std::vector<double>& values, bool derivatives,
                              DerivativeMethod method = DerivativeMethod::Exact) const;
+  // Forgets the previous solution: the next solve starts cold.  A fit calls
+  // it before each start, so that a start's result depends on its inputs
+  // alone and not on the start before it (a resumed multistart is then
+  // bitwise the uninterrupted one).
+  void reset_warm_start() const;
 
   const std::vector<std::string>& parameters() const { return parameters_; }
   const std::vector<MarkerLocation>& markers() const { return markers_; }
