@@ -19,6 +19,8 @@ std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study, 
   SampleRunOptions run;
   run.threads = options.threads;
   run.progress = options.progress;
+  run.finished = options.finished;
+  run.on_run = options.on_run;
   std::vector<FailedRun> found;
   run.on_failure = [&](Eigen::Index row, const std::string& reason) {
     std::vector<double> values(static_cast<std::size_t>(design.cols()));

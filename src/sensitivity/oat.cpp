@@ -45,6 +45,8 @@ OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweep
   SampleRunOptions run;
   run.threads = options.threads;
   run.progress = options.progress;
+  run.finished = options.finished;
+  run.on_run = options.on_run;
   OatResult out;
   out.ds = ds;
   run.on_failure = [&](Eigen::Index row, const std::string& reason) {

@@ -85,22 +85,47 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
                                 std::to_string(end) + ") outside the " +
                                 std::to_string(samples.rows()) + " samples");
   if (!f) throw std::invalid_argument("run_samples: empty model function");
-  const long total = static_cast<long>(end - begin);
-  std::vector<std::vector<double>> results(static_cast<std::size_t>(total));
+  const long rows = static_cast<long>(end - begin);
+  std::vector<std::vector<double>> results(static_cast<std::size_t>(rows));
   if (failed) *failed = 0;
-  if (total == 0) return results;
-
-  long threads = options.threads > 0 ? options.threads
-                                     : static_cast<long>(std::thread::hardware_concurrency());
-  threads = std::max(1L, std::min(threads, total));
+  if (rows == 0) return results;
 
   std::atomic<long> next{0}, done{0}, failures{0};
   std::mutex failure_mutex;
+  auto report_failure = [&](Eigen::Index row, const std::string& reason) {
+    ++failures;
+    if (!options.on_failure) return;
+    std::lock_guard lock(failure_mutex);
+    try {
+      options.on_failure(row, reason);
+    } catch (...) {
+      // A logging callback must not take the pool down.
+    }
+  };
+  // The rows to run (relative to begin); the finished ones are filled in now.
+  std::vector<long> todo;
+  for (long i = 0; i < rows; ++i) {
+    const SampleOutcome* known = nullptr;
+    if (options.finished) {
+      const auto it = options.finished->find(begin + i);
+      if (it != options.finished->end()) known = &it->second;
+    }
+    if (!known) todo.push_back(i);
+    else if (known->reason.empty()) results[static_cast<std::size_t>(i)] = known->outputs;
+    else report_failure(begin + i, known->reason);
+  }
+  const long earlier_failures = failures.load();  // the progress line counts this call's
+  const long total = static_cast<long>(todo.size());
+  long threads = options.threads > 0 ? options.threads
+                                     : static_cast<long>(std::thread::hardware_concurrency());
+  threads = std::max(1L, std::min(threads, std::max(total, 1L)));
   ProgressLine progress(total);
+  std::exception_ptr run_error;  // from on_run; under failure_mutex
 
   auto work = [&]() {
     std::vector<double> parameters(static_cast<std::size_t>(samples.cols()));
-    for (long i = next++; i < total; i = next++) {
+    for (long n = next++; n < total; n = next++) {
+      const long i = todo[static_cast<std::size_t>(n)];
       const Eigen::Index row = begin + i;
       for (Eigen::Index c = 0; c < samples.cols(); ++c)
         parameters[static_cast<std::size_t>(c)] = samples(row, c);
@@ -121,26 +146,32 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
       }
       if (!reason.empty()) {
         results[static_cast<std::size_t>(i)].clear();
-        ++failures;
-        if (options.on_failure) {
-          std::lock_guard lock(failure_mutex);
-          try {
-            options.on_failure(row, reason);
-          } catch (...) {
-            // A logging callback must not take the pool down.
-          }
+        report_failure(row, reason);
+      }
+      if (options.on_run) {
+        std::lock_guard lock(failure_mutex);
+        try {
+          if (!run_error) options.on_run(row, {results[static_cast<std::size_t>(i)], reason});
+        } catch (...) {
+          // E.g. the journal cannot be written: stop here rather than run on
+          // without a record of what was done.
+          run_error = std::current_exception();
+          next = total;
         }
       }
       const long finished = ++done;
-      if (options.progress) progress.update(finished, failures.load());
+      if (options.progress) progress.update(finished, failures.load() - earlier_failures);
     }
   };
 
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads - 1));
-  for (long t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();  // the calling thread is one of the workers
-  for (auto& thread : pool) thread.join();
+  if (total > 0) {
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads - 1));
+    for (long t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();  // the calling thread is one of the workers
+    for (auto& thread : pool) thread.join();
+  }
+  if (run_error) std::rethrow_exception(run_error);
 
   if (failed) *failed = static_cast<int>(failures.load());
   return results;

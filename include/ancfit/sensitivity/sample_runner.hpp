@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,12 @@ struct ParameterRange {
 // throw: the run is then recorded as failed.
 using ModelFunction = std::function<std::vector<double>(const std::vector<double>& parameters)>;
 
+// What one run gave: its outputs, or (reason not empty) why it failed.
+struct SampleOutcome {
+  std::vector<double> outputs;
+  std::string reason;
+};
+
 struct SampleRunOptions {
   int threads = 0;       // worker threads; 0 = std::thread::hardware_concurrency()
   bool progress = true;  // "done/total, failed, elapsed, ETA" on stderr
@@ -59,6 +66,15 @@ struct SampleRunOptions {
   // index in `samples` and the reason (the exception's what(), or
   // "non-finite output"), e.g. to write a line to a log.  Optional.
   std::function<void(Eigen::Index row, const std::string& reason)> on_failure;
+  // Resuming (a journal, journal.hpp): the outcomes of rows already run,
+  // taken as they are instead of calling f.  A failed one stays failed: it is
+  // counted and passed to on_failure again (before the pool starts).  The
+  // progress line counts the other rows only.  Optional.
+  const std::map<Eigen::Index, SampleOutcome>* finished = nullptr;
+  // Called (serialized, from a worker thread) when a run that f was called
+  // for has finished, with its outcome, e.g. to journal it.  If it throws,
+  // no further runs start and run_samples rethrows after the pool is done.
+  std::function<void(Eigen::Index row, const SampleOutcome& outcome)> on_run;
 };
 
 // Evaluates f at every row of `samples` (N x k) on a pool of threads.

@@ -36,6 +36,8 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -158,6 +160,13 @@ bool is_fit_file(const std::filesystem::path& file);
 struct StudyRunOptions {
   int threads = 0;        // 0 = hardware concurrency
   bool progress = true;   // done/total, failed, ETA on stderr
+  // Resuming (oat, morris, sobol; local ignores both): rows of the design
+  // already run, taken as they are, and a callback for each row run now
+  // (SampleRunOptions::finished and on_run; the CLI's journal).  For oat a
+  // row is a sweep value in order and its outputs are followed by the
+  // profile's s, x, y, z blocks.
+  const std::map<Eigen::Index, SampleOutcome>* finished = nullptr;
+  std::function<void(Eigen::Index row, const SampleOutcome& outcome)> on_run;
 };
 
 struct FailedRun {
