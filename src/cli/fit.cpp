@@ -1,15 +1,24 @@
-// `ancfit fit FIT.toml -o DIR [--force] [--profile-likelihood] [--quiet]`
+// `ancfit fit FIT.toml -o DIR [--force | --resume] [--profile-likelihood] [--quiet]`
+//
+// DIR/journal.jsonl keeps every finished start of a multistart (resume.hpp):
+// one record {"start": i, "values", "objective", "converged", "iterations",
+// "message", "failed_evaluations"} per start, doubles as exact text.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_report.hpp"
 #include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/general/file_hash.hpp"
+#include "ancfit/general/journal.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "resume.hpp"
 
 namespace ancfit::cli {
 namespace {
@@ -23,6 +32,51 @@ extern "C" void on_interrupt(int signal_number) {
   std::signal(signal_number, SIG_DFL);
 }
 
+// What the starts read: the fit file, every case's files and tank run.
+nlohmann::json fit_journal_header(const FitProblem& problem) {
+  nlohmann::json header = journal_header("fit");
+  header["fit file"] = file_hash(problem.spec().source);
+  for (std::size_t k = 0; k < problem.cases().size(); ++k) {
+    const std::string role = "case " + std::to_string(k + 1);
+    add_case_files(header, role, problem.spec().cases[k].file, problem.cases()[k].model->base());
+    header[role + " data"] = file_hash(problem.spec().cases[k].data);
+  }
+  header["starts"] = fit_start_count(problem);
+  header["seed"] = problem.spec().solver.seed;
+  return header;
+}
+
+nlohmann::json start_record(int start, const FinishedStart& s) {
+  return {{"start", start},
+          {"values", exact_doubles(s.optimum.values)},
+          {"objective", exact_double(s.optimum.objective)},
+          {"converged", s.optimum.converged},
+          {"iterations", s.optimum.iterations},
+          {"message", s.optimum.message},
+          {"failed_evaluations", s.failed_evaluations}};
+}
+
+std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::vector<nlohmann::json>& records,
+                                         const FitProblem& problem) {
+  std::map<int, FinishedStart> starts;
+  for (const nlohmann::json& r : records) {
+    const int start = record_index(journal, r, "start", fit_start_count(problem));
+    const std::string where = journal.path().string() + ": start " + std::to_string(start);
+    FinishedStart s;
+    s.optimum.values = parse_exact_doubles(r.value("values", nlohmann::json()), where + ": values");
+    if (static_cast<int>(s.optimum.values.size()) != problem.num_parameters())
+      throw InputError(where + ": " + std::to_string(s.optimum.values.size()) + " values for " +
+                       std::to_string(problem.num_parameters()) + " parameters");
+    s.optimum.objective = parse_exact_double(r.value("objective", nlohmann::json()), where + ": objective");
+    s.optimum.converged = r.value("converged", false);
+    s.optimum.iterations = r.value("iterations", 0);
+    s.optimum.message = r.value("message", std::string());
+    s.failed_evaluations = r.value("failed_evaluations", 0);
+    if (!starts.emplace(start, s).second) throw InputError(where + ": recorded twice");
+  }
+  return starts;
+}
+
 }  // namespace
 
 int run_fit(int argc, char** argv) {
@@ -31,20 +85,25 @@ int run_fit(int argc, char** argv) {
         "Usage: ancfit fit FIT.toml -o DIR [options]\n"
         "Calibrates the cases of a fit file against their tank runs; writes DIR/result.json,\n"
         "DIR/profiles.csv, DIR/calibrated/*.toml, DIR/report.md and DIR/plots/.\n"
-        "Ctrl-C stops the optimizer and writes the best point so far.\n\nOptions");
+        "Ctrl-C stops the optimizer and writes the best point so far.  Each finished start is\n"
+        "kept in DIR/journal.jsonl: a run killed or stopped resumes with --resume and ends as\n"
+        "the uninterrupted one would.\n\nOptions");
     add_help_option(visible);
     visible.add_options()(
         "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
-        "force", "overwrite an existing result in DIR")(
+        "force", "overwrite an existing result in DIR (and start a new journal)")(
         "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
         "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+    add_resume_option(visible, "starts");
     const auto parsed = parse_command_line(argc, argv, visible, "fit");
     if (!parsed) return kExitOk;
     const po::variables_map& args = *parsed;
     require(args, "fit", "fit", "FIT.toml");
     require(args, "output", "fit", "-o DIR");
     const std::filesystem::path directory = args["output"].as<std::string>();
-    refuse_overwrite(directory / "result.json", args.count("force") > 0, kOverwriteResult);
+    const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
+    check_resume_or_force(resume, force);
+    if (!resume) refuse_overwrite(directory / "result.json", force, kOverwriteResult);
 
     const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
     const FitProblem problem(spec);
@@ -52,6 +111,12 @@ int run_fit(int argc, char** argv) {
     options.quiet = args.count("quiet") > 0;
     options.profile_likelihood = args.count("profile-likelihood") > 0;
     options.interrupt = &interrupted;
+    std::vector<nlohmann::json> records;
+    RunJournal journal = open_journal(directory, fit_journal_header(problem), resume, force, records);
+    const std::map<int, FinishedStart> finished = read_starts(journal, records, problem);
+    if (resume && !options.quiet) say_resumed(journal, finished.size(), fit_start_count(problem), "starts");
+    options.finished_starts = &finished;
+    options.on_start = [&journal](int start, const FinishedStart& s) { journal.append(start_record(start, s)); };
     // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
@@ -59,6 +124,7 @@ int run_fit(int argc, char** argv) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     write_fit_outputs(problem, result, directory, true, args.count("no-plots") == 0);
+    if (!result.interrupted) journal.finish();  // a finished run: its journal says so
 
     const UncertaintyResult& u = result.uncertainty;
     std::printf("fit '%s': %s, objective %.6g over %d data (sigma %s), %.3g s\n", spec.name.c_str(),

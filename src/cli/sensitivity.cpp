@@ -6,18 +6,29 @@
 // on its --threads, rank 0 gathers the rows in order, analyses and writes (the
 // same numbers as a serial run with the same seed).  local and oat run on
 // rank 0 alone.
+//
+// On one process, oat, morris and sobol keep DIR/journal.jsonl (resume.hpp):
+// one record per finished run, {"run": row, "outputs": [...]} or {"run": row,
+// "failed": reason}, doubles as exact text; --resume continues from it.
+// local keeps none (its 2k + 2 solves take seconds) and refuses --resume, as
+// does a run under mpirun with several processes.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/file_hash.hpp"
+#include "ancfit/general/journal.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "resume.hpp"
 
 #ifdef ANCFIT_WITH_MPI
 #include <mpi.h>
@@ -146,12 +157,12 @@ void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const S
 
 template <typename Result>
 Result run_spread(const SensitivityStudy& study, const decltype(Result::options)& options,
-                  const StudyRunOptions& run, const Processes& processes) {
+                  Eigen::MatrixXd design, const StudyRunOptions& run, const Processes& processes) {
   const auto start = std::chrono::steady_clock::now();
   Result result;
   result.options = options;
   result.seed = options.seed;
-  result.design = study_design(study, options);
+  result.design = std::move(design);
   evaluate_spread(study, result, run, processes);
   result.threads = run.threads > 0 ? run.threads : static_cast<int>(std::thread::hardware_concurrency());
   if (processes.rank() != 0) return result;
@@ -176,7 +187,9 @@ po::options_description sensitivity_options() {
       "or, for a fit file, from its [[parameter]] bounds; the fit file's first case is the base\n"
       "case and its data file gives the misfit.  Writes DIR/sensitivity.json, CSV tables,\n"
       "DIR/report.md and DIR/plots/.  Under mpirun (a build with MPI) morris and sobol split\n"
-      "their runs over the processes (same results as one process for the same seed).\n\nOptions");
+      "their runs over the processes (same results as one process for the same seed).\n"
+      "On one process oat, morris and sobol keep each finished run in DIR/journal.jsonl: a study\n"
+      "killed halfway resumes with --resume and ends as the uninterrupted one would.\n\nOptions");
   add_help_option(visible);
   visible.add_options()(
       "method,m", po::value<std::string>()->value_name("METHOD"), "local | oat | morris | sobol (required)")(
@@ -201,8 +214,9 @@ po::options_description sensitivity_options() {
       "local: sigma (m) of every marker when the data give none")(
       "ds", po::value<double>()->value_name("M")->default_value(0.02, "0.02"), "oat: profile spacing in s (m)")(
       "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
-      "force", "overwrite an existing DIR/sensitivity.json")("no-plots", "do not draw the plots")(
-      "quiet,q", "no progress on stderr");
+      "force", "overwrite an existing DIR/sensitivity.json (and start a new journal)")(
+      "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+  add_resume_option(visible, "runs (oat, morris, sobol)");
   return visible;
 }
 
@@ -256,7 +270,70 @@ struct MethodContext {
   const StudyRunOptions& run;
   const StudyWriteOptions& write;
   const Processes& processes;
+  const nlohmann::json& header;  // the journal header's fields common to all methods
+  bool resume, force;
 };
+
+// The journal of a study's runs (one process): the rows it holds are not run
+// again, each new one is appended as it finishes.
+class StudyJournal {
+ public:
+  // `outputs`: the number of outputs of a run (0: any, as for oat's profiles).
+  StudyJournal(const MethodContext& m, const nlohmann::json& header, Eigen::Index rows, std::size_t outputs) {
+    if (m.processes.size() > 1) return;  // rows on several processes: no journal (documented)
+    std::vector<nlohmann::json> records;
+    journal_.emplace(open_journal(m.directory, header, m.resume, m.force, records));
+    for (const nlohmann::json& r : records) {
+      const Eigen::Index row = record_index(*journal_, r, "run", static_cast<int>(rows));
+      const std::string where = journal_->path().string() + ": run " + std::to_string(row);
+      SampleOutcome outcome;
+      if (r.contains("failed")) {
+        outcome.reason = r["failed"].is_string() ? r["failed"].get<std::string>() : std::string();
+        if (outcome.reason.empty()) throw InputError(where + ": expected \"failed\" a reason");
+      } else {
+        outcome.outputs = parse_exact_doubles(r.value("outputs", nlohmann::json()), where + ": outputs");
+        if (outputs > 0 ? outcome.outputs.size() != outputs : outcome.outputs.empty())
+          throw InputError(where + ": " + std::to_string(outcome.outputs.size()) + " outputs, expected " +
+                           std::to_string(outputs));
+      }
+      if (!finished_.emplace(row, std::move(outcome)).second) throw InputError(where + ": recorded twice");
+    }
+    if (m.resume && m.run.progress)
+      say_resumed(*journal_, finished_.size(), static_cast<std::size_t>(rows), "runs");
+  }
+
+  // `run` with the finished rows and the journal's append.
+  StudyRunOptions options(const StudyRunOptions& run) {
+    StudyRunOptions out = run;
+    if (!journal_) return out;
+    out.finished = &finished_;
+    RunJournal* journal = &*journal_;
+    out.on_run = [journal](Eigen::Index row, const SampleOutcome& outcome) {
+      nlohmann::json record = {{"run", row}};
+      if (outcome.reason.empty()) record["outputs"] = exact_doubles(outcome.outputs);
+      else record["failed"] = outcome.reason;
+      journal->append(record);
+    };
+    return out;
+  }
+
+  // Every output is written: the journal ends with its end record.
+  void finish() {
+    if (journal_) journal_->finish();
+  }
+
+ private:
+  std::optional<RunJournal> journal_;
+  std::map<Eigen::Index, SampleOutcome> finished_;
+};
+
+// The design's exact bits, for the journal header (morris, sobol).
+std::string design_hash(const Eigen::MatrixXd& design) {
+  std::string text;
+  for (Eigen::Index r = 0; r < design.rows(); ++r)
+    for (Eigen::Index c = 0; c < design.cols(); ++c) text += exact_double(design(r, c)) + ",";
+  return text_hash(text);
+}
 
 RunCounts run_local_method(const MethodContext& m) {
   LocalOptions options;
@@ -277,8 +354,20 @@ RunCounts run_oat_method(const MethodContext& m, std::vector<Sweep> sweeps) {
     const int points = m.args.count("levels") ? m.args["levels"].as<int>() : 5;
     for (const auto& p : m.study.parameters()) sweeps.push_back(sweep_over_range(p, points));
   }
-  const OatResult r = run_oat(m.study, sweeps, m.run, m.args["ds"].as<double>());
+  nlohmann::json header = m.header;
+  nlohmann::json swept = nlohmann::json::array();
+  std::size_t rows = 0;
+  for (const Sweep& sweep : sweeps) {
+    swept.push_back({{"parameter", sweep.parameter}, {"values", exact_doubles(sweep.values)}});
+    rows += sweep.values.size();
+  }
+  header["sweeps"] = swept;
+  header["ds"] = exact_double(m.args["ds"].as<double>());
+  header["runs"] = rows;
+  StudyJournal journal(m, header, static_cast<Eigen::Index>(rows), 0);
+  const OatResult r = run_oat(m.study, sweeps, journal.options(m.run), m.args["ds"].as<double>());
   write_study_outputs(m.directory, m.study, r, m.write);
+  journal.finish();
   std::printf("one-at-a-time sweeps of '%s':\n", m.study.base().name.c_str());
   for (const SweepResult& s : r.sweeps) {
     std::printf("  %s:", s.parameter.c_str());
@@ -292,13 +381,22 @@ RunCounts run_oat_method(const MethodContext& m, std::vector<Sweep> sweeps) {
 
 // Morris and Sobol: the rows spread over the processes; rank 0 writes the
 // files (nothing on the other ranks, which only evaluate rows).
+// `header`: the method's own fields for the journal (the design's size and
+// hash are added here; the bootstrap only enters the analysis).
 template <typename Result>
-std::optional<Result> spread_and_write(const MethodContext& m, decltype(Result::options) options) {
+std::optional<Result> spread_and_write(const MethodContext& m, decltype(Result::options) options,
+                                       nlohmann::json header) {
   options.bootstrap = m.args["bootstrap"].as<int>();
   options.seed = m.args["seed"].as<unsigned>();
-  Result r = run_spread<Result>(m.study, options, m.run, m.processes);
+  Eigen::MatrixXd design = study_design(m.study, options);
+  header["seed"] = options.seed;
+  header["runs"] = design.rows();
+  header["design"] = design_hash(design);
+  StudyJournal journal(m, header, design.rows(), m.study.output_names().size());
+  Result r = run_spread<Result>(m.study, options, std::move(design), journal.options(m.run), m.processes);
   if (m.processes.rank() != 0) return std::nullopt;
   write_study_outputs(m.directory, m.study, r, m.write);
+  journal.finish();
   return r;
 }
 
@@ -306,7 +404,10 @@ std::optional<RunCounts> run_morris_method(const MethodContext& m) {
   MorrisOptions options;
   options.trajectories = m.args["trajectories"].as<int>();
   options.levels = m.args.count("levels") ? m.args["levels"].as<int>() : 4;
-  const std::optional<MorrisStudy> r = spread_and_write<MorrisStudy>(m, options);
+  nlohmann::json header = m.header;
+  header["trajectories"] = options.trajectories;
+  header["levels"] = options.levels;
+  const std::optional<MorrisStudy> r = spread_and_write<MorrisStudy>(m, options, header);
   if (!r) return std::nullopt;
   const MorrisResult& indices = r->indices;
   std::printf("morris: %d trajectories (%d used), mu* of max |y|:\n", options.trajectories, indices.used);
@@ -324,7 +425,9 @@ std::optional<RunCounts> run_sobol_method(const MethodContext& m) {
   if ((options.base_samples & (options.base_samples - 1)) != 0 && m.processes.rank() == 0)
     std::fprintf(stderr, "ancfit: warning: --samples %d is not a power of 2; the Sobol points are not balanced\n",
                  options.base_samples);
-  const std::optional<SobolStudy> r = spread_and_write<SobolStudy>(m, options);
+  nlohmann::json header = m.header;
+  header["samples"] = options.base_samples;
+  const std::optional<SobolStudy> r = spread_and_write<SobolStudy>(m, options, header);
   if (!r) return std::nullopt;
   const SobolResult& indices = r->indices;
   std::printf("sobol: N = %d (%d used), indices of max |y|:\n", options.base_samples, indices.used);
@@ -349,8 +452,14 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
   if (method != "local" && method != "oat" && method != "morris" && method != "sobol")
     throw UsageError("sensitivity: --method: expected local, oat, morris or sobol, got '" + method + "'");
   const fs::path directory = args["output"].as<std::string>();
-  const bool force = args.count("force") > 0;
-  refuse_overwrite(directory / "sensitivity.json", force, kOverwriteResult);
+  const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
+  check_resume_or_force(resume, force);
+  if (resume && method == "local")
+    throw UsageError("sensitivity: --resume: --method local keeps no journal (its 2k + 2 solves take seconds); "
+                     "run it again with --force");
+  if (resume && processes.size() > 1)
+    throw UsageError("sensitivity: --resume: a run on several MPI processes keeps no journal");
+  if (!resume) refuse_overwrite(directory / "sensitivity.json", force, kOverwriteResult);
   const int threads = args["threads"].as<int>();
   if (threads < 0) throw InputError("--threads: expected a number >= 0, got " + std::to_string(threads));
 
@@ -370,14 +479,23 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
   run.threads = threads;
   run.progress = args.count("quiet") == 0;
   StudyWriteOptions write;
-  write.force = force;
+  write.force = force || resume;
   write.plots = args.count("no-plots") == 0;
   write.source = source.file.string();
   const bool spread = method == "morris" || method == "sobol";
   if (processes.rank() != 0 && !spread) return kExitOk;  // local and oat: rank 0 alone
   if (processes.size() > 1 && processes.rank() == 0 && !spread && run.progress)
     std::fprintf(stderr, "ancfit: --method %s runs on rank 0 only\n", method.c_str());
-  const MethodContext context{args, study, directory, run, write, processes};
+  // What every run reads, for the journal (oat, morris, sobol).
+  nlohmann::json header = journal_header("sensitivity");
+  header["method"] = method;
+  header["study file"] = file_hash(source.file);
+  if (source.is_fit) add_case_files(header, "case", source.case_file, study.base());
+  else if (study.base().hydro.model == HydroModel::Table) header["case table"] = file_hash(study.base().hydro.table);
+  if (!source.data.empty()) header["data file"] = file_hash(source.data);
+  header["set"] = values_of(args, "set");
+  header["param"] = values_of(args, "param");
+  const MethodContext context{args, study, directory, run, write, processes, header, resume, force};
   const std::optional<RunCounts> counts = method == "local"    ? run_local_method(context)
                                           : method == "oat"    ? run_oat_method(context, sweeps)
                                           : method == "morris" ? run_morris_method(context)

@@ -1,0 +1,63 @@
+// --resume: opening, checking and continuing the journal of a result directory.
+#include "resume.hpp"
+
+#include <cstdio>
+
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/file_hash.hpp"
+#include "ancfit/version.hpp"
+#include "common.hpp"
+
+namespace ancfit::cli {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+void add_resume_option(boost::program_options::options_description& visible, const char* units) {
+  static std::string help;  // Program_options keeps the pointer
+  help = std::string("continue the run killed or stopped in DIR from DIR/") + kJournalName + " (the " + units +
+         " it finished are not run again; the inputs must be unchanged)";
+  visible.add_options()("resume", help.c_str());
+}
+
+void check_resume_or_force(bool resume, bool force) {
+  if (resume && force)
+    throw UsageError("--resume continues the run in DIR and --force starts it over: give one of them");
+}
+
+json journal_header(const std::string& command) {
+  return {{"ancfit", kVersion}, {"command", command}};
+}
+
+void add_case_files(json& header, const std::string& role, const fs::path& case_file, const Case& c) {
+  header[role + " file"] = file_hash(case_file);
+  if (c.hydro.model == HydroModel::Table) header[role + " table"] = file_hash(c.hydro.table);
+}
+
+RunJournal open_journal(const fs::path& directory, const json& header, bool resume, bool force,
+                        std::vector<json>& records) {
+  const fs::path path = directory / kJournalName;
+  records.clear();
+  if (resume) return RunJournal::resume(path, header, records);
+  std::error_code error;
+  if (!force && fs::exists(path, error) && !RunJournal::finished_at(path))
+    throw InputError(path.string() + ": the journal of an unfinished run; use --resume to continue it "
+                     "or --force to start over");
+  fs::create_directories(directory, error);
+  if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
+  return RunJournal::start(path, header);
+}
+
+void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total, const char* units) {
+  std::fprintf(stderr, "resumed: %zu of %zu %s from %s\n", done, total, units, journal.path().string().c_str());
+  std::fflush(stderr);
+}
+
+int record_index(const RunJournal& journal, const json& record, const char* key, int limit) {
+  const auto it = record.find(key);
+  if (it == record.end() || !it->is_number_integer() || it->get<long long>() < 0 || it->get<long long>() >= limit)
+    throw InputError(journal.path().string() + ": record " + record.dump().substr(0, 80) + ": expected \"" + key +
+                     "\" an integer in [0, " + std::to_string(limit) + ")");
+  return it->get<int>();
+}
+
+}  // namespace ancfit::cli
