@@ -1,0 +1,242 @@
+// Resuming a killed run from its journal, through the real binary: a
+// multistart fit and a Morris study are run once uninterrupted, once killed
+// with SIGKILL after their first journal records and resumed with --resume;
+// the outputs must be byte-identical (less the wall times and the dates) and
+// the resumed run must run only the units the journal did not hold.  Inputs
+// that changed between the kill and the resume are refused.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "run_ancfit.hpp"
+
+using ancfit::test::read_text;
+using ancfit::test::shell_quoted;
+using ancfit::test::TempDir;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = ANCFIT_SOURCE_DIR;
+
+// A one-case fit of two parameters on a coarse mesh, 1 + 5 starts.
+std::string small_fit(const std::string& extra = "") {
+  return "name = \"resume-test\"\n"
+         "[[case]]\nfile = \"" + kSource + "/experiments/osaka/table52_250rpm.toml\"\n"
+         "data = \"" + kSource + "/experiments/osaka/runs/synthetic_250rpm.csv\"\n"
+         "set = [\"mesh.elements=16\"]\n"
+         "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
+         "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n"
+         "[solver]\nmultistart = 5\nseed = 2\n" + extra;
+}
+
+// The journal's complete lines (header, records, end).
+std::vector<nlohmann::json> journal_lines(const fs::path& journal) {
+  std::vector<nlohmann::json> lines;
+  const std::string text = read_text(journal);
+  std::size_t begin = 0;
+  for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
+    lines.push_back(nlohmann::json::parse(text.substr(begin, end - begin)));
+  return lines;
+}
+
+// Starts `ancfit ARGS` in the background, waits until DIR/journal.jsonl has
+// at least `records` records after its header, then SIGKILLs it.  Returns the
+// exit status the shell saw (137 for the kill, 0 if it finished first).
+int kill_after_records(const TempDir& dir, const std::string& arguments, const fs::path& journal, int records) {
+  const auto status = dir.path() / "kill-status.txt";
+  const std::string script =
+      shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> " +
+      shell_quoted((dir.path() / "killed-stderr.txt").string()) + " & pid=$!; n=0; " +
+      "while [ \"$(cat " + shell_quoted(journal.string()) + " 2>/dev/null | wc -l)\" -lt " +
+      std::to_string(records + 1) + " ] && kill -0 $pid 2>/dev/null && [ $n -lt 60000 ]; do sleep 0.005; " +
+      "n=$((n+1)); done; kill -KILL $pid 2>/dev/null; wait $pid; echo $? > " + shell_quoted(status.string());
+  // (The shell's "Killed" notice goes to /dev/null.)
+  std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
+  return std::stoi(read_text(status));
+}
+
+// A JSON output without its wall time.
+std::string without_wall_time(const fs::path& file) {
+  nlohmann::json j = nlohmann::json::parse(read_text(file));
+  j.erase("wall_time_s");
+  return j.dump(1);
+}
+
+// A text output less the lines holding `mask` (dates, wall times).
+std::string without_lines(const fs::path& file, const std::string& mask) {
+  std::string out;
+  const std::string text = read_text(file);
+  std::size_t begin = 0;
+  for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1) {
+    const std::string line = text.substr(begin, end - begin);
+    if (line.find(mask) == std::string::npos) out += line + "\n";
+  }
+  return out + text.substr(begin);
+}
+
+// "resumed: P of N <units> from ..." -> P (and N).
+int resumed_count(const std::string& err, int& total) {
+  std::smatch m;
+  REQUIRE(std::regex_search(err, m, std::regex("resumed: ([0-9]+) of ([0-9]+) [a-z]+ from .*journal\\.jsonl")));
+  total = std::stoi(m[2]);
+  return std::stoi(m[1]);
+}
+
+// The lines of `text` that match `pattern` whole.
+int count_lines(const std::string& text, const std::regex& pattern) {
+  int n = 0;
+  std::size_t begin = 0;
+  for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
+    n += std::regex_match(text.substr(begin, end - begin), pattern) ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("a multistart fit killed with SIGKILL resumes from its journal bitwise", "[fit][cli][resume]") {
+  TempDir dir;
+  const fs::path fit = dir.write("fit.toml", small_fit());
+  const fs::path a = dir.path() / "a", b = dir.path() / "b";
+  const std::string common = shell_quoted(fit.string()) + " --no-plots -o ";
+
+  const auto whole = ancfit::test::run_ancfit(dir, "fit " + common + shell_quoted(a.string()));
+  REQUIRE(whole.status == 0);
+  const auto whole_lines = journal_lines(a / "journal.jsonl");
+  REQUIRE(whole_lines.size() == 1 + 6 + 1);  // header, six starts, end
+  CHECK(whole_lines.back() == nlohmann::json{{"end", true}});
+
+  const int killed = kill_after_records(dir, "fit " + common + shell_quoted(b.string()), b / "journal.jsonl", 1);
+  CHECK(killed == 128 + 9);
+  const auto partial = journal_lines(b / "journal.jsonl");
+  REQUIRE(partial.size() >= 2);
+  REQUIRE(partial.size() < 1 + 6);  // some starts are missing, no end record
+  CHECK_FALSE(fs::exists(b / "result.json"));
+
+  // Without --resume the unfinished journal is not overwritten.
+  const auto refused = ancfit::test::run_ancfit(dir, "fit " + common + shell_quoted(b.string()));
+  CHECK(refused.status == 2);
+  CHECK(refused.err.find("journal.jsonl") != std::string::npos);
+  CHECK(refused.err.find("--resume") != std::string::npos);
+
+  const auto resumed = ancfit::test::run_ancfit(dir, "fit " + common + shell_quoted(b.string()) + " --resume");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  int total = 0;
+  const int preloaded = resumed_count(resumed.err, total);
+  CHECK(total == 6);
+  INFO("fit: resumed " << preloaded << " of " << total << " starts");
+  CHECK(preloaded == static_cast<int>(partial.size()) - 1);
+  // Only the missing starts were solved, each recorded once.
+  CHECK(count_lines(resumed.err, std::regex("start [0-9]+ of 6")) == total - preloaded);
+  CHECK(count_lines(whole.err, std::regex("start [0-9]+ of 6")) == total);
+  const auto lines = journal_lines(b / "journal.jsonl");
+  REQUIRE(lines.size() == 1 + 6 + 1);
+  std::set<int> starts;
+  for (std::size_t i = 1; i + 1 < lines.size(); ++i) starts.insert(lines[i]["start"].get<int>());
+  CHECK(starts.size() == 6);
+  // The records, and so every output, are those of the uninterrupted run.
+  for (std::size_t i = 1; i + 1 < lines.size(); ++i)
+    for (std::size_t j = 1; j + 1 < whole_lines.size(); ++j)
+      if (whole_lines[j]["start"] == lines[i]["start"]) CHECK(whole_lines[j] == lines[i]);
+
+  CHECK(without_wall_time(a / "result.json") == without_wall_time(b / "result.json"));
+  CHECK(read_text(a / "profiles.csv") == read_text(b / "profiles.csv"));
+  for (const auto& entry : fs::directory_iterator(a / "calibrated")) {
+    const fs::path other = b / "calibrated" / entry.path().filename();
+    REQUIRE(fs::exists(other));
+    CHECK(without_lines(entry.path(), "# Calibrated by ancfit") == without_lines(other, "# Calibrated by ancfit"));
+  }
+  CHECK(without_lines(a / "report.md", "rejected forward solves") ==
+        without_lines(b / "report.md", "rejected forward solves"));
+}
+
+TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit][sensitivity][cli][resume]") {
+  TempDir dir;
+  const fs::path fit = dir.write("fit.toml", small_fit());
+  const fs::path b = dir.path() / "b";
+  const std::string common = shell_quoted(fit.string()) + " --no-plots -o " + shell_quoted(b.string());
+  kill_after_records(dir, "fit " + common, b / "journal.jsonl", 1);
+  REQUIRE(journal_lines(b / "journal.jsonl").size() >= 2);
+
+  // The fit file edited between the kill and the resume.
+  dir.write("fit.toml", small_fit("max_iterations = 7\n"));
+  const auto edited = ancfit::test::run_ancfit(dir, "fit " + common + " --resume");
+  CHECK(edited.status == 2);
+  CHECK(edited.err.find((b / "journal.jsonl").string()) != std::string::npos);
+  CHECK(edited.err.find("fit file") != std::string::npos);
+  CHECK_FALSE(fs::exists(b / "result.json"));
+
+  // --resume into a directory without a journal, and together with --force.
+  const auto none = ancfit::test::run_ancfit(
+      dir, "fit " + shell_quoted(fit.string()) + " --no-plots --resume -o " + shell_quoted((dir.path() / "c").string()));
+  CHECK(none.status == 2);
+  CHECK(none.err.find("journal.jsonl") != std::string::npos);
+  const auto both = ancfit::test::run_ancfit(dir, "fit " + common + " --resume --force");
+  CHECK(both.status == 2);
+
+  // A sensitivity study resumed with another seed.
+  const fs::path s = dir.path() / "s";
+  const std::string study = "sensitivity " + shell_quoted(kSource + "/experiments/osaka/table52_250rpm.toml") +
+                            " --method morris --trajectories 4 --bootstrap 10 --threads 1 --no-plots"
+                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 -o " + shell_quoted(s.string());
+  kill_after_records(dir, study + " --seed 3", s / "journal.jsonl", 1);
+  REQUIRE(journal_lines(s / "journal.jsonl").size() >= 2);
+  const auto reseeded = ancfit::test::run_ancfit(dir, study + " --seed 4 --resume");
+  CHECK(reseeded.status == 2);
+  CHECK(reseeded.err.find((s / "journal.jsonl").string()) != std::string::npos);
+  CHECK(reseeded.err.find("seed") != std::string::npos);
+}
+
+TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise", "[sensitivity][cli][resume]") {
+  TempDir dir;
+  const fs::path a = dir.path() / "a", b = dir.path() / "b";
+  const std::string study = "sensitivity " + shell_quoted(kSource + "/fits/sensitivity_250rpm.toml") +
+                            " --method morris --trajectories 3 --bootstrap 50 --threads 1 --no-plots"
+                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
+                            " --param damping.ratio=0.01:0.08:log -o ";
+  const int runs = 3 * (3 + 1);
+
+  const auto whole = ancfit::test::run_ancfit(dir, study + shell_quoted(a.string()));
+  INFO(whole.err);
+  REQUIRE(whole.status == 0);
+  REQUIRE(journal_lines(a / "journal.jsonl").size() == static_cast<std::size_t>(1 + runs + 1));
+
+  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), b / "journal.jsonl", 2);
+  CHECK(killed == 128 + 9);
+  const auto partial = journal_lines(b / "journal.jsonl");
+  REQUIRE(partial.size() >= 3);
+  REQUIRE(partial.size() < static_cast<std::size_t>(1 + runs));
+  CHECK_FALSE(fs::exists(b / "sensitivity.json"));
+
+  const auto resumed = ancfit::test::run_ancfit(dir, study + shell_quoted(b.string()) + " --resume");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  int total = 0;
+  const int preloaded = resumed_count(resumed.err, total);
+  CHECK(total == runs);
+  INFO("morris: resumed " << preloaded << " of " << total << " runs");
+  CHECK(preloaded == static_cast<int>(partial.size()) - 1);
+  // The progress line counts the runs made now: the others.
+  const std::string now = std::to_string(runs - preloaded);
+  CHECK(resumed.err.find("samples: " + now + "/" + now + " ") != std::string::npos);
+  const auto lines = journal_lines(b / "journal.jsonl");
+  REQUIRE(lines.size() == static_cast<std::size_t>(1 + runs + 1));
+  std::set<long> rows;
+  for (std::size_t i = 1; i + 1 < lines.size(); ++i) rows.insert(lines[i]["run"].get<long>());
+  CHECK(rows.size() == static_cast<std::size_t>(runs));
+
+  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  int tables = 0;
+  for (const auto& entry : fs::directory_iterator(a)) {
+    if (entry.path().extension() != ".csv") continue;
+    ++tables;
+    CHECK(read_text(entry.path()) == read_text(b / entry.path().filename()));
+  }
+  CHECK(tables > 0);
+}
