@@ -6,8 +6,10 @@
 // the largest Ishigami / g-function error at N = 4096 was 0.0024.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -133,6 +135,51 @@ TEST_CASE("run_samples keeps row order, slices and counts failures", "[sensitivi
   for (int i = 0; i < 15; ++i) CHECK(slice[i] == results[20 + i]);
   CHECK(run_samples(f, samples, 7, 7, quiet(2)).empty());
   CHECK_THROWS_AS(run_samples(f, samples, 40, 51, quiet(2)), std::invalid_argument);
+}
+
+TEST_CASE("run_samples takes finished rows as they are and runs only the others", "[sensitivity][resume]") {
+  Eigen::MatrixXd samples(20, 1);
+  for (int i = 0; i < 20; ++i) samples(i, 0) = i;
+  std::atomic<int> calls{0};
+  const ModelFunction f = [&calls](const std::vector<double>& x) -> std::vector<double> {
+    ++calls;
+    if (static_cast<int>(x[0]) == 5) throw SolverError("no convergence");
+    return {2.0 * x[0]};
+  };
+  // A resumed study: rows 0-3 done (row 2 failed, with its reason), row 9 done
+  // with outputs f would not give (they must be taken, not recomputed).
+  std::map<Eigen::Index, SampleOutcome> finished = {
+      {0, {{0.0}, ""}}, {1, {{2.0}, ""}}, {2, {{}, "earlier failure"}}, {3, {{6.0}, ""}}, {9, {{-1.0}, ""}}};
+  std::vector<std::pair<Eigen::Index, std::string>> failures;
+  std::set<Eigen::Index> ran;
+  SampleRunOptions options = quiet(3);
+  options.finished = &finished;
+  options.on_failure = [&](Eigen::Index row, const std::string& reason) { failures.emplace_back(row, reason); };
+  options.on_run = [&](Eigen::Index row, const SampleOutcome& outcome) {
+    CHECK(ran.insert(row).second);
+    CHECK(outcome.reason.empty() == (row != 5));
+    if (row == 5) CHECK(outcome.reason == "no convergence");
+    else CHECK(outcome.outputs == std::vector<double>{2.0 * double(row)});
+  };
+  int failed = -1;
+  const auto results = run_samples(f, samples, options, &failed);
+  CHECK(calls == 15);
+  CHECK(ran.size() == 15);
+  CHECK(ran.count(2) == 0);
+  CHECK(ran.count(9) == 0);
+  CHECK(failed == 2);
+  std::sort(failures.begin(), failures.end());
+  CHECK(failures == std::vector<std::pair<Eigen::Index, std::string>>{{2, "earlier failure"}, {5, "no convergence"}});
+  CHECK(results[2].empty());
+  CHECK(results[5].empty());
+  CHECK(results[9] == std::vector<double>{-1.0});
+  CHECK(results[19] == std::vector<double>{38.0});
+  // A callback that cannot record (a full disk) stops the runs and is rethrown.
+  options.finished = nullptr;
+  options.on_run = [](Eigen::Index, const SampleOutcome&) { throw std::runtime_error("journal full"); };
+  calls = 0;
+  CHECK_THROWS_WITH(run_samples(f, samples, options), "journal full");
+  CHECK(calls < 20);
 }
 
 TEST_CASE("Saltelli design: blocks A, B, AB_i inside the ranges", "[sensitivity]") {

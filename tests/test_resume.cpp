@@ -240,3 +240,34 @@ TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise",
   }
   CHECK(tables > 0);
 }
+
+TEST_CASE("an oat study resumes past a torn last journal line", "[sensitivity][cli][resume]") {
+  TempDir dir;
+  const fs::path a = dir.path() / "a", b = dir.path() / "b";
+  const std::string study = "sensitivity " + shell_quoted(kSource + "/experiments/osaka/table52_250rpm.toml") +
+                            " --method oat --sweep hydro.fy_scale=1:2:0.25 --threads 1 --no-plots"
+                            " --set mesh.elements=16 -o ";
+  const auto whole = ancfit::test::run_ancfit(dir, study + shell_quoted(a.string()));
+  INFO(whole.err);
+  REQUIRE(whole.status == 0);
+  const std::string journal = read_text(a / "journal.jsonl");
+  // What a kill while writing the fourth line leaves: header, two records
+  // and part of a third.
+  std::size_t cut = 0;
+  for (int line = 0; line < 3; ++line) cut = journal.find('\n', cut) + 1;
+  dir.write("b/journal.jsonl", journal.substr(0, cut + 40));
+
+  const auto resumed = ancfit::test::run_ancfit(dir, study + shell_quoted(b.string()) + " --resume");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  int total = 0;
+  CHECK(resumed_count(resumed.err, total) == 2);
+  CHECK(total == 5);
+  CHECK(read_text(b / "journal.jsonl").substr(0, cut) == journal.substr(0, cut));
+  REQUIRE(journal_lines(b / "journal.jsonl").size() == 1 + 5 + 1);  // every line whole
+  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  for (const char* table : {"oat_hydro.fy_scale.csv", "oat_outputs.csv"}) {
+    REQUIRE(fs::exists(a / table));
+    CHECK(read_text(a / table) == read_text(b / table));
+  }
+}
