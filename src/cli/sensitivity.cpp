@@ -216,7 +216,7 @@ po::options_description sensitivity_options() {
       "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
       "force", "overwrite an existing DIR/sensitivity.json (and start a new journal)")(
       "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
-  add_resume_option(visible, "runs (oat, morris, sobol)");
+  add_resume_option(visible, "runs");
   return visible;
 }
 
