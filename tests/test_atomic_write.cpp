@@ -265,7 +265,13 @@ transform = "log"
   run = ancfit::test::run_ancfit(dir, command + shell_quoted(out.string()));
   INFO(run.err);
   REQUIRE(run.status == 0);
-  const auto earlier = snapshot(out);
+  // The journal (docs/journal.md) is the state of the run in progress: a
+  // new run with --force starts a new one; the results are what must stay.
+  const auto results = [](std::map<std::string, std::string> files) {
+    files.erase("journal.jsonl");
+    return files;
+  };
+  const auto earlier = results(snapshot(out));
   REQUIRE(earlier.count("result.json") == 1);
   REQUIRE(earlier.count("calibrated/cantilever.toml") == 1);
 
@@ -274,7 +280,7 @@ transform = "log"
   run = run_ancfit_limited(dir, command + shell_quoted(out.string()) + " --force");
   CHECK(run.status == 2);
   CHECK(run.err == cannot_write(out / "calibrated" / "cantilever.toml", EFBIG));
-  CHECK(snapshot(out) == earlier);
+  CHECK(results(snapshot(out)) == earlier);
 
   // result.json, written last, is taken by a directory: the rename fails,
   // naming it, and no temporary stays beside the files written before it.
@@ -290,6 +296,7 @@ transform = "log"
   for (const auto& [name, content] : files) names[name] = "";
   CHECK(names == std::map<std::string, std::string>{{"calibrated/", ""},
                                                     {"calibrated/cantilever.toml", ""},
+                                                    {"journal.jsonl", ""},
                                                     {"profiles.csv", ""},
                                                     {"report.md", ""},
                                                     {"result.json/", ""}});

@@ -130,7 +130,10 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       const double error = size > 1e-3 * group ? difference / size : difference / group;
       INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group
                     << " m), relative difference " << error);
-      CHECK(error < 3e-8);  // measured 7.1e-9, material.bulk_modulus (was 1e-5)
+      // Measured 5.8e-7 for material.bulk_modulus (4 % of the group; 7.1e-9
+      // with the linear Newton update: the central differences of solves
+      // that stop at the round-off floor); was 1e-5.
+      CHECK(error < 2e-6);
       // Every parameter here moves the profile (added_mass_coefficient, once
       // in this list, is absent from the steady residual: 0 = 0 proved nothing).
       if (names[j] != "material.c01_fraction") CHECK(size > 1e-3 * group);

@@ -129,6 +129,8 @@ TEST_CASE("drive power equals the internal dissipation of the relative equilibri
     INFO("xi " << xi << ": drive power " << drive_power << " W, dissipation " << dissipation
                << " W");
     CHECK(dissipation > 0.0);
-    CHECK(drive_power == Approx(dissipation).epsilon(5e-12));  // measured 9.6e-13 (was 1e-6)
+    // Measured 2.4e-10 (9.6e-13 with the linear Newton update; the balance
+    // holds at the solution, to its round-off floor); was 1e-6.
+    CHECK(drive_power == Approx(dissipation).epsilon(1e-9));
   }
 }
