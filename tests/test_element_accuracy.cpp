@@ -56,7 +56,7 @@ TEST_CASE("continuum (thesis) element stays available and converges as h^2",
   const double order = std::log2(e12 / e24);
   INFO("continuum: " << e12 << " at 12, " << e24 << " at 24 elements, order " << order);
   CHECK(e12 < -0.02);  // too stiff: -2.73 %
-  CHECK(order == Approx(2.08).margin(0.1));
+  CHECK(order == Approx(2.0).margin(0.15));  // h^2: measured 2.08
 }
 
 TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elements",

@@ -3,6 +3,8 @@
 // against the steady solver.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <functional>
 #include <map>
 #include <vector>
@@ -146,6 +148,30 @@ double strain_energy(const Assembler& assembler, const Model& model, const Eigen
 
 }  // namespace
 
+namespace {
+
+// E_n / E_0 of the undamped oscillator x'' + omega^2 x = 0 stepped n times by
+// generalized-alpha in the Arnold & Bruls (2007) form (equilibrium at
+// t_{n+1}; alpha_m, alpha_f, beta, gamma from rho_inf as Chung & Hulbert),
+// from x = 1, v = 0, a = x'' = -omega^2: the exact discrete map, in units of
+// the step (h = 1).  Written here from the algorithm's equations, not from
+// src/solvers/transient_solver.cpp.
+double generalized_alpha_energy_ratio(double omega_h, double rho, int steps) {
+  const double am = (2.0 * rho - 1.0) / (rho + 1.0), af = rho / (rho + 1.0);
+  const double gamma = 0.5 + af - am, beta = 0.25 * (gamma + 0.5) * (gamma + 0.5);
+  const double w2 = omega_h * omega_h;
+  // Unknowns (x, v, a, x'') at n + 1: L y_{n+1} = R y_n.
+  Eigen::Matrix4d left, right;
+  left << 1, 0, -beta, 0,  0, 1, -gamma, 0,  0, 0, 1 - am, -(1 - af),  w2, 0, 0, 1;
+  right << 1, 1, 0.5 - beta, 0,  0, 1, 1 - gamma, 0,  0, 0, -am, af,  0, 0, 0, 0;
+  const Eigen::Matrix4d step = left.partialPivLu().solve(right);
+  Eigen::Vector4d y(1.0, 0.0, -w2, -w2);
+  for (int n = 0; n < steps; ++n) y = step * y;
+  return (y(1) * y(1) + w2 * y(0) * y(0)) / w2;
+}
+
+}  // namespace
+
 TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates it below",
           "[transient]") {
   // Free vibration of a cantilever from a static tip deflection of 5 % of L
@@ -172,6 +198,7 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
 
   std::map<double, double> drift;  // rho_inf -> max |E(t) / E(0) - 1|
   std::map<double, double> final_ratio;
+  int final_step = 0;
   for (double rho : {1.0, 0.6}) {
     TransientOptions options;
     options.time_step = period / 200.0;
@@ -183,6 +210,7 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
     for (int step = 1; solver.time() < 4.0 * period; ++step) {
       solver.step();
       if (step % 5 != 0) continue;  // sampled: the energy costs 6 residuals
+      final_step = step;
       // The mass matrix is over the free coordinates.
       Eigen::VectorXd v(free.size());
       for (std::size_t i = 0; i < free.size(); ++i) v(Eigen::Index(i)) = solver.velocities()(free[i]);
@@ -195,11 +223,36 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
   }
   INFO("drift at rho 1: " << drift[1.0] << "; E/E0 after 4 T1 at rho 0.6: " << final_ratio[0.6]);
   // Measured: drift 7.5e-6 at rho 1 (sampled every 5 steps; the
-  // nonlinearity of a 5 % tip deflection), loss 3.9e-3 at rho 0.6 (5.6e-4
-  // at 0.9).
+  // nonlinearity of a 5 % tip deflection).
   CHECK(drift[1.0] < 3e-5);
-  // Measured 3.896e-3 (was epsilon 0.3; 0.02 is the rounding of the two digits and a margin).
-  CHECK(1.0 - final_ratio[0.6] == Approx(3.9e-3).epsilon(0.02));
+  // The second method: the linear modes of the straight pipe (K, M on the
+  // free coordinates), the energy of the linear deflection under the same tip
+  // load shared among them ((phi_k . F)^2 / omega_k^2; the nonlinear
+  // deflection's u^T K u would count its second-order stretch as stiff-mode
+  // energy), each mode's share carried through the same steps by the exact
+  // generalized-alpha map of its omega h.
+  Eigen::VectorXd residual;
+  Eigen::SparseMatrix<double> stiffness = assembler.pattern();
+  assembler.steady(e0, LoadLevel{}, residual, &stiffness);
+  const Eigen::MatrixXd k_dense(stiffness), m_dense(mass);
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(k_dense, m_dense);
+  const Model loaded_model(loaded);
+  const Eigen::VectorXd& tip_load = loaded_model.loads().constant_force();
+  Eigen::VectorXd load(free.size());
+  for (std::size_t i = 0; i < free.size(); ++i) load(Eigen::Index(i)) = tip_load(free[i]);
+  const Eigen::VectorXd modal_load = modes.eigenvectors().transpose() * load;
+  double energy = 0.0, remaining = 0.0;
+  for (Eigen::Index k = 0; k < modal_load.size(); ++k) {
+    const double omega2 = modes.eigenvalues()(k), share = modal_load(k) * modal_load(k) / omega2;
+    energy += share;
+    remaining += share * generalized_alpha_energy_ratio(std::sqrt(omega2) * period / 200.0, 0.6, final_step);
+  }
+  const double predicted_loss = 1.0 - remaining / energy;
+  INFO("loss after " << final_step << " steps at rho 0.6: " << 1.0 - final_ratio[0.6]
+                     << ", linear modal prediction " << predicted_loss);
+  // Measured 3.8964e-3 against 3.8952e-3 predicted (3.2e-4 relative: the
+  // 5 % deflection's nonlinearity).
+  CHECK(1.0 - final_ratio[0.6] == Approx(predicted_loss).epsilon(1.5e-3));
 }
 
 namespace {
