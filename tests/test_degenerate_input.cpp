@@ -4,13 +4,16 @@
 // was reported "converged after 0 Newton iterations" with NaN forces before.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
+#include "ancfit/solvers/simulate.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
+#include "ancfit/solvers/summary.hpp"
 #include "run_ancfit.hpp"
 
 namespace {
@@ -83,4 +86,24 @@ TEST_CASE("a damping stage that cannot come in says so with omega gamma_b", "[re
   CHECK_THROWS_WITH(ancfit::solve_steady(model, ancfit::SteadyOptions::from_case(c)),
                     Contains("current factor 1 and damping factor 0") &&
                         Contains("the internal damping did not come in: omega gamma_b = 615.6"));
+}
+
+TEST_CASE("the stability check reaches its perturbed state on the 1423 m pipe", "[reliability][stability]") {
+  // It stopped with "reached load factor 0" (a continuation from zero load
+  // started at the loaded state); now one step from the steady state, the
+  // kick quartered when that step fails.
+  const ancfit::Case c = ancfit::read_case(
+      std::string(ANCFIT_SOURCE_DIR) + "/experiments/fullscale/fullscale_1423m.toml");
+  ancfit::SimulateOptions options;
+  options.check_stability = true;
+  const ancfit::SimulationResult r = ancfit::simulate(c, options);
+  const ancfit::SimulationSummary s = ancfit::summarize(r);
+  INFO("verdict " << r.stability.verdict << ", amplification " << r.stability.amplification
+                  << ", initial deviation " << r.stability.initial_deviation << " m, max |x| "
+                  << s.max_abs_x);
+  CHECK(r.stability.checked);
+  // The kick's state: a deviation of a few percent of the deflection (measured 0.86 m of 31.7 m).
+  CHECK(r.stability.initial_deviation > 1e-3 * s.max_abs_x);
+  CHECK(r.stability.initial_deviation < 0.1 * s.max_abs_x);
+  CHECK(std::isfinite(r.stability.amplification));
 }

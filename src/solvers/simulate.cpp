@@ -77,14 +77,30 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   kick.kind = LoadKind::Distributed;
   kick.s_from = 0.0;
   kick.s_to = mesh.length();
-  const double q = std::max(0.05 * lateral_support / mesh.length(), 1e-3 * weight_per_length);
-  kick.force = {q / std::sqrt(2.0), q / std::sqrt(2.0), 0.0};
+  double q = std::max(0.05 * lateral_support / mesh.length(), 1e-3 * weight_per_length);
   perturbed.loads.push_back(kick);
-  const Model perturbed_model(perturbed);
-  // The case's tolerance too (an earlier copy of these lines dropped it).
-  const SteadyOptions steady_options = SteadyOptions::from_case(c);
-  SteadySolver perturbed_solver(perturbed_model, steady_options);
-  const Eigen::VectorXd start = perturbed_solver.solve(&steady).coordinates;
+  // The perturbed state is solved from the steady one in one step of the
+  // path: a continuation from zero load started at the loaded state does not
+  // converge on a long pipe (1423 m: "reached load factor 0").  A kick whose
+  // state that step cannot reach is quartered, down to 1/64.
+  SteadyOptions steady_options = SteadyOptions::from_case(c);  // its tolerance too
+  steady_options.max_load_steps = 1;
+  Eigen::VectorXd start;
+  for (int attempt = 0;; ++attempt) {
+    perturbed.loads.back().force = {q / std::sqrt(2.0), q / std::sqrt(2.0), 0.0};
+    const Model perturbed_model(perturbed);
+    SteadySolver perturbed_solver(perturbed_model, steady_options);
+    try {
+      start = perturbed_solver.solve(&steady).coordinates;
+      break;
+    } catch (const SolverError& error) {
+      if (attempt == 3)
+        throw SolverError(std::string("stability check: the perturbed state (a lateral kick of ") +
+                          std::to_string(q) + " N/m and larger) did not converge from the steady one: " +
+                          error.what());
+      q *= 0.25;
+    }
+  }
   const Eigen::VectorXd velocity = model.omega() * spin_operator(start);
 
   TransientOptions options = TransientOptions::from_case(c);
