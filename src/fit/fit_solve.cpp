@@ -369,18 +369,52 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   result.uncertainty = u;
 }
 
-int fit_start_count(const FitProblem& problem) { return 1 + problem.spec().solver.multistart; }
+namespace {
 
-FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
-  // Ceres reports failed starts through glog as well; we log them ourselves.
-  static const bool quiet_glog = [] {
+// Ceres reports failed starts through glog as well; we log them ourselves.
+void quiet_glog() {
+  static const bool quiet = [] {
     FLAGS_minloglevel = 2;
     return true;
   }();
-  (void)quiet_glog;
+  (void)quiet;
+}
+
+// Start `index` of `start_points`, from cold forward solves (the one code
+// path of run_fit and solve_fit_start).
+FitOptimum solve_start(const FitProblem& problem, const std::vector<std::vector<double>>& start_points,
+                       std::size_t index, Log& log, const FitOptions& options) {
+  problem.reset_warm_starts();
+  if (problem.spec().solver.backend == "ceres") return solve_ceres(problem, start_points[index], log, options);
+  // NLopt's own generator (CRS, ISRES, MLSL) is seeded from the clock
+  // unless told: a seed per start makes each start reproducible.
+  nlopt::srand(static_cast<unsigned long>(problem.spec().solver.seed) * 1000003ul + index);
+  return solve_nlopt(problem, start_points[index], log, options);
+}
+
+}  // namespace
+
+int fit_start_count(const FitProblem& problem) { return 1 + problem.spec().solver.multistart; }
+
+FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOptions& options) {
+  quiet_glog();
+  const auto start_points = starts(problem);
+  if (index < 0 || index >= static_cast<int>(start_points.size()))
+    throw std::out_of_range("solve_fit_start: start " + std::to_string(index) + " of " +
+                            std::to_string(start_points.size()));
+  Log log{options.quiet};
+  FinishedStart out;
+  out.optimum = solve_start(problem, start_points, static_cast<std::size_t>(index), log, options);
+  out.failed_evaluations = log.failures.load();
+  return out;
+}
+
+FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
+  quiet_glog();
   Log log{options.quiet};
   FitResult result;
   const auto start_points = starts(problem);
+  const auto stopped = [&] { return options.interrupt && options.interrupt->load(); };
   int earlier_failures = 0;  // of the starts taken from options.finished_starts
   for (std::size_t i = 0; i < start_points.size(); ++i) {
     const int index = static_cast<int>(i);
@@ -393,29 +427,19 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     if (known) {
       optimum = known->optimum;
       earlier_failures += known->failed_evaluations;
+    } else if (stopped() && !result.starts.empty()) {
+      continue;  // interrupted: the starts not begun are left out (finished ones are still taken)
     } else {
       if (!options.quiet && start_points.size() > 1)
         std::fprintf(stderr, "start %zu of %zu\n", i + 1, start_points.size());
-      problem.reset_warm_starts();
       const int failures_before = log.failures.load();
-      if (problem.spec().solver.backend == "ceres") {
-        optimum = solve_ceres(problem, start_points[i], log, options);
-      } else {
-        // NLopt's own generator (CRS, ISRES, MLSL) is seeded from the clock
-        // unless told: a seed per start makes each start reproducible.
-        nlopt::srand(static_cast<unsigned long>(problem.spec().solver.seed) * 1000003ul + i);
-        optimum = solve_nlopt(problem, start_points[i], log, options);
-      }
-      const bool stopped = options.interrupt && options.interrupt->load();
-      if (!stopped && options.on_start) options.on_start(index, {optimum, log.failures.load() - failures_before});
+      optimum = solve_start(problem, start_points, i, log, options);
+      if (!stopped() && options.on_start) options.on_start(index, {optimum, log.failures.load() - failures_before});
     }
     result.starts.push_back(optimum);
-    if (i == 0 || optimum.objective < result.best.objective) result.best = optimum;
-    if (options.interrupt && options.interrupt->load()) {
-      result.interrupted = true;
-      break;
-    }
+    if (result.starts.size() == 1 || optimum.objective < result.best.objective) result.best = optimum;
   }
+  if (stopped()) result.interrupted = true;
   for (const FitOptimum& o : result.starts) {
     bool known = false;
     for (FitOptimum& d : result.distinct_optima)

@@ -79,7 +79,16 @@ int fit_start_count(const FitProblem& problem);
 // point alone, so a fit resumed with finished_starts ends bitwise as the
 // uninterrupted one.  NLopt's stochastic algorithms are seeded per start
 // (solver.seed and the start's index) for the same reason.
+// With options.interrupt set, the starts not begun are left out (those in
+// finished_starts are still taken) and the result is marked interrupted.
 FitResult run_fit(const FitProblem& problem, const FitOptions& options);
+
+// Start `index` alone (0 <= index < fit_start_count), exactly as run_fit
+// solves it, with the forward solves it rejected: for running the starts
+// elsewhere (e.g. on other MPI processes) and handing them to run_fit as
+// finished_starts.  Prints no "start i of N" line; options.on_start is not
+// called.
+FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOptions& options);
 
 // Objective split and uncertainty at given values (also used after a fit).
 void analyse_at(const FitProblem& problem, const std::vector<double>& values, FitResult& result);
