@@ -54,19 +54,22 @@ target_link_libraries(ancfit PRIVATE ancfit_core Boost::program_options)
 target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
 install(TARGETS ancfit RUNTIME DESTINATION bin)
 
-# Optional: `mpirun -np N ancfit sensitivity ...` splits the runs of a study
-# over processes (Open MPI from Debian: libopenmpi-dev openmpi-bin).
-option(ANCFIT_WITH_MPI "Build the MPI driver of ancfit sensitivity when MPI is found" ON)
+# Optional: `mpirun -np N ancfit sensitivity ...` splits the runs of a study,
+# `mpirun -np N ancfit fit ...` the starts of a multistart, over processes
+# (Open MPI from Debian: libopenmpi-dev openmpi-bin).  The MPI code is the
+# CLI's (src/cli/processes.cpp, fit_ranks.cpp, sensitivity.cpp); the library
+# builds without it.
+option(ANCFIT_WITH_MPI "Build the MPI drivers of ancfit sensitivity and fit when MPI is found" ON)
 if(ANCFIT_WITH_MPI)
   find_package(MPI COMPONENTS CXX QUIET)
 endif()
 if(ANCFIT_WITH_MPI AND MPI_CXX_FOUND)
-  message(STATUS "ancfit: MPI found (${MPIEXEC_EXECUTABLE}): ancfit sensitivity runs under mpirun")
+  message(STATUS "ancfit: MPI found (${MPIEXEC_EXECUTABLE}): ancfit sensitivity and fit run under mpirun")
   target_link_libraries(ancfit PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ancfit PRIVATE ANCFIT_WITH_MPI=1)
   set(ANCFIT_MPIEXEC "${MPIEXEC_EXECUTABLE}")
 else()
-  message(STATUS "ancfit: no MPI: ancfit sensitivity runs on threads only")
+  message(STATUS "ancfit: no MPI: ancfit sensitivity and fit run on one process (the [mpi] tests fail)")
   set(ANCFIT_MPIEXEC "")
 endif()
 

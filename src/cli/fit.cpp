@@ -4,7 +4,10 @@
 // one record {"start": i, "values", "objective", "converged", "iterations",
 // "message", "failed_evaluations"} per start, doubles as exact text.
 #include <atomic>
+#include <chrono>
+#include <optional>
 #include <csignal>
+#include <functional>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -18,6 +21,8 @@
 #include "ancfit/general/journal.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "fit_ranks.hpp"
+#include "processes.hpp"
 #include "resume.hpp"
 
 namespace ancfit::cli {
@@ -77,76 +82,117 @@ std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::v
   return starts;
 }
 
-}  // namespace
-
-int run_fit(int argc, char** argv) {
-  return run_guarded("fit", [&] {
-    po::options_description visible(
-        "Usage: ancfit fit FIT.toml -o DIR [options]\n"
-        "Calibrates the cases of a fit file against their tank runs; writes DIR/result.json,\n"
-        "DIR/profiles.csv, DIR/calibrated/*.toml, DIR/report.md and DIR/plots/.\n"
-        "Ctrl-C stops the optimizer and writes the best point so far.  Each finished start is\n"
-        "kept in DIR/journal.jsonl: a run killed or stopped resumes with --resume and ends as\n"
-        "the uninterrupted one would.\n\nOptions");
-    add_help_option(visible);
-    visible.add_options()(
-        "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
-        "force", "overwrite an existing result in DIR (and start a new journal)")(
-        "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
-        "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
-    add_resume_option(visible, "starts");
-    const auto parsed = parse_command_line(argc, argv, visible, "fit");
-    if (!parsed) return kExitOk;
+int fit_command(int argc, char** argv, const Processes& processes) {
+  po::options_description visible(
+      "Usage: ancfit fit FIT.toml -o DIR [options]\n"
+      "Calibrates the cases of a fit file against their tank runs; writes DIR/result.json,\n"
+      "DIR/profiles.csv, DIR/calibrated/*.toml, DIR/report.md and DIR/plots/.\n"
+      "Ctrl-C stops the optimizer and writes the best point so far.  Each finished start is\n"
+      "kept in DIR/journal.jsonl: a run killed or stopped resumes with --resume and ends as\n"
+      "the uninterrupted one would.  Under mpirun (a build with MPI) the starts are spread\n"
+      "over the processes and rank 0 writes the same files as one process.\n\nOptions");
+  add_help_option(visible);
+  visible.add_options()(
+      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+      "force", "overwrite an existing result in DIR (and start a new journal)")(
+      "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
+      "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+  add_resume_option(visible, "starts");
+  const bool root = processes.rank() == 0, spread = processes.size() > 1;
+  std::optional<po::variables_map> parsed;
+  std::filesystem::path directory;
+  std::optional<FitSpec> spec;
+  std::optional<FitProblem> problem;
+  std::optional<RunJournal> journal;
+  std::map<int, FinishedStart> finished;
+  FitOptions options;
+  // Everything that can fail before the starts, on every rank; the ranks
+  // agree on it before any of them begins (one failing rank stops them all).
+  const auto prepare = [&] {
+    parsed = parse_command_line(argc, argv, visible, "fit");
+    if (!parsed) return;
     const po::variables_map& args = *parsed;
     require(args, "fit", "fit", "FIT.toml");
     require(args, "output", "fit", "-o DIR");
-    const std::filesystem::path directory = args["output"].as<std::string>();
+    directory = args["output"].as<std::string>();
     const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
     check_resume_or_force(resume, force);
-    if (!resume) refuse_overwrite(directory / "result.json", force, kOverwriteResult);
-    require_creatable_directory(directory);
-
-    const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
-    const FitProblem problem(spec);
-    FitOptions options;
+    if (root) {
+      if (!resume) refuse_overwrite(directory / "result.json", force, kOverwriteResult);
+      require_creatable_directory(directory);
+    }
+    spec.emplace(read_fit_spec(args["fit"].as<std::string>()));
+    problem.emplace(*spec);
     options.quiet = args.count("quiet") > 0;
     options.profile_likelihood = args.count("profile-likelihood") > 0;
     options.interrupt = &interrupted;
+    if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
-    RunJournal journal = open_journal(directory, fit_journal_header(problem), resume, force, records);
-    const std::map<int, FinishedStart> finished = read_starts(journal, records, problem);
-    if (resume && !options.quiet) say_resumed(journal, finished.size(), fit_start_count(problem), "starts");
+    journal.emplace(open_journal(directory, fit_journal_header(*problem), resume, force, records));
+    finished = read_starts(*journal, records, *problem);
+    if (resume && !options.quiet) say_resumed(*journal, finished.size(), fit_start_count(*problem), "starts");
+  };
+  if (const int status = processes.agree("fit", prepare); status != kExitOk) return status;
+  if (!parsed) return kExitOk;  // --help
+  const po::variables_map& args = *parsed;
+  const std::function<void(int, const FinishedStart&)> append = [&journal](int start, const FinishedStart& s) {
+    journal->append(start_record(start, s));
+  };
+  // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  const auto began = std::chrono::steady_clock::now();
+  FitResult result;
+  if (!spread) {
     options.finished_starts = &finished;
-    options.on_start = [&journal](int start, const FinishedStart& s) { journal.append(start_record(start, s)); };
-    // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
-    std::signal(SIGINT, on_interrupt);
-    std::signal(SIGTERM, on_interrupt);
-    const FitResult result = run_fit(problem, options);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-    write_fit_outputs(problem, result, directory, true, args.count("no-plots") == 0);
-    if (!result.interrupted) journal.finish();  // a finished run: its journal says so
-
-    const UncertaintyResult& u = result.uncertainty;
-    std::printf("fit '%s': %s, objective %.6g over %d data (sigma %s), %.3g s\n", spec.name.c_str(),
-                result.interrupted ? "INTERRUPTED (best point so far written)"
-                : result.best.converged ? "converged"
-                                        : "NOT converged",
-                result.best.objective, u.n, problem.sigma_given() ? "given" : "estimated",
-                result.wall_time_s);
-    for (int i = 0; i < problem.num_parameters(); ++i) {
-      if (std::isfinite(u.std_error(i)))
-        std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]\n", problem.parameters()[i].label.c_str(),
-                    result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1]);
-      else
-        std::printf("  %-40s %12.6g  not identifiable\n", problem.parameters()[i].label.c_str(),
-                    result.best.values[i]);
+    options.on_start = append;
+    result = run_fit(*problem, options);
+  } else {
+    // The starts on every rank; then rank 0 alone does what one process does
+    // after its last start (all starts known to run_fit, none solved again).
+    const std::map<int, FinishedStart> starts =
+        spread_starts(*problem, options, finished, processes, append, interrupted);
+    if (!root) {
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+      return kExitOk;
     }
-    for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());
-    for (const auto& line : mesh_error_statements(problem, result)) std::printf("  - %s\n", line.c_str());
-    std::printf("report: %s\n", (directory / "report.md").string().c_str());
-    return result.interrupted ? kExitSolverFailed : kExitOk;
-  });
+    options.finished_starts = &starts;
+    result = run_fit(*problem, options);
+    result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  write_fit_outputs(*problem, result, directory, true, args.count("no-plots") == 0);
+  if (!result.interrupted) journal->finish();  // a finished run: its journal says so
+
+  const UncertaintyResult& u = result.uncertainty;
+  std::printf("fit '%s': %s, objective %.6g over %d data (sigma %s), %.3g s%s\n", spec->name.c_str(),
+              result.interrupted ? "INTERRUPTED (best point so far written)"
+              : result.best.converged ? "converged"
+                                      : "NOT converged",
+              result.best.objective, u.n, problem->sigma_given() ? "given" : "estimated",
+              result.wall_time_s,
+              spread ? (", starts on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
+  for (int i = 0; i < problem->num_parameters(); ++i) {
+    if (std::isfinite(u.std_error(i)))
+      std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]\n", problem->parameters()[i].label.c_str(),
+                  result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1]);
+    else
+      std::printf("  %-40s %12.6g  not identifiable\n", problem->parameters()[i].label.c_str(),
+                  result.best.values[i]);
+  }
+  for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());
+  for (const auto& line : mesh_error_statements(*problem, result)) std::printf("  - %s\n", line.c_str());
+  std::printf("report: %s\n", (directory / "report.md").string().c_str());
+  return result.interrupted ? kExitSolverFailed : kExitOk;
+}
+
+}  // namespace
+
+int run_fit(int argc, char** argv) {
+  const Processes processes;
+  return run_guarded("fit", [&] { return fit_command(argc, argv, processes); });
 }
 
 }  // namespace ancfit::cli

@@ -28,6 +28,7 @@
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "processes.hpp"
 #include "resume.hpp"
 
 #ifdef ANCFIT_WITH_MPI
@@ -36,44 +37,6 @@
 
 namespace ancfit::cli {
 namespace {
-
-// The MPI world when started by a launcher (mpirun sets these), else one process.
-class Processes {
- public:
-  Processes() {
-#ifdef ANCFIT_WITH_MPI
-    if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
-      int initialized = 0;
-      MPI_Initialized(&initialized);
-      if (!initialized) MPI_Init(nullptr, nullptr);
-      MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-      MPI_Comm_size(MPI_COMM_WORLD, &size_);
-      active_ = true;
-    }
-#endif
-  }
-  ~Processes() {
-#ifdef ANCFIT_WITH_MPI
-    if (active_) MPI_Finalize();
-#endif
-  }
-  Processes(const Processes&) = delete;
-  Processes& operator=(const Processes&) = delete;
-  int rank() const { return rank_; }
-  int size() const { return size_; }
-  // Stops every process (an error on one rank during the collective part).
-  [[noreturn]] void abort(const std::string& message, int status) const {
-    print_error(message);
-#ifdef ANCFIT_WITH_MPI
-    if (active_) MPI_Abort(MPI_COMM_WORLD, status);
-#endif
-    std::exit(status);
-  }
-
- private:
-  int rank_ = 0, size_ = 1;
-  bool active_ = false;
-};
 
 // Evaluates `result.design` over the processes and gathers outputs and
 // failures on rank 0 (on one process: all rows here).  One function of ~80
