@@ -3,6 +3,10 @@
 // DIR/journal.jsonl keeps every finished start of a multistart (resume.hpp):
 // one record {"start": i, "values", "objective", "converged", "iterations",
 // "message", "failed_evaluations"} per start, doubles as exact text.
+//
+// Under mpirun with several processes (a build with ANCFIT_WITH_MPI) the
+// starts are spread over the ranks (fit_ranks.hpp); rank 0 journals them,
+// runs everything after the starts and writes, the other ranks only solve.
 #include <atomic>
 #include <chrono>
 #include <optional>
