@@ -21,6 +21,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Log {
+  explicit Log(bool be_quiet) : quiet(be_quiet) {}
   bool quiet;
   Clock::time_point start = Clock::now();
   std::mutex mutex;
@@ -150,9 +151,9 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
 }
 
 struct NloptData {
-  const FitProblem* problem;
-  Log* log;
-  const FitOptions* options;
+  const FitProblem* problem = nullptr;
+  Log* log = nullptr;
+  const FitOptions* options = nullptr;
   int evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_values;
@@ -201,7 +202,10 @@ FitOptimum solve_nlopt(const FitProblem& problem, const std::vector<double>& sta
   }
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
-  NloptData data{&problem, &log, &options};
+  NloptData data;
+  data.problem = &problem;
+  data.log = &log;
+  data.options = &options;
   data.opt = &opt;
   opt.set_min_objective(nlopt_objective, &data);
   opt.set_xtol_rel(1e-10);
@@ -402,7 +406,7 @@ FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOpt
   if (index < 0 || index >= static_cast<int>(start_points.size()))
     throw std::out_of_range("solve_fit_start: start " + std::to_string(index) + " of " +
                             std::to_string(start_points.size()));
-  Log log{options.quiet};
+  Log log(options.quiet);
   FinishedStart out;
   out.optimum = solve_start(problem, start_points, static_cast<std::size_t>(index), log, options);
   out.failed_evaluations = log.failures.load();
@@ -411,7 +415,7 @@ FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOpt
 
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   quiet_glog();
-  Log log{options.quiet};
+  Log log(options.quiet);
   FitResult result;
   const auto start_points = starts(problem);
   const auto stopped = [&] { return options.interrupt && options.interrupt->load(); };
