@@ -1,7 +1,5 @@
 // Parallel evaluation of a model over the rows of a design, and the small
 // helpers shared by the Morris and Sobol estimators.
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <boost/math/distributions/normal.hpp>
@@ -17,60 +15,11 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/sensitivity/sample_runner.hpp"
 #include "sensitivity/gsa_detail.hpp"
+#include "sensitivity/progress_line.hpp"
 
 namespace ancfit {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  long s = std::lround(seconds);
-  char text[32];
-  if (s >= 3600)
-    std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  else
-    std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
-  return text;
-}
-
-// "done/total, failed, elapsed, ETA" on stderr: overwritten in place on a
-// terminal (every 0.25 s), a new line every 10 s otherwise; always a final line.
-class ProgressLine {
- public:
-  explicit ProgressLine(long total)
-      : total_(total), start_(Clock::now()), last_(start_), tty_(isatty(STDERR_FILENO) != 0) {}
-
-  void update(long done, long failed) {
-    const bool final = done == total_;
-    std::unique_lock lock(mutex_, std::try_to_lock);
-    if (!lock.owns_lock() && !final) return;  // someone else is printing
-    if (!lock.owns_lock()) lock.lock();
-    if (done <= printed_) return;
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    if (!final && since < (tty_ ? 0.25 : 10.0)) return;
-    last_ = now;
-    printed_ = done;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : NAN;
-    std::fprintf(stderr, "%ssamples: %ld/%ld (%.1f %%), %ld failed, elapsed %s, ETA %s%s",
-                 tty_ ? "\r" : "", done, total_, 100.0 * double(done) / double(total_), failed,
-                 format_duration(elapsed).c_str(), final ? "0:00" : format_duration(eta).c_str(),
-                 tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  long total_;
-  Clock::time_point start_, last_;
-  bool tty_;
-  long printed_ = 0;
-  std::mutex mutex_;
-};
-
-}  // namespace
+using sample_detail::ProgressLine;
 
 std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
                                              const SampleRunOptions& options, int* failed) {
