@@ -138,7 +138,9 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
   if (c.solver.method == SolverMethod::Steady) {
     SteadyOptions steady = SteadyOptions::from_case(c);
     steady.verbose = !options.quiet;
-    const SteadySolution solution = solve_steady(*model, steady);
+    SteadySolver solver(*model, steady);
+    const bool warm = options.initial && options.initial->size() == model->mesh().num_coordinates();
+    const SteadySolution solution = solver.solve(warm ? options.initial : nullptr);
     result.converged = solution.converged;
     result.iterations = solution.iterations;
     result.load_steps = solution.load_steps;

@@ -29,6 +29,12 @@ struct SimulateOptions {
   // discretization error (mesh_error.hpp).  Always done for mesh.elements =
   // "auto", where it picks the mesh.
   bool estimate_mesh_error = false;
+  // Steady: the Newton solve starts from these coordinates (the solution of
+  // a nearby case on the same mesh: a warm start, as a fit's forward model
+  // and a study's runs do) instead of the straight pipe.  Ignored when its
+  // size is not the mesh's (another mesh, mesh.elements = "auto") and for a
+  // transient run.  A warm start that fails throws as a cold one does.
+  const Eigen::VectorXd* initial = nullptr;
 };
 
 // mesh.tolerance default of simulate: the estimated mesh error as a fraction
