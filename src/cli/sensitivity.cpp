@@ -164,6 +164,7 @@ Result run_spread(const SensitivityStudy& study, const decltype(Result::options)
   result.seed = options.seed;
   result.design = std::move(design);
   evaluate_spread(study, result, run, processes);
+  result.warm_start = run.warm_start;
   result.threads = run.threads > 0 ? run.threads : static_cast<int>(std::thread::hardware_concurrency());
   if (processes.rank() != 0) return result;
   analyse_study(study, result);
@@ -214,6 +215,7 @@ po::options_description sensitivity_options() {
       "local: sigma (m) of every marker when the data give none")(
       "ds", po::value<double>()->value_name("M")->default_value(0.02, "0.02"), "oat: profile spacing in s (m)")(
       "threads,j", po::value<int>()->value_name("T")->default_value(0), "worker threads (0 = all cores)")(
+      "cold-start", "morris/sobol: solve every run from the straight pipe (default: from a nearby run's solution)")(
       "force", "overwrite an existing DIR/sensitivity.json (and start a new journal)")(
       "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
   add_resume_option(visible, "runs");
@@ -390,6 +392,7 @@ std::optional<Result> spread_and_write(const MethodContext& m, decltype(Result::
   options.seed = m.args["seed"].as<unsigned>();
   Eigen::MatrixXd design = study_design(m.study, options);
   header["seed"] = options.seed;
+  header["starts"] = m.run.warm_start ? "warm" : "cold";  // the outputs differ at solver tolerance
   header["runs"] = design.rows();
   header["design"] = design_hash(design);
   StudyJournal journal(m, header, design.rows(), m.study.output_names().size());
@@ -478,6 +481,7 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
   StudyRunOptions run;
   run.threads = threads;
   run.progress = args.count("quiet") == 0;
+  run.warm_start = args.count("cold-start") == 0;
   StudyWriteOptions write;
   write.force = force || resume;
   write.plots = args.count("no-plots") == 0;

@@ -4,6 +4,7 @@
 
 #include "ancfit/general/errors.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
+#include "ancfit/sensitivity/warm_samples.hpp"
 #include "sensitivity/study_support.hpp"
 
 namespace ancfit {
@@ -13,9 +14,6 @@ std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study, 
                                                  Eigen::Index begin, Eigen::Index end,
                                                  const StudyRunOptions& options,
                                                  std::vector<FailedRun>* failures) {
-  const ModelFunction f = [&study](const std::vector<double>& row) {
-    return study.outputs(study.physical(row));
-  };
   SampleRunOptions run;
   run.threads = options.threads;
   run.progress = options.progress;
@@ -27,7 +25,19 @@ std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study, 
     for (Eigen::Index c = 0; c < design.cols(); ++c) values[static_cast<std::size_t>(c)] = design(row, c);
     found.push_back({row, study.physical(values), reason});
   };
-  auto results = run_samples(f, design, begin, end, run);
+  std::vector<std::vector<double>> results;
+  if (options.warm_start) {
+    // The plan is made from the whole design, so that a slice [begin, end)
+    // (MPI) and a resumed study start each row from the same parent.
+    const WarmModelFunction f = [&study](const std::vector<double>& row, const Eigen::VectorXd* start,
+                                         Eigen::VectorXd* state) {
+      return study.outputs_from(study.physical(row), start, state);
+    };
+    results = run_samples_warm(f, design, plan_warm_starts(design), begin, end, run);
+  } else {
+    const ModelFunction f = [&study](const std::vector<double>& row) { return study.outputs(study.physical(row)); };
+    results = run_samples(f, design, begin, end, run);
+  }
   std::sort(found.begin(), found.end(), [](const FailedRun& a, const FailedRun& b) { return a.row < b.row; });
   if (failures) failures->insert(failures->end(), found.begin(), found.end());
   return results;
@@ -58,6 +68,7 @@ Result run_global(const SensitivityStudy& study, const decltype(Result::options)
   out.design = study_design(study, options);
   out.outputs = evaluate_design(study, out.design, 0, out.design.rows(), run, &out.failures);
   out.runs = static_cast<int>(out.design.rows());
+  out.warm_start = run.warm_start;
   out.threads = resolved_threads(run.threads, static_cast<std::size_t>(out.runs));
   analyse_study(study, out);
   out.wall_time_s = seconds_since(start);

@@ -185,6 +185,29 @@ std::vector<double> SensitivityStudy::outputs(const std::vector<double>& values,
   return y;
 }
 
+std::vector<double> SensitivityStudy::outputs_from(const std::vector<double>& values, const Eigen::VectorXd* start,
+                                                  Eigen::VectorXd* state) const {
+  const Case c = case_at(values);
+  validate(c, c.source.empty() ? c.name : c.source.string());
+  auto run = [&](const Eigen::VectorXd* initial) {
+    SimulateOptions options;
+    options.initial = initial;
+    SimulationResult r = simulate(c, options);
+    std::vector<double> y = outputs_of(r);
+    if (state) *state = std::move(r.coordinates);
+    return y;
+  };
+  if (start) {
+    // A parent far off (or past a turning point of its path) can fail where
+    // the continuation from the straight pipe does not.
+    try {
+      return run(start);
+    } catch (const SolverError&) {
+    }
+  }
+  return run(nullptr);
+}
+
 bool is_fit_file(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot open");

@@ -225,6 +225,7 @@ json global_json(const SensitivityStudy& study, const Result& r, const char* met
   j["output_statistics"] = output_statistics(study.output_names(), r.outputs);
   add_run_counts(j, r.runs, r.failures, r.wall_time_s, r.threads, r.seed);
   j["ranks"] = r.ranks;
+  j["starts"] = r.warm_start ? "warm" : "cold";
   return j;
 }
 

@@ -25,11 +25,13 @@
 // weight ((x_model - x) / sigma_x)^2 + (...y)^2 over the markers, sigma = 1 m
 // when the data give none, i.e. then in m^2).
 //
-// Every model run solves its case from a cold start (no warm start from
-// another run), so the results depend only on the parameter values: the same
-// seed gives bitwise the same design, outputs and indices for any thread
-// count, and a slice of the rows evaluated elsewhere (MPI) gives the same
-// numbers.  A run that fails (no convergence, a marker depth not reached,
+// Morris and Sobol runs start from the solution of a nearby run fixed by the
+// design alone (warm_samples.hpp; StudyRunOptions::warm_start = false: every
+// run from a cold start), oat and local runs from a cold start, so the
+// results depend only on the design: the same seed gives bitwise the same
+// design, outputs and indices for any thread count, a resumed study those of
+// an uninterrupted one, and a slice of the rows evaluated elsewhere (MPI) the
+// same numbers.  A run that fails (no convergence, a marker depth not reached,
 // impossible values) is recorded with its reason, counted and left out of the
 // analysis; it never stops the study.
 #pragma once
@@ -123,6 +125,13 @@ class SensitivityStudy {
   // InputError when the run fails (also when the solve does not converge).
   std::vector<double> outputs(const std::vector<double>& values,
                               SimulationResult* result = nullptr) const;
+  // The same, the Newton solve started from `start` (the coordinates of
+  // another run of this study; null: a cold start); `state`, when not null,
+  // receives the solution's coordinates for runs started from this one.  A
+  // warm start that fails (SolverError) is solved again from a cold start, so
+  // a run fails only where a cold start fails too.  Pure in (values, start).
+  std::vector<double> outputs_from(const std::vector<double>& values, const Eigen::VectorXd* start,
+                                   Eigen::VectorXd* state) const;
   // The outputs of a finished simulation of this study's case.
   std::vector<double> outputs_of(const SimulationResult& result) const;
 
@@ -167,6 +176,10 @@ struct StudyRunOptions {
   // profile's s, x, y, z blocks.
   const std::map<Eigen::Index, SampleOutcome>* finished = nullptr;
   std::function<void(Eigen::Index row, const SampleOutcome& outcome)> on_run;
+  // Morris and Sobol: each run warm-started from its parent in the design's
+  // plan (warm_samples.hpp); false: every run from a cold start.  The
+  // outputs differ at the level of the solver tolerance.
+  bool warm_start = true;
 };
 
 struct FailedRun {
@@ -279,6 +292,7 @@ struct GlobalStudy {
   double wall_time_s = 0.0;
   int threads = 1;                            // per process
   int ranks = 1;                              // MPI processes the rows were split over
+  bool warm_start = true;                     // StudyRunOptions::warm_start of the evaluation
   unsigned seed = 1;
 };
 
