@@ -191,6 +191,35 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   CHECK(reseeded.status == 2);
   CHECK(reseeded.err.find((s / "journal.jsonl").string()) != std::string::npos);
   CHECK(reseeded.err.find("seed") != std::string::npos);
+  // ... and with cold starts where the journal's runs were warm-started.
+  const auto cold = ancfit::test::run_ancfit(dir, study + " --seed 3 --cold-start --resume");
+  CHECK(cold.status == 2);
+  CHECK(cold.err.find("starts") != std::string::npos);
+}
+
+TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes bitwise", "[sensitivity][cli][resume][warm]") {
+  TempDir dir;
+  const fs::path a = dir.path() / "a", b = dir.path() / "b";
+  const std::string study = "sensitivity " + shell_quoted(kSource + "/fits/sensitivity_250rpm.toml") +
+                            " --method sobol --samples 4 --bootstrap 50 --threads 2 --no-plots"
+                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 --param drive.rpm=200:300"
+                            " --param damping.ratio=0.01:0.08:log -o ";
+  const int runs = 4 * (3 + 2);  // waves [0,4) [4,8) [8,16) [16,20)
+
+  const auto whole = ancfit::test::run_ancfit(dir, study + shell_quoted(a.string()));
+  INFO(whole.err);
+  REQUIRE(whole.status == 0);
+  // Killed in the third wave: the resumed runs need parents the journal holds.
+  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), b / "journal.jsonl", 9);
+  CHECK(killed == 128 + 9);
+  REQUIRE(journal_lines(b / "journal.jsonl").size() < static_cast<std::size_t>(1 + runs));
+  const auto resumed = ancfit::test::run_ancfit(dir, study + shell_quoted(b.string()) + " --resume");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  CHECK(nlohmann::json::parse(read_text(b / "sensitivity.json"))["starts"] == "warm");
+  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  CHECK(read_text(a / "samples.csv") == read_text(b / "samples.csv"));
+  CHECK(read_text(a / "sobol.csv") == read_text(b / "sobol.csv"));
 }
 
 TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise", "[sensitivity][cli][resume]") {

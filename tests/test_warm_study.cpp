@@ -69,15 +69,26 @@ TEST_CASE("The warm-start plan: parents of earlier waves, nearest in the scaled 
   REQUIRE(plan.parent.size() == 160);
   CHECK(plan.waves == 7);  // [0,4) [4,8) [8,16) [16,32) [32,64) [64,128) [128,160)
   for (Eigen::Index r = 0; r < kColdStartRows; ++r) CHECK(plan.parent[static_cast<std::size_t>(r)] == -1);
+  // The rule, by brute force: the nearest earlier-wave row in the design
+  // scaled by the column spans, ties to the lower row.
+  Eigen::MatrixXd scaled = design;
+  for (Eigen::Index c = 0; c < design.cols(); ++c)
+    scaled.col(c) = (design.col(c).array() - design.col(c).minCoeff()) /
+                    (design.col(c).maxCoeff() - design.col(c).minCoeff());
   int ab_from_a = 0;
   for (Eigen::Index r = kColdStartRows; r < design.rows(); ++r) {
     const auto p = plan.parent[static_cast<std::size_t>(r)];
     REQUIRE(p >= 0);
-    CHECK(plan.wave[static_cast<std::size_t>(p)] < plan.wave[static_cast<std::size_t>(r)]);
-    if (r >= 64 && p == r % 32) ++ab_from_a;  // AB_i row j and A row j differ in one coordinate
+    REQUIRE(plan.wave[static_cast<std::size_t>(p)] < plan.wave[static_cast<std::size_t>(r)]);
+    const double d = (scaled.row(r) - scaled.row(p)).squaredNorm();
+    for (Eigen::Index q = 0; q < design.rows(); ++q)
+      if (plan.wave[static_cast<std::size_t>(q)] < plan.wave[static_cast<std::size_t>(r)])
+        REQUIRE((q < p ? d < (scaled.row(r) - scaled.row(q)).squaredNorm()
+                       : d <= (scaled.row(r) - scaled.row(q)).squaredNorm()));
+    if (r >= 64 && p == r % 32) ++ab_from_a;  // AB_i row j and its A row j differ in one coordinate
   }
-  // The AB blocks from row 64 on: nearly all start from their A row.
-  CHECK(ab_from_a >= 90);
+  // Where its A row is the nearest (measured 30 of the 96 AB rows).
+  CHECK(ab_from_a > 0);
   // Nothing but the design decides it.
   const WarmStartPlan again = plan_warm_starts(design);
   CHECK(again.parent == plan.parent);
@@ -175,8 +186,10 @@ TEST_CASE("A warm Sobol study: bitwise over threads and resumes, the cold indice
   CHECK(study_json(study, one)["starts"] == "warm");
   CHECK(study_json(study, cold)["starts"] == "cold");
 
-  // Warm and cold solves meet the same tolerance: the outputs agree to it
-  // and so do the indices (measured: see the numbers below).
+  // Warm and cold solves meet the same tolerance (1e-10 of the loads): the
+  // outputs agree to it, the indices as far as 8 base rows amplify it.
+  // Measured: outputs 4.4e-11 relative, S1 9.3e-8, ST 2.6e-8 (the 896-run
+  // example: 1.0e-10, 5.6e-11, 3.2e-11; docs/performance.md).
   double output_difference = 0.0;
   for (std::size_t r = 0; r < one.outputs.size(); ++r)
     for (std::size_t o = 0; o < one.outputs[r].size(); ++o) {
@@ -185,13 +198,13 @@ TEST_CASE("A warm Sobol study: bitwise over threads and resumes, the cold indice
       output_difference = std::max(output_difference, std::abs(one.outputs[r][o] - cold.outputs[r][o]) / scale);
     }
   INFO("largest relative output difference " << output_difference);
-  CHECK(output_difference < 1e-6);
+  CHECK(output_difference < 2.5e-10);
   Eigen::MatrixXd s1 = one.indices.S1, s1_cold = cold.indices.S1, st = one.indices.ST, st_cold = cold.indices.ST;
   for (Eigen::Index o : {2, 3}) s1.row(o).setZero(), s1_cold.row(o).setZero(), st.row(o).setZero(), st_cold.row(o).setZero();
   const double s1_difference = largest_difference(s1, s1_cold), st_difference = largest_difference(st, st_cold);
   INFO("largest index difference S1 " << s1_difference << ", ST " << st_difference);
-  CHECK(s1_difference < 1e-5);
-  CHECK(st_difference < 1e-5);
+  CHECK(s1_difference < 5e-7);
+  CHECK(st_difference < 5e-7);
 
   // Resumed from half of the rows (the journal's records), on 2 threads.
   std::map<Eigen::Index, SampleOutcome> finished;

@@ -29,10 +29,9 @@
 // so this is deterministic too); the model function itself falls back to a
 // cold start when a warm one fails (SensitivityStudy::outputs).
 //
-// For Saltelli's design (sobol.hpp) the rule gives each AB_i row, almost
-// always, its A row (they differ in one coordinate), and A and B rows the
-// nearest earlier Sobol point; for Morris a trajectory's step mostly its
-// previous point.  Neither structure is assumed.
+// No structure of the design is assumed: in Saltelli's design (sobol.hpp)
+// an AB_i row gets its A row (they differ in one coordinate) only where that
+// is the nearest, about a third of them at N = 32, k = 3.
 #pragma once
 
 #include <Eigen/Core>
