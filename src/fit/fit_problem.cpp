@@ -108,7 +108,13 @@ void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters,
 FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
   derivatives_ = spec.solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
   std::vector<Case> bases;
-  for (const FitCaseSpec& cs : spec.cases) bases.push_back(read_case(cs.file, cs.overrides));
+  for (const FitCaseSpec& cs : spec.cases) {
+    bases.push_back(read_case(cs.file, cs.overrides));
+    if (cs.material) {
+      bases.back().material = *cs.material;
+      validate(bases.back(), cs.file.string());
+    }
+  }
   parameters_ = free_parameters(spec, bases);
   bool any_sigma = false, all_sigma = true;
   for (std::size_t k = 0; k < spec.cases.size(); ++k) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ struct FitCaseSpec {
   std::filesystem::path data;  // absolute
   double weight = 1.0;
   std::vector<std::string> overrides;  // `set = ["key=value", ...]` applied to the case
+  // Not from a fit file: when set, replaces the case's [material] after the
+  // file and its overrides are read (the law comparison, law_comparison.hpp,
+  // fits one law after another this way).
+  std::optional<MaterialSpec> material;
 };
 
 enum class MatchBy { Depth, ArcLength };

@@ -1,0 +1,70 @@
+// `ancfit compare FIT.toml --law hookean,neo-hookean,mooney-rivlin -o DIR [--force] [--quiet] [--set ...]`
+//
+// The fit of FIT.toml once per law; DIR/comparison.json and DIR/comparison.md
+// (law_comparison.hpp, docs/calibration.md "Comparing material laws").
+#include <cstdio>
+#include <filesystem>
+
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/fit/law_comparison.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace ancfit::cli {
+
+int run_compare(int argc, char** argv) {
+  namespace po = boost::program_options;
+  return run_guarded("compare", [&] {
+    po::options_description visible(
+        "Usage: ancfit compare FIT.toml --law LIST -o DIR [options]\n"
+        "Which material law the data support: fits FIT.toml once per law of LIST (hookean,\n"
+        "neo-hookean, mooney-rivlin; comma separated) with the same data and free parameters,\n"
+        "each law from the same small-strain material, and writes DIR/comparison.json and\n"
+        "DIR/comparison.md: SSR, AIC, AICc, BIC, Akaike weights, the likelihood-ratio test of\n"
+        "neo-hookean inside mooney-rivlin, and which law the data prefer.\n\nOptions");
+    add_help_option(visible);
+    visible.add_options()(
+        "law", po::value<std::string>()->value_name("LIST")->default_value("hookean,neo-hookean,mooney-rivlin"),
+        "the laws to compare")(
+        "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+        "force", "overwrite an existing comparison in DIR")("quiet,q", "no progress on stderr");
+    add_set_option(visible, "override a key of every case of the fit (repeatable)");
+    const auto parsed = parse_command_line(argc, argv, visible, "fit");
+    if (!parsed) return kExitOk;
+    const po::variables_map& args = *parsed;
+    require(args, "fit", "compare", "FIT.toml");
+    require(args, "output", "compare", "-o DIR");
+    const std::filesystem::path directory = args["output"].as<std::string>();
+    const bool force = args.count("force") > 0;
+    refuse_overwrite(directory / "comparison.json", force, kOverwriteResult);
+    refuse_overwrite(directory / "comparison.md", force, kOverwriteResult);
+    require_creatable_directory(directory);
+    const std::vector<MaterialModel> laws = parse_law_list(args["law"].as<std::string>());
+
+    FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
+    for (FitCaseSpec& c : spec.cases)
+      for (const std::string& assignment : values_of(args, "set")) c.overrides.push_back(assignment);
+    LawComparisonOptions options;
+    options.quiet = args.count("quiet") > 0;
+    const LawComparison comparison = compare_laws(spec, laws, options);
+    write_comparison(comparison, directory);
+
+    std::printf("compare '%s': %d data (sigma %s)\n", spec.name.c_str(), comparison.n,
+                comparison.sigma_given ? "given" : "estimated");
+    std::printf("  %-14s %3s %14s %14s %14s %14s %9s %8s\n", "law", "k", "SSR", "AIC", "AICc", "BIC", "dAICc",
+                "weight");
+    for (const LawFit& f : comparison.laws)
+      std::printf("  %-14s %3d %14.8g %14.8g %14.8g %14.8g %9.3g %8.3g%s\n", to_string(f.law), f.criteria.k,
+                  f.ssr, f.criteria.aic, f.criteria.aicc, f.criteria.bic, f.delta_aicc, f.akaike_weight,
+                  f.converged ? "" : "  NOT converged");
+    for (const LikelihoodRatioTest& t : comparison.tests)
+      std::printf("  LRT %s inside %s: statistic %.4g, p = %.3g (%s)\n", to_string(t.smaller),
+                  to_string(t.larger), t.statistic, t.p_value, t.reference.c_str());
+    std::printf("  %s\n", comparison.verdict.c_str());
+    for (const std::string& note : comparison.notes) std::printf("  - %s\n", note.c_str());
+    std::printf("report: %s\n", (directory / "comparison.md").string().c_str());
+    return kExitOk;
+  });
+}
+
+}  // namespace ancfit::cli
