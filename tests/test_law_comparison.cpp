@@ -147,8 +147,8 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4-14 % prefers Mooney-
   // along the pipe and 0.05 T across it: the centreline stretches 4, 7 and
   // 14 % (the laws differ in the centreline's finite-strain response,
   // docs/locking.md) and the lateral deflection x(s) = lambda s sin(theta)
-  // shows the stretch.  Truth: Mooney-Rivlin, c01 fraction 0.5, on 32
-  // elements; the fit on 8 (graded), markers matched by arc length, 20 um noise.
+  // shows the stretch.  Truth: Mooney-Rivlin, c01 fraction 0.5, on 48
+  // elements; the fit on 12 (graded), markers matched by arc length, 40 um noise.
   const test::TempDir dir;
   std::ostringstream fit;
   fit << "name = \"stretch-twin\"\n";
@@ -156,7 +156,7 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4-14 % prefers Mooney-
   const double tensions[] = {2000.0, 4000.0, 7000.0};
   Case reference;
   for (int i = 0; i < 3; ++i) {
-    Case c = test::bare_pipe(8);
+    Case c = test::bare_pipe(12);
     c.name = "pull" + std::to_string(i + 1);
     c.pipe.length = length;
     c.mesh.grading = 4.0;
@@ -165,8 +165,8 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4-14 % prefers Mooney-
     reference = c;
     const auto case_file = dir.write(c.name + ".toml", case_to_toml(c));
     Case fine = c;
-    fine.mesh.elements = 32;
-    TankRun run = synthesize_run(fine, 2e-5, 11 + i);
+    fine.mesh.elements = 48;
+    TankRun run = synthesize_run(fine, 4e-5, 11 + i);
     std::erase_if(run.markers, [&](const TankMarker& m) { return m.z > length - 1e-6; });
     const auto run_file = dir.path() / (c.name + ".csv");
     write_tank_run(run, run_file);
@@ -205,6 +205,7 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4-14 % prefers Mooney-
   // Data with sigma: the right law fits to the noise (SSR about n).
   CHECK(c.laws[2].ssr < 2.0 * c.n);
   // It finds the truth: c01 fraction 0.5, shear modulus mu.
+  INFO("mooney-rivlin: mu " << c.laws[2].estimates[0] << " (truth " << mu << "), c01 fraction " << c.laws[2].estimates[1]);
   CHECK(c.laws[2].estimates[1] == Approx(truth_fraction).margin(0.05));
   CHECK(c.laws[2].estimates[0] == Approx(mu).epsilon(0.02));
   REQUIRE(c.tests.size() == 1);
