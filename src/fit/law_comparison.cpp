@@ -274,7 +274,9 @@ void summarize_comparison(LawComparison& c) {
       t.statistic = std::max(0.0, difference);
       t.p_value = boundary_lrt_p_value(t.statistic);
       t.reference = "0.5 chi2_0 + 0.5 chi2_1 (c01_fraction = 0 on the boundary; Self & Liang 1987)";
-      if (difference < -1e-6 * std::max(1.0, std::abs(c.laws[nh].criteria.minus_two_log_likelihood)))
+      // Below 0.1 (in -2 log L, against decision steps of 2) the optimizer's
+      // stopping tolerance along an uninformed c01_fraction, not a local optimum.
+      if (difference < -0.1)
         c.notes.push_back("the mooney-rivlin fit ended " + fmt(-difference, 3) +
                           " worse in -2 log L than neo-hookean, which it contains (c01_fraction = 0): a "
                           "local optimum of mooney-rivlin; the statistic is taken as 0");
@@ -301,7 +303,7 @@ void summarize_comparison(LawComparison& c) {
       s << " only by its parameter penalty";
     s << " (Akaike weights";
     for (const LawFit& f : c.laws) s << " " << to_string(f.law) << " " << fmt(f.akaike_weight, 3);
-    s << "); choose the law on other grounds (strains large enough to tell the laws apart).";
+    s << "); choose the law on other grounds, or from tests that stretch the pipe enough to tell the laws apart.";
   } else {
     s << "The data prefer " << best << " (" << to_string(c.preference) << ": AICc "
       << fmt(c.aicc_gap, 3) << " below " << to_string(c.laws[c.runner_up].law)
