@@ -141,7 +141,7 @@ TEST_CASE("law comparison: the boundary likelihood-ratio test and the preference
   CHECK(c.verdict.find("The data prefer mooney-rivlin (decisive") == 0);
 }
 
-TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4-14 % prefers Mooney-Rivlin",
+TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefers Mooney-Rivlin",
           "[compare][twin]") {
   // A 1 m pipe clamped at the top, pulled at its free end by T = 2, 4, 7 kN
   // along the pipe and 0.05 T across it: the centreline stretches 4, 7 and
@@ -244,7 +244,7 @@ TEST_CASE("law comparison: at tank strains the laws cannot be told apart", "[com
   }
 }
 
-TEST_CASE("ancfit compare end to end: outputs, verdict and overwrite refusal", "[compare][cli]") {
+TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal", "[compare][cli]") {
   const test::TempDir dir;
   const auto fit = tank_twin(dir, kFyScale);
   const std::string out = (dir.path() / "out").string();
