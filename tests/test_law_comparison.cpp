@@ -280,4 +280,13 @@ TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal"
                                                   " --law hookean,rubber -o " + test::shell_quoted(out) + " --force");
   CHECK(bad.status == 2);
   CHECK(bad.err.find("rubber") != std::string::npos);
+  const test::Run one = test::run_ancfit(dir, "compare " + test::shell_quoted(fit.string()) +
+                                                  " --law hookean -o " + test::shell_quoted(out) + " --force");
+  CHECK(one.status == 2);
+  CHECK(one.err.find("at least two") != std::string::npos);
+  const test::Run help = test::run_ancfit(dir, "--help");
+  CHECK(help.out.find("compare FIT.toml") != std::string::npos);
+  const test::Run own = test::run_ancfit(dir, "compare --help");
+  CHECK(own.status == 0);
+  CHECK(own.out.find("ancfit compare FIT.toml --law LIST -o DIR") != std::string::npos);
 }
