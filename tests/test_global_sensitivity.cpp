@@ -155,14 +155,18 @@ TEST_CASE("run_samples takes finished rows as they are and runs only the others"
   SampleRunOptions options = quiet(3);
   options.finished = &finished;
   options.on_failure = [&](Eigen::Index row, const std::string& reason) { failures.emplace_back(row, reason); };
-  options.on_run = [&](Eigen::Index row, const SampleOutcome& outcome) {
+  // Recorded on the workers (serialized), checked here: Catch2 2 asserts on
+  // the test's thread only.
+  std::vector<std::pair<Eigen::Index, SampleOutcome>> outcomes;
+  options.on_run = [&](Eigen::Index row, const SampleOutcome& outcome) { outcomes.emplace_back(row, outcome); };
+  int failed = -1;
+  const auto results = run_samples(f, samples, options, &failed);
+  for (const auto& [row, outcome] : outcomes) {
     CHECK(ran.insert(row).second);
     CHECK(outcome.reason.empty() == (row != 5));
     if (row == 5) CHECK(outcome.reason == "no convergence");
     else CHECK(outcome.outputs == std::vector<double>{2.0 * double(row)});
-  };
-  int failed = -1;
-  const auto results = run_samples(f, samples, options, &failed);
+  }
   CHECK(calls == 15);
   CHECK(ran.size() == 15);
   CHECK(ran.count(2) == 0);

@@ -132,7 +132,8 @@ TEST_CASE("law comparison: the boundary likelihood-ratio test and the preference
   summarize_comparison(c);
   REQUIRE(c.tests.size() == 1);
   CHECK(c.tests[0].statistic == Approx(22.0));
-  CHECK(c.tests[0].p_value == Approx(0.5 * std::erfc(std::sqrt(11.0))));
+  // 0.5 P(chi2_1 > 22): the density integrated by Simpson's rule over [22, 200] (200000 intervals).
+  CHECK(c.tests[0].p_value == Approx(1.3632523280775e-06).epsilon(1e-9));
   CHECK(c.best == 2);
   CHECK(c.runner_up == 1);
   // AICc: 60 + 2 + 4/38 against 38 + 4 + 12/37.

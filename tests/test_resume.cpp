@@ -45,18 +45,16 @@ std::vector<nlohmann::json> journal_lines(const fs::path& journal) {
   return lines;
 }
 
-// Starts `ancfit ARGS` in the background, waits until DIR/journal.jsonl has
-// at least `records` records after its header, then SIGKILLs it.  Returns the
-// exit status the shell saw (137 for the kill, 0 if it finished first).
-int kill_after_records(const TempDir& dir, const std::string& arguments, const fs::path& journal, int records) {
+// Runs `ancfit ARGS` until it has written `records` journal records, where
+// it SIGKILLs itself (the ANCFIT_KILL_AFTER_RECORDS hook, docs/journal.md: a
+// real kill at a known point, not a race with a poll).  Returns the exit
+// status the shell saw (137 for the kill, 0 if it finished first).
+int kill_after_records(const TempDir& dir, const std::string& arguments, int records) {
   const auto status = dir.path() / "kill-status.txt";
-  const std::string script =
-      shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> " +
-      shell_quoted((dir.path() / "killed-stderr.txt").string()) + " & pid=$!; n=0; " +
-      "while [ \"$(cat " + shell_quoted(journal.string()) + " 2>/dev/null | wc -l)\" -lt " +
-      std::to_string(records + 1) + " ] && kill -0 $pid 2>/dev/null && [ $n -lt 60000 ]; do sleep 0.005; " +
-      "n=$((n+1)); done; kill -KILL $pid 2>/dev/null; wait $pid; echo $? > " + shell_quoted(status.string());
-  // (The shell's "Killed" notice goes to /dev/null.)
+  const std::string script = "ANCFIT_KILL_AFTER_RECORDS=" + std::to_string(records) + " " +
+                             shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> " +
+                             shell_quoted((dir.path() / "killed-stderr.txt").string()) + "; echo $? > " +
+                             shell_quoted(status.string());
   std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
   return std::stoi(read_text(status));
 }
@@ -111,11 +109,11 @@ TEST_CASE("a multistart fit killed with SIGKILL resumes from its journal bitwise
   REQUIRE(whole_lines.size() == 1 + 6 + 1);  // header, six starts, end
   CHECK(whole_lines.back() == nlohmann::json{{"end", true}});
 
-  const int killed = kill_after_records(dir, "fit " + common + shell_quoted(b.string()), b / "journal.jsonl", 1);
+  const int killed = kill_after_records(dir, "fit " + common + shell_quoted(b.string()), 1);
   CHECK(killed == 128 + 9);
   const auto partial = journal_lines(b / "journal.jsonl");
   REQUIRE(partial.size() >= 2);
-  REQUIRE(partial.size() < 1 + 6);  // some starts are missing, no end record
+  REQUIRE(partial.size() == 1 + 1);  // the header and the first start: no end record
   CHECK_FALSE(fs::exists(b / "result.json"));
 
   // Without --resume the unfinished journal is not overwritten.
@@ -161,7 +159,7 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   const fs::path fit = dir.write("fit.toml", small_fit());
   const fs::path b = dir.path() / "b";
   const std::string common = shell_quoted(fit.string()) + " --no-plots -o " + shell_quoted(b.string());
-  kill_after_records(dir, "fit " + common, b / "journal.jsonl", 1);
+  kill_after_records(dir, "fit " + common, 1);
   REQUIRE(journal_lines(b / "journal.jsonl").size() >= 2);
 
   // The fit file edited between the kill and the resume.
@@ -185,7 +183,7 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   const std::string study = "sensitivity " + shell_quoted(kSource + "/experiments/osaka/table52_250rpm.toml") +
                             " --method morris --trajectories 4 --bootstrap 10 --threads 1 --no-plots"
                             " --set mesh.elements=16 --param hydro.fy_scale=1:2 -o " + shell_quoted(s.string());
-  kill_after_records(dir, study + " --seed 3", s / "journal.jsonl", 1);
+  kill_after_records(dir, study + " --seed 3", 1);
   REQUIRE(journal_lines(s / "journal.jsonl").size() >= 2);
   const auto reseeded = ancfit::test::run_ancfit(dir, study + " --seed 4 --resume");
   CHECK(reseeded.status == 2);
@@ -210,9 +208,9 @@ TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes b
   INFO(whole.err);
   REQUIRE(whole.status == 0);
   // Killed in the third wave: the resumed runs need parents the journal holds.
-  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), b / "journal.jsonl", 9);
+  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), 9);
   CHECK(killed == 128 + 9);
-  REQUIRE(journal_lines(b / "journal.jsonl").size() < static_cast<std::size_t>(1 + runs));
+  REQUIRE(journal_lines(b / "journal.jsonl").size() == 1 + 9);  // killed in the third wave (rows 8-15)
   const auto resumed = ancfit::test::run_ancfit(dir, study + shell_quoted(b.string()) + " --resume");
   INFO(resumed.err);
   REQUIRE(resumed.status == 0);
@@ -236,11 +234,11 @@ TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise",
   REQUIRE(whole.status == 0);
   REQUIRE(journal_lines(a / "journal.jsonl").size() == static_cast<std::size_t>(1 + runs + 1));
 
-  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), b / "journal.jsonl", 2);
+  const int killed = kill_after_records(dir, study + shell_quoted(b.string()), 2);
   CHECK(killed == 128 + 9);
   const auto partial = journal_lines(b / "journal.jsonl");
   REQUIRE(partial.size() >= 3);
-  REQUIRE(partial.size() < static_cast<std::size_t>(1 + runs));
+  REQUIRE(partial.size() == 1 + 2);
   CHECK_FALSE(fs::exists(b / "sensitivity.json"));
 
   const auto resumed = ancfit::test::run_ancfit(dir, study + shell_quoted(b.string()) + " --resume");

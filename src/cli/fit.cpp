@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <optional>
+#include <cmath>
 #include <csignal>
 #include <functional>
 #include <cstdio>
@@ -77,10 +78,16 @@ std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::v
       throw InputError(where + ": " + std::to_string(s.optimum.values.size()) + " values for " +
                        std::to_string(problem.num_parameters()) + " parameters");
     s.optimum.objective = parse_exact_double(r.value("objective", nlohmann::json()), where + ": objective");
-    s.optimum.converged = r.value("converged", false);
-    s.optimum.iterations = r.value("iterations", 0);
-    s.optimum.message = r.value("message", std::string());
-    s.failed_evaluations = r.value("failed_evaluations", 0);
+    // A field of the wrong type is a damaged journal, named as such.
+    try {
+      s.optimum.converged = r.value("converged", false);
+      s.optimum.iterations = r.value("iterations", 0);
+      s.optimum.message = r.value("message", std::string());
+      s.failed_evaluations = r.value("failed_evaluations", 0);
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(where + ": expected converged (true/false), iterations, failed_evaluations "
+                       "(integers) and message (text): the journal is damaged; run with --force to start over");
+    }
     if (!starts.emplace(start, s).second) throw InputError(where + ": recorded twice");
   }
   return starts;

@@ -3,6 +3,7 @@
 // fit_ranks.cpp; without MPI they compile to the one-process case.
 #pragma once
 
+#include <exception>
 #include <functional>
 #include <string>
 #include <vector>

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/fem/material.hpp"
@@ -191,6 +192,7 @@ InformationCriteria information_criteria(double ssr, int n, int parameters, bool
 }
 
 std::vector<double> akaike_weights(const std::vector<double>& criterion) {
+  if (criterion.empty()) return {};
   const double best = *std::min_element(criterion.begin(), criterion.end());
   std::vector<double> w;
   double sum = 0.0;
@@ -198,7 +200,8 @@ std::vector<double> akaike_weights(const std::vector<double>& criterion) {
     w.push_back(std::isfinite(c) ? std::exp(-(c - best) / 2.0) : 0.0);
     sum += w.back();
   }
-  for (double& x : w) x /= sum;
+  // No finite criterion (n <= k + 1 for every law): no weights.
+  for (double& x : w) x = sum > 0.0 ? x / sum : std::numeric_limits<double>::quiet_NaN();
   return w;
 }
 
@@ -229,6 +232,7 @@ Preference preference_of(double aicc_gap, double deviance_spread) {
 }
 
 void summarize_comparison(LawComparison& c) {
+  if (c.laws.empty()) throw std::invalid_argument("summarize_comparison: no laws");
   const int m = static_cast<int>(c.laws.size());
   std::vector<double> aicc;
   double low = std::numeric_limits<double>::infinity(), high = -low;

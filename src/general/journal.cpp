@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -109,7 +110,9 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
       fail(path, "line " + std::to_string(line) + ": not a journal record (the file is damaged); "
                  "run with --force instead of --resume to start over");
     if (line == 1) {
-      if (value.value("ancfit_journal", 0) != kFormat || !value.contains("header"))
+      const auto format = value.find("ancfit_journal");
+      if (format == value.end() || !format->is_number_integer() || format->get<int>() != kFormat ||
+          !value.contains("header"))
         fail(path, "line 1: not an ancfit journal header");
       const std::string differences = header_differences(value["header"], header);
       if (!differences.empty())
@@ -117,7 +120,8 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
                    "); --resume continues only the same run: run with --force to start over");
       continue;
     }
-    if (value.value("end", false)) {
+    if (const auto end_mark = value.find("end"); end_mark != value.end() && end_mark->is_boolean() &&
+                                                  end_mark->get<bool>()) {
       finished = true;
       continue;
     }
@@ -155,9 +159,18 @@ bool RunJournal::finished_at(const fs::path& path) {
 }
 
 void RunJournal::append(const json& record) {
-  const std::string line = record.dump() + "\n";
+  // Failure reasons are exception texts (paths included): bytes that are not
+  // UTF-8 are replaced rather than ending the run.
+  const std::string line = record.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
   std::lock_guard lock(state_->mutex);
   write_line(line);
+  // Testing hook (docs/journal.md): a real SIGKILL right after the N-th
+  // record this process wrote, so that tests kill at a known point.
+  static const long kill_after = [] {
+    const char* text = std::getenv("ANCFIT_KILL_AFTER_RECORDS");
+    return text ? std::strtol(text, nullptr, 10) : 0L;
+  }();
+  if (kill_after > 0 && ++state_->appended == kill_after) std::raise(SIGKILL);
 }
 
 void RunJournal::finish() {

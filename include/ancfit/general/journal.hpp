@@ -60,6 +60,7 @@ class RunJournal {
     std::filesystem::path path;
     int fd = -1;
     bool finished = false;
+    long appended = 0;  // records this process wrote (the testing hook's count)
     std::mutex mutex;
     ~State();
   };
