@@ -254,9 +254,10 @@ TEST_CASE("closed-form section sums equal the point-by-point sums", "[element][j
   }
 }
 
-TEST_CASE("one ring of section points falls back to the point-by-point sums", "[element][jacobian]") {
+TEST_CASE("one ring of section points: the closed form still equals the point-by-point sums", "[element][jacobian]") {
   // radial_points = 1 puts every point at one radius: 1, y^2 and z^2 are
-  // dependent there and the moment matrix singular (it threw, exit 4).
+  // dependent there and the moment matrix singular (it threw, exit 4; then
+  // it fell back to the points).  The beam tensor needs no factor of it.
   const double length = 0.2;
   const AnnulusSection ring(0.01905, 0.01588, 1, 8);
   const auto law = make_hookean(0.64e9, 0.46);
@@ -267,7 +268,10 @@ TEST_CASE("one ring of section points falls back to the point-by-point sums", "[
   const ElementInternalForces b(length, ring, *law, ViscousLaw{}, points);
   const ElementVector e = deformed_element(length, 5, 0.2);
   ElementVector qa = ElementVector::Zero(), qb = ElementVector::Zero();
-  a.add(e, nullptr, qa, nullptr, nullptr);
-  b.add(e, nullptr, qb, nullptr, nullptr);
-  CHECK(qa == qb);
+  ElementMatrix ka = ElementMatrix::Zero(), kb = ElementMatrix::Zero();
+  a.add(e, nullptr, qa, &ka, nullptr);
+  b.add(e, nullptr, qb, &kb, nullptr);
+  INFO("force " << (qa - qb).norm() / qb.norm() << ", stiffness " << relative_error(ka, kb));
+  CHECK((qa - qb).norm() < 1e-13 * qb.norm());
+  CHECK(relative_error(ka, kb) < 1e-13);
 }

@@ -1,8 +1,8 @@
 #include "ancfit/fem/internal_forces.hpp"
 
-#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "ancfit/fem/quadrature.hpp"
@@ -46,10 +46,25 @@ Shape unit(int block) { return Shape::Unit(block); }
 
 // One strain component at one axial station: its terms G_i,m.
 struct ElementInternalForces::Component {
+  struct Entry {
+    int row, col;
+    double value;
+  };
   std::array<int, kMonomials> monomial{};
   std::array<Block, kMonomials> g;
+  // The nonzeros of each g (a few of its 64: the terms are products of
+  // sparse shape vectors), for the centreline's terms evaluated per call.
+  std::array<std::vector<Entry>, kMonomials> entries;
   int count = 0;
   double offset = 0.0;
+  void index_entries() {
+    for (int t = 0; t < count; ++t) {
+      entries[t].clear();
+      for (int col = 0; col < kElementBlocks; ++col)
+        for (int row = 0; row < kElementBlocks; ++row)
+          if (g[t](row, col) != 0.0) entries[t].push_back({row, col, g[t](row, col)});
+    }
+  }
   void add(int m, const Block& term) {
     for (int t = 0; t < count; ++t)
       if (monomial[t] == m) {
@@ -62,12 +77,31 @@ struct ElementInternalForces::Component {
 };
 
 // Of one beam component (xx, xz, xy) at one station: the section sums
-// M_tu = sum_q w_station w_q phi_t(q) phi_u(q) over its monomials t, u, and
-// the lower Cholesky factor of M, so that a linear law's section sum of
-// b^T D b is D (E L)(E L)^T with E the term gradients.
+// M_tu = sum_q w_station w_q phi_t(q) phi_u(q) over its monomials t, u.  A
+// linear law's section sum of b^T D b is then D sum_tu M_tu grad_t grad_u^T.
 struct ElementInternalForces::BeamMoments {
   Eigen::Matrix<double, kMonomials, kMonomials> moment = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
-  Eigen::Matrix<double, kMonomials, kMonomials> factor = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
+};
+
+// The beam part of the whole element as constant tensors (docs/element.md,
+// "The beam part as a constant tensor").  With the linear beam law every
+// strain term's gradient is N G (N the 3x8 nodal matrix), so the beam
+// stiffness is a fixed quadratic form of N:
+//   K[(i,a),(j,b)] = sum_pq N_ip N_jq T[(p,a),(q,b)],
+//   T = sum_stations sum_components modulus sum_tu M_tu G_t (x) G_u,
+// and the beam stress matrix is T : C/2 (+ T_visc : sym(N^T Ndot)) - offset.
+// The first node's position block is left out: N's column 0 is zero
+// (`relative`), and every G has G[., 0] = -G[., 4] (translation), so the
+// indices p, a, q, b run over blocks 1..7 and block 0 is filled from block 4.
+struct ElementInternalForces::BeamTensor {
+  static constexpr int kBlocks = kElementBlocks - 1;        // 7
+  static constexpr int kSize = kBlocks * kBlocks;           // 49: p' + 7 a'
+  using Tensor = Eigen::Matrix<double, kSize, kSize>;
+  Tensor elastic = Tensor::Zero(), viscous = Tensor::Zero();
+  Block offset = Block::Zero();  // sum modulus M_tu offset_u G_t over the beam terms
+  // viscous = ratio * elastic (gamma_b = gamma_d): one contraction less.
+  bool proportional = false;
+  double ratio = 0.0;
 };
 
 struct ElementInternalForces::Station {
@@ -215,6 +249,31 @@ struct State {
   bool jacobians = false;
 };
 
+// The terms of the monomial 1 (the centreline's) from their nonzeros; N's
+// column 0 is zero (`relative`), so are the products of row 0.
+void evaluate_constant(const Component& component, const State& s, Evaluated& out) {
+  for (int t = 0; t < component.count; ++t) {
+    if (component.monomial[t] != kOne) continue;
+    double value = 0.0, rate = 0.0;
+    if (s.jacobians) out.gradient[t].setZero();
+    if (s.nodal_rate && s.jacobians) out.gradient_rate[t].setZero();
+    for (const Component::Entry& entry : component.entries[t]) {
+      if (entry.row == 0) continue;
+      value += entry.value * s.gram(entry.row, entry.col);
+      if (s.jacobians)
+        out.gradient[t].segment<3>(3 * entry.col) += entry.value * s.nodal.col(entry.row);
+      if (s.nodal_rate) {
+        rate += entry.value * s.gram_rate(entry.row, entry.col);
+        if (s.jacobians)
+          out.gradient_rate[t].segment<3>(3 * entry.col) +=
+              entry.value * s.nodal_rate->col(entry.row);
+      }
+    }
+    out.value[t] = 0.5 * value;
+    out.rate[t] = rate;
+  }
+}
+
 void evaluate(const Component& component, const State& s, Evaluated& out) {
   for (int t = 0; t < component.count; ++t) {
     const Block& g = component.g[t];
@@ -282,7 +341,9 @@ struct Accumulator {
   void flush(const std::array<Component, 6>& c) {
     for (int i = 0; i < 6; ++i)
       for (int t = 0; t < c[i].count; ++t) {
-        if (coefficient[i][t] != 0.0) stress_weighted.noalias() += coefficient[i][t] * c[i].g[t];
+        if (coefficient[i][t] != 0.0)
+          for (const Component::Entry& entry : c[i].entries[t])
+            stress_weighted(entry.row, entry.col) += coefficient[i][t] * entry.value;
         coefficient[i][t] = 0.0;
       }
   }
@@ -324,82 +385,124 @@ Matrix6 embed_beam(const Square<3>& beam) {
   return full;
 }
 
-// The Jacobian terms of one element, stacked over its stations so that each
+// The centreline's Jacobian terms, stacked over the stations so that each
 // becomes one matrix product at the end (small products one by one cost
-// more in packing than in arithmetic).  Beam part: columns (E L) scaled by
-// the square roots of the moduli; centreline: rows of B and of the weighted
-// tangent times B.
+// more in packing than in arithmetic): the rows of B, of the weighted
+// tangent times B plus the weighted viscous matrix times d(B edot)/de (the
+// stiffness is B^T (D B + V B_rate), V symmetric), and of V B (the damping
+// B^T V B).
 struct JacobianStack {
   static constexpr int kMaxStations = 10;
-  static constexpr int kMaxColumns = 3 * kMonomials * kMaxStations;
   static constexpr int kMaxRows = 6 * kMaxStations;
-  Eigen::Matrix<double, kElementCoordinates, kMaxColumns> beam_elastic, beam_viscous, beam_rate;
-  int columns = 0;
-  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, tangent_b, viscous_b, rate_b;
+  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, stiffness_b, viscous_b;
   int rows = 0;
 
-  // (E L)(E L)^T is symmetric: its lower half by a rank update, mirrored.
-  static void add_gram(const Eigen::Ref<const Eigen::Matrix<double, kElementCoordinates, Eigen::Dynamic>>& columns,
-                       ElementMatrix& out) {
-    ElementMatrix gram = ElementMatrix::Zero();
-    gram.selfadjointView<Eigen::Lower>().rankUpdate(columns);
-    gram.triangularView<Eigen::StrictlyUpper>() = gram.transpose();
-    out += gram;
-  }
-
   void add_to(ElementMatrix& material, ElementMatrix& damping, bool viscous_on) const {
-    add_gram(beam_elastic.leftCols(columns), material);
-    material.noalias() += b.topRows(rows).transpose() * tangent_b.topRows(rows);
-    if (!viscous_on) return;
-    const auto v = beam_viscous.leftCols(columns);
-    add_gram(v, damping);
-    material.noalias() += v * beam_rate.leftCols(columns).transpose();
-    damping.noalias() += b.topRows(rows).transpose() * viscous_b.topRows(rows);
-    material.noalias() += viscous_b.topRows(rows).transpose() * rate_b.topRows(rows);
+    material.noalias() += b.topRows(rows).transpose() * stiffness_b.topRows(rows);
+    if (viscous_on) damping.noalias() += b.topRows(rows).transpose() * viscous_b.topRows(rows);
   }
 };
 
-// The beam part of one station with its section sums in closed form
-// (BeamMoments): the linear beam law makes every sum over the section points
-// a moment matrix of the strain monomials.  Adds the stress coefficients to
-// `acc` and the station's Jacobian columns to `stack`.
-void add_beam_closed_form(const ElementInternalForces::Station& station,
-                          const std::array<Evaluated, 6>& evaluated, const State& s,
-                          const Vector<3>& modulus, const Vector<3>& viscous_modulus,
-                          bool viscous_on, Accumulator& acc, JacobianStack& stack) {
-  for (int r = 0; r < 3; ++r) {
-    const int i = kBeamComponents[r];
-    const Component& comp = station.component[i];
-    const Evaluated& ev = evaluated[i];
-    const auto& beam = station.beam[r];
-    const int n = comp.count;
-    Eigen::Matrix<double, kMonomials, 1> stress = Eigen::Matrix<double, kMonomials, 1>::Zero();
-    for (int u = 0; u < n; ++u) {
-      double value = modulus(r) * (ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0));
-      if (viscous_on) value += viscous_modulus(r) * ev.rate[u];
-      stress(u) = value;
+using BeamTensor = ElementInternalForces::BeamTensor;
+constexpr int kTensorBlocks = BeamTensor::kBlocks;
+constexpr int kTensorSize = BeamTensor::kSize;
+using InteriorNodal = Eigen::Matrix<double, 3, kTensorBlocks>;       // N without block 0
+using Contracted = Eigen::Matrix<double, 3, kTensorSize * kTensorBlocks>;  // 3 x 343
+
+// T's column R = p' + 7 a' holds T[(p,a),(q,b)] at q' + 7 b': read as a 7 x 343
+// matrix (T is symmetric), N' T is  sum_q N_jq T[(p,a),(q,b)]  at
+// (j, b' + 7 p' + 49 a').
+Contracted contract_right(const InteriorNodal& nodal, const BeamTensor::Tensor& tensor) {
+  const Eigen::Map<const Eigen::Matrix<double, kTensorBlocks, kTensorSize * kTensorBlocks>> t(
+      tensor.data());
+  Contracted out;
+  out.noalias() = nodal * t;
+  return out;
+}
+
+// K[(i,a),(j,b)] += sum_p N_ip V[(j, b' + 7 p' + 49 a')] for blocks a, b >= 1
+// (rows and columns 3..23): per a', the 3 x 49 slice of V is the row-major
+// 7 x 21 matrix X[p', j + 3 b'].
+void contract_left(const InteriorNodal& nodal, const Contracted& right, ElementMatrix& out) {
+  using Slice = Eigen::Matrix<double, kTensorBlocks, 3 * kTensorBlocks, Eigen::RowMajor>;
+  for (int a = 0; a < kTensorBlocks; ++a)
+    out.block<3, 3 * kTensorBlocks>(3 + 3 * a, 3).noalias() +=
+        nodal * Eigen::Map<const Slice>(right.data() + 3 * kTensorSize * a);
+}
+
+// Block 0 (the first node's position) from block 4: G[., 0] = -G[., 4].
+void fill_first_position(ElementMatrix& k) {
+  k.middleCols<3>(0) = -k.middleCols<3>(12);
+  k.middleRows<3>(0) = -k.middleRows<3>(12);
+}
+void fill_first_position(Block& g) {
+  g.col(0) = -g.col(4);
+  g.row(0) = -g.row(4);
+}
+
+// The 7 x 7 interior (blocks 1..7) of an 8 x 8 matrix, as a 49-vector p' + 7 a'.
+Eigen::Matrix<double, kTensorSize, 1> interior(const Block& g) {
+  Eigen::Matrix<double, kTensorSize, 1> v;
+  for (int a = 0; a < kTensorBlocks; ++a)
+    for (int p = 0; p < kTensorBlocks; ++p) v(p + kTensorBlocks * a) = g(p + 1, a + 1);
+  return v;
+}
+Block from_interior(const Eigen::Matrix<double, kTensorSize, 1>& v) {
+  Block g = Block::Zero();
+  for (int a = 0; a < kTensorBlocks; ++a)
+    for (int p = 0; p < kTensorBlocks; ++p) g(p + 1, a + 1) = v(p + kTensorBlocks * a);
+  fill_first_position(g);
+  return g;
+}
+
+// The beam part of the element from its tensors: the stress matrix into
+// `acc` and, with Jacobians, the stiffness and damping (docs/element.md).
+void add_beam_tensor(const BeamTensor& tensor, const State& s, bool viscous_on,
+                     Accumulator& acc) {
+  const InteriorNodal nodal = s.nodal.rightCols<kTensorBlocks>();
+  // <G, C>/2 for every term at once, and the rate <G, sym(N^T Ndot)>.
+  Eigen::Matrix<double, kTensorSize, 1> strain_gram = 0.5 * interior(s.gram);
+  Eigen::Matrix<double, kTensorSize, 1> stress;
+  if (viscous_on) {
+    const Block rate_gram = 0.5 * (s.gram_rate + s.gram_rate.transpose());
+    if (tensor.proportional) {
+      strain_gram.noalias() += tensor.ratio * interior(rate_gram);
+      stress.noalias() = tensor.elastic * strain_gram;
+    } else {
+      stress.noalias() = tensor.elastic * strain_gram;
+      stress.noalias() += tensor.viscous * interior(rate_gram);
     }
-    for (int t = 0; t < n; ++t) {
-      double sum = 0.0;
-      for (int u = 0; u < n; ++u) sum += beam.moment(t, u) * stress(u);
-      acc.coefficient[i][t] += sum;
-    }
-    if (!s.jacobians) continue;
-    const double root = std::sqrt(modulus(r));
-    const double viscous_root = viscous_on ? std::sqrt(viscous_modulus(r)) : 0.0;
-    for (int k = 0; k < n; ++k, ++stack.columns) {
-      Row column = Row::Zero(), rate_column = Row::Zero();
-      for (int t = k; t < n; ++t) {
-        column.noalias() += beam.factor(t, k) * ev.gradient[t];
-        if (viscous_on) rate_column.noalias() += beam.factor(t, k) * ev.gradient_rate[t];
-      }
-      stack.beam_elastic.col(stack.columns) = root * column.transpose();
-      if (viscous_on) {
-        stack.beam_viscous.col(stack.columns) = viscous_root * column.transpose();
-        stack.beam_rate.col(stack.columns) = viscous_root * rate_column.transpose();
-      }
-    }
+  } else {
+    stress.noalias() = tensor.elastic * strain_gram;
   }
+  acc.stress_weighted += from_interior(stress) - tensor.offset;
+  if (!s.jacobians) return;
+
+  ElementMatrix material = ElementMatrix::Zero();
+  const Contracted elastic = contract_right(nodal, tensor.elastic);
+  if (!viscous_on) {
+    contract_left(nodal, elastic, material);
+  } else {
+    const InteriorNodal nodal_rate = s.nodal_rate->rightCols<kTensorBlocks>();
+    ElementMatrix damping = ElementMatrix::Zero();
+    if (tensor.proportional) {
+      // K = N T N + ratio N T Ndot, C = ratio N T N.
+      const Contracted rate = contract_right(nodal_rate, tensor.elastic);
+      contract_left(nodal, elastic, damping);
+      contract_left(nodal, rate, material);
+      material = damping + tensor.ratio * material;
+      damping *= tensor.ratio;
+    } else {
+      Contracted stiffness = elastic;
+      stiffness.noalias() += contract_right(nodal_rate, tensor.viscous);
+      contract_left(nodal, stiffness, material);
+      contract_left(nodal, contract_right(nodal, tensor.viscous), damping);
+    }
+    fill_first_position(damping);
+    acc.damping += damping;
+  }
+  fill_first_position(material);
+  acc.material += material;
 }
 
 // The centreline's stress into `acc` and its Jacobian rows into `stack`
@@ -414,10 +517,10 @@ void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
   }
   if (!s.jacobians) return;
   stack.b.middleRows<6>(stack.rows) = p.b;
-  stack.tangent_b.middleRows<6>(stack.rows) = (weight * *tangent) * p.b;
+  stack.stiffness_b.middleRows<6>(stack.rows) = (weight * *tangent) * p.b;
   if (viscous) {
+    stack.stiffness_b.middleRows<6>(stack.rows).noalias() += (weight * *viscous) * p.b_rate;
     stack.viscous_b.middleRows<6>(stack.rows) = (weight * *viscous) * p.b;
-    stack.rate_b.middleRows<6>(stack.rows) = p.b_rate;
   }
   stack.rows += 6;
 }
@@ -467,6 +570,7 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
     throw std::logic_error("internal forces: more than 10 axial points");
   for (const auto& axial : gauss_legendre(options.axial_points, 0.0, 1.0)) {
     Station station{axial.weight * length, station_strain(options.formulation, axial.x, length), {}};
+    for (Component& comp : station.component) comp.index_entries();
     for (int r = 0; r < 3; ++r) {
       const Component& comp = station.component[kBeamComponents[r]];
       BeamMoments& beam = station.beam[r];
@@ -479,24 +583,47 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
           for (int u = 0; u < comp.count; ++u)
             beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
                                  q.phi[comp.monomial[u]];
-      // M is positive definite when the monomials are independent on the
-      // section points; one ring of points (radial_points = 1) makes 1, y^2
-      // and z^2 dependent: that section is summed point by point.
-      const Eigen::MatrixXd m = beam.moment.topLeftCorner(comp.count, comp.count);
-      const Eigen::LLT<Eigen::MatrixXd> llt(m);
-      bool independent = llt.info() == Eigen::Success;
-      for (int t = 0; independent && t < comp.count; ++t) {
-        const double pivot = llt.matrixL().toDenseMatrix()(t, t);
-        // The share of monomial t that the earlier ones do not explain.
-        independent = std::isfinite(pivot) && pivot * pivot > 1e-10 * m(t, t);
-      }
-      if (!independent)
-        closed_form_section_ = false;
-      else
-        beam.factor.topLeftCorner(comp.count, comp.count) = llt.matrixL();
     }
     stations_.push_back(std::move(station));
   }
+  if (locking_cure_ && closed_form_section_) build_beam_tensor(viscous);
+}
+
+// T_r = sum_stations sum_tu M_tu G_t (x) G_u per beam law entry r (normal:
+// xx; shear: xz, xy), as (G M G^T) of the terms' interiors (docs/element.md).
+void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
+  beam_tensor_ = std::make_unique<BeamTensor>();
+  BeamTensor::Tensor normal = BeamTensor::Tensor::Zero(), shear = BeamTensor::Tensor::Zero();
+  const Eigen::Vector3d modulus(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_);
+  for (const Station& station : stations_) {
+    for (const Component& comp : station.component)
+      for (int t = 0; t < comp.count; ++t)
+        if (comp.g[t].col(0) != -comp.g[t].col(4) || comp.g[t].row(0) != -comp.g[t].row(4))
+          throw std::logic_error("internal forces: a strain term that is not translation-invariant");
+    for (int r = 0; r < 3; ++r) {
+      const Component& comp = station.component[kBeamComponents[r]];
+      const int n = comp.count;
+      const Eigen::MatrixXd moment = station.beam[r].moment.topLeftCorner(n, n);
+      Eigen::Matrix<double, kTensorSize, Eigen::Dynamic> terms(kTensorSize, n);
+      for (int t = 0; t < n; ++t) terms.col(t) = interior(comp.g[t]);
+      (r == 0 ? normal : shear).noalias() += terms * moment * terms.transpose();
+      for (int t = 0; t < n; ++t)
+        for (int u = 0; u < n; ++u)
+          if (comp.monomial[u] == kOne)
+            beam_tensor_->offset += modulus(r) * moment(t, u) * comp.offset * comp.g[t];
+    }
+  }
+  // Exactly symmetric, so that a column is the row contract_right reads.
+  normal = (0.5 * (normal + normal.transpose())).eval();
+  shear = (0.5 * (shear + shear.transpose())).eval();
+  beam_tensor_->elastic = beam_normal_modulus_ * normal + beam_shear_modulus_ * shear;
+  const double normal_ratio = viscous.beam_normal / beam_normal_modulus_;
+  const double shear_ratio = viscous.beam_shear / beam_shear_modulus_;
+  // gamma_b = gamma_d up to the rounding of the products E gamma_b, mu gamma_d.
+  beam_tensor_->proportional = std::abs(normal_ratio - shear_ratio) <=
+                               4.0 * std::numeric_limits<double>::epsilon() * std::abs(normal_ratio);
+  beam_tensor_->ratio = normal_ratio;
+  beam_tensor_->viscous = viscous.beam_normal * normal + viscous.beam_shear * shear;
 }
 
 ElementInternalForces::~ElementInternalForces() = default;
@@ -526,18 +653,24 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
   const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
   const Monomials centreline = monomials(0.0, 0.0);
 
-  // Per thread: about 100 KB, too much for every call's stack frame.
+  // Per thread: about 35 KB, too much for every call's stack frame.
   thread_local JacobianStack stack;
-  stack.columns = stack.rows = 0;
+  stack.rows = 0;
+  // The variation across the section with the Poisson-free beam law, in
+  // closed form for the whole element: the centreline below needs only the
+  // strain terms' constants.
+  const bool tensor = beam_tensor_ != nullptr;
+  if (tensor) add_beam_tensor(*beam_tensor_, s, viscous_on, acc);
   std::array<Evaluated, 6> evaluated;
   for (const Station& station : stations_) {
-    for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
+    for (int i = 0; i < 6; ++i) {
+      if (tensor)
+        evaluate_constant(station.component[i], s, evaluated[i]);
+      else
+        evaluate(station.component[i], s, evaluated[i]);
+    }
     if (locking_cure_) {
-      // The variation across the section with the Poisson-free beam law.
-      if (closed_form_section_) {
-        add_beam_closed_form(station, evaluated, s, beam_elastic.diagonal(),
-                             beam_viscous.diagonal(), viscous_on, acc, stack);
-      } else {
+      if (!tensor) {
         PointStrain<3> p;
         for (const SectionPoint& q : section_points_) {
           point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
@@ -557,7 +690,7 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
       if (s.jacobians) tangent -= embed_beam(beam_elastic);
       if (viscous_on) stress.noalias() += centre_viscous * c.rate;
-      if (closed_form_section_)
+      if (tensor)
         deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr,
                        viscous_on ? &centre_viscous : nullptr, s, station.weight * area_, acc,
                        stack);
@@ -582,7 +715,7 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
     }
   }
 
-  if (s.jacobians && closed_form_section_ && locking_cure_)
+  if (s.jacobians && tensor)
     stack.add_to(acc.material, acc.damping, viscous_on);
   const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
   force += Eigen::Map<const ElementVector>(nodal_force.data());

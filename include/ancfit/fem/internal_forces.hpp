@@ -18,6 +18,7 @@
 // the volume (the locked element, for comparison).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "ancfit/fem/element.hpp"
@@ -45,9 +46,10 @@ struct ElementQuadratureOptions {
   bool locking_cure = true;
   ElementFormulation formulation = ElementFormulation::ElasticLine;  // case.hpp
   // With the locking cure: the beam part's section sums as moment matrices of
-  // the strain monomials (the same discrete model as summing the section
-  // points one by one, about 2 x faster per element; false: point by point,
-  // kept for tools/bench/bench_static's comparison).
+  // the strain monomials, gathered over the element into one constant
+  // tensor (the same discrete model as summing the section points one by
+  // one, to round-off; false: point by point, the reference of the tests
+  // and of tools/bench/bench_element_kernel).
   bool closed_form_section = true;
 };
 
@@ -77,8 +79,11 @@ class ElementInternalForces {
   struct Station;
   struct SectionPoint;
   struct BeamMoments;
+  struct BeamTensor;
 
  private:
+  void build_beam_tensor(const ViscousLaw& viscous);
+
   double length_;
   const MaterialLaw& material_;
   ViscousLaw viscous_;
@@ -88,6 +93,7 @@ class ElementInternalForces {
   double area_;
   std::vector<Station> stations_;
   std::vector<SectionPoint> section_points_;
+  std::unique_ptr<BeamTensor> beam_tensor_;  // with the cure, in closed form
 };
 
 }  // namespace ancfit
