@@ -83,25 +83,29 @@ struct ElementInternalForces::BeamMoments {
   Eigen::Matrix<double, kMonomials, kMonomials> moment = Eigen::Matrix<double, kMonomials, kMonomials>::Zero();
 };
 
-// The beam part of the whole element as constant tensors (docs/element.md,
-// "The beam part as a constant tensor").  With the linear beam law every
-// strain term's gradient is N G (N the 3x8 nodal matrix), so the beam
-// stiffness is a fixed quadratic form of N:
+// The parts of the element's forces that are quadratic forms of the nodal
+// matrix N with constant coefficients, as constant tensors (docs/element.md,
+// "The constant tensors").  Every strain term's gradient is N G, so the
+// linear beam law's stiffness is
 //   K[(i,a),(j,b)] = sum_pq N_ip N_jq T[(p,a),(q,b)],
 //   T = sum_stations sum_components modulus sum_tu M_tu G_t (x) G_u,
-// and the beam stress matrix is T : C/2 (+ T_visc : sym(N^T Ndot)) - offset.
-// The first node's position block is left out: N's column 0 is zero
-// (`relative`), and every G has G[., 0] = -G[., 4] (translation), so the
-// indices p, a, q, b run over blocks 1..7 and block 0 is filled from block 4.
+// and its stress matrix T : C/2.  The viscous tensor holds the beam part's
+// viscous law and the centreline's (its viscous matrix is constant too):
+// damping N T_v N, stiffness N T_v Ndot, stress T_v : sym(N^T Ndot).  The
+// first node's position block is left out: N's column 0 is zero
+// (`relative`), and every G has G[., 0] = -G[., 4] (translation), so p, a,
+// q, b run over blocks 1..7 and block 0 is filled from block 4.
 struct ElementInternalForces::BeamTensor {
-  static constexpr int kBlocks = kElementBlocks - 1;        // 7
-  static constexpr int kSize = kBlocks * kBlocks;           // 49: p' + 7 a'
-  using Tensor = Eigen::Matrix<double, kSize, kSize>;
-  Tensor elastic = Tensor::Zero(), viscous = Tensor::Zero();
+  static constexpr int kBlocks = kElementBlocks - 1;  // 7
+  static constexpr int kSize = kBlocks * kBlocks;     // 49: p' + 7 a'
+  // T[(p,a),(q,b)] at row b' + 7 p' + 49 a', column q', stored by rows as
+  // the nonzeros of the two tensors' common pattern (641 of 2401 for the
+  // elastic line: the section's odd moments vanish).
+  static constexpr int kRows = kSize * kBlocks;  // 343
+  std::array<int, kRows + 1> row_start{};
+  std::vector<int> column;
+  std::vector<double> elastic, viscous;
   Block offset = Block::Zero();  // sum modulus M_tu offset_u G_t over the beam terms
-  // viscous = ratio * elastic (gamma_b = gamma_d): one contraction less.
-  bool proportional = false;
-  double ratio = 0.0;
 };
 
 struct ElementInternalForces::Station {
@@ -385,49 +389,75 @@ Matrix6 embed_beam(const Square<3>& beam) {
   return full;
 }
 
-// The centreline's Jacobian terms, stacked over the stations so that each
-// becomes one matrix product at the end (small products one by one cost
-// more in packing than in arithmetic): the rows of B, of the weighted
-// tangent times B plus the weighted viscous matrix times d(B edot)/de (the
-// stiffness is B^T (D B + V B_rate), V symmetric), and of V B (the damping
-// B^T V B).
+// The centreline's Jacobian terms, stacked over the stations so that they
+// become one matrix product at the end (small products one by one cost
+// more in packing than in arithmetic): the rows of B and of the weighted
+// tangent times B.
 struct JacobianStack {
   static constexpr int kMaxStations = 10;
   static constexpr int kMaxRows = 6 * kMaxStations;
-  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, stiffness_b, viscous_b;
+  Eigen::Matrix<double, kMaxRows, kElementCoordinates> b, tangent_b;
   int rows = 0;
 
-  void add_to(ElementMatrix& material, ElementMatrix& damping, bool viscous_on) const {
-    material.noalias() += b.topRows(rows).transpose() * stiffness_b.topRows(rows);
-    if (viscous_on) damping.noalias() += b.topRows(rows).transpose() * viscous_b.topRows(rows);
+  void add_to(ElementMatrix& material) const {
+    material.noalias() += b.topRows(rows).transpose() * tangent_b.topRows(rows);
   }
 };
 
 using BeamTensor = ElementInternalForces::BeamTensor;
 constexpr int kTensorBlocks = BeamTensor::kBlocks;
 constexpr int kTensorSize = BeamTensor::kSize;
-using InteriorNodal = Eigen::Matrix<double, 3, kTensorBlocks>;       // N without block 0
-using Contracted = Eigen::Matrix<double, 3, kTensorSize * kTensorBlocks>;  // 3 x 343
+using InteriorNodal = Eigen::Matrix<double, 3, kTensorBlocks>;  // N without block 0
+// sum_q T[(p,a),(q,b)] N_jq at (b' + 7 p' + 49 a', j).
+using Contracted = Eigen::Matrix<double, kTensorSize * kTensorBlocks, 3>;
 
-// T's column R = p' + 7 a' holds T[(p,a),(q,b)] at q' + 7 b': read as a 7 x 343
-// matrix (T is symmetric), N' T is  sum_q N_jq T[(p,a),(q,b)]  at
-// (j, b' + 7 p' + 49 a').
-Contracted contract_right(const InteriorNodal& nodal, const BeamTensor::Tensor& tensor) {
-  const Eigen::Map<const Eigen::Matrix<double, kTensorBlocks, kTensorSize * kTensorBlocks>> t(
-      tensor.data());
-  Contracted out;
-  out.noalias() = nodal * t;
-  return out;
+// U = T N^T (sum_q T[(p,a),(q,b)] N_jq) of the elastic tensor with N, and of
+// the viscous one with N and with Ndot (when `nodal_rate` is not null).
+void contract_right(const BeamTensor& tensor, const InteriorNodal& nodal,
+                    const InteriorNodal* nodal_rate, Contracted& elastic, Contracted& viscous,
+                    Contracted& viscous_rate) {
+  const Eigen::Matrix<double, 3, kTensorBlocks> n = nodal;
+  for (int row = 0; row < BeamTensor::kRows; ++row) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero(), r = Eigen::Vector3d::Zero();
+    for (int k = tensor.row_start[row]; k < tensor.row_start[row + 1]; ++k) {
+      const int q = tensor.column[k];
+      e += tensor.elastic[k] * n.col(q);
+      if (nodal_rate) {
+        v += tensor.viscous[k] * n.col(q);
+        r += tensor.viscous[k] * nodal_rate->col(q);
+      }
+    }
+    elastic.row(row) = e.transpose();
+    if (nodal_rate) viscous.row(row) = v.transpose(), viscous_rate.row(row) = r.transpose();
+  }
 }
 
-// K[(i,a),(j,b)] += sum_p N_ip V[(j, b' + 7 p' + 49 a')] for blocks a, b >= 1
-// (rows and columns 3..23): per a', the 3 x 49 slice of V is the row-major
-// 7 x 21 matrix X[p', j + 3 b'].
+// K[(i,a),(j,b)] += sum_p N_ip U[(b' + 7 p' + 49 a', j)] for blocks a, b >= 1:
+// per (a', j), U's 49 rows from 49 a' are the 7 x 7 matrix Y(b', p').
 void contract_left(const InteriorNodal& nodal, const Contracted& right, ElementMatrix& out) {
-  using Slice = Eigen::Matrix<double, kTensorBlocks, 3 * kTensorBlocks, Eigen::RowMajor>;
+  using Slice = Eigen::Matrix<double, kTensorBlocks, kTensorBlocks>;
+  const Eigen::Matrix<double, kTensorBlocks, 3> nodal_t = nodal.transpose();
+  for (int j = 0; j < 3; ++j)
+    for (int a = 0; a < kTensorBlocks; ++a) {
+      const Eigen::Map<const Slice> y(right.data() + kTensorSize * a + right.rows() * j);
+      const Eigen::Matrix<double, kTensorBlocks, 3> r = y.lazyProduct(nodal_t);  // (b', i)
+      for (int b = 0; b < kTensorBlocks; ++b)
+        for (int i = 0; i < 3; ++i) out(3 + 3 * a + i, 3 + 3 * b + j) += r(b, i);
+    }
+}
+
+// sum_{j,b} U[(b' + 7 p' + 49 a', j)] V_jb: with V = N, T : C (C = N^T N);
+// with V = Ndot, T : sym(N^T Ndot) (T is symmetric in q, b).  Added to the
+// stress matrix's interior, scaled.
+void add_stress(const Contracted& right, const InteriorNodal& other, double scale, Block& out) {
   for (int a = 0; a < kTensorBlocks; ++a)
-    out.block<3, 3 * kTensorBlocks>(3 + 3 * a, 3).noalias() +=
-        nodal * Eigen::Map<const Slice>(right.data() + 3 * kTensorSize * a);
+    for (int p = 0; p < kTensorBlocks; ++p) {
+      const int row = kTensorBlocks * (p + kTensorBlocks * a);
+      double sum = 0.0;
+      for (int j = 0; j < 3; ++j)
+        sum += right.col(j).segment<kTensorBlocks>(row).dot(other.row(j).transpose());
+      out(p + 1, a + 1) += scale * sum;
+    }
 }
 
 // Block 0 (the first node's position) from block 4: G[., 0] = -G[., 4].
@@ -447,69 +477,41 @@ Eigen::Matrix<double, kTensorSize, 1> interior(const Block& g) {
     for (int p = 0; p < kTensorBlocks; ++p) v(p + kTensorBlocks * a) = g(p + 1, a + 1);
   return v;
 }
-Block from_interior(const Eigen::Matrix<double, kTensorSize, 1>& v) {
-  Block g = Block::Zero();
-  for (int a = 0; a < kTensorBlocks; ++a)
-    for (int p = 0; p < kTensorBlocks; ++p) g(p + 1, a + 1) = v(p + kTensorBlocks * a);
-  fill_first_position(g);
-  return g;
-}
 
-// The beam part of the element from its tensors: the stress matrix into
-// `acc` and, with Jacobians, the stiffness and damping (docs/element.md).
-void add_beam_tensor(const BeamTensor& tensor, const State& s, bool viscous_on,
-                     Accumulator& acc) {
+// The tensors' part of the element: the stress matrix into `acc` and, with
+// Jacobians, the stiffness and damping (docs/element.md).
+void add_tensor_part(const BeamTensor& tensor, const State& s, bool viscous_on, Accumulator& acc) {
   const InteriorNodal nodal = s.nodal.rightCols<kTensorBlocks>();
-  // <G, C>/2 for every term at once, and the rate <G, sym(N^T Ndot)>.
-  Eigen::Matrix<double, kTensorSize, 1> strain_gram = 0.5 * interior(s.gram);
-  Eigen::Matrix<double, kTensorSize, 1> stress;
-  if (viscous_on) {
-    const Block rate_gram = 0.5 * (s.gram_rate + s.gram_rate.transpose());
-    if (tensor.proportional) {
-      strain_gram.noalias() += tensor.ratio * interior(rate_gram);
-      stress.noalias() = tensor.elastic * strain_gram;
-    } else {
-      stress.noalias() = tensor.elastic * strain_gram;
-      stress.noalias() += tensor.viscous * interior(rate_gram);
-    }
-  } else {
-    stress.noalias() = tensor.elastic * strain_gram;
-  }
-  acc.stress_weighted += from_interior(stress) - tensor.offset;
+  InteriorNodal nodal_rate;
+  if (viscous_on) nodal_rate = s.nodal_rate->rightCols<kTensorBlocks>();
+  // Per thread: 3 x 8 KB.
+  thread_local Contracted elastic, viscous, viscous_rate;
+  contract_right(tensor, nodal, viscous_on ? &nodal_rate : nullptr, elastic, viscous, viscous_rate);
+  Block stress = Block::Zero();
+  add_stress(elastic, nodal, 0.5, stress);
+  if (viscous_on) add_stress(viscous, nodal_rate, 1.0, stress);
+  fill_first_position(stress);
+  acc.stress_weighted += stress - tensor.offset;
   if (!s.jacobians) return;
 
   ElementMatrix material = ElementMatrix::Zero();
-  const Contracted elastic = contract_right(nodal, tensor.elastic);
-  if (!viscous_on) {
-    contract_left(nodal, elastic, material);
-  } else {
-    const InteriorNodal nodal_rate = s.nodal_rate->rightCols<kTensorBlocks>();
+  if (viscous_on) {
     ElementMatrix damping = ElementMatrix::Zero();
-    if (tensor.proportional) {
-      // K = N T N + ratio N T Ndot, C = ratio N T N.
-      const Contracted rate = contract_right(nodal_rate, tensor.elastic);
-      contract_left(nodal, elastic, damping);
-      contract_left(nodal, rate, material);
-      material = damping + tensor.ratio * material;
-      damping *= tensor.ratio;
-    } else {
-      Contracted stiffness = elastic;
-      stiffness.noalias() += contract_right(nodal_rate, tensor.viscous);
-      contract_left(nodal, stiffness, material);
-      contract_left(nodal, contract_right(nodal, tensor.viscous), damping);
-    }
+    contract_left(nodal, viscous, damping);
     fill_first_position(damping);
     acc.damping += damping;
+    elastic += viscous_rate;
   }
+  contract_left(nodal, elastic, material);
   fill_first_position(material);
   acc.material += material;
 }
 
-// The centreline's stress into `acc` and its Jacobian rows into `stack`
-// (deposit<6> with the products left to JacobianStack::add_to).
+// The centreline's elastic stress into `acc` and its Jacobian rows into
+// `stack` (deposit<6> with the product left to JacobianStack::add_to).
 void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
-                    const Vector6& stress, const Matrix6* tangent, const Matrix6* viscous,
-                    const State& s, double weight, Accumulator& acc, JacobianStack& stack) {
+                    const Vector6& stress, const Matrix6* tangent, const State& s,
+                    double weight, Accumulator& acc, JacobianStack& stack) {
   for (int row = 0; row < 6; ++row) {
     const Component& comp = c[kAllComponents[row]];
     for (int t = 0; t < comp.count; ++t)
@@ -517,11 +519,7 @@ void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
   }
   if (!s.jacobians) return;
   stack.b.middleRows<6>(stack.rows) = p.b;
-  stack.stiffness_b.middleRows<6>(stack.rows) = (weight * *tangent) * p.b;
-  if (viscous) {
-    stack.stiffness_b.middleRows<6>(stack.rows).noalias() += (weight * *viscous) * p.b_rate;
-    stack.viscous_b.middleRows<6>(stack.rows) = (weight * *viscous) * p.b;
-  }
+  stack.tangent_b.middleRows<6>(stack.rows).noalias() = (weight * *tangent) * p.b;
   stack.rows += 6;
 }
 
@@ -583,6 +581,14 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
           for (int u = 0; u < comp.count; ++u)
             beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
                                  q.phi[comp.monomial[u]];
+      // The odd moments (of y, z, y z, y^3, ...) vanish on the annulus' symmetric
+      // points; their sums leave rounding (1e-17 relative), which would fill
+      // the beam tensor's structural zeros.
+      for (int t = 0; t < comp.count; ++t)
+        for (int u = 0; u < comp.count; ++u)
+          if (t != u && std::abs(beam.moment(t, u)) <=
+                            1e-13 * std::sqrt(beam.moment(t, t) * beam.moment(u, u)))
+            beam.moment(t, u) = 0.0;
     }
     stations_.push_back(std::move(station));
   }
@@ -590,11 +596,17 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
 }
 
 // T_r = sum_stations sum_tu M_tu G_t (x) G_u per beam law entry r (normal:
-// xx; shear: xz, xy), as (G M G^T) of the terms' interiors (docs/element.md).
+// xx; shear: xz, xy), as (G M G^T) of the terms' interiors, and the
+// centreline's viscous tensor sum_stations w A sum_ij V_ij G_i (x) G_j of its
+// constant terms (docs/element.md).
 void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
+  using Square49 = Eigen::Matrix<double, kTensorSize, kTensorSize>;
   beam_tensor_ = std::make_unique<BeamTensor>();
-  BeamTensor::Tensor normal = BeamTensor::Tensor::Zero(), shear = BeamTensor::Tensor::Zero();
+  Square49 normal = Square49::Zero(), shear = Square49::Zero(), centre = Square49::Zero();
   const Eigen::Vector3d modulus(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_);
+  const Matrix6 centre_viscous =
+      viscous.full -
+      embed_beam(Square<3>(Eigen::Vector3d(viscous.beam_normal, viscous.beam_shear, viscous.beam_shear).asDiagonal()));
   for (const Station& station : stations_) {
     for (const Component& comp : station.component)
       for (int t = 0; t < comp.count; ++t)
@@ -612,18 +624,33 @@ void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
           if (comp.monomial[u] == kOne)
             beam_tensor_->offset += modulus(r) * moment(t, u) * comp.offset * comp.g[t];
     }
+    Eigen::Matrix<double, kTensorSize, 6> constant = Eigen::Matrix<double, kTensorSize, 6>::Zero();
+    for (int row = 0; row < 6; ++row) {
+      const Component& comp = station.component[kAllComponents[row]];
+      for (int t = 0; t < comp.count; ++t)
+        if (comp.monomial[t] == kOne) constant.col(row) = interior(comp.g[t]);
+    }
+    centre.noalias() += (station.weight * area_) * constant * centre_viscous * constant.transpose();
   }
-  // Exactly symmetric, so that a column is the row contract_right reads.
-  normal = (0.5 * (normal + normal.transpose())).eval();
-  shear = (0.5 * (shear + shear.transpose())).eval();
-  beam_tensor_->elastic = beam_normal_modulus_ * normal + beam_shear_modulus_ * shear;
-  const double normal_ratio = viscous.beam_normal / beam_normal_modulus_;
-  const double shear_ratio = viscous.beam_shear / beam_shear_modulus_;
-  // gamma_b = gamma_d up to the rounding of the products E gamma_b, mu gamma_d.
-  beam_tensor_->proportional = std::abs(normal_ratio - shear_ratio) <=
-                               4.0 * std::numeric_limits<double>::epsilon() * std::abs(normal_ratio);
-  beam_tensor_->ratio = normal_ratio;
-  beam_tensor_->viscous = viscous.beam_normal * normal + viscous.beam_shear * shear;
+  const Square49 elastic = beam_normal_modulus_ * normal + beam_shear_modulus_ * shear;
+  const Square49 viscous_tensor = viscous.beam_normal * normal + viscous.beam_shear * shear + centre;
+  // Row b' + 7 R, column q' of the layout is T(R, q' + 7 b'), symmetrized.
+  auto at = [](const Square49& t, int row, int q) {
+    const int r = row / kTensorBlocks, b = row % kTensorBlocks;
+    return 0.5 * (t(r, q + kTensorBlocks * b) + t(q + kTensorBlocks * b, r));
+  };
+  BeamTensor& tensor = *beam_tensor_;
+  for (int row = 0; row < BeamTensor::kRows; ++row) {
+    tensor.row_start[row] = static_cast<int>(tensor.column.size());
+    for (int q = 0; q < kTensorBlocks; ++q) {
+      const double e = at(elastic, row, q), v = at(viscous_tensor, row, q);
+      if (e == 0.0 && v == 0.0) continue;
+      tensor.column.push_back(q);
+      tensor.elastic.push_back(e);
+      tensor.viscous.push_back(v);
+    }
+  }
+  tensor.row_start[BeamTensor::kRows] = static_cast<int>(tensor.column.size());
 }
 
 ElementInternalForces::~ElementInternalForces() = default;
@@ -653,24 +680,37 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
   const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
   const Monomials centreline = monomials(0.0, 0.0);
 
-  // Per thread: about 35 KB, too much for every call's stack frame.
-  thread_local JacobianStack stack;
-  stack.rows = 0;
-  // The variation across the section with the Poisson-free beam law, in
-  // closed form for the whole element: the centreline below needs only the
-  // strain terms' constants.
-  const bool tensor = beam_tensor_ != nullptr;
-  if (tensor) add_beam_tensor(*beam_tensor_, s, viscous_on, acc);
   std::array<Evaluated, 6> evaluated;
-  for (const Station& station : stations_) {
-    for (int i = 0; i < 6; ++i) {
-      if (tensor)
-        evaluate_constant(station.component[i], s, evaluated[i]);
-      else
-        evaluate(station.component[i], s, evaluated[i]);
+  if (beam_tensor_) {
+    // The beam part and every viscous term are the tensors'; per station
+    // remains the centreline's law (less its beam part), from the strain
+    // terms' constants.
+    add_tensor_part(*beam_tensor_, s, viscous_on, acc);
+    State centre = s;
+    centre.nodal_rate = nullptr;
+    // Per thread: about 23 KB, too much for every call's stack frame.
+    thread_local JacobianStack stack;
+    stack.rows = 0;
+    for (const Station& station : stations_) {
+      for (int i = 0; i < 6; ++i) evaluate_constant(station.component[i], centre, evaluated[i]);
+      PointStrain<6> c;
+      point_strain<6>(station.component, evaluated, kAllComponents, centreline, centre, c);
+      Vector6 stress;
+      Matrix6 tangent;
+      material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
+      const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
+      stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
+      if (s.jacobians) tangent -= embed_beam(beam_elastic);
+      deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr, centre,
+                     station.weight * area_, acc, stack);
+      acc.flush(station.component);
     }
-    if (locking_cure_) {
-      if (!tensor) {
+    if (s.jacobians) stack.add_to(acc.material);
+  } else {
+    for (const Station& station : stations_) {
+      for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
+      if (locking_cure_) {
+        // The variation across the section with the Poisson-free beam law.
         PointStrain<3> p;
         for (const SectionPoint& q : section_points_) {
           point_strain<3>(station.component, evaluated, kBeamComponents, q.phi, s, p);
@@ -679,44 +719,36 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
           deposit<3>(station.component, kBeamComponents, q.phi, p, stress, &beam_elastic,
                      viscous_on ? &beam_viscous : nullptr, s, station.weight * q.weight, acc);
         }
-      }
-      // The mean state with the full law, less its beam part.
-      PointStrain<6> c;
-      point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
-      Vector6 stress;
-      Matrix6 tangent;
-      material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
-      const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
-      stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
-      if (s.jacobians) tangent -= embed_beam(beam_elastic);
-      if (viscous_on) stress.noalias() += centre_viscous * c.rate;
-      if (tensor)
-        deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr,
-                       viscous_on ? &centre_viscous : nullptr, s, station.weight * area_, acc,
-                       stack);
-      else
+        // The mean state with the full law, less its beam part.
+        PointStrain<6> c;
+        point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
+        Vector6 stress;
+        Matrix6 tangent;
+        material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
+        const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
+        stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
+        if (s.jacobians) tangent -= embed_beam(beam_elastic);
+        if (viscous_on) stress.noalias() += centre_viscous * c.rate;
         deposit<6>(station.component, kAllComponents, centreline, c, stress,
                    s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
                    station.weight * area_, acc);
-      acc.flush(station.component);
-    } else {
-      PointStrain<6> p;
-      for (const SectionPoint& q : section_points_) {
-        point_strain<6>(station.component, evaluated, kAllComponents, q.phi, s, p);
-        Vector6 stress;
-        Matrix6 tangent;
-        material_.stress(p.strain, stress, s.jacobians ? &tangent : nullptr);
-        if (viscous_on) stress.noalias() += viscous_.full * p.rate;
-        deposit<6>(station.component, kAllComponents, q.phi, p, stress,
-                   s.jacobians ? &tangent : nullptr, viscous_on ? &viscous_.full : nullptr, s,
-                   station.weight * q.weight, acc);
+      } else {
+        PointStrain<6> p;
+        for (const SectionPoint& q : section_points_) {
+          point_strain<6>(station.component, evaluated, kAllComponents, q.phi, s, p);
+          Vector6 stress;
+          Matrix6 tangent;
+          material_.stress(p.strain, stress, s.jacobians ? &tangent : nullptr);
+          if (viscous_on) stress.noalias() += viscous_.full * p.rate;
+          deposit<6>(station.component, kAllComponents, q.phi, p, stress,
+                     s.jacobians ? &tangent : nullptr, viscous_on ? &viscous_.full : nullptr, s,
+                     station.weight * q.weight, acc);
+        }
       }
       acc.flush(station.component);
     }
   }
 
-  if (s.jacobians && tensor)
-    stack.add_to(acc.material, acc.damping, viscous_on);
   const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
   force += Eigen::Map<const ElementVector>(nodal_force.data());
   if (stiffness) *stiffness += acc.material + expand_blocks(acc.stress_weighted);
