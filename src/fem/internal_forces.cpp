@@ -105,7 +105,11 @@ struct ElementInternalForces::BeamTensor {
   std::array<int, kRows + 1> row_start{};
   std::vector<int> column;
   std::vector<double> elastic, viscous;
-  Block offset = Block::Zero();  // sum modulus M_tu offset_u G_t over the beam terms
+  // The Gram matrix of the straight reference element (unit gradients): a
+  // term's constant is 1/2 <G, C_0>, so the beam stress is T : (C - C_0)/2,
+  // the difference taken before the sum (T : C/2 less a constant would
+  // cancel E A-sized sums to the strain, 1e-5 on the tank pipe).
+  Block reference_gram = Block::Zero();
 };
 
 struct ElementInternalForces::Station {
@@ -446,18 +450,32 @@ void contract_left(const InteriorNodal& nodal, const Contracted& right, ElementM
     }
 }
 
-// sum_{j,b} U[(b' + 7 p' + 49 a', j)] V_jb: with V = N, T : C (C = N^T N);
-// with V = Ndot, T : sym(N^T Ndot) (T is symmetric in q, b).  Added to the
-// stress matrix's interior, scaled.
-void add_stress(const Contracted& right, const InteriorNodal& other, double scale, Block& out) {
+// sum_{j,b} U[(b' + 7 p' + 49 a', j)] V_jb: with U = T_v N^T and V = Ndot,
+// T_v : sym(N^T Ndot) (T is symmetric in q, b).  Added to the stress
+// matrix's interior.
+void add_rate_stress(const Contracted& right, const InteriorNodal& other, Block& out) {
   for (int a = 0; a < kTensorBlocks; ++a)
     for (int p = 0; p < kTensorBlocks; ++p) {
       const int row = kTensorBlocks * (p + kTensorBlocks * a);
       double sum = 0.0;
       for (int j = 0; j < 3; ++j)
         sum += right.col(j).segment<kTensorBlocks>(row).dot(other.row(j).transpose());
-      out(p + 1, a + 1) += scale * sum;
+      out(p + 1, a + 1) += sum;
     }
+}
+
+// T : D of the elastic tensor and an interior matrix D, added to the stress
+// matrix's interior (row b' + 7 R of the layout, column q', times D(q', b')).
+void add_elastic_stress(const BeamTensor& tensor, const Block& d, Block& out) {
+  for (int r = 0; r < kTensorSize; ++r) {
+    double sum = 0.0;
+    for (int b = 0; b < kTensorBlocks; ++b) {
+      const int row = b + kTensorBlocks * r;
+      for (int k = tensor.row_start[row]; k < tensor.row_start[row + 1]; ++k)
+        sum += tensor.elastic[k] * d(tensor.column[k] + 1, b + 1);
+    }
+    out(r % kTensorBlocks + 1, r / kTensorBlocks + 1) += sum;
+  }
 }
 
 // Block 0 (the first node's position) from block 4: G[., 0] = -G[., 4].
@@ -488,10 +506,10 @@ void add_tensor_part(const BeamTensor& tensor, const State& s, bool viscous_on, 
   thread_local Contracted elastic, viscous, viscous_rate;
   contract_right(tensor, nodal, viscous_on ? &nodal_rate : nullptr, elastic, viscous, viscous_rate);
   Block stress = Block::Zero();
-  add_stress(elastic, nodal, 0.5, stress);
-  if (viscous_on) add_stress(viscous, nodal_rate, 1.0, stress);
+  add_elastic_stress(tensor, 0.5 * (s.gram - tensor.reference_gram), stress);
+  if (viscous_on) add_rate_stress(viscous, nodal_rate, stress);
   fill_first_position(stress);
-  acc.stress_weighted += stress - tensor.offset;
+  acc.stress_weighted += stress;
   if (!s.jacobians) return;
 
   ElementMatrix material = ElementMatrix::Zero();
@@ -603,7 +621,6 @@ void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
   using Square49 = Eigen::Matrix<double, kTensorSize, kTensorSize>;
   beam_tensor_ = std::make_unique<BeamTensor>();
   Square49 normal = Square49::Zero(), shear = Square49::Zero(), centre = Square49::Zero();
-  const Eigen::Vector3d modulus(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_);
   const Matrix6 centre_viscous =
       viscous.full -
       embed_beam(Square<3>(Eigen::Vector3d(viscous.beam_normal, viscous.beam_shear, viscous.beam_shear).asDiagonal()));
@@ -619,10 +636,6 @@ void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
       Eigen::Matrix<double, kTensorSize, Eigen::Dynamic> terms(kTensorSize, n);
       for (int t = 0; t < n; ++t) terms.col(t) = interior(comp.g[t]);
       (r == 0 ? normal : shear).noalias() += terms * moment * terms.transpose();
-      for (int t = 0; t < n; ++t)
-        for (int u = 0; u < n; ++u)
-          if (comp.monomial[u] == kOne)
-            beam_tensor_->offset += modulus(r) * moment(t, u) * comp.offset * comp.g[t];
     }
     Eigen::Matrix<double, kTensorSize, 6> constant = Eigen::Matrix<double, kTensorSize, 6>::Zero();
     for (int row = 0; row < 6; ++row) {
@@ -640,6 +653,12 @@ void ElementInternalForces::build_beam_tensor(const ViscousLaw& viscous) {
     return 0.5 * (t(r, q + kTensorBlocks * b) + t(q + kTensorBlocks * b, r));
   };
   BeamTensor& tensor = *beam_tensor_;
+  NodalMatrix reference = NodalMatrix::Zero();  // r1 at the origin, along x
+  reference.col(1) = reference.col(5) = Eigen::Vector3d::UnitX();
+  reference.col(2) = reference.col(6) = Eigen::Vector3d::UnitY();
+  reference.col(3) = reference.col(7) = Eigen::Vector3d::UnitZ();
+  reference.col(4) = length_ * Eigen::Vector3d::UnitX();
+  tensor.reference_gram = reference.transpose() * reference;
   for (int row = 0; row < BeamTensor::kRows; ++row) {
     tensor.row_start[row] = static_cast<int>(tensor.column.size());
     for (int q = 0; q < kTensorBlocks; ++q) {
