@@ -64,6 +64,33 @@ void for_each_element(int elements, int cores, bool jacobians, Compute compute, 
     add(element, forces[element], stiffnesses[jacobians ? element : 0]);
 }
 
+// The spin operator G of model.hpp turns each node's section gradients,
+// r_y -> r_z and r_z -> -r_y: A G is a signed swap of A's columns, and G^2
+// is -1 on those columns and 0 elsewhere.  Dense products would cost three
+// 24^3 multiplications per element, more than its internal forces.
+void add_times_spin(const ElementMatrix& a, double scale, ElementMatrix& out) {
+  for (int node = 0; node < 2; ++node) {
+    const int ry = node * kCoordinatesPerNode + 6, rz = ry + 3;
+    out.middleCols<3>(rz) += scale * a.middleCols<3>(ry);
+    out.middleCols<3>(ry) -= scale * a.middleCols<3>(rz);
+  }
+}
+ElementVector times_spin(const ElementVector& e) {
+  ElementVector out = ElementVector::Zero();
+  for (int node = 0; node < 2; ++node) {
+    const int ry = node * kCoordinatesPerNode + 6, rz = ry + 3;
+    out.segment<3>(ry) = e.segment<3>(rz);
+    out.segment<3>(rz) = -e.segment<3>(ry);
+  }
+  return out;
+}
+// out += scale m (x) I_3 G^2: -scale m(k, l) on the section-gradient columns.
+void add_mass_times_spin_squared(const MassBlocks& m, double scale, ElementMatrix& out) {
+  for (int l : {2, 3, 6, 7})
+    for (int k = 0; k < kElementBlocks; ++k)
+      out.block<3, 3>(3 * k, 3 * l).diagonal().array() -= scale * m(k, l);
+}
+
 }  // namespace
 
 Assembler::Assembler(const Model& model, bool jacobians, int threads)
@@ -167,7 +194,6 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
   const Mesh& mesh = model_.mesh();
   const double omega = level.spin * model_.omega();
   const bool spinning = omega != 0.0;
-  const ElementMatrix spin = element_spin_operator();
   prepare(residual, jacobian, e.size());
   const auto compute = [&](int element, ElementVector& force, ElementMatrix& stiffness) {
     const ElementVector element_e = e.segment<kElementCoordinates>(Mesh::element_offset(element));
@@ -175,19 +201,19 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
     ElementMatrix damping;
     // The material rate seen by the viscous law; the hydrodynamic force sees
     // only positional velocities, which are zero here.
-    if (spinning) spin_rate.noalias() = (level.damping * omega) * (spin * element_e);
+    if (spinning) spin_rate = (level.damping * omega) * times_spin(element_e);
     element_force(element, element_e, spinning ? &spin_rate : nullptr, level.flow, force,
                   jacobian ? &stiffness : nullptr, jacobian && spinning ? &damping : nullptr);
     if (spinning) {
       // omega^2 M G^2 e: the section's centripetal inertia (structural mass;
       // the water's added mass acts on the centreline, which is at rest).
       const MassBlocks& m = model_.element_mass(element);
-      const ElementVector g2e = spin * (spin * element_e);
+      const ElementVector g2e = times_spin(times_spin(element_e));
       const NodalMatrix inertia = omega * omega * nodal_matrix(g2e) * m;
       force += Eigen::Map<const ElementVector>(inertia.data());
       if (jacobian) {
-        stiffness.noalias() += (level.damping * omega) * damping * spin;
-        stiffness.noalias() += omega * omega * expand_blocks(m) * spin * spin;
+        add_times_spin(damping, level.damping * omega, stiffness);
+        add_mass_times_spin_squared(m, omega * omega, stiffness);
       }
     }
   };
