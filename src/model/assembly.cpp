@@ -96,37 +96,56 @@ void add_mass_times_spin_squared(const MassBlocks& m, double scale, ElementMatri
 Assembler::Assembler(const Model& model, bool jacobians, int threads)
     : model_(model), requested_threads_(threads) {
   if (!jacobians) return;
+  // The pattern is built directly in compressed columns: a coordinate's
+  // column holds the rows of every element that contains it, one contiguous
+  // range of coordinates (those elements all overlap at it); free indices
+  // follow the coordinates' order (boundary.cpp).  Triplets and their sort
+  // cost about a tenth of a cold tank solve.
   const Constraints& constraints = model.constraints();
   const int elements = model.mesh().num_elements();
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<std::size_t>(elements) * kElementCoordinates * kElementCoordinates);
+  const int coordinates = static_cast<int>(Mesh::element_offset(elements)) + kCoordinatesPerNode;
+  std::vector<int> first_row(static_cast<std::size_t>(coordinates), coordinates);
+  std::vector<int> end_row(static_cast<std::size_t>(coordinates), 0);
   for (int element = 0; element < elements; ++element) {
     const int offset = static_cast<int>(Mesh::element_offset(element));
-    for (int b = 0; b < kElementCoordinates; ++b)
-      for (int a = 0; a < kElementCoordinates; ++a) {
-        const int row = constraints.free_index(offset + a), col = constraints.free_index(offset + b);
-        if (row >= 0 && col >= 0) triplets.emplace_back(row, col, 0.0);
-      }
+    for (int k = 0; k < kElementCoordinates; ++k) {
+      first_row[offset + k] = std::min(first_row[offset + k], offset);
+      end_row[offset + k] = std::max(end_row[offset + k], offset + kElementCoordinates);
+    }
   }
-  pattern_.resize(constraints.num_free(), constraints.num_free());
-  pattern_.setFromTriplets(triplets.begin(), triplets.end());
-  pattern_.makeCompressed();
+  // free_before[i]: free coordinates among 0 .. i-1.
+  std::vector<int> free_before(static_cast<std::size_t>(coordinates) + 1, 0);
+  for (int i = 0; i < coordinates; ++i)
+    free_before[i + 1] = free_before[i] + (constraints.free_index(i) >= 0 ? 1 : 0);
+  const int n_free = constraints.num_free();
+  pattern_.resize(n_free, n_free);
+  std::vector<int> outer(static_cast<std::size_t>(n_free) + 1, 0);
+  for (int col = 0; col < n_free; ++col) {
+    const int c = constraints.free_to_full()[col];
+    outer[col + 1] = outer[col] + free_before[end_row[c]] - free_before[first_row[c]];
+  }
+  pattern_.resizeNonZeros(outer[n_free]);
+  std::copy(outer.begin(), outer.end(), pattern_.outerIndexPtr());
+  int* inner = pattern_.innerIndexPtr();
+  for (int col = 0; col < n_free; ++col) {
+    const int c = constraints.free_to_full()[col];
+    for (int k = outer[col], row = free_before[first_row[c]]; k < outer[col + 1]; ++k, ++row) inner[k] = row;
+  }
+  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + pattern_.nonZeros(), 0.0);
 
   // Where each element entry lands in the compressed value array.
   scatter_.assign(static_cast<std::size_t>(elements) * kElementCoordinates * kElementCoordinates, -1);
-  const int* outer = pattern_.outerIndexPtr();
-  const int* inner = pattern_.innerIndexPtr();
   for (int element = 0; element < elements; ++element) {
     const int offset = static_cast<int>(Mesh::element_offset(element));
     for (int b = 0; b < kElementCoordinates; ++b) {
       const int col = constraints.free_index(offset + b);
       if (col < 0) continue;
+      const int column_start = outer[col] - free_before[first_row[offset + b]];
       for (int a = 0; a < kElementCoordinates; ++a) {
         const int row = constraints.free_index(offset + a);
         if (row < 0) continue;
-        const int* found = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
         scatter_[(static_cast<std::size_t>(element) * kElementCoordinates + b) * kElementCoordinates + a] =
-            static_cast<int>(found - inner);
+            column_start + row;
       }
     }
   }
