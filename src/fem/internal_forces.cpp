@@ -511,18 +511,12 @@ void add_tensor_part(const BeamTensor& tensor, const State& s, bool viscous_on, 
   fill_first_position(stress);
   acc.stress_weighted += stress;
   if (!s.jacobians) return;
-
-  ElementMatrix material = ElementMatrix::Zero();
+  // Blocks 1..7 only: add() fills block 0 of the whole element's matrices.
   if (viscous_on) {
-    ElementMatrix damping = ElementMatrix::Zero();
-    contract_left(nodal, viscous, damping);
-    fill_first_position(damping);
-    acc.damping += damping;
+    contract_left(nodal, viscous, acc.damping);
     elastic += viscous_rate;
   }
-  contract_left(nodal, elastic, material);
-  fill_first_position(material);
-  acc.material += material;
+  contract_left(nodal, elastic, acc.material);
 }
 
 // The centreline's elastic stress into `acc` and its Jacobian rows into
@@ -724,7 +718,12 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
                      station.weight * area_, acc, stack);
       acc.flush(station.component);
     }
-    if (s.jacobians) stack.add_to(acc.material);
+    if (s.jacobians) {
+      stack.add_to(acc.material);
+      // Every part is translation-invariant: block 0 is minus block 4.
+      fill_first_position(acc.material);
+      fill_first_position(acc.damping);
+    }
   } else {
     for (const Station& station : stations_) {
       for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
@@ -770,7 +769,13 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
 
   const NodalMatrix nodal_force = s.nodal * acc.stress_weighted;
   force += Eigen::Map<const ElementVector>(nodal_force.data());
-  if (stiffness) *stiffness += acc.material + expand_blocks(acc.stress_weighted);
+  if (stiffness) {
+    *stiffness += acc.material;
+    // + G_s (x) I_3, the geometric stiffness.
+    for (int l = 0; l < kElementBlocks; ++l)
+      for (int k = 0; k < kElementBlocks; ++k)
+        stiffness->block<3, 3>(3 * k, 3 * l).diagonal().array() += acc.stress_weighted(k, l);
+  }
   if (damping) *damping += acc.damping;
 }
 
