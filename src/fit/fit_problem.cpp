@@ -129,11 +129,99 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
     throw InputError(spec.source.string() + ": case: some tank runs give sigma_x/sigma_y and "
                      "others do not; give them for all runs or none");
   sigma_given_ = all_sigma;
+  if (!spec.material_tests.empty()) set_up_material_tests(bases);
+  num_residuals_ += num_material_residuals_;
   if (num_residuals_ < num_parameters())
     throw InputError(spec.source.string() + ": fewer data (" + std::to_string(num_residuals_) +
                      ") than free parameters (" + std::to_string(num_parameters()) + ")");
   // After the cheap checks: the automatic mesh solves the model many times.
   for (FitCase& fc : cases_) choose_auto_mesh(fc, parameters_, sigma_given_);
+}
+
+void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
+  const std::string where_text = spec_.source.string() + ": material_test: ";
+  // One material for the tank runs and the lab test: the first case's.
+  for (std::size_t k = 1; k < bases.size(); ++k)
+    if (bases[k].material.model != bases[0].material.model)
+      throw InputError(where_text + "the cases' material laws differ (case '" + bases[0].name + "' is " +
+                       to_string(bases[0].material.model) + ", case '" + bases[k].name + "' is " +
+                       to_string(bases[k].material.model) +
+                       "); a material test is fitted with one material, the first case's");
+  if (!sigma_given_)
+    throw InputError(where_text + "the tank runs give no sigma_x/sigma_y; the material test's sigma "
+                     "weighs it against the tank runs, so they need theirs (or fit without the material test)");
+  const bool hookean = bases[0].material.model == MaterialModel::Hookean;
+  bool constants_only = true;
+  for (int j : cases_[0].parameter_index) {
+    const std::string& name = parameters_[j].name;
+    if (name.rfind("material.", 0) != 0) continue;
+    material_parameter_index_.push_back(j);
+    constants_only &= hookean ? (name == "material.youngs_modulus" || name == "material.poisson_ratio")
+                              : (name == "material.c10" || name == "material.c01" ||
+                                 name == "material.bulk_modulus");
+  }
+  if (material_parameter_index_.empty())
+    throw InputError(where_text + "no free material parameter (expected a [[parameter]] named "
+                     "material.*, e.g. material.c10); a material test informs only the material");
+  material_parameters_are_constants_ = constants_only;
+  for (const FitMaterialTestSpec& ms : spec_.material_tests) {
+    material_tests_.push_back({read_material_test(ms.data, ms.kind), ms.weight});
+    num_material_residuals_ += static_cast<int>(material_tests_.back().data.points.size());
+  }
+}
+
+MaterialSpec FitProblem::material_at(const std::vector<double>& p) const {
+  return cases_[0].model->case_at(case_values(0, p)).material;
+}
+
+Eigen::MatrixXd FitProblem::material_constants_jacobian(const std::vector<double>& p) const {
+  const int m = static_cast<int>(material_parameter_index_.size());
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(3, m);
+  const bool hookean = cases_[0].model->base().material.model == MaterialModel::Hookean;
+  if (material_parameters_are_constants_) {
+    // Each parameter is one of the law's constants: a unit column.
+    for (int i = 0; i < m; ++i) {
+      const std::string& name = parameters_[material_parameter_index_[i]].name;
+      const int row = hookean ? (name == "material.youngs_modulus" ? 0 : 1)
+                              : (name == "material.c10" ? 0 : name == "material.c01" ? 1 : 2);
+      d(row, i) = 1.0;
+    }
+    return d;
+  }
+  // Reparameterizations (shear_modulus, c01_fraction, a hyperelastic law's
+  // youngs_modulus/poisson_ratio, in the fit file's order of setting): the
+  // constants are closed-form functions of the values, no solve; central
+  // differences of them are exact for the affine ones (shear_modulus,
+  // c01_fraction) and O(h^2) ~ 1e-12 relative for the others.
+  std::vector<double> values = case_values(0, p);
+  const std::vector<int>& local_of = cases_[0].parameter_index;
+  for (int i = 0; i < m; ++i) {
+    const int j = material_parameter_index_[i];
+    const std::size_t local =
+        static_cast<std::size_t>(std::find(local_of.begin(), local_of.end(), j) - local_of.begin());
+    const double v = values[local];
+    const double h = 1e-6 * std::max(std::abs(v), parameters_[j].upper - parameters_[j].lower);
+    values[local] = v + h;
+    const std::array<double, 3> plus = law_constants(cases_[0].model->case_at(values).material);
+    values[local] = v - h;
+    const std::array<double, 3> minus = law_constants(cases_[0].model->case_at(values).material);
+    values[local] = v;
+    for (int c = 0; c < 3; ++c) d(c, i) = (plus[c] - minus[c]) / (2.0 * h);
+  }
+  return d;
+}
+
+void FitProblem::material_test_residuals(int t, const std::vector<double>& p, Eigen::VectorXd& r,
+                                         Eigen::MatrixXd* jacobian) const {
+  const FitMaterialTest& test = material_tests_[t];
+  Eigen::MatrixXd d_constants;
+  ancfit::material_test_residuals(test.data, test.weight, material_at(p), r,
+                                  jacobian ? &d_constants : nullptr);
+  if (!jacobian) return;
+  jacobian->setZero(r.size(), num_parameters());
+  const Eigen::MatrixXd chain = material_constants_jacobian(p);
+  for (std::size_t i = 0; i < material_parameter_index_.size(); ++i)
+    jacobian->col(material_parameter_index_[i]) = d_constants * chain.col(static_cast<Eigen::Index>(i));
 }
 
 std::vector<double> FitProblem::case_values(int k, const std::vector<double>& p) const {
@@ -197,6 +285,15 @@ void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r,
     r.segment(row, parts[k].size()) = parts[k];
     if (jacobian) jacobian->middleRows(row, parts[k].size()) = jacobians[k];
     row += parts[k].size();
+  }
+  // The material tests: closed forms, microseconds; after the cases' rows.
+  for (int t = 0; t < static_cast<int>(material_tests_.size()); ++t) {
+    Eigen::VectorXd part;
+    Eigen::MatrixXd part_jacobian;
+    material_test_residuals(t, p, part, jacobian ? &part_jacobian : nullptr);
+    r.segment(row, part.size()) = part;
+    if (jacobian) jacobian->middleRows(row, part.size()) = part_jacobian;
+    row += part.size();
   }
 }
 

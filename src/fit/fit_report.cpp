@@ -113,6 +113,37 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
                      {"elements", problem.cases()[k].model->base().mesh.elements},
                      {"mesh_error", mesh_error_json(result, k)}});
   j["cases"] = cases;
+  // Only with [[material_test]] tables: a fit without them writes what it always did.
+  if (!problem.material_tests().empty()) {
+    nlohmann::json tests = nlohmann::json::array();
+    const MaterialSpec material = problem.material_at(result.best.values);
+    Eigen::Index row = problem.num_residuals() - problem.num_material_residuals();
+    for (std::size_t t = 0; t < problem.material_tests().size(); ++t) {
+      const FitMaterialTest& test = problem.material_tests()[t];
+      nlohmann::json points = nlohmann::json::array();
+      for (const MaterialTestPoint& p : test.data.points) {
+        nlohmann::json point = {{"stretch", p.stretch}, {"nominal_stress", p.nominal_stress}, {"sigma", p.sigma},
+                                {"residual", result.residual(row++)}};
+        try {
+          const HomogeneousStress model = homogeneous_stress(material, test.data.test, p.stretch);
+          point["model_stress"] = model.nominal_stress;
+          point["lateral_stretch"] = model.lateral_stretch;
+        } catch (const SolverError&) {
+          point["model_stress"] = nullptr;  // cannot happen at a point the fit evaluated
+        }
+        points.push_back(point);
+      }
+      tests.push_back({{"data", problem.spec().material_tests[t].data.string()},
+                       {"data_hash", file_hash(problem.spec().material_tests[t].data)},
+                       {"kind", to_string(test.data.test)},
+                       {"law", to_string(material.model)},
+                       {"weight", test.weight},
+                       {"n", static_cast<int>(test.data.points.size())},
+                       {"objective", result.material_test_objective[t]},
+                       {"points", points}});
+    }
+    j["material_tests"] = tests;
+  }
   nlohmann::json optima = nlohmann::json::array();
   for (const FitOptimum& o : result.distinct_optima)
     optima.push_back({{"values", o.values}, {"objective", o.objective}, {"converged", o.converged}});
@@ -208,6 +239,16 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
     md << "| " << problem.cases()[k].name << " | " << format_significant(result.case_objective[k], 6) << " | "
        << format_significant(result.case_objective_x[k], 6) << " | "
        << format_significant(result.case_objective_y[k], 6) << " |\n";
+  if (!problem.material_tests().empty()) {
+    md << "\n## Material tests\n\nFitted with the tank runs, with the first case's material "
+          "(docs/calibration.md \"Material-test data\").\n\n| data | kind | points | weight | objective |\n|---|---|---|---|---|\n";
+    for (std::size_t t = 0; t < problem.material_tests().size(); ++t) {
+      const FitMaterialTest& test = problem.material_tests()[t];
+      md << "| `" << problem.spec().material_tests[t].data.filename().string() << "` | " << to_string(test.data.test)
+         << " | " << test.data.points.size() << " | " << format_significant(test.weight, 6) << " | "
+         << format_significant(result.material_test_objective[t], 6) << " |\n";
+    }
+  }
   md << "\n## Discretization error\n\n";
   for (const auto& line : mesh_error_statements(problem, result)) md << "- " << line << "\n";
   md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";

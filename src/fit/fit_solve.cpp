@@ -78,6 +78,47 @@ class CaseCost final : public ceres::CostFunction {
   Log& log_;
 };
 
+// One material test as a Ceres residual block over the free material
+// parameters (material_parameter_index), in the optimizer's coordinates.
+class MaterialTestCost final : public ceres::CostFunction {
+ public:
+  MaterialTestCost(const FitProblem& problem, int t, Log& log) : problem_(problem), t_(t), log_(log) {
+    set_num_residuals(static_cast<int>(problem.material_tests()[t].data.points.size()));
+    for (std::size_t i = 0; i < problem.material_parameter_index().size(); ++i)
+      mutable_parameter_block_sizes()->push_back(1);
+  }
+
+  bool Evaluate(double const* const* internal, double* residuals, double** jacobians) const override {
+    const std::vector<int>& index = problem_.material_parameter_index();
+    // The other parameters do not enter the material: any value will do.
+    std::vector<double> p(problem_.num_parameters(), 0.0);
+    for (int j = 0; j < problem_.num_parameters(); ++j) p[j] = problem_.parameters()[j].initial;
+    for (std::size_t i = 0; i < index.size(); ++i) p[index[i]] = problem_.from_internal(index[i], internal[i][0]);
+    Eigen::VectorXd r;
+    Eigen::MatrixXd jacobian;
+    try {
+      problem_.material_test_residuals(t_, p, r, jacobians ? &jacobian : nullptr);
+    } catch (const std::exception& error) {
+      log_.failure(std::string("material test: ") + error.what());
+      return false;
+    }
+    Eigen::Map<Eigen::VectorXd>(residuals, r.size()) = r;
+    if (jacobians) {
+      for (std::size_t i = 0; i < index.size(); ++i) {
+        if (!jacobians[i]) continue;
+        const double chain = problem_.internal_derivative(index[i], internal[i][0]);
+        for (Eigen::Index row = 0; row < r.size(); ++row) jacobians[i][row] = jacobian(row, index[i]) * chain;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const FitProblem& problem_;
+  int t_;
+  Log& log_;
+};
+
 class Progress final : public ceres::IterationCallback {
  public:
   Progress(Log& log, const std::atomic<bool>* interrupt) : log_(log), interrupt_(interrupt) {}
@@ -112,6 +153,14 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
     if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
     if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
     ceres_problem.AddResidualBlock(new CaseCost(problem, k, log), loss, blocks);
+  }
+  for (int t = 0; t < static_cast<int>(problem.material_tests().size()); ++t) {
+    std::vector<double*> blocks;
+    for (int j : problem.material_parameter_index()) blocks.push_back(&internal[j]);
+    ceres::LossFunction* loss = nullptr;
+    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
+    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
+    ceres_problem.AddResidualBlock(new MaterialTestCost(problem, t, log), loss, blocks);
   }
   for (int j = 0; j < p; ++j) {
     if (!ceres_problem.HasParameterBlock(&internal[j])) continue;
@@ -325,6 +374,12 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
     result.case_objective.push_back(x + y);
     result.case_objective_x.push_back(x);
     result.case_objective_y.push_back(y);
+  }
+  result.material_test_objective.clear();
+  for (const FitMaterialTest& test : problem.material_tests()) {
+    const Eigen::Index n = static_cast<Eigen::Index>(test.data.points.size());
+    result.material_test_objective.push_back(r.segment(row, n).squaredNorm());
+    row += n;
   }
   UncertaintyInput in;
   in.jacobian = jacobian;

@@ -176,6 +176,29 @@ void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
   }
 }
 
+// The [[material_test]] tables (optional): data file, weight, kind.
+void read_material_tests(const Reader& r, const toml::table& root, FitSpec& spec) {
+  const toml::node* node = root.get("material_test");
+  if (!node) return;
+  const toml::array* tests = node->as_array();
+  if (!tests || tests->empty()) r.fail(node, "material_test", "expected [[material_test]] tables");
+  for (std::size_t i = 0; i < tests->size(); ++i) {
+    const std::string prefix = "material_test." + std::to_string(i) + ".";
+    const toml::table* t = (*tests)[i].as_table();
+    if (!t) r.fail(&(*tests)[i], "material_test." + std::to_string(i), "expected a table");
+    r.only(*t, {"data", "weight", "kind"}, prefix);
+    FitMaterialTestSpec m;
+    m.data = r.existing_file(*t, "data", prefix + "data");
+    m.weight = r.number(*t, "weight", prefix + "weight", 1.0);
+    if (!(m.weight > 0.0)) r.fail(t->get("weight"), prefix + "weight", "expected a number > 0");
+    if (t->get("kind"))
+      m.kind = r.choice(*t, "kind", prefix + "kind", "uniaxial", {"uniaxial", "equibiaxial"}) == "uniaxial"
+                   ? HomogeneousTest::Uniaxial
+                   : HomogeneousTest::Equibiaxial;
+    spec.material_tests.push_back(std::move(m));
+  }
+}
+
 // The [solver] table (optional: every key has a default).
 void read_solver(const Reader& r, const toml::table& root, FitSpec& spec) {
   const toml::node* node = root.get("solver");
@@ -226,12 +249,13 @@ FitSpec read_fit_spec(const fs::path& path) {
   } catch (const std::exception&) {
     throw InputError(path.string() + ": cannot open");
   }
-  r.only(root, {"name", "case", "parameter", "solver"}, "");
+  r.only(root, {"name", "case", "parameter", "material_test", "solver"}, "");
   FitSpec spec;
   spec.source = fs::absolute(path);
   spec.name = r.text(root, "name", "name", path.stem().string());
   read_cases(r, root, spec);
   read_parameters(r, root, spec);
+  read_material_tests(r, root, spec);
   read_solver(r, root, spec);
   return spec;
 }

@@ -355,6 +355,10 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
           term -= 2.0 * std::log(fc.weight);
       }
     }
+    // The material tests' points (their sigma is always given).
+    for (const FitMaterialTest& test : problem.material_tests())
+      for (const MaterialTestPoint& point : test.data.points)
+        term += std::log(2.0 * std::numbers::pi) + 2.0 * std::log(point.sigma) - std::log(test.weight);
     c.sigma_given = problem.sigma_given();
     c.n = problem.num_residuals();
     f.criteria = information_criteria(f.ssr, c.n, problem.num_parameters(), c.sigma_given, term);

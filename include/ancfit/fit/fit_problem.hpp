@@ -2,6 +2,11 @@
 // (its solution is in fit_solve.hpp).
 //
 //   minimize  sum_cases weight_c sum_markers ((x_model - x) / sigma_x)^2 + (y ...)^2
+//           + sum_material_tests weight_t sum_points ((P_model - P) / sigma)^2
+//
+// The material tests' rows (material_test.hpp) come after every case's, in
+// the order of the fit file; they depend on the free material.* parameters
+// of the first case only (its material is the tests' material).
 //
 // The free parameters are the fit file's [[parameter]] entries, one value
 // when shared, one per case when per-case.  The optimizer works in
@@ -16,6 +21,7 @@
 
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/fit/material_test.hpp"
 #include "ancfit/fit/forward_model.hpp"
 
 namespace ancfit {
@@ -38,6 +44,11 @@ struct FitCase {
   std::string mesh_note;  // how mesh.elements = "auto" chose the mesh (empty otherwise)
 };
 
+struct FitMaterialTest {
+  MaterialTestData data;
+  double weight = 1.0;
+};
+
 class FitProblem {
  public:
   explicit FitProblem(const FitSpec& spec);
@@ -47,6 +58,12 @@ class FitProblem {
   bool sigma_given() const { return sigma_given_; }
   const std::vector<FreeParameter>& parameters() const { return parameters_; }
   const std::vector<FitCase>& cases() const { return cases_; }
+  const std::vector<FitMaterialTest>& material_tests() const { return material_tests_; }
+  // Rows of the material tests in the residual vector (after the cases').
+  int num_material_residuals() const { return num_material_residuals_; }
+  // Global indices of the parameters the material tests depend on (the free
+  // material.* parameters of the first case); empty without material tests.
+  const std::vector<int>& material_parameter_index() const { return material_parameter_index_; }
   const FitSpec& spec() const { return spec_; }
 
   // Weighted residuals of case k (2 per marker: x then y) at the global
@@ -54,7 +71,13 @@ class FitProblem {
   // Throws SolverError / InputError when the forward solve fails.
   void case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r,
                       Eigen::MatrixXd* jacobian) const;
-  // All cases, concurrently (spec.solver.threads).
+  // Weighted residuals of material test t and d r / d p (global columns).
+  // Throws SolverError when the law has no equilibrium at a test's stretch.
+  void material_test_residuals(int t, const std::vector<double>& p, Eigen::VectorXd& r,
+                               Eigen::MatrixXd* jacobian) const;
+  // The first case's material at p (the material tests').
+  MaterialSpec material_at(const std::vector<double>& p) const;
+  // All cases, concurrently (spec.solver.threads), then the material tests.
   void residuals(const std::vector<double>& p, Eigen::VectorXd& r, Eigen::MatrixXd* jacobian) const;
   // Model x, y of case k at the markers.
   ForwardEvaluation case_model(int k, const std::vector<double>& p) const;
@@ -68,9 +91,19 @@ class FitProblem {
   double internal_derivative(int j, double internal) const;  // d value / d internal
 
  private:
+  void set_up_material_tests(const std::vector<Case>& bases);
+  // d law_constants / d p of the material parameters (3 x their count).
+  Eigen::MatrixXd material_constants_jacobian(const std::vector<double>& p) const;
+
   FitSpec spec_;
   std::vector<FreeParameter> parameters_;
   std::vector<FitCase> cases_;
+  std::vector<FitMaterialTest> material_tests_;
+  std::vector<int> material_parameter_index_;
+  // True when every free material parameter is a law constant itself
+  // (law_constants), so that d constants / d p is the identity.
+  bool material_parameters_are_constants_ = false;
+  int num_material_residuals_ = 0;
   int num_residuals_ = 0;
   bool sigma_given_ = true;
   DerivativeMethod derivatives_ = DerivativeMethod::Exact;

@@ -32,6 +32,7 @@ struct FitResult {
   UncertaintyResult uncertainty;
   Eigen::VectorXd residual;                // weighted, at the best point
   std::vector<double> case_objective, case_objective_x, case_objective_y;
+  std::vector<double> material_test_objective;  // per [[material_test]], in file order
   int failed_evaluations = 0;
   // Per case, at the best point: the estimated discretization error of the
   // model at the markers (fit_mesh_error.hpp), in units of sigma (given, or

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/fem/homogeneous_stress.hpp"
 
 namespace ancfit {
 
@@ -32,6 +33,15 @@ struct FitCaseSpec {
   std::optional<MaterialSpec> material;
 };
 
+// A [[material_test]] table (material_test.hpp, docs/calibration.md
+// "Material-test data"): a lab test of the material fitted with the tank
+// runs, evaluated with the first case's material.
+struct FitMaterialTestSpec {
+  std::filesystem::path data;  // absolute
+  double weight = 1.0;
+  std::optional<HomogeneousTest> kind;  // the table's `kind`, when given
+};
+
 enum class MatchBy { Depth, ArcLength };
 
 struct FitSolverSpec {
@@ -53,6 +63,7 @@ struct FitSpec {
   std::filesystem::path source;
   std::vector<FitCaseSpec> cases;
   std::vector<FitParameterSpec> parameters;
+  std::vector<FitMaterialTestSpec> material_tests;  // none unless the file has [[material_test]]
   FitSolverSpec solver;
 };
 

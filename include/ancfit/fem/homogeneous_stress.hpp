@@ -1,0 +1,51 @@
+// The nominal stress of a material law in the homogeneous tests of a
+// materials lab: uniaxial tension/compression and equibiaxial tension
+// (docs/calibration.md "Material-test data").
+//
+// Uniaxial: principal stretches (l, m, m); equibiaxial: (l, l, m).  The
+// free stretch m is the one that makes the stress across it zero (the
+// specimen's free faces): S_m(l, m; constants) = 0, solved by Newton's
+// method in m.  Every law here is compressible (the bulk modulus of the
+// hyperelastic laws is finite), so m is not the incompressible l^-1/2
+// (uniaxial) or l^-2 (equibiaxial), only near it.  The nominal (first
+// Piola-Kirchhoff) stress along l is P = l S_l(l, m).
+//
+// Its derivatives with respect to the law's constants are exact, by
+// implicit differentiation of the lateral condition:
+//   dm/dc = -(dS_m/dc) / (dS_m/dm),   dP/dc = dP/dc|_m + dP/dm dm/dc,
+// with the partial derivatives by forward-mode automatic differentiation of
+// the closed-form principal stresses (ceres::Jet), not finite differences.
+#pragma once
+
+#include <array>
+
+#include "ancfit/case/case.hpp"
+
+namespace ancfit {
+
+enum class HomogeneousTest { Uniaxial, Equibiaxial };
+const char* to_string(HomogeneousTest);
+
+// The constants the law is written in, in this order:
+//   neo-hookean, mooney-rivlin: c10, c01, bulk_modulus (Pa; neo-hookean
+//     ignores c01, as make_material does, and its derivative is 0);
+//   hookean: youngs_modulus (Pa), poisson_ratio, 0 (unused).
+std::array<double, 3> law_constants(const MaterialSpec& material);
+// Writes them back (the inverse of law_constants; derived moduli refreshed).
+void set_law_constants(MaterialSpec& material, const std::array<double, 3>& constants);
+
+struct HomogeneousStress {
+  double nominal_stress = 0.0;   // P along the imposed stretch, per reference area (Pa)
+  double lateral_stretch = 0.0;  // m, the free stretch
+  std::array<double, 3> d_stress_d_constants{0.0, 0.0, 0.0};  // dP / d law_constants
+  int newton_iterations = 0;
+};
+
+// Throws SolverError when no free stretch gives zero stress across it (the
+// St. Venant-Kirchhoff law cannot stretch a bar beyond l^2 = 1 + 1/nu) or
+// Newton's method does not converge; InputError for a stretch <= 0 or not
+// finite.
+HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test,
+                                     double stretch);
+
+}  // namespace ancfit
