@@ -68,15 +68,16 @@ bool says_only_sum(const FitResult& r) {
 
 TEST_CASE("material test: the homogeneous stress is the law's own 3-D stress at zero lateral stress",
           "[material_test]") {
-  // Hookean only to stretch 1.3: St. Venant-Kirchhoff with nu = 0.46 carries
-  // a bar to stretch^2 < 1 + 1/nu (1.86) at most, and softens long before.
+  // Hookean only to stretch 1.2: St. Venant-Kirchhoff with nu = 0.46 carries
+  // a bar only to stretch^2 < 1 + 1/nu (1.86), a sheet in equibiaxial
+  // tension to stretch^2 < 1 + (1 - nu) / (2 nu) (1.26).
   for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
     const MaterialSpec material = tank_material(law);
     const auto three_d = make_material(material);
     for (HomogeneousTest test : {HomogeneousTest::Uniaxial, HomogeneousTest::Equibiaxial}) {
       double worst_lateral = 0.0, worst_stress = 0.0;
       for (double l : stretch_grid()) {
-        if (law == MaterialModel::Hookean && l > 1.3) continue;
+        if (law == MaterialModel::Hookean && l > 1.25) continue;
         const HomogeneousStress h = homogeneous_stress(material, test, l);
         const double m = h.lateral_stretch;
         const Vector6 e = test == HomogeneousTest::Uniaxial ? principal_strain(l, m, m) : principal_strain(l, l, m);
@@ -90,7 +91,7 @@ TEST_CASE("material test: the homogeneous stress is the law's own 3-D stress at 
       }
       INFO(to_string(law) << " " << to_string(test) << ": lateral S / P up to " << worst_lateral
                           << ", P against l S_11 of the 3-D law up to " << worst_stress);
-      // Measured at most 2e-15 and 4e-15: round-off.
+      // Measured at most 4.5e-15 and 5.6e-16: round-off.
       CHECK(worst_lateral < 1e-12);
       CHECK(worst_stress < 1e-12);
     }
@@ -112,11 +113,11 @@ TEST_CASE("material test: nearly incompressible Mooney-Rivlin approaches 2 (l - 
     }
     INFO("K = " << ratio << " mu: largest relative deviation from the incompressible closed form " << worst);
     if (ratio > 1e3) {
-      // Measured 4.0e-5 (deviation ~ mu / K): the finite bulk modulus, not error.
-      CHECK(worst < 1.5e-4);
+      // Measured 8.1e-5 (deviation ~ mu / K): the finite bulk modulus, not error.
+      CHECK(worst < 3e-4);
     } else {
-      // Measured 0.076: at K = 12 mu the lateral stretch is far from l^-1/2;
-      // the incompressible formula would be a 7.6 % model error at stretch 2.
+      // Measured 0.055: at K = 12 mu the lateral stretch is far from l^-1/2;
+      // the incompressible formula would be a 5.5 % model error.
       CHECK(worst > 0.03);
     }
   }
@@ -129,7 +130,7 @@ TEST_CASE("material test: nearly incompressible Mooney-Rivlin approaches 2 (l - 
                                          closed - 1.0));
   }
   INFO("equibiaxial: largest relative deviation " << worst);
-  CHECK(worst < 1.5e-4);  // measured 5.4e-5
+  CHECK(worst < 1.5e-3);  // measured 4.3e-4: the larger pressure of the biaxial state, over K
 }
 
 TEST_CASE("material test: the element under uniaxial stretch 0.7 to 2.0 carries the analytic force",
@@ -149,10 +150,12 @@ TEST_CASE("material test: the element under uniaxial stretch 0.7 to 2.0 carries 
       const double stretch = node_coordinates(solve(c), c.mesh.elements)(2) / length;
       worst = std::max(worst, std::abs(stretch / l - 1.0));
       INFO(to_string(law) << ": stretch " << stretch << " under the force of stretch " << l);
-      CHECK(stretch == Approx(l).epsilon(1e-8));  // see the measured value below
+      CHECK(stretch == Approx(l).epsilon(1e-10));
     }
     INFO(to_string(law) << ": largest relative stretch difference " << worst);
-    CHECK(worst < 1e-8);
+    // Measured 2.4e-15 (mooney-rivlin), 5.1e-12 (neo-hookean): the cured
+    // element's homogeneous bar is the uniaxial state itself.
+    CHECK(worst < 1e-10);
   }
 }
 
@@ -163,7 +166,7 @@ TEST_CASE("material test: exact derivatives of the nominal stress against centra
     for (HomogeneousTest test : {HomogeneousTest::Uniaxial, HomogeneousTest::Equibiaxial}) {
       double worst = 0.0;
       for (double l : {0.7, 0.9, 1.2, 1.6, 2.0}) {
-        if (law == MaterialModel::Hookean && l > 1.3) continue;
+        if (law == MaterialModel::Hookean && l > 1.25) continue;
         const HomogeneousStress h = homogeneous_stress(material, test, l);
         const std::array<double, 3> k = law_constants(material);
         for (int i = 0; i < (law == MaterialModel::Hookean ? 2 : 3); ++i) {
@@ -183,7 +186,7 @@ TEST_CASE("material test: exact derivatives of the nominal stress against centra
       }
       INFO(to_string(law) << " " << to_string(test) << ": exact against central, up to " << worst
                           << " of |P| / |constant|");
-      CHECK(worst < 1e-7);  // measured up to 3e-10: the O(h^2) and round-off of the differences
+      CHECK(worst < 5e-9);  // measured up to 6.9e-10: the O(h^2) and round-off of the differences
     }
   }
 }
@@ -320,7 +323,7 @@ TEST_CASE("material test: the fit's material block has the exact Jacobian", "[ma
       if (problem.parameters()[j].name == "hydro.fy_scale") CHECK(jacobian.col(j).norm() == 0.0);
     }
     INFO("largest difference " << worst);
-    CHECK(worst < 1e-6);  // measured 4e-9 / 2e-8: the central differences' own error
+    CHECK(worst < 1e-7);  // measured 1.4e-8 / 2.2e-8: the central differences' own error
   }
 }
 

@@ -128,9 +128,12 @@ HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTe
     std::ostringstream msg;
     msg << to_string(material.model) << " law: no " << (test == HomogeneousTest::Uniaxial ? "lateral" : "thickness")
         << " stretch gives zero stress across it at a " << to_string(test) << " stretch of " << stretch;
-    if (material.model == MaterialModel::Hookean && test == HomogeneousTest::Uniaxial)
-      msg << " (St. Venant-Kirchhoff carries a bar only to stretch^2 < 1 + 1/nu = "
-          << 1.0 + 1.0 / material.poisson_ratio << ")";
+    // E_free = -nu E (uniaxial), -2 nu / (1 - nu) E (equibiaxial) must stay above -1/2.
+    const double nu = material.poisson_ratio;
+    if (material.model == MaterialModel::Hookean)
+      msg << " (St. Venant-Kirchhoff carries it only to stretch^2 < "
+          << (test == HomogeneousTest::Uniaxial ? "1 + 1/nu = " : "1 + (1 - nu)/(2 nu) = ")
+          << (test == HomogeneousTest::Uniaxial ? 1.0 + 1.0 / nu : 1.0 + (1.0 - nu) / (2.0 * nu)) << ")";
     throw SolverError(msg.str());
   }
   out.lateral_stretch = m;
