@@ -69,8 +69,8 @@ bool says_only_sum(const FitResult& r) {
 TEST_CASE("material test: the homogeneous stress is the law's own 3-D stress at zero lateral stress",
           "[material_test]") {
   // Hookean only to stretch 1.2: St. Venant-Kirchhoff with nu = 0.46 carries
-  // a bar only to stretch^2 < 1 + 1/nu (1.86), a sheet in equibiaxial
-  // tension to stretch^2 < 1 + (1 - nu) / (2 nu) (1.26).
+  // a bar only to stretch^2 < 1 + 1/nu (stretch 1.78), a sheet in
+  // equibiaxial tension to stretch^2 < 1 + (1 - nu) / (2 nu) (stretch 1.26).
   for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
     const MaterialSpec material = tank_material(law);
     const auto three_d = make_material(material);
@@ -389,6 +389,27 @@ TEST_CASE("material test: bad fit-file tables and files exit 2 through the binar
   run("kind.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nkind = \"shear\"\n", "material_test.0.kind: expected one of");
   run("weight.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = -1\n", "material_test.0.weight: expected a number > 0");
   run("key.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nsigma = 1\n", "material_test.0.sigma: unknown key");
+
+  // St. Venant-Kirchhoff with nu = 0.46 carries a bar only to stretch 1.78
+  // (stretch^2 < 1 + 1/nu): the test's 1.8 on line 21 (8 metadata lines, the
+  // header, then 0.7, 0.8, ...) is an input error before the fit starts.
+  FitSpec spec = read_fit_spec(twin.fit("hookean.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\n",
+                                        "[[parameter]]\nname = \"material.youngs_modulus\"\ninitial = 0.64e9\n"
+                                        "lower = 0.1e9\nupper = 2e9\n"));
+  MaterialSpec hookean;  // as the law comparison gives it (FitCaseSpec::material)
+  hookean.model = MaterialModel::Hookean;
+  hookean.youngs_modulus = 0.640e9;
+  hookean.poisson_ratio = 0.46;
+  spec.cases[0].material = hookean;
+  try {
+    const FitProblem problem(spec);
+    FAIL("no error for a hookean bar stretched to 2");
+  } catch (const InputError& error) {
+    const std::string what = error.what();
+    INFO(what);
+    CHECK(what.find(twin.lab.string() + ":21: hookean law: no lateral stretch") != std::string::npos);
+    CHECK(what.find("the law cannot describe this test") != std::string::npos);
+  }
 }
 
 namespace {

@@ -168,6 +168,19 @@ void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
     material_tests_.push_back({read_material_test(ms.data, ms.kind), ms.weight});
     num_material_residuals_ += static_cast<int>(material_tests_.back().data.points.size());
   }
+  // A law that cannot carry a test's stretch at the starting values (St.
+  // Venant-Kirchhoff beyond its largest stretch) is a fit file the fit
+  // cannot start from: say so now, not as "every start failed".
+  std::vector<double> initial;
+  for (const FreeParameter& fp : parameters_) initial.push_back(fp.initial);
+  for (int t = 0; t < static_cast<int>(material_tests_.size()); ++t) {
+    Eigen::VectorXd r;
+    try {
+      material_test_residuals(t, initial, r, nullptr);
+    } catch (const SolverError& error) {
+      throw InputError(where_text + error.what() + ", at the starting values; the law cannot describe this test");
+    }
+  }
 }
 
 MaterialSpec FitProblem::material_at(const std::vector<double>& p) const {
