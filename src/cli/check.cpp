@@ -104,7 +104,12 @@ int run_check(int argc, char** argv) {
       const FitProblem problem(spec);
       std::cout << file << ": ok (fit " << (spec.name.empty() ? "without a name" : "'" + spec.name + "'")
                 << ", " << spec.cases.size()
-                << (spec.cases.size() == 1 ? " case, " : " cases, ") << problem.num_residuals()
+                << (spec.cases.size() == 1 ? " case, " : " cases, ");
+      if (!problem.material_tests().empty())
+        std::cout << problem.material_tests().size() << " material test"
+                  << (problem.material_tests().size() == 1 ? "" : "s") << " (" << problem.num_material_residuals()
+                  << " points), ";
+      std::cout << problem.num_residuals()
                 << " data, " << problem.num_parameters() << " free parameter"
                 << (problem.num_parameters() == 1 ? "" : "s") << ":";
       for (const FreeParameter& parameter : problem.parameters()) std::cout << " " << parameter.label;

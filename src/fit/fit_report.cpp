@@ -182,6 +182,14 @@ std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
   return csv;
 }
 
+// "# material test: <file> (<hash>)" lines, one per [[material_test]].
+std::string material_test_provenance(const FitProblem& problem) {
+  std::string lines;
+  for (const FitMaterialTestSpec& t : problem.spec().material_tests)
+    lines += "# material test: " + t.data.string() + " (" + file_hash(t.data) + ")\n";
+  return lines;
+}
+
 // calibrated/<case>.toml: each case at the best point, with provenance.
 void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
                             const fs::path& directory) {
@@ -194,6 +202,7 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
          << "# case file: " << problem.spec().cases[k].file.string() << "\n"
          << "# data file: " << problem.spec().cases[k].data.string() << " (" << file_hash(problem.spec().cases[k].data)
          << ")\n"
+         << material_test_provenance(problem)
          << "# objective: " << format_significant(result.best.objective, 6) << " (this case "
          << format_significant(result.case_objective[k], 6) << "), sigma "
          << (problem.sigma_given() ? "given" : "estimated") << ", converged "
