@@ -259,6 +259,8 @@ struct MaterialTwin {
     write_tank_run(synthesize_run(c, 0.0015, 11, truth_set), run);
     lab = dir.path() / "uniaxial.csv";
     write_material_test(synthesize_material_test(truth, HomogeneousTest::Uniaxial, stretch_grid(), 0.01, 5), lab);
+    write_material_test(synthesize_material_test(truth, HomogeneousTest::Equibiaxial, {0.8, 1.2, 1.5, 1.8}, 0.01, 6),
+                        dir.path() / "equibiaxial.csv");
   }
   // fy_scale, c10, c01 free; `material_test`: the [[material_test]] table or "".
   std::filesystem::path fit(const std::string& name, const std::string& material_test,
@@ -291,7 +293,8 @@ FitOptions quiet() {
 
 TEST_CASE("material test: the fit's material block has the exact Jacobian", "[material_test][jacobian][fit]") {
   const MaterialTwin twin;
-  const std::string block = "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = 2.0\n";
+  const std::string block = "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = 2.0\n"
+                            "[[material_test]]\ndata = \"equibiaxial.csv\"\nkind = \"equibiaxial\"\n";
   const double mu = 2.0 * (twin.truth.c10 + twin.truth.c01);
   std::ostringstream reparameterized;
   reparameterized << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.1 * mu << "\nlower = "
@@ -301,24 +304,26 @@ TEST_CASE("material test: the fit's material block has the exact Jacobian", "[ma
                   << "\nlower = " << 0.1 * twin.truth.bulk_modulus << "\nupper = " << 10.0 * twin.truth.bulk_modulus << "\n";
   for (const std::string& parameters : {std::string(), reparameterized.str()}) {
     const FitProblem problem(read_fit_spec(twin.fit("jacobian.toml", block, parameters)));
-    REQUIRE(problem.num_material_residuals() == 14);
+    REQUIRE(problem.num_material_residuals() == 14 + 4);
+    REQUIRE(problem.material_tests()[1].data.test == HomogeneousTest::Equibiaxial);
     std::vector<double> p;
     for (const auto& fp : problem.parameters()) p.push_back(fp.initial);
-    Eigen::VectorXd r;
-    Eigen::MatrixXd jacobian;
-    problem.material_test_residuals(0, p, r, &jacobian);
     double worst = 0.0;
+    for (int t = 0; t < 2; ++t)
     for (int j = 0; j < problem.num_parameters(); ++j) {
+      Eigen::VectorXd r;
+      Eigen::MatrixXd jacobian;
+      problem.material_test_residuals(t, p, r, &jacobian);
       const double h = 1e-6 * std::abs(p[j]);
       std::vector<double> plus = p, minus = p;
       plus[j] += h, minus[j] -= h;
       Eigen::VectorXd rp, rm;
-      problem.material_test_residuals(0, plus, rp, nullptr);
-      problem.material_test_residuals(0, minus, rm, nullptr);
+      problem.material_test_residuals(t, plus, rp, nullptr);
+      problem.material_test_residuals(t, minus, rm, nullptr);
       const Eigen::VectorXd central = (rp - rm) / (2.0 * h);
       // Per unit relative change of the parameter, against the block's scale.
       const double error = (jacobian.col(j) - central).norm() * std::abs(p[j]) / (r.norm() + 1.0);
-      INFO(problem.parameters()[j].label << ": |exact - central| " << error);
+      INFO("test " << t << ", " << problem.parameters()[j].label << ": |exact - central| " << error);
       worst = std::max(worst, error);
       if (problem.parameters()[j].name == "hydro.fy_scale") CHECK(jacobian.col(j).norm() == 0.0);
     }
