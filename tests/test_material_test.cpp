@@ -398,6 +398,31 @@ TEST_CASE("material test: bad fit-file tables and files exit 2 through the binar
   // St. Venant-Kirchhoff with nu = 0.46 carries a bar only to stretch 1.78
   // (stretch^2 < 1 + 1/nu): the test's 1.8 on line 21 (8 metadata lines, the
   // header, then 0.7, 0.8, ...) is an input error before the fit starts.
+  // What the material block needs of the rest of the fit file.
+  const auto refused = [&](const FitSpec& spec, const std::string& expected) {
+    try {
+      const FitProblem problem(spec);
+      FAIL("no error, expected " << expected);
+    } catch (const InputError& error) {
+      INFO(error.what());
+      CHECK(std::string(error.what()).find("material_test: " + expected) != std::string::npos);
+    }
+  };
+  const std::string block = "[[material_test]]\ndata = \"uniaxial.csv\"\n";
+  refused(read_fit_spec(twin.fit("no_material.toml", block,
+                                 "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n")),
+          "no free material parameter");
+  {
+    // Tank runs without sigma (noise-free): the blocks could not be weighed.
+    std::vector<std::string> truth_set = twin.fit_set;
+    truth_set.push_back("mesh.elements=80");
+    write_tank_run(synthesize_run(read_case(twin.case_file, truth_set), 0.0, 1, truth_set),
+                   twin.dir.path() / "no_sigma.csv");
+    FitSpec spec = read_fit_spec(twin.fit("no_sigma.toml", block));
+    spec.cases[0].data = twin.dir.path() / "no_sigma.csv";
+    refused(spec, "the tank runs give no sigma_x/sigma_y");
+  }
+
   FitSpec spec = read_fit_spec(twin.fit("hookean.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\n",
                                         "[[parameter]]\nname = \"material.youngs_modulus\"\ninitial = 0.64e9\n"
                                         "lower = 0.1e9\nupper = 2e9\n"));

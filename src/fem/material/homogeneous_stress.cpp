@@ -117,7 +117,9 @@ HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTe
     // Stretches stay positive: halve a step that would cross zero.
     while (m + step <= 0.0) step *= 0.5;
     m += step;
-    converged = std::abs(step) <= 1e-14 * m;
+    // Quadratic convergence: after a step of 1e-12 m the error of m is
+    // ~1e-24 m, below round-off (a tighter test could stall on round-off).
+    converged = std::abs(step) <= 1e-12 * m;
   }
   const Evaluation e = evaluate(material.model, test, stretch, m, constants);
   // The residual at the root is round-off of the terms of S_m: ~1e-16 of the
