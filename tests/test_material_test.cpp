@@ -370,6 +370,23 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
   CHECK(j["material_tests"][0]["kind"] == "uniaxial");
   CHECK(j["n"] == joint.num_residuals());
   CHECK_FALSE(fit_result_json(tank_only, alone).contains("material_tests"));
+
+  // NLopt's gradient (2 J^T r over the whole residual vector, material rows
+  // included) reaches the same optimum; c10 and c01 in log, as a gradient
+  // method needs for parameters of 1e7 Pa next to fy_scale ~ 1.
+  std::ostringstream logs;
+  logs << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
+       << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * twin.truth.c10 << "\nlower = "
+       << 0.2 * twin.truth.c10 << "\nupper = " << 5.0 * twin.truth.c10 << "\ntransform = \"log\"\n"
+       << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * twin.truth.c01 << "\nlower = "
+       << 0.1 * twin.truth.c01 << "\nupper = " << 10.0 * twin.truth.c01 << "\ntransform = \"log\"\n";
+  const FitProblem nlopt(read_fit_spec(twin.fit(
+      "nlopt.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\n[solver]\nbackend = \"nlopt\"\nalgorithm = \"LD_LBFGS\"\n",
+      logs.str())));
+  const FitResult by_nlopt = run_fit(nlopt, quiet());
+  INFO("ceres " << both.best.objective << ", nlopt LD_LBFGS " << by_nlopt.best.objective << ", relative difference "
+                 << by_nlopt.best.objective / both.best.objective - 1.0);
+  CHECK(by_nlopt.best.objective == Approx(both.best.objective).epsilon(1e-10));  // measured 1.9e-14
 }
 
 TEST_CASE("material test: bad fit-file tables and files exit 2 through the binary, naming file and line",
