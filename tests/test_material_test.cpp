@@ -386,7 +386,7 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
   const FitResult by_nlopt = run_fit(nlopt, quiet());
   INFO("ceres " << both.best.objective << ", nlopt LD_LBFGS " << by_nlopt.best.objective << ", relative difference "
                  << by_nlopt.best.objective / both.best.objective - 1.0);
-  CHECK(by_nlopt.best.objective == Approx(both.best.objective).epsilon(1e-10));  // measured 1.9e-14
+  CHECK(by_nlopt.best.objective == Approx(both.best.objective).epsilon(1e-12));  // measured 1.9e-14
 }
 
 TEST_CASE("material test: bad fit-file tables and files exit 2 through the binary, naming file and line",
