@@ -1,0 +1,296 @@
+// `ancfit design`: the information of the candidate runs on threads, the
+// criteria, ranks and the greedy choice (design_study.hpp).  The files it
+// writes are in design_report.cpp.
+#include "ancfit/fit/design_study.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
+
+namespace ancfit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string duration_text(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char text[32];
+  std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
+  return text;
+}
+
+// "design: forward solves i/N, f failed, elapsed, ETA" on stderr: in place on
+// a terminal, a new line every 10 s otherwise, always a final line.
+class Progress {
+ public:
+  Progress(long total, bool quiet)
+      : total_(total), quiet_(quiet), start_(Clock::now()), last_(start_), tty_(isatty(STDERR_FILENO) != 0) {}
+  void update(long done, long failed) {
+    if (quiet_) return;
+    const std::lock_guard lock(mutex_);
+    const bool final = done == total_;
+    const auto now = Clock::now();
+    if (!final && std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.25 : 10.0)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : kNaN;
+    std::fprintf(stderr, "%sdesign: forward solves %ld/%ld, %ld failed, elapsed %s, ETA %s%s", tty_ ? "\r" : "",
+                 done, total_, failed, duration_text(elapsed).c_str(),
+                 final ? "0:00" : duration_text(eta).c_str(), tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  long total_;
+  bool quiet_;
+  Clock::time_point start_, last_;
+  bool tty_;
+  std::mutex mutex_;
+};
+
+PredictedUncertainty failed_uncertainty(Eigen::Index p) {
+  PredictedUncertainty u;
+  u.log_det = u.trace = kNaN;
+  u.std_error = Eigen::VectorXd::Constant(p, kNaN);
+  u.determined = false;
+  return u;
+}
+
+}  // namespace
+
+Eigen::MatrixXd run_information(const FitProblem& problem, int case_index, const Case& run_case,
+                                const std::vector<double>& values) {
+  const FitCase& fc = problem.cases()[case_index];
+  // Its own model: a fresh one starts cold, and no other thread touches it.
+  const ForwardModel model(run_case, fc.model->parameters(), fc.model->markers(), fc.model->force_table());
+  const DerivativeMethod method =
+      problem.spec().solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
+  const ForwardEvaluation e = model.evaluate(problem.case_values(case_index, values), true, method);
+  const Eigen::Index m = e.x.size();
+  const double root_weight = std::sqrt(fc.weight);
+  // The rows of FitProblem::case_residuals' Jacobian.
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(2 * m, problem.num_parameters());
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
+      const int j = fc.parameter_index[local];
+      jacobian(2 * i, j) = root_weight * e.dx_dp(i, local) / fc.sigma_x(i);
+      jacobian(2 * i + 1, j) = root_weight * e.dy_dp(i, local) / fc.sigma_y(i);
+    }
+  return jacobian.transpose() * jacobian;
+}
+
+DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
+                            const std::vector<CandidateGrid>& grids, std::vector<DesignCandidate> candidates,
+                            const std::vector<std::vector<double>>& samples, const DesignOptions& options) {
+  const auto started = Clock::now();
+  const int p = problem.num_parameters();
+  if (options.count < 1) throw InputError("--count: expected an integer >= 1, got " + std::to_string(options.count));
+  DesignStudy study;
+  study.name = problem.spec().name;
+  study.fit_file = problem.spec().source;
+  for (const FreeParameter& fp : problem.parameters()) study.labels.push_back(fp.label);
+  study.estimate = Eigen::Map<const Eigen::VectorXd>(fit.best.values.data(), p);
+  study.scale = study.estimate.cwiseAbs();
+  for (int j = 0; j < p; ++j)
+    if (study.scale(j) == 0.0) study.scale(j) = 1.0;
+  study.fit_std_error = fit.uncertainty.std_error;
+  study.variance_factor = fit.uncertainty.variance_factor;
+  study.sigma_given = problem.sigma_given();
+  study.fit_converged = fit.converged();
+  study.objective = fit.best.objective;
+  study.method = samples.empty() ? "linearized" : "posterior";
+  study.samples = samples.empty() ? std::vector<std::vector<double>>{fit.best.values} : samples;
+  for (const auto& s : study.samples)
+    if (static_cast<int>(s.size()) != p) throw std::invalid_argument("evaluate_design: a sample of the wrong size");
+  study.grids = grids;
+  study.candidates = std::move(candidates);
+
+  // Units: the fit cases, then the candidates; items: unit x sample.
+  const int n_cases = static_cast<int>(problem.cases().size());
+  const int n_candidates = static_cast<int>(study.candidates.size());
+  const int n_samples = static_cast<int>(study.samples.size());
+  const int n_units = n_cases + n_candidates;
+  const long n_items = static_cast<long>(n_units) * n_samples;
+  std::vector<Eigen::MatrixXd> information(static_cast<std::size_t>(n_items));
+  std::vector<std::string> failure(static_cast<std::size_t>(n_items));
+  study.threads = std::max(1, static_cast<int>(std::min<long>(
+                                  options.threads > 0 ? options.threads : problem.spec().solver.threads, n_items)));
+  Progress progress(n_items, options.quiet);
+  std::atomic<long> next{0}, done{0}, failed{0};
+  auto work = [&] {
+    for (long item = next++; item < n_items; item = next++) {
+      const int unit = static_cast<int>(item / n_samples), s = static_cast<int>(item % n_samples);
+      const int k = unit < n_cases ? unit : study.candidates[unit - n_cases].case_index;
+      const Case& run_case = unit < n_cases ? problem.cases()[k].model->base()
+                                            : study.candidates[unit - n_cases].run_case;
+      try {
+        information[item] = run_information(problem, k, run_case, study.samples[s]);
+      } catch (const SolverError& e) {
+        failure[item] = e.what();
+      } catch (const InputError& e) {  // a sample's values impossible for the case
+        failure[item] = e.what();
+      }
+      if (!failure[item].empty()) {
+        information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
+        ++failed;
+      }
+      progress.update(++done, failed.load());
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < study.threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+  }
+  study.forward_solves = static_cast<int>(n_items);
+  study.failed_solves = static_cast<int>(failed.load());
+  const auto at = [&](int unit, int s) -> const Eigen::MatrixXd& {
+    return information[static_cast<std::size_t>(unit) * n_samples + s];
+  };
+
+  // Samples at which a fit case fails carry no current information: dropped.
+  std::vector<int> kept;
+  for (int s = 0; s < n_samples; ++s) {
+    int bad = -1;
+    for (int k = 0; k < n_cases && bad < 0; ++k)
+      if (!failure[static_cast<std::size_t>(k) * n_samples + s].empty()) bad = k;
+    if (bad < 0) {
+      kept.push_back(s);
+      continue;
+    }
+    study.notes.push_back("sample " + std::to_string(s + 1) + " dropped: the fit case " + problem.cases()[bad].name +
+                          " failed there (" + failure[static_cast<std::size_t>(bad) * n_samples + s] + ")");
+  }
+  if (kept.empty())
+    throw SolverError(study.method == "linearized"
+                          ? "design: the forward solve of a fit case failed at the estimate: " + failure[0]
+                          : "design: the forward solve of a fit case failed at every posterior sample");
+  std::vector<Eigen::MatrixXd> current;
+  for (int s : kept) {
+    Eigen::MatrixXd f = Eigen::MatrixXd::Zero(p, p);
+    for (int k = 0; k < n_cases; ++k) f += at(k, s);
+    current.push_back(f);
+  }
+  study.current = expected_uncertainty(current, study.variance_factor, study.scale);
+
+  std::vector<std::vector<Eigen::MatrixXd>> own(n_candidates);
+  study.results.resize(n_candidates);
+  std::vector<double> log_det, trace;
+  for (int c = 0; c < n_candidates; ++c) {
+    DesignCandidateResult& r = study.results[c];
+    std::vector<Eigen::MatrixXd> with;
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      const int unit = n_cases + c;
+      const std::string& why = failure[static_cast<std::size_t>(unit) * n_samples + kept[i]];
+      if (!why.empty() && !r.failed) {
+        r.failed = true;
+        r.failure = why;
+      }
+      own[c].push_back(at(unit, kept[i]));
+      with.push_back(current[i] + at(unit, kept[i]));
+    }
+    if (r.failed) {
+      r.uncertainty = failed_uncertainty(p);
+      r.trace_relative = kNaN;
+      for (Eigen::MatrixXd& f : own[c]) f.setConstant(kNaN);
+      study.notes.push_back("candidate " + std::to_string(c + 1) + " (" + study.candidates[c].label +
+                            ") failed: " + r.failure);
+    } else {
+      r.uncertainty = expected_uncertainty(with, study.variance_factor, study.scale);
+      r.trace_relative = r.uncertainty.std_error.cwiseQuotient(study.scale).squaredNorm();
+    }
+    log_det.push_back(r.uncertainty.log_det);
+    trace.push_back(r.uncertainty.trace);
+  }
+  const std::vector<int> rank_d = ascending_ranks(log_det), rank_a = ascending_ranks(trace);
+  for (int c = 0; c < n_candidates; ++c) study.results[c].rank_d = rank_d[c], study.results[c].rank_a = rank_a[c];
+
+  study.greedy = greedy_design(current, own, options.count, study.variance_factor, study.scale);
+  for (std::size_t i = 0; i < study.greedy.size(); ++i)
+    study.results[study.greedy[i].candidate].greedy_step = static_cast<int>(i) + 1;
+  if (static_cast<int>(study.greedy.size()) < options.count)
+    study.notes.push_back("--count " + std::to_string(options.count) + ": only " +
+                          std::to_string(study.greedy.size()) + " candidates could be chosen");
+
+  study.best_per_parameter.assign(p, -1);
+  for (int j = 0; j < p; ++j)
+    for (int c = 0; c < n_candidates; ++c) {
+      const double se = study.results[c].uncertainty.std_error(j);
+      const int best = study.best_per_parameter[j];
+      if (std::isfinite(se) && (best < 0 || se < study.results[best].uncertainty.std_error(j)))
+        study.best_per_parameter[j] = c;
+    }
+
+  if (!study.fit_converged)
+    study.notes.push_back("the fit did not converge: the ranking is at its last point, not at an optimum");
+  if (!study.current.determined)
+    study.notes.push_back("the fit's own runs do not determine every parameter (their information is singular): "
+                          "only a candidate that determines all of them gets finite criteria");
+  if (study.method == "linearized" && study.current.determined)
+    for (int j = 0; j < p; ++j) {
+      const double a = study.current.std_error(j), b = study.fit_std_error(j);
+      if (!(std::abs(a - b) <= 1e-3 * std::abs(b)))
+        study.notes.push_back("the current standard error of " + study.labels[j] + " (" + format_significant(a, 4) +
+                              ") differs from the fit's (" + format_significant(b, 4) +
+                              "): the fit's rank decision dropped a direction the design keeps");
+    }
+  study.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return study;
+}
+
+DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& grids,
+                       const std::optional<std::filesystem::path>& posterior_directory, int posterior_samples,
+                       const DesignOptions& options) {
+  const auto started = Clock::now();
+  if (options.count < 1) throw InputError("--count: expected an integer >= 1, got " + std::to_string(options.count));
+  const FitProblem problem(spec);
+  int duplicates = 0;
+  std::vector<DesignCandidate> candidates = make_design_candidates(problem, grids, &duplicates);
+  std::optional<PosteriorSamples> posterior;
+  if (posterior_directory) {
+    std::vector<std::string> labels;
+    std::vector<bool> positive;
+    for (const FreeParameter& fp : problem.parameters()) {
+      labels.push_back(fp.label);
+      positive.push_back(fp.transform == ParameterTransform::Log);
+    }
+    posterior = read_posterior_samples(*posterior_directory, labels, positive, posterior_samples);
+  }
+  FitOptions fit_options;
+  fit_options.quiet = options.quiet;
+  const FitResult fit = run_fit(problem, fit_options);
+  if (!options.quiet)
+    std::fprintf(stderr, "design: %zu candidate runs%s at %s\n", candidates.size(),
+                 duplicates ? (" (" + std::to_string(duplicates) + " duplicates dropped)").c_str() : "",
+                 posterior ? (std::to_string(posterior->values.size()) + " posterior samples").c_str()
+                           : "the estimate");
+  DesignStudy study = evaluate_design(problem, fit, grids, std::move(candidates),
+                                      posterior ? posterior->values : std::vector<std::vector<double>>{}, options);
+  study.posterior = posterior;
+  study.duplicates_removed = duplicates;
+  if (duplicates)
+    study.notes.push_back(std::to_string(duplicates) + " candidate runs identical to an earlier one (the same case "
+                          "but for its name, markers and sigma) were listed once");
+  if (posterior && posterior->rows_after_burn_in < posterior_samples)
+    study.notes.push_back("--posterior-samples " + std::to_string(posterior_samples) + ": only " +
+                          std::to_string(posterior->rows_after_burn_in) + " samples after the burn-in; all used");
+  study.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return study;
+}
+
+}  // namespace ancfit
