@@ -221,7 +221,7 @@ TEST_CASE("design: greedy choice of two runs against brute force over the pairs"
     CHECK(g[0].candidate == 0);
     CHECK(g[1].candidate == 1);  // b and c tie: the lower index
     CHECK(g[1].uncertainty.log_det == Approx(-std::log(48.0)).epsilon(1e-14));
-    CHECK(-std::log(48.0) >= (1.0 - std::exp(-1.0)) * -std::log(81.0));  // yet within the bound
+    CHECK(std::log(48.0) >= (1.0 - std::exp(-1.0)) * std::log(81.0));  // gains over F0 = I: yet within the bound
   }
 }
 
@@ -255,8 +255,10 @@ TEST_CASE("design: --candidate grids, aliases and errors", "[design][unit]") {
 
 TEST_CASE("design: the top-ranked run added to a twin shrinks the standard errors as predicted, the bottom one less",
           "[design][twin]") {
-  // Measured (Release): the refits' standard errors within ~?% of the
-  // prediction; tolerance 20 % (the issue's).
+  // Measured (Release): top run rpm 350 at 0.3 m/s, bottom rpm 150 at
+  // 0.15 m/s; the refits' standard errors within 1.0 % (fy_scale) and 1.2 %
+  // (NR) of the prediction with the top run, 0.07 % with the bottom one.
+  // Tolerance 5 %, a few times that (the issue asks 20 %).
   test::TempDir dir;
   const TwinRun measured = synthesize(dir, "measured", {}, 11);
   const FitProblem problem(read_fit_spec(write_fit(dir, "fit.toml", {measured})));
@@ -295,7 +297,9 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
                          << study.results[bottom].uncertainty.std_error(j) << ", refit "
                          << with_bottom.uncertainty.std_error(j));
     CHECK(found < fit.uncertainty.std_error(j));
-    CHECK(std::abs(found / predicted - 1.0) < 0.2);
+    CHECK(std::abs(found / predicted - 1.0) < 0.05);
+    CHECK(std::abs(with_bottom.uncertainty.std_error(j) / study.results[bottom].uncertainty.std_error(j) - 1.0) <
+          0.05);
     CHECK(with_bottom.uncertainty.std_error(j) > found);
   }
 }
