@@ -446,6 +446,9 @@ TEST_CASE("design: bad command lines exit 2 naming the option or file and what w
       {"", "missing --candidate"},
       {"--candidate rpm=200 --count 0", "--count: expected an integer >= 1"},
   };
+  const test::Run help = test::run_ancfit(dir, "design --help");
+  CHECK(help.status == 0);
+  CHECK_THAT(help.out, Catch::Contains("ancfit design FIT.toml --candidate") && Catch::Contains("rpm means drive.rpm"));
   for (const auto& [arguments, expected] : bad) {
     const test::Run run = test::run_ancfit(dir, "design " + fit + " " + arguments + out);
     INFO("ancfit design " << arguments << ": " << run.err);
