@@ -304,6 +304,33 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
   }
 }
 
+TEST_CASE("design: with sigma estimated the prediction carries the fit's variance factor", "[design][twin]") {
+  // The twin's run without its sigma columns: s2 = SSR / (n - p) ~ (1.5 mm)^2.
+  test::TempDir dir;
+  TwinRun measured = synthesize(dir, "measured", {}, 41);
+  TankRun run = read_tank_run(measured.data);
+  for (TankMarker& m : run.markers) m.sigma_x.reset(), m.sigma_y.reset();
+  write_tank_run(run, measured.data);
+  const FitProblem problem(read_fit_spec(write_fit(dir, "fit.toml", {measured})));
+  REQUIRE_FALSE(problem.sigma_given());
+  const FitResult fit = run_fit(problem, quiet_fit());
+  // Measured: s2 = 2.2546e-6 m^2 (sigma 1.50 mm); an estimate from 56 dof
+  // spreads by sqrt(2/56) = 19 %: tolerance 50 %.
+  INFO("s2 = " << fit.uncertainty.variance_factor);
+  CHECK(fit.uncertainty.variance_factor == Approx(kNoise * kNoise).epsilon(0.5));
+  const std::vector<CandidateGrid> grids = {parse_candidate_grid("rpm=350")};
+  const DesignStudy study =
+      evaluate_design(problem, fit, grids, make_design_candidates(problem, grids), {}, quiet_design());
+  CHECK(study.variance_factor == fit.uncertainty.variance_factor);
+  for (int j = 0; j < 2; ++j) CHECK(study.current.std_error(j) == Approx(fit.uncertainty.std_error(j)).epsilon(1e-6));
+  // The candidate's information in units of the fit's: sigma 1 per marker, scaled by s2.
+  const Eigen::MatrixXd f0 = run_information(problem, 0, problem.cases()[0].model->base(), fit.best.values);
+  const Eigen::MatrixXd fc = run_information(problem, 0, study.candidates[0].run_case, fit.best.values);
+  const Eigen::MatrixXd c = fit.uncertainty.variance_factor * (f0 + fc).inverse();
+  CHECK(study.results[0].uncertainty.std_error(0) == Approx(std::sqrt(c(0, 0))).epsilon(1e-10));
+  CHECK(study.results[0].uncertainty.std_error(1) == Approx(std::sqrt(c(1, 1))).epsilon(1e-10));
+}
+
 namespace {
 
 std::string chains_header(const std::vector<std::string>& labels) {

@@ -109,6 +109,15 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
     if (study.scale(j) == 0.0) study.scale(j) = 1.0;
   study.fit_std_error = fit.uncertainty.std_error;
   study.variance_factor = fit.uncertainty.variance_factor;
+  // s2 multiplies every predicted covariance alike, so the ranking does not
+  // depend on it; one that is 0 (an exact fit, sigma estimated) or +inf
+  // (dof <= 0) would make every criterion -inf or +inf and rank nothing.
+  if (!(study.variance_factor > 0.0) || !std::isfinite(study.variance_factor)) {
+    study.notes.push_back("the fit's variance factor is " + format_significant(study.variance_factor, 4) +
+                          " (sigma estimated): the criteria and standard errors are for s2 = 1, relative; the "
+                          "ranking does not depend on s2");
+    study.variance_factor = 1.0;
+  }
   study.sigma_given = problem.sigma_given();
   study.fit_converged = fit.converged();
   study.objective = fit.best.objective;
