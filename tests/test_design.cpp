@@ -518,4 +518,10 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
   const test::Run again = test::run_ancfit(dir, arguments + " --no-plots");
   CHECK(again.status == 2);
   CHECK_THAT(again.err, Catch::Contains("design.json: exists"));
+  // --force overwrites; the plot is drawn, or its failure is a warning and not an error.
+  const test::Run forced = test::run_ancfit(dir, arguments + " --force");
+  INFO(forced.err);
+  CHECK(forced.status == 0);
+  CHECK((std::filesystem::exists(dir.path() / "out" / "plots" / "predicted_se.png") ||
+         forced.err.find("warning: plotting failed") != std::string::npos));
 }
