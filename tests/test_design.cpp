@@ -253,6 +253,34 @@ TEST_CASE("design: --candidate grids, aliases and errors", "[design][unit]") {
   CHECK_THAT(message("rpm=0:1e9:1"), Catch::Contains("at most 1000 values"));
 }
 
+TEST_CASE("design: candidate runs are cases times grid points, duplicates once, checked against the markers",
+          "[design][unit]") {
+  // The demo's three Table 5.2 cases differ only in rpm: with an rpm grid they coincide.
+  const FitProblem demo(read_fit_spec(kSource + "/fits/demo.toml"));
+  int duplicates = -1;
+  const std::vector<CandidateGrid> grids = {parse_candidate_grid("rpm=200,300"),
+                                            parse_candidate_grid("environment.current_speed=0.1,0.2,0.3")};
+  const std::vector<DesignCandidate> c = make_design_candidates(demo, grids, &duplicates);
+  REQUIRE(c.size() == 6);
+  CHECK(duplicates == 12);
+  // The first grid slowest; the values written into the case.
+  CHECK(c[0].values == std::vector<double>{200, 0.1});
+  CHECK(c[2].values == std::vector<double>{200, 0.3});
+  CHECK(c[3].values == std::vector<double>{300, 0.1});
+  CHECK(c[5].run_case.drive.rpm == 300.0);
+  CHECK(c[5].run_case.environment.current_speed == 0.3);
+  CHECK(c[5].case_index == 0);
+  CHECK(c[5].label == "osaka-table52-200rpm: drive.rpm=300, environment.current_speed=0.3");
+  // A grid that lifts the waterline above the first markers is refused, naming the run file.
+  try {
+    make_design_candidates(demo, {parse_candidate_grid("environment.length_in_air=1.0")});
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("--candidate environment.length_in_air=1 (case osaka-table52-200rpm)") &&
+                             Catch::Contains("synthetic_200rpm.csv"));
+  }
+}
+
 TEST_CASE("design: the top-ranked run added to a twin shrinks the standard errors as predicted, the bottom one less",
           "[design][twin]") {
   // Measured (Release): top run rpm 350 at 0.3 m/s, bottom rpm 150 at
