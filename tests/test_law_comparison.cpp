@@ -140,6 +140,21 @@ TEST_CASE("law comparison: the boundary likelihood-ratio test and the preference
   CHECK(c.aicc_gap == Approx((62.0 + 4.0 / 38) - (42.0 + 12.0 / 37)));
   CHECK(c.preference == Preference::Decisive);
   CHECK(c.verdict.find("The data prefer mooney-rivlin (decisive") == 0);
+
+  // The best two alike in -2 log L, the runner-up one parameter more (AICc
+  // gap 2 + 12/37 - 4/38 = 2.22, the penalty alone), a third law far off:
+  // the verdict compares the best two only (it read "weak" when the spread
+  // was taken over all laws).
+  c.laws = {law_fit(MaterialModel::Hookean, {"material.shear_modulus"}, 95.0),
+            law_fit(MaterialModel::NeoHookean, {"material.shear_modulus"}, 38.0),
+            law_fit(MaterialModel::MooneyRivlin, {"material.shear_modulus", "material.c01_fraction"}, 38.0)};
+  summarize_comparison(c);
+  CHECK(c.best == 1);
+  CHECK(c.runner_up == 2);
+  CHECK(c.aicc_gap == Approx(2.0 + 12.0 / 37 - 4.0 / 38));
+  CHECK(c.deviance_spread == Approx(0.0).margin(1e-12));
+  CHECK(c.preference == Preference::Indistinguishable);
+  CHECK(c.verdict.find("only by its parameter penalty") != std::string::npos);
 }
 
 TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefers Mooney-Rivlin",

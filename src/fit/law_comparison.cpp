@@ -27,8 +27,8 @@ constexpr const char* kStiffness[] = {"material.c10", "material.c01", "material.
 constexpr const char* kFraction = "material.c01_fraction";
 constexpr const char* kRule =
     "AICc gap between the best law and the next: < 2 cannot be told apart, 2-4 weak, 4-10 strong, "
-    "> 10 decisive (Burnham & Anderson 2002); also cannot be told apart when every law's -2 log L is "
-    "within 2 of the best (the criteria then differ by parameter penalties alone, Arnold 2010)";
+    "> 10 decisive (Burnham & Anderson 2002); also cannot be told apart when the runner-up's -2 log L "
+    "is within 2 of the best's (the two then differ by parameter penalties alone, Arnold 2010)";
 
 bool is_stiffness(const std::string& name) {
   return std::find(std::begin(kStiffness), std::end(kStiffness), name) != std::end(kStiffness);
@@ -235,12 +235,7 @@ void summarize_comparison(LawComparison& c) {
   if (c.laws.empty()) throw std::invalid_argument("summarize_comparison: no laws");
   const int m = static_cast<int>(c.laws.size());
   std::vector<double> aicc;
-  double low = std::numeric_limits<double>::infinity(), high = -low;
-  for (const LawFit& f : c.laws) {
-    aicc.push_back(f.criteria.aicc);
-    low = std::min(low, f.criteria.minus_two_log_likelihood);
-    high = std::max(high, f.criteria.minus_two_log_likelihood);
-  }
+  for (const LawFit& f : c.laws) aicc.push_back(f.criteria.aicc);
   const std::vector<double> w = akaike_weights(aicc);
   c.best = static_cast<int>(std::min_element(aicc.begin(), aicc.end()) - aicc.begin());
   c.runner_up = -1;
@@ -250,7 +245,11 @@ void summarize_comparison(LawComparison& c) {
     if (i != c.best && (c.runner_up < 0 || aicc[i] < aicc[c.runner_up])) c.runner_up = i;
   }
   c.aicc_gap = c.runner_up >= 0 ? aicc[c.runner_up] - aicc[c.best] : 0.0;
-  c.deviance_spread = high - low;
+  // Of the two laws the verdict compares: a third law far off must not make
+  // a penalty-only gap between them read as a preference.
+  c.deviance_spread = c.runner_up >= 0 ? std::abs(c.laws[c.runner_up].criteria.minus_two_log_likelihood -
+                                                  c.laws[c.best].criteria.minus_two_log_likelihood)
+                                       : 0.0;
   c.preference = preference_of(c.aicc_gap, c.deviance_spread);
 
   // The nested pair: neo-hookean is mooney-rivlin at c01_fraction = 0 when
@@ -299,7 +298,7 @@ void summarize_comparison(LawComparison& c) {
   std::ostringstream s;
   const std::string best = to_string(c.laws[c.best].law);
   if (c.preference == Preference::Indistinguishable) {
-    s << "The data cannot tell " << law_list_text(names) << " apart: their best fits differ by at most "
+    s << "The data cannot tell " << law_list_text(names) << " apart: the best two fits differ by "
       << fmt(c.deviance_spread, 3) << " in -2 log L and the runner-up ("
       << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << fmt(c.aicc_gap, 3)
       << " above " << best << " in AICc";
