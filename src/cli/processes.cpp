@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <string>
 
 #include "ancfit/general/errors.hpp"
 #include "common.hpp"
@@ -17,13 +18,18 @@ Processes::Processes() {
   if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
     int initialized = 0;
     MPI_Initialized(&initialized);
-    if (!initialized) {
-      int provided = 0;
-      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
-    }
+    int provided = MPI_THREAD_FUNNELED;
+    if (!initialized) MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
     active_ = true;
+    // The worker threads never call MPI, but they exist while the main
+    // thread does: an MPI without MPI_THREAD_FUNNELED does not allow that.
+    if (provided < MPI_THREAD_FUNNELED)
+      abort("this MPI provides thread support level " + std::to_string(provided) +
+                ", below MPI_THREAD_FUNNELED, which ancfit needs (run without mpirun, or with an MPI "
+                "built with thread support)",
+            kExitInternal);
   }
 #endif
 }
