@@ -246,10 +246,11 @@ TEST_CASE("closed-form section sums equal the point-by-point sums", "[element][j
       INFO(law.name << " " << to_string(element) << ": force " << (qa - qb).norm() / qb.norm()
                     << ", stiffness " << relative_error(ka, kb) << ", damping "
                     << relative_error(ca, cb));
-      CHECK((qa - qb).norm() < 1e-13 * qb.norm());
-      CHECK(relative_error(ka, kb) < 1e-13);
-      CHECK(relative_error(ca, cb) < 1e-13);
-      CHECK(a.strain_energy(e) == Approx(b.strain_energy(e)).epsilon(1e-12));
+      // Measured below 1e-15 (the constant tensors, 2026-12-15).
+      CHECK((qa - qb).norm() < 1e-14 * qb.norm());
+      CHECK(relative_error(ka, kb) < 1e-14);
+      CHECK(relative_error(ca, cb) < 1e-14);
+      CHECK(a.strain_energy(e) == Approx(b.strain_energy(e)).epsilon(1e-14));
     }
   }
 }
@@ -272,6 +273,6 @@ TEST_CASE("one ring of section points: the closed form still equals the point-by
   a.add(e, nullptr, qa, &ka, nullptr);
   b.add(e, nullptr, qb, &kb, nullptr);
   INFO("force " << (qa - qb).norm() / qb.norm() << ", stiffness " << relative_error(ka, kb));
-  CHECK((qa - qb).norm() < 1e-13 * qb.norm());
-  CHECK(relative_error(ka, kb) < 1e-13);
+  CHECK((qa - qb).norm() < 1e-14 * qb.norm());  // measured 4.5e-16
+  CHECK(relative_error(ka, kb) < 1e-14);            // measured 3.2e-16
 }
