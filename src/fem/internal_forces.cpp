@@ -693,6 +693,14 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
   const Matrix6 centre_viscous = viscous_.full - embed_beam(beam_viscous);
   const Monomials centreline = monomials(0.0, 0.0);
 
+  // The mean state with the full law, less its beam part (which the section
+  // sums hold).
+  const auto centre_law = [&](const Vector6& strain, Vector6& stress, Matrix6* tangent) {
+    material_.stress(strain, stress, tangent);
+    const Vector<3> beam_strain(strain(kXX), strain(kXZ), strain(kXY));
+    stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
+    if (tangent) *tangent -= embed_beam(beam_elastic);
+  };
   std::array<Evaluated, 6> evaluated;
   if (beam_tensor_) {
     // The beam part and every viscous term are the tensors'; per station
@@ -710,10 +718,7 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       point_strain<6>(station.component, evaluated, kAllComponents, centreline, centre, c);
       Vector6 stress;
       Matrix6 tangent;
-      material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
-      const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
-      stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
-      if (s.jacobians) tangent -= embed_beam(beam_elastic);
+      centre_law(c.strain, stress, s.jacobians ? &tangent : nullptr);
       deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr, centre,
                      station.weight * area_, acc, stack);
       acc.flush(station.component);
@@ -742,10 +747,7 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
         point_strain<6>(station.component, evaluated, kAllComponents, centreline, s, c);
         Vector6 stress;
         Matrix6 tangent;
-        material_.stress(c.strain, stress, s.jacobians ? &tangent : nullptr);
-        const Vector<3> beam_strain(c.strain(kXX), c.strain(kXZ), c.strain(kXY));
-        stress -= embed_beam(Vector<3>(beam_elastic * beam_strain));
-        if (s.jacobians) tangent -= embed_beam(beam_elastic);
+        centre_law(c.strain, stress, s.jacobians ? &tangent : nullptr);
         if (viscous_on) stress.noalias() += centre_viscous * c.rate;
         deposit<6>(station.component, kAllComponents, centreline, c, stress,
                    s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
