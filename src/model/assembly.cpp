@@ -177,17 +177,9 @@ void Assembler::element_force(int element, const ElementVector& e, const Element
   if (stiffness) stiffness->setZero();
   if (damping) damping->setZero();
   model_.internal_forces(element).add(e, edot, force, stiffness, damping);
-  // The hydrodynamic force is external: F = Q_int - factor Q_hydro.
-  ElementVector hydro = ElementVector::Zero();
-  ElementMatrix hydro_stiffness, hydro_damping;
-  if (stiffness) hydro_stiffness.setZero();
-  if (damping) hydro_damping.setZero();
-  model_.hydro_loads().add_force(element, e, edot, factor, hydro,
-                                 stiffness ? &hydro_stiffness : nullptr,
-                                 damping ? &hydro_damping : nullptr);
-  force -= hydro;
-  if (stiffness) *stiffness -= hydro_stiffness;
-  if (damping) *damping -= hydro_damping;
+  // The hydrodynamic force is external: F = Q_int - factor Q_hydro (linear
+  // in the factor, so added with -factor in place).
+  model_.hydro_loads().add_force(element, e, edot, -factor, force, stiffness, damping);
 }
 
 void Assembler::add_global_loads(const Eigen::VectorXd& e, double factor,

@@ -38,9 +38,13 @@ void HydroLoads::add_force(int element, const ElementVector& e, const ElementVec
     const Eigen::Vector3d f = force_->force(r_x, velocity, jacobians ? &d_tangent : nullptr,
                                             jacobians ? &d_velocity : nullptr);
     const double w = factor * station.weight;
+    // On the centreline (y = z = 0) only the position and r_x blocks have
+    // shape values; the section-gradient blocks are skipped.
     for (int k = 0; k < kElementBlocks; ++k) {
+      if (n(k) == 0.0) continue;
       force.segment<3>(3 * k) += (w * n(k)) * f;
       for (int l = 0; l < kElementBlocks && jacobians; ++l) {
+        if (n(l) == 0.0 && nx(l) == 0.0) continue;
         if (stiffness) stiffness->block<3, 3>(3 * k, 3 * l) += (w * n(k) * nx(l)) * d_tangent;
         if (damping && edot) damping->block<3, 3>(3 * k, 3 * l) += (w * n(k) * n(l)) * d_velocity;
       }
