@@ -553,3 +553,25 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
   CHECK((std::filesystem::exists(dir.path() / "out" / "plots" / "predicted_se.png") ||
          forced.err.find("warning: plotting failed") != std::string::npos));
 }
+
+TEST_CASE("design: a fit with a material test counts its rows in the current information", "[design][cli]") {
+  // fits/demo_material.toml: the tank runs alone leave c10 and c01 apart
+  // undetermined; with the uniaxial test the design's current standard
+  // errors are the fit's own (they were +inf before: measured 1e-13 now).
+  test::TempDir dir;
+  const std::string out = (dir.path() / "out").string();
+  const test::Run run = test::run_ancfit(
+      dir, "design " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+               " --candidate rpm=300 --quiet --no-plots -o " + test::shell_quoted(out));
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "out" / "design.json"));
+  CHECK(json["current"]["determined"] == true);
+  REQUIRE(json["parameters"].size() == 5);
+  for (const auto& parameter : json["parameters"]) {
+    INFO(parameter["name"]);
+    const double fit_se = parameter["fit_std_error"].get<double>();
+    CHECK(std::isfinite(fit_se));
+    CHECK(parameter["current_std_error"].get<double>() == Approx(fit_se).epsilon(1e-9));
+  }
+}

@@ -122,8 +122,10 @@ std::vector<GreedyStep> greedy_design(const std::vector<Eigen::MatrixXd>& curren
       std::vector<Eigen::MatrixXd> with = design;
       for (std::size_t s = 0; s < samples; ++s) with[s] += candidates[c][s];
       PredictedUncertainty u = expected_uncertainty(with, variance_factor, scale);
-      // Strictly better only: the lower index wins a tie; an undetermined
-      // design is taken only when nothing better is there.
+      // A design that leaves a parameter undetermined (log det +inf) is never
+      // chosen: among such designs the order would be the candidates' index.
+      // Strictly better only: the lower index wins a tie.
+      if (!std::isfinite(u.log_det)) continue;
       if (best.candidate < 0 || u.log_det < best.uncertainty.log_det) {
         best.candidate = static_cast<int>(c);
         best.uncertainty = std::move(u);

@@ -193,6 +193,13 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   for (int s : kept) {
     Eigen::MatrixXd f = Eigen::MatrixXd::Zero(p, p);
     for (int k = 0; k < n_cases; ++k) f += at(k, s);
+    // The fit's material tests inform it too (their rows are closed form).
+    for (int t = 0; t < static_cast<int>(problem.material_tests().size()); ++t) {
+      Eigen::VectorXd r;
+      Eigen::MatrixXd j;
+      problem.material_test_residuals(t, study.samples[s], r, &j);
+      f += j.transpose() * j;
+    }
     current.push_back(f);
   }
   study.current = expected_uncertainty(current, study.variance_factor, study.scale);
@@ -234,7 +241,9 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
     study.results[study.greedy[i].candidate].greedy_step = static_cast<int>(i) + 1;
   if (static_cast<int>(study.greedy.size()) < options.count)
     study.notes.push_back("--count " + std::to_string(options.count) + ": only " +
-                          std::to_string(study.greedy.size()) + " candidates could be chosen");
+                          std::to_string(study.greedy.size()) +
+                          " candidates could be chosen (a run is chosen only when, with the runs before "
+                          "it, every parameter is determined: finite log det)");
 
   study.best_per_parameter.assign(p, -1);
   for (int j = 0; j < p; ++j)
@@ -293,8 +302,8 @@ DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& gr
   study.posterior = posterior;
   study.duplicates_removed = duplicates;
   if (duplicates)
-    study.notes.push_back(std::to_string(duplicates) + " candidate runs identical to an earlier one (the same case "
-                          "but for its name, markers and sigma) were listed once");
+    study.notes.push_back(std::to_string(duplicates) + " candidate runs identical to an earlier one (the same case, "
+                          "markers and sigma, differing only in name) were listed once");
   if (posterior && posterior->rows_after_burn_in < posterior_samples)
     study.notes.push_back("--posterior-samples " + std::to_string(posterior_samples) + ": only " +
                           std::to_string(posterior->rows_after_burn_in) + " samples after the burn-in; all used");
