@@ -11,5 +11,6 @@ int run_fit(int argc, char** argv);
 int run_synth(int argc, char** argv);
 int run_sensitivity(int argc, char** argv);
 int run_compare(int argc, char** argv);
+int run_posterior(int argc, char** argv);
 
 }  // namespace ancfit::cli

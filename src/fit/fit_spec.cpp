@@ -137,6 +137,24 @@ void read_cases(const Reader& r, const toml::table& root, FitSpec& spec) {
   }
 }
 
+// The prior of `ancfit posterior`: uniform within the bounds, or
+// prior = "normal" with prior_mean and prior_sd (both required then, and
+// only then).
+void read_prior(const Reader& r, const toml::table& t, const std::string& prefix, FitParameterSpec& p) {
+  p.prior = r.choice(t, "prior", prefix + "prior", "uniform", {"uniform", "normal"}) == "normal"
+                ? ParameterPrior::Normal
+                : ParameterPrior::Uniform;
+  if (p.prior == ParameterPrior::Uniform) {
+    for (const char* key : {"prior_mean", "prior_sd"})
+      if (t.get(key))
+        r.fail(t.get(key), prefix + key, "only with prior = \"normal\" (the uniform prior has no parameters)");
+    return;
+  }
+  p.prior_mean = r.number(t, "prior_mean", prefix + "prior_mean");
+  p.prior_sd = r.number(t, "prior_sd", prefix + "prior_sd");
+  if (!(p.prior_sd > 0.0)) r.fail(t.get("prior_sd"), prefix + "prior_sd", "expected a number > 0");
+}
+
 // The [[parameter]] tables: name, initial value, bounds, scope, transform.
 void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
   const toml::array* parameters = root["parameter"].as_array();
@@ -147,7 +165,8 @@ void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
     const std::string prefix = "parameter." + std::to_string(i) + ".";
     const toml::table* t = (*parameters)[i].as_table();
     if (!t) r.fail(&(*parameters)[i], "parameter." + std::to_string(i), "expected a table");
-    r.only(*t, {"name", "initial", "lower", "upper", "scope", "transform"}, prefix);
+    r.only(*t, {"name", "initial", "lower", "upper", "scope", "transform", "prior", "prior_mean", "prior_sd"},
+           prefix);
     FitParameterSpec p;
     p.name = r.text(*t, "name", prefix + "name");
     if (!is_parameter(p.name)) {
@@ -172,6 +191,7 @@ void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
                       : ParameterTransform::None;
     if (p.transform == ParameterTransform::Log && !(p.lower > 0.0))
       r.fail(t->get("lower"), prefix + "lower", "expected lower > 0 with transform = \"log\"");
+    read_prior(r, *t, prefix, p);
     spec.parameters.push_back(p);
   }
 }

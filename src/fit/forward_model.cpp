@@ -114,6 +114,11 @@ void ForwardModel::reset_warm_start() const {
   warm_start_.resize(0);
 }
 
+void ForwardModel::set_warm_start(const Eigen::VectorXd& coordinates) const {
+  std::lock_guard<std::mutex> lock(warm_start_mutex_);
+  warm_start_ = coordinates;
+}
+
 SteadySolution ForwardModel::solve_warm(SteadySolver& solver, Eigen::Index coordinates) const {
   Eigen::VectorXd start;
   {

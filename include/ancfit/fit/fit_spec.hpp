@@ -13,12 +13,18 @@ namespace ancfit {
 
 enum class ParameterScope { Shared, PerCase };
 enum class ParameterTransform { None, Log };
+// The prior of `ancfit posterior` (posterior.hpp); the fit ignores it.
+enum class ParameterPrior { Uniform, Normal };
 
 struct FitParameterSpec {
   std::string name;  // dotted case path, e.g. hydro.fy_scale
   double initial = 0.0, lower = 0.0, upper = 0.0;
   ParameterScope scope = ParameterScope::Shared;
   ParameterTransform transform = ParameterTransform::None;
+  // Uniform within [lower, upper] (default), or normal with prior_mean and
+  // prior_sd (parameter units) truncated to [lower, upper].
+  ParameterPrior prior = ParameterPrior::Uniform;
+  double prior_mean = 0.0, prior_sd = 0.0;
 };
 
 struct FitCaseSpec {

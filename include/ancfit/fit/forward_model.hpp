@@ -65,6 +65,10 @@ class ForwardModel {
   // alone and not on the start before it (a resumed multistart is then
   // bitwise the uninterrupted one).
   void reset_warm_start() const;
+  // The next solve starts from `coordinates` (a solution of this model,
+  // e.g. at the optimum): `ancfit posterior` warm-starts every evaluation
+  // from the same point, so a value does not depend on the one before it.
+  void set_warm_start(const Eigen::VectorXd& coordinates) const;
 
   const std::vector<std::string>& parameters() const { return parameters_; }
   const std::vector<MarkerLocation>& markers() const { return markers_; }

@@ -1,0 +1,81 @@
+// The affine-invariant ensemble sampler of Goodman & Weare (2010) with the
+// stretch move, updated in the parallel "red-blue" split (Foreman-Mackey et
+// al. 2013): the walkers are two halves, each half moved against the other
+// one's current positions, so the walkers of a half are evaluated
+// concurrently.  Generic: it samples any log density given as a functor
+// (`ancfit posterior` gives the log posterior of a fit, posterior.hpp).
+//
+// Stretch move for walker k of half h: a partner j drawn uniformly from the
+// other half, z from g(z) ~ 1/sqrt(z) on [1/a, a] (z = ((a - 1) u + 1)^2 / a),
+// the proposal Y = X_j + z (X_k - X_j), accepted with probability
+// min(1, z^(d-1) p(Y) / p(X_k)).
+//
+// Reproducibility: every random number of walker k in iteration i comes
+// from its own stream, SplitMix64 seeded by (seed, i, k) (walker_stream), and
+// the log density is a function of the point alone, so a run is bitwise the
+// same on any number of threads, and a run continued from the state after
+// iteration i (a resume) is bitwise the uninterrupted one.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace ancfit {
+
+// SplitMix64 (Steele, Lea & Flood 2014): a tiny generator that is good from
+// any seed, so one can be started per (iteration, walker) at no cost.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next();
+  double uniform();          // in [0, 1), 53 random bits
+  double standard_normal();  // Box–Muller (one of the pair)
+
+ private:
+  std::uint64_t state_;
+};
+
+// The stream of walker `walker` in iteration `iteration` (-1 and below are
+// free for the caller, e.g. the initial ball).
+SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker);
+
+// The log density at x, or -inf outside its support (and where it cannot be
+// evaluated).  `worker` in [0, threads) names the calling thread, for
+// functors that keep per-thread state (a forward model each); the value must
+// not depend on it.
+using LogDensity = std::function<double(int worker, const Eigen::VectorXd& x)>;
+
+struct EnsembleState {
+  long iteration = -1;            // the iteration that produced this state; -1: the start
+  Eigen::MatrixXd positions;      // walkers x dimension
+  Eigen::VectorXd log_density;    // per walker
+  std::vector<char> accepted;     // per walker: its move of this iteration was accepted
+};
+
+struct EnsembleOptions {
+  long steps = 0;                 // run up to and including iteration steps - 1
+  std::uint64_t seed = 1;
+  int threads = 1;                // walkers of a half evaluated concurrently
+  double stretch = 2.0;           // a of g(z)
+  const std::atomic<bool>* interrupt = nullptr;  // set: stop after the current iteration
+};
+
+// Called after each iteration with its state (e.g. to journal it).  If it
+// throws, the run stops with that exception.
+using IterationCallback = std::function<void(const EnsembleState&)>;
+
+// Advances `state` (the start, iteration -1, or a state after iteration i)
+// to iteration steps - 1, calling `after_iteration` after each; returns the
+// last state.  Throws std::invalid_argument for an odd number of walkers,
+// fewer than 4, a state whose sizes disagree, or a walker whose log density
+// is not finite (a start must be inside the support).
+EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState state, const EnsembleOptions& options,
+                               const IterationCallback& after_iteration = {});
+
+// Evaluates the log density at every row of `points` on `threads` threads.
+Eigen::VectorXd evaluate_log_density(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads);
+
+}  // namespace ancfit

@@ -1,0 +1,197 @@
+// `ancfit posterior FIT.toml -o DIR [--walkers K] [--steps N] [--burn-in B] [--seed S] [--threads T]
+//                   [--force | --resume] [--no-plots] [--quiet]`
+//
+// Bayesian calibration by MCMC (posterior.hpp).  DIR/journal.jsonl is the
+// chain: one record {"iteration": i, "positions": [...], "log_density":
+// [...], "accepted": [...], "failed": n} per iteration (positions walker by
+// walker in the sampler's coordinates, doubles as exact text), so --resume
+// continues a killed run bitwise as the uninterrupted one would have gone.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/fit/posterior.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/file_hash.hpp"
+#include "ancfit/general/journal.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "resume.hpp"
+
+namespace ancfit::cli {
+namespace {
+
+namespace po = boost::program_options;
+std::atomic<bool> interrupted{false};
+extern "C" void on_posterior_interrupt(int signal_number) {
+  interrupted = true;
+  std::signal(signal_number, SIG_DFL);
+}
+
+// What the chain depends on: the fit file (its priors too), every case's
+// files and tank run, the ensemble's size, length and seed.  Not --threads
+// (bitwise irrelevant), --burn-in, --no-plots, --quiet (outputs only).
+nlohmann::json posterior_journal_header(const FitProblem& problem, int walkers, long steps, unsigned long long seed) {
+  nlohmann::json header = journal_header("posterior");
+  header["fit file"] = file_hash(problem.spec().source);
+  for (std::size_t k = 0; k < problem.cases().size(); ++k) {
+    const std::string role = "case " + std::to_string(k + 1);
+    add_case_files(header, role, problem.spec().cases[k].file, problem.cases()[k].model->base());
+    header[role + " data"] = file_hash(problem.spec().cases[k].data);
+  }
+  header["walkers"] = walkers;
+  header["steps"] = steps;
+  header["seed"] = seed;
+  return header;
+}
+
+nlohmann::json iteration_record(const EnsembleState& s, long failed) {
+  std::vector<double> positions;
+  for (Eigen::Index k = 0; k < s.positions.rows(); ++k)
+    for (Eigen::Index j = 0; j < s.positions.cols(); ++j) positions.push_back(s.positions(k, j));
+  std::vector<int> accepted(s.accepted.begin(), s.accepted.end());
+  return {{"iteration", s.iteration},
+          {"positions", exact_doubles(positions)},
+          {"log_density", exact_doubles(std::vector<double>(s.log_density.data(),
+                                                             s.log_density.data() + s.log_density.size()))},
+          {"accepted", accepted},
+          {"failed", failed}};
+}
+
+void read_iterations(const RunJournal& journal, const std::vector<nlohmann::json>& records, int walkers,
+                     int parameters, long steps, PosteriorOptions& options) {
+  for (const nlohmann::json& r : records) {
+    const long expected = static_cast<long>(options.recorded.size());
+    const int iteration = record_index(journal, r, "iteration", static_cast<int>(steps));
+    const std::string where = journal.path().string() + ": iteration " + std::to_string(iteration);
+    if (iteration != expected)
+      throw InputError(where + ": expected iteration " + std::to_string(expected) +
+                       " (the records follow one another); the journal is damaged, run with --force to start over");
+    const std::vector<double> positions = parse_exact_doubles(r.value("positions", nlohmann::json()), where + ": positions");
+    const std::vector<double> log_density =
+        parse_exact_doubles(r.value("log_density", nlohmann::json()), where + ": log_density");
+    if (static_cast<long>(positions.size()) != long(walkers) * parameters ||
+        static_cast<int>(log_density.size()) != walkers)
+      throw InputError(where + ": expected " + std::to_string(walkers * parameters) + " positions and " +
+                       std::to_string(walkers) + " log densities; the journal is damaged");
+    EnsembleState s;
+    s.iteration = iteration;
+    s.positions.resize(walkers, parameters);
+    for (int k = 0; k < walkers; ++k)
+      for (int j = 0; j < parameters; ++j) s.positions(k, j) = positions[std::size_t(k) * parameters + j];
+    s.log_density = Eigen::Map<const Eigen::VectorXd>(log_density.data(), walkers);
+    long failed = 0;
+    try {
+      const std::vector<int> accepted = r.at("accepted").get<std::vector<int>>();
+      if (static_cast<int>(accepted.size()) != walkers) throw InputError("size");
+      s.accepted.assign(accepted.begin(), accepted.end());
+      failed = r.at("failed").get<long>();
+    } catch (const std::exception&) {
+      throw InputError(where + ": expected accepted (" + std::to_string(walkers) +
+                       " integers) and failed (an integer): the journal is damaged; run with --force to start over");
+    }
+    options.recorded.push_back(std::move(s));
+    options.recorded_failures.push_back(failed);
+  }
+}
+
+int posterior_command(int argc, char** argv) {
+  po::options_description visible(
+      "Usage: ancfit posterior FIT.toml -o DIR [options]\n"
+      "Bayesian calibration by MCMC: fits FIT.toml, then samples the posterior of its free parameters\n"
+      "(Gaussian likelihood of the fit, priors from [[parameter]] prior = \"uniform\" | \"normal\") with an\n"
+      "affine-invariant ensemble sampler started about the optimum.  Writes DIR/chains.csv,\n"
+      "DIR/posterior.json, DIR/predictive.csv, DIR/report.md and DIR/plots/.  Every iteration is kept in\n"
+      "DIR/journal.jsonl: a run killed or stopped (Ctrl-C) continues with --resume, bitwise.\n\nOptions");
+  add_help_option(visible);
+  visible.add_options()(
+      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+      "walkers", po::value<int>()->value_name("K")->default_value(0),
+      "walkers of the ensemble (even, >= 2 x parameters; 0: max(8, 4 x parameters))")(
+      "steps", po::value<long>()->value_name("N")->default_value(2000), "iterations of the ensemble")(
+      "burn-in", po::value<long>()->value_name("B")->default_value(-1),
+      "iterations left out of the estimates (-1: steps / 4)")(
+      "seed", po::value<unsigned long long>()->value_name("S")->default_value(1), "seed of the sampler")(
+      "threads", po::value<int>()->value_name("T")->default_value(0),
+      "walkers evaluated concurrently (0: [solver] threads of the fit file); the chain does not depend on it")(
+      "predictive-samples", po::value<int>()->value_name("M")->default_value(100),
+      "posterior samples the predictive bands are evaluated at")(
+      "force", "overwrite an existing result in DIR (and start a new chain)")(
+      "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+  add_resume_option(visible, "iterations");
+  const auto parsed = parse_command_line(argc, argv, visible, "fit");
+  if (!parsed) return kExitOk;
+  const po::variables_map& args = *parsed;
+  require(args, "fit", "posterior", "FIT.toml");
+  require(args, "output", "posterior", "-o DIR");
+  const std::filesystem::path directory = args["output"].as<std::string>();
+  const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
+  check_resume_or_force(resume, force);
+  if (!resume) refuse_overwrite(directory / "posterior.json", force, kOverwriteResult);
+  require_creatable_directory(directory);
+  if (args["steps"].as<long>() < 1) throw UsageError("--steps: expected an integer >= 1");
+  if (args["walkers"].as<int>() < 0) throw UsageError("--walkers: expected an integer >= 0");
+  if (args["threads"].as<int>() < 0) throw UsageError("--threads: expected an integer >= 0");
+  if (args["predictive-samples"].as<int>() < 0) throw UsageError("--predictive-samples: expected an integer >= 0");
+
+  const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
+  const FitProblem problem(spec);
+  PosteriorOptions options;
+  options.walkers = args["walkers"].as<int>() > 0 ? args["walkers"].as<int>() : default_walkers(problem.num_parameters());
+  options.steps = args["steps"].as<long>();
+  options.burn_in = args["burn-in"].as<long>();
+  options.seed = args["seed"].as<unsigned long long>();
+  options.threads = args["threads"].as<int>() > 0 ? args["threads"].as<int>() : spec.solver.threads;
+  options.predictive_samples = args["predictive-samples"].as<int>();
+  options.quiet = args.count("quiet") > 0;
+  options.interrupt = &interrupted;
+  const int walkers = options.walkers;
+  if (walkers % 2 != 0 || walkers < std::max(4, 2 * problem.num_parameters()))
+    throw UsageError("--walkers: expected an even number >= " +
+                     std::to_string(std::max(4, 2 * problem.num_parameters())) + ", got " + std::to_string(walkers));
+  if (options.burn_in >= options.steps)
+    throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
+
+  std::vector<nlohmann::json> records;
+  RunJournal journal = open_journal(
+      directory, posterior_journal_header(problem, walkers, options.steps, options.seed), resume, force, records);
+  read_iterations(journal, records, walkers, problem.num_parameters(), options.steps, options);
+  if (resume && !options.quiet) say_resumed(journal, options.recorded.size(), options.steps, "iterations");
+  options.on_iteration = [&journal](const EnsembleState& s, long failed) {
+    journal.append(iteration_record(s, failed));
+  };
+
+  std::signal(SIGINT, on_posterior_interrupt);
+  std::signal(SIGTERM, on_posterior_interrupt);
+  const PosteriorResult result = ancfit::run_posterior(problem, options);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  write_posterior_outputs(problem, result, directory, args.count("no-plots") == 0);
+  if (!result.interrupted) journal.finish();
+
+  std::printf("posterior '%s': %s; %d walkers x %ld iterations (burn-in %ld), acceptance %.3g, sigma %s, %.3g s\n",
+              spec.name.c_str(),
+              result.interrupted ? "INTERRUPTED (the chain so far written)"
+              : result.trusted   ? "trusted"
+                                 : "TOO SHORT TO TRUST",
+              result.walkers, result.completed, result.burn_in, result.acceptance, result.sigma_convention.c_str(),
+              result.wall_time_s);
+  std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible",
+              "estimate", "SE", "tau", "ESS", "R-hat");
+  for (const PosteriorParameter& s : result.parameters)
+    std::printf("  %-36s %13.6g %11.4g [%12.6g, %12.6g] %13.6g %11.4g %8.3g %8.4g %7.4f\n", s.label.c_str(), s.mean,
+                s.sd, s.credible95[0], s.credible95[1], s.estimate, s.std_error, s.tau, s.ess, s.rhat);
+  for (const std::string& w : result.warnings) std::printf("  - %s\n", w.c_str());
+  std::printf("report: %s\n", (directory / "report.md").string().c_str());
+  return result.interrupted ? kExitSolverFailed : kExitOk;
+}
+
+}  // namespace
+
+int run_posterior(int argc, char** argv) {
+  return run_guarded("posterior", [&] { return posterior_command(argc, argv); });
+}
+
+}  // namespace ancfit::cli

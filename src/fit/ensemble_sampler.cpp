@@ -1,0 +1,130 @@
+// The affine-invariant ensemble sampler (ensemble_sampler.hpp).
+#include "ancfit/fit/ensemble_sampler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace ancfit {
+
+std::uint64_t SplitMix64::next() {
+  std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double SplitMix64::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+double SplitMix64::standard_normal() {
+  // 1 - u is in (0, 1]: the logarithm is finite.
+  const double u = 1.0 - uniform(), v = uniform();
+  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
+}
+
+SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker) {
+  // Each coordinate through the mixer of its own generator, so that nearby
+  // (iteration, walker) pairs give unrelated streams.
+  SplitMix64 a(seed), b(static_cast<std::uint64_t>(iteration) ^ 0x5851f42d4c957f2dULL),
+      c(static_cast<std::uint64_t>(walker) ^ 0x14057b7ef767814fULL);
+  return SplitMix64(a.next() ^ (b.next() * 3) ^ (c.next() * 7));
+}
+
+namespace {
+
+// Runs work(worker, index) for index in [0, count) on up to `threads` threads.
+// Each index is claimed once; the results must not depend on which worker
+// ran it.
+template <class Work>
+void parallel_for(int count, int threads, const Work& work) {
+  threads = std::max(1, std::min(threads, count));
+  if (threads == 1) {
+    for (int i = 0; i < count; ++i) work(0, i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::vector<std::exception_ptr> errors(threads);
+  auto body = [&](int worker) {
+    try {
+      for (int i = next++; i < count; i = next++) work(worker, i);
+    } catch (...) {
+      errors[worker] = std::current_exception();
+      next = count;  // the others stop at their next claim
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(body, t);
+  body(0);
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
+Eigen::VectorXd evaluate_log_density(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads) {
+  Eigen::VectorXd values(points.rows());
+  parallel_for(static_cast<int>(points.rows()), threads, [&](int worker, int i) {
+    values(i) = log_density(worker, points.row(i).transpose());
+  });
+  return values;
+}
+
+EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState state, const EnsembleOptions& options,
+                               const IterationCallback& after_iteration) {
+  const int walkers = static_cast<int>(state.positions.rows());
+  const int dimension = static_cast<int>(state.positions.cols());
+  if (walkers < 4 || walkers % 2 != 0)
+    throw std::invalid_argument("ensemble sampler: expected an even number of walkers >= 4, got " +
+                                std::to_string(walkers));
+  if (state.log_density.size() != walkers)
+    throw std::invalid_argument("ensemble sampler: log_density has " + std::to_string(state.log_density.size()) +
+                                " entries for " + std::to_string(walkers) + " walkers");
+  for (int k = 0; k < walkers; ++k)
+    if (!std::isfinite(state.log_density(k)))
+      throw std::invalid_argument("ensemble sampler: walker " + std::to_string(k) +
+                                  " starts where the log density is not finite");
+  if (!(options.stretch > 1.0)) throw std::invalid_argument("ensemble sampler: expected stretch a > 1");
+  const int half = walkers / 2;
+  const double a = options.stretch;
+  state.accepted.assign(walkers, 0);
+  Eigen::MatrixXd proposals(half, dimension);
+  std::vector<double> log_z(half), log_u(half);
+  for (long iteration = state.iteration + 1; iteration < options.steps; ++iteration) {
+    if (options.interrupt && options.interrupt->load()) break;
+    for (int h = 0; h < 2; ++h) {
+      const int first = h * half, partners = (1 - h) * half;
+      // The draws first (serially, from each walker's own stream), then the
+      // evaluations concurrently, then the decisions.
+      for (int i = 0; i < half; ++i) {
+        const int k = first + i;
+        SplitMix64 stream = walker_stream(options.seed, iteration, k);
+        const double root = (a - 1.0) * stream.uniform() + 1.0;
+        const double z = root * root / a;
+        const int j = partners + std::min(half - 1, static_cast<int>(stream.uniform() * half));
+        log_u[i] = std::log(1.0 - stream.uniform());  // 1 - u in (0, 1]
+        log_z[i] = std::log(z);
+        proposals.row(i) = state.positions.row(j) + z * (state.positions.row(k) - state.positions.row(j));
+      }
+      const Eigen::VectorXd proposed = evaluate_log_density(log_density, proposals, options.threads);
+      for (int i = 0; i < half; ++i) {
+        const int k = first + i;
+        const double log_ratio = (dimension - 1) * log_z[i] + proposed(i) - state.log_density(k);
+        const bool accept = std::isfinite(proposed(i)) && log_u[i] < log_ratio;
+        state.accepted[k] = accept ? 1 : 0;
+        if (accept) {
+          state.positions.row(k) = proposals.row(i);
+          state.log_density(k) = proposed(i);
+        }
+      }
+    }
+    state.iteration = iteration;
+    if (after_iteration) after_iteration(state);
+  }
+  return state;
+}
+
+}  // namespace ancfit
