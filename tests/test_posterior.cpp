@@ -1,0 +1,244 @@
+// `ancfit posterior` (posterior.hpp, issue 11 part 1) through the real
+// binary on a small pipe twin: the 95 % credible intervals cover the truth
+// and agree with the linearized ones; the chain is bitwise the same on 1
+// and 2 threads and after a SIGKILL and --resume; bad priors, missing files,
+// a changed seed on resume and an existing result are refused with exit 2
+// naming the file and key.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/general/errors.hpp"
+#include "run_ancfit.hpp"
+#include "temp_dir.hpp"
+
+using namespace ancfit;
+using namespace ancfit::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = ANCFIT_SOURCE_DIR;
+
+// The 250 rpm tank case synthesized on 48 elements with fy_scale 1.75 and
+// damping ratio 0.03, 2 mm noise; fitted on 12 (mesh error a few percent of
+// sigma: no inverse crime, no visible bias).  `parameters` the
+// [[parameter]] tables.
+fs::path pipe_twin(const TempDir& dir, const std::string& parameters) {
+  const std::string tank = kSource + "/experiments/osaka/table52_250rpm.toml";
+  const fs::path data = dir.path() / "twin.csv";
+  const Run run = run_ancfit(dir, "synth " + shell_quoted(tank) + " -o " + shell_quoted(data.string()) +
+                                      " --noise 0.002 --seed 5 --set mesh.elements=48"
+                                      " --set hydro.fy_scale=1.75 --set damping.ratio=0.03");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  return dir.write("twin.toml", "name = \"posterior-twin\"\n[[case]]\nfile = \"" + tank +
+                                    "\"\ndata = \"twin.csv\"\nset = [\"mesh.elements=12\"]\n" + parameters);
+}
+
+const char* kFyScale = R"(
+[[parameter]]
+name = "hydro.fy_scale"
+initial = 1.2
+lower = 0.5
+upper = 3.0
+)";
+const char* kDamping = R"(
+[[parameter]]
+name = "damping.ratio"
+initial = 0.01
+lower = 0.001
+upper = 0.2
+transform = "log"
+)";
+
+Run posterior(const TempDir& dir, const fs::path& fit, const fs::path& out, const std::string& options) {
+  return run_ancfit(dir, "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
+                             " --no-plots --quiet " + options);
+}
+
+int kill_after_records(const TempDir& dir, const std::string& arguments, int records) {
+  const auto status = dir.path() / "kill-status.txt";
+  const std::string script = "ANCFIT_KILL_AFTER_RECORDS=" + std::to_string(records) + " " +
+                             shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> /dev/null; echo $? > " +
+                             shell_quoted(status.string());
+  std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
+  return std::stoi(read_text(status));
+}
+
+}  // namespace
+
+TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover the truth and match the linearization",
+          "[posterior][twin]") {
+  const TempDir dir;
+  const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
+  const fs::path out = dir.path() / "out";
+  const Run run = posterior(dir, fit, out, "--walkers 8 --steps 400 --burn-in 100 --predictive-samples 16");
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  CHECK_THAT(run.out, Catch::Contains("posterior 'posterior-twin'"));
+  const auto result = nlohmann::json::parse(read_text(out / "posterior.json"));
+  CHECK(result["walkers"] == 8);
+  CHECK(result["burn_in"] == 100);
+  CHECK(result["samples"] == 8 * 300);
+  CHECK(result["sigma_convention"] == "given");
+  const double acceptance = result["acceptance"];
+  CHECK(acceptance > 0.2);
+  CHECK(acceptance < 0.8);
+  const double truth[] = {1.75, 0.03};
+  for (int j = 0; j < 2; ++j) {
+    const auto& p = result["parameters"][j];
+    const double mean = p["mean"], sd = p["sd"], lo = p["credible95"][0], hi = p["credible95"][1];
+    const double estimate = p["linearized"]["estimate"], se = p["linearized"]["std_error"];
+    const double ess = p["ess"], rhat = p["rhat"];
+    INFO(p.dump());
+    // Measured: fy_scale mean 1.7468, sd 0.0205 vs SE 0.0208, 95 % [1.708, 1.787];
+    // damping.ratio mean 0.03018, sd 0.00129 vs SE 0.00125; ESS 130-180, R-hat 1.00-1.02.
+    CHECK(lo < truth[j]);
+    CHECK(truth[j] < hi);
+    // Within Monte-Carlo error of the linearization on this nearly linear
+    // problem: the sd to 1/sqrt(2 ESS) (~6 %), the mean to sd/sqrt(ESS).
+    CHECK(std::abs(sd / se - 1.0) < 0.25);
+    CHECK(std::abs(mean - estimate) < 0.35 * se);
+    CHECK(ess > 50.0);
+    CHECK(rhat < 1.1);
+  }
+  // chains.csv: the agreed header and the samples after burn-in.
+  const std::string chains = read_text(out / "chains.csv");
+  CHECK(chains.substr(0, chains.find('\n')) == "iteration,walker,log_posterior,hydro.fy_scale,damping.ratio");
+  CHECK(std::count(chains.begin(), chains.end(), '\n') == 1 + 8 * 300);
+  CHECK(chains.find("\n100,0,") != std::string::npos);
+  CHECK(chains.find("\n99,") == std::string::npos);
+  // The bands: one row per marker, the model's 95 % inside the predictive one.
+  const std::string bands = read_text(out / "predictive.csv");
+  CHECK(bands.rfind("case,z,x_measured,y_measured,sigma_x,sigma_y,x_model_q025", 0) == 0);
+  CHECK(std::count(bands.begin(), bands.end(), '\n') > 20);
+  CHECK(fs::exists(out / "report.md"));
+  CHECK_THAT(read_text(out / "report.md"), Catch::Contains("95 % credible"));
+}
+
+TEST_CASE("ancfit posterior: bitwise the same chain on 1 and 2 threads and after a SIGKILL and --resume",
+          "[posterior][resume]") {
+  const TempDir dir;
+  const fs::path fit = pipe_twin(dir, kFyScale);
+  const std::string common = "--walkers 6 --steps 24 --burn-in 4 --predictive-samples 4";
+  const fs::path one = dir.path() / "one", two = dir.path() / "two", killed = dir.path() / "killed";
+  Run run = posterior(dir, fit, one, common + " --threads 1");
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  run = posterior(dir, fit, two, common + " --threads 2");
+  REQUIRE(run.status == 0);
+  CHECK(read_text(one / "chains.csv") == read_text(two / "chains.csv"));
+  CHECK(read_text(one / "predictive.csv") == read_text(two / "predictive.csv"));
+
+  const std::string arguments = "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(killed.string()) +
+                                " --no-plots --quiet --threads 2 " + common;
+  CHECK(kill_after_records(dir, arguments, 10) == 137);  // SIGKILL after the 10th iteration
+  CHECK_FALSE(fs::exists(killed / "posterior.json"));
+  // Without --resume (or --force) the unfinished chain is not thrown away.
+  run = run_ancfit(dir, arguments);
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("journal.jsonl") && Catch::Contains("--resume"));
+  // A resume with another seed is refused, naming the journal and the field.
+  run = run_ancfit(dir, arguments + " --resume --seed 2");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("journal.jsonl") && Catch::Contains("seed"));
+  run = run_ancfit(dir, arguments + " --resume");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  CHECK(read_text(killed / "chains.csv") == read_text(one / "chains.csv"));
+  CHECK(read_text(killed / "predictive.csv") == read_text(one / "predictive.csv"));
+  auto a = nlohmann::json::parse(read_text(one / "posterior.json"));
+  auto b = nlohmann::json::parse(read_text(killed / "posterior.json"));
+  CHECK(b["resumed_iterations"] == 10);
+  for (auto* j : {&a, &b}) j->erase("wall_time_s"), j->erase("resumed_iterations");
+  CHECK(a == b);
+  // A finished result is not overwritten without --force.
+  run = posterior(dir, fit, one, common);
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("posterior.json") && Catch::Contains("--force"));
+}
+
+TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file and the key", "[posterior][cli]") {
+  const TempDir dir;
+  const std::string tank = kSource + "/experiments/osaka/table52_250rpm.toml";
+  const std::string data = kSource + "/experiments/osaka/runs/synthetic_250rpm.csv";
+  const auto fit_with = [&](const std::string& name, const std::string& prior) {
+    return dir.write(name, "[[case]]\nfile = \"" + tank + "\"\ndata = \"" + data +
+                               "\"\n[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.2\nlower = 0.5\n"
+                               "upper = 3.0\n" + prior);
+  };
+  const struct {
+    const char* prior;
+    const char* key;
+    const char* expected;
+  } bad[] = {{"prior = \"cauchy\"\n", "parameter.0.prior", "expected one of"},
+             {"prior = \"normal\"\nprior_mean = 1.7\n", "parameter.0.prior_sd", "missing"},
+             {"prior = \"normal\"\nprior_mean = 1.7\nprior_sd = 0\n", "parameter.0.prior_sd", "> 0"},
+             {"prior_mean = 1.7\n", "parameter.0.prior_mean", "only with prior = \"normal\""},
+             {"prior = \"normal\"\nprior_mean = \"a\"\nprior_sd = 1\n", "parameter.0.prior_mean", "expected a number"},
+             {"prior_scale = 1\n", "parameter.0.prior_scale", "unknown key"}};
+  int i = 0;
+  for (const auto& b : bad) {
+    const fs::path fit = fit_with("bad" + std::to_string(i++) + ".toml", b.prior);
+    const Run run = posterior(dir, fit, dir.path() / "out", "");
+    INFO(b.prior << run.err);
+    CHECK(run.status == 2);
+    CHECK_THAT(run.err, Catch::Contains(fit.string()) && Catch::Contains(b.key) && Catch::Contains(b.expected));
+    CHECK_FALSE(fs::exists(dir.path() / "out" / "posterior.json"));
+  }
+  // The reader keeps a good normal prior.
+  const FitSpec spec = read_fit_spec(fit_with("good.toml", "prior = \"normal\"\nprior_mean = 1.7\nprior_sd = 0.2\n"));
+  CHECK(spec.parameters[0].prior == ParameterPrior::Normal);
+  CHECK(spec.parameters[0].prior_mean == 1.7);
+  CHECK(spec.parameters[0].prior_sd == 0.2);
+  CHECK(read_fit_spec(fit_with("plain.toml", "")).parameters[0].prior == ParameterPrior::Uniform);
+
+  Run run = posterior(dir, dir.path() / "missing.toml", dir.path() / "out", "");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("missing.toml"));
+  run = posterior(dir, fit_with("odd.toml", ""), dir.path() / "out", "--walkers 5");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("--walkers"));
+  run = posterior(dir, fit_with("burn.toml", ""), dir.path() / "out", "--steps 10 --burn-in 10");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("--burn-in"));
+  run = posterior(dir, fit_with("resume.toml", ""), dir.path() / "nothing", "--resume");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("journal.jsonl"));
+}
+
+TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior]") {
+  // fy_scale alone, nearly linear: a normal prior N(m0, s0) combines with
+  // the likelihood N(estimate, SE) into precision 1/SE^2 + 1/s0^2.  With
+  // s0 = SE the sd shrinks by sqrt(2) and the mean moves halfway to m0.
+  const TempDir dir;
+  const fs::path flat = pipe_twin(dir, kFyScale);
+  const fs::path out_flat = dir.path() / "flat";
+  Run run = posterior(dir, flat, out_flat, "--walkers 8 --steps 300 --burn-in 60 --predictive-samples 0");
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  const auto r = nlohmann::json::parse(read_text(out_flat / "posterior.json"));
+  const double estimate = r["parameters"][0]["linearized"]["estimate"];
+  const double se = r["parameters"][0]["linearized"]["std_error"];
+  const double m0 = estimate + 2.0 * se;
+  std::ostringstream prior;
+  prior.precision(17);
+  prior << kFyScale << "prior = \"normal\"\nprior_mean = " << m0 << "\nprior_sd = " << se << "\n";
+  const fs::path informed = dir.write("informed.toml", read_text(flat).substr(0, read_text(flat).find("[[parameter]]")) +
+                                                           prior.str());
+  const fs::path out = dir.path() / "informed";
+  run = posterior(dir, informed, out, "--walkers 8 --steps 300 --burn-in 60 --predictive-samples 0");
+  REQUIRE(run.status == 0);
+  const auto p = nlohmann::json::parse(read_text(out / "posterior.json"))["parameters"][0];
+  const double mean = p["mean"], sd = p["sd"], ess = p["ess"];
+  INFO(p.dump());
+  CHECK(p["prior"]["kind"] == "normal");
+  // Measured: mean 1 SE above the estimate (expected 1), sd 0.72 SE (expected 0.707); ESS ~ 250.
+  CHECK(std::abs((mean - estimate) / se - 1.0) < 4.0 * 0.707 / std::sqrt(ess) + 0.05);
+  CHECK(std::abs(sd / (se / std::sqrt(2.0)) - 1.0) < 0.2);
+}
