@@ -18,6 +18,7 @@
 #include "ancfit/general/journal.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "processes.hpp"
 #include "resume.hpp"
 
 namespace ancfit::cli {
@@ -191,6 +192,14 @@ int posterior_command(int argc, char** argv) {
 }  // namespace
 
 int run_posterior(int argc, char** argv) {
+  // Every rank would run the same chain into the same directory: refused,
+  // the message printed once.
+  const Processes processes;
+  if (processes.size() > 1)
+    return processes.agree("posterior", [&] {
+      throw UsageError("posterior runs on one process (" + std::to_string(processes.size()) +
+                       " MPI ranks given): run it without mpirun and spread the walkers with --threads");
+    });
   return run_guarded("posterior", [&] { return posterior_command(argc, argv); });
 }
 
