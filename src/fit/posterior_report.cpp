@@ -19,7 +19,7 @@ nlohmann::json pair_json(const std::array<double, 2>& a) { return {finite_or_nul
 
 std::string chains_csv(const FitProblem& problem, const PosteriorResult& r) {
   std::string out = "iteration,walker,log_posterior";
-  for (const std::string& label : r.labels) out += "," + label;
+  for (const std::string& label : r.labels) (out += ',') += label;
   out += "\n";
   for (long i = r.burn_in; i < r.completed; ++i) {
     const EnsembleState& s = r.states[i];
@@ -28,7 +28,7 @@ std::string chains_csv(const FitProblem& problem, const PosteriorResult& r) {
       const Eigen::VectorXd p = parameter_values(problem, q);
       out += std::to_string(s.iteration) + "," + std::to_string(k) + "," +
              format_exact(parameter_log_posterior(problem, q, s.log_density(k)));
-      for (Eigen::Index j = 0; j < p.size(); ++j) out += "," + format_exact(p(j));
+      for (Eigen::Index j = 0; j < p.size(); ++j) (out += ',') += format_exact(p(j));
       out += "\n";
     }
   }
@@ -44,7 +44,7 @@ std::string predictive_csv(const FitProblem& problem, const PosteriorResult& r) 
     for (double v : {m.z, m.x_measured, m.y_measured, m.sigma_x, m.sigma_y, m.x_model[0], m.x_model[1], m.x_model[2],
                      m.y_model[0], m.y_model[1], m.y_model[2], m.x_predictive[0], m.x_predictive[1],
                      m.y_predictive[0], m.y_predictive[1]})
-      out += "," + format_exact(v);
+      (out += ',') += format_exact(v);
     out += "\n";
   }
   return out;
