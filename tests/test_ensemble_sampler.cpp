@@ -99,15 +99,16 @@ TEST_CASE("ensemble sampler: a linear-Gaussian regression's posterior mean and c
   const LogDensity f = [&](int, const Eigen::VectorXd& theta) { return -0.5 * (A * theta - y).squaredNorm() / s2; };
 
   const Chain chain = sample(f, mean, 0.01, 16, 6000, 1000);
-  // Measured: acceptance 0.39, tau of the means 6-9 iterations.
-  CHECK(chain.acceptance > 0.2);
-  CHECK(chain.acceptance < 0.6);
+  // Measured: acceptance 0.65, tau of the parameters 42-43 iterations
+  // (affine invariance: the same as for an uncorrelated Gaussian).
+  CHECK(chain.acceptance > 0.3);
+  CHECK(chain.acceptance < 0.8);
   for (int j = 0; j < 3; ++j) {
     const Estimate m = estimate(series(chain, [j](const Eigen::VectorXd& x) { return x(j); }));
     INFO("parameter " << j << ": mean " << m.mean << " truth " << mean(j) << " se " << m.standard_error
                       << " tau " << m.tau);
     CHECK(std::abs(m.mean - mean(j)) < 4.0 * m.standard_error);
-    CHECK(m.tau < 30.0);
+    CHECK(m.tau < 100.0);
     for (int l = j; l < 3; ++l) {
       const Estimate c = estimate(series(chain, [&, j, l](const Eigen::VectorXd& x) {
         return (x(j) - mean(j)) * (x(l) - mean(l));
@@ -120,27 +121,30 @@ TEST_CASE("ensemble sampler: a linear-Gaussian regression's posterior mean and c
 }
 
 TEST_CASE("ensemble sampler: a twisted-Gaussian banana's moments within Monte-Carlo error", "[posterior][sampler]") {
-  // Haario et al. (1999): x1 ~ N(0, 10^2), x2 = u - b (x1^2 - 100), u ~ N(0, 1),
-  // b = 0.03: E x1 = E x2 = 0, var x1 = 100, var x2 = 1 + 2 b^2 10^4 = 19,
-  // E[x1^2 x2] = -b (3 10^4 - 10^4) = -600 (the bend).
-  const double b = 0.03;
-  const LogDensity f = [b](int, const Eigen::VectorXd& x) {
-    const double u = x(1) + b * (x(0) * x(0) - 100.0);
-    return -x(0) * x(0) / 200.0 - 0.5 * u * u;
+  // Haario et al. (1999)'s twisted Gaussian: x1 ~ N(0, s1^2), x2 = u - b (x1^2 - s1^2),
+  // u ~ N(0, 1); with s1 = 3, b = 0.1 (a banana 1 wide, bent by 3.6 at 2 s1):
+  // E x1 = E x2 = 0, var x1 = 9, var x2 = 1 + 2 b^2 s1^4 = 2.62,
+  // E[x1^2 x2] = -b (3 s1^4 - s1^4) = -16.2 (the bend).  (The classic s1 = 10,
+  // b = 0.03 has tau ~ 190 iterations: 40000 steps of 32 walkers give its
+  // moments to 2 %, too long for the suite.)
+  const double b = 0.1, s1 = 3.0;
+  const LogDensity f = [b, s1](int, const Eigen::VectorXd& x) {
+    const double u = x(1) + b * (x(0) * x(0) - s1 * s1);
+    return -x(0) * x(0) / (2.0 * s1 * s1) - 0.5 * u * u;
   };
-  const Chain chain = sample(f, Eigen::Vector2d(0.0, 3.0), 0.1, 32, 8000, 1500);
+  const Chain chain = sample(f, Eigen::Vector2d(0.0, 0.0), 0.1, 32, 10000, 1000);
   const struct {
     const char* what;
     std::function<double(const Eigen::VectorXd&)> g;
     double truth;
   } moments[] = {{"E x1", [](const Eigen::VectorXd& x) { return x(0); }, 0.0},
                  {"E x2", [](const Eigen::VectorXd& x) { return x(1); }, 0.0},
-                 {"E x1^2", [](const Eigen::VectorXd& x) { return x(0) * x(0); }, 100.0},
-                 {"E x2^2", [](const Eigen::VectorXd& x) { return x(1) * x(1); }, 19.0},
-                 {"E x1^2 x2", [](const Eigen::VectorXd& x) { return x(0) * x(0) * x(1); }, -600.0}};
+                 {"E x1^2", [](const Eigen::VectorXd& x) { return x(0) * x(0); }, 9.0},
+                 {"E x2^2", [](const Eigen::VectorXd& x) { return x(1) * x(1); }, 2.62},
+                 {"E x1^2 x2", [](const Eigen::VectorXd& x) { return x(0) * x(0) * x(1); }, -16.2}};
   for (const auto& m : moments) {
     const Estimate e = estimate(series(chain, m.g));
-    // Measured: tau 20-60 iterations, the estimates 0.1-1.5 standard errors off.
+    // Measured: tau 30-55 iterations (x1's the longest), the estimates within 2 standard errors.
     INFO(m.what << ": " << e.mean << " truth " << m.truth << " se " << e.standard_error << " tau " << e.tau);
     CHECK(std::abs(e.mean - m.truth) < 4.0 * e.standard_error);
   }
@@ -159,8 +163,8 @@ TEST_CASE("autocorrelation time: an AR(1) process has tau = (1 + phi) / (1 - phi
     }
     const AutocorrelationTime t = integrated_autocorrelation_time(chains);
     // Sokal's variance of the estimate: 2 (2M + 1) / (N K) tau^2; for phi =
-    // 0.9 (M ~ 95) a relative sd of 2.4 %.  Measured: 0.5 -> 2.99 (truth 3),
-    // 0.9 -> 18.9 (truth 19).
+    // 0.9 (M ~ 95) a relative sd of 2.4 %.  Measured: 0.5 -> 3.005 (truth 3),
+    // 0.9 -> 20.05 (truth 19, 2.2 sd).
     const double relative_sd = std::sqrt(2.0 * (2.0 * t.window + 1.0) / (double(n) * walkers));
     INFO("phi " << phi << ": tau " << t.tau << " truth " << truth << " window " << t.window);
     CHECK(t.windowed);

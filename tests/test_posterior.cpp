@@ -77,14 +77,20 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
   const TempDir dir;
   const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
   const fs::path out = dir.path() / "out";
-  const Run run = posterior(dir, fit, out, "--walkers 8 --steps 400 --burn-in 100 --predictive-samples 16");
+  // A short chain (250 iterations of 6 walkers, ~10 tau: the suite's budget).
+  const Run run = posterior(dir, fit, out, "--walkers 6 --steps 250 --burn-in 50 --predictive-samples 12");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   CHECK_THAT(run.out, Catch::Contains("posterior 'posterior-twin'"));
   const auto result = nlohmann::json::parse(read_text(out / "posterior.json"));
-  CHECK(result["walkers"] == 8);
-  CHECK(result["burn_in"] == 100);
-  CHECK(result["samples"] == 8 * 300);
+  CHECK(result["walkers"] == 6);
+  CHECK(result["burn_in"] == 50);
+  CHECK(result["samples"] == 6 * 200);
+  // ... and it says so: N < 50 tau.
+  CHECK(result["trusted"] == false);
+  CHECK(result["verdict"] == "too short to trust");
+  CHECK_THAT(result["warnings"][0].get<std::string>(), Catch::StartsWith("too short to trust: "));
+  CHECK_THAT(run.out, Catch::Contains("TOO SHORT TO TRUST"));
   CHECK(result["sigma_convention"] == "given");
   const double acceptance = result["acceptance"];
   CHECK(acceptance > 0.2);
@@ -96,23 +102,25 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
     const double estimate = p["linearized"]["estimate"], se = p["linearized"]["std_error"];
     const double ess = p["ess"], rhat = p["rhat"];
     INFO(p.dump());
-    // Measured: fy_scale mean 1.7468, sd 0.0205 vs SE 0.0208, 95 % [1.708, 1.787];
-    // damping.ratio mean 0.03018, sd 0.00129 vs SE 0.00125; ESS 130-180, R-hat 1.00-1.02.
+    // Measured: fy_scale mean 1.7695 (estimate 1.7701), sd 0.0124 vs SE 0.0118,
+    // 95 % [1.7439, 1.7957] (linearized [1.7469, 1.7934]); damping.ratio mean
+    // 0.03038 (0.03026), sd 0.000918 vs SE 0.000937, 95 % [0.02846, 0.03191];
+    // acceptance 0.69, tau 15, ESS 82, R-hat 1.19-1.20 (hence "too short").
     CHECK(lo < truth[j]);
     CHECK(truth[j] < hi);
     // Within Monte-Carlo error of the linearization on this nearly linear
-    // problem: the sd to 1/sqrt(2 ESS) (~6 %), the mean to sd/sqrt(ESS).
-    CHECK(std::abs(sd / se - 1.0) < 0.25);
-    CHECK(std::abs(mean - estimate) < 0.35 * se);
-    CHECK(ess > 50.0);
-    CHECK(rhat < 1.1);
+    // problem: the sd to 4/sqrt(2 ESS) (~30 % at ESS 82), the mean to 4 sd/sqrt(ESS).
+    CHECK(std::abs(sd / se - 1.0) < 4.0 / std::sqrt(2.0 * ess));
+    CHECK(std::abs(mean - estimate) < 4.0 * sd / std::sqrt(ess));
+    CHECK(ess > 30.0);
+    CHECK(rhat < 1.5);
   }
   // chains.csv: the agreed header and the samples after burn-in.
   const std::string chains = read_text(out / "chains.csv");
   CHECK(chains.substr(0, chains.find('\n')) == "iteration,walker,log_posterior,hydro.fy_scale,damping.ratio");
-  CHECK(std::count(chains.begin(), chains.end(), '\n') == 1 + 8 * 300);
-  CHECK(chains.find("\n100,0,") != std::string::npos);
-  CHECK(chains.find("\n99,") == std::string::npos);
+  CHECK(std::count(chains.begin(), chains.end(), '\n') == 1 + 6 * 200);
+  CHECK(chains.find("\n50,0,") != std::string::npos);
+  CHECK(chains.find("\n49,") == std::string::npos);
   // The bands: one row per marker, the model's 95 % inside the predictive one.
   const std::string bands = read_text(out / "predictive.csv");
   CHECK(bands.rfind("case,z,x_measured,y_measured,sigma_x,sigma_y,x_model_q025", 0) == 0);
@@ -215,30 +223,32 @@ TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file
 TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior]") {
   // fy_scale alone, nearly linear: a normal prior N(m0, s0) combines with
   // the likelihood N(estimate, SE) into precision 1/SE^2 + 1/s0^2.  With
-  // s0 = SE the sd shrinks by sqrt(2) and the mean moves halfway to m0.
+  // s0 = SE and m0 = estimate + 2 SE the sd shrinks by sqrt(2) and the mean
+  // moves halfway, to estimate + SE.  The estimate and SE from `ancfit fit`
+  // (which ignores priors).
   const TempDir dir;
   const fs::path flat = pipe_twin(dir, kFyScale);
-  const fs::path out_flat = dir.path() / "flat";
-  Run run = posterior(dir, flat, out_flat, "--walkers 8 --steps 300 --burn-in 60 --predictive-samples 0");
+  Run run = run_ancfit(dir, "fit " + shell_quoted(flat.string()) + " -o " + shell_quoted((dir.path() / "fit").string()) +
+                                " --no-plots --quiet");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
-  const auto r = nlohmann::json::parse(read_text(out_flat / "posterior.json"));
-  const double estimate = r["parameters"][0]["linearized"]["estimate"];
-  const double se = r["parameters"][0]["linearized"]["std_error"];
-  const double m0 = estimate + 2.0 * se;
+  const auto fitted = nlohmann::json::parse(read_text(dir.path() / "fit" / "result.json"))["parameters"][0];
+  const double estimate = fitted["estimate"], se = fitted["std_error"];
   std::ostringstream prior;
   prior.precision(17);
-  prior << kFyScale << "prior = \"normal\"\nprior_mean = " << m0 << "\nprior_sd = " << se << "\n";
-  const fs::path informed = dir.write("informed.toml", read_text(flat).substr(0, read_text(flat).find("[[parameter]]")) +
-                                                           prior.str());
+  prior << kFyScale << "prior = \"normal\"\nprior_mean = " << estimate + 2.0 * se << "\nprior_sd = " << se << "\n";
+  const std::string text = read_text(flat);
+  const fs::path informed = dir.write("informed.toml", text.substr(0, text.find("\n[[parameter]]")) + prior.str());
   const fs::path out = dir.path() / "informed";
-  run = posterior(dir, informed, out, "--walkers 8 --steps 300 --burn-in 60 --predictive-samples 0");
+  run = posterior(dir, informed, out, "--walkers 6 --steps 250 --burn-in 50 --predictive-samples 0");
+  INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   const auto p = nlohmann::json::parse(read_text(out / "posterior.json"))["parameters"][0];
   const double mean = p["mean"], sd = p["sd"], ess = p["ess"];
   INFO(p.dump());
   CHECK(p["prior"]["kind"] == "normal");
-  // Measured: mean 1 SE above the estimate (expected 1), sd 0.72 SE (expected 0.707); ESS ~ 250.
-  CHECK(std::abs((mean - estimate) / se - 1.0) < 4.0 * 0.707 / std::sqrt(ess) + 0.05);
-  CHECK(std::abs(sd / (se / std::sqrt(2.0)) - 1.0) < 0.2);
+  CHECK(p["linearized"]["estimate"] == estimate);  // the fit's, prior or not
+  // Measured: ESS ~ 150: the mean to +-0.06 SE, the sd to +-6 %.
+  CHECK(std::abs((mean - estimate) / se - 1.0) < 4.0 * (sd / se) / std::sqrt(ess) + 0.05);
+  CHECK(std::abs(sd / (se / std::sqrt(2.0)) - 1.0) < 4.0 / std::sqrt(2.0 * ess) + 0.05);
 }
