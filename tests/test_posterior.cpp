@@ -248,7 +248,7 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   INFO(p.dump());
   CHECK(p["prior"]["kind"] == "normal");
   CHECK(p["linearized"]["estimate"] == estimate);  // the fit's, prior or not
-  // Measured: ESS ~ 150: the mean to +-0.06 SE, the sd to +-6 %.
+  // Measured: ESS 77; the mean moved 1.04 SE (expected 1), the sd 0.92 of SE/sqrt(2).
   CHECK(std::abs((mean - estimate) / se - 1.0) < 4.0 * (sd / se) / std::sqrt(ess) + 0.05);
   CHECK(std::abs(sd / (se / std::sqrt(2.0)) - 1.0) < 4.0 / std::sqrt(2.0 * ess) + 0.05);
 }
