@@ -218,6 +218,13 @@ TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file
   run = posterior(dir, fit_with("resume.toml", ""), dir.path() / "nothing", "--resume");
   CHECK(run.status == 2);
   CHECK_THAT(run.err, Catch::Contains("journal.jsonl"));
+  // The help: the command listed, its options documented.
+  run = run_ancfit(dir, "--help");
+  CHECK_THAT(run.out, Catch::Contains("posterior FIT.toml -o DIR"));
+  run = run_ancfit(dir, "posterior --help");
+  CHECK(run.status == 0);
+  for (const char* option : {"--walkers", "--steps", "--burn-in", "--seed", "--threads", "--resume", "--force"})
+    CHECK_THAT(run.out, Catch::Contains(option));
 }
 
 TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior]") {
