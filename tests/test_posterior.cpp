@@ -114,6 +114,9 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
     CHECK(std::abs(mean - estimate) < 4.0 * sd / std::sqrt(ess));
     CHECK(ess > 30.0);
     CHECK(rhat < 1.5);
+    // The report's verdict on the linearization (shift < 0.25 SE, sd/SE within 15 %).
+    CHECK(p["linearized"]["agrees"] == true);
+    CHECK(p["linearized"]["sd_over_se"].get<double>() == Approx(sd / se));
   }
   // chains.csv: the agreed header and the samples after burn-in.
   const std::string chains = read_text(out / "chains.csv");

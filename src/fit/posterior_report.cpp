@@ -17,6 +17,22 @@ namespace {
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 nlohmann::json pair_json(const std::array<double, 2>& a) { return {finite_or_null(a[0]), finite_or_null(a[1])}; }
 
+// The linearization against the posterior, in SE: the shift of the mean
+// and the ratio of the spreads.  "agrees" when the shift is under 0.25 SE
+// and sd/SE within 15 % of 1 (allowing a few Monte-Carlo errors of a run of
+// ESS ~ 400); otherwise "differs".
+struct Agreement {
+  double shift = 0, ratio = 0;
+  bool agrees = false;
+};
+Agreement agreement(const PosteriorParameter& s) {
+  Agreement a;
+  a.shift = (s.mean - s.estimate) / s.std_error;
+  a.ratio = s.sd / s.std_error;
+  a.agrees = std::abs(a.shift) < 0.25 && std::abs(a.ratio - 1.0) < 0.15;
+  return a;
+}
+
 std::string chains_csv(const FitProblem& problem, const PosteriorResult& r) {
   std::string out = "iteration,walker,log_posterior";
   for (const std::string& label : r.labels) (out += ',') += label;
@@ -106,7 +122,10 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
                           {"linearized",
                            {{"estimate", finite_or_null(s.estimate)},
                             {"std_error", finite_or_null(s.std_error)},
-                            {"ci95", pair_json(s.ci95)}}}});
+                            {"ci95", pair_json(s.ci95)},
+                            {"shift_in_se", finite_or_null(agreement(s).shift)},
+                            {"sd_over_se", finite_or_null(agreement(s).ratio)},
+                            {"agrees", agreement(s).agrees}}}});
   }
   j["parameters"] = parameters;
   j["predictive"] = {{"file", "predictive.csv"},
@@ -143,8 +162,15 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
       << ", " << g(s.ci95[1]) << "] | " << g(s.sd / s.std_error, 3) << " | " << g(s.tau, 3) << " | " << g(s.ess, 4)
       << " | " << g(s.rhat, 4) << " |\n";
   }
-  m << "\nsd/SE near 1 and the posterior mean within a fraction of an SE of the estimate: the linearization "
-       "describes the posterior.  The chains are in chains.csv (after burn-in), the bands of the x and y profiles "
+  m << "\n";
+  for (const PosteriorParameter& s : r.parameters) {
+    const Agreement a = agreement(s);
+    m << "- " << s.label << ": the posterior mean is " << g(a.shift, 2) << " SE from the estimate and sd/SE = "
+      << g(a.ratio, 3) << ": the linearization "
+      << (a.agrees ? "agrees with the posterior" : "DIFFERS from the posterior (trust the credible interval)")
+      << ".\n";
+  }
+  m << "\n(Agreement: a shift under 0.25 SE and sd/SE within 15 % of 1.)  The chains are in chains.csv (after burn-in), the bands of the x and y profiles "
        "over the markers in predictive.csv (" << r.predictive_evaluations << " samples).\n";
   if (!r.warnings.empty()) {
     m << "\n## Warnings\n\n";
