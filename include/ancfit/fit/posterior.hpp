@@ -112,8 +112,9 @@ struct PosteriorResult {
 };
 
 // The fit of `problem`, then the sampler (resuming from options.recorded).
-// InputError for options out of range (walkers odd, < 4 or < 2 p + 2 ... see
-// the .cpp), SolverError when the fit fails or no start is found.
+// InputError for options out of range (walkers odd or < max(4, 2 p), steps
+// < 1, burn_in >= steps, threads < 1) and when sigma is to be estimated but
+// n - p <= 0; SolverError when no start with a finite posterior is found.
 PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions& options);
 
 // The walker's position in parameter units, and the log posterior density
