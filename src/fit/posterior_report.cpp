@@ -167,7 +167,10 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
     const Agreement a = agreement(s);
     m << "- " << s.label << ": the posterior mean is " << g(a.shift, 2) << " SE from the estimate and sd/SE = "
       << g(a.ratio, 3) << ": the linearization "
-      << (a.agrees ? "agrees with the posterior" : "DIFFERS from the posterior (trust the credible interval)")
+      << (a.agrees ? "agrees with the posterior" : "DIFFERS from the posterior")
+      << (!r.trusted ? " (but the run is too short to trust: compare after a longer one)"
+          : a.agrees ? ""
+                     : " (trust the credible interval)")
       << ".\n";
   }
   m << "\n(Agreement: a shift under 0.25 SE and sd/SE within 15 % of 1.)  The chains are in chains.csv (after burn-in), the bands of the x and y profiles "
