@@ -173,9 +173,9 @@ EnsembleState start_ensemble(const LogDensity& density, const Eigen::VectorXd& q
   return s;
 }
 
-std::string short_number(double value) {
+std::string short_number(double value, int digits = 3) {
   std::ostringstream o;
-  o.precision(3);
+  o.precision(digits);
   o << value;
   return o.str();
 }
@@ -225,7 +225,7 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
       else if (double(kept) < 50.0 * s.tau)
         reasons.push_back(s.label + ": " + std::to_string(kept) + " iterations after burn-in < 50 tau = " +
                           short_number(50.0 * s.tau));
-      if (!(s.rhat <= 1.01)) reasons.push_back(s.label + ": split R-hat " + short_number(s.rhat) + " > 1.01");
+      if (!(s.rhat <= 1.01)) reasons.push_back(s.label + ": split R-hat " + short_number(s.rhat, 4) + " > 1.01");
       if (double(r.burn_in) < 3.0 * s.tau)
         reasons.push_back(s.label + ": burn-in " + std::to_string(r.burn_in) + " < 3 tau = " +
                           short_number(3.0 * s.tau));
