@@ -13,8 +13,7 @@ x_predictive_q975, y_predictive_...).  Writes RESULT_DIR/plots/
     corner.{png,svg}       the corner plot: each parameter's histogram on the
                            diagonal (posterior mean, 95 % credible interval
                            dashed, the linearized normal density in red),
-                           the pairs' samples below it (the linearized 95 %
-                           ellipse in red)
+                           the pairs' samples below it
     predictive.{png,svg}   one panel per case, in the style of plot_fit.py:
                            x and y against depth (depth down), markers =
                            measured (+-sigma bars), line = posterior median of
