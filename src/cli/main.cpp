@@ -19,6 +19,7 @@ void print_usage(std::ostream& out) {
          "  fit FIT.toml -o DIR [--force]       calibrate: estimates, uncertainty, identifiability, report\n"
          "  compare FIT.toml --law LIST -o DIR  which material law the data support (AICc, BIC, LRT)\n"
          "  design FIT.toml --candidate KEY=lo:hi:step -o DIR   which tank run to do next (D/A-optimal)\n"
+         "  posterior FIT.toml -o DIR           Bayesian calibration by MCMC: posterior, credible intervals\n"
          "  synth CASE.toml -o RUN.csv --noise SIGMA --seed N   synthetic tank run from the model\n"
          "  sensitivity (CASE.toml | FIT.toml) --method local|oat|morris|sobol -o DIR   sensitivity report\n"
          "\n"
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   if (command == "fit") return run_fit(argc - 1, argv + 1);
   if (command == "compare") return run_compare(argc - 1, argv + 1);
   if (command == "design") return run_design(argc - 1, argv + 1);
+  if (command == "posterior") return run_posterior(argc - 1, argv + 1);
   if (command == "synth") return run_synth(argc - 1, argv + 1);
   if (command == "sensitivity") return run_sensitivity(argc - 1, argv + 1);
   print_error("unknown command '" + command + "' (try 'ancfit --help')");
