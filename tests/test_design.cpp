@@ -484,6 +484,28 @@ TEST_CASE("design: posterior samples at the estimate give the linearized design;
                Catch::Contains("chains.csv:3: iteration 0, walker 0 given twice"));
     CHECK_THAT(message("empty", header), Catch::Contains("no samples after the header"));
     CHECK_THAT(message("blank", "# only a comment\n"), Catch::Contains("no header"));
+    dir.write("late/posterior.json", "{\"burn_in\": 9}\n");
+    CHECK_THAT(message("late", header + "7,0,-1,1.7,20\n8,0,-1,1.7,20\n"),
+               Catch::Contains("burn_in: expected at most the last iteration of"));
+  }
+
+  SECTION("as ancfit posterior writes it: iterations from burn_in on, a row outside the support skipped") {
+    // chains.csv holds iterations 300..302 only; posterior.json's burn_in is
+    // the iteration number 300, so every row is kept (the file has 3
+    // iterations, fewer than 300: a count would have refused it).
+    const std::string header = chains_header(linear.labels);
+    std::string text = header;
+    for (int i = 300; i < 303; ++i)
+      for (int w = 0; w < 2; ++w)
+        text += std::to_string(i) + "," + std::to_string(w) + "," + (i == 301 && w == 1 ? "-inf" : "-3.5") + "," +
+                format_exact(estimate[0]) + "," + format_exact(estimate[1]) + "\n";
+    dir.write("written/chains.csv", text);
+    dir.write("written/posterior.json", "{\"burn_in\": 300}\n");
+    const PosteriorSamples samples = read_posterior_samples(dir.path() / "written", linear.labels, {false, false}, 8);
+    CHECK(samples.burn_in == 300);
+    CHECK(samples.outside_support == 1);
+    CHECK(samples.rows_after_burn_in == 5);
+    CHECK(samples.values.size() == 5);
   }
 }
 
@@ -574,4 +596,27 @@ TEST_CASE("design: a fit with a material test counts its rows in the current inf
     CHECK(std::isfinite(fit_se));
     CHECK(parameter["current_std_error"].get<double>() == Approx(fit_se).epsilon(1e-9));
   }
+}
+
+TEST_CASE("design --posterior reads the chains ancfit posterior writes", "[design][posterior][cli]") {
+  // The two commands end to end on the demo: a short chain (burn-in 10 of 20
+  // iterations; chains.csv holds iterations 10..19 and posterior.json says
+  // burn_in = 10), then the design over 4 of its samples.  The iteration
+  // number was read as a count of iterations once, and this refused.
+  test::TempDir dir;
+  const std::string fit = test::shell_quoted(kSource + "/fits/demo.toml");
+  const std::string chains = (dir.path() / "posterior").string();
+  const test::Run posterior = test::run_ancfit(
+      dir, "posterior " + fit + " --steps 20 --walkers 6 --burn-in 10 --quiet --no-plots -o " +
+               test::shell_quoted(chains));
+  INFO(posterior.err);
+  REQUIRE(posterior.status == 0);
+  const test::Run design = test::run_ancfit(
+      dir, "design " + fit + " --candidate rpm=300 --posterior " + test::shell_quoted(chains) +
+               " --posterior-samples 4 --quiet --no-plots -o " + test::shell_quoted((dir.path() / "design").string()));
+  INFO(design.err);
+  REQUIRE(design.status == 0);
+  const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "design" / "design.json"));
+  CHECK(json["method"] == "posterior");
+  CHECK(json["current"]["determined"] == true);
 }

@@ -304,6 +304,9 @@ DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& gr
   if (duplicates)
     study.notes.push_back(std::to_string(duplicates) + " candidate runs identical to an earlier one (the same case, "
                           "markers and sigma, differing only in name) were listed once");
+  if (posterior && posterior->outside_support > 0)
+    study.notes.push_back(std::to_string(posterior->outside_support) + " rows of " + posterior->chains.string() +
+                          " with log_posterior = -inf (outside the prior's support) skipped");
   if (posterior && posterior->rows_after_burn_in < posterior_samples)
     study.notes.push_back("--posterior-samples " + std::to_string(posterior_samples) + ": only " +
                           std::to_string(posterior->rows_after_burn_in) + " samples after the burn-in; all used");

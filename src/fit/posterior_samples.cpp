@@ -113,6 +113,11 @@ PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
     if (!keys.insert({row.iteration, row.walker}).second)
       throw InputError(where(path, line) + "iteration " + std::to_string(row.iteration) + ", walker " +
                        std::to_string(row.walker) + " given twice");
+    // Outside the prior's support: not a sample of the posterior.
+    if (lp != CellNumber::Finite) {
+      ++out.outside_support;
+      continue;
+    }
     rows.push_back(std::move(row));
   }
   if (!header_seen)
@@ -123,17 +128,20 @@ PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
   for (const ChainRow& r : rows) iterations.insert(r.iteration);
   out.iterations = static_cast<int>(iterations.size());
   const std::filesystem::path json = directory / "posterior.json";
+  long first_kept = 0;
   if (const auto given = burn_in_of(json)) {
-    if (*given >= out.iterations)
-      throw InputError(json.string() + ": burn_in: expected fewer than the " + std::to_string(out.iterations) +
-                       " iterations of " + path.string() + ", got " + std::to_string(*given));
+    // An iteration number: ancfit posterior's chains.csv starts there.
+    if (*given > *iterations.rbegin())
+      throw InputError(json.string() + ": burn_in: expected at most the last iteration of " + path.string() +
+                       " (" + std::to_string(*iterations.rbegin()) + "), got " + std::to_string(*given));
     out.burn_in = static_cast<int>(*given);
     out.burn_in_source = json.string();
+    first_kept = *given;
   } else {
     out.burn_in = out.iterations / 2;
     out.burn_in_source = "half the iterations";
+    first_kept = *std::next(iterations.begin(), out.burn_in);
   }
-  const long first_kept = *std::next(iterations.begin(), out.burn_in);
   std::vector<const ChainRow*> kept;
   for (const ChainRow& r : rows)
     if (r.iteration >= first_kept) kept.push_back(&r);

@@ -27,9 +27,13 @@ namespace ancfit {
 struct PosteriorSamples {
   std::filesystem::path chains;       // the file read
   int iterations = 0;                 // distinct iterations in the file
-  int burn_in = 0;                    // iterations dropped
+  // Rows kept: iteration >= burn_in when DIR/posterior.json gives burn_in
+  // (`ancfit posterior` writes only those, numbered from it), else the
+  // later half of the distinct iterations in the file.
+  int burn_in = 0;
   std::string burn_in_source;         // "DIR/posterior.json" or "half the iterations"
   long rows_after_burn_in = 0;
+  long outside_support = 0;           // rows with log_posterior = -inf, skipped
   std::vector<std::vector<double>> values;  // the samples taken, parameter units, label order
   std::vector<int> lines;             // line in chains.csv of each sample
 };
