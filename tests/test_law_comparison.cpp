@@ -152,9 +152,12 @@ TEST_CASE("law comparison: the boundary likelihood-ratio test and the preference
   CHECK(c.best == 1);
   CHECK(c.runner_up == 2);
   CHECK(c.aicc_gap == Approx(2.0 + 12.0 / 37 - 4.0 / 38));
-  CHECK(c.deviance_spread == Approx(0.0).margin(1e-12));
+  CHECK(c.deviance_gap == Approx(0.0).margin(1e-12));
+  CHECK(c.deviance_spread == Approx(95.0 - 38.0));  // sigma given: -2 log L = SSR + const
   CHECK(c.preference == Preference::Indistinguishable);
   CHECK(c.verdict.find("only by its parameter penalty") != std::string::npos);
+  CHECK(c.verdict.find("cannot tell neo-hookean and mooney-rivlin apart") != std::string::npos);
+  CHECK(c.verdict.find("hookean fits worse") != std::string::npos);
 }
 
 TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefers Mooney-Rivlin",

@@ -245,12 +245,18 @@ void summarize_comparison(LawComparison& c) {
     if (i != c.best && (c.runner_up < 0 || aicc[i] < aicc[c.runner_up])) c.runner_up = i;
   }
   c.aicc_gap = c.runner_up >= 0 ? aicc[c.runner_up] - aicc[c.best] : 0.0;
+  double low = std::numeric_limits<double>::infinity(), high = -low;
+  for (const LawFit& f : c.laws) {
+    low = std::min(low, f.criteria.minus_two_log_likelihood);
+    high = std::max(high, f.criteria.minus_two_log_likelihood);
+  }
+  c.deviance_spread = high - low;
   // Of the two laws the verdict compares: a third law far off must not make
   // a penalty-only gap between them read as a preference.
-  c.deviance_spread = c.runner_up >= 0 ? std::abs(c.laws[c.runner_up].criteria.minus_two_log_likelihood -
-                                                  c.laws[c.best].criteria.minus_two_log_likelihood)
-                                       : 0.0;
-  c.preference = preference_of(c.aicc_gap, c.deviance_spread);
+  c.deviance_gap = c.runner_up >= 0 ? std::abs(c.laws[c.runner_up].criteria.minus_two_log_likelihood -
+                                               c.laws[c.best].criteria.minus_two_log_likelihood)
+                                    : 0.0;
+  c.preference = preference_of(c.aicc_gap, c.deviance_gap);
 
   // The nested pair: neo-hookean is mooney-rivlin at c01_fraction = 0 when
   // their free parameters differ by that one parameter.
@@ -293,17 +299,26 @@ void summarize_comparison(LawComparison& c) {
   }
 
   // The sentence.
-  std::vector<std::string> names;
-  for (const LawFit& f : c.laws) names.push_back(to_string(f.law));
+  // The laws the data cannot tell from the best: the runner-up, and any
+  // other within 2 of it in AICc or in -2 log L.
+  std::vector<std::string> names, worse;
+  const double best_deviance = c.laws[c.best].criteria.minus_two_log_likelihood;
+  for (int i = 0; i < m; ++i) {
+    const LawFit& f = c.laws[i];
+    const bool close = i == c.best || i == c.runner_up || f.delta_aicc < 2.0 ||
+                       std::abs(f.criteria.minus_two_log_likelihood - best_deviance) < 2.0;
+    (close ? names : worse).push_back(to_string(f.law));
+  }
   std::ostringstream s;
   const std::string best = to_string(c.laws[c.best].law);
   if (c.preference == Preference::Indistinguishable) {
     s << "The data cannot tell " << law_list_text(names) << " apart: the best two fits differ by "
-      << fmt(c.deviance_spread, 3) << " in -2 log L and the runner-up ("
+      << fmt(c.deviance_gap, 3) << " in -2 log L and the runner-up ("
       << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << fmt(c.aicc_gap, 3)
       << " above " << best << " in AICc";
-    if (c.deviance_spread < 2.0 && c.aicc_gap >= 2.0)
+    if (c.deviance_gap < 2.0 && c.aicc_gap >= 2.0)
       s << " only by its parameter penalty";
+    if (!worse.empty()) s << "; " << law_list_text(worse) << " fit" << (worse.size() == 1 ? "s" : "") << " worse";
     s << " (Akaike weights";
     for (const LawFit& f : c.laws) s << " " << to_string(f.law) << " " << fmt(f.akaike_weight, 3);
     s << "); choose the law on other grounds, or from tests that stretch the pipe enough to tell the laws apart.";
@@ -413,6 +428,7 @@ nlohmann::json comparison_json(const LawComparison& c) {
           {"runner_up", c.runner_up >= 0 ? nlohmann::json(to_string(c.laws[c.runner_up].law)) : nlohmann::json()},
           {"aicc_gap", c.aicc_gap},
           {"deviance_spread", c.deviance_spread},
+          {"deviance_gap_best_two", c.deviance_gap},
           {"preference", to_string(c.preference)},
           {"rule", kRule},
           {"verdict", c.verdict},

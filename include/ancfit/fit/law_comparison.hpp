@@ -106,7 +106,8 @@ struct LawComparison {
   int best = 0;               // index into laws (smallest AICc)
   int runner_up = -1;
   double aicc_gap = 0.0;      // AICc of the runner-up - AICc of the best
-  double deviance_spread = 0.0;  // |-2 log L of the runner-up - of the best|
+  double deviance_spread = 0.0;  // max - min of -2 log L over the laws
+  double deviance_gap = 0.0;     // |-2 log L of the runner-up - of the best| (the verdict's)
   Preference preference = Preference::Indistinguishable;
   std::string verdict;        // the sentence
   std::vector<std::string> notes;  // e.g. a nested fit worse than its smaller law
