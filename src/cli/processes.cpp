@@ -18,8 +18,11 @@ Processes::Processes() {
   if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
     int initialized = 0;
     MPI_Initialized(&initialized);
-    int provided = MPI_THREAD_FUNNELED;
-    if (!initialized) MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    int provided = MPI_THREAD_SINGLE;
+    if (initialized)
+      MPI_Query_thread(&provided);
+    else
+      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
     active_ = true;
