@@ -205,7 +205,8 @@ Eigen::MatrixXd FitProblem::material_constants_jacobian(const std::vector<double
   // youngs_modulus/poisson_ratio, in the fit file's order of setting): the
   // constants are closed-form functions of the values, no solve; central
   // differences of them are exact for the affine ones (shear_modulus,
-  // c01_fraction) and O(h^2) ~ 1e-12 relative for the others.
+  // c01_fraction); for the others, with a step 1e-6 of the value, about
+  // 1e-10 relative (round-off eps/1e-6; truncation 1e-12).
   std::vector<double> values = case_values(0, p);
   const std::vector<int>& local_of = cases_[0].parameter_index;
   for (int i = 0; i < m; ++i) {
@@ -213,7 +214,10 @@ Eigen::MatrixXd FitProblem::material_constants_jacobian(const std::vector<double
     const std::size_t local =
         static_cast<std::size_t>(std::find(local_of.begin(), local_of.end(), j) - local_of.begin());
     const double v = values[local];
-    const double h = 1e-6 * std::max(std::abs(v), parameters_[j].upper - parameters_[j].lower);
+    // Relative to the value (the bounds' range only at 0): a range-sized
+    // step (1e-6 of [1e6, 1e10] Pa at 5e7) costs accuracy and can leave the
+    // law's domain (poisson_ratio near 0.5).
+    const double h = 1e-6 * (v != 0.0 ? std::abs(v) : parameters_[j].upper - parameters_[j].lower);
     values[local] = v + h;
     const std::array<double, 3> plus = law_constants(cases_[0].model->case_at(values).material);
     values[local] = v - h;
