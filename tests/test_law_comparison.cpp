@@ -309,3 +309,30 @@ TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal"
   CHECK(own.status == 0);
   CHECK(own.out.find("ancfit compare FIT.toml --law LIST -o DIR") != std::string::npos);
 }
+
+TEST_CASE("ancfit compare leaves out a law that cannot describe the material test", "[compare][cli]") {
+  // fits/demo_material.toml's uniaxial test reaches stretch 2.0; St.
+  // Venant-Kirchhoff (nu = 0.46) carries a uniaxial stretch only to
+  // sqrt(1 + 1/nu) = 1.78.  The comparison goes on with the other two (it
+  // stopped with exit 2 before) and says why hookean is missing.
+  test::TempDir dir;
+  const std::string out = (dir.path() / "out").string();
+  const test::Run run = test::run_ancfit(
+      dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+               " --law hookean,neo-hookean,mooney-rivlin --quiet -o " + test::shell_quoted(out));
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "out" / "comparison.json"));
+  REQUIRE(json["laws"].size() == 2);
+  CHECK(json["laws"][0]["law"] == "neo-hookean");
+  CHECK(json["laws"][1]["law"] == "mooney-rivlin");
+  REQUIRE(json["notes"].size() >= 1);
+  CHECK_THAT(json["notes"][0].get<std::string>(),
+             Catch::Contains("the hookean law is left out") && Catch::Contains("teflon_uniaxial_synthetic.csv:22"));
+  // With only hookean and one other, fewer than two laws remain: exit 2.
+  const test::Run two = test::run_ancfit(
+      dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+               " --law hookean,neo-hookean --quiet --force -o " + test::shell_quoted(out));
+  CHECK(two.status == 2);
+  CHECK_THAT(two.err, Catch::Contains("fewer than two of the laws can describe the material tests"));
+}

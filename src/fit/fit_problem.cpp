@@ -178,7 +178,8 @@ void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
     try {
       material_test_residuals(t, initial, r, nullptr);
     } catch (const SolverError& error) {
-      throw InputError(where_text + error.what() + ", at the starting values; the law cannot describe this test");
+      throw MaterialTestOutOfReach(where_text + error.what() +
+                                   ", at the starting values; the law cannot describe this test");
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -346,7 +347,16 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
     const auto started = std::chrono::steady_clock::now();
     if (!options.quiet)
       std::cerr << "compare: law " << i + 1 << "/" << laws.size() << ": " << to_string(law) << "\n";
-    const FitProblem problem(law_fit_spec(spec, law));
+    std::unique_ptr<FitProblem> built;
+    try {
+      built = std::make_unique<FitProblem>(law_fit_spec(spec, law));
+    } catch (const MaterialTestOutOfReach& e) {
+      // St. Venant-Kirchhoff beyond its largest stretch: that law is out.
+      c.notes.push_back(std::string("the ") + to_string(law) + " law is left out: " + e.what());
+      if (!options.quiet) std::cerr << "compare: " << to_string(law) << " left out: " << e.what() << "\n";
+      continue;
+    }
+    const FitProblem& problem = *built;
     FitOptions fit_options;
     fit_options.quiet = options.quiet;
     const FitResult result = run_fit(problem, fit_options);
@@ -385,6 +395,9 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
     if (!f.converged) c.notes.push_back(std::string("the ") + to_string(law) + " fit did not converge");
     c.laws.push_back(f);
   }
+  if (c.laws.size() < 2)
+    throw InputError(spec.source.string() + ": fewer than two of the laws can describe the material tests (" +
+                     (c.notes.empty() ? std::string("none") : c.notes.front()) + ")");
   summarize_comparison(c);
   return c;
 }

@@ -23,6 +23,7 @@
 #include "ancfit/fit/fit_spec.hpp"
 #include "ancfit/fit/material_test.hpp"
 #include "ancfit/fit/forward_model.hpp"
+#include "ancfit/general/errors.hpp"
 
 namespace ancfit {
 
@@ -47,6 +48,13 @@ struct FitCase {
 struct FitMaterialTest {
   MaterialTestData data;
   double weight = 1.0;
+};
+
+// The law cannot carry a material test's stretch at the starting values
+// (an input error; `ancfit compare` leaves that law out and says so).
+class MaterialTestOutOfReach : public InputError {
+ public:
+  using InputError::InputError;
 };
 
 class FitProblem {
