@@ -326,8 +326,9 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
                          << with_bottom.uncertainty.std_error(j));
     CHECK(found < fit.uncertainty.std_error(j));
     CHECK(std::abs(found / predicted - 1.0) < 0.05);
+    // Measured 0.07 % (the top run 1.0 and 1.2 %).
     CHECK(std::abs(with_bottom.uncertainty.std_error(j) / study.results[bottom].uncertainty.std_error(j) - 1.0) <
-          0.05);
+          0.005);
     CHECK(with_bottom.uncertainty.std_error(j) > found);
   }
 }

@@ -134,6 +134,12 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   const int n_samples = static_cast<int>(study.samples.size());
   const int n_units = n_cases + n_candidates;
   const long n_items = static_cast<long>(n_units) * n_samples;
+  // Each item is a forward solve with its Jacobian and a p x p matrix kept.
+  constexpr long kMaxItems = 1000000;
+  if (n_items > kMaxItems)
+    throw InputError("design: " + std::to_string(n_units) + " runs x " + std::to_string(n_samples) +
+                     " samples = " + std::to_string(n_items) + " forward solves; expected at most " +
+                     std::to_string(kMaxItems) + " (fewer candidates or --posterior-samples)");
   std::vector<Eigen::MatrixXd> information(static_cast<std::size_t>(n_items));
   std::vector<std::string> failure(static_cast<std::size_t>(n_items));
   study.threads = std::max(1, static_cast<int>(std::min<long>(
