@@ -89,7 +89,7 @@ struct ElementInternalForces::BeamMoments {
 // linear beam law's stiffness is
 //   K[(i,a),(j,b)] = sum_pq N_ip N_jq T[(p,a),(q,b)],
 //   T = sum_stations sum_components modulus sum_tu M_tu G_t (x) G_u,
-// and its stress matrix T : C/2.  The viscous tensor holds the beam part's
+// and its stress matrix T : (C - C_0)/2.  The viscous tensor holds the beam part's
 // viscous law and the centreline's (its viscous matrix is constant too):
 // damping N T_v N, stiffness N T_v Ndot, stress T_v : sym(N^T Ndot).  The
 // first node's position block is left out: N's column 0 is zero
