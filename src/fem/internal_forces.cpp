@@ -416,10 +416,11 @@ using InteriorNodal = Eigen::Matrix<double, 3, kTensorBlocks>;  // N without blo
 using Contracted = Eigen::Matrix<double, kTensorSize * kTensorBlocks, 3>;
 
 // U = T N^T (sum_q T[(p,a),(q,b)] N_jq) of the elastic tensor with N, and of
-// the viscous one with N and with Ndot (when `nodal_rate` is not null).
+// the viscous one with N (when `nodal_rate` is not null) and with Ndot (when
+// `viscous_rate` is not null too: only the Jacobian needs it).
 void contract_right(const BeamTensor& tensor, const InteriorNodal& nodal,
                     const InteriorNodal* nodal_rate, Contracted& elastic, Contracted& viscous,
-                    Contracted& viscous_rate) {
+                    Contracted* viscous_rate) {
   const Eigen::Matrix<double, 3, kTensorBlocks> n = nodal;
   for (int row = 0; row < BeamTensor::kRows; ++row) {
     Eigen::Vector3d e = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero(), r = Eigen::Vector3d::Zero();
@@ -428,11 +429,12 @@ void contract_right(const BeamTensor& tensor, const InteriorNodal& nodal,
       e += tensor.elastic[k] * n.col(q);
       if (nodal_rate) {
         v += tensor.viscous[k] * n.col(q);
-        r += tensor.viscous[k] * nodal_rate->col(q);
+        if (viscous_rate) r += tensor.viscous[k] * nodal_rate->col(q);
       }
     }
     elastic.row(row) = e.transpose();
-    if (nodal_rate) viscous.row(row) = v.transpose(), viscous_rate.row(row) = r.transpose();
+    if (nodal_rate) viscous.row(row) = v.transpose();
+    if (viscous_rate) viscous_rate->row(row) = r.transpose();
   }
 }
 
@@ -504,7 +506,8 @@ void add_tensor_part(const BeamTensor& tensor, const State& s, bool viscous_on, 
   if (viscous_on) nodal_rate = s.nodal_rate->rightCols<kTensorBlocks>();
   // Per thread: 3 x 8 KB.
   thread_local Contracted elastic, viscous, viscous_rate;
-  contract_right(tensor, nodal, viscous_on ? &nodal_rate : nullptr, elastic, viscous, viscous_rate);
+  contract_right(tensor, nodal, viscous_on ? &nodal_rate : nullptr, elastic, viscous,
+                 viscous_on && s.jacobians ? &viscous_rate : nullptr);
   Block stress = Block::Zero();
   add_elastic_stress(tensor, 0.5 * (s.gram - tensor.reference_gram), stress);
   if (viscous_on) add_rate_stress(viscous, nodal_rate, stress);
