@@ -2,8 +2,11 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "temp_dir.hpp"
@@ -33,6 +36,28 @@ inline Run run_ancfit(const TempDir& dir, const std::string& arguments) {
   run.out = read_text(out);
   run.err = read_text(err);
   return run;
+}
+
+// Fails the test when the build has no MPI launcher: make test installs
+// Open MPI, so a build without it is a broken build, not a skipped test.
+inline void require_mpi() {
+  const std::string mpiexec = ANCFIT_MPIEXEC;
+  if (mpiexec.empty() || !std::filesystem::exists(mpiexec))
+    FAIL("built without MPI (ANCFIT_MPIEXEC empty): the mpirun drivers of ancfit are not tested");
+}
+
+// `mpirun -np 2 ancfit ARGS` (the MPI launcher CMake found), stdout and
+// stderr together in `log`.  Returns the exit status (-1 if not exited).
+inline int run_ancfit_mpi(const TempDir& dir, const std::string& arguments, std::string& log) {
+  const std::string mpiexec = ANCFIT_MPIEXEC;
+  // Open MPI refuses root unless told; --oversubscribe for a one-core machine.
+  const auto file = dir.path() / "mpi.txt";
+  const std::string command = shell_quoted(mpiexec) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
+                              " --oversubscribe -np 2 " + shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
+                              shell_quoted(file.string()) + " 2>&1";
+  const int raw = std::system(command.c_str());
+  log = read_text(file);
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
 }  // namespace ancfit::test

@@ -6,9 +6,6 @@
 // (make test installs Open MPI): it is a broken build, not a skipped test.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -20,6 +17,7 @@
 #include "run_ancfit.hpp"
 
 using ancfit::test::read_text;
+using ancfit::test::require_mpi;
 using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 namespace fs = std::filesystem;
@@ -37,27 +35,6 @@ std::string four_start_fit() {
          "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
          "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n"
          "[solver]\nmultistart = 3\nseed = 4\n";
-}
-
-// `mpirun -np 2 ancfit ARGS` (the MPI launcher CMake found), stdout and
-// stderr together in `log`.  Returns the exit status (-1 if not exited).
-int run_mpi(const TempDir& dir, const std::string& arguments, std::string& log) {
-  const std::string mpiexec = ANCFIT_MPIEXEC;
-  // Open MPI refuses root unless told; --oversubscribe for a one-core machine.
-  const auto file = dir.path() / "mpi.txt";
-  const std::string command = shell_quoted(mpiexec) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
-                              " --oversubscribe -np 2 " + shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
-                              shell_quoted(file.string()) + " 2>&1";
-  const int raw = std::system(command.c_str());
-  log = read_text(file);
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-void require_mpi() {
-  const std::string mpiexec = ANCFIT_MPIEXEC;
-  // make test installs Open MPI: a build without it is a broken build.
-  if (mpiexec.empty() || !fs::exists(mpiexec))
-    FAIL("built without MPI (ANCFIT_MPIEXEC empty): the mpirun driver of ancfit fit is not tested");
 }
 
 std::string without_wall_time(const fs::path& file) {
@@ -131,7 +108,7 @@ TEST_CASE("mpirun -np 2 ancfit fit spreads the starts and writes the one-process
   INFO(one.err);
   REQUIRE(one.status == 0);
   std::string log;
-  const int status = run_mpi(dir, common + shell_quoted(spread.string()), log);
+  const int status = ancfit::test::run_ancfit_mpi(dir, common + shell_quoted(spread.string()), log);
   INFO(log);
   REQUIRE(status == 0);
   // Start k (0-based) on rank k mod 2: starts 1 and 3 on rank 0, 2 and 4 on rank 1.
@@ -171,7 +148,7 @@ TEST_CASE("mpirun -np 2 ancfit fit --resume solves only the missing starts", "[f
   fs::create_directories(resumed);
   dir.write("resumed/journal.jsonl", journal.substr(0, cut));
   std::string log;
-  const int status = run_mpi(dir, common + shell_quoted(resumed.string()) + " --resume", log);
+  const int status = ancfit::test::run_ancfit_mpi(dir, common + shell_quoted(resumed.string()) + " --resume", log);
   INFO(log);
   REQUIRE(status == 0);
   CHECK(log.find("resumed: 2 of 4 starts") != std::string::npos);

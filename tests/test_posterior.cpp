@@ -3,7 +3,8 @@
 // and agree with the linearized ones; the chain is bitwise the same on 1
 // and 2 threads and after a SIGKILL and --resume; bad priors, missing files,
 // a changed seed on resume and an existing result are refused with exit 2
-// naming the file and key.
+// naming the file and key; under `mpirun -np 2` the walkers are spread over
+// the ranks and the chain (fresh and resumed) is the one-process chain.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -262,4 +263,62 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   // Measured: ESS 77; the mean moved 1.04 SE (expected 1), the sd 0.92 of SE/sqrt(2).
   CHECK(std::abs((mean - estimate) / se - 1.0) < 4.0 * (sd / se) / std::sqrt(ess) + 0.05);
   CHECK(std::abs(sd / (se / std::sqrt(2.0)) - 1.0) < 4.0 / std::sqrt(2.0 * ess) + 0.05);
+}
+
+TEST_CASE("mpirun -np 2 ancfit posterior spreads the walkers and writes the one-process chain",
+          "[posterior][cli][mpi][resume]") {
+  require_mpi();
+  const TempDir dir;
+  const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
+  // 8 walkers: each half-step's 4 proposals, 2 on each rank.
+  const std::string common = "--walkers 8 --steps 16 --burn-in 4 --predictive-samples 4 --threads 1 --no-plots";
+  const fs::path one = dir.path() / "one", spread = dir.path() / "spread", resumed = dir.path() / "resumed";
+  const Run run = run_ancfit(dir, "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(one.string()) +
+                                      " --quiet " + common);
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  std::string log;
+  const std::string arguments = "posterior " + shell_quoted(fit.string()) + " " + common + " -o ";
+  int status = run_ancfit_mpi(dir, arguments + shell_quoted(spread.string()), log);
+  INFO(log);
+  REQUIRE(status == 0);
+  // Each rank evaluated half of the start (8) and of every half-step (16 x 8):
+  // 68 each; one summary, from rank 0.
+  CHECK(log.find("posterior: rank 0 of 2 evaluated 68 walker positions") != std::string::npos);
+  CHECK(log.find("posterior: rank 1 of 2 evaluated 68 walker positions") != std::string::npos);
+  CHECK(log.find("walkers on 2 MPI ranks") != std::string::npos);
+  CHECK(log.find("report: ") == log.rfind("report: "));
+  const auto same_outputs = [&](const fs::path& other) {
+    CHECK(read_text(other / "chains.csv") == read_text(one / "chains.csv"));
+    CHECK(read_text(other / "predictive.csv") == read_text(one / "predictive.csv"));
+    auto a = nlohmann::json::parse(read_text(one / "posterior.json"));
+    auto b = nlohmann::json::parse(read_text(other / "posterior.json"));
+    for (auto* j : {&a, &b}) j->erase("wall_time_s"), j->erase("resumed_iterations");
+    CHECK(a == b);
+  };
+  same_outputs(spread);
+  const std::string journal = read_text(one / "journal.jsonl");
+  CHECK(read_text(spread / "journal.jsonl") == journal);
+
+  // Resumed under mpirun from a journal cut after 6 iterations: the other
+  // ranks get the journal's state from rank 0 and go on from it.
+  std::size_t cut = 0;
+  for (int line = 0; line < 7; ++line) cut = journal.find('\n', cut) + 1;
+  fs::create_directories(resumed);
+  dir.write("resumed/journal.jsonl", journal.substr(0, cut));
+  status = run_ancfit_mpi(dir, arguments + shell_quoted(resumed.string()) + " --resume", log);
+  INFO(log);
+  REQUIRE(status == 0);
+  CHECK(log.find("resumed: 6 of 16 iterations") != std::string::npos);
+  CHECK(log.find("posterior: rank 1 of 2 evaluated 40 walker positions") != std::string::npos);  // 10 x 4
+  same_outputs(resumed);
+  CHECK(nlohmann::json::parse(read_text(resumed / "posterior.json"))["resumed_iterations"] == 6);
+
+  // Bad input under mpirun: exit 2, the message once.
+  status = run_ancfit_mpi(dir, "posterior " + shell_quoted((dir.path() / "missing.toml").string()) + " -o " +
+                                   shell_quoted((dir.path() / "bad").string()),
+                          log);
+  CHECK(status == 2);
+  CHECK(log.find("missing.toml") != std::string::npos);
+  CHECK(log.find("missing.toml") == log.rfind("missing.toml"));
 }

@@ -73,7 +73,7 @@ std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::v
                                          const FitProblem& problem) {
   std::map<int, FinishedStart> starts;
   for (const nlohmann::json& r : records) {
-    const int start = record_index(journal, r, "start", fit_start_count(problem));
+    const int start = record_index(journal.path(), r, "start", fit_start_count(problem));
     const std::string where = journal.path().string() + ": start " + std::to_string(start);
     FinishedStart s;
     s.optimum.values = parse_exact_doubles(r.value("values", nlohmann::json()), where + ": values");

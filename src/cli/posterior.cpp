@@ -6,9 +6,12 @@
 // [...], "accepted": [...], "failed": n} per iteration (positions walker by
 // walker in the sampler's coordinates, doubles as exact text), so --resume
 // continues a killed run bitwise as the uninterrupted one would have gone.
+// Under mpirun with several processes the walkers of each half-step are
+// spread over the ranks (posterior_ranks.hpp); rank 0 journals and writes.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "ancfit/fit/fit_spec.hpp"
@@ -18,6 +21,7 @@
 #include "ancfit/general/journal.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "posterior_ranks.hpp"
 #include "processes.hpp"
 #include "resume.hpp"
 
@@ -61,12 +65,12 @@ nlohmann::json iteration_record(const EnsembleState& s, long failed) {
           {"failed", failed}};
 }
 
-void read_iterations(const RunJournal& journal, const std::vector<nlohmann::json>& records, int walkers,
+void read_iterations(const std::filesystem::path& journal, const std::vector<nlohmann::json>& records, int walkers,
                      int parameters, long steps, PosteriorOptions& options) {
   for (const nlohmann::json& r : records) {
     const long expected = static_cast<long>(options.recorded.size());
     const int iteration = record_index(journal, r, "iteration", static_cast<int>(steps));
-    const std::string where = journal.path().string() + ": iteration " + std::to_string(iteration);
+    const std::string where = journal.string() + ": iteration " + std::to_string(iteration);
     if (iteration != expected)
       throw InputError(where + ": expected iteration " + std::to_string(expected) +
                        " (the records follow one another); the journal is damaged, run with --force to start over");
@@ -98,14 +102,16 @@ void read_iterations(const RunJournal& journal, const std::vector<nlohmann::json
   }
 }
 
-int posterior_command(int argc, char** argv) {
+int posterior_command(int argc, char** argv, const Processes& processes) {
   po::options_description visible(
       "Usage: ancfit posterior FIT.toml -o DIR [options]\n"
       "Bayesian calibration by MCMC: fits FIT.toml, then samples the posterior of its free parameters\n"
       "(Gaussian likelihood of the fit, priors from [[parameter]] prior = \"uniform\" | \"normal\") with an\n"
       "affine-invariant ensemble sampler started about the optimum.  Writes DIR/chains.csv,\n"
       "DIR/posterior.json, DIR/predictive.csv, DIR/report.md and DIR/plots/.  Every iteration is kept in\n"
-      "DIR/journal.jsonl: a run killed or stopped (Ctrl-C) continues with --resume, bitwise.\n\nOptions");
+      "DIR/journal.jsonl: a run killed or stopped (Ctrl-C) continues with --resume, bitwise.  Under\n"
+      "mpirun (a build with MPI) each half-step's walkers are spread over the processes, each on\n"
+      "--threads threads; rank 0 writes, and the chain is the one-process chain.\n\nOptions");
   add_help_option(visible);
   visible.add_options()(
       "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
@@ -122,63 +128,106 @@ int posterior_command(int argc, char** argv) {
       "force", "overwrite an existing result in DIR (and start a new chain)")(
       "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
   add_resume_option(visible, "iterations");
-  const auto parsed = parse_command_line(argc, argv, visible, "fit");
-  if (!parsed) return kExitOk;
-  const po::variables_map& args = *parsed;
-  require(args, "fit", "posterior", "FIT.toml");
-  require(args, "output", "posterior", "-o DIR");
-  const std::filesystem::path directory = args["output"].as<std::string>();
-  const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
-  check_resume_or_force(resume, force);
-  if (!resume) refuse_overwrite(directory / "posterior.json", force, kOverwriteResult);
-  require_creatable_directory(directory);
-  if (args["steps"].as<long>() < 1) throw UsageError("--steps: expected an integer >= 1");
-  if (args["walkers"].as<int>() < 0) throw UsageError("--walkers: expected an integer >= 0");
-  if (args["threads"].as<int>() < 0) throw UsageError("--threads: expected an integer >= 0");
-  if (args["predictive-samples"].as<int>() < 0) throw UsageError("--predictive-samples: expected an integer >= 0");
-
-  const FitSpec spec = read_fit_spec(args["fit"].as<std::string>());
-  const FitProblem problem(spec);
+  const bool root = processes.rank() == 0, spread = processes.size() > 1;
+  std::optional<po::variables_map> parsed;
+  std::filesystem::path directory;
+  std::optional<FitSpec> spec;
+  std::optional<FitProblem> problem;
+  std::optional<RunJournal> journal;
+  std::string journal_records;  // rank 0's records as a JSON array, for the other ranks
   PosteriorOptions options;
-  options.walkers = args["walkers"].as<int>() > 0 ? args["walkers"].as<int>() : default_walkers(problem.num_parameters());
-  options.steps = args["steps"].as<long>();
-  options.burn_in = args["burn-in"].as<long>();
-  options.seed = args["seed"].as<unsigned long long>();
-  options.threads = args["threads"].as<int>() > 0 ? args["threads"].as<int>() : spec.solver.threads;
-  options.predictive_samples = args["predictive-samples"].as<int>();
-  options.quiet = args.count("quiet") > 0;
-  options.interrupt = &interrupted;
-  const int walkers = options.walkers;
-  if (walkers % 2 != 0 || walkers < std::max(4, 2 * problem.num_parameters()))
-    throw UsageError("--walkers: expected an even number >= " +
-                     std::to_string(std::max(4, 2 * problem.num_parameters())) + ", got " + std::to_string(walkers));
-  if (options.burn_in >= options.steps)
-    throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
+  // Everything that can fail before the sampling, on every rank; the ranks
+  // agree on it before any of them goes on (one failing rank stops them all).
+  const auto prepare = [&] {
+    parsed = parse_command_line(argc, argv, visible, "fit");
+    if (!parsed) return;
+    const po::variables_map& args = *parsed;
+    require(args, "fit", "posterior", "FIT.toml");
+    require(args, "output", "posterior", "-o DIR");
+    directory = args["output"].as<std::string>();
+    const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
+    check_resume_or_force(resume, force);
+    if (root) {
+      if (!resume) refuse_overwrite(directory / "posterior.json", force, kOverwriteResult);
+      require_creatable_directory(directory);
+    }
+    if (args["steps"].as<long>() < 1) throw UsageError("--steps: expected an integer >= 1");
+    if (args["walkers"].as<int>() < 0) throw UsageError("--walkers: expected an integer >= 0");
+    if (args["threads"].as<int>() < 0) throw UsageError("--threads: expected an integer >= 0");
+    if (args["predictive-samples"].as<int>() < 0) throw UsageError("--predictive-samples: expected an integer >= 0");
 
-  std::vector<nlohmann::json> records;
-  RunJournal journal = open_journal(
-      directory, posterior_journal_header(problem, walkers, options.steps, options.seed), resume, force, records);
-  read_iterations(journal, records, walkers, problem.num_parameters(), options.steps, options);
-  if (resume && !options.quiet) say_resumed(journal, options.recorded.size(), options.steps, "iterations");
-  options.on_iteration = [&journal](const EnsembleState& s, long failed) {
-    journal.append(iteration_record(s, failed));
+    spec.emplace(read_fit_spec(args["fit"].as<std::string>()));
+    problem.emplace(*spec);
+    options.walkers =
+        args["walkers"].as<int>() > 0 ? args["walkers"].as<int>() : default_walkers(problem->num_parameters());
+    options.steps = args["steps"].as<long>();
+    options.burn_in = args["burn-in"].as<long>();
+    options.seed = args["seed"].as<unsigned long long>();
+    options.threads = args["threads"].as<int>() > 0 ? args["threads"].as<int>() : spec->solver.threads;
+    // The bands are rank 0's: the other ranks end after the sampling.
+    options.predictive_samples = root ? args["predictive-samples"].as<int>() : 0;
+    options.quiet = args.count("quiet") > 0 || !root;
+    options.interrupt = &interrupted;
+    const int walkers = options.walkers;
+    if (walkers % 2 != 0 || walkers < std::max(4, 2 * problem->num_parameters()))
+      throw UsageError("--walkers: expected an even number >= " +
+                       std::to_string(std::max(4, 2 * problem->num_parameters())) + ", got " +
+                       std::to_string(walkers));
+    if (options.burn_in >= options.steps)
+      throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
+    if (!root) return;  // rank 0 alone keeps the journal
+    std::vector<nlohmann::json> records;
+    journal.emplace(open_journal(directory,
+                                 posterior_journal_header(*problem, walkers, options.steps, options.seed), resume,
+                                 force, records));
+    read_iterations(journal->path(), records, walkers, problem->num_parameters(), options.steps, options);
+    if (resume && !options.quiet) say_resumed(*journal, options.recorded.size(), options.steps, "iterations");
+    if (spread) journal_records = nlohmann::json(records).dump();
   };
+  if (const int status = processes.agree("posterior", prepare); status != kExitOk) return status;
+  if (!parsed) return kExitOk;  // --help
+  const po::variables_map& args = *parsed;
+
+  // Under mpirun: the journal's iterations to every rank (they resume from
+  // the same state), the walkers over the ranks, and a stop agreed by all.
+  std::atomic<bool> stop{false};
+  long evaluated = 0;
+  if (spread) {
+    broadcast_text(processes, journal_records);
+    if (!root)
+      read_iterations(directory / "journal.jsonl",
+                      nlohmann::json::parse(journal_records).get<std::vector<nlohmann::json>>(), options.walkers,
+                      problem->num_parameters(), options.steps, options);
+    options.evaluate_batch = spread_walkers(processes, interrupted, stop, evaluated);
+    options.interrupt = &stop;
+  }
+  if (root)
+    options.on_iteration = [&journal](const EnsembleState& s, long failed) {
+      journal->append(iteration_record(s, failed));
+    };
 
   std::signal(SIGINT, on_posterior_interrupt);
   std::signal(SIGTERM, on_posterior_interrupt);
-  const PosteriorResult result = ancfit::run_posterior(problem, options);
+  const PosteriorResult result = ancfit::run_posterior(*problem, options);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  write_posterior_outputs(problem, result, directory, args.count("no-plots") == 0);
-  if (!result.interrupted) journal.finish();
+  if (spread && !args.count("quiet")) {
+    std::fprintf(stderr, "posterior: rank %d of %d evaluated %ld walker positions\n", processes.rank(),
+                 processes.size(), evaluated);
+    std::fflush(stderr);
+  }
+  if (!root) return result.interrupted ? kExitSolverFailed : kExitOk;
+  write_posterior_outputs(*problem, result, directory, args.count("no-plots") == 0);
+  if (!result.interrupted) journal->finish();
 
-  std::printf("posterior '%s': %s; %d walkers x %ld iterations (burn-in %ld), acceptance %.3g, sigma %s, %.3g s\n",
-              spec.name.c_str(),
+  std::printf("posterior '%s': %s; %d walkers x %ld iterations (burn-in %ld), acceptance %.3g, sigma %s, %.3g s%s\n",
+              spec->name.c_str(),
               result.interrupted ? "INTERRUPTED (the chain so far written)"
               : result.trusted   ? "trusted"
                                  : "TOO SHORT TO TRUST",
               result.walkers, result.completed, result.burn_in, result.acceptance, result.sigma_convention.c_str(),
-              result.wall_time_s);
+              result.wall_time_s,
+              spread ? (", walkers on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
   std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible",
               "estimate", "SE", "tau", "ESS", "R-hat");
   for (const PosteriorParameter& s : result.parameters)
@@ -192,15 +241,8 @@ int posterior_command(int argc, char** argv) {
 }  // namespace
 
 int run_posterior(int argc, char** argv) {
-  // Every rank would run the same chain into the same directory: refused,
-  // the message printed once.
   const Processes processes;
-  if (processes.size() > 1)
-    return processes.agree("posterior", [&] {
-      throw UsageError("posterior runs on one process (" + std::to_string(processes.size()) +
-                       " MPI ranks given): run it without mpirun and spread the walkers with --threads");
-    });
-  return run_guarded("posterior", [&] { return posterior_command(argc, argv); });
+  return run_guarded("posterior", [&] { return posterior_command(argc, argv, processes); });
 }
 
 }  // namespace ancfit::cli

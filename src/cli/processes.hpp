@@ -1,6 +1,7 @@
 // The MPI world of a command started by mpirun (a build with ANCFIT_WITH_MPI),
-// else one process.  Every MPI call of the CLI is in processes.cpp and
-// fit_ranks.cpp; without MPI they compile to the one-process case.
+// else one process.  Every MPI call of the CLI is in processes.cpp,
+// fit_ranks.cpp and posterior_ranks.cpp; without MPI they compile to the
+// one-process case.
 #pragma once
 
 #include <exception>

@@ -40,6 +40,6 @@ void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total,
 
 // The integer `key` of a journal record, in [0, limit); InputError naming the
 // journal and the record otherwise.
-int record_index(const RunJournal& journal, const nlohmann::json& record, const char* key, int limit);
+int record_index(const std::filesystem::path& journal, const nlohmann::json& record, const char* key, int limit);
 
 }  // namespace ancfit::cli

@@ -249,7 +249,7 @@ class StudyJournal {
     std::vector<nlohmann::json> records;
     journal_.emplace(open_journal(m.directory, header, m.resume, m.force, records));
     for (const nlohmann::json& r : records) {
-      const Eigen::Index row = record_index(*journal_, r, "run", static_cast<int>(rows));
+      const Eigen::Index row = record_index(journal_->path(), r, "run", static_cast<int>(rows));
       const std::string where = journal_->path().string() + ": run " + std::to_string(row);
       SampleOutcome outcome;
       if (r.contains("failed")) {

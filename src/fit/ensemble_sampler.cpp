@@ -93,6 +93,7 @@ EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState stat
   state.accepted.assign(walkers, 0);
   Eigen::MatrixXd proposals(half, dimension);
   std::vector<double> log_z(half), log_u(half);
+  const BatchEvaluator evaluate = options.evaluate_batch ? options.evaluate_batch : BatchEvaluator(evaluate_log_density);
   for (long iteration = state.iteration + 1; iteration < options.steps; ++iteration) {
     if (options.interrupt && options.interrupt->load()) break;
     for (int h = 0; h < 2; ++h) {
@@ -109,7 +110,7 @@ EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState stat
         log_z[i] = std::log(z);
         proposals.row(i) = state.positions.row(j) + z * (state.positions.row(k) - state.positions.row(j));
       }
-      const Eigen::VectorXd proposed = evaluate_log_density(log_density, proposals, options.threads);
+      const Eigen::VectorXd proposed = evaluate(log_density, proposals, options.threads);
       for (int i = 0; i < half; ++i) {
         const int k = first + i;
         const double log_ratio = (dimension - 1) * log_z[i] + proposed(i) - state.log_density(k);

@@ -18,6 +18,7 @@ namespace ancfit {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The prior of each free parameter (a per-case one has its [[parameter]]'s).
 std::vector<const FitParameterSpec*> parameter_priors(const FitProblem& problem) {
@@ -78,21 +79,18 @@ class PosteriorDensity {
     if (!std::isfinite(prior)) return -kInfinity;
     const FitProblem& w = *workers_[worker];
     for (std::size_t k = 0; k < w.cases().size(); ++k) w.cases()[k].model->set_warm_start(optimum_solutions_[k]);
+    // A failed solve is NaN (ensemble_sampler.hpp): rejected, and counted
+    // by run_posterior from the values, wherever they were computed.
     Eigen::VectorXd r;
     try {
       w.residuals(std::vector<double>(p.data(), p.data() + p.size()), r, nullptr);
     } catch (const SolverError&) {
-      ++failures_;
-      return -kInfinity;
+      return kNaN;
     } catch (const InputError&) {
-      ++failures_;
-      return -kInfinity;
+      return kNaN;
     }
     const double ssr = r.squaredNorm();
-    if (!std::isfinite(ssr)) {
-      ++failures_;
-      return -kInfinity;
-    }
+    if (!std::isfinite(ssr)) return kNaN;
     return prior - 0.5 * ssr / variance_factor_ + log_jacobian(problem_, internal);
   }
 
@@ -103,15 +101,12 @@ class PosteriorDensity {
     return w.case_model(k, std::vector<double>(p.data(), p.data() + p.size()));
   }
 
-  long failures() const { return failures_.load(); }
-
  private:
   const FitProblem& problem_;
   std::vector<Eigen::VectorXd> optimum_solutions_;
   double variance_factor_;
   std::vector<const FitParameterSpec*> priors_;
   std::vector<std::unique_ptr<FitProblem>> workers_;
-  mutable std::atomic<long> failures_{0};
 };
 
 // The ball's covariance in the sampler's coordinates: the linearized one
@@ -147,8 +142,8 @@ Eigen::MatrixXd start_factor(const Eigen::MatrixXd& covariance) {
 
 // The start: every walker in the ball about the optimum, redrawn from its
 // own stream (iteration -1 - attempt) until its posterior is finite.
-EnsembleState start_ensemble(const LogDensity& density, const Eigen::VectorXd& q0, const Eigen::MatrixXd& factor,
-                             int walkers, const PosteriorOptions& options) {
+EnsembleState start_ensemble(const LogDensity& density, const BatchEvaluator& evaluate, const Eigen::VectorXd& q0,
+                             const Eigen::MatrixXd& factor, int walkers, const PosteriorOptions& options) {
   const int p = static_cast<int>(q0.size());
   EnsembleState s;
   s.positions.resize(walkers, p);
@@ -159,7 +154,7 @@ EnsembleState start_ensemble(const LogDensity& density, const Eigen::VectorXd& q
     return Eigen::VectorXd(q0 + options.ball_scale * factor * z);
   };
   for (int k = 0; k < walkers; ++k) s.positions.row(k) = draw(k, 0).transpose();
-  s.log_density = evaluate_log_density(density, s.positions, options.threads);
+  s.log_density = evaluate(density, s.positions, options.threads);
   for (int k = 0; k < walkers; ++k) {
     for (int attempt = 1; !std::isfinite(s.log_density(k)); ++attempt) {
       if (attempt == 100)
@@ -372,6 +367,8 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
     optimum_solutions.push_back(problem.case_model(k, r.fit.best.values).coordinates);
   const PosteriorDensity density(problem, options.threads, optimum_solutions, r.variance_factor);
   const LogDensity log_density = [&density](int worker, const Eigen::VectorXd& q) { return density(worker, q); };
+  const BatchEvaluator evaluate =
+      options.evaluate_batch ? options.evaluate_batch : BatchEvaluator(evaluate_log_density);
 
   // The start, or the journal's last state.
   EnsembleState state;
@@ -388,7 +385,8 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
   } else {
     Eigen::VectorXd q0(p);
     for (int j = 0; j < p; ++j) q0(j) = problem.to_internal(j, r.fit.best.values[j]);
-    state = start_ensemble(log_density, q0, start_factor(start_covariance(problem, r.fit, q0)), r.walkers, options);
+    state = start_ensemble(log_density, evaluate, q0, start_factor(start_covariance(problem, r.fit, q0)), r.walkers,
+                           options);
   }
 
   EnsembleOptions e;
@@ -396,21 +394,25 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
   e.seed = options.seed;
   e.threads = options.threads;
   e.interrupt = options.interrupt;
+  long failures = 0;  // failed forward solves while sampling: the NaNs among the proposals' values
+  e.evaluate_batch = [&](const LogDensity& f, const Eigen::MatrixXd& points, int threads) {
+    const Eigen::VectorXd values = evaluate(f, points, threads);
+    failures += static_cast<long>(values.array().isNaN().count());
+    return values;
+  };
   const long to_run = std::max(0L, options.steps - (state.iteration + 1));
   std::unique_ptr<sample_detail::ProgressLine> progress;
   if (!options.quiet && to_run > 0) progress = std::make_unique<sample_detail::ProgressLine>(to_run * r.walkers);
-  long done = 0, failures_seen = density.failures();
+  long done = 0, failures_seen = 0;
   const auto after = [&](const EnsembleState& s) {
-    const long failed_now = density.failures() - failures_seen;
-    failures_seen = density.failures();
+    const long failed_now = failures - failures_seen;
+    failures_seen = failures;
     r.states.push_back(s);
     if (options.on_iteration) options.on_iteration(s, failed_now);
     r.failed_evaluations += failed_now;
     ++done;
     if (progress) progress->update(done * r.walkers, r.failed_evaluations);
   };
-  const long failures_of_start = density.failures();
-  failures_seen = failures_of_start;
   state = advance_ensemble(log_density, state, e, after);
   r.failed_evaluations += failures_before;
   r.completed = static_cast<long>(r.states.size());

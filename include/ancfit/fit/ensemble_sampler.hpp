@@ -42,11 +42,20 @@ class SplitMix64 {
 // free for the caller, e.g. the initial ball).
 SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker);
 
-// The log density at x, or -inf outside its support (and where it cannot be
-// evaluated).  `worker` in [0, threads) names the calling thread, for
-// functors that keep per-thread state (a forward model each); the value must
-// not depend on it.
+// The log density at x: -inf outside its support, NaN where it cannot be
+// evaluated (a failed forward solve); the sampler rejects both, and a caller
+// can count the failures by the NaNs.  `worker` in [0, threads) names the
+// calling thread, for functors that keep per-thread state (a forward model
+// each); the value must not depend on it.
 using LogDensity = std::function<double(int worker, const Eigen::VectorXd& x)>;
+
+// Evaluates the log density at every row of `points` (the proposals of a
+// half-step, or the start).  The default is evaluate_log_density on this
+// process's threads; `ancfit posterior` under mpirun gives one that spreads
+// the rows over the ranks.  It must return the values the default would,
+// bit for bit, on every process that runs the sampler.
+using BatchEvaluator =
+    std::function<Eigen::VectorXd(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads)>;
 
 struct EnsembleState {
   long iteration = -1;            // the iteration that produced this state; -1: the start
@@ -61,6 +70,7 @@ struct EnsembleOptions {
   int threads = 1;                // walkers of a half evaluated concurrently
   double stretch = 2.0;           // a of g(z)
   const std::atomic<bool>* interrupt = nullptr;  // set: stop after the current iteration
+  BatchEvaluator evaluate_batch;  // empty: evaluate_log_density on `threads`
 };
 
 // Called after each iteration with its state (e.g. to journal it).  If it

@@ -23,7 +23,9 @@
 //   own FitProblem (the forward models keep warm-start state).  Every
 //   evaluation warm-starts from the optimum's solution, so a value depends
 //   on its point alone: the chains are bitwise the same on any number of
-//   threads and after a resume.
+//   threads and after a resume.  Under mpirun the CLI gives an
+//   evaluate_batch that spreads each half-step's walkers over the ranks
+//   (src/cli/posterior_ranks.hpp): the same chain again.
 // * Diagnostics (chain_diagnostics.hpp), after burn-in: acceptance, tau per
 //   parameter, ESS = N K / tau, split R-hat.  The run is "too short to
 //   trust" when N < 50 tau (emcee's rule), R-hat > 1.01 (Vehtari et al.
@@ -55,6 +57,11 @@ struct PosteriorOptions {
   int predictive_samples = 100;  // samples (thinned evenly) the bands are evaluated at
   bool quiet = false;       // no progress line
   const std::atomic<bool>* interrupt = nullptr;  // stop after the current iteration
+  // How the start and each half-step's proposals are evaluated (empty: on
+  // `threads` threads here).  `ancfit posterior` under mpirun spreads them
+  // over the ranks; every rank then runs this function alike and gets the
+  // same chain, bit for bit.
+  BatchEvaluator evaluate_batch;
   // Resuming: the states after iterations 0, 1, ..., m - 1 as journaled, and
   // the failed forward solves of each; the run continues from the last.
   std::vector<EnsembleState> recorded;
