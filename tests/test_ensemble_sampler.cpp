@@ -185,13 +185,48 @@ TEST_CASE("split R-hat: 1 for well-mixed chains, large when the walkers disagree
       stuck(i, k) = e + (k % 2 ? 1.0 : -1.0);  // two groups of walkers one sd apart
       drifting(i, k) = e + 2.0 * double(i) / n;  // not stationary: the split catches it
     }
-  // Expected about 1 + 1/(2n) for iid draws; measured 1.0003.
-  CHECK(std::abs(split_rhat(mixed) - 1.0) < 0.005);
-  CHECK(split_rhat(stuck) > 1.2);
-  CHECK(split_rhat(drifting) > 1.1);
-  CHECK(std::isnan(split_rhat(Eigen::MatrixXd::Zero(3, 4))));
-  CHECK(split_rhat(Eigen::MatrixXd::Ones(10, 4)) == 1.0);
+  // Per walker and over 4 groups.  Expected about 1 + 1/(2n) for iid draws;
+  // measured 1.0003.
+  for (int groups : {walkers, rhat_groups(walkers)}) {
+    INFO(groups << " groups");
+    CHECK(std::abs(split_rhat(mixed, groups) - 1.0) < 0.005);
+    CHECK(split_rhat(stuck, groups) > 1.2);
+    CHECK(split_rhat(drifting, groups) > 1.1);
+    CHECK(std::isnan(split_rhat(Eigen::MatrixXd::Zero(3, 4), 4)));
+    CHECK(split_rhat(Eigen::MatrixXd::Ones(10, 4), 2) == 1.0);
+  }
+  CHECK(rhat_groups(16) == 4);
+  CHECK(rhat_groups(12) == 4);
+  CHECK(rhat_groups(6) == 3);
+  CHECK(rhat_groups(14) == 2);
+  CHECK_THROWS_AS(split_rhat(mixed, 3), std::invalid_argument);
   CHECK(integrated_autocorrelation_time(Eigen::MatrixXd::Ones(10, 4)).tau == 1.0);
+}
+
+TEST_CASE("split R-hat of autocorrelated chains: 1 + (tau - 1) / (2 n), n the draws of a sequence",
+          "[posterior][diagnostics]") {
+  // Independent AR(1) walkers with tau = (1 + phi)/(1 - phi) = 49 (the demo
+  // posterior's), N = 5400 iterations, K = 12: per walker n = 2700 draws a
+  // sequence, R-hat - 1 ~ 48/5400 = 0.0089 (the demo's 1.009-1.012 at 6000
+  // iterations: above the 1.01 threshold with ESS 1300); over 4 groups
+  // n = 8100, 0.0030.  The mean over 20 replications against the formula.
+  const double phi = 0.96, tau = (1.0 + phi) / (1.0 - phi);
+  const int iterations = 5400, walkers = 12, replications = 20;
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double per_walker = 0.0, grouped = 0.0;
+  Eigen::MatrixXd series(iterations, walkers);
+  for (int r = 0; r < replications; ++r) {
+    for (int k = 0; k < walkers; ++k) {
+      double x = normal(random) / std::sqrt(1.0 - phi * phi);  // stationary from the start
+      for (int i = 0; i < iterations; ++i) series(i, k) = x = phi * x + normal(random);
+    }
+    per_walker += (split_rhat(series, walkers) - 1.0) / replications;
+    grouped += (split_rhat(series, rhat_groups(walkers)) - 1.0) / replications;
+  }
+  const double n_walker = iterations / 2.0, n_group = n_walker * walkers / rhat_groups(walkers);
+  CHECK(per_walker == Approx((tau - 1.0) / (2.0 * n_walker)).epsilon(0.2));
+  CHECK(grouped == Approx((tau - 1.0) / (2.0 * n_group)).epsilon(0.35));
 }
 
 TEST_CASE("quantile: linear between order statistics", "[posterior][diagnostics]") {

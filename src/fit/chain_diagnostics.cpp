@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace ancfit {
 
@@ -39,25 +40,38 @@ AutocorrelationTime integrated_autocorrelation_time(const Eigen::MatrixXd& serie
   return result;
 }
 
-double split_rhat(const Eigen::MatrixXd& series) {
-  const Eigen::Index n = series.rows() / 2, walkers = series.cols();
-  if (n < 2 || walkers < 1) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Index sequences = 2 * walkers;
-  Eigen::VectorXd means(sequences), variances(sequences);
-  for (Eigen::Index k = 0; k < walkers; ++k) {
-    // The first n and the last n draws (an odd N leaves its middle one out).
-    const Eigen::VectorXd parts[2] = {series.col(k).head(n), series.col(k).tail(n)};
+double split_rhat(const Eigen::MatrixXd& series, int groups) {
+  const Eigen::Index half = series.rows() / 2, walkers = series.cols();
+  if (groups < 1 || walkers % groups != 0)
+    throw std::invalid_argument("split_rhat: expected groups dividing the " + std::to_string(walkers) +
+                                " walkers, got " + std::to_string(groups));
+  if (half < 2 || walkers < 1) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Index sequences = 2 * groups, n = half * (walkers / groups);
+  Eigen::VectorXd sums = Eigen::VectorXd::Zero(sequences), means(sequences), variances(sequences);
+  // The first `half` and the last `half` draws of each walker (an odd N
+  // leaves its middle one out), sequence 2 g + h for group g, half h.
+  const auto part = [&](Eigen::Index k, int h) { return h == 0 ? series.col(k).head(half) : series.col(k).tail(half); };
+  for (Eigen::Index k = 0; k < walkers; ++k)
+    for (int h = 0; h < 2; ++h) sums(2 * (k % groups) + h) += part(k, h).sum();
+  means = sums / double(n);
+  variances.setZero();
+  for (Eigen::Index k = 0; k < walkers; ++k)
     for (int h = 0; h < 2; ++h) {
-      const double mean = parts[h].mean();
-      means(2 * k + h) = mean;
-      variances(2 * k + h) = (parts[h].array() - mean).square().sum() / double(n - 1);
+      const Eigen::Index s = 2 * (k % groups) + h;
+      variances(s) += (part(k, h).array() - means(s)).square().sum();
     }
-  }
+  variances /= double(n - 1);
   const double within = variances.mean();
   const double between = double(n) * (means.array() - means.mean()).square().sum() / double(sequences - 1);
   if (!(within > 0.0)) return between > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
   const double pooled = (double(n - 1) / double(n)) * within + between / double(n);
   return std::sqrt(pooled / within);
+}
+
+int rhat_groups(int walkers) {
+  for (int g = 4; g > 1; --g)
+    if (walkers % g == 0) return g;
+  return 1;
 }
 
 double quantile(std::vector<double> values, double q) {

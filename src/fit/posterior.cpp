@@ -206,7 +206,7 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
     s.tau_windowed = t.windowed;
     s.ess = double(series.size()) / t.tau;
     s.mcse = s.sd / std::sqrt(s.ess);
-    s.rhat = split_rhat(series);
+    s.rhat = split_rhat(series, rhat_groups(r.walkers));
   }
   // The trust decision, its reasons first among the warnings.
   std::vector<std::string> reasons;

@@ -24,11 +24,23 @@ struct AutocorrelationTime {
 // gives tau = 1.
 AutocorrelationTime integrated_autocorrelation_time(const Eigen::MatrixXd& series, double c = 5.0);
 
-// Split R-hat (Gelman et al., Bayesian Data Analysis 3rd ed., Sec. 11.4):
-// each walker's chain cut into its two halves, 2K sequences of floor(N/2)
-// (an odd N drops its middle draw), sqrt(((n-1)/n W + B/n) / W).  1 for
-// chains without variance; NaN when N < 4.
-double split_rhat(const Eigen::MatrixXd& series);
+// Split R-hat (Gelman et al., Bayesian Data Analysis 3rd ed., Sec. 11.4)
+// over `groups` groups of walkers (walker k in group k mod groups; groups
+// divides K): each group's draws of the first and of the last floor(N/2)
+// iterations (an odd N drops its middle one) are a sequence, 2 G sequences
+// of n = floor(N/2) K/G draws, and R-hat = sqrt(((n-1)/n W + B/n) / W).
+// groups = K is the classic per-walker split R-hat.  For stationary chains
+// with integrated autocorrelation time tau, B/n ~ tau W / n, so R-hat - 1
+// ~ (tau - 1) / (2 n): per walker that is (tau - 1)/N whatever K is, which
+// asks a well-mixed ensemble for N >= 100 tau before R-hat <= 1.01; over G
+// groups it falls with the ensemble's size (docs/calibration.md).  1 for
+// chains without variance; NaN when N < 4.  std::invalid_argument when
+// groups does not divide K.
+double split_rhat(const Eigen::MatrixXd& series, int groups);
+
+// The walker groups ancfit's diagnostics use: the largest divisor of K in
+// [1, 4] (4 groups of 3 for the demo's 12 walkers).
+int rhat_groups(int walkers);
 
 // The q-quantile (0 <= q <= 1) of the values, linear between order
 // statistics (Hyndman & Fan type 7, R's and NumPy's default).
