@@ -543,6 +543,24 @@ TEST_CASE("design: bad command lines exit 2 naming the option or file and what w
                                       ":1: header: expected 'iteration,walker,log_posterior,hydro.fy_scale,"
                                       "damping.ratio,bottom_reaction.nr_percent'"));
   CHECK_FALSE(std::filesystem::exists(dir.path() / "out" / "design.json"));
+
+  // More than 1e6 forward solves: refused before the fit runs (without
+  // --quiet the fit would print its iterations).  The three demo cases
+  // differ only in rpm, so 300 rpm values are 300 candidates, + 3 cases.
+  std::string chains = "iteration,walker,log_posterior,hydro.fy_scale,damping.ratio,bottom_reaction.nr_percent\n";
+  for (int i = 0; i < 7000; ++i)
+    chains += std::to_string(i / 10) + "," + std::to_string(i % 10) + ",-1,1.7,0.02,22\n";
+  dir.write("many/chains.csv", chains);
+  const test::Run many = test::run_ancfit(
+      dir, "design " + fit + " --candidate rpm=150:449:1 --posterior-samples 3400 --no-plots --posterior " +
+               test::shell_quoted((dir.path() / "many").string()) + " -o " +
+               test::shell_quoted((dir.path() / "out").string()));
+  INFO(many.err);
+  CHECK(many.status == 2);
+  CHECK_THAT(many.err, Catch::Contains("design: 303 runs x 3400 samples = 1030200 forward solves; expected at most "
+                                       "1000000"));
+  CHECK(many.err.find("iteration") == std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir.path() / "out" / "design.json"));
 }
 
 TEST_CASE("design: the command writes design.json, design.csv and report.md and refuses to overwrite them",

@@ -22,6 +22,16 @@
 namespace ancfit {
 namespace {
 
+// Each item is a forward solve with its Jacobian and a p x p matrix kept:
+// at most 1e6 of them, checked before the fit too (run_design).
+void check_design_size(long runs, long samples) {
+  constexpr long kMaxItems = 1000000;
+  if (runs * samples > kMaxItems)
+    throw InputError("design: " + std::to_string(runs) + " runs x " + std::to_string(samples) +
+                     " samples = " + std::to_string(runs * samples) + " forward solves; expected at most " +
+                     std::to_string(kMaxItems) + " (fewer candidates or --posterior-samples)");
+}
+
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -134,12 +144,7 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   const int n_samples = static_cast<int>(study.samples.size());
   const int n_units = n_cases + n_candidates;
   const long n_items = static_cast<long>(n_units) * n_samples;
-  // Each item is a forward solve with its Jacobian and a p x p matrix kept.
-  constexpr long kMaxItems = 1000000;
-  if (n_items > kMaxItems)
-    throw InputError("design: " + std::to_string(n_units) + " runs x " + std::to_string(n_samples) +
-                     " samples = " + std::to_string(n_items) + " forward solves; expected at most " +
-                     std::to_string(kMaxItems) + " (fewer candidates or --posterior-samples)");
+  check_design_size(n_units, n_samples);
   std::vector<Eigen::MatrixXd> information(static_cast<std::size_t>(n_items));
   std::vector<std::string> failure(static_cast<std::size_t>(n_items));
   study.threads = std::max(1, static_cast<int>(std::min<long>(
@@ -295,6 +300,8 @@ DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& gr
     }
     posterior = read_posterior_samples(*posterior_directory, labels, positive, posterior_samples);
   }
+  check_design_size(static_cast<long>(problem.cases().size() + candidates.size()),
+                    posterior ? static_cast<long>(posterior->values.size()) : 1L);
   FitOptions fit_options;
   fit_options.quiet = options.quiet;
   const FitResult fit = run_fit(problem, fit_options);
