@@ -5,6 +5,8 @@
 // the command's errors through the binary.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <filesystem>
@@ -591,8 +593,25 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
   const test::Run forced = test::run_ancfit(dir, arguments + " --force");
   INFO(forced.err);
   CHECK(forced.status == 0);
-  CHECK((std::filesystem::exists(dir.path() / "out" / "plots" / "predicted_se.png") ||
-         forced.err.find("warning: plotting failed") != std::string::npos));
+  const auto plot = dir.path() / "out" / "plots" / "predicted_se.png";
+  CHECK((std::filesystem::exists(plot) || forced.err.find("warning: plotting failed") != std::string::npos));
+  // Plotting that fails after --force (here: a matplotlib that cannot be
+  // imported) leaves no plot of the earlier results beside the new ones.
+  if (std::filesystem::exists(plot)) {
+    dir.write("broken/matplotlib/__init__.py", "raise ImportError('matplotlib broken for the test')\n");
+    const char* before = std::getenv("PYTHONPATH");
+    const std::string saved = before ? before : "";
+    setenv("PYTHONPATH", (dir.path() / "broken").c_str(), 1);
+    const test::Run broken = test::run_ancfit(dir, arguments + " --force");
+    if (before) setenv("PYTHONPATH", saved.c_str(), 1);
+    else unsetenv("PYTHONPATH");
+    INFO(broken.err);
+    CHECK(broken.status == 0);
+    CHECK_THAT(broken.err, Catch::Contains("warning: plotting failed") &&
+                               Catch::Contains("plots of an earlier run removed from"));
+    CHECK_FALSE(std::filesystem::exists(plot));
+    CHECK(std::filesystem::exists(dir.path() / "out" / "design.json"));
+  }
 }
 
 TEST_CASE("design: a fit with a material test counts its rows in the current information", "[design][cli]") {

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #ifndef ANCFIT_TOOLS_DIR
 #define ANCFIT_TOOLS_DIR "tools"
@@ -16,9 +17,21 @@ void draw_plots(const std::string& script, const fs::path& directory) {
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   const std::string command = python + " '" + path.string() + "' '" + directory.string() + "' > '" +
                               (directory / "plots.log").string() + "' 2>&1";
-  if (std::system(command.c_str()) != 0)
-    std::fprintf(stderr, "ancfit: warning: plotting failed (see %s); the results are written\n",
-                 (directory / "plots.log").string().c_str());
+  const auto started = fs::file_time_type::clock::now();
+  if (std::system(command.c_str()) == 0) return;
+  int removed = 0;
+  std::error_code error;
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory / "plots", error)) {
+    std::error_code ignored;
+    if (entry.is_regular_file(ignored) && entry.last_write_time(ignored) < started && fs::remove(entry.path(), ignored))
+      ++removed;
+  }
+  std::fprintf(stderr, "ancfit: warning: plotting failed (see %s); the results are written%s\n",
+               (directory / "plots.log").string().c_str(),
+               removed ? ("; " + std::to_string(removed) + " plots of an earlier run removed from " +
+                          (directory / "plots").string())
+                             .c_str()
+                       : "");
 }
 
 }  // namespace ancfit
