@@ -63,6 +63,8 @@ TEST_CASE("summary: the JSON holds the struct's fields", "[summary]") {
   CHECK(j["converged"] == s.converged);
   CHECK(j["iterations"] == s.iterations);
   CHECK(j["load_steps"] == s.load_steps);
+  CHECK(j["path_points"] == s.path_points);
+  CHECK(j["turning_points"] == s.turning_points);
   CHECK(j["residual_norm"] == s.residual_norm);
   CHECK(j["max_abs_x"] == s.max_abs_x);
   CHECK(j["max_abs_y"] == s.max_abs_y);

@@ -229,6 +229,8 @@ std::vector<CaseKey> declare_keys() {
   b.number("tolerance", "", {Kind::OpenClosed, 0.0, 1e-3}, "residual, relative to the loads, at which Newton stops (above 1e-3 an unmoved pipe would pass)", ANCFIT_FIELD(solver.tolerance));
   b.integer("max_load_steps", at_least(1), "continuation steps before giving up", ANCFIT_FIELD(solver.max_load_steps));
   b.choice("newton_update", {"turning", "linear"}, "Newton update of the steady solver: nodal frames and element chords turned exactly (at most 0.5 rad an iteration), or added linearly as before 2026-12 (docs/model-notes.md)", ANCFIT_FIELD(solver.newton_update));
+  b.choice("damping_path", {"arclength", "natural"}, "how the steady solver brings in the internal damping after the whole path failed in one step: pseudo-arclength from the undamped state, through turning points, or damping-factor steps, which stop at a turning point (docs/model-notes.md)", ANCFIT_FIELD(solver.damping_path));
+  b.integer("max_path_points", at_least(1), "points of the damping stage's pseudo-arclength path before giving up", ANCFIT_FIELD(solver.max_path_points));
 
   b.table = "transient";
   b.number("time_step", "s", positive, "time step", ANCFIT_FIELD(transient.time_step));

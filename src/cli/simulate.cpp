@@ -33,6 +33,9 @@ void print_summary(const SimulationSummary& s) {
   std::printf("  top force = (%.6g, %.6g, %.6g) N\n", force[0], force[1], force[2]);
   std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n",
               s.damping.omega_b, s.damping.gamma_d, s.damping.gamma_s);
+  if (s.path_points > 0)
+    std::printf("  damping path: %d arclength points, %d turning points\n", s.path_points,
+                s.turning_points);
   if (s.method == "transient")
     std::printf("  transient: %s after %.4g s simulated\n", s.settled ? "settled" : "NOT settled",
                 s.simulated_time_s);

@@ -160,6 +160,8 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     result.converged = solution.converged;
     result.iterations = solution.iterations;
     result.load_steps = solution.load_steps;
+    result.path_points = solution.path_points;
+    result.turning_points = solution.turning_points;
     result.residual_norm = solution.residual_norm;
     result.coordinates = solution.coordinates;
     result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);

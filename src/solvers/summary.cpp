@@ -22,6 +22,8 @@ SimulationSummary summarize(const SimulationResult& r) {
   s.converged = r.converged;
   s.iterations = r.iterations;
   s.load_steps = r.load_steps;
+  s.path_points = r.path_points;
+  s.turning_points = r.turning_points;
   s.residual_norm = r.residual_norm;
   s.max_abs_x = std::abs(fine.x[at_x]);
   s.max_abs_y = std::abs(fine.y[at_y]);
@@ -56,6 +58,8 @@ nlohmann::json summary_json(const SimulationSummary& s) {
                       {"converged", s.converged},
                       {"iterations", s.iterations},
                       {"load_steps", s.load_steps},
+                      {"path_points", s.path_points},
+                      {"turning_points", s.turning_points},
                       {"residual_norm", s.residual_norm},
                       {"max_abs_x", s.max_abs_x},
                       {"max_abs_y", s.max_abs_y},

@@ -149,12 +149,21 @@ enum class NewtonUpdate {
   Linear,   // e += step, every stage on the path (the solver before the turning update)
 };
 
+// How the steady solver follows the internal-damping stage of its path
+// (docs/model-notes.md, "The damping path by pseudo-arclength").
+enum class DampingPath {
+  Arclength,  // pseudo-arclength through turning points, from the undamped state
+  Natural,    // damping-factor steps (the solver before 2026-12-15): stops at a fold
+};
+
 struct SolverSpec {
   SolverMethod method = SolverMethod::Steady;
   int max_iterations = 30;     // Newton iterations per load step
   double tolerance = 1e-10;    // relative residual
   int max_load_steps = 64;     // continuation steps before giving up
   NewtonUpdate newton_update = NewtonUpdate::Turning;
+  DampingPath damping_path = DampingPath::Arclength;
+  int max_path_points = 1000;  // arclength points of the damping stage before giving up
 };
 
 struct Case {

@@ -69,6 +69,8 @@ struct SimulationResult {
   bool converged = false;
   int iterations = 0;          // Newton iterations, all load steps
   int load_steps = 0;          // continuation steps taken
+  int path_points = 0;         // steady: points of the arclength damping stage (0: not used)
+  int turning_points = 0;      // steady: turning points passed on it
   double residual_norm = 0.0;  // final, infinity norm of the free residual (N)
   double wall_time_s = 0.0;
   Eigen::VectorXd coordinates;  // all nodal coordinates, 12 per node

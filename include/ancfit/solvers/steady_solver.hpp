@@ -6,8 +6,9 @@
 // exactly and shortened to 0.5 rad of turn (solver.newton_update, docs/
 // model-notes.md), or linearly; and, when the whole path does not converge
 // in one step, continuation along loads -> spin -> current -> internal
-// damping with a secant predictor that turns the nodal gradient frames.  A
-// failure throws SolverError saying why.
+// damping with a secant predictor that turns the nodal gradient frames; the
+// damping stage by pseudo-arclength through its turning points
+// (solver.damping_path).  A failure throws SolverError saying why.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,6 +28,8 @@ struct SteadyOptions {
   double tolerance = 1e-10;  // |R|_inf <= tolerance * |loads|_inf (or round-off)
   int max_load_steps = 64;
   NewtonUpdate newton_update = NewtonUpdate::Turning;
+  DampingPath damping_path = DampingPath::Arclength;
+  int max_path_points = 1000;  // of the arclength damping stage
   // Converged also when a full Newton step is below this (positions / L,
   // gradients as they are): the previous iterate was exact to round-off.
   double step_tolerance = 1e-10;
@@ -46,8 +49,13 @@ struct SteadySolution {
   Eigen::VectorXd residual;     // full residual at the solution (reactions on prescribed)
   bool converged = false;
   int iterations = 0;
-  int load_steps = 0;
+  int load_steps = 0;           // continuation steps tried (arclength steps included)
   double residual_norm = 0.0;   // |R_free|_inf, N
+  // The damping stage by pseudo-arclength (0 and 0 when it was not used):
+  // converged points on its path and the turning points passed (sign
+  // changes of dlambda/ds between successive points).
+  int path_points = 0;
+  int turning_points = 0;
 };
 
 // One stage of the continuation path, in the order they come in.
@@ -67,10 +75,36 @@ class SteadySolver {
   const BandedLU& factorization();
   const Eigen::SparseMatrix<double>& jacobian() const { return jacobian_; }
   const Assembler& assembler() const { return assembler_; }
+  // dR_free/dlambda at e for damping factor lambda (the last stage's), for tests.
+  Eigen::VectorXd damping_derivative(const Eigen::VectorXd& e, double lambda);
 
  private:
-  // Newton at a fixed factor; true when converged.  Updates e in place.
-  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm);
+  // The pseudo-arclength constraint of one corrector: the point (e, lambda)
+  // lies on the hyperplane through the predicted point normal to the unit
+  // tangent, in the scaled norm |dx|_W^2 + theta^2 dlambda^2.
+  struct Bordering {
+    double lambda = 0.0;          // the damping factor, updated with e
+    Eigen::VectorXd tangent;      // free coordinates, unit in the norm with...
+    double tangent_lambda = 0.0;  // ...its lambda part
+    Eigen::VectorXd predicted;    // free coordinates of the predicted point
+    double predicted_lambda = 0.0;
+    int max_iterations = 12;      // of the corrector
+  };
+
+  // Newton at a fixed factor (border == nullptr), or with the damping factor
+  // free under border's constraint; true when converged.  Updates e in place.
+  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm,
+              Bordering* border = nullptr);
+  // The damping stage by pseudo-arclength from the undamped state e; e ends
+  // at the case's damping (jacobian_ and residual_ there).  Throws SolverError.
+  void follow_damping_path(Eigen::VectorXd& e, SteadySolution& solution);
+  // dR/dlambda of the damping factor at e (free coordinates): exact, the
+  // residual is affine in it.
+  void compute_damping_derivative(const Eigen::VectorXd& e, double lambda,
+                                  const Eigen::VectorXd& residual_at_lambda,
+                                  Eigen::VectorXd& r_lambda);
+  LoadLevel damping_level(double lambda) const;
+  double weighted_dot(Eigen::Ref<const Eigen::VectorXd> a, Eigen::Ref<const Eigen::VectorXd> b) const;
   double scaled_norm(const Eigen::VectorXd& free_step) const;
   std::string describe_path(double path) const;
 
@@ -85,6 +119,9 @@ class SteadySolver {
   double round_off_ = 0.0;  // N, the round-off floor 100 eps E A in target_
   std::vector<PathStage> stages_;  // the stages on the path, one unit of path each
   double path_end_ = 4.0;          // stages_.size()
+  Eigen::VectorXd weight_;         // free coordinates: 1 / L^2 positions, 1 gradients
+  double lambda_weight_ = 1.0;     // theta^2 of the arclength norm
+  Eigen::VectorXd lambda_scratch_; // full residual at lambda + 1 (damping_derivative)
 };
 
 // Convenience: one solve with default options from the case's [solver] table.

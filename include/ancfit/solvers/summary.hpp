@@ -21,6 +21,10 @@ struct SimulationSummary {
   bool converged = false;
   int iterations = 0;          // Newton iterations, all load steps
   int load_steps = 0;
+  // The steady solver's arclength damping stage: its points and the turning
+  // points passed (both 0 when the damping came in without it).
+  int path_points = 0;
+  int turning_points = 0;
   double residual_norm = 0.0;  // N
 
   // Extremes over a fine sampling of the centreline (20 points per shortest
