@@ -57,5 +57,60 @@ TEST_CASE("dR/d(damping factor) of the bordering agrees with central differences
   }
   INFO("|R_lambda|_inf " << size << " N, difference " << difference << " N");
   CHECK(size > 1.0);  // the damping's force is there
-  CHECK(difference < 1e-6 * size);
+  CHECK(difference < 2e-7 * size);  // measured 6.6e-8 (24 uN of 369 N)
+}
+
+TEST_CASE("without a turning point the arclength damping stage ends where the natural one does",
+          "[damping_path]") {
+  // The 142.3 m pipe (its whole path fails in one step, so the damping comes
+  // in as a stage): no fold between no damping and xi = 0.08.
+  const std::string file = kSource + "/experiments/fullscale/tenth_142m.toml";
+  const Case natural_case = read_case(file, {"solver.damping_path=natural"});
+  const Case arclength_case = read_case(file, {"solver.damping_path=arclength"});
+  const SimulationResult natural = simulate(natural_case), arclength = simulate(arclength_case);
+  const SimulationSummary s = summarize(arclength);
+  CHECK(summarize(natural).path_points == 0);
+  CHECK(s.path_points >= 2);  // measured 6
+  CHECK(s.turning_points == 0);
+  const double difference = max_centreline_difference(natural.coordinates, arclength.coordinates);
+  INFO("centreline difference " << difference << " m of peak " << s.max_abs_y << " m");
+  // Measured 7e-15 m; the solver's step criterion is 1e-10 L = 1.4e-8 m.
+  CHECK(difference < 1e-10);
+}
+
+TEST_CASE("the arclength damping stage passes the folds where the natural one stops",
+          "[damping_path]") {
+  // The 1423 m pipe at 60 elements (xi = 0.05, omega gamma_b = 0.1): the
+  // natural steps stop at the first fold (damping factor 0.069); the path
+  // reaches lambda = 1 after 10 folds.  The end point against
+  // build/damping_path (its own predictor, step control and corrector,
+  // 2026-12-15): max nodal |x| 31.7672 m, |y| 66.7951 m, 10 turning points.
+  const std::string file = kSource + "/experiments/fullscale/fullscale_1423m.toml";
+  const Case natural_case = read_case(file, {"mesh.elements=60", "solver.damping_path=natural"});
+  const Model natural_model(natural_case);
+  CHECK_THROWS_WITH(solve_steady(natural_model, SteadyOptions::from_case(natural_case)),
+                    Catch::Matchers::Contains("damping factor 0.069"));
+  const Case c = read_case(file, {"mesh.elements=60"});
+  const Model model(c);
+  SteadySolver solver(model, SteadyOptions::from_case(c));
+  const SteadySolution solution = solver.solve();
+  CHECK(solution.turning_points == 10);
+  CHECK(solution.turning_points % 2 == 0);  // it ends at lambda = 1, forward
+  double max_x = 0.0, max_y = 0.0;
+  for (int node = 0; node < model.mesh().num_nodes(); ++node) {
+    max_x = std::max(max_x, std::abs(solution.coordinates(kCoordinatesPerNode * node)));
+    max_y = std::max(max_y, std::abs(solution.coordinates(kCoordinatesPerNode * node + 1)));
+  }
+  // The residual at damping factor 1, assembled afresh.
+  Eigen::VectorXd residual;
+  Assembler(model).steady(solution.coordinates, LoadLevel{}, residual, nullptr);
+  double free_residual = 0.0;
+  for (int f : model.constraints().free_to_full()) free_residual = std::max(free_residual, std::abs(residual(f)));
+  INFO("max |x| " << max_x << " m, max |y| " << max_y << " m, |R| " << free_residual << " N, "
+                  << solution.path_points << " points");
+  // The round-off band of the Newton corrector, 1e4 eps E A = 2.3e-3 N; measured 1.1e-3 N.
+  CHECK(free_residual < 2.5e-3);
+  // The reference is printed to 1e-4 m; measured 4.9e-5 / 6.5e-6 m.
+  CHECK(std::abs(max_x - 31.7672) < 2e-4);
+  CHECK(std::abs(max_y - 66.7951) < 2e-4);
 }

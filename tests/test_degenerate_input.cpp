@@ -77,14 +77,27 @@ TEST_CASE("a solver failure exits 3 with the solver's message and writes no outp
 
 TEST_CASE("a damping stage that cannot come in says so with omega gamma_b", "[reliability]") {
   // The 1423 m pipe at the clamped-clamped default reference: the damping
-  // path turns back (docs/model-notes.md); the message names the stage.
-  const ancfit::Case c = ancfit::read_case(
-      std::string(ANCFIT_SOURCE_DIR) + "/experiments/fullscale/fullscale_1423m.toml",
-      {"damping.reference_frequency=clamped-clamped", "mesh.elements=20"});
-  const ancfit::Model model(c);
+  // path turns back (docs/model-notes.md); the message names the stage and,
+  // for the arclength path (stopped here after 30 points to stay fast), the
+  // omega gamma_b it reached.
   using Catch::Matchers::Contains;
-  CHECK_THROWS_WITH(ancfit::solve_steady(model, ancfit::SteadyOptions::from_case(c)),
+  const std::string file =
+      std::string(ANCFIT_SOURCE_DIR) + "/experiments/fullscale/fullscale_1423m.toml";
+  const ancfit::Case natural = ancfit::read_case(
+      file, {"damping.reference_frequency=clamped-clamped", "mesh.elements=20",
+             "solver.damping_path=natural"});
+  const ancfit::Model natural_model(natural);
+  CHECK_THROWS_WITH(ancfit::solve_steady(natural_model, ancfit::SteadyOptions::from_case(natural)),
                     Contains("current factor 1 and damping factor 0") &&
+                        Contains("the internal damping did not come in: omega gamma_b = 615.6"));
+  const ancfit::Case c = ancfit::read_case(
+      file, {"damping.reference_frequency=clamped-clamped", "mesh.elements=20",
+             "solver.max_path_points=30"});
+  const ancfit::Model model(c);
+  CHECK_THROWS_WITH(ancfit::solve_steady(model, ancfit::SteadyOptions::from_case(c)),
+                    Contains("damping path (pseudo-arclength") &&
+                        Contains("after 30 points") &&
+                        Contains("solver.max_path_points = 30 reached") &&
                         Contains("the internal damping did not come in: omega gamma_b = 615.6"));
 }
 

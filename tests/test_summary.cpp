@@ -104,5 +104,5 @@ TEST_CASE("summary: the JSON holds the struct's fields", "[summary]") {
   CHECK(j["stability"]["duration_s"] == s.stability.duration);
   CHECK(j["stability"]["initial_deviation_m"] == s.stability.initial_deviation);
   CHECK(j["wall_time_s"] == s.wall_time_s);
-  CHECK(j.size() == 30);  // no key the struct does not account for
+  CHECK(j.size() == 32);  // no key the struct does not account for (path_points, turning_points: 2026-12-15)
 }

@@ -151,7 +151,11 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     if (!lu_current_) return false;
     for (int i = 0; i < n_free; ++i) rhs(i, 0) = -residual(free_to_full[i]);
     if (border) {
-      compute_damping_derivative(e, lambda, residual, r_lambda);
+      // R_lambda from the corrector's first iterate only: it changes little
+      // over one corrector, and its force-only assembly runs on one thread
+      // (2846 elements: it doubled the time per iteration).  The constraint
+      // and R are exact, so the corrector still ends on the path.
+      if (iteration == 0) compute_damping_derivative(e, lambda, residual, r_lambda);
       rhs.col(1) = -r_lambda;
     }
     lu_.solve_in_place(rhs);  // both right-hand sides on one factorization
