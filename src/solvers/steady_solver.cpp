@@ -318,14 +318,17 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
   Eigen::VectorXd last = e, previous, trial, full_step, free_trial(n_free), free_last(n_free),
                   secant(n_free);
   double lambda_last = 0.0, lambda_previous = 0.0, ds_last = 0.0, residual_norm = 0.0;
+  // The path can fold back for good (clamped-clamped reference: up to
+  // omega gamma_b = 0.140 at 60 elements, then down again): report the most.
+  double lambda_most = 0.0;
   bool forward = true;  // sign of dlambda/ds on the last leg
   const auto fail = [&](const std::string& why) {
     std::ostringstream message;
     message << "steady solver did not converge: the damping path (pseudo-arclength, "
                "solver.damping_path = \"arclength\") reached "
             << describe_path(path_end_ - 1.0 + std::clamp(lambda_last, 0.0, 1.0))
-            << " (omega gamma_b = " << omega_gamma * lambda_last << ") after "
-            << solution.path_points << " points, " << solution.turning_points
+            << " (omega gamma_b = " << omega_gamma * lambda_last << ", at most "
+            << omega_gamma * lambda_most << " on the way) after " << solution.path_points << " points, " << solution.turning_points
             << " turning points and " << solution.iterations << " Newton iterations: " << why
             << "; the internal damping did not come in: omega gamma_b = " << omega_gamma
             << " (its dissipation torque twists a long pipe; see docs/model-notes.md, "
@@ -390,6 +393,7 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
     last = trial;
     lambda_previous = lambda_last;
     lambda_last = border.lambda;
+    lambda_most = std::max(lambda_most, lambda_last);
     ds_last = step_length;
     border.tangent = secant / step_length;
     border.tangent_lambda = step_lambda / step_length;
