@@ -39,20 +39,60 @@ configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfi
 
 file(GLOB_RECURSE ANCFIT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
-add_library(ancfit_core STATIC ${ANCFIT_SOURCES})
-target_include_directories(ancfit_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
+# The library in two parts, so that the commands that do not fit start
+# without Ceres' shared libraries (glog, gflags, SuiteSparse, ...) and NLopt
+# (docs/performance.md, "Start-up"):
+#  - ancfit_model: everything that needs no Ceres, NLopt or MPI at link time
+#    (case, data, fem, model, solvers, general, sensitivity, and of fit/ the
+#    problem, its specification and the uncertainty; ceres/jet.h is
+#    header-only).  LAPACK: the banded LU of the solvers.
+#  - ancfit_core: ancfit_model plus the fit's solve (Ceres, NLopt) and the
+#    objects that run a fit.  A new call of run_fit() from an ancfit_model
+#    source shows as an undefined reference when `ancfit` is linked: move
+#    that source here.
+set(ANCFIT_CALIBRATION_SOURCES src/fit/fit_solve.cpp src/fit/law_comparison.cpp
+  src/fit/design_study.cpp src/fit/posterior.cpp src/fit/posterior_report.cpp)
+list(TRANSFORM ANCFIT_CALIBRATION_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+list(REMOVE_ITEM ANCFIT_SOURCES ${ANCFIT_CALIBRATION_SOURCES})
+add_library(ancfit_model STATIC ${ANCFIT_SOURCES})
+target_include_directories(ancfit_model PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
 # Private headers live beside their sources (src/<layer>/*.hpp).
-target_include_directories(ancfit_core PRIVATE src)
-target_compile_definitions(ancfit_core PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
-target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(ancfit_core PUBLIC Eigen3::Eigen Ceres::ceres NLopt::nlopt
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})
+target_include_directories(ancfit_model PRIVATE src)
+target_compile_definitions(ancfit_model PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
+target_compile_options(ancfit_model PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(ancfit_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})
 
+add_library(ancfit_core STATIC ${ANCFIT_CALIBRATION_SOURCES})
+target_include_directories(ancfit_core PRIVATE src)
+target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(ancfit_core PUBLIC ancfit_model Ceres::ceres NLopt::nlopt)
+
+# Two programs.  `ancfit` has the commands that need neither Ceres nor MPI
+# (simulate, check, average, synth, --help, --version) and links
+# ancfit_model only; for fit, compare, design, posterior and sensitivity it
+# replaces itself (execv, the same argv and process, so mpirun and signals
+# see no difference) by `ancfit-calibrate` from its own directory, which has
+# every command, links ancfit_core and MPI, and is installed beside it.
+set(ANCFIT_CALIBRATION_PROGRAM ancfit-calibrate)
 file(GLOB ANCFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(ancfit ${ANCFIT_CLI_SOURCES})
-target_link_libraries(ancfit PRIVATE ancfit_core Boost::program_options)
+list(FILTER ANCFIT_CLI_SOURCES EXCLUDE REGEX "/src/cli/exec_calibration\\.cpp$")
+add_executable(${ANCFIT_CALIBRATION_PROGRAM} ${ANCFIT_CLI_SOURCES})
+target_link_libraries(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ancfit_core Boost::program_options)
+target_compile_definitions(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ANCFIT_ALL_COMMANDS=1)
+target_compile_options(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE -Wall -Wextra -Wpedantic)
+
+set(ANCFIT_LIGHT_CLI_SOURCES main.cpp common.cpp simulate.cpp check.cpp average.cpp synth.cpp
+  exec_calibration.cpp)
+list(TRANSFORM ANCFIT_LIGHT_CLI_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/")
+add_executable(ancfit ${ANCFIT_LIGHT_CLI_SOURCES})
+target_link_libraries(ancfit PRIVATE ancfit_model Boost::program_options)
+target_compile_definitions(ancfit PRIVATE
+  ANCFIT_CALIBRATION_PROGRAM="$<TARGET_FILE_NAME:${ANCFIT_CALIBRATION_PROGRAM}>")
 target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
-install(TARGETS ancfit RUNTIME DESTINATION bin)
+# Built together: `ancfit fit` needs the other program.
+add_dependencies(ancfit ${ANCFIT_CALIBRATION_PROGRAM})
+install(TARGETS ancfit ${ANCFIT_CALIBRATION_PROGRAM} RUNTIME DESTINATION bin)
 
 # Optional: `mpirun -np N ancfit sensitivity ...` splits the runs of a study,
 # `mpirun -np N ancfit fit ...` the starts of a multistart, over processes
@@ -65,8 +105,8 @@ if(ANCFIT_WITH_MPI)
 endif()
 if(ANCFIT_WITH_MPI AND MPI_CXX_FOUND)
   message(STATUS "ancfit: MPI found (${MPIEXEC_EXECUTABLE}): ancfit sensitivity and fit run under mpirun")
-  target_link_libraries(ancfit PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(ancfit PRIVATE ANCFIT_WITH_MPI=1)
+  target_link_libraries(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ANCFIT_WITH_MPI=1)
   set(ANCFIT_MPIEXEC "${MPIEXEC_EXECUTABLE}")
 else()
   message(STATUS "ancfit: no MPI: ancfit sensitivity and fit run on one process (the [mpi] tests fail)")
@@ -81,8 +121,9 @@ target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
 target_include_directories(ancfit_tests PRIVATE src)
 target_compile_definitions(ancfit_tests PRIVATE
   ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANCFIT_BINARY="$<TARGET_FILE:ancfit>"
-  ANCFIT_MPIEXEC="${ANCFIT_MPIEXEC}")
-add_dependencies(ancfit_tests ancfit)
+  ANCFIT_MPIEXEC="${ANCFIT_MPIEXEC}"
+  ANCFIT_CALIBRATION_PROGRAM="$<TARGET_FILE_NAME:${ANCFIT_CALIBRATION_PROGRAM}>")
+add_dependencies(ancfit_tests ancfit ${ANCFIT_CALIBRATION_PROGRAM})
 include(Catch)
 catch_discover_tests(ancfit_tests)
 

@@ -1,4 +1,8 @@
 // `ancfit CMD ...`: dispatch to the subcommand; the commands do the work.
+// Compiled twice (CMakeLists.txt): into `ancfit`, which runs simulate, check,
+// average and synth itself and hands fit, compare, design, posterior and
+// sensitivity to `ancfit-calibrate` (exec_calibration.hpp), and with
+// ANCFIT_ALL_COMMANDS into `ancfit-calibrate`, which runs every command.
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -6,6 +10,9 @@
 #include "ancfit/version.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#ifndef ANCFIT_ALL_COMMANDS
+#include "exec_calibration.hpp"
+#endif
 
 namespace {
 
@@ -50,12 +57,16 @@ int main(int argc, char** argv) {
   if (command == "simulate") return run_simulate(argc - 1, argv + 1);
   if (command == "check") return run_check(argc - 1, argv + 1);
   if (command == "average") return run_average(argc - 1, argv + 1);
+  if (command == "synth") return run_synth(argc - 1, argv + 1);
+#ifdef ANCFIT_ALL_COMMANDS
   if (command == "fit") return run_fit(argc - 1, argv + 1);
   if (command == "compare") return run_compare(argc - 1, argv + 1);
   if (command == "design") return run_design(argc - 1, argv + 1);
   if (command == "posterior") return run_posterior(argc - 1, argv + 1);
-  if (command == "synth") return run_synth(argc - 1, argv + 1);
   if (command == "sensitivity") return run_sensitivity(argc - 1, argv + 1);
+#else
+  if (is_calibration_command(command)) return exec_calibration_program(command, argv);
+#endif
   print_error("unknown command '" + command + "' (try 'ancfit --help')");
   return kExitBadInput;
 }
