@@ -45,8 +45,7 @@ list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
 #  - ancfit_model: everything that needs no Ceres, NLopt or MPI at link time
 #    (case, data, fem, model, solvers, general, sensitivity, and of fit/ the
 #    problem, its specification and the uncertainty; ceres/jet.h is
-#    header-only).  No LAPACK either: the banded LU of the solvers is
-#    LAPACK's dgbtrf transcribed (src/solvers/band_lapack.hpp).
+#    header-only).  LAPACK: the banded LU of the solvers.
 #  - ancfit_core: ancfit_model plus the fit's solve (Ceres, NLopt) and the
 #    objects that run a fit.  A new call of run_fit() from an ancfit_model
 #    source shows as an undefined reference when `ancfit` is linked: move
@@ -62,7 +61,7 @@ target_include_directories(ancfit_model PRIVATE src)
 target_compile_definitions(ancfit_model PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 target_compile_options(ancfit_model PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(ancfit_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json Threads::Threads)
+  nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})
 
 add_library(ancfit_core STATIC ${ANCFIT_CALIBRATION_SOURCES})
 target_include_directories(ancfit_core PRIVATE src)
@@ -117,8 +116,7 @@ endif()
 enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
-# LAPACK: tests/test_banded_lu.cpp compares the banded LU with dgbtrf.
-target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2 ${LAPACK_LIBRARIES})
+target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
 # Unit tests of private parts (the path predictor) reach src/ directly.
 target_include_directories(ancfit_tests PRIVATE src)
 target_compile_definitions(ancfit_tests PRIVATE

@@ -4,7 +4,13 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "band_lapack.hpp"
+extern "C" {
+void dgbtrf_(const int* m, const int* n, const int* kl, const int* ku, double* ab,
+             const int* ldab, int* ipiv, int* info);
+void dgbtrs_(const char* trans, const int* n, const int* kl, const int* ku, const int* nrhs,
+             const double* ab, const int* ldab, const int* ipiv, double* b, const int* ldb,
+             int* info);
+}
 
 namespace ancfit {
 
@@ -44,20 +50,24 @@ bool BandedLU::factorize(const Eigen::SparseMatrix<double>& a) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it)
       band_[static_cast<std::size_t>(col) * ldab_ + kl_ + ku_ + it.row() - col] =
           row_scale_[it.row()] * it.value() * column_scale_[col];
-  const int info = band_lapack::factorize(n_, kl_, ku_, band_.data(), ldab_, pivots_.data());
+  int info = 0;
+  dgbtrf_(&n_, &n_, &kl_, &ku_, band_.data(), &ldab_, pivots_.data(), &info);
   factorized_ = info == 0;
   return factorized_;
 }
 
 void BandedLU::solve_in_place(Eigen::MatrixXd& b, bool transpose) const {
   if (!factorized_) throw std::logic_error("BandedLU: solve before a successful factorize");
+  const char trans = transpose ? 'T' : 'N';
   const int nrhs = static_cast<int>(b.cols()), ldb = std::max(1, static_cast<int>(b.rows()));
   // (R A C) y = R b, x = C y; transposed: (R A C)^T y = C b, x = R y.
   const std::vector<double>& before = transpose ? column_scale_ : row_scale_;
   const std::vector<double>& after = transpose ? row_scale_ : column_scale_;
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (int i = 0; i < n_; ++i) b(i, j) *= before[i];
-  band_lapack::solve(transpose, n_, kl_, ku_, nrhs, band_.data(), ldab_, pivots_.data(), b.data(), ldb);
+  int info = 0;
+  dgbtrs_(&trans, &n_, &kl_, &ku_, &nrhs, band_.data(), &ldab_, pivots_.data(), b.data(), &ldb,
+          &info);
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (int i = 0; i < n_; ++i) b(i, j) *= after[i];
 }

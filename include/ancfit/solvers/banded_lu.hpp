@@ -1,6 +1,5 @@
 // LU factorization of a banded matrix with partial pivoting (LAPACK dgbtrf /
-// dgbtrs, transcribed in src/solvers/band_lapack.hpp: no LAPACK at link
-// time), after row and column equilibration.  The steady Jacobian is banded (element coupling reaches 24
+// dgbtrs), after row and column equilibration.  The steady Jacobian is banded (element coupling reaches 24
 // coordinates) and non-symmetric; this is several times cheaper than a
 // general sparse LU on it.
 #pragma once

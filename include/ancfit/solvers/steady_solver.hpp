@@ -1,7 +1,7 @@
 // Newton solver for the steady problem R(e) = 0 (assembly.hpp): the static
 // equilibrium at rpm = 0 and the relative equilibrium of the spinning pipe.
 //
-// Newton with the exact Jacobian and a banded LU (LAPACK's dgbtrf; the pattern is
+// Newton with the exact Jacobian and a banded LU (LAPACK; the pattern is
 // fixed); each step applied with the nodal frames and element chords turned
 // exactly and shortened to 0.5 rad of turn (solver.newton_update, docs/
 // model-notes.md), or linearly; and, when the whole path does not converge
