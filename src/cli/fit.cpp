@@ -126,15 +126,8 @@ int fit_command(int argc, char** argv, const Processes& processes) {
     parsed = parse_command_line(argc, argv, visible, "fit");
     if (!parsed) return;
     const po::variables_map& args = *parsed;
-    require(args, "fit", "fit", "FIT.toml");
-    require(args, "output", "fit", "-o DIR");
-    directory = args["output"].as<std::string>();
+    directory = journaled_output_directory(args, "fit", "result.json", root);
     const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
-    check_resume_or_force(resume, force);
-    if (root) {
-      if (!resume) refuse_overwrite(directory / "result.json", force, kOverwriteResult);
-      require_creatable_directory(directory);
-    }
     spec.emplace(read_fit_spec(args["fit"].as<std::string>()));
     problem.emplace(*spec);
     options.quiet = args.count("quiet") > 0;

@@ -142,15 +142,8 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     parsed = parse_command_line(argc, argv, visible, "fit");
     if (!parsed) return;
     const po::variables_map& args = *parsed;
-    require(args, "fit", "posterior", "FIT.toml");
-    require(args, "output", "posterior", "-o DIR");
-    directory = args["output"].as<std::string>();
+    directory = journaled_output_directory(args, "posterior", "posterior.json", root);
     const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
-    check_resume_or_force(resume, force);
-    if (root) {
-      if (!resume) refuse_overwrite(directory / "posterior.json", force, kOverwriteResult);
-      require_creatable_directory(directory);
-    }
     if (args["steps"].as<long>() < 1) throw UsageError("--steps: expected an integer >= 1");
     if (args["walkers"].as<int>() < 0) throw UsageError("--walkers: expected an integer >= 0");
     if (args["threads"].as<int>() < 0) throw UsageError("--threads: expected an integer >= 0");

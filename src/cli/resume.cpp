@@ -24,6 +24,20 @@ void check_resume_or_force(bool resume, bool force) {
     throw UsageError("--resume continues the run in DIR and --force starts it over: give one of them");
 }
 
+std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args,
+                                                 const char* command, const char* result, bool root) {
+  require(args, "fit", command, "FIT.toml");
+  require(args, "output", command, "-o DIR");
+  const std::filesystem::path directory = args["output"].as<std::string>();
+  const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
+  check_resume_or_force(resume, force);
+  if (root) {
+    if (!resume) refuse_overwrite(directory / result, force, kOverwriteResult);
+    require_creatable_directory(directory);
+  }
+  return directory;
+}
+
 json journal_header(const std::string& command) {
   return {{"ancfit", kVersion}, {"command", command}};
 }

@@ -20,6 +20,13 @@ void add_resume_option(boost::program_options::options_description& visible, con
 // UsageError when both --resume and --force are given (continue or start over).
 void check_resume_or_force(bool resume, bool force);
 
+// The start of a journaled command on FIT.toml (fit, posterior): FIT.toml and
+// -o DIR required, --resume and --force not both; on rank 0 (`root`) an
+// existing DIR/`result` refused without --force (unless resuming) and DIR
+// checked creatable.  Returns DIR.
+std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args,
+                                                 const char* command, const char* result, bool root);
+
 // The header fields every journal has: the toolkit version and the command.
 nlohmann::json journal_header(const std::string& command);
 // Adds "<role> file" (file_hash of the file) and, for a case reading a CFD
