@@ -201,7 +201,17 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
 
   std::signal(SIGINT, on_posterior_interrupt);
   std::signal(SIGTERM, on_posterior_interrupt);
-  const PosteriorResult result = ancfit::run_posterior(*problem, options);
+  PosteriorResult result;
+  try {
+    result = ancfit::run_posterior(*problem, options);
+  } catch (const std::exception& error) {
+    // Under mpirun the other ranks would wait in the next half-step's
+    // exchange for a rank that left (rank 0's journal write failing, say):
+    // stop them all.
+    if (!spread) throw;
+    processes.abort("posterior: rank " + std::to_string(processes.rank()) + ": " + error.what(),
+                    exit_status_of(error));
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (spread && !args.count("quiet")) {
