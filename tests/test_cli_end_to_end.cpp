@@ -474,12 +474,30 @@ elements = 8
     return json["stability"];
   };
 
+  // The verdict is the eigenvalues' (modal_stability.hpp): the rightmost is
+  // mode 1's forward whirl l1 (measured 1.9e-4 |l1| from it at 8 elements).
+  const auto check_eigenvalues = [&](const nlohmann::json& stability, double rpm, int unstable_count) {
+    using complex = std::complex<double>;
+    const double spin = rpm * pi / 30.0;
+    const complex b = gamma * omega_1 * omega_1, c0 = omega_1 * omega_1 * complex(1.0, -gamma * spin);
+    const complex l1 = (-b + std::sqrt(b * b - 4.0 * c0)) / 2.0;
+    CHECK(stability["method"] == "eigenvalues");
+    CHECK(stability["unstable_eigenvalues"] == unstable_count);
+    const auto& rightmost = stability["rightmost_eigenvalues_per_s"];
+    REQUIRE(rightmost.size() >= 2);
+    const complex computed(rightmost[0][0].get<double>(), std::abs(rightmost[0][1].get<double>()));
+    INFO(rpm << " rpm: rightmost eigenvalue " << computed << ", closed form " << l1);
+    CHECK(std::abs(computed - complex(l1.real(), std::abs(l1.imag()))) < 5e-4 * std::abs(l1));
+  };
+
   // 200 rpm = 2.76 omega_1: forward whirl grows at 1.27 /s; the check's
   // windows both see it alone (measured 1.2e-4 from the closed form).
   const auto unstable = check(200.0);
   const double expected_unstable = expected_amplification(200.0 * pi / 30.0);
   INFO("200 rpm: amplification " << unstable["amplification"] << ", closed form " << expected_unstable);
   CHECK(unstable["verdict"] == "unstable");
+  CHECK(unstable["transient_verdict"] == "unstable");
+  check_eigenvalues(unstable, 200.0, 4);  // above omega_1 and, by 0.25 %, omega_2
   CHECK(unstable["amplification"].get<double>() == Approx(expected_unstable).epsilon(6e-4));
   CHECK(unstable["growth_rate_per_s"].get<double>() ==
         Approx(std::log(expected_unstable) / (2.0 / 3.0 * unstable["duration_s"].get<double>())).epsilon(3e-4));
@@ -491,5 +509,7 @@ elements = 8
   const double expected_stable = expected_amplification(60.0 * pi / 30.0);
   INFO("60 rpm: amplification " << stable["amplification"] << ", closed form " << expected_stable);
   CHECK(stable["verdict"] == "stable");
+  CHECK(stable["transient_verdict"] == "stable");
+  check_eigenvalues(stable, 60.0, 0);
   CHECK(stable["amplification"].get<double>() == Approx(expected_stable).epsilon(0.03));
 }

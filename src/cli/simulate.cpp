@@ -46,9 +46,19 @@ void print_summary(const SimulationSummary& s) {
                 s.mesh_error->coarse_elements);
   else if (!s.mesh_error_note.empty())
     std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
-  if (s.stability.checked)
-    std::printf("  stability: %s (perturbation amplified x%.3g over %.3g s)\n",
-                s.stability.verdict.c_str(), s.stability.amplification, s.stability.duration);
+  if (s.stability.checked) {
+    const StabilityReport& st = s.stability;
+    if (st.eigenvalues_computed && !st.rightmost_eigenvalues.empty())
+      std::printf("  stability: %s by eigenvalues (%d with Re > 0; rightmost %.4g %c %.4gi 1/s)\n",
+                  st.verdict.c_str(), st.unstable_eigenvalues, st.rightmost_eigenvalues[0].real(),
+                  st.rightmost_eigenvalues[0].imag() < 0.0 ? '-' : '+',
+                  std::abs(st.rightmost_eigenvalues[0].imag()));
+    else
+      std::printf("  stability: %s by the transient (eigenvalues: %s)\n", st.verdict.c_str(),
+                  st.eigenvalue_note.c_str());
+    std::printf("  stability transient: %s (perturbation amplified x%.3g over %.3g s)\n",
+                st.transient_verdict.c_str(), st.amplification, st.duration);
+  }
 }
 
 // Fails before a long solve, not after it, when an output cannot be placed,
@@ -92,8 +102,9 @@ int run_simulate(int argc, char** argv) {
     visible.add_options()
         ("history", po::value<std::string>()->value_name("FILE.csv"),
          "transient: write marker time histories (t,marker,s,x,y,z)")
-        ("check-stability", "steady: check by a short perturbed transient whether the state "
-                            "is dynamically stable (reported in the summary)")
+        ("check-stability", "steady: check whether the state is dynamically stable, by the "
+                            "eigenvalues of its linearized motion and by a short perturbed "
+                            "transient (reported in the summary)")
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("force", "overwrite outputs that exist")

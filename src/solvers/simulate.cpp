@@ -11,6 +11,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/mesh_error.hpp"
+#include "ancfit/solvers/modal_stability.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
 #include "ancfit/solvers/transient_solver.hpp"
 
@@ -126,9 +127,17 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   // The maxima of the first and last thirds lie about 2/3 of the run apart.
   report.growth_rate =
       std::log(std::max(report.amplification, 1e-300)) / (2.0 / 3.0 * report.duration);
-  report.verdict = report.amplification < 0.9   ? "stable"
-                   : report.amplification > 1.1 ? "unstable"
-                                                : "marginal";
+  report.transient_verdict = report.amplification < 0.9   ? "stable"
+                             : report.amplification > 1.1 ? "unstable"
+                                                          : "marginal";
+  const ModalStability modes = relative_equilibrium_stability(model, steady);
+  report.eigenvalues_computed = modes.computed;
+  report.eigenvalue_note = modes.reason;
+  report.unstable_eigenvalues = modes.unstable_eigenvalues;
+  report.rightmost_eigenvalues = modes.rightmost;
+  report.eigenvalue_backward_error = modes.backward_error;
+  report.method = modes.computed ? "eigenvalues" : "transient";
+  report.verdict = modes.computed ? modes.verdict : report.transient_verdict;
   return report;
 }
 

@@ -100,12 +100,24 @@ nlohmann::json summary_json(const SimulationSummary& s) {
     j["settled"] = s.settled;
     j["simulated_time_s"] = s.simulated_time_s;
   }
-  if (s.stability.checked)
-    j["stability"] = {{"verdict", s.stability.verdict},
-                      {"amplification", s.stability.amplification},
-                      {"growth_rate_per_s", s.stability.growth_rate},
-                      {"duration_s", s.stability.duration},
-                      {"initial_deviation_m", s.stability.initial_deviation}};
+  if (s.stability.checked) {
+    const StabilityReport& st = s.stability;
+    j["stability"] = {{"verdict", st.verdict},
+                      {"method", st.method},
+                      {"transient_verdict", st.transient_verdict},
+                      {"amplification", st.amplification},
+                      {"growth_rate_per_s", st.growth_rate},
+                      {"duration_s", st.duration},
+                      {"initial_deviation_m", st.initial_deviation}};
+    if (st.eigenvalues_computed) {
+      nlohmann::json rightmost = nlohmann::json::array();
+      for (const auto& l : st.rightmost_eigenvalues) rightmost.push_back({l.real(), l.imag()});
+      j["stability"]["unstable_eigenvalues"] = st.unstable_eigenvalues;
+      j["stability"]["rightmost_eigenvalues_per_s"] = rightmost;
+      j["stability"]["eigenvalue_backward_error"] = st.eigenvalue_backward_error;
+    }
+    if (!st.eigenvalue_note.empty()) j["stability"]["eigenvalue_note"] = st.eigenvalue_note;
+  }
   return j;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -22,8 +23,8 @@ class Model;
 struct SimulateOptions {
   bool quiet = true;             // false: progress on stderr
   bool record_history = false;   // transient: marker time histories
-  // Steady: follow the solve with a short perturbed transient from the
-  // relative equilibrium and report whether the perturbation grows.
+  // Steady: report whether the relative equilibrium is stable, by the
+  // eigenvalues of its linearized motion and by a short perturbed transient.
   bool check_stability = false;
   // Steady: a second solve on a coarser mesh estimates the profile's
   // discretization error (mesh_error.hpp).  Always done for mesh.elements =
@@ -49,10 +50,23 @@ struct MarkerHistory {
   std::vector<std::vector<Vec3>> position;  // [time][marker]
 };
 
-// Whether the steady state is dynamically stable (docs/model-notes.md, "Stability check").
+// Whether the steady state is dynamically stable (docs/model-notes.md,
+// "Stability by eigenvalues" and "Stability check").  The verdict is the
+// eigenvalues' where they were computed (modal_stability.hpp), else the
+// transient's; the transient always runs as a second opinion.
 struct StabilityReport {
   bool checked = false;
   std::string verdict;            // "stable", "unstable" or "marginal"
+  std::string method;             // what gave the verdict: "eigenvalues" or "transient"
+  // The eigenvalues of the linearized motion (eigenvalues_computed = false:
+  // not done, eigenvalue_note says why).
+  bool eigenvalues_computed = false;
+  std::string eigenvalue_note;
+  int unstable_eigenvalues = 0;   // Re lambda > 0 (a complex pair counts 2)
+  std::vector<std::complex<double>> rightmost_eigenvalues;  // 1/s, largest real part first
+  double eigenvalue_backward_error = 0.0;
+  // The short perturbed transient.
+  std::string transient_verdict;  // "stable", "unstable" or "marginal"
   double amplification = 0.0;     // deviation, last third / first third of the run
   double growth_rate = 0.0;       // 1/s, ln(amplification) / elapsed
   double duration = 0.0;          // s simulated

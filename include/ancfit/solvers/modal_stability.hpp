@@ -1,0 +1,60 @@
+// Linear stability of a relative equilibrium by its eigenvalues
+// (docs/model-notes.md, "Stability by eigenvalues").
+//
+// In the frame that turns with the material, e = Phi(omega t) q, the
+// equations of motion are autonomous (the section and the material are
+// axisymmetric), and the relative equilibrium q* is a fixed point.  Small
+// motions u about it obey
+//   M u'' + (C + 2 omega M G) u' + J u = 0,
+// with J = dR/de the steady solver's own Jacobian (K + omega C G + omega^2 M
+// G^2), C = dF/dedot at edot = omega G q* (internal damping and
+// hydrodynamics) and M the mass with the water's added mass, all on the free
+// coordinates.  The state is stable when every root lambda of
+// det(lambda^2 M + lambda D + J) = 0 has a negative real part.
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <string>
+#include <vector>
+
+namespace ancfit {
+
+class Model;
+
+struct ModalStabilityOptions {
+  // The eigenvalues are computed densely (2 n x 2 n for n free coordinates):
+  // above this n the check is not done (ModalStability::computed = false).
+  int max_free_coordinates = 1600;
+  int reported = 6;  // rightmost eigenvalues kept in the result
+  // |Re lambda| <= relative_tolerance |lambda| counts as on the axis: the
+  // dense solve resolves real parts to about 1e-12 |lambda| (measured on an
+  // undamped spinning pipe, whose roots are exactly imaginary).
+  double relative_tolerance = 1e-9;
+};
+
+struct ModalStability {
+  bool computed = false;
+  std::string reason;            // when not computed: why
+  std::string verdict;           // "stable", "unstable" or "marginal"
+  int free_coordinates = 0;
+  int unstable_eigenvalues = 0;  // Re lambda above the tolerance (a complex pair counts 2)
+  std::vector<std::complex<double>> rightmost;  // 1/s, by real part, largest first
+  // Largest backward error of the reported eigenpairs,
+  // |P(lambda) u| / ((|lambda|^2 |M| + |lambda| |D| + |J|) |u|), P the pencil.
+  double backward_error = 0.0;
+};
+
+// M, D = C + 2 omega M G and J of the linearized motion about `steady`,
+// dense, free x free (the pencil P(lambda) = lambda^2 M + lambda D + J).
+struct LinearizedMotion {
+  Eigen::MatrixXd mass, damping, stiffness;
+};
+LinearizedMotion linearize_relative_equilibrium(const Model& model, const Eigen::VectorXd& steady);
+
+// The eigenvalues of the relative equilibrium `steady` (all coordinates, a
+// converged steady solution of the model at its full loads).
+ModalStability relative_equilibrium_stability(const Model& model, const Eigen::VectorXd& steady,
+                                              const ModalStabilityOptions& options = {});
+
+}  // namespace ancfit

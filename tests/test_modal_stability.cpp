@@ -1,0 +1,168 @@
+// Stability of a relative equilibrium by its eigenvalues
+// (solvers/modal_stability.hpp, docs/model-notes.md "Stability by
+// eigenvalues"): the linearized operators against central differences of the
+// transient residual in the turning frame, the rightmost root against the
+// closed-form whirl of an internally damped shaft, and an undamped spinning
+// pipe, whose roots lie on the imaginary axis.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <complex>
+#include <vector>
+#include <string>
+
+#include "ancfit/case/case_io.hpp"
+#include "ancfit/model/assembly.hpp"
+#include "ancfit/model/model.hpp"
+#include "ancfit/solvers/modal_stability.hpp"
+#include "ancfit/solvers/steady_solver.hpp"
+#include "support.hpp"
+
+using namespace ancfit;
+using namespace ancfit::test;
+
+namespace {
+
+const std::string kSource = ANCFIT_SOURCE_DIR;
+
+// The dry clamped-guided pipe of the CLI whirl test: no gravity, no water,
+// internal damping only (xi at the clamped-clamped frequency omega_1).
+Case whirling_pipe(int elements, double rpm, double xi) {
+  Case c = bare_pipe(elements, 0.3);
+  c.boundary = {EndCondition::Clamped, EndCondition::Guided};
+  c.damping.ratio = xi;
+  c.damping.reference = ReferenceFrequency::ClampedClamped;
+  c.drive.rpm = rpm;
+  return c;
+}
+
+Eigen::VectorXd steady_state(const Model& model) {
+  SteadyOptions options = SteadyOptions::from_case(model.spec());
+  return SteadySolver(model, options).solve().coordinates;
+}
+
+}  // namespace
+
+TEST_CASE("the linearized motion about a relative equilibrium agrees with differences of the "
+          "transient residual in the turning frame",
+          "[stability]") {
+  // In the turning frame, e = q, edot = v + omega G q, eddot = a + 2 omega G
+  // v + omega^2 G^2 q at t = 0; the transient residual R(q, v, a) there is
+  // zero at (q*, 0, 0), and its derivatives by v, q, a are D, J, M.  The
+  // tank case at 250 rpm in water: internal damping, drag and lift.
+  const Case c = read_case(kSource + "/experiments/osaka/table52_250rpm.toml", {"mesh.elements=6"});
+  const Model model(c);
+  const Eigen::VectorXd steady = steady_state(model);
+  const LinearizedMotion motion = linearize_relative_equilibrium(model, steady);
+  const Constraints& constraints = model.constraints();
+  const int n = constraints.num_free();
+  REQUIRE(motion.mass.rows() == n);
+  const double omega = model.omega();
+  const Assembler assembler(model, false);
+  const auto turning_frame_residual = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                          const Eigen::VectorXd& a) {
+    const Eigen::VectorXd gq = spin_operator(q), gv = spin_operator(v);
+    const Eigen::VectorXd edot = v + omega * gq;
+    const Eigen::VectorXd eddot = a + 2.0 * omega * gv + omega * omega * spin_operator(gq);
+    Eigen::VectorXd residual;
+    assembler.transient(q, edot, eddot, 1.0, 0.0, 0.0, residual, nullptr);
+    Eigen::VectorXd free(n);
+    for (int i = 0; i < n; ++i) free(i) = residual(constraints.free_to_full()[i]);
+    return free;
+  };
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(steady.size());
+  const Eigen::VectorXd at_rest = turning_frame_residual(steady, zero, zero);
+  Eigen::MatrixXd by_velocity(n, n), by_position(n, n), by_acceleration(n, n);
+  for (int i = 0; i < n; ++i) {
+    const int full = constraints.free_to_full()[i];
+    const bool position = full % kCoordinatesPerNode < 3;
+    const double h_position = position ? 1e-6 * c.pipe.length : 1e-6;
+    Eigen::VectorXd step = zero;
+    step(full) = h_position;
+    by_position.col(i) = (turning_frame_residual(steady + step, zero, zero) -
+                          turning_frame_residual(steady - step, zero, zero)) / (2.0 * h_position);
+    step(full) = 1e-6;
+    by_velocity.col(i) =
+        (turning_frame_residual(steady, step, zero) - turning_frame_residual(steady, -step, zero)) / 2e-6;
+    by_acceleration.col(i) =
+        (turning_frame_residual(steady, zero, step) - turning_frame_residual(steady, zero, -step)) / 2e-6;
+  }
+  const auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return (a - b).norm() / b.norm();
+  };
+  const double scale = motion.stiffness.cwiseAbs().maxCoeff();
+  INFO("residual at the relative equilibrium " << at_rest.lpNorm<Eigen::Infinity>() << " N");
+  INFO("J " << relative(motion.stiffness, by_position) << ", D " << relative(motion.damping, by_velocity)
+            << ", M " << relative(motion.mass, by_acceleration));
+  CHECK(at_rest.lpNorm<Eigen::Infinity>() < 1e-9 * scale);
+  CHECK(relative(motion.stiffness, by_position) < 1e-6);
+  CHECK(relative(motion.damping, by_velocity) < 1e-6);
+  CHECK(relative(motion.mass, by_acceleration) < 1e-8);
+}
+
+TEST_CASE("the rightmost root of an internally damped shaft is its forward whirl", "[stability]") {
+  // One bending mode with Kelvin-Voigt damping gamma in the fixed frame,
+  // q = x + i y:  l^2 + gamma omega_1^2 l + omega_1^2 (1 - i gamma Omega) = 0;
+  // the forward root crosses into Re l > 0 at Omega = omega_1.
+  // Every mode k whose frequency omega_k lies below the spin whirls forward
+  // (the same gamma: c = gamma k_k); clamped-clamped beta_k L below.
+  const double xi = 0.1;
+  const double beta_l[] = {4.730040745, 7.853204624, 10.995607838};
+  for (double rpm : {200.0, 60.0}) {
+    const Case c = whirling_pipe(16, rpm, xi);
+    const Model model(c);
+    const double omega_1 = model.damping().omega_b, gamma = 2.0 * xi / omega_1, spin = c.drive.omega();
+    using Complex = std::complex<double>;
+    // Both roots of each mode and their conjugates, by real part, largest first.
+    std::vector<Complex> expected;
+    int whirling = 0;
+    for (double beta : beta_l) {
+      const double omega_k = omega_1 * std::pow(beta / beta_l[0], 2);
+      const Complex b = gamma * omega_k * omega_k, c0 = omega_k * omega_k * Complex(1.0, -gamma * spin);
+      const Complex root = std::sqrt(b * b - 4.0 * c0);
+      for (const Complex l : {(-b + root) / 2.0, (-b - root) / 2.0}) {
+        expected.push_back(l);
+        expected.push_back(std::conj(l));
+        if (l.real() > 0.0) whirling += 2;
+      }
+    }
+    std::sort(expected.begin(), expected.end(),
+              [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
+    const ModalStability modes = relative_equilibrium_stability(model, steady_state(model));
+    REQUIRE(modes.computed);
+    REQUIRE(modes.rightmost.size() >= 4);
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Complex computed = modes.rightmost[k];
+      INFO(rpm << " rpm, root " << k << ": " << computed << ", closed form " << expected[k]
+               << " (or conjugate); backward error " << modes.backward_error);
+      CHECK(std::abs(computed.real() - expected[k].real()) < 2e-4 * std::abs(expected[k]));
+      CHECK(std::abs(std::abs(computed.imag()) - std::abs(expected[k].imag())) < 2e-4 * std::abs(expected[k]));
+    }
+    CHECK(modes.backward_error < 1e-16);  // measured 2.7e-19
+    CHECK(modes.unstable_eigenvalues == whirling);
+    CHECK(modes.verdict == (whirling == 0 ? "stable" : "unstable"));
+  }
+  // 200 rpm lies above omega_1 and, by 0.25 %, above omega_2: four roots
+  // with Re > 0 (measured 1.27386 and 0.00789 against 1.27396 and 0.00859);
+  // 60 rpm lies below omega_1: none.
+}
+
+TEST_CASE("an undamped spinning pipe has its roots on the imaginary axis", "[stability]") {
+  // No internal damping, no water: the linearized motion is gyroscopic and
+  // conservative (D skew, J symmetric positive definite).
+  const Case c = whirling_pipe(12, 200.0, 0.0);
+  const Model model(c);
+  const Eigen::VectorXd steady = steady_state(model);
+  const LinearizedMotion motion = linearize_relative_equilibrium(model, steady);
+  CHECK((motion.damping + motion.damping.transpose()).norm() < 1e-12 * motion.damping.norm());
+  const ModalStabilityOptions options{.reported = 100000};
+  const ModalStability modes = relative_equilibrium_stability(model, steady, options);
+  REQUIRE(modes.computed);
+  double worst = 0.0;
+  for (const auto& l : modes.rightmost) worst = std::max(worst, std::abs(l.real()) / std::abs(l));
+  INFO("largest |Re l| / |l| " << worst << " over " << modes.rightmost.size() << " roots");
+  CHECK(modes.rightmost.size() == static_cast<std::size_t>(2 * modes.free_coordinates));
+  CHECK(worst < 1e-11);  // measured 1.7e-12; the verdict allows 1e-9
+  CHECK(modes.verdict == "marginal");
+  CHECK(modes.unstable_eigenvalues == 0);
+}
