@@ -15,6 +15,7 @@
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/modal_stability.hpp"
+#include "ancfit/general/errors.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
 #include "support.hpp"
 
@@ -165,4 +166,43 @@ TEST_CASE("an undamped spinning pipe has its roots on the imaginary axis", "[sta
   CHECK(worst < 1e-11);  // measured 1.7e-12; the verdict allows 1e-9
   CHECK(modes.verdict == "marginal");
   CHECK(modes.unstable_eigenvalues == 0);
+}
+
+TEST_CASE("stability changes at each fold of the damping path", "[stability][damping_path]") {
+  // The 1423 m pipe at 60 elements: the arclength damping path folds at
+  // lambda = 0.0691 (point 3) and 0.0082 (point 12).  At a fold the
+  // Jacobian J, the pencil at lambda = 0, is singular: one real root passes
+  // through zero, so the middle leg has one real root with Re > 0 more than
+  // the legs on either side.  Each point is a steady state of the case with
+  // damping.ratio scaled by its damping factor (the residual is linear in it).
+  const std::string file = kSource + "/experiments/fullscale/fullscale_1423m.toml";
+  const Case c = read_case(file, {"mesh.elements=60"});
+  std::vector<int> unstable;
+  for (int points : {2, 7, 15}) {
+    const Case stopped = read_case(file, {"mesh.elements=60", "solver.max_path_points=" + std::to_string(points)});
+    const Model model(stopped);
+    SteadySolver solver(model, SteadyOptions::from_case(stopped));
+    CHECK_THROWS_WITH(solver.solve(), Catch::Matchers::Contains("solver.max_path_points"));
+    const SteadySolver::PathPoint& point = solver.last_path_point();
+    REQUIRE(point.coordinates.size() == model.mesh().num_coordinates());
+    Case at_point = c;
+    at_point.damping.ratio *= point.damping_factor;
+    const Model point_model(at_point);
+    Eigen::VectorXd residual;
+    Assembler(point_model, false).steady(point.coordinates, LoadLevel{}, residual, nullptr);
+    double free_residual = 0.0;
+    for (int f : point_model.constraints().free_to_full())
+      free_residual = std::max(free_residual, std::abs(residual(f)));
+    const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates);
+    REQUIRE(modes.computed);
+    INFO(points << " points: lambda " << point.damping_factor << ", " << point.turning_points
+                << " folds, |R| " << free_residual << " N, " << modes.unstable_eigenvalues
+                << " unstable, rightmost " << modes.rightmost.front());
+    CHECK(free_residual < 5e-4);  // measured 4.9e-5 to 5.5e-5 N
+    unstable.push_back(modes.unstable_eigenvalues);
+    if (modes.unstable_eigenvalues > 0) CHECK(modes.rightmost.front().imag() == 0.0);  // a divergence
+  }
+  // Measured: 0, 1 (lambda = 4.79 /s, real), 0; the legs on either side
+  // have the same slowest pair, -0.00509 +- 0.00682i /s.
+  CHECK(unstable == std::vector<int>{0, 1, 0});
 }

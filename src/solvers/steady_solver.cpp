@@ -276,6 +276,7 @@ Eigen::VectorXd SteadySolver::damping_derivative(const Eigen::VectorXd& e, doubl
 }
 
 void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solution) {
+  last_path_point_ = PathPoint{};
   const Constraints& constraints = model_.constraints();
   const std::vector<int>& free_to_full = constraints.free_to_full();
   const int n_free = constraints.num_free();
@@ -395,6 +396,9 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
     lambda_last = border.lambda;
     lambda_most = std::max(lambda_most, lambda_last);
     ds_last = step_length;
+    last_path_point_.coordinates = last;
+    last_path_point_.damping_factor = lambda_last;
+    last_path_point_.turning_points = solution.turning_points;
     border.tangent = secant / step_length;
     border.tangent_lambda = step_lambda / step_length;
     if (options_.verbose)

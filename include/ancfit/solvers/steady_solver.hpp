@@ -75,6 +75,16 @@ class SteadySolver {
   const BandedLU& factorization();
   const Eigen::SparseMatrix<double>& jacobian() const { return jacobian_; }
   const Assembler& assembler() const { return assembler_; }
+  // The last converged point of the arclength damping stage, kept after
+  // solve() returns or throws (its coordinates empty when the stage did not
+  // run): where a failed path ended, to be examined (modal_stability.hpp;
+  // the case with damping.ratio times damping_factor has it as a steady state).
+  struct PathPoint {
+    Eigen::VectorXd coordinates;  // all coordinates
+    double damping_factor = 0.0;  // lambda
+    int turning_points = 0;       // passed on the way to it
+  };
+  const PathPoint& last_path_point() const { return last_path_point_; }
   // dR_free/dlambda at e for damping factor lambda (the last stage's), for tests.
   Eigen::VectorXd damping_derivative(const Eigen::VectorXd& e, double lambda);
 
@@ -122,6 +132,7 @@ class SteadySolver {
   Eigen::VectorXd weight_;         // free coordinates: 1 / L^2 positions, 1 gradients
   double lambda_weight_ = 1.0;     // theta^2 of the arclength norm
   Eigen::VectorXd lambda_scratch_; // full residual at lambda + 1 (damping_derivative)
+  PathPoint last_path_point_;
 };
 
 // Convenience: one solve with default options from the case's [solver] table.
