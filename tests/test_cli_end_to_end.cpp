@@ -513,3 +513,24 @@ elements = 8
   check_eigenvalues(stable, 60.0, 0);
   CHECK(stable["amplification"].get<double>() == Approx(expected_stable).epsilon(0.03));
 }
+
+TEST_CASE("ancfit simulate --check-stability: a damping path that stops short says how the motion "
+          "about its last point behaves",
+          "[cli][stability]") {
+  // The 1423 m pipe at 60 elements, its damping path cut after 7 points:
+  // between its first two folds (damping factor 0.0487), where one real
+  // root has crossed into Re > 0 (test_modal_stability: 4.789 /s).
+  const TempDir dir;
+  const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/fullscale/fullscale_1423m.toml";
+  const fs::path profile = dir.path() / "p.csv";
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file) + " -o " + shell_quoted(profile.string()) +
+                                      " --check-stability --no-mesh-error --quiet --set mesh.elements=60"
+                                      " --set solver.max_path_points=7");
+  INFO(run.err);
+  CHECK(run.status == 3);
+  CHECK_THAT(run.err, Catch::Contains("solver.max_path_points = 7 reached") &&
+                          Catch::Contains("at the path's last point (damping factor 0.04868") &&
+                          Catch::Contains("1 turning points passed") &&
+                          Catch::Contains("unstable by eigenvalues (roots with Re > 0: 1), rightmost 4.789"));
+  CHECK_FALSE(fs::exists(profile));
+}

@@ -133,6 +133,9 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   std::vector<Complex> lambda;
   lambda.reserve(mu.size());
   for (const Complex& m : mu) lambda.push_back(1.0 / m);
+  result.slowest = *std::min_element(lambda.begin(), lambda.end(), [](const Complex& a, const Complex& b) {
+    return std::abs(a) < std::abs(b);
+  });
   std::sort(lambda.begin(), lambda.end(),
             [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
 

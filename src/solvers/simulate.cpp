@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sstream>
 
 #include "ancfit/case/markers.hpp"
 #include "ancfit/general/atomic_file.hpp"
@@ -141,6 +142,35 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   return report;
 }
 
+// The stability of the last point of a damping path that did not reach the
+// case: a steady state of the case with damping.ratio times its factor.
+std::string describe_path_end(const Model& model, const SteadySolver::PathPoint& point) {
+  Case at_point = model.spec();
+  at_point.damping.ratio *= point.damping_factor;
+  const Model point_model(at_point, model.force_table());
+  const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates);
+  std::ostringstream text;
+  text << "at the path's last point (damping factor " << point.damping_factor << ", omega gamma_b = "
+       << std::abs(model.omega()) * point_model.damping().gamma_b << ", " << point.turning_points
+       << " turning points passed) ";
+  if (!modes.computed) {
+    text << "the eigenvalues were not computed (" << modes.reason << ")";
+    return text.str();
+  }
+  text << "the motion is " << modes.verdict << " by eigenvalues (roots with Re > 0: "
+       << modes.unstable_eigenvalues << ")";
+  const auto root = [&](std::complex<double> l) {
+    text << l.real() << (l.imag() < 0.0 ? " - " : " + ") << std::abs(l.imag()) << "i 1/s";
+  };
+  if (!modes.rightmost.empty()) {
+    text << ", rightmost ";
+    root(modes.rightmost.front());
+  }
+  text << ", slowest ";
+  root(modes.slowest);
+  return text.str();
+}
+
 }  // namespace
 
 std::vector<double> marker_arc_lengths(const Case& c) {
@@ -165,7 +195,16 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     steady.verbose = !options.quiet;
     SteadySolver solver(*model, steady);
     const bool warm = options.initial && options.initial->size() == model->mesh().num_coordinates();
-    const SteadySolution solution = solver.solve(warm ? options.initial : nullptr);
+    SteadySolution solution;
+    try {
+      solution = solver.solve(warm ? options.initial : nullptr);
+    } catch (const SolverError& error) {
+      // Where a damping path ended short of the case, --check-stability
+      // says what the motion about that last point does.
+      if (!options.check_stability || solver.last_path_point().coordinates.size() == 0) throw;
+      throw SolverError(std::string(error.what()) + "; " +
+                        describe_path_end(*model, solver.last_path_point()));
+    }
     result.converged = solution.converged;
     result.iterations = solution.iterations;
     result.load_steps = solution.load_steps;

@@ -40,6 +40,9 @@ struct ModalStability {
   int free_coordinates = 0;
   int unstable_eigenvalues = 0;  // Re lambda above the tolerance (a complex pair counts 2)
   std::vector<std::complex<double>> rightmost;  // 1/s, by real part, largest first
+  // The root of smallest modulus, 1/s: a real one near 0 says a fold of the
+  // path (J singular) is near.
+  std::complex<double> slowest;
   // Largest backward error of the reported eigenpairs,
   // |P(lambda) u| / ((|lambda|^2 |M| + |lambda| |D| + |J|) |u|), P the pencil.
   double backward_error = 0.0;
