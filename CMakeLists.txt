@@ -33,6 +33,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(LAPACK REQUIRED)
+find_package(spectra 1.0 REQUIRED)  # libspectra-dev: Arnoldi for the stability check (header-only)
 find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 
 configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfit/version.hpp @ONLY)
@@ -45,7 +46,8 @@ list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
 #  - ancfit_model: everything that needs no Ceres, NLopt or MPI at link time
 #    (case, data, fem, model, solvers, general, sensitivity, and of fit/ the
 #    problem, its specification and the uncertainty; ceres/jet.h is
-#    header-only).  LAPACK: the banded LU of the solvers.
+#    header-only).  LAPACK: the banded LU of the solvers and the dense
+#    eigenvalues of the stability check; Spectra (header-only) its Arnoldi.
 #  - ancfit_core: ancfit_model plus the fit's solve (Ceres, NLopt) and the
 #    objects that run a fit.  A new call of run_fit() from an ancfit_model
 #    source shows as an undefined reference when `ancfit` is linked: move
@@ -61,7 +63,7 @@ target_include_directories(ancfit_model PRIVATE src)
 target_compile_definitions(ancfit_model PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 target_compile_options(ancfit_model PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(ancfit_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json Threads::Threads ${LAPACK_LIBRARIES})
+  nlohmann_json::nlohmann_json Threads::Threads Spectra::Spectra ${LAPACK_LIBRARIES})
 
 add_library(ancfit_core STATIC ${ANCFIT_CALIBRATION_SOURCES})
 target_include_directories(ancfit_core PRIVATE src)

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <complex>
+#include <limits>
 #include <vector>
 #include <string>
 
@@ -205,4 +206,50 @@ TEST_CASE("stability changes at each fold of the damping path", "[stability][dam
   // Measured: 0, 1 (lambda = 4.79 /s, real), 0; the legs on either side
   // have the same slowest pair, -0.00509 +- 0.00682i /s.
   CHECK(unstable == std::vector<int>{0, 1, 0});
+}
+
+TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots of smallest modulus",
+          "[stability]") {
+  // The shipped 1423 m case at 30 elements (704 roots) and the whirling
+  // shaft at 200 rpm, each solved both ways.
+  const auto compare = [](const Model& model, const Eigen::VectorXd& steady) {
+    const ModalStability dense = relative_equilibrium_stability(model, steady, {.reported = 100000});
+    const ModalStability arnoldi = relative_equilibrium_stability(
+        model, steady, {.max_dense_coordinates = 0, .slowest_roots = 40, .reported = 100000});
+    REQUIRE(dense.all_roots);
+    REQUIRE(arnoldi.computed);
+    REQUIRE_FALSE(arnoldi.all_roots);
+    REQUIRE(arnoldi.roots == 40);
+    std::vector<std::complex<double>> reference = dense.rightmost;
+    std::sort(reference.begin(), reference.end(),
+              [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
+    double worst = 0.0;
+    for (const auto& l : arnoldi.rightmost) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& r : reference) nearest = std::min(nearest, std::abs(l - r) / std::abs(r));
+      worst = std::max(worst, nearest);
+    }
+    INFO("worst relative distance to a dense root " << worst << "; coverage " << arnoldi.coverage
+                                                    << " 1/s against the 40th smallest dense |root| "
+                                                    << std::abs(reference[39]) << "; backward error "
+                                                    << arnoldi.backward_error);
+    CHECK(worst < 1e-9);  // measured 2.2e-10 and 1.3e-12
+    CHECK(arnoldi.coverage == Approx(std::abs(reference[39])).epsilon(1e-9));
+    CHECK(arnoldi.backward_error < 2e-13);  // measured 1.4e-16 and 3.7e-14 (Ritz tolerance 1e-12)
+    CHECK(std::abs(arnoldi.slowest - dense.slowest) < 1e-9 * std::abs(dense.slowest));
+    return std::make_pair(dense, arnoldi);
+  };
+  {
+    const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml");
+    const Model model(c);
+    const auto [dense, arnoldi] = compare(model, steady_state(model));
+    CHECK(dense.verdict == "stable");
+    CHECK(arnoldi.verdict == "stable");
+  }
+  {
+    const Model model(whirling_pipe(16, 200.0, 0.1));
+    const auto [dense, arnoldi] = compare(model, steady_state(model));
+    CHECK(arnoldi.verdict == "unstable");
+    CHECK(arnoldi.unstable_eigenvalues == dense.unstable_eigenvalues);
+  }
 }

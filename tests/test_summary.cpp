@@ -113,7 +113,9 @@ TEST_CASE("summary: the JSON holds the struct's fields", "[summary]") {
     CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][0] == s.stability.rightmost_eigenvalues[k].real());
     CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][1] == s.stability.rightmost_eigenvalues[k].imag());
   }
-  CHECK(j["stability"].size() == 10);  // no eigenvalue_note: computed
+  CHECK(j["stability"]["eigenvalue_roots"] == s.stability.roots);
+  CHECK(j["stability"]["eigenvalue_coverage_per_s"] == s.stability.coverage);
+  CHECK(j["stability"].size() == 12);  // no eigenvalue_note: computed
   CHECK(j["wall_time_s"] == s.wall_time_s);
   CHECK(j.size() == 32);  // no key the struct does not account for (path_points, turning_points: 2026-12-15)
 }

@@ -11,6 +11,7 @@
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 #include "ancfit/data/profile.hpp"
 #include "ancfit/solvers/simulate.hpp"
 #include "ancfit/solvers/summary.hpp"
@@ -48,11 +49,16 @@ void print_summary(const SimulationSummary& s) {
     std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
   if (s.stability.checked) {
     const StabilityReport& st = s.stability;
-    if (st.eigenvalues_computed && !st.rightmost_eigenvalues.empty())
-      std::printf("  stability: %s by eigenvalues (%d with Re > 0; rightmost %.4g %c %.4gi 1/s)\n",
-                  st.verdict.c_str(), st.unstable_eigenvalues, st.rightmost_eigenvalues[0].real(),
-                  st.rightmost_eigenvalues[0].imag() < 0.0 ? '-' : '+',
+    if (st.eigenvalues_computed && !st.rightmost_eigenvalues.empty()) {
+      const std::string by = st.all_roots ? "all " + std::to_string(st.roots) + " eigenvalues"
+                                          : "the " + std::to_string(st.roots) +
+                                                " slowest eigenvalues (|lambda| <= " +
+                                                format_significant(st.coverage, 3) + " 1/s)";
+      std::printf("  stability: %s by %s: %d with Re > 0; rightmost %.4g %c %.4gi 1/s\n",
+                  st.verdict.c_str(), by.c_str(), st.unstable_eigenvalues,
+                  st.rightmost_eigenvalues[0].real(), st.rightmost_eigenvalues[0].imag() < 0.0 ? '-' : '+',
                   std::abs(st.rightmost_eigenvalues[0].imag()));
+    }
     else
       std::printf("  stability: %s by the transient (eigenvalues: %s)\n", st.verdict.c_str(),
                   st.eigenvalue_note.c_str());
@@ -105,6 +111,9 @@ int run_simulate(int argc, char** argv) {
         ("check-stability", "steady: check whether the state is dynamically stable, by the "
                             "eigenvalues of its linearized motion and by a short perturbed "
                             "transient (reported in the summary)")
+        ("stability-roots", po::value<int>()->default_value(40),
+         "with --check-stability on a mesh above the dense limit (800 free coordinates): how "
+         "many of the slowest eigenvalues to compute")
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("force", "overwrite outputs that exist")
@@ -133,6 +142,10 @@ int run_simulate(int argc, char** argv) {
     options.quiet = args.count("quiet") > 0;
     options.record_history = !history_path.empty();
     options.check_stability = args.count("check-stability") > 0;
+    options.stability_roots = args["stability-roots"].as<int>();
+    if (options.stability_roots < 1)
+      throw InputError("--stability-roots: expected a count >= 1, got " +
+                       std::to_string(options.stability_roots));
     options.estimate_mesh_error = !summary_path.empty() && args.count("no-mesh-error") == 0;
     if (options.record_history && c.solver.method != SolverMethod::Transient)
       throw InputError("--history: needs solver.method = \"transient\" (set it with --set "

@@ -1,12 +1,15 @@
 #include "ancfit/solvers/modal_stability.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <Spectra/GenEigsSolver.h>
 #include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/model.hpp"
+#include "ancfit/solvers/banded_lu.hpp"
 
 extern "C" {
 void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda,
@@ -19,11 +22,16 @@ namespace {
 
 using Complex = std::complex<double>;
 
+// The linearized motion as sparse matrices on the free coordinates.
+struct SparseMotion {
+  Eigen::SparseMatrix<double> mass, damping, stiffness;
+};
+
 // The spin operator G on the free coordinates: (G q)_{r_y} = q_{r_z},
 // (G q)_{r_z} = -q_{r_y}, with the prescribed ones (u = 0 there) dropped.
-Eigen::MatrixXd free_spin_operator(const Constraints& constraints) {
+Eigen::SparseMatrix<double> free_spin_operator(const Constraints& constraints) {
   const int n = constraints.num_free();
-  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, n);
+  std::vector<Eigen::Triplet<double>> entries;
   for (int row = 0; row < n; ++row) {
     const int full = constraints.free_to_full()[row];
     const int within = full % kCoordinatesPerNode;
@@ -32,9 +40,30 @@ Eigen::MatrixXd free_spin_operator(const Constraints& constraints) {
     if (within >= 6 && within < 9) partner = full + 3, sign = 1.0;
     if (within >= 9) partner = full - 3, sign = -1.0;
     if (partner >= 0 && !constraints.prescribed(partner))
-      g(row, constraints.free_index(partner)) = sign;
+      entries.emplace_back(row, constraints.free_index(partner), sign);
   }
+  Eigen::SparseMatrix<double> g(n, n);
+  g.setFromTriplets(entries.begin(), entries.end());
   return g;
+}
+
+SparseMotion linearize(const Model& model, const Eigen::VectorXd& steady) {
+  const double omega = model.omega();
+  const Assembler assembler(model);
+  Eigen::VectorXd residual;
+  SparseMotion motion;
+  Eigen::SparseMatrix<double> velocity_matrix;
+  assembler.steady(steady, LoadLevel{}, residual, &motion.stiffness);
+  // The transient iteration matrix with c_velocity = 1, c_position = 0 is
+  // M + C at the relative equilibrium's velocities.  The added mass's
+  // dependence on the tangent drops out: the centreline's acceleration is zero.
+  const Eigen::VectorXd velocity = omega * spin_operator(steady);
+  const Eigen::VectorXd acceleration = omega * spin_operator(velocity);
+  assembler.transient(steady, velocity, acceleration, 1.0, 1.0, 0.0, residual, &velocity_matrix);
+  assembler.mass(steady, motion.mass);
+  const Eigen::SparseMatrix<double> gyroscopic = motion.mass * free_spin_operator(model.constraints());
+  motion.damping = velocity_matrix - motion.mass + 2.0 * omega * gyroscopic;
+  return motion;
 }
 
 // Eigenvalues of a dense real matrix by LAPACK's dgeev (balanced Hessenberg
@@ -56,101 +85,159 @@ std::vector<Complex> eigenvalues(Eigen::MatrixXd& a) {
   return values;
 }
 
+double pencil_scale(const SparseMotion& motion, Complex lambda) {
+  return std::norm(lambda) * motion.mass.norm() + std::abs(lambda) * motion.damping.norm() +
+         motion.stiffness.norm();
+}
+
+Eigen::VectorXcd apply_pencil(const SparseMotion& motion, Complex lambda, const Eigen::VectorXcd& u) {
+  return (lambda * lambda) * (motion.mass.cast<Complex>() * u) +
+         lambda * (motion.damping.cast<Complex>() * u) + motion.stiffness.cast<Complex>() * u;
+}
+
 // Backward error of lambda as an eigenvalue of the pencil, from two steps
 // of inverse iteration on P(lambda) (P is singular to round-off there).
-double backward_error(const Eigen::MatrixXd& mass, const Eigen::MatrixXd& damping,
-                      const Eigen::MatrixXd& jacobian, Complex lambda) {
-  const Eigen::MatrixXcd pencil = (lambda * lambda) * mass.cast<Complex>() +
-                                  lambda * damping.cast<Complex>() + jacobian.cast<Complex>();
+double backward_error(const SparseMotion& motion, Complex lambda) {
+  const Eigen::MatrixXcd pencil = (lambda * lambda) * Eigen::MatrixXd(motion.mass).cast<Complex>() +
+                                  lambda * Eigen::MatrixXd(motion.damping).cast<Complex>() +
+                                  Eigen::MatrixXd(motion.stiffness).cast<Complex>();
   const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(pencil);
   std::mt19937 generator(7);
   std::normal_distribution<double> normal;
   Eigen::VectorXcd u(pencil.rows());
   for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = Complex(normal(generator), normal(generator));
   for (int step = 0; step < 2; ++step) u = lu.solve(u).normalized();
-  const double scale = std::norm(lambda) * mass.norm() + std::abs(lambda) * damping.norm() +
-                       jacobian.norm();
-  return (pencil * u).norm() / scale;
+  return apply_pencil(motion, lambda, u).norm() / pencil_scale(motion, lambda);
+}
+
+// Every root: mu = 1/lambda of  mu^2 J u + mu D u + M u = 0, whose largest
+// mu (the slow modes, the ones that can whirl) the dense solve resolves best.
+// Empty when J is singular or dgeev fails (`why` says which).
+std::vector<Complex> all_roots(const SparseMotion& motion, std::string& why) {
+  const Eigen::Index n = motion.mass.rows();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu{Eigen::MatrixXd(motion.stiffness)};
+  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  companion.topRightCorner(n, n).setIdentity();
+  companion.bottomLeftCorner(n, n) = -lu.solve(Eigen::MatrixXd(motion.mass));
+  companion.bottomRightCorner(n, n) = -lu.solve(Eigen::MatrixXd(motion.damping));
+  if (!companion.allFinite()) {
+    why = "the Jacobian is singular: a zero root (a turning point of the path)";
+    return {};
+  }
+  const std::vector<Complex> mu = eigenvalues(companion);
+  if (mu.empty()) why = "LAPACK dgeev did not converge";
+  std::vector<Complex> lambda;
+  for (const Complex& m : mu) lambda.push_back(1.0 / m);
+  return lambda;
+}
+
+// The inverse of the first-order form x' = A x, x = (u, u'), for Spectra:
+// A^-1 (a, b) = (-J^-1 (D a + M b), a), with J's banded LU.
+class InverseFirstOrder {
+ public:
+  using Scalar = double;
+  InverseFirstOrder(const SparseMotion& motion, const BandedLU& lu) : motion_(motion), lu_(lu) {}
+  Eigen::Index rows() const { return 2 * motion_.mass.rows(); }
+  Eigen::Index cols() const { return rows(); }
+  void perform_op(const double* in, double* out) const {
+    const Eigen::Index n = motion_.mass.rows();
+    const Eigen::Map<const Eigen::VectorXd> a(in, n), b(in + n, n);
+    Eigen::MatrixXd rhs = -(motion_.damping * a + motion_.mass * b);
+    lu_.solve_in_place(rhs);
+    Eigen::Map<Eigen::VectorXd>(out, n) = rhs.col(0);
+    Eigen::Map<Eigen::VectorXd>(out + n, n) = a;
+  }
+
+ private:
+  const SparseMotion& motion_;
+  const BandedLU& lu_;
+};
+
+// The `count` roots of smallest modulus by shift-invert Arnoldi, with their
+// backward errors (from Spectra's Ritz vectors).
+std::vector<Complex> slowest_roots(const SparseMotion& motion, int count, std::string& why,
+                                   std::vector<double>& errors) {
+  BandedLU lu(motion.stiffness);
+  if (!lu.factorize(motion.stiffness)) {
+    why = "the Jacobian is singular: a zero root (a turning point of the path)";
+    return {};
+  }
+  InverseFirstOrder op(motion, lu);
+  const Eigen::Index size = op.rows();
+  const Eigen::Index nev = std::min<Eigen::Index>(count, size - 2);
+  const Eigen::Index ncv = std::min<Eigen::Index>(size, std::max<Eigen::Index>(2 * nev + 1, 20));
+  Spectra::GenEigsSolver<InverseFirstOrder> arnoldi(op, nev, ncv);
+  arnoldi.init();
+  arnoldi.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
+  if (arnoldi.info() != Spectra::CompInfo::Successful) {
+    why = "the Arnoldi iteration (Spectra) did not converge on the " + std::to_string(nev) +
+          " slowest roots";
+    return {};
+  }
+  const Eigen::VectorXcd mu = arnoldi.eigenvalues();
+  const Eigen::MatrixXcd vectors = arnoldi.eigenvectors();
+  std::vector<Complex> lambda;
+  for (Eigen::Index k = 0; k < mu.size(); ++k) {
+    const Complex l = 1.0 / mu(k);
+    const Eigen::VectorXcd u = vectors.col(k).head(motion.mass.rows()).normalized();
+    lambda.push_back(l);
+    errors.push_back(apply_pencil(motion, l, u).norm() / pencil_scale(motion, l));
+  }
+  return lambda;
 }
 
 }  // namespace
 
 LinearizedMotion linearize_relative_equilibrium(const Model& model, const Eigen::VectorXd& steady) {
-  const double omega = model.omega();
-  const Assembler assembler(model);
-  Eigen::VectorXd residual;
-  Eigen::SparseMatrix<double> jacobian, velocity_matrix, mass;
-  assembler.steady(steady, LoadLevel{}, residual, &jacobian);
-  // The transient iteration matrix with c_velocity = 1, c_position = 0 is
-  // M + C at the relative equilibrium's velocities.  The added mass's
-  // dependence on the tangent drops out: the centreline's acceleration is zero.
-  const Eigen::VectorXd velocity = omega * spin_operator(steady);
-  const Eigen::VectorXd acceleration = omega * spin_operator(velocity);
-  assembler.transient(steady, velocity, acceleration, 1.0, 1.0, 0.0, residual, &velocity_matrix);
-  assembler.mass(steady, mass);
-  LinearizedMotion motion;
-  motion.mass = mass;
-  motion.stiffness = jacobian;
-  motion.damping = Eigen::MatrixXd(velocity_matrix) - motion.mass +
-                   2.0 * omega * motion.mass * free_spin_operator(model.constraints());
-  return motion;
+  const SparseMotion motion = linearize(model, steady);
+  return {Eigen::MatrixXd(motion.mass), Eigen::MatrixXd(motion.damping),
+          Eigen::MatrixXd(motion.stiffness)};
 }
 
 ModalStability relative_equilibrium_stability(const Model& model, const Eigen::VectorXd& steady,
                                               const ModalStabilityOptions& options) {
   ModalStability result;
-  const Constraints& constraints = model.constraints();
-  const int n = constraints.num_free();
+  const int n = model.constraints().num_free();
   result.free_coordinates = n;
-  if (n > options.max_free_coordinates) {
+  result.all_roots = n <= options.max_dense_coordinates;
+  if (!result.all_roots && options.slowest_roots <= 0) {
     result.reason = std::to_string(n) + " free coordinates, more than the dense eigenvalue solve's " +
-                    std::to_string(options.max_free_coordinates);
+                    std::to_string(options.max_dense_coordinates) + ", and no slowest roots asked for";
     return result;
   }
-  const LinearizedMotion motion = linearize_relative_equilibrium(model, steady);
-  const Eigen::MatrixXd& mass = motion.mass;
-  const Eigen::MatrixXd& damping = motion.damping;
-  const Eigen::MatrixXd& jacobian = motion.stiffness;
-
-  // Slow modes are what can whirl; in mu = 1/lambda they are the largest,
-  // which the dense solve resolves best:  mu^2 J u + mu D u + M u = 0.
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(jacobian);
-  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-  companion.topRightCorner(n, n).setIdentity();
-  companion.bottomLeftCorner(n, n) = -lu.solve(mass);
-  companion.bottomRightCorner(n, n) = -lu.solve(damping);
-  if (!companion.allFinite()) {
-    result.computed = true;
-    result.verdict = "marginal";
-    result.reason = "the Jacobian is singular: a zero eigenvalue (a turning point of the path)";
+  const SparseMotion motion = linearize(model, steady);
+  std::vector<double> errors;  // of the Arnoldi roots, in their order
+  std::vector<Complex> lambda = result.all_roots ? all_roots(motion, result.reason)
+                                                 : slowest_roots(motion, options.slowest_roots,
+                                                                 result.reason, errors);
+  if (lambda.empty()) {
+    // A singular J is a root at zero: a verdict of its own.
+    if (result.reason.rfind("the Jacobian is singular", 0) == 0) {
+      result.computed = true;
+      result.verdict = "marginal";
+    }
     return result;
   }
-  const std::vector<Complex> mu = eigenvalues(companion);
-  if (mu.empty()) {
-    result.reason = "LAPACK dgeev did not converge";
-    return result;
-  }
-  std::vector<Complex> lambda;
-  lambda.reserve(mu.size());
-  for (const Complex& m : mu) lambda.push_back(1.0 / m);
-  result.slowest = *std::min_element(lambda.begin(), lambda.end(), [](const Complex& a, const Complex& b) {
-    return std::abs(a) < std::abs(b);
-  });
+  result.computed = true;
+  result.roots = static_cast<int>(lambda.size());
+  for (double e : errors) result.backward_error = std::max(result.backward_error, e);
+  const auto by_modulus = [](const Complex& a, const Complex& b) { return std::abs(a) < std::abs(b); };
+  result.slowest = *std::min_element(lambda.begin(), lambda.end(), by_modulus);
+  result.coverage = std::abs(*std::max_element(lambda.begin(), lambda.end(), by_modulus));
   std::sort(lambda.begin(), lambda.end(),
             [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
-
   bool all_left = true;
   for (const Complex& l : lambda) {
     const double tolerance = options.relative_tolerance * std::abs(l);
     if (l.real() > tolerance) ++result.unstable_eigenvalues;
     if (l.real() >= -tolerance) all_left = false;
   }
-  result.computed = true;
   result.verdict = result.unstable_eigenvalues > 0 ? "unstable" : all_left ? "stable" : "marginal";
   const std::size_t kept = std::min<std::size_t>(lambda.size(), std::max(options.reported, 0));
   result.rightmost.assign(lambda.begin(), lambda.begin() + static_cast<std::ptrdiff_t>(kept));
-  for (const Complex& l : result.rightmost)
-    result.backward_error = std::max(result.backward_error, backward_error(mass, damping, jacobian, l));
+  if (result.all_roots)
+    for (const Complex& l : result.rightmost)
+      result.backward_error = std::max(result.backward_error, backward_error(motion, l));
   return result;
 }
 

@@ -65,7 +65,7 @@ double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
 // relative equilibrium, so the run starts smoothly; its deviation from the
 // steady shape then decays (stable) or grows (whirl).
 StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
-                                const Reactions& reactions, bool verbose) {
+                                const Reactions& reactions, bool verbose, int slowest_roots) {
   const Case& c = model.spec();
   StabilityReport report;
   report.checked = true;
@@ -131,24 +131,32 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   report.transient_verdict = report.amplification < 0.9   ? "stable"
                              : report.amplification > 1.1 ? "unstable"
                                                           : "marginal";
-  const ModalStability modes = relative_equilibrium_stability(model, steady);
+  ModalStabilityOptions modal_options;
+  modal_options.slowest_roots = slowest_roots;
+  const ModalStability modes = relative_equilibrium_stability(model, steady, modal_options);
   report.eigenvalues_computed = modes.computed;
+  report.all_roots = modes.all_roots;
+  report.roots = modes.roots;
+  report.coverage = modes.coverage;
   report.eigenvalue_note = modes.reason;
   report.unstable_eigenvalues = modes.unstable_eigenvalues;
   report.rightmost_eigenvalues = modes.rightmost;
   report.eigenvalue_backward_error = modes.backward_error;
-  report.method = modes.computed ? "eigenvalues" : "transient";
+  report.method = !modes.computed ? "transient" : modes.all_roots ? "eigenvalues" : "slowest eigenvalues";
   report.verdict = modes.computed ? modes.verdict : report.transient_verdict;
   return report;
 }
 
 // The stability of the last point of a damping path that did not reach the
 // case: a steady state of the case with damping.ratio times its factor.
-std::string describe_path_end(const Model& model, const SteadySolver::PathPoint& point) {
+std::string describe_path_end(const Model& model, const SteadySolver::PathPoint& point,
+                              int slowest_roots) {
   Case at_point = model.spec();
   at_point.damping.ratio *= point.damping_factor;
   const Model point_model(at_point, model.force_table());
-  const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates);
+  ModalStabilityOptions modal_options;
+  modal_options.slowest_roots = slowest_roots;
+  const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates, modal_options);
   std::ostringstream text;
   text << "at the path's last point (damping factor " << point.damping_factor << ", omega gamma_b = "
        << std::abs(model.omega()) * point_model.damping().gamma_b << ", " << point.turning_points
@@ -157,8 +165,10 @@ std::string describe_path_end(const Model& model, const SteadySolver::PathPoint&
     text << "the eigenvalues were not computed (" << modes.reason << ")";
     return text.str();
   }
-  text << "the motion is " << modes.verdict << " by eigenvalues (roots with Re > 0: "
-       << modes.unstable_eigenvalues << ")";
+  text << "the motion is " << modes.verdict << " by "
+       << (modes.all_roots ? std::string("eigenvalues")
+                           : "its " + std::to_string(modes.roots) + " slowest eigenvalues")
+       << " (roots with Re > 0: " << modes.unstable_eigenvalues << ")";
   const auto root = [&](std::complex<double> l) {
     text << l.real() << (l.imag() < 0.0 ? " - " : " + ") << std::abs(l.imag()) << "i 1/s";
   };
@@ -203,7 +213,7 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
       // says what the motion about that last point does.
       if (!options.check_stability || solver.last_path_point().coordinates.size() == 0) throw;
       throw SolverError(std::string(error.what()) + "; " +
-                        describe_path_end(*model, solver.last_path_point()));
+                        describe_path_end(*model, solver.last_path_point(), options.stability_roots));
     }
     result.converged = solution.converged;
     result.iterations = solution.iterations;
@@ -215,7 +225,8 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
     if (options.check_stability)
       result.stability =
-          check_stability(*model, solution.coordinates, result.reactions, !options.quiet);
+          check_stability(*model, solution.coordinates, result.reactions, !options.quiet,
+                          options.stability_roots);
   } else {
     result.method = "transient";
     TransientOptions transient = TransientOptions::from_case(c);
@@ -286,7 +297,8 @@ SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
       if (estimate.relative() <= tolerance) {
         if (options.check_stability)
           current->stability = check_stability(*current->model, current->coordinates,
-                                               current->reactions, !options.quiet);
+                                               current->reactions, !options.quiet,
+                                               options.stability_roots);
         current->mesh_error = estimate;
         current->wall_time_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

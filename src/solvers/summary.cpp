@@ -112,6 +112,8 @@ nlohmann::json summary_json(const SimulationSummary& s) {
     if (st.eigenvalues_computed) {
       nlohmann::json rightmost = nlohmann::json::array();
       for (const auto& l : st.rightmost_eigenvalues) rightmost.push_back({l.real(), l.imag()});
+      j["stability"]["eigenvalue_roots"] = st.roots;
+      j["stability"]["eigenvalue_coverage_per_s"] = st.coverage;
       j["stability"]["unstable_eigenvalues"] = st.unstable_eigenvalues;
       j["stability"]["rightmost_eigenvalues_per_s"] = rightmost;
       j["stability"]["eigenvalue_backward_error"] = st.eigenvalue_backward_error;

@@ -23,10 +23,14 @@ namespace ancfit {
 class Model;
 
 struct ModalStabilityOptions {
-  // The eigenvalues are computed densely (2 n x 2 n for n free coordinates):
-  // above this n the check is not done (ModalStability::computed = false).
-  int max_free_coordinates = 1600;
-  int reported = 6;  // rightmost eigenvalues kept in the result
+  // Up to this many free coordinates n, every root is computed (a dense
+  // 2n x 2n eigenvalue solve, LAPACK dgeev: about 3 s at n = 712, 40 s at
+  // 1424 on one core).  Above it, the `slowest_roots` roots of smallest
+  // modulus by shift-invert Arnoldi (Spectra) on the banded LU of J: every
+  // root inside the disc |lambda| <= ModalStability::coverage.
+  int max_dense_coordinates = 800;
+  int slowest_roots = 40;        // 0: no Arnoldi; above the dense limit, not computed
+  int reported = 6;              // rightmost eigenvalues kept in the result
   // |Re lambda| <= relative_tolerance |lambda| counts as on the axis: the
   // dense solve resolves real parts to about 1e-12 |lambda| (measured on an
   // undamped spinning pipe, whose roots are exactly imaginary).
@@ -36,8 +40,11 @@ struct ModalStabilityOptions {
 struct ModalStability {
   bool computed = false;
   std::string reason;            // when not computed: why
-  std::string verdict;           // "stable", "unstable" or "marginal"
+  std::string verdict;           // "stable", "unstable" or "marginal", over the roots computed
+  bool all_roots = false;        // true: every root (dense); false: the slowest ones
   int free_coordinates = 0;
+  int roots = 0;                 // roots computed (2 n when all_roots)
+  double coverage = 0.0;         // 1/s, largest |lambda| computed (every root within it is)
   int unstable_eigenvalues = 0;  // Re lambda above the tolerance (a complex pair counts 2)
   std::vector<std::complex<double>> rightmost;  // 1/s, by real part, largest first
   // The root of smallest modulus, 1/s: a real one near 0 says a fold of the

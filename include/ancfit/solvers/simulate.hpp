@@ -26,6 +26,9 @@ struct SimulateOptions {
   // Steady: report whether the relative equilibrium is stable, by the
   // eigenvalues of its linearized motion and by a short perturbed transient.
   bool check_stability = false;
+  // Above modal_stability's dense limit, how many of the slowest roots the
+  // check computes.
+  int stability_roots = 40;
   // Steady: a second solve on a coarser mesh estimates the profile's
   // discretization error (mesh_error.hpp).  Always done for mesh.elements =
   // "auto", where it picks the mesh.
@@ -57,11 +60,14 @@ struct MarkerHistory {
 struct StabilityReport {
   bool checked = false;
   std::string verdict;            // "stable", "unstable" or "marginal"
-  std::string method;             // what gave the verdict: "eigenvalues" or "transient"
+  std::string method;             // what gave the verdict: "eigenvalues", "slowest eigenvalues" or "transient"
   // The eigenvalues of the linearized motion (eigenvalues_computed = false:
   // not done, eigenvalue_note says why).
   bool eigenvalues_computed = false;
   std::string eigenvalue_note;
+  bool all_roots = false;         // every root (method "eigenvalues"), else the slowest ("slowest eigenvalues")
+  int roots = 0;                  // roots computed
+  double coverage = 0.0;          // 1/s: every root with |lambda| below it was computed
   int unstable_eigenvalues = 0;   // Re lambda > 0 (a complex pair counts 2)
   std::vector<std::complex<double>> rightmost_eigenvalues;  // 1/s, largest real part first
   double eigenvalue_backward_error = 0.0;
