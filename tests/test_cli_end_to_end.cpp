@@ -460,12 +460,12 @@ elements = 8
     return *std::max_element(q.end() - static_cast<std::ptrdiff_t>(third), q.end()) /
            *std::max_element(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(third));
   };
-  const auto check = [&](double rpm) {
+  const auto check = [&](double rpm, const std::string& extra = "") {
     const fs::path summary = dir.path() / "summary.json";
     const Run run = run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((dir.path() / "p.csv").string()) +
                                         " --summary " + shell_quoted(summary.string()) +
                                         " --check-stability --no-mesh-error --quiet --force --set drive.rpm=" +
-                                        std::to_string(rpm));
+                                        std::to_string(rpm) + extra);
     INFO(run.err);
     REQUIRE(run.status == 0);
     CHECK_THAT(run.out, Catch::Contains("stability: "));
@@ -476,12 +476,13 @@ elements = 8
 
   // The verdict is the eigenvalues' (modal_stability.hpp): the rightmost is
   // mode 1's forward whirl l1 (measured 1.9e-4 |l1| from it at 8 elements).
-  const auto check_eigenvalues = [&](const nlohmann::json& stability, double rpm, int unstable_count) {
+  const auto check_eigenvalues = [&](const nlohmann::json& stability, double rpm, int unstable_count,
+                                     const char* method = "eigenvalues") {
     using complex = std::complex<double>;
     const double spin = rpm * pi / 30.0;
     const complex b = gamma * omega_1 * omega_1, c0 = omega_1 * omega_1 * complex(1.0, -gamma * spin);
     const complex l1 = (-b + std::sqrt(b * b - 4.0 * c0)) / 2.0;
-    CHECK(stability["method"] == "eigenvalues");
+    CHECK(stability["method"] == method);
     CHECK(stability["unstable_eigenvalues"] == unstable_count);
     const auto& rightmost = stability["rightmost_eigenvalues_per_s"];
     REQUIRE(rightmost.size() >= 2);
@@ -512,6 +513,23 @@ elements = 8
   CHECK(stable["transient_verdict"] == "stable");
   check_eigenvalues(stable, 60.0, 0);
   CHECK(stable["amplification"].get<double>() == Approx(expected_stable).epsilon(0.03));
+
+  // 80 elements (954 free coordinates) lie above the dense limit: the
+  // slowest roots by Arnoldi.  Of the 12 asked for, 6 come back (both whirls
+  // of modes 1 and 2, and mode 1's backward pair): the roots beyond mode 2's
+  // backward pair are a cluster of equal real ones at -1/gamma = -37.93 1/s
+  // that Arnoldi cannot split, so the count shrinks by quarters (12, 9, 6)
+  // until it converges (the dense roots: test_modal_stability).
+  const auto arnoldi = check(200.0, " --set mesh.elements=80 --stability-roots 12");
+  CHECK(arnoldi["verdict"] == "unstable");
+  CHECK(arnoldi["eigenvalue_roots"] == 6);
+  CHECK(arnoldi["eigenvalue_coverage_per_s"].get<double>() == Approx(20.9145).epsilon(1e-4));
+  check_eigenvalues(arnoldi, 200.0, 4, "slowest eigenvalues");
+  const Run refused = run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((dir.path() / "q.csv").string()) +
+                                          " --check-stability --stability-roots 0 --quiet");
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("--stability-roots: expected a count >= 1, got 0"));
+  CHECK_FALSE(fs::exists(dir.path() / "q.csv"));
 }
 
 TEST_CASE("ancfit simulate --check-stability: a damping path that stops short says how the motion "

@@ -210,16 +210,17 @@ TEST_CASE("stability changes at each fold of the damping path", "[stability][dam
 
 TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots of smallest modulus",
           "[stability]") {
-  // The shipped 1423 m case at 30 elements (704 roots) and the whirling
-  // shaft at 200 rpm, each solved both ways.
-  const auto compare = [](const Model& model, const Eigen::VectorXd& steady) {
+  // The shipped 1423 m case at 30 elements (708 roots; 40 slowest) and the
+  // whirling shaft at 200 rpm (8 slowest: beyond them lies the cluster of
+  // equal real roots at -1/gamma that Arnoldi cannot split), both ways.
+  const auto compare = [](const Model& model, const Eigen::VectorXd& steady, int count) {
     const ModalStability dense = relative_equilibrium_stability(model, steady, {.reported = 100000});
     const ModalStability arnoldi = relative_equilibrium_stability(
-        model, steady, {.max_dense_coordinates = 0, .slowest_roots = 40, .reported = 100000});
+        model, steady, {.max_dense_coordinates = 0, .slowest_roots = count, .reported = 100000});
     REQUIRE(dense.all_roots);
     REQUIRE(arnoldi.computed);
     REQUIRE_FALSE(arnoldi.all_roots);
-    REQUIRE(arnoldi.roots == 40);
+    REQUIRE(arnoldi.roots == count);
     std::vector<std::complex<double>> reference = dense.rightmost;
     std::sort(reference.begin(), reference.end(),
               [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
@@ -230,25 +231,26 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
       worst = std::max(worst, nearest);
     }
     INFO("worst relative distance to a dense root " << worst << "; coverage " << arnoldi.coverage
-                                                    << " 1/s against the 40th smallest dense |root| "
-                                                    << std::abs(reference[39]) << "; backward error "
+                                                    << " 1/s against the dense |root| number " << count
+                                                    << ", " << std::abs(reference[count - 1]) << "; backward error "
                                                     << arnoldi.backward_error);
     CHECK(worst < 1e-9);  // measured 2.2e-10 and 1.3e-12
-    CHECK(arnoldi.coverage == Approx(std::abs(reference[39])).epsilon(1e-9));
+    CHECK(arnoldi.coverage == Approx(std::abs(reference[count - 1])).epsilon(1e-9));
     CHECK(arnoldi.backward_error < 2e-13);  // measured 1.4e-16 and 3.7e-14 (Ritz tolerance 1e-12)
-    CHECK(std::abs(arnoldi.slowest - dense.slowest) < 1e-9 * std::abs(dense.slowest));
+    CHECK(std::min(std::abs(arnoldi.slowest - dense.slowest), std::abs(arnoldi.slowest - std::conj(dense.slowest))) <
+          1e-9 * std::abs(dense.slowest));  // either of a conjugate pair
     return std::make_pair(dense, arnoldi);
   };
   {
     const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml");
     const Model model(c);
-    const auto [dense, arnoldi] = compare(model, steady_state(model));
+    const auto [dense, arnoldi] = compare(model, steady_state(model), 40);
     CHECK(dense.verdict == "stable");
     CHECK(arnoldi.verdict == "stable");
   }
   {
     const Model model(whirling_pipe(16, 200.0, 0.1));
-    const auto [dense, arnoldi] = compare(model, steady_state(model));
+    const auto [dense, arnoldi] = compare(model, steady_state(model), 8);
     CHECK(arnoldi.verdict == "unstable");
     CHECK(arnoldi.unstable_eigenvalues == dense.unstable_eigenvalues);
   }

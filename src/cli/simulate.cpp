@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <optional>
 #include <string>
@@ -58,10 +59,15 @@ void print_summary(const SimulationSummary& s) {
                   st.verdict.c_str(), by.c_str(), st.unstable_eigenvalues,
                   st.rightmost_eigenvalues[0].real(), st.rightmost_eigenvalues[0].imag() < 0.0 ? '-' : '+',
                   std::abs(st.rightmost_eigenvalues[0].imag()));
-    }
-    else
+      // Internal damping whirls the modes below the spin: say when some were not looked at.
+      if (!st.all_roots && st.coverage < std::abs(s.rpm) * std::numbers::pi / 30.0)
+        std::printf("  stability: the roots above %.3g 1/s, among them modes below the spin (%.4g rad/s) "
+                    "that can whirl, were not computed (more with --stability-roots)\n",
+                    st.coverage, std::abs(s.rpm) * std::numbers::pi / 30.0);
+    } else {
       std::printf("  stability: %s by the transient (eigenvalues: %s)\n", st.verdict.c_str(),
                   st.eigenvalue_note.c_str());
+    }
     std::printf("  stability transient: %s (perturbation amplified x%.3g over %.3g s)\n",
                 st.transient_verdict.c_str(), st.amplification, st.duration);
   }

@@ -5,6 +5,7 @@
 #include <Spectra/GenEigsSolver.h>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "ancfit/model/assembly.hpp"
@@ -164,20 +165,36 @@ std::vector<Complex> slowest_roots(const SparseMotion& motion, int count, std::s
   }
   InverseFirstOrder op(motion, lu);
   const Eigen::Index size = op.rows();
-  const Eigen::Index nev = std::min<Eigen::Index>(count, size - 2);
-  const Eigen::Index ncv = std::min<Eigen::Index>(size, std::max<Eigen::Index>(2 * nev + 1, 20));
-  Spectra::GenEigsSolver<InverseFirstOrder> arnoldi(op, nev, ncv);
-  arnoldi.init();
-  arnoldi.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
-  if (arnoldi.info() != Spectra::CompInfo::Successful) {
-    why = "the Arnoldi iteration (Spectra) did not converge on the " + std::to_string(nev) +
-          " slowest roots";
-    return {};
+  // Kelvin-Voigt material gives a cluster of many equal real roots at
+  // -1/gamma (coordinates whose inertia is negligible beside their viscous
+  // force), which Arnoldi cannot split: when the disc reaches into it the
+  // iteration stalls.  Then fewer roots, a quarter fewer each time, until they
+  // converge.
+  std::unique_ptr<Spectra::GenEigsSolver<InverseFirstOrder>> arnoldi;
+  for (Eigen::Index nev = std::min<Eigen::Index>(count, size - 2);; nev = nev * 3 / 4) {
+    const Eigen::Index ncv = std::min<Eigen::Index>(size, std::max<Eigen::Index>(2 * nev + 1, 40));
+    arnoldi = std::make_unique<Spectra::GenEigsSolver<InverseFirstOrder>>(op, nev, ncv);
+    arnoldi->init();
+    arnoldi->compute(Spectra::SortRule::LargestMagn, 300, 1e-10);
+    if (arnoldi->info() == Spectra::CompInfo::Successful) break;
+    if (nev == 1) {
+      why = "the Arnoldi iteration (Spectra) did not converge, even on the slowest root";
+      return {};
+    }
   }
-  const Eigen::VectorXcd mu = arnoldi.eigenvalues();
-  const Eigen::MatrixXcd vectors = arnoldi.eigenvectors();
+  const Eigen::VectorXcd mu = arnoldi->eigenvalues();
+  const Eigen::MatrixXcd vectors = arnoldi->eigenvectors();
+  // A complex root comes with its conjugate; one whose partner fell just
+  // outside the count is dropped, so that the set is a whole disc.
+  const auto paired = [&](Eigen::Index k) {
+    if (mu(k).imag() == 0.0) return true;
+    for (Eigen::Index j = 0; j < mu.size(); ++j)
+      if (j != k && std::abs(mu(j) - std::conj(mu(k))) <= 1e-8 * std::abs(mu(k))) return true;
+    return false;
+  };
   std::vector<Complex> lambda;
   for (Eigen::Index k = 0; k < mu.size(); ++k) {
+    if (!paired(k)) continue;
     const Complex l = 1.0 / mu(k);
     const Eigen::VectorXcd u = vectors.col(k).head(motion.mass.rows()).normalized();
     lambda.push_back(l);
@@ -235,9 +252,10 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   result.verdict = result.unstable_eigenvalues > 0 ? "unstable" : all_left ? "stable" : "marginal";
   const std::size_t kept = std::min<std::size_t>(lambda.size(), std::max(options.reported, 0));
   result.rightmost.assign(lambda.begin(), lambda.begin() + static_cast<std::ptrdiff_t>(kept));
+  // Inverse iteration costs a complex LU each: the six rightmost at most.
   if (result.all_roots)
-    for (const Complex& l : result.rightmost)
-      result.backward_error = std::max(result.backward_error, backward_error(motion, l));
+    for (std::size_t k = 0; k < std::min<std::size_t>(result.rightmost.size(), 6); ++k)
+      result.backward_error = std::max(result.backward_error, backward_error(motion, result.rightmost[k]));
   return result;
 }
 

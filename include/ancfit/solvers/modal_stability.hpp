@@ -50,7 +50,8 @@ struct ModalStability {
   // The root of smallest modulus, 1/s: a real one near 0 says a fold of the
   // path (J singular) is near.
   std::complex<double> slowest;
-  // Largest backward error of the reported eigenpairs,
+  // Largest backward error of the reported eigenpairs (dense: the six
+  // rightmost; Arnoldi: all of its roots),
   // |P(lambda) u| / ((|lambda|^2 |M| + |lambda| |D| + |J|) |u|), P the pencil.
   double backward_error = 0.0;
 };
