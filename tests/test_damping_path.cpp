@@ -78,6 +78,27 @@ TEST_CASE("without a turning point the arclength damping stage ends where the na
   CHECK(difference < 1e-10);
 }
 
+TEST_CASE("at 30 elements the solver's damping path ends where build/damping_path's does",
+          "[damping_path]") {
+  // The shipped 1423 m case (no fold): the second implementation's end point,
+  // printed as the largest nodal |x|, |y| (2026-12-15): 31.6362 m, 66.4600 m.
+  // The summary's max |x| = 31.6521 m is that of the profile between the
+  // nodes, the same state: it once read as a different branch.
+  const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml");
+  const Model model(c);
+  const SteadySolution solution = solve_steady(model, SteadyOptions::from_case(c));
+  CHECK(solution.turning_points == 0);
+  double max_x = 0.0, max_y = 0.0;
+  for (int node = 0; node < model.mesh().num_nodes(); ++node) {
+    max_x = std::max(max_x, std::abs(solution.coordinates(kCoordinatesPerNode * node)));
+    max_y = std::max(max_y, std::abs(solution.coordinates(kCoordinatesPerNode * node + 1)));
+  }
+  INFO("nodal max |x| " << max_x << " m, max |y| " << max_y << " m");
+  // Printed to 1e-4 m; measured 3.6e-5 m (31.636164).
+  CHECK(std::abs(max_x - 31.6362) < 2e-4);
+  CHECK(std::abs(max_y - 66.4600) < 2e-4);
+}
+
 TEST_CASE("the arclength damping stage passes the folds where the natural one stops",
           "[damping_path]") {
   // The 1423 m pipe at 60 elements (xi = 0.05, omega gamma_b = 0.1): the
