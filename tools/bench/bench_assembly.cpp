@@ -1,6 +1,7 @@
 // Element assembly on one thread vs all cores, measured in one run: one
 // residual + Jacobian of the steady problem of the 1423 m pipe (xi = 0.05,
-// spin, current), interleaved repeats, median times and their ratio.
+// spin, current), and one residual alone (the force-only assembly of the
+// arclength stage's R_lambda), interleaved repeats, median times and ratios.
 //   build/bench_assembly [elements]   (default 2846)
 #include <algorithm>
 #include <chrono>
@@ -27,21 +28,23 @@ int main(int argc, char** argv) {
   const Assembler one(model, true, 1), all(model, true, 0);
   Eigen::VectorXd residual;
   Eigen::SparseMatrix<double> jacobian = one.pattern();
-  std::vector<double> t_one, t_all;
-  for (int repeat = 0; repeat < 7; ++repeat) {
-    for (const Assembler* assembler : {&one, &all}) {
-      const auto start = std::chrono::steady_clock::now();
-      assembler->steady(e, LoadLevel{}, residual, &jacobian);
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      (assembler == &one ? t_one : t_all).push_back(t);
+  for (const bool with_jacobian : {true, false}) {
+    std::vector<double> t_one, t_all;
+    for (int repeat = 0; repeat < 7; ++repeat) {
+      for (const Assembler* assembler : {&one, &all}) {
+        const auto start = std::chrono::steady_clock::now();
+        assembler->steady(e, LoadLevel{}, residual, with_jacobian ? &jacobian : nullptr);
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        (assembler == &one ? t_one : t_all).push_back(t);
+      }
     }
+    std::sort(t_one.begin(), t_one.end());
+    std::sort(t_all.begin(), t_all.end());
+    const double median_one = t_one[t_one.size() / 2], median_all = t_all[t_all.size() / 2];
+    std::printf("1423 m pipe, %d elements, damped steady residual%s: one thread %.1f ms, "
+                "%u threads %.1f ms: %.2f x\n",
+                elements, with_jacobian ? " + Jacobian" : " alone", 1e3 * median_one,
+                std::max(1u, std::thread::hardware_concurrency()), 1e3 * median_all, median_one / median_all);
   }
-  std::sort(t_one.begin(), t_one.end());
-  std::sort(t_all.begin(), t_all.end());
-  const double median_one = t_one[t_one.size() / 2], median_all = t_all[t_all.size() / 2];
-  std::printf("1423 m pipe, %d elements, damped steady residual + Jacobian: one thread %.1f ms, "
-              "%u threads %.1f ms: %.2f x\n",
-              elements, 1e3 * median_one, std::max(1u, std::thread::hardware_concurrency()),
-              1e3 * median_all, median_one / median_all);
   return 0;
 }
