@@ -105,16 +105,17 @@ TEST_CASE("summary: the JSON holds the struct's fields", "[summary]") {
   CHECK(j["stability"]["initial_deviation_m"] == s.stability.initial_deviation);
   CHECK(j["stability"]["method"] == s.stability.method);
   CHECK(j["stability"]["transient_verdict"] == s.stability.transient_verdict);
-  REQUIRE(s.stability.eigenvalues_computed);
-  CHECK(j["stability"]["unstable_eigenvalues"] == s.stability.unstable_eigenvalues);
-  CHECK(j["stability"]["eigenvalue_backward_error"] == s.stability.eigenvalue_backward_error);
-  REQUIRE(j["stability"]["rightmost_eigenvalues_per_s"].size() == s.stability.rightmost_eigenvalues.size());
-  for (std::size_t k = 0; k < s.stability.rightmost_eigenvalues.size(); ++k) {
-    CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][0] == s.stability.rightmost_eigenvalues[k].real());
-    CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][1] == s.stability.rightmost_eigenvalues[k].imag());
+  const ModalStability& roots = s.stability.eigenvalues;
+  REQUIRE(roots.computed);
+  CHECK(j["stability"]["unstable_eigenvalues"] == roots.unstable_eigenvalues);
+  CHECK(j["stability"]["eigenvalue_backward_error"] == roots.backward_error);
+  REQUIRE(j["stability"]["rightmost_eigenvalues_per_s"].size() == roots.rightmost.size());
+  for (std::size_t k = 0; k < roots.rightmost.size(); ++k) {
+    CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][0] == roots.rightmost[k].real());
+    CHECK(j["stability"]["rightmost_eigenvalues_per_s"][k][1] == roots.rightmost[k].imag());
   }
-  CHECK(j["stability"]["eigenvalue_roots"] == s.stability.roots);
-  CHECK(j["stability"]["eigenvalue_coverage_per_s"] == s.stability.coverage);
+  CHECK(j["stability"]["eigenvalue_roots"] == roots.roots);
+  CHECK(j["stability"]["eigenvalue_coverage_per_s"] == roots.coverage);
   CHECK(j["stability"].size() == 12);  // no eigenvalue_note: computed
   CHECK(j["wall_time_s"] == s.wall_time_s);
   CHECK(j.size() == 32);  // no key the struct does not account for (path_points, turning_points: 2026-12-15)

@@ -1,4 +1,5 @@
 // `ancfit simulate CASE.toml -o PROFILE.csv [--summary S.json] [--ds DS] [--set K=V ...] [--force]`
+#include <complex>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -50,23 +51,25 @@ void print_summary(const SimulationSummary& s) {
     std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
   if (s.stability.checked) {
     const StabilityReport& st = s.stability;
-    if (st.eigenvalues_computed && !st.rightmost_eigenvalues.empty()) {
-      const std::string by = st.all_roots ? "all " + std::to_string(st.roots) + " eigenvalues"
-                                          : "the " + std::to_string(st.roots) +
-                                                " slowest eigenvalues (|lambda| <= " +
-                                                format_significant(st.coverage, 3) + " 1/s)";
+    const ModalStability& roots = st.eigenvalues;
+    if (roots.computed && !roots.rightmost.empty()) {
+      const std::string by = roots.all_roots ? "all " + std::to_string(roots.roots) + " eigenvalues"
+                                             : "the " + std::to_string(roots.roots) +
+                                                   " slowest eigenvalues (|lambda| <= " +
+                                                   format_significant(roots.coverage, 3) + " 1/s)";
+      const std::complex<double> rightmost = roots.rightmost.front();
       std::printf("  stability: %s by %s: %d with Re > 0; rightmost %.4g %c %.4gi 1/s\n",
-                  st.verdict.c_str(), by.c_str(), st.unstable_eigenvalues,
-                  st.rightmost_eigenvalues[0].real(), st.rightmost_eigenvalues[0].imag() < 0.0 ? '-' : '+',
-                  std::abs(st.rightmost_eigenvalues[0].imag()));
+                  st.verdict.c_str(), by.c_str(), roots.unstable_eigenvalues, rightmost.real(),
+                  rightmost.imag() < 0.0 ? '-' : '+', std::abs(rightmost.imag()));
       // Internal damping whirls the modes below the spin: say when some were not looked at.
-      if (!st.all_roots && st.coverage < std::abs(s.rpm) * std::numbers::pi / 30.0)
+      const double spin = std::abs(s.rpm) * std::numbers::pi / 30.0;
+      if (!roots.all_roots && roots.coverage < spin)
         std::printf("  stability: the roots above %.3g 1/s, among them modes below the spin (%.4g rad/s) "
                     "that can whirl, were not computed (more with --stability-roots)\n",
-                    st.coverage, std::abs(s.rpm) * std::numbers::pi / 30.0);
+                    roots.coverage, spin);
     } else {
       std::printf("  stability: %s by the transient (eigenvalues: %s)\n", st.verdict.c_str(),
-                  st.eigenvalue_note.c_str());
+                  roots.reason.empty() ? "none" : roots.reason.c_str());
     }
     std::printf("  stability transient: %s (perturbation amplified x%.3g over %.3g s)\n",
                 st.transient_verdict.c_str(), st.amplification, st.duration);

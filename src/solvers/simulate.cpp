@@ -133,15 +133,8 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
                                                           : "marginal";
   ModalStabilityOptions modal_options;
   modal_options.slowest_roots = slowest_roots;
-  const ModalStability modes = relative_equilibrium_stability(model, steady, modal_options);
-  report.eigenvalues_computed = modes.computed;
-  report.all_roots = modes.all_roots;
-  report.roots = modes.roots;
-  report.coverage = modes.coverage;
-  report.eigenvalue_note = modes.reason;
-  report.unstable_eigenvalues = modes.unstable_eigenvalues;
-  report.rightmost_eigenvalues = modes.rightmost;
-  report.eigenvalue_backward_error = modes.backward_error;
+  report.eigenvalues = relative_equilibrium_stability(model, steady, modal_options);
+  const ModalStability& modes = report.eigenvalues;
   report.method = !modes.computed ? "transient" : modes.all_roots ? "eigenvalues" : "slowest eigenvalues";
   report.verdict = modes.computed ? modes.verdict : report.transient_verdict;
   return report;

@@ -109,16 +109,17 @@ nlohmann::json summary_json(const SimulationSummary& s) {
                       {"growth_rate_per_s", st.growth_rate},
                       {"duration_s", st.duration},
                       {"initial_deviation_m", st.initial_deviation}};
-    if (st.eigenvalues_computed) {
+    const ModalStability& roots = st.eigenvalues;
+    if (roots.computed) {
       nlohmann::json rightmost = nlohmann::json::array();
-      for (const auto& l : st.rightmost_eigenvalues) rightmost.push_back({l.real(), l.imag()});
-      j["stability"]["eigenvalue_roots"] = st.roots;
-      j["stability"]["eigenvalue_coverage_per_s"] = st.coverage;
-      j["stability"]["unstable_eigenvalues"] = st.unstable_eigenvalues;
+      for (const auto& l : roots.rightmost) rightmost.push_back({l.real(), l.imag()});
+      j["stability"]["eigenvalue_roots"] = roots.roots;
+      j["stability"]["eigenvalue_coverage_per_s"] = roots.coverage;
+      j["stability"]["unstable_eigenvalues"] = roots.unstable_eigenvalues;
       j["stability"]["rightmost_eigenvalues_per_s"] = rightmost;
-      j["stability"]["eigenvalue_backward_error"] = st.eigenvalue_backward_error;
+      j["stability"]["eigenvalue_backward_error"] = roots.backward_error;
     }
-    if (!st.eigenvalue_note.empty()) j["stability"]["eigenvalue_note"] = st.eigenvalue_note;
+    if (!roots.reason.empty()) j["stability"]["eigenvalue_note"] = roots.reason;
   }
   return j;
 }

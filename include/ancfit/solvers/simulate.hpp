@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <complex>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -15,6 +14,7 @@
 #include "ancfit/model/damping.hpp"
 #include "ancfit/data/profile.hpp"
 #include "ancfit/solvers/mesh_error.hpp"
+#include "ancfit/solvers/modal_stability.hpp"
 
 namespace ancfit {
 
@@ -54,23 +54,16 @@ struct MarkerHistory {
 };
 
 // Whether the steady state is dynamically stable (docs/model-notes.md,
-// "Stability by eigenvalues" and "Stability check").  The verdict is the
+// "Stability by eigenvalues" and "Stability check by a transient").  The verdict is the
 // eigenvalues' where they were computed (modal_stability.hpp), else the
 // transient's; the transient always runs as a second opinion.
 struct StabilityReport {
   bool checked = false;
   std::string verdict;            // "stable", "unstable" or "marginal"
   std::string method;             // what gave the verdict: "eigenvalues", "slowest eigenvalues" or "transient"
-  // The eigenvalues of the linearized motion (eigenvalues_computed = false:
-  // not done, eigenvalue_note says why).
-  bool eigenvalues_computed = false;
-  std::string eigenvalue_note;
-  bool all_roots = false;         // every root (method "eigenvalues"), else the slowest ("slowest eigenvalues")
-  int roots = 0;                  // roots computed
-  double coverage = 0.0;          // 1/s: every root with |lambda| below it was computed
-  int unstable_eigenvalues = 0;   // Re lambda > 0 (a complex pair counts 2)
-  std::vector<std::complex<double>> rightmost_eigenvalues;  // 1/s, largest real part first
-  double eigenvalue_backward_error = 0.0;
+  // The roots of the motion linearized about the state (computed = false:
+  // not done, reason says why).
+  ModalStability eigenvalues;
   // The short perturbed transient.
   std::string transient_verdict;  // "stable", "unstable" or "marginal"
   double amplification = 0.0;     // deviation, last third / first third of the run
