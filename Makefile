@@ -47,7 +47,7 @@ test-release: build
 # sampler is sanitized through its unit tests and the resume test), to keep
 # the pass under 10 minutes.  The stability
 # check end to end is two such transients (2500 steps) through the binary.
-SANITIZE_SKIP := stability changes at each fold of the damping path|a damping path that stops short|steady solver agrees with the transient run|transient run settles on the steady relative equilibrium|generalized-alpha conserves energy|free vibration decays at|simulate --check-stability: whirl|the stability check reaches its perturbed state on the 1423 m pipe|ancfit posterior on a pipe twin|ancfit posterior: a normal prior pulls|design --posterior reads the chains
+SANITIZE_SKIP := stability changes at each fold of the damping path|the slowest roots by shift-invert Arnoldi|a damping path that stops short|steady solver agrees with the transient run|transient run settles on the steady relative equilibrium|generalized-alpha conserves energy|free vibration decays at|simulate --check-stability: whirl|the stability check reaches its perturbed state on the 1423 m pipe|ancfit posterior on a pipe twin|ancfit posterior: a normal prior pulls|design --posterior reads the chains
 test-sanitize: build-sanitize
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -E '$(SANITIZE_SKIP)'

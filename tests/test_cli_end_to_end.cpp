@@ -526,9 +526,10 @@ elements = 8
   CHECK(arnoldi["eigenvalue_coverage_per_s"].get<double>() == Approx(20.9145).epsilon(1e-4));
   check_eigenvalues(arnoldi, 200.0, 4, "slowest eigenvalues");
   const Run refused = run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((dir.path() / "q.csv").string()) +
-                                          " --check-stability --stability-roots 0 --quiet");
+                                          " --check-stability --stability-roots -1 --quiet");
   CHECK(refused.status == 2);
-  CHECK_THAT(refused.err, Catch::Contains("--stability-roots: expected a count >= 1, got 0"));
+  CHECK_THAT(refused.err, Catch::Contains("--stability-roots: expected a count >= 0 (0: enough to reach "
+                                          "past the spin), got -1"));
   CHECK_FALSE(fs::exists(dir.path() / "q.csv"));
 }
 

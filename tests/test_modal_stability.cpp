@@ -133,6 +133,10 @@ TEST_CASE("the rightmost root of an internally damped shaft is its forward whirl
     const ModalStability modes = relative_equilibrium_stability(model, steady_state(model));
     REQUIRE(modes.computed);
     REQUIRE(modes.rightmost.size() >= 4);
+    // Mode 2's real part at 200 rpm (0.0086 1/s) is a small difference,
+    // proportional to Omega - omega_2 (0.25 % of omega_2), so the element's
+    // 1e-4 error in omega_2 moves it by 8 % (0.00789): the tolerance is on
+    // |l|, the sign is pinned by the count of unstable roots below.
     for (std::size_t k = 0; k < 4; ++k) {
       const Complex computed = modes.rightmost[k];
       INFO(rpm << " rpm, root " << k << ": " << computed << ", closed form " << expected[k]
@@ -220,23 +224,30 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
     REQUIRE(dense.all_roots);
     REQUIRE(arnoldi.computed);
     REQUIRE_FALSE(arnoldi.all_roots);
-    REQUIRE(arnoldi.roots == count);
+    if (count > 0) REQUIRE(arnoldi.roots == count);
+    REQUIRE(arnoldi.roots > 0);
+    const int k = arnoldi.roots;
     std::vector<std::complex<double>> reference = dense.rightmost;
     std::sort(reference.begin(), reference.end(),
               [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
+    // With count = 0 the disc passes the spin and may reach the cluster of
+    // equal real roots at -1/gamma, which neither solve resolves: compared up
+    // to 2 |omega|.
+    const double limit = count > 0 ? std::numeric_limits<double>::infinity() : 2.0 * std::abs(model.omega());
     double worst = 0.0;
     for (const auto& l : arnoldi.rightmost) {
+      if (std::abs(l) > limit) continue;
       double nearest = std::numeric_limits<double>::infinity();
       for (const auto& r : reference) nearest = std::min(nearest, std::abs(l - r) / std::abs(r));
       worst = std::max(worst, nearest);
     }
     INFO("worst relative distance to a dense root " << worst << "; coverage " << arnoldi.coverage
-                                                    << " 1/s against the dense |root| number " << count
-                                                    << ", " << std::abs(reference[count - 1]) << "; backward error "
+                                                    << " 1/s against the dense |root| number " << k
+                                                    << ", " << std::abs(reference[k - 1]) << "; backward error "
                                                     << arnoldi.backward_error);
-    CHECK(worst < 1e-9);  // measured 2.2e-10 and 1.3e-12
-    CHECK(arnoldi.coverage == Approx(std::abs(reference[count - 1])).epsilon(1e-9));
-    CHECK(arnoldi.backward_error < 2e-13);  // measured 1.4e-16 and 3.7e-14 (Ritz tolerance 1e-12)
+    CHECK(worst < 1e-9);  // measured 2.2e-10, 1.3e-12 and 1.2e-11 (74 roots to 2.10 1/s)
+    if (count > 0) CHECK(arnoldi.coverage == Approx(std::abs(reference[k - 1])).epsilon(1e-9));
+    CHECK(arnoldi.backward_error < 2e-13);  // measured 5.2e-16 and 2.7e-17 (Ritz tolerance 1e-10)
     CHECK(std::min(std::abs(arnoldi.slowest - dense.slowest), std::abs(arnoldi.slowest - std::conj(dense.slowest))) <
           1e-9 * std::abs(dense.slowest));  // either of a conjugate pair
     return std::make_pair(dense, arnoldi);
@@ -244,9 +255,25 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
   {
     const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml");
     const Model model(c);
-    const auto [dense, arnoldi] = compare(model, steady_state(model), 40);
+    const Eigen::VectorXd steady = steady_state(model);
+    const auto [dense, arnoldi] = compare(model, steady, 40);
     CHECK(dense.verdict == "stable");
-    CHECK(arnoldi.verdict == "stable");
+    // 40 roots reach 1.45 1/s, short of the spin (15.7 rad/s): not a verdict.
+    CHECK_FALSE(arnoldi.covers_spin);
+    CHECK(arnoldi.verdict == "undetermined");
+  }
+  {
+    // slowest_roots = 0: as many as reach 1.1 |omega|.  The 1423 m pipe at
+    // 60 elements turned at 15 rpm: 40 roots reach 1.43 1/s, short of 1.73.
+    const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml",
+                             {"mesh.elements=60", "drive.rpm=15"});
+    const Model model(c);
+    const auto [dense, reaching] = compare(model, steady_state(model), 0);
+    INFO(reaching.roots << " roots reach " << reaching.coverage << " 1/s");
+    CHECK(reaching.roots > 40);
+    CHECK(reaching.covers_spin);
+    CHECK(reaching.coverage >= 1.1 * std::abs(model.omega()));
+    CHECK(reaching.verdict == dense.verdict);
   }
   {
     const Model model(whirling_pipe(16, 200.0, 0.1));
@@ -254,4 +281,20 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
     CHECK(arnoldi.verdict == "unstable");
     CHECK(arnoldi.unstable_eigenvalues == dense.unstable_eigenvalues);
   }
+}
+
+TEST_CASE("a pinned top is left to the transient: its constraint turns with the frame", "[stability]") {
+  // A pinned top holds r_y's y component and not r_z's: in the turning frame
+  // that constraint is periodic, so there is no constant linearized motion.
+  Case c = whirling_pipe(8, 200.0, 0.1);
+  c.boundary.top = EndCondition::Pinned;
+  const Model model(c);
+  const ModalStability modes = relative_equilibrium_stability(model, steady_state(model));
+  CHECK_FALSE(modes.computed);
+  CHECK_THAT(modes.reason, Catch::Matchers::Contains("a pinned top"));
+  // A pinned bottom holds the position only: the check runs.
+  Case bottom = whirling_pipe(8, 200.0, 0.1);
+  bottom.boundary.bottom = EndCondition::Pinned;
+  const Model bottom_model(bottom);
+  CHECK(relative_equilibrium_stability(bottom_model, steady_state(bottom_model)).computed);
 }

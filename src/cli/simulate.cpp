@@ -59,20 +59,27 @@ void print_summary(const SimulationSummary& s) {
                                                    format_significant(roots.coverage, 3) + " 1/s)";
       const std::complex<double> rightmost = roots.rightmost.front();
       std::printf("  stability: %s by %s: %d with Re > 0; rightmost %.4g %c %.4gi 1/s\n",
-                  st.verdict.c_str(), by.c_str(), roots.unstable_eigenvalues, rightmost.real(),
+                  roots.verdict.c_str(), by.c_str(), roots.unstable_eigenvalues, rightmost.real(),
                   rightmost.imag() < 0.0 ? '-' : '+', std::abs(rightmost.imag()));
       // Internal damping whirls the modes below the spin: say when some were not looked at.
-      const double spin = std::abs(s.rpm) * std::numbers::pi / 30.0;
-      if (!roots.all_roots && roots.coverage < spin)
+      if (!roots.covers_spin)
         std::printf("  stability: the roots above %.3g 1/s, among them modes below the spin (%.4g rad/s) "
-                    "that can whirl, were not computed (more with --stability-roots)\n",
-                    roots.coverage, spin);
+                    "that can whirl, were not computed (more with --stability-roots): the verdict is "
+                    "the transient's\n",
+                    roots.coverage, std::abs(s.rpm) * std::numbers::pi / 30.0);
+    } else if (roots.computed) {
+      std::printf("  stability: %s by eigenvalues: %s\n", roots.verdict.c_str(), roots.reason.c_str());
     } else {
-      std::printf("  stability: %s by the transient (eigenvalues: %s)\n", st.verdict.c_str(),
-                  roots.reason.empty() ? "none" : roots.reason.c_str());
+      std::printf("  stability: %s by the transient (eigenvalues not computed: %s)\n", st.verdict.c_str(),
+                  roots.reason.c_str());
     }
-    std::printf("  stability transient: %s (perturbation amplified x%.3g over %.3g s)\n",
-                st.transient_verdict.c_str(), st.amplification, st.duration);
+    if (st.transient_note.empty())
+      std::printf("  stability transient: %s (perturbation amplified x%.3g over %.3g s)\n",
+                  st.transient_verdict.c_str(), st.amplification, st.duration);
+    else
+      std::printf("  stability transient: %s: %s\n", st.transient_verdict.c_str(), st.transient_note.c_str());
+    if (st.method != "transient" || st.verdict != st.transient_verdict)
+      std::printf("  stability verdict: %s (by %s)\n", st.verdict.c_str(), st.method.c_str());
   }
 }
 
@@ -120,9 +127,9 @@ int run_simulate(int argc, char** argv) {
         ("check-stability", "steady: check whether the state is dynamically stable, by the "
                             "eigenvalues of its linearized motion and by a short perturbed "
                             "transient (reported in the summary)")
-        ("stability-roots", po::value<int>()->default_value(40),
+        ("stability-roots", po::value<int>()->default_value(0),
          "with --check-stability on a mesh above the dense limit (800 free coordinates): how "
-         "many of the slowest eigenvalues to compute")
+         "many of the slowest eigenvalues to compute (0: as many as reach past the spin, up to 1000)")
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("force", "overwrite outputs that exist")
@@ -152,8 +159,8 @@ int run_simulate(int argc, char** argv) {
     options.record_history = !history_path.empty();
     options.check_stability = args.count("check-stability") > 0;
     options.stability_roots = args["stability-roots"].as<int>();
-    if (options.stability_roots < 1)
-      throw InputError("--stability-roots: expected a count >= 1, got " +
+    if (options.stability_roots < 0)
+      throw InputError("--stability-roots: expected a count >= 0 (0: enough to reach past the spin), got " +
                        std::to_string(options.stability_roots));
     options.estimate_mesh_error = !summary_path.empty() && args.count("no-mesh-error") == 0;
     if (options.record_history && c.solver.method != SolverMethod::Transient)

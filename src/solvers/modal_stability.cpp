@@ -23,6 +23,10 @@ namespace {
 
 using Complex = std::complex<double>;
 
+// slowest_roots = 0: the first count, and the margin past the spin to reach.
+constexpr int kFirstSlowestRoots = 40;
+constexpr double kSpinCoverage = 1.1;
+
 // The linearized motion as sparse matrices on the free coordinates.
 struct SparseMotion {
   Eigen::SparseMatrix<double> mass, damping, stiffness;
@@ -203,6 +207,21 @@ std::vector<Complex> slowest_roots(const SparseMotion& motion, int count, std::s
   return lambda;
 }
 
+// True when every prescribed section-gradient component has its partner
+// under G prescribed too (clamped, guided, free, a pinned bottom): only then
+// are the constraints, and so the motion in the turning frame, autonomous.
+// A pinned top holds r_y's y component alone, a constraint that turns with
+// the frame.
+bool constraints_turn_with_material(const Constraints& constraints) {
+  for (int full : constraints.prescribed_coordinates()) {
+    const int within = full % kCoordinatesPerNode;
+    if (within < 6) continue;
+    const int partner = within < 9 ? full + 3 : full - 3;
+    if (!constraints.prescribed(partner)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 LinearizedMotion linearize_relative_equilibrium(const Model& model, const Eigen::VectorXd& steady) {
@@ -216,17 +235,41 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   ModalStability result;
   const int n = model.constraints().num_free();
   result.free_coordinates = n;
-  result.all_roots = n <= options.max_dense_coordinates;
-  if (!result.all_roots && options.slowest_roots <= 0) {
-    result.reason = std::to_string(n) + " free coordinates, more than the dense eigenvalue solve's " +
-                    std::to_string(options.max_dense_coordinates) + ", and no slowest roots asked for";
+  if (!constraints_turn_with_material(model.constraints())) {
+    result.reason = "the end conditions hold one of a section's two gradients and not the other "
+                    "(a pinned top): the motion about the state is periodic, not constant, in the "
+                    "turning frame";
     return result;
   }
+  result.all_roots = n <= options.max_dense_coordinates;
   const SparseMotion motion = linearize(model, steady);
   std::vector<double> errors;  // of the Arnoldi roots, in their order
-  std::vector<Complex> lambda = result.all_roots ? all_roots(motion, result.reason)
-                                                 : slowest_roots(motion, options.slowest_roots,
-                                                                 result.reason, errors);
+  std::vector<Complex> lambda;
+  if (result.all_roots) {
+    lambda = all_roots(motion, result.reason);
+  } else {
+    // Internal damping whirls the modes below the spin: with slowest_roots
+    // = 0, as many roots as reach past it (the count scaled up by the
+    // coverage still missing), up to max_slowest_roots.
+    const double spin = std::abs(model.omega());
+    int count = options.slowest_roots > 0 ? options.slowest_roots : kFirstSlowestRoots;
+    for (;;) {
+      errors.clear();
+      result.reason.clear();
+      lambda = slowest_roots(motion, count, result.reason, errors);
+      if (options.slowest_roots > 0 || lambda.empty() || count >= options.max_slowest_roots) break;
+      double reached = 0.0;
+      for (const Complex& l : lambda) reached = std::max(reached, std::abs(l));
+      if (reached >= kSpinCoverage * spin) break;
+      const double wanted = count * std::clamp(1.2 * kSpinCoverage * spin / std::max(reached, 1e-300), 1.25, 16.0);
+      // Beyond a quarter of the space Arnoldi is no cheaper than the dense solve, and less accurate.
+      const int cap = std::min<int>(options.max_slowest_roots, static_cast<int>(motion.mass.rows() / 2));
+      const int next = std::min(cap, static_cast<int>(std::ceil(wanted)));
+      // A count the cluster at -1/gamma cut short does not grow by asking for more.
+      if (static_cast<int>(lambda.size()) < count * 3 / 4 || next <= count) break;
+      count = next;
+    }
+  }
   if (lambda.empty()) {
     // A singular J is a root at zero: a verdict of its own.
     if (result.reason.rfind("the Jacobian is singular", 0) == 0) {
@@ -249,7 +292,11 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
     if (l.real() > tolerance) ++result.unstable_eigenvalues;
     if (l.real() >= -tolerance) all_left = false;
   }
-  result.verdict = result.unstable_eigenvalues > 0 ? "unstable" : all_left ? "stable" : "marginal";
+  result.covers_spin = result.all_roots || result.coverage >= std::abs(model.omega());
+  result.verdict = result.unstable_eigenvalues > 0 ? "unstable"
+                   : !result.covers_spin         ? "undetermined"
+                   : all_left                    ? "stable"
+                                                 : "marginal";
   const std::size_t kept = std::min<std::size_t>(lambda.size(), std::max(options.reported, 0));
   result.rightmost.assign(lambda.begin(), lambda.begin() + static_cast<std::ptrdiff_t>(kept));
   // Inverse iteration costs a complex LU each: the six rightmost at most.

@@ -64,11 +64,9 @@ double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
 // displacement field the element can represent, with the velocities of the
 // relative equilibrium, so the run starts smoothly; its deviation from the
 // steady shape then decays (stable) or grows (whirl).
-StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
-                                const Reactions& reactions, bool verbose, int slowest_roots) {
+void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady,
+                             const Reactions& reactions, bool verbose, StabilityReport& report) {
   const Case& c = model.spec();
-  StabilityReport report;
-  report.checked = true;
   const Mesh& mesh = model.mesh();
   const double lateral_support =
       std::hypot(reactions.top_force[0], reactions.top_force[1]) +
@@ -131,12 +129,29 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
   report.transient_verdict = report.amplification < 0.9   ? "stable"
                              : report.amplification > 1.1 ? "unstable"
                                                           : "marginal";
+}
+
+// The eigenvalues first (they decide where they can), then the transient
+// as a second opinion; a transient that cannot start does not take away a
+// verdict the eigenvalues gave.
+StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
+                                const Reactions& reactions, bool verbose, int slowest_roots) {
+  StabilityReport report;
+  report.checked = true;
   ModalStabilityOptions modal_options;
   modal_options.slowest_roots = slowest_roots;
   report.eigenvalues = relative_equilibrium_stability(model, steady, modal_options);
   const ModalStability& modes = report.eigenvalues;
-  report.method = !modes.computed ? "transient" : modes.all_roots ? "eigenvalues" : "slowest eigenvalues";
-  report.verdict = modes.computed ? modes.verdict : report.transient_verdict;
+  const bool decided = modes.computed && modes.verdict != "undetermined";
+  try {
+    run_perturbed_transient(model, steady, reactions, verbose, report);
+  } catch (const SolverError& error) {
+    if (!decided) throw;
+    report.transient_verdict = "not run";
+    report.transient_note = error.what();
+  }
+  report.method = !decided ? "transient" : modes.all_roots ? "eigenvalues" : "slowest eigenvalues";
+  report.verdict = decided ? modes.verdict : report.transient_verdict;
   return report;
 }
 
@@ -162,13 +177,15 @@ std::string describe_path_end(const Model& model, const SteadySolver::PathPoint&
        << (modes.all_roots ? std::string("eigenvalues")
                            : "its " + std::to_string(modes.roots) + " slowest eigenvalues")
        << " (roots with Re > 0: " << modes.unstable_eigenvalues << ")";
+  if (modes.rightmost.empty()) {
+    text << ": " << modes.reason;
+    return text.str();
+  }
   const auto root = [&](std::complex<double> l) {
     text << l.real() << (l.imag() < 0.0 ? " - " : " + ") << std::abs(l.imag()) << "i 1/s";
   };
-  if (!modes.rightmost.empty()) {
-    text << ", rightmost ";
-    root(modes.rightmost.front());
-  }
+  text << ", rightmost ";
+  root(modes.rightmost.front());
   text << ", slowest ";
   root(modes.slowest);
   return text.str();
@@ -204,9 +221,16 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     } catch (const SolverError& error) {
       // Where a damping path ended short of the case, --check-stability
       // says what the motion about that last point does.
-      if (!options.check_stability || solver.last_path_point().coordinates.size() == 0) throw;
-      throw SolverError(std::string(error.what()) + "; " +
-                        describe_path_end(*model, solver.last_path_point(), options.stability_roots));
+      const SteadySolver::PathPoint& last = solver.last_path_point();
+      if (!options.check_stability || last.coordinates.size() == 0 || !(last.damping_factor > 0.0))
+        throw;
+      std::string described;
+      try {
+        described = describe_path_end(*model, last, options.stability_roots);
+      } catch (const std::exception&) {
+        throw error;  // the solver's own failure, not the description's
+      }
+      throw SolverError(std::string(error.what()) + "; " + described);
     }
     result.converged = solution.converged;
     result.iterations = solution.iterations;

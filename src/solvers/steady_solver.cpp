@@ -424,6 +424,7 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
 }
 
 SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
+  last_path_point_ = PathPoint{};
   const Constraints& constraints = model_.constraints();
   Eigen::VectorXd e = model_.state_at_phase(options_.phase);
   if (initial) {

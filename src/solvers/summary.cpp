@@ -120,6 +120,7 @@ nlohmann::json summary_json(const SimulationSummary& s) {
       j["stability"]["eigenvalue_backward_error"] = roots.backward_error;
     }
     if (!roots.reason.empty()) j["stability"]["eigenvalue_note"] = roots.reason;
+    if (!st.transient_note.empty()) j["stability"]["transient_note"] = st.transient_note;
   }
   return j;
 }

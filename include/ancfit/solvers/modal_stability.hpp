@@ -29,7 +29,11 @@ struct ModalStabilityOptions {
   // modulus by shift-invert Arnoldi (Spectra) on the banded LU of J: every
   // root inside the disc |lambda| <= ModalStability::coverage.
   int max_dense_coordinates = 800;
-  int slowest_roots = 40;        // 0: no Arnoldi; above the dense limit, not computed
+  // Above it: this many slowest roots; 0: as many as reach 1.1 |omega| (the
+  // modes that internal damping can whirl lie below the spin), from 40 and
+  // at most max_slowest_roots and a quarter of the 2 n roots.
+  int slowest_roots = 0;
+  int max_slowest_roots = 1000;
   int reported = 6;              // rightmost eigenvalues kept in the result
   // |Re lambda| <= relative_tolerance |lambda| counts as on the axis: the
   // dense solve resolves real parts to about 1e-12 |lambda| (measured on an
@@ -40,7 +44,11 @@ struct ModalStabilityOptions {
 struct ModalStability {
   bool computed = false;
   std::string reason;            // when not computed: why
-  std::string verdict;           // "stable", "unstable" or "marginal", over the roots computed
+  // "unstable" (a root with Re > 0), else "stable" or "marginal" (a root on
+  // the axis) when the roots computed are all of them or reach the spin
+  // |omega|, else "undetermined" (stable as far as computed).
+  std::string verdict;
+  bool covers_spin = false;      // every root with |lambda| <= |omega| computed
   bool all_roots = false;        // true: every root (dense); false: the slowest ones
   int free_coordinates = 0;
   int roots = 0;                 // roots computed (2 n when all_roots)

@@ -27,8 +27,8 @@ struct SimulateOptions {
   // eigenvalues of its linearized motion and by a short perturbed transient.
   bool check_stability = false;
   // Above modal_stability's dense limit, how many of the slowest roots the
-  // check computes.
-  int stability_roots = 40;
+  // check computes; 0: as many as reach past the spin.
+  int stability_roots = 0;
   // Steady: a second solve on a coarser mesh estimates the profile's
   // discretization error (mesh_error.hpp).  Always done for mesh.elements =
   // "auto", where it picks the mesh.
@@ -54,9 +54,10 @@ struct MarkerHistory {
 };
 
 // Whether the steady state is dynamically stable (docs/model-notes.md,
-// "Stability by eigenvalues" and "Stability check by a transient").  The verdict is the
-// eigenvalues' where they were computed (modal_stability.hpp), else the
-// transient's; the transient always runs as a second opinion.
+// "Stability by eigenvalues" and "Stability check by a transient").  The
+// verdict is the eigenvalues' where they decide (modal_stability.hpp: all
+// roots, or the slowest past the spin, or one unstable), else the
+// transient's; the transient runs beside them as a second opinion.
 struct StabilityReport {
   bool checked = false;
   std::string verdict;            // "stable", "unstable" or "marginal"
@@ -65,7 +66,8 @@ struct StabilityReport {
   // not done, reason says why).
   ModalStability eigenvalues;
   // The short perturbed transient.
-  std::string transient_verdict;  // "stable", "unstable" or "marginal"
+  std::string transient_verdict;  // "stable", "unstable" or "marginal"; "not run" (transient_note says why)
+  std::string transient_note;
   double amplification = 0.0;     // deviation, last third / first third of the run
   double growth_rate = 0.0;       // 1/s, ln(amplification) / elapsed
   double duration = 0.0;          // s simulated
