@@ -129,7 +129,7 @@ int run_simulate(int argc, char** argv) {
                             "transient (reported in the summary)")
         ("stability-roots", po::value<int>()->default_value(0),
          "with --check-stability on a mesh above the dense limit (800 free coordinates): how "
-         "many of the slowest eigenvalues to compute (0: as many as reach past the spin, up to 1000)")
+         "many of the slowest eigenvalues to compute (0: as many as reach past the spin, up to 500)")
         ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
                           "profile's discretization error")
         ("force", "overwrite outputs that exist")

@@ -33,7 +33,7 @@ struct ModalStabilityOptions {
   // modes that internal damping can whirl lie below the spin), from 40 and
   // at most max_slowest_roots and a quarter of the 2 n roots.
   int slowest_roots = 0;
-  int max_slowest_roots = 1000;
+  int max_slowest_roots = 500;
   int reported = 6;              // rightmost eigenvalues kept in the result
   // |Re lambda| <= relative_tolerance |lambda| counts as on the axis: the
   // dense solve resolves real parts to about 1e-12 |lambda| (measured on an
