@@ -97,8 +97,9 @@ TEST_CASE("the linearized motion about a relative equilibrium agrees with differ
   INFO("J " << relative(motion.stiffness, by_position) << ", D " << relative(motion.damping, by_velocity)
             << ", M " << relative(motion.mass, by_acceleration));
   CHECK(at_rest.lpNorm<Eigen::Infinity>() < 1e-9 * scale);
-  CHECK(relative(motion.stiffness, by_position) < 1e-6);
-  CHECK(relative(motion.damping, by_velocity) < 1e-6);
+  // Measured 5.9e-11, 2.3e-11, 1.2e-9 (central differences, h = 1e-6).
+  CHECK(relative(motion.stiffness, by_position) < 1e-9);
+  CHECK(relative(motion.damping, by_velocity) < 1e-9);
   CHECK(relative(motion.mass, by_acceleration) < 1e-8);
 }
 
