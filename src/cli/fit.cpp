@@ -181,8 +181,12 @@ int fit_command(int argc, char** argv, const Processes& processes) {
               result.best.objective, u.n, problem->sigma_given() ? "given" : "estimated",
               result.wall_time_s,
               spread ? (", starts on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
+  for (const auto& statement : result.adequacy.statements) std::printf("  %s\n", statement.c_str());
   for (int i = 0; i < problem->num_parameters(); ++i) {
-    if (std::isfinite(u.std_error(i)))
+    if (result.at_bound[i] != AtBound::None)
+      std::printf("  %-40s %12.6g  at its %s bound (held there; no interval)\n",
+                  problem->parameters()[i].label.c_str(), result.best.values[i], to_string(result.at_bound[i]));
+    else if (std::isfinite(u.std_error(i)))
       std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]\n", problem->parameters()[i].label.c_str(),
                   result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1]);
     else

@@ -234,7 +234,14 @@ void check_tank_run_geometry(const TankRun& run, double length_in_air, double pi
                        " m is below the bottom of the pipe (expected z <= " +
                        format_number(bottom) + " m: pipe length " +
                        format_number(pipe_length) + " m less " +
-                       format_number(length_in_air) + " m in air)");
+                       format_number(length_in_air) + " m in air)" +
+                       (m.z > 10.0 * bottom ? "; are the data in millimetres? (expected metres)" : ""));
+    // Millimetres for metres put the markers metres off the axis.
+    const double off_axis = std::max(std::abs(m.x), std::abs(m.y));
+    if (off_axis > pipe_length)
+      throw InputError(at + "columns x, y: " + label(m) + " at (x, y) = (" + format_number(m.x) + ", " +
+                       format_number(m.y) + ") m is farther off the axis than the pipe is long (" +
+                       format_number(pipe_length) + " m): are the data in millimetres? (expected metres)");
     if (m.s && (*m.s < -kTolerance || *m.s > pipe_length + kTolerance))
       throw InputError(at + "column s: " + label(m) + " at s = " + format_number(*m.s) +
                        " m is off the pipe (expected 0 <= s <= " +
@@ -246,6 +253,35 @@ void check_tank_run_geometry(const TankRun& run, double length_in_air, double pi
                      " markers give " + std::to_string(points) +
                      " points (x and y), fewer than the " + std::to_string(free_parameters) +
                      " free parameters (expected at least one point per parameter)");
+}
+
+void check_tank_run_metadata(const TankRun& run, const Case& c, const std::filesystem::path& case_file,
+                             const std::vector<std::string>& free_keys) {
+  const auto is_free = [&](const std::string& key) {
+    return std::find(free_keys.begin(), free_keys.end(), key) != free_keys.end();
+  };
+  const auto mismatch = [&](const std::string& meta, const std::string& found, const std::string& key,
+                            const std::string& expected) {
+    throw InputError(run.source.string() + ": metadata " + meta + " = " + found + " does not match the case " +
+                     case_file.string() + " (" + key + " = " + expected +
+                     "): the run may belong to another case; give the run its own case, or set "
+                     "check_metadata = false in the fit file's [[case]] if the difference is intended");
+  };
+  const struct {
+    const char* meta;
+    const char* key;
+    double value;
+  } numbers[] = {{"rpm", "drive.rpm", c.drive.rpm},
+                 {"current_speed", "environment.current_speed", c.environment.current_speed},
+                 {"length_in_air", "environment.length_in_air", c.environment.length_in_air}};
+  for (const auto& n : numbers) {
+    const std::optional<double> found = run.number(n.meta);
+    if (!found || is_free(n.key)) continue;
+    if (std::abs(*found - n.value) > 1e-3 * std::max(std::abs(*found), std::abs(n.value)) + 1e-12)
+      mismatch(n.meta, format_number(*found), n.key, format_number(n.value));
+  }
+  if (const std::optional<std::string> name = run.text("name"); name && *name != c.name)
+    mismatch("name", "\"" + *name + "\"", "name", "\"" + c.name + "\"");
 }
 
 }  // namespace ancfit

@@ -51,6 +51,7 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
   }
   check_tank_run_geometry(fc.run, base.environment.length_in_air, base.pipe.length,
                           static_cast<int>(names.size()));
+  if (spec.cases[k].check_metadata) check_tank_run_metadata(fc.run, base, spec.cases[k].file, names);
   std::vector<MarkerLocation> markers;
   const Eigen::Index m = static_cast<Eigen::Index>(fc.run.markers.size());
   fc.sigma_x = Eigen::VectorXd::Ones(m);

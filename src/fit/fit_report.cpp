@@ -38,6 +38,12 @@ nlohmann::json mesh_error_json(const FitResult& result, std::size_t k) {
           {"warning", m.max_sigma > kFitMeshWarning}};
 }
 
+// "lower" | "upper" | null
+nlohmann::json at_bound_json(const FitResult& result, int i) {
+  if (i >= static_cast<int>(result.at_bound.size()) || result.at_bound[i] == AtBound::None) return nullptr;
+  return to_string(result.at_bound[i]);
+}
+
 }  // namespace
 
 // Sentences on the discretization error, for the report and the terminal.
@@ -94,9 +100,13 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
                           {"lower", fp.lower},
                           {"upper", fp.upper},
                           {"transform", fp.transform == ParameterTransform::Log ? "log" : "none"},
-                          {"identifiable", static_cast<bool>(u.identifiable[i])}});
+                          {"identifiable", static_cast<bool>(u.identifiable[i])},
+                          {"at_bound", at_bound_json(result, i)},
+                          {"ci95_clipped", i < static_cast<int>(result.interval_clipped.size()) &&
+                                               result.interval_clipped[i]}});
   }
   j["parameters"] = parameters;
+  j["adequacy"] = to_json(result.adequacy);
   const nlohmann::json analysis = to_json(u);
   j["covariance"] = analysis.value("covariance", nlohmann::json());
   j["correlation"] = analysis.value("correlation", nlohmann::json());
@@ -231,16 +241,27 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
      << result.uncertainty.n << " data, " << result.uncertainty.dof << " degrees of freedom; sigma "
      << (problem.sigma_given() ? "given by the data files (weights 1/sigma)"
                                : "not given: equal weights, variance estimated as SSR/(n - p)")
-     << "\n\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable |\n|---|---|---|---|---|\n";
+     << "\n\n## Lack of fit\n\n";
+  for (const auto& s : result.adequacy.statements) md << "- " << s << "\n";
+  md << "\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable |\n|---|---|---|---|---|\n";
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const auto& u = result.uncertainty;
+    const bool held = i < static_cast<int>(result.at_bound.size()) && result.at_bound[i] != AtBound::None;
     md << "| " << problem.parameters()[i].label << " | " << format_significant(result.best.values[i], 6) << " | "
-       << (std::isfinite(u.std_error(i)) ? format_significant(u.std_error(i), 6) : "not determined") << " | "
-       << (std::isfinite(u.ci95[i][0])
-               ? "[" + format_significant(u.ci95[i][0], 6) + ", " + format_significant(u.ci95[i][1], 6) + "]"
+       << (held ? std::string("at its ") + to_string(result.at_bound[i]) + " bound"
+           : std::isfinite(u.std_error(i)) ? format_significant(u.std_error(i), 6)
+                                           : "not determined")
+       << " | "
+       << (held ? std::string("none (held at the bound)")
+           : std::isfinite(u.ci95[i][0])
+               ? "[" + format_significant(u.ci95[i][0], 6) + ", " + format_significant(u.ci95[i][1], 6) + "]" +
+                     (result.interval_clipped[i] ? " (clipped to the bounds)" : "")
                : "unbounded")
        << " | " << (u.identifiable[i] ? "yes" : "**no**") << " |\n";
   }
+  if (!result.adequacy.adequate)
+    md << "\nThese intervals assume the model is exact; the lack-of-fit test says it is not, so they are too "
+          "narrow.\n";
   md << "\n## Identifiability\n\n";
   for (const auto& s : result.uncertainty.statements) md << "- " << s << "\n";
   md << "\n## Objective by case\n\n| case | total | x | y |\n|---|---|---|---|\n";

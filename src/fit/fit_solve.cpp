@@ -14,6 +14,7 @@
 #include <mutex>
 
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/format.hpp"
 
 namespace ancfit {
 namespace {
@@ -356,7 +357,99 @@ void profile_likelihood(const FitProblem& problem, const FitOptions& options, Lo
   }
 }
 
+// Each parameter against its bounds, in the optimizer's coordinates.
+std::vector<AtBound> bound_sides(const FitProblem& problem, const std::vector<double>& values) {
+  std::vector<AtBound> sides;
+  for (int j = 0; j < problem.num_parameters(); ++j) {
+    const FreeParameter& fp = problem.parameters()[j];
+    const double lo = problem.to_internal(j, fp.lower), hi = problem.to_internal(j, fp.upper);
+    const double q = problem.to_internal(j, values[j]), tolerance = 1e-6 * (hi - lo);
+    sides.push_back(q <= lo + tolerance ? AtBound::Lower : q >= hi - tolerance ? AtBound::Upper : AtBound::None);
+  }
+  return sides;
+}
+
+std::string held_note(const FreeParameter& fp, double value, AtBound side) {
+  const std::string bound = format_significant(side == AtBound::Lower ? fp.lower : fp.upper, 6);
+  return fp.label + " = " + format_significant(value, 6) + " is at its " + to_string(side) + " bound " + bound +
+         ": the data pull it " + (side == AtBound::Lower ? "below" : "past") +
+         " the bound, so it is held there, with no interval of its own; the other parameters' "
+         "uncertainty is computed as for " + fp.label + " fixed at " + bound +
+         ", and their estimates may be biased by making up for it.  If " + bound +
+         " is not a physical limit, widen the bound; if it is, the model or the data miss something "
+         "(a run that belongs to another case, or physics the fit does not free).";
+}
+
+// No interval past a bound: each ci95 clipped to [lower, upper].
+void clip_intervals(const FitProblem& problem, UncertaintyResult& u, FitResult& result) {
+  result.interval_clipped.assign(problem.num_parameters(), false);
+  for (int j = 0; j < problem.num_parameters(); ++j) {
+    const FreeParameter& fp = problem.parameters()[j];
+    auto& ci = u.ci95[j];
+    if (!std::isfinite(ci[0]) || !std::isfinite(ci[1])) continue;
+    if (ci[0] < fp.lower || ci[1] > fp.upper) result.interval_clipped[j] = true;
+    ci = {std::max(ci[0], fp.lower), std::min(ci[1], fp.upper)};
+    if (result.interval_clipped[j])
+      u.statements.push_back("The 95 % interval of " + fp.label + " reaches its " +
+                             (ci[0] <= fp.lower ? "lower bound " + format_significant(fp.lower, 6)
+                                                : "upper bound " + format_significant(fp.upper, 6)) +
+                             " and is clipped there; a linearized interval is not reliable that near a "
+                             "bound (fit --profile-likelihood gives one that is).");
+  }
+}
+
+// The residuals of each case along the pipe (by depth), for the lack-of-fit
+// tests: in sigma when given, in metres otherwise (the weight divided out).
+AdequacyInput adequacy_input(const FitProblem& problem, const Eigen::VectorXd& r) {
+  AdequacyInput in;
+  in.sigma_given = problem.sigma_given();
+  in.parameters = problem.num_parameters();
+  in.level = problem.spec().adequacy.level;
+  int case_rows = 0, shared = 0;
+  for (const FitCase& fc : problem.cases()) case_rows += 2 * static_cast<int>(fc.run.markers.size());
+  for (const FreeParameter& fp : problem.parameters()) shared += fp.case_index < 0 ? 1 : 0;
+  Eigen::Index row = 0;
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    const FitCase& fc = problem.cases()[k];
+    const Eigen::Index n = static_cast<Eigen::Index>(fc.run.markers.size());
+    std::vector<Eigen::Index> order(n);
+    for (Eigen::Index i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Eigen::Index a, Eigen::Index b) { return fc.run.markers[a].z < fc.run.markers[b].z; });
+    AdequacyCase c;
+    c.name = fc.name;
+    c.x.resize(n);
+    c.y.resize(n);
+    const double unweight = 1.0 / std::sqrt(fc.weight);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      c.x(i) = r(row + 2 * order[i]) * unweight;
+      c.y(i) = r(row + 2 * order[i] + 1) * unweight;
+    }
+    int own = 0;
+    for (const FreeParameter& fp : problem.parameters()) own += fp.case_index == k ? 1 : 0;
+    c.parameter_share = own + (case_rows > 0 ? shared * 2.0 * n / case_rows : 0.0);
+    row += 2 * n;
+    in.cases.push_back(std::move(c));
+  }
+  for (const FitMaterialTest& test : problem.material_tests()) {
+    const Eigen::Index n = static_cast<Eigen::Index>(test.data.points.size());
+    in.other_ssr += r.segment(row, n).squaredNorm() / test.weight;
+    in.other_rows += static_cast<int>(n);
+    row += n;
+  }
+  return in;
+}
+
 }  // namespace
+
+const char* to_string(AtBound side) {
+  switch (side) {
+    case AtBound::Lower: return "lower";
+    case AtBound::Upper: return "upper";
+    case AtBound::None: break;
+  }
+  return "none";
+}
 
 void analyse_at(const FitProblem& problem, const std::vector<double>& values, FitResult& result) {
   Eigen::VectorXd r;
@@ -381,7 +474,13 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
     result.material_test_objective.push_back(r.segment(row, n).squaredNorm());
     row += n;
   }
+  result.at_bound = bound_sides(problem, values);
   UncertaintyInput in;
+  for (int j = 0; j < problem.num_parameters(); ++j)
+    if (result.at_bound[j] != AtBound::None) {
+      in.held.push_back(j);
+      in.held_notes.push_back(held_note(problem.parameters()[j], values[j], result.at_bound[j]));
+    }
   in.jacobian = jacobian;
   in.residual = r;
   in.estimate = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
@@ -425,7 +524,9 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
         statement = text;
       }
   }
+  clip_intervals(problem, u, result);
   result.uncertainty = u;
+  result.adequacy = assess_adequacy(adequacy_input(problem, r));
 }
 
 namespace {

@@ -94,6 +94,13 @@ class Reader {
     return static_cast<int>(v);
   }
 
+  bool boolean(const toml::table& t, const std::string& key, const std::string& path, bool fallback) const {
+    const toml::node* node = t.get(key);
+    if (!node) return fallback;
+    if (!node->is_boolean()) fail(node, path, "expected true or false");
+    return *node->value<bool>();
+  }
+
   fs::path existing_file(const toml::table& t, const std::string& key, const std::string& path) const {
     const fs::path relative = text(t, key, path);
     const fs::path resolved = (file_.parent_path() / relative).lexically_normal();
@@ -119,12 +126,13 @@ void read_cases(const Reader& r, const toml::table& root, FitSpec& spec) {
     const std::string prefix = "case." + std::to_string(i) + ".";
     const toml::table* t = (*cases)[i].as_table();
     if (!t) r.fail(&(*cases)[i], "case." + std::to_string(i), "expected a table");
-    r.only(*t, {"file", "data", "weight", "set"}, prefix);
+    r.only(*t, {"file", "data", "weight", "set", "check_metadata"}, prefix);
     FitCaseSpec c;
     c.file = r.existing_file(*t, "file", prefix + "file");
     c.data = r.existing_file(*t, "data", prefix + "data");
     c.weight = r.number(*t, "weight", prefix + "weight", 1.0);
     if (!(c.weight > 0.0)) r.fail(t->get("weight"), prefix + "weight", "expected a number > 0");
+    c.check_metadata = r.boolean(*t, "check_metadata", prefix + "check_metadata", true);
     if (const toml::node* set = t->get("set")) {
       const toml::array* list = set->as_array();
       if (!list) r.fail(set, prefix + "set", "expected an array of \"key=value\" strings");
@@ -254,6 +262,18 @@ void read_solver(const Reader& r, const toml::table& root, FitSpec& spec) {
                 : MatchBy::ArcLength;
 }
 
+// The [adequacy] table (optional): the lack-of-fit verdict's level.
+void read_adequacy(const Reader& r, const toml::table& root, FitSpec& spec) {
+  const toml::node* node = root.get("adequacy");
+  if (!node) return;
+  const toml::table* t = node->as_table();
+  if (!t) r.fail(node, "adequacy", "expected a table");
+  r.only(*t, {"level"}, "adequacy.");
+  spec.adequacy.level = r.number(*t, "level", "adequacy.level", 1e-3);
+  if (!(spec.adequacy.level > 0.0 && spec.adequacy.level < 0.5))
+    r.fail(t->get("level"), "adequacy.level", "expected a number in (0, 0.5): the false alarm rate of the verdict");
+}
+
 }  // namespace
 
 FitSpec read_fit_spec(const fs::path& path) {
@@ -269,7 +289,7 @@ FitSpec read_fit_spec(const fs::path& path) {
   } catch (const std::exception&) {
     throw InputError(path.string() + ": cannot open");
   }
-  r.only(root, {"name", "case", "parameter", "material_test", "solver"}, "");
+  r.only(root, {"name", "case", "parameter", "material_test", "solver", "adequacy"}, "");
   FitSpec spec;
   spec.source = fs::absolute(path);
   spec.name = r.text(root, "name", "name", path.stem().string());
@@ -277,6 +297,7 @@ FitSpec read_fit_spec(const fs::path& path) {
   read_parameters(r, root, spec);
   read_material_tests(r, root, spec);
   read_solver(r, root, spec);
+  read_adequacy(r, root, spec);
   return spec;
 }
 

@@ -121,7 +121,8 @@ void overview(const UncertaintyResult& r, std::vector<std::string>& out) {
     if (r.dof > 0)
       out.push_back("Weights were 1/sigma (sigma given): variance factor 1 (" + np + "); SSR/(n - p) = " +
                     significant(r.ssr, 3) + "/" + std::to_string(r.dof) + " = " +
-                    significant(r.ssr / r.dof, 2) + ", a value far from 1 means the sigmas are off.");
+                    significant(r.ssr / r.dof, 2) + " (whether that is too far from 1 for the model to be right is the " +
+                    "lack-of-fit test's to say).");
     else
       out.push_back("Weights were 1/sigma (sigma given) but n - p = " + std::to_string(r.dof) + " (" + np +
                     "): the 95 % intervals use the normal quantile " + significant(r.t_quantile, 3) + ".");

@@ -192,6 +192,28 @@ InformationCriteria information_criteria(double ssr, int n, int parameters, bool
   return c;
 }
 
+double log_sigma_term(const FitProblem& problem) {
+  double term = 0.0;
+  for (const FitCase& fc : problem.cases()) {
+    for (Eigen::Index m = 0; m < fc.sigma_x.size(); ++m) {
+      if (problem.sigma_given())
+        term += 2.0 * std::log(2.0 * std::numbers::pi) + 2.0 * std::log(fc.sigma_x(m)) +
+                2.0 * std::log(fc.sigma_y(m)) - 2.0 * std::log(fc.weight);
+      else
+        term -= 2.0 * std::log(fc.weight);
+    }
+  }
+  for (const FitMaterialTest& test : problem.material_tests())
+    for (const MaterialTestPoint& point : test.data.points)
+      term += std::log(2.0 * std::numbers::pi) + 2.0 * std::log(point.sigma) - std::log(test.weight);
+  return term;
+}
+
+InformationCriteria fit_information_criteria(const FitProblem& problem, const FitResult& result) {
+  return information_criteria(result.residual.squaredNorm(), problem.num_residuals(), problem.num_parameters(),
+                              problem.sigma_given(), log_sigma_term(problem));
+}
+
 std::vector<double> akaike_weights(const std::vector<double>& criterion) {
   if (criterion.empty()) return {};
   const double best = *std::min_element(criterion.begin(), criterion.end());
@@ -368,24 +390,10 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
       f.std_errors.push_back(result.uncertainty.std_error(j));
     }
     f.ssr = result.residual.squaredNorm();
-    // The likelihood's constant: sigma_i / sqrt(w) per datum (given), or the weights alone.
-    double term = 0.0;
-    for (const FitCase& fc : problem.cases()) {
-      for (Eigen::Index m = 0; m < fc.sigma_x.size(); ++m) {
-        if (problem.sigma_given())
-          term += 2.0 * std::log(2.0 * std::numbers::pi) +
-                  2.0 * std::log(fc.sigma_x(m)) + 2.0 * std::log(fc.sigma_y(m)) - 2.0 * std::log(fc.weight);
-        else
-          term -= 2.0 * std::log(fc.weight);
-      }
-    }
-    // The material tests' points (their sigma is always given).
-    for (const FitMaterialTest& test : problem.material_tests())
-      for (const MaterialTestPoint& point : test.data.points)
-        term += std::log(2.0 * std::numbers::pi) + 2.0 * std::log(point.sigma) - std::log(test.weight);
     c.sigma_given = problem.sigma_given();
     c.n = problem.num_residuals();
-    f.criteria = information_criteria(f.ssr, c.n, problem.num_parameters(), c.sigma_given, term);
+    f.criteria = fit_information_criteria(problem, result);
+    f.adequacy = result.adequacy;
     f.converged = result.converged();
     f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (!options.quiet)
@@ -422,6 +430,7 @@ nlohmann::json comparison_json(const LawComparison& c) {
                     {"delta_aicc", number_or_null(f.delta_aicc)},
                     {"akaike_weight", f.akaike_weight},
                     {"converged", f.converged},
+                    {"adequacy", to_json(f.adequacy)},
                     {"estimates", estimates},
                     {"parameters", parameters},
                     {"wall_time_s", f.wall_time_s}});

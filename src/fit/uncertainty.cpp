@@ -4,6 +4,7 @@
 #include "ancfit/fit/uncertainty.hpp"
 
 #include "identifiability.hpp"
+#include "ancfit/general/format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -189,9 +190,17 @@ void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
 
 }  // namespace
 
+namespace {
+
+UncertaintyResult analyse_with_held(const UncertaintyInput& in);
+
+}  // namespace
+
 UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
   check_input(in);
+  if (!in.held.empty()) return analyse_with_held(in);
   UncertaintyResult r = conventions(in);
+  r.held.assign(r.p, false);
   const Eigen::MatrixXd js = in.jacobian * r.scale.asDiagonal();
   decide_rank(in, js, r);
   fill_covariance(in, r);
@@ -208,6 +217,94 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
   r.statements = identifiability::statements(in, r, analysis);
   return r;
 }
+
+namespace {
+
+// Held parameters (at a bound): the analysis of the free columns alone,
+// then every per-parameter field widened back to p with the held ones NaN.
+UncertaintyResult analyse_with_held(const UncertaintyInput& in) {
+  const Eigen::Index p = in.jacobian.cols();
+  std::vector<bool> is_held(p, false);
+  require(in.held_notes.size() == in.held.size(), "held_notes must have one sentence per held parameter");
+  for (int j : in.held) {
+    require(j >= 0 && j < p && !is_held[j], "held must be distinct parameter indices");
+    is_held[j] = true;
+  }
+  std::vector<int> free;
+  for (Eigen::Index j = 0; j < p; ++j)
+    if (!is_held[j]) free.push_back(static_cast<int>(j));
+  const Eigen::Index f = static_cast<Eigen::Index>(free.size());
+  UncertaintyInput reduced = in;
+  reduced.held.clear();
+  reduced.held_notes.clear();
+  reduced.jacobian.resize(in.jacobian.rows(), f);
+  reduced.estimate.resize(f);
+  reduced.names.clear();
+  if (in.scale.size()) reduced.scale.resize(f);
+  const UncertaintyResult full_names = conventions(in);  // names and scales of every parameter
+  for (Eigen::Index k = 0; k < f; ++k) {
+    reduced.jacobian.col(k) = in.jacobian.col(free[k]);
+    reduced.estimate(k) = in.estimate(free[k]);
+    reduced.names.push_back(full_names.names[free[k]]);
+    if (in.scale.size()) reduced.scale(k) = in.scale(free[k]);
+  }
+  UncertaintyResult sub = f > 0 ? analyse_uncertainty(reduced) : conventions(reduced);
+  UncertaintyResult r = sub;
+  r.p = static_cast<int>(p);
+  r.names = full_names.names;
+  r.estimate = in.estimate;
+  r.scale = full_names.scale;
+  r.std_error = Eigen::VectorXd::Constant(p, kNaN);
+  r.ci95.assign(p, {kNaN, kNaN});
+  r.covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
+  r.correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
+  r.identifiable.assign(p, false);
+  r.held = is_held;
+  r.right_singular_vectors = Eigen::MatrixXd::Zero(p, f);
+  for (Eigen::Index j = 0; j < p; ++j) r.correlation(j, j) = 1.0;
+  for (Eigen::Index a = 0; a < f; ++a) {
+    r.std_error(free[a]) = sub.std_error(a);
+    r.ci95[free[a]] = sub.ci95[a];
+    r.identifiable[free[a]] = sub.identifiable[a];
+    r.right_singular_vectors.row(free[a]) = sub.right_singular_vectors.row(a);
+    for (Eigen::Index b = 0; b < f; ++b) {
+      r.covariance(free[a], free[b]) = sub.covariance(a, b);
+      r.correlation(free[a], free[b]) = sub.correlation(a, b);
+    }
+  }
+  for (auto& subset : r.subsets)
+    for (int& member : subset.members) member = free[member];
+  for (int& member : r.largest_identifiable_subset) member = free[member];
+
+  // The overview (always the first statement) says what is held.
+  std::string held_names;
+  for (int j : in.held) held_names += (held_names.empty() ? "" : ", ") + r.names[j];
+  const std::string cond = std::isfinite(sub.condition_number)
+                               ? "condition number " + format_significant(sub.condition_number, 2) +
+                                     " of the free parameters' scaled Jacobian"
+                               : "their scaled Jacobian is rank deficient";
+  std::string overview = std::to_string(in.held.size()) + " of the " + std::to_string(p) + " parameters " +
+                         (in.held.size() == 1 ? "is" : "are") + " at a bound of the fit and held there (" +
+                         held_names + "), not determined by the data; ";
+  if (f == 0)
+    overview += "no parameter is left free.";
+  else if (sub.rank == f)
+    overview += "the other " + std::to_string(f) + (f == 1 ? " is" : " are") + " determined (" + cond + ").";
+  else
+    overview += "the data determine " + std::to_string(sub.rank) + " of the other " + std::to_string(f) +
+                " parameter directions (" + cond + ").";
+  std::vector<std::string> statements;
+  statements.push_back(overview);
+  const std::size_t convention = sub.statements.size() > 1 && f > 0 ? 1 : 0;
+  for (std::size_t i = f > 0 ? 1 : 0; i <= convention && i < sub.statements.size(); ++i)
+    statements.push_back(sub.statements[i]);
+  statements.insert(statements.end(), in.held_notes.begin(), in.held_notes.end());
+  for (std::size_t i = convention + 1; f > 0 && i < sub.statements.size(); ++i) statements.push_back(sub.statements[i]);
+  r.statements = statements;
+  return r;
+}
+
+}  // namespace
 
 nlohmann::json to_json(const UncertaintyResult& r) {
   nlohmann::json j;
@@ -232,6 +329,7 @@ nlohmann::json to_json(const UncertaintyResult& r) {
   j["singular_values"] = vector_json(r.singular_values);
   j["condition_number"] = number(r.condition_number);
   j["identifiable"] = r.identifiable;
+  j["held"] = r.held;
   j["statements"] = r.statements;
   nlohmann::json subsets = nlohmann::json::array();
   for (const auto& s : r.subsets) {

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "ancfit/case/case.hpp"
 #include "ancfit/case/markers.hpp"  // kMarkerSpacing
 
 namespace ancfit {
@@ -66,6 +67,16 @@ void write_tank_run(const TankRun& run, const std::filesystem::path& path);
 // points (2 per marker: x and y) as free parameters.  InputError otherwise.
 void check_tank_run_geometry(const TankRun& run, double length_in_air, double pipe_length,
                              int free_parameters);
+
+// Checks a run's metadata against the case it is fitted with: `rpm` against
+// drive.rpm, `current_speed` against environment.current_speed,
+// `length_in_air` against environment.length_in_air (each to 0.1 %, the
+// digits a person writes) and `name` against the case's name, each where the
+// run has it and the key is not in `free_keys` (a fitted key has no value to
+// compare).  InputError naming both files and both values otherwise: a run
+// that belongs to another case (two files swapped) fits to nonsense.
+void check_tank_run_metadata(const TankRun& run, const Case& c, const std::filesystem::path& case_file,
+                             const std::vector<std::string>& free_keys = {});
 
 // ------------------------------------------------------- averaging tracks --
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/fit/adequacy.hpp"
 #include "ancfit/fit/fit_mesh_error.hpp"
 #include "ancfit/fit/fit_problem.hpp"
 #include "ancfit/fit/uncertainty.hpp"
@@ -25,11 +26,21 @@ struct FitOptimum {
   std::string message;
 };
 
+// Where a parameter's estimate sits against the bounds of the fit file
+// (within 1e-6 of the range, in the optimizer's coordinates).
+enum class AtBound { None, Lower, Upper };
+const char* to_string(AtBound);
+
 struct FitResult {
   FitOptimum best;
   std::vector<FitOptimum> starts;          // every start of a multistart, in order
   std::vector<FitOptimum> distinct_optima; // clustered
+  // Parameters at a bound are held there for the uncertainty (held), and
+  // every interval is clipped to the bounds (interval_clipped says where).
   UncertaintyResult uncertainty;
+  std::vector<AtBound> at_bound;       // per parameter
+  std::vector<bool> interval_clipped;  // per parameter: ci95 reached past a bound
+  AdequacyResult adequacy;             // lack of fit at the best point
   Eigen::VectorXd residual;                // weighted, at the best point
   std::vector<double> case_objective, case_objective_x, case_objective_y;
   std::vector<double> material_test_objective;  // per [[material_test]], in file order

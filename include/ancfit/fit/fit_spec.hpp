@@ -33,6 +33,10 @@ struct FitCaseSpec {
   std::filesystem::path data;  // absolute
   double weight = 1.0;
   std::vector<std::string> overrides;  // `set = ["key=value", ...]` applied to the case
+  // `check_metadata = false`: the run's metadata (rpm, current_speed,
+  // length_in_air, name) are not compared with the case (tank_data.hpp,
+  // check_tank_run_metadata).
+  bool check_metadata = true;
   // Not from a fit file: when set, replaces the case's [material] after the
   // file and its overrides are read (the law comparison, law_comparison.hpp,
   // fits one law after another this way).
@@ -64,6 +68,11 @@ struct FitSolverSpec {
   MatchBy match = MatchBy::Depth;
 };
 
+// The [adequacy] table: the level of the lack-of-fit verdict (adequacy.hpp).
+struct FitAdequacySpec {
+  double level = 1e-3;
+};
+
 struct FitSpec {
   std::string name;
   std::filesystem::path source;
@@ -71,6 +80,7 @@ struct FitSpec {
   std::vector<FitParameterSpec> parameters;
   std::vector<FitMaterialTestSpec> material_tests;  // none unless the file has [[material_test]]
   FitSolverSpec solver;
+  FitAdequacySpec adequacy;
 };
 
 // Throws InputError "<file>:<line>: <key>: expected ..." for anything wrong

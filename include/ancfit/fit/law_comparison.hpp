@@ -59,6 +59,13 @@ struct InformationCriteria {
 InformationCriteria information_criteria(double ssr, int n, int parameters, bool sigma_given,
                                          double log_sigma_term = 0.0);
 
+// -2 log L's constant of a fit's data: n log 2 pi + 2 sum log sigma_i - sum
+// log w_i with sigma given, - sum log w_i otherwise (information_criteria);
+// and the criteria of a finished fit of `problem` (also the variants',
+// variant_comparison.hpp).
+double log_sigma_term(const FitProblem& problem);
+InformationCriteria fit_information_criteria(const FitProblem& problem, const FitResult& result);
+
 // exp(-Delta_i / 2) / sum_j exp(-Delta_j / 2), Delta_i = c_i - min c.
 std::vector<double> akaike_weights(const std::vector<double>& criterion);
 
@@ -86,6 +93,7 @@ struct LawFit {
   InformationCriteria criteria;
   double delta_aicc = 0.0, akaike_weight = 0.0;
   bool converged = false;
+  AdequacyResult adequacy;  // lack of fit of this law's fit
   double wall_time_s = 0.0;
 };
 

@@ -130,6 +130,14 @@ struct UncertaintyInput {
   double collinearity_threshold = 20.0; // Brun gamma above which a subset is not identifiable
   int max_subset_parameters = 12;       // enumerate all subsets up to this p
   Eigen::VectorXd scale;           // optional p positive column scales; empty -> |estimate| (1 where 0)
+  // Parameters held at a bound of the fit (distinct indices): analysed as
+  // parameters fixed there, i.e. left out (dof = n - free parameters), and
+  // reported with NaN std_error, ci95, covariance and correlation rows,
+  // identifiable = false; the overview names them and held_notes[k], the
+  // caller's sentence on held[k] (which bound, what to do), follows the
+  // variance convention.
+  std::vector<int> held;
+  std::vector<std::string> held_notes;
 };
 
 struct UncertaintyResult {
@@ -146,12 +154,15 @@ struct UncertaintyResult {
   std::vector<std::array<double, 2>> ci95;  // [-inf, +inf] when not identifiable
   Eigen::MatrixXd covariance, correlation;  // see header comment for non-identifiable rows
 
+  // With held parameters the next three are of the free parameters' columns
+  // (length and columns: their count; rows of w: p, zero for a held one).
   Eigen::VectorXd singular_values;  // of the scaled Jacobian, descending, length p
   Eigen::MatrixXd right_singular_vectors;  // p x p, columns w_i (scaled coordinates)
   std::vector<bool> direction_determined;  // per singular value
   double condition_number = 0.0;    // s_max / s_min; +inf if numerical_rank < p (a direction
                                     // dropped only by the noise test keeps its finite ratio)
   std::vector<bool> identifiable;
+  std::vector<bool> held;  // per parameter: held at a bound (UncertaintyInput::held)
   std::vector<std::string> statements;
 
   struct Subset {
