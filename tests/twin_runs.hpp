@@ -100,6 +100,13 @@ inline std::string demo_parameters(const std::string& fy_scope = "shared", doubl
   return t.str();
 }
 
+// The demo's parameters with fy_scale per case and the drag factor free:
+// the variant that holds the misspecified twin's physics.
+inline std::string per_case_lift_with_drag_parameters() {
+  return demo_parameters("per-case") +
+         "[[parameter]]\nname = \"hydro.fx_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 2.0\n";
+}
+
 // A fit file over `data` (one per rpm of `truth`, in order) on the fit's mesh.
 inline std::filesystem::path write_twin_fit(const TempDir& dir, const std::string& name,
                                             const std::vector<TwinTruth>& truth, const std::vector<std::string>& data,
