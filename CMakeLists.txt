@@ -52,7 +52,7 @@ list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
 #    objects that run a fit.  A new call of run_fit() from an ancfit_model
 #    source shows as an undefined reference when `ancfit` is linked: move
 #    that source here.
-set(ANCFIT_CALIBRATION_SOURCES src/fit/fit_solve.cpp src/fit/law_comparison.cpp src/fit/variant_comparison.cpp
+set(ANCFIT_CALIBRATION_SOURCES src/fit/fit_solve.cpp src/fit/law_comparison.cpp src/fit/variant_comparison.cpp src/fit/validation.cpp
   src/fit/design_study.cpp src/fit/posterior.cpp src/fit/posterior_report.cpp)
 list(TRANSFORM ANCFIT_CALIBRATION_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
 list(REMOVE_ITEM ANCFIT_SOURCES ${ANCFIT_CALIBRATION_SOURCES})

@@ -13,5 +13,6 @@ int run_sensitivity(int argc, char** argv);
 int run_compare(int argc, char** argv);
 int run_design(int argc, char** argv);
 int run_posterior(int argc, char** argv);
+int run_validate(int argc, char** argv);
 
 }  // namespace ancfit::cli

@@ -18,12 +18,12 @@ namespace ancfit::cli {
 
 bool is_calibration_command(const std::string& command) {
   return command == "fit" || command == "compare" || command == "design" || command == "posterior" ||
-         command == "sensitivity";
+         command == "sensitivity" || command == "validate";
 }
 
 int exec_calibration_program(const std::string& command, char** argv) {
   const std::string advice =
-      "; fit, compare, design, posterior and sensitivity are in that program, which is built and "
+      "; fit, compare, design, posterior, validate and sensitivity are in that program, which is built and "
       "installed beside ancfit";
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);

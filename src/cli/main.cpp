@@ -1,7 +1,7 @@
 // `ancfit CMD ...`: dispatch to the subcommand; the commands do the work.
 // Compiled twice (CMakeLists.txt): into `ancfit`, which runs simulate, check,
-// average and synth itself and hands fit, compare, design, posterior and
-// sensitivity to `ancfit-calibrate` (exec_calibration.hpp), and with
+// average and synth itself and hands fit, compare, design, posterior, validate
+// and sensitivity to `ancfit-calibrate` (exec_calibration.hpp), and with
 // ANCFIT_ALL_COMMANDS into `ancfit-calibrate`, which runs every command.
 #include <cstring>
 #include <iostream>
@@ -25,6 +25,8 @@ void print_usage(std::ostream& out) {
          "  average TRACKS.csv -o PROFILE.csv   average raw marker tracks into a tank-run profile\n"
          "  fit FIT.toml -o DIR [--force]       calibrate: estimates, uncertainty, identifiability, report\n"
          "  compare FIT.toml --law LIST -o DIR  which material law the data support (AICc, BIC, LRT)\n"
+         "  compare FIT.toml --variant OTHER.toml -o DIR   which variant (free parameters, scopes) the data support\n"
+         "  validate FIT.toml -o DIR            each case held out, predicted from the others with its band\n"
          "  design FIT.toml --candidate KEY=lo:hi:step -o DIR   which tank run to do next (D/A-optimal)\n"
          "  posterior FIT.toml -o DIR           Bayesian calibration by MCMC: posterior, credible intervals\n"
          "  synth CASE.toml -o RUN.csv --noise SIGMA --seed N   synthetic tank run from the model\n"
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
   if (command == "fit") return run_fit(argc - 1, argv + 1);
   if (command == "compare") return run_compare(argc - 1, argv + 1);
   if (command == "design") return run_design(argc - 1, argv + 1);
+  if (command == "validate") return run_validate(argc - 1, argv + 1);
   if (command == "posterior") return run_posterior(argc - 1, argv + 1);
   if (command == "sensitivity") return run_sensitivity(argc - 1, argv + 1);
 #else
