@@ -193,6 +193,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
       std::printf("  %-40s %12.6g  not identifiable\n", problem->parameters()[i].label.c_str(),
                   result.best.values[i]);
   }
+  for (const auto& statement : result.discrepancy.statements) std::printf("  %s\n", statement.c_str());
   for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());
   for (const auto& line : mesh_error_statements(*problem, result)) std::printf("  - %s\n", line.c_str());
   std::printf("report: %s\n", (directory / "report.md").string().c_str());

@@ -100,6 +100,7 @@ Eigen::MatrixXd run_information(const FitProblem& problem, int case_index, const
       jacobian(2 * i, j) = root_weight * e.dx_dp(i, local) / fc.sigma_x(i);
       jacobian(2 * i + 1, j) = root_weight * e.dy_dp(i, local) / fc.sigma_y(i);
     }
+  problem.whiten_case(case_index, jacobian);  // with a discrepancy: the run's markers have its case's
   return jacobian.transpose() * jacobian;
 }
 

@@ -69,6 +69,9 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
     markers.push_back(location);
     if (sigma) fc.sigma_x(i) = *tm.sigma_x, fc.sigma_y(i) = *tm.sigma_y;
   }
+  fc.positions.resize(m);
+  for (Eigen::Index i = 0; i < m; ++i)
+    fc.positions(i) = spec.solver.match == MatchBy::ArcLength ? *fc.run.markers[i].s : fc.run.markers[i].z;
   fc.model = std::make_unique<ForwardModel>(base, names, markers);
   return fc;
 }
@@ -135,8 +138,105 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
   if (num_residuals_ < num_parameters())
     throw InputError(spec.source.string() + ": fewer data (" + std::to_string(num_residuals_) +
                      ") than free parameters (" + std::to_string(num_parameters()) + ")");
+  if (discrepancy_on()) set_up_discrepancy();
   // After the cheap checks: the automatic mesh solves the model many times.
   for (FitCase& fc : cases_) choose_auto_mesh(fc, parameters_, sigma_given_);
+}
+
+// The markers of every case in one list, the hyperparameters' bounds from
+// the data, and their starting values.
+void FitProblem::set_up_discrepancy() {
+  const FitDiscrepancySpec& d = spec_.discrepancy;
+  const std::string where_text = spec_.source.string() + ": discrepancy: ";
+  if (!sigma_given_)
+    throw InputError(where_text + "model = \"gp\" needs sigma_x, sigma_y in the tank runs (the discrepancy "
+                     "is told from the noise by their size)");
+  DiscrepancyLayout& layout = discrepancy_layout_;
+  layout.kernel = d.kernel;
+  double squares_x = 0.0, squares_y = 0.0, span = 0.0;
+  std::vector<double> spacings, position, sigma_x, sigma_y;
+  Eigen::Index row = 0;
+  for (int k = 0; k < static_cast<int>(cases_.size()); ++k) {
+    const FitCase& fc = cases_[k];
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(fc.positions.size()));
+    for (Eigen::Index i = 0; i < fc.positions.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Eigen::Index a, Eigen::Index b) { return fc.positions(a) < fc.positions(b); });
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const Eigen::Index m = order[i];
+      layout.case_of.push_back(k);
+      layout.row.push_back(row + 2 * m);
+      position.push_back(fc.positions(m));
+      sigma_x.push_back(fc.sigma_x(m));
+      sigma_y.push_back(fc.sigma_y(m));
+      squares_x += fc.run.markers[m].x * fc.run.markers[m].x;
+      squares_y += fc.run.markers[m].y * fc.run.markers[m].y;
+      if (i > 0) spacings.push_back(fc.positions(m) - fc.positions(order[i - 1]));
+    }
+    if (order.size() > 1) span = std::max(span, fc.positions(order.back()) - fc.positions(order.front()));
+    row += 2 * fc.positions.size();
+  }
+  if (spacings.empty() || !(span > 0.0))
+    throw InputError(where_text + "model = \"gp\" needs at least two markers at different positions in a run");
+  layout.position = Eigen::Map<Eigen::VectorXd>(position.data(), static_cast<Eigen::Index>(position.size()));
+  layout.sigma_x = Eigen::Map<Eigen::VectorXd>(sigma_x.data(), static_cast<Eigen::Index>(sigma_x.size()));
+  layout.sigma_y = Eigen::Map<Eigen::VectorXd>(sigma_y.data(), static_cast<Eigen::Index>(sigma_y.size()));
+  layout.scale_x = std::sqrt(squares_x / static_cast<double>(layout.size()));
+  layout.scale_y = std::sqrt(squares_y / static_cast<double>(layout.size()));
+  std::nth_element(spacings.begin(), spacings.begin() + spacings.size() / 2, spacings.end());
+  const double median_spacing = spacings[spacings.size() / 2];
+  DiscrepancyBounds& b = discrepancy_bounds_;
+  b.max_amplitude = d.max_amplitude;
+  b.length_scale_lower = d.length_scale_lower.value_or(std::max(2.0 * median_spacing, 1e-6));
+  b.length_scale_upper = d.length_scale_upper.value_or(std::max(span, 2.0 * b.length_scale_lower));
+  if (!(b.length_scale_lower < b.length_scale_upper))
+    throw InputError(where_text + "length_scale_lower (" + std::to_string(b.length_scale_lower) +
+                     " m) must be below length_scale_upper (" + std::to_string(b.length_scale_upper) + " m)");
+  b.estimate_amplitude = !d.amplitude;
+  b.estimate_length_scale = !d.length_scale;
+  b.estimate_case_correlation = d.estimate_case_correlation && cases_.size() > 1;
+  DiscrepancyHyper start;
+  start.amplitude = d.amplitude.value_or(0.0);
+  start.length_scale = d.length_scale.value_or(std::sqrt(b.length_scale_lower * b.length_scale_upper));
+  start.case_correlation = d.estimate_case_correlation ? 0.0 : d.case_correlation;
+  discrepancy_start_ = start;
+  set_discrepancy(start);
+}
+
+void FitProblem::set_discrepancy(const DiscrepancyHyper& hyper) const {
+  discrepancy_hyper_ = hyper;
+  whitening_ = make_whitening(discrepancy_layout_, hyper);
+}
+
+void FitProblem::reset_discrepancy() const {
+  if (discrepancy_on()) set_discrepancy(discrepancy_start_);
+}
+
+double FitProblem::discrepancy_log_det() const { return discrepancy_on() ? whitening_.log_det : 0.0; }
+
+void FitProblem::whiten_case(int k, Eigen::Ref<Eigen::MatrixXd> rows) const {
+  if (!discrepancy_on()) return;
+  DiscrepancyLayout own;
+  own.kernel = discrepancy_layout_.kernel;
+  own.scale_x = discrepancy_layout_.scale_x;
+  own.scale_y = discrepancy_layout_.scale_y;
+  std::vector<double> position, sigma_x, sigma_y;
+  for (std::size_t i = 0; i < discrepancy_layout_.size(); ++i) {
+    if (discrepancy_layout_.case_of[i] != k) continue;
+    own.case_of.push_back(0);
+    own.row.push_back(discrepancy_layout_.row[i]);
+    position.push_back(discrepancy_layout_.position(static_cast<Eigen::Index>(i)));
+    sigma_x.push_back(discrepancy_layout_.sigma_x(static_cast<Eigen::Index>(i)));
+    sigma_y.push_back(discrepancy_layout_.sigma_y(static_cast<Eigen::Index>(i)));
+  }
+  // Rows of case k start at 0 here: shift by the case's first row.
+  Eigen::Index offset = 0;
+  for (int j = 0; j < k; ++j) offset += 2 * cases_[j].positions.size();
+  for (Eigen::Index& r : own.row) r -= offset;
+  own.position = Eigen::Map<Eigen::VectorXd>(position.data(), static_cast<Eigen::Index>(position.size()));
+  own.sigma_x = Eigen::Map<Eigen::VectorXd>(sigma_x.data(), static_cast<Eigen::Index>(sigma_x.size()));
+  own.sigma_y = Eigen::Map<Eigen::VectorXd>(sigma_y.data(), static_cast<Eigen::Index>(sigma_y.size()));
+  apply_whitening(own, make_whitening(own, discrepancy_hyper_), rows);
 }
 
 void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
@@ -304,6 +404,10 @@ void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r,
     r.segment(row, parts[k].size()) = parts[k];
     if (jacobian) jacobian->middleRows(row, parts[k].size()) = jacobians[k];
     row += parts[k].size();
+  }
+  if (discrepancy_on()) {
+    apply_whitening(discrepancy_layout_, whitening_, Eigen::Map<Eigen::MatrixXd>(r.data(), r.size(), 1));
+    if (jacobian) apply_whitening(discrepancy_layout_, whitening_, *jacobian);
   }
   // The material tests: closed forms, microseconds; after the cases' rows.
   for (int t = 0; t < static_cast<int>(material_tests_.size()); ++t) {

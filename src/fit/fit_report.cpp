@@ -38,6 +38,36 @@ nlohmann::json mesh_error_json(const FitResult& result, std::size_t k) {
           {"warning", m.max_sigma > kFitMeshWarning}};
 }
 
+// {"model": "none"}, or the Gaussian process's hyperparameters, bounds and sentences.
+nlohmann::json discrepancy_json(const FitProblem& problem, const FitResult& result) {
+  if (!result.discrepancy.on) return {{"model", "none"}};
+  const DiscrepancyResult& d = result.discrepancy;
+  const DiscrepancyBounds& b = d.bounds;
+  return {{"model", "gp"},
+          {"kernel", problem.spec().discrepancy.kernel == DiscrepancyKernel::Matern52 ? "matern52"
+                                                                                      : "squared-exponential"},
+          {"amplitude", d.hyper.amplitude},
+          {"amplitude_x", d.amplitude_x},
+          {"amplitude_y", d.amplitude_y},
+          {"length_scale", d.hyper.length_scale},
+          {"case_correlation", d.hyper.case_correlation},
+          {"estimated",
+           {{"amplitude", b.estimate_amplitude}, {"length_scale", b.estimate_length_scale},
+            {"case_correlation", b.estimate_case_correlation}}},
+          {"bounds",
+           {{"max_amplitude", b.max_amplitude}, {"length_scale_lower", b.length_scale_lower},
+            {"length_scale_upper", b.length_scale_upper}, {"max_case_correlation", b.max_case_correlation}}},
+          {"at_bound",
+           {{"amplitude", d.amplitude_at_max ? nlohmann::json("upper") : nlohmann::json()},
+            {"length_scale", d.length_scale_at_lower ? nlohmann::json("lower")
+                             : d.length_scale_at_upper ? nlohmann::json("upper")
+                                                       : nlohmann::json()}}},
+          {"rounds", d.rounds},
+          {"settled", d.settled},
+          {"restricted_deviance", d.deviance},
+          {"statements", d.statements}};
+}
+
 // "lower" | "upper" | null
 nlohmann::json at_bound_json(const FitResult& result, int i) {
   if (i >= static_cast<int>(result.at_bound.size()) || result.at_bound[i] == AtBound::None) return nullptr;
@@ -107,6 +137,7 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   }
   j["parameters"] = parameters;
   j["adequacy"] = to_json(result.adequacy);
+  j["discrepancy"] = discrepancy_json(problem, result);
   const nlohmann::json analysis = to_json(u);
   j["covariance"] = analysis.value("covariance", nlohmann::json());
   j["correlation"] = analysis.value("correlation", nlohmann::json());
@@ -176,17 +207,26 @@ namespace {
 
 // profiles.csv: every marker with the model at the best point.
 std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
-  std::string csv = "case,z,x_measured,y_measured,x_model,y_model,sigma_x,sigma_y\n";
-  char line[512];
+  // With a discrepancy, its estimate and sd at each marker follow.
+  const bool discrepancy = result.discrepancy.on;
+  std::string csv = std::string("case,z,x_measured,y_measured,x_model,y_model,sigma_x,sigma_y") +
+                    (discrepancy ? ",x_discrepancy,y_discrepancy,x_discrepancy_sd,y_discrepancy_sd" : "") + "\n";
+  char line[768];
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const FitCase& fc = problem.cases()[k];
     const ForwardEvaluation model = problem.case_model(static_cast<int>(k), result.best.values);
     for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
       const TankMarker& m = fc.run.markers[i];
-      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
                     fc.name.c_str(), m.z, m.x, m.y, model.x(i), model.y(i),
                     problem.sigma_given() ? fc.sigma_x(i) : NAN, problem.sigma_given() ? fc.sigma_y(i) : NAN);
       csv += line;
+      if (discrepancy) {
+        const EstimatedDiscrepancy& d = result.discrepancy.cases[k];
+        std::snprintf(line, sizeof line, ",%.17g,%.17g,%.17g,%.17g", d.x(i), d.y(i), d.x_sd(i), d.y_sd(i));
+        csv += line;
+      }
+      csv += "\n";
     }
   }
   return csv;
@@ -262,6 +302,10 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
   if (!result.adequacy.adequate)
     md << "\nThese intervals assume the model is exact; the lack-of-fit test says it is not, so they are too "
           "narrow.\n";
+  if (result.discrepancy.on) {
+    md << "\n## Discrepancy\n\n";
+    for (const auto& line : result.discrepancy.statements) md << "- " << line << "\n";
+  }
   md << "\n## Identifiability\n\n";
   for (const auto& s : result.uncertainty.statements) md << "- " << s << "\n";
   md << "\n## Objective by case\n\n| case | total | x | y |\n|---|---|---|---|\n";

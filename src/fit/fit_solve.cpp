@@ -4,6 +4,7 @@
 #include "ancfit/fit/fit_solve.hpp"
 
 #include <ceres/ceres.h>
+#include <Eigen/Cholesky>
 #include <nlopt.hpp>
 
 #include <boost/random/sobol.hpp>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
+#include <sstream>
 
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
@@ -120,6 +122,41 @@ class MaterialTestCost final : public ceres::CostFunction {
   Log& log_;
 };
 
+// Every row at once (FitProblem::residuals) over every parameter: with a
+// discrepancy the cases' rows are whitened together, so they are one block.
+class AllRowsCost final : public ceres::CostFunction {
+ public:
+  AllRowsCost(const FitProblem& problem, Log& log) : problem_(problem), log_(log) {
+    set_num_residuals(problem.num_residuals());
+    for (int j = 0; j < problem.num_parameters(); ++j) mutable_parameter_block_sizes()->push_back(1);
+  }
+
+  bool Evaluate(double const* const* internal, double* residuals, double** jacobians) const override {
+    std::vector<double> p(problem_.num_parameters());
+    for (int j = 0; j < problem_.num_parameters(); ++j) p[j] = problem_.from_internal(j, internal[j][0]);
+    Eigen::VectorXd r;
+    Eigen::MatrixXd jacobian;
+    try {
+      problem_.residuals(p, r, jacobians ? &jacobian : nullptr);
+    } catch (const std::exception& error) {
+      log_.failure(error.what());
+      return false;
+    }
+    Eigen::Map<Eigen::VectorXd>(residuals, r.size()) = r;
+    if (jacobians)
+      for (int j = 0; j < problem_.num_parameters(); ++j) {
+        if (!jacobians[j]) continue;
+        const double chain = problem_.internal_derivative(j, internal[j][0]);
+        for (Eigen::Index row = 0; row < r.size(); ++row) jacobians[j][row] = jacobian(row, j) * chain;
+      }
+    return true;
+  }
+
+ private:
+  const FitProblem& problem_;
+  Log& log_;
+};
+
 class Progress final : public ceres::IterationCallback {
  public:
   Progress(Log& log, const std::atomic<bool>* interrupt) : log_(log), interrupt_(interrupt) {}
@@ -147,7 +184,15 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
   for (int j = 0; j < p; ++j) internal[j] = problem.to_internal(j, start[j]);
   ceres::Problem::Options problem_options;
   ceres::Problem ceres_problem(problem_options);
-  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+  if (problem.discrepancy_on()) {
+    std::vector<double*> blocks;
+    for (int j = 0; j < p; ++j) blocks.push_back(&internal[j]);
+    ceres::LossFunction* loss = nullptr;
+    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
+    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
+    ceres_problem.AddResidualBlock(new AllRowsCost(problem, log), loss, blocks);
+  }
+  for (int k = 0; k < static_cast<int>(problem.cases().size()) && !problem.discrepancy_on(); ++k) {
     std::vector<double*> blocks;
     for (int j : problem.cases()[k].parameter_index) blocks.push_back(&internal[j]);
     ceres::LossFunction* loss = nullptr;
@@ -155,7 +200,7 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
     if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
     ceres_problem.AddResidualBlock(new CaseCost(problem, k, log), loss, blocks);
   }
-  for (int t = 0; t < static_cast<int>(problem.material_tests().size()); ++t) {
+  for (int t = 0; t < static_cast<int>(problem.material_tests().size()) && !problem.discrepancy_on(); ++t) {
     std::vector<double*> blocks;
     for (int j : problem.material_parameter_index()) blocks.push_back(&internal[j]);
     ceres::LossFunction* loss = nullptr;
@@ -442,6 +487,215 @@ AdequacyInput adequacy_input(const FitProblem& problem, const Eigen::VectorXd& r
 
 }  // namespace
 
+namespace {
+
+// The discrepancy's hyperparameters in the optimizer's coordinates: the
+// amplitude as it is (a fraction), the length scale in log, the correlation
+// between cases as it is.
+struct HyperObjective {
+  const FitProblem* problem = nullptr;
+  Eigen::MatrixXd rows;              // the cases' weighted standardized residuals, then their Jacobian
+  Eigen::MatrixXd other_information; // the material tests' J^T J (no discrepancy)
+  DiscrepancyHyper fixed;
+  int evaluations = 0;
+};
+
+DiscrepancyHyper hyper_from(const DiscrepancyBounds& b, const DiscrepancyHyper& fixed, const double* x) {
+  DiscrepancyHyper h = fixed;
+  int i = 0;
+  if (b.estimate_amplitude) h.amplitude = x[i++];
+  if (b.estimate_length_scale) h.length_scale = std::exp(x[i++]);
+  if (b.estimate_case_correlation) h.case_correlation = x[i++];
+  return h;
+}
+
+// -2 log of the restricted marginal likelihood less its constant:
+//   |L^-1 e|^2 + log det C + log det(J^T C^-1 J).
+// The last (REML) term: without it the likelihood ignores that the
+// parameters were fitted to the same residuals and sets the amplitude too
+// small (the parameters absorb what the discrepancy cannot be told from).
+// A tiny ridge keeps an undetermined combination (c10 - c01) from sending
+// it to -inf.
+double hyper_deviance(unsigned, const double* x, double*, void* raw) {
+  auto& d = *static_cast<HyperObjective*>(raw);
+  ++d.evaluations;
+  const FitProblem& problem = *d.problem;
+  const DiscrepancyHyper h = hyper_from(problem.discrepancy_bounds(), d.fixed, x);
+  const Whitening w = make_whitening(problem.discrepancy_layout(), h);
+  Eigen::MatrixXd rows = d.rows;
+  apply_whitening(problem.discrepancy_layout(), w, rows);
+  const Eigen::Index p = rows.cols() - 1;
+  Eigen::MatrixXd information = d.other_information;
+  information.noalias() += rows.rightCols(p).transpose() * rows.rightCols(p);
+  information.diagonal().array() += 1e-12 * std::max(information.diagonal().maxCoeff(), 1e-300);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(information);
+  return rows.col(0).squaredNorm() + w.log_det + ldlt.vectorD().array().abs().log().sum();
+}
+
+// The cases' rows of case_residuals (not whitened) with their Jacobian, at
+// `values`: column 0 the residuals, then one column per parameter.
+Eigen::MatrixXd case_rows(const FitProblem& problem, const std::vector<double>& values) {
+  const int p = problem.num_parameters();
+  int n = 0;
+  for (const FitCase& fc : problem.cases()) n += 2 * static_cast<int>(fc.run.markers.size());
+  Eigen::MatrixXd rows(n, 1 + p);
+  Eigen::Index row = 0;
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd j;
+    problem.case_residuals(k, values, r, &j);
+    rows.block(row, 0, r.size(), 1) = r;
+    rows.block(row, 1, r.size(), p) = j;
+    row += r.size();
+  }
+  return rows;
+}
+
+// The estimated hyperparameters at `values` (BOBYQA on the restricted
+// marginal likelihood: one forward solve with derivatives per case, then
+// milliseconds).
+DiscrepancyHyper estimate_hyper(const FitProblem& problem, const std::vector<double>& values, double& deviance) {
+  const DiscrepancyBounds& b = problem.discrepancy_bounds();
+  HyperObjective data;
+  data.problem = &problem;
+  data.fixed = problem.discrepancy_hyper();
+  data.rows = case_rows(problem, values);
+  data.other_information = Eigen::MatrixXd::Zero(problem.num_parameters(), problem.num_parameters());
+  for (int t = 0; t < static_cast<int>(problem.material_tests().size()); ++t) {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd j;
+    problem.material_test_residuals(t, values, r, &j);
+    data.other_information += j.transpose() * j;
+  }
+  std::vector<double> x, lower, upper;
+  const auto add = [&](double start, double lo, double hi) {
+    x.push_back(std::clamp(start, lo + 0.02 * (hi - lo), hi - 0.02 * (hi - lo)));  // off the bounds to begin
+    lower.push_back(lo);
+    upper.push_back(hi);
+  };
+  const DiscrepancyHyper& now = data.fixed;
+  if (b.estimate_amplitude) add(now.amplitude, 0.0, b.max_amplitude);
+  if (b.estimate_length_scale)
+    add(std::log(now.length_scale), std::log(b.length_scale_lower), std::log(b.length_scale_upper));
+  if (b.estimate_case_correlation) add(now.case_correlation, 0.0, b.max_case_correlation);
+  nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(x.size()));
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  opt.set_min_objective(hyper_deviance, &data);
+  opt.set_xtol_abs(1e-7);
+  opt.set_ftol_abs(1e-9);
+  opt.set_maxeval(2000);
+  double value = 0.0;
+  try {
+    opt.optimize(x, value);
+  } catch (const std::exception&) {
+    value = hyper_deviance(static_cast<unsigned>(x.size()), x.data(), nullptr, &data);  // where NLopt stopped
+  }
+  deviance = value;
+  return hyper_from(b, data.fixed, x.data());
+}
+
+// The largest change between two hyperparameter sets, as a fraction of its
+// range (log range for the length scale).
+double hyper_change(const DiscrepancyBounds& b, const DiscrepancyHyper& a, const DiscrepancyHyper& c) {
+  double change = 0.0;
+  if (b.estimate_amplitude) change = std::max(change, std::abs(a.amplitude - c.amplitude) / b.max_amplitude);
+  if (b.estimate_length_scale)
+    change = std::max(change, std::abs(std::log(a.length_scale / c.length_scale)) /
+                                  std::log(b.length_scale_upper / b.length_scale_lower));
+  if (b.estimate_case_correlation)
+    change = std::max(change, std::abs(a.case_correlation - c.case_correlation) / b.max_case_correlation);
+  return change;
+}
+
+std::string millimetres(double metres) { return format_significant(1000.0 * metres, 3) + " mm"; }
+
+// The discrepancy's part of the result at the best point: its estimate per
+// case and the sentences.
+void describe_discrepancy(const FitProblem& problem, const std::vector<double>& values, FitResult& result) {
+  DiscrepancyResult& d = result.discrepancy;
+  const DiscrepancyBounds& b = problem.discrepancy_bounds();
+  const DiscrepancyLayout& layout = problem.discrepancy_layout();
+  d.on = true;
+  d.hyper = problem.discrepancy_hyper();
+  d.bounds = b;
+  d.amplitude_x = d.hyper.amplitude * layout.scale_x;
+  d.amplitude_y = d.hyper.amplitude * layout.scale_y;
+  const double tolerance = 1e-3;
+  d.amplitude_at_max = b.estimate_amplitude && d.hyper.amplitude >= (1.0 - tolerance) * b.max_amplitude;
+  d.length_scale_at_lower =
+      b.estimate_length_scale && std::log(d.hyper.length_scale / b.length_scale_lower) < tolerance;
+  d.length_scale_at_upper =
+      b.estimate_length_scale && std::log(b.length_scale_upper / d.hyper.length_scale) < tolerance;
+  // data - model in the layout's order, then the estimate back to each case's file order.
+  const std::size_t n = layout.size();
+  Eigen::VectorXd rx(n), ry(n);
+  std::vector<ForwardEvaluation> models;
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) models.push_back(problem.case_model(k, values));
+  std::vector<Eigen::Index> first_row(problem.cases().size(), 0);
+  for (std::size_t k = 1; k < problem.cases().size(); ++k)
+    first_row[k] = first_row[k - 1] + 2 * static_cast<Eigen::Index>(problem.cases()[k - 1].run.markers.size());
+  const auto marker_of = [&](std::size_t i) { return (layout.row[i] - first_row[layout.case_of[i]]) / 2; };
+  for (std::size_t i = 0; i < n; ++i) {
+    const int k = layout.case_of[i];
+    const Eigen::Index m = marker_of(i);
+    rx(i) = problem.cases()[k].run.markers[m].x - models[k].x(m);
+    ry(i) = problem.cases()[k].run.markers[m].y - models[k].y(m);
+  }
+  const EstimatedDiscrepancy joint = estimate_discrepancy(layout, d.hyper, rx, ry);
+  d.cases.assign(problem.cases().size(), {});
+  for (std::size_t k = 0; k < problem.cases().size(); ++k) {
+    const Eigen::Index m = static_cast<Eigen::Index>(problem.cases()[k].run.markers.size());
+    d.cases[k] = {Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m)};
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    EstimatedDiscrepancy& c = d.cases[layout.case_of[i]];
+    const Eigen::Index m = marker_of(i);
+    const Eigen::Index at = static_cast<Eigen::Index>(i);
+    c.x(m) = joint.x(at), c.y(m) = joint.y(at), c.x_sd(m) = joint.x_sd(at), c.y_sd(m) = joint.y_sd(at);
+  }
+  const char* kernel =
+      problem.spec().discrepancy.kernel == DiscrepancyKernel::Matern52 ? "Matern 5/2" : "squared exponential";
+  std::ostringstream s;
+  s << "Discrepancy: a Gaussian process (" << kernel << ") along the pipe, amplitude "
+    << format_significant(100.0 * d.hyper.amplitude, 3) << " % of the RMS deflection (x " << millimetres(d.amplitude_x)
+    << ", y " << millimetres(d.amplitude_y) << ")" << (b.estimate_amplitude ? "" : " (fixed)") << ", length scale "
+    << format_significant(d.hyper.length_scale, 3) << " m" << (b.estimate_length_scale ? "" : " (fixed)")
+    << ", correlation between cases " << format_significant(d.hyper.case_correlation, 3)
+    << (b.estimate_case_correlation || problem.cases().size() < 2 ? "" : " (fixed)");
+  if (b.estimated() > 0)
+    s << "; estimated by the restricted marginal likelihood (" << d.rounds << (d.rounds == 1 ? " round" : " rounds")
+      << " of refitting the parameters" << (d.settled ? "" : ", NOT settled") << ")";
+  s << ".  The parameters' intervals include it.";
+  d.statements = {s.str()};
+  if (d.amplitude_at_max)
+    d.statements.push_back("WARNING: the amplitude is at its upper bound (max_amplitude = " +
+                           format_significant(b.max_amplitude, 3) +
+                           "): the discrepancy is as large as allowed and may absorb what the parameters should "
+                           "explain; free more physics (compare --variant) rather than raising the bound.");
+  if (d.length_scale_at_lower)
+    d.statements.push_back("The length scale is at its lower bound " + format_significant(b.length_scale_lower, 3) +
+                           " m: the discrepancy is as rough as the markers allow, which is noise rather than a "
+                           "model error; the sigmas may be too small.");
+  if (d.length_scale_at_upper)
+    d.statements.push_back("The length scale is at its upper bound " + format_significant(b.length_scale_upper, 3) +
+                           " m: the discrepancy is one smooth shape over the whole pipe, the kind the parameters "
+                           "also make, so the two are confounded and the intervals widen for it.");
+  if (!d.settled)
+    d.statements.push_back("WARNING: the alternation of hyperparameters and parameters did not settle in " +
+                           std::to_string(d.rounds) + " rounds: the estimates are those of the last round.");
+  d.deviance = 0.0;
+  double unused = 0.0;
+  HyperObjective at;
+  at.problem = &problem;
+  at.fixed = d.hyper;
+  at.rows = case_rows(problem, values);
+  at.other_information = Eigen::MatrixXd::Zero(problem.num_parameters(), problem.num_parameters());
+  d.deviance = hyper_deviance(0, &unused, nullptr, &at);
+}
+
+}  // namespace
+
 const char* to_string(AtBound side) {
   switch (side) {
     case AtBound::Lower: return "lower";
@@ -554,10 +808,53 @@ FitOptimum solve_start(const FitProblem& problem, const std::vector<std::vector<
 
 }  // namespace
 
+namespace {
+
+// Hyperparameters and parameters in turn (the first fit, the starts', is
+// at the starting hyperparameters): estimate the hyperparameters at the
+// best point, refit the parameters from there at them, until the
+// hyperparameters move less than kHyperTolerance (a fraction of an
+// amplitude's bound, or of log l).
+constexpr int kMaxDiscrepancyRounds = 20;
+constexpr double kHyperTolerance = 1e-3;
+
+void fit_discrepancy(const FitProblem& problem, const FitOptions& options, Log& log, FitResult& result) {
+  DiscrepancyResult& d = result.discrepancy;
+  d.rounds = 0;
+  d.settled = true;
+  if (problem.discrepancy_bounds().estimated() == 0) return;
+  d.settled = false;
+  for (int round = 0; round <= kMaxDiscrepancyRounds; ++round) {
+    if (options.interrupt && options.interrupt->load()) return;
+    problem.reset_warm_starts();
+    double deviance = 0.0;
+    const DiscrepancyHyper before = problem.discrepancy_hyper();
+    const DiscrepancyHyper hyper = estimate_hyper(problem, result.best.values, deviance);
+    problem.set_discrepancy(hyper);
+    if (!log.quiet)
+      std::fprintf(stderr, "discrepancy: amplitude %.3g, length scale %.3g m, correlation %.3g (deviance %.6g)\n",
+                   hyper.amplitude, hyper.length_scale, hyper.case_correlation, deviance);
+    if (round > 0 && hyper_change(problem.discrepancy_bounds(), before, hyper) < kHyperTolerance) {
+      d.settled = true;
+      return;
+    }
+    if (round == kMaxDiscrepancyRounds) return;
+    problem.reset_warm_starts();
+    const FitOptimum refit = problem.spec().solver.backend == "ceres"
+                                 ? solve_ceres(problem, result.best.values, log, options)
+                                 : solve_nlopt(problem, result.best.values, log, options);
+    ++d.rounds;
+    if (std::isfinite(refit.objective)) result.best = refit;
+  }
+}
+
+}  // namespace
+
 int fit_start_count(const FitProblem& problem) { return 1 + problem.spec().solver.multistart; }
 
 FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOptions& options) {
   quiet_glog();
+  problem.reset_discrepancy();
   const auto start_points = starts(problem);
   if (index < 0 || index >= static_cast<int>(start_points.size()))
     throw std::out_of_range("solve_fit_start: start " + std::to_string(index) + " of " +
@@ -571,6 +868,7 @@ FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOpt
 
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   quiet_glog();
+  problem.reset_discrepancy();  // every run from the same hyperparameters
   Log log(options.quiet);
   FitResult result;
   const auto start_points = starts(problem);
@@ -613,8 +911,10 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
             [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
   if (!std::isfinite(result.best.objective))
     throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
+  if (problem.discrepancy_on()) fit_discrepancy(problem, options, log, result);
   problem.reset_warm_starts();  // the same analysis whichever start ran last
   analyse_at(problem, result.best.values, result);
+  if (problem.discrepancy_on()) describe_discrepancy(problem, result.best.values, result);
   result.best.objective = result.residual.squaredNorm();
   // The discretization error per case at the best point, in sigma (the
   // estimated one when the data give none).

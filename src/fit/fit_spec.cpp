@@ -274,6 +274,56 @@ void read_adequacy(const Reader& r, const toml::table& root, FitSpec& spec) {
     r.fail(t->get("level"), "adequacy.level", "expected a number in (0, 0.5): the false alarm rate of the verdict");
 }
 
+// The [discrepancy] table (optional).
+void read_discrepancy(const Reader& r, const toml::table& root, FitSpec& spec) {
+  const toml::node* node = root.get("discrepancy");
+  if (!node) return;
+  const toml::table* t = node->as_table();
+  if (!t) r.fail(node, "discrepancy", "expected a table");
+  r.only(*t, {"model", "kernel", "amplitude", "length_scale", "case_correlation", "max_amplitude",
+              "length_scale_lower", "length_scale_upper"},
+         "discrepancy.");
+  FitDiscrepancySpec& d = spec.discrepancy;
+  d.model = r.choice(*t, "model", "discrepancy.model", "none", {"none", "gp"}) == "gp" ? DiscrepancyModel::GaussianProcess
+                                                                                       : DiscrepancyModel::None;
+  d.kernel = r.choice(*t, "kernel", "discrepancy.kernel", "matern52", {"matern52", "squared-exponential"}) ==
+                     "matern52"
+                 ? DiscrepancyKernel::Matern52
+                 : DiscrepancyKernel::SquaredExponential;
+  const auto bounded = [&](const char* key, double lo, double hi, bool lo_open,
+                           const char* expected) -> std::optional<double> {
+    if (!t->get(key)) return std::nullopt;
+    const double v = r.number(*t, key, std::string("discrepancy.") + key);
+    if (!((lo_open ? v > lo : v >= lo) && v <= hi)) r.fail(t->get(key), std::string("discrepancy.") + key, expected);
+    return v;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  d.amplitude = bounded("amplitude", 0.0, 1.0, false, "expected a number in [0, 1] (a fraction of the RMS deflection)");
+  d.length_scale = bounded("length_scale", 0.0, inf, true, "expected a number > 0 (m)");
+  if (const toml::node* c = t->get("case_correlation"); c && c->is_string()) {
+    if (*c->value<std::string>() != "estimated")
+      r.fail(c, "discrepancy.case_correlation", "expected a number in [0, 0.99] or \"estimated\"");
+    d.estimate_case_correlation = true;
+  } else {
+    d.case_correlation = bounded("case_correlation", 0.0, 0.99, false, "expected a number in [0, 0.99] or \"estimated\"")
+                             .value_or(kDefaultCaseCorrelation);
+  }
+  d.length_scale_lower = bounded("length_scale_lower", 0.0, inf, true, "expected a number > 0 (m)");
+  d.length_scale_upper = bounded("length_scale_upper", 0.0, inf, true, "expected a number > 0 (m)");
+  d.max_amplitude = bounded("max_amplitude", 0.0, 1.0, true,
+                            "expected a number in (0, 1]: a discrepancy as large as the profile explains the data "
+                            "without the model")
+                        .value_or(0.25);
+  if (d.length_scale_lower && d.length_scale_upper && !(*d.length_scale_lower < *d.length_scale_upper))
+    r.fail(t->get("length_scale_upper"), "discrepancy.length_scale_upper",
+           "expected length_scale_upper > length_scale_lower");
+  if (d.amplitude && *d.amplitude > d.max_amplitude)
+    r.fail(t->get("amplitude"), "discrepancy.amplitude", "expected amplitude <= max_amplitude");
+  if (d.model == DiscrepancyModel::None)
+    for (const auto& [key, value] : *t)
+      if (key.str() != "model") r.fail(&value, "discrepancy." + std::string(key.str()), "only with model = \"gp\"");
+}
+
 }  // namespace
 
 FitSpec read_fit_spec(const fs::path& path) {
@@ -289,7 +339,7 @@ FitSpec read_fit_spec(const fs::path& path) {
   } catch (const std::exception&) {
     throw InputError(path.string() + ": cannot open");
   }
-  r.only(root, {"name", "case", "parameter", "material_test", "solver", "adequacy"}, "");
+  r.only(root, {"name", "case", "parameter", "material_test", "solver", "adequacy", "discrepancy"}, "");
   FitSpec spec;
   spec.source = fs::absolute(path);
   spec.name = r.text(root, "name", "name", path.stem().string());
@@ -298,6 +348,7 @@ FitSpec read_fit_spec(const fs::path& path) {
   read_material_tests(r, root, spec);
   read_solver(r, root, spec);
   read_adequacy(r, root, spec);
+  read_discrepancy(r, root, spec);
   return spec;
 }
 

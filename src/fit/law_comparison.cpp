@@ -209,9 +209,12 @@ double log_sigma_term(const FitProblem& problem) {
   return term;
 }
 
+// With a discrepancy: its log det C enters -2 log L, and k counts its
+// estimated hyperparameters.
 InformationCriteria fit_information_criteria(const FitProblem& problem, const FitResult& result) {
-  return information_criteria(result.residual.squaredNorm(), problem.num_residuals(), problem.num_parameters(),
-                              problem.sigma_given(), log_sigma_term(problem));
+  const int hyper = problem.discrepancy_on() ? problem.discrepancy_bounds().estimated() : 0;
+  return information_criteria(result.residual.squaredNorm(), problem.num_residuals(), problem.num_parameters() + hyper,
+                              problem.sigma_given(), log_sigma_term(problem) + problem.discrepancy_log_det());
 }
 
 std::vector<double> akaike_weights(const std::vector<double>& criterion) {

@@ -188,8 +188,17 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     h.noise_sd_x = full.sigma_given() ? Eigen::VectorXd(fc.sigma_x) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
     h.noise_sd_y = full.sigma_given() ? Eigen::VectorXd(fc.sigma_y) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
     full.reset_warm_starts();
-    h.prediction = predict_markers(full, k, predicted.values, predicted.covariance, h.noise_sd_x.array().square(),
-                                   h.noise_sd_y.array().square());
+    // A new case's discrepancy is a new draw: its prior variance, at the
+    // hyperparameters the fit of the others estimated.
+    Eigen::VectorXd extra_x = h.noise_sd_x.array().square(), extra_y = h.noise_sd_y.array().square();
+    if (fit.discrepancy.on) {
+      extra_x.array() += fit.discrepancy.amplitude_x * fit.discrepancy.amplitude_x;
+      extra_y.array() += fit.discrepancy.amplitude_y * fit.discrepancy.amplitude_y;
+      h.notes.push_back("the band includes the discrepancy's prior variance (amplitude x " +
+                        fmt(fit.discrepancy.amplitude_x, 3) + " m, y " + fmt(fit.discrepancy.amplitude_y, 3) +
+                        " m, from the fit of the others; its mean is taken as 0)");
+    }
+    h.prediction = predict_markers(full, k, predicted.values, predicted.covariance, extra_x, extra_y);
     h.scores = score_prediction(h.x_measured, h.y_measured, h.prediction);
     const double c = h.scores.n;
     in50 += h.scores.coverage50 * c, in90 += h.scores.coverage90 * c, in95 += h.scores.coverage95 * c;

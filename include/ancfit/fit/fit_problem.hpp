@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/fit/discrepancy.hpp"
 #include "ancfit/fit/fit_spec.hpp"
 #include "ancfit/fit/material_test.hpp"
 #include "ancfit/fit/forward_model.hpp"
@@ -42,6 +43,7 @@ struct FitCase {
   std::vector<int> parameter_index;  // global index of each of the model's parameters
   std::unique_ptr<ForwardModel> model;
   Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
+  Eigen::VectorXd positions;         // each marker's s along the pipe (z, or s with match = "arc-length")
   std::string mesh_note;  // how mesh.elements = "auto" chose the mesh (empty otherwise)
 };
 
@@ -55,6 +57,16 @@ struct FitMaterialTest {
 class MaterialTestOutOfReach : public InputError {
  public:
   using InputError::InputError;
+};
+
+// The bounds and the fixed values of the discrepancy's hyperparameters
+// ([discrepancy], fit_spec.hpp), resolved against the data.
+struct DiscrepancyBounds {
+  bool estimate_amplitude = false, estimate_length_scale = false, estimate_case_correlation = false;
+  double max_amplitude = 0.0;                                 // fraction of the RMS deflection
+  double length_scale_lower = 0.0, length_scale_upper = 0.0;  // m
+  double max_case_correlation = 0.99;
+  int estimated() const { return estimate_amplitude + estimate_length_scale + estimate_case_correlation; }
 };
 
 class FitProblem {
@@ -75,7 +87,8 @@ class FitProblem {
   const FitSpec& spec() const { return spec_; }
 
   // Weighted residuals of case k (2 per marker: x then y) at the global
-  // parameter values p, and d r / d p (global columns) when J is not null.
+  // parameter values p, and d r / d p (global columns) when J is not null;
+  // before the discrepancy's whitening (residuals() applies it).
   // Throws SolverError / InputError when the forward solve fails.
   void case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r,
                       Eigen::MatrixXd* jacobian) const;
@@ -92,6 +105,26 @@ class FitProblem {
   std::vector<double> case_values(int k, const std::vector<double>& p) const;
   // Every case's next forward solve starts cold (ForwardModel::reset_warm_start).
   void reset_warm_starts() const;
+
+  // The discrepancy model (discrepancy.hpp): when on, residuals() whitens
+  // the cases' rows (jointly: the cases' discrepancies are correlated), so
+  // an optimizer works on residuals(), not case by case.  Its
+  // hyperparameters start at the fixed values, or amplitude 0, the
+  // geometric mean of the length-scale bounds and correlation 0; run_fit
+  // estimates them and leaves them set here (set_discrepancy: not while
+  // residuals are being evaluated).
+  bool discrepancy_on() const { return spec_.discrepancy.model == DiscrepancyModel::GaussianProcess; }
+  const DiscrepancyBounds& discrepancy_bounds() const { return discrepancy_bounds_; }
+  const DiscrepancyLayout& discrepancy_layout() const { return discrepancy_layout_; }
+  const DiscrepancyHyper& discrepancy_hyper() const { return discrepancy_hyper_; }
+  void set_discrepancy(const DiscrepancyHyper& hyper) const;
+  void reset_discrepancy() const;  // back to the starting values (run_fit begins so)
+  // log det C of the whitening (the likelihood's term; 0 when off).
+  double discrepancy_log_det() const;
+  // The whitening of case k's rows alone (laid out as case_residuals'),
+  // with the discrepancy of that case only: for a new run at case k's
+  // markers (design_study).  No-op when off.
+  void whiten_case(int k, Eigen::Ref<Eigen::MatrixXd> rows) const;
 
   // Transformed coordinates of the optimizer.
   double to_internal(int j, double value) const;
@@ -115,6 +148,12 @@ class FitProblem {
   int num_residuals_ = 0;
   bool sigma_given_ = true;
   DerivativeMethod derivatives_ = DerivativeMethod::Exact;
+  DiscrepancyBounds discrepancy_bounds_;
+  DiscrepancyLayout discrepancy_layout_;
+  DiscrepancyHyper discrepancy_start_;
+  mutable DiscrepancyHyper discrepancy_hyper_;
+  mutable Whitening whitening_;
+  void set_up_discrepancy();
 };
 
 }  // namespace ancfit

@@ -31,6 +31,24 @@ struct FitOptimum {
 enum class AtBound { None, Lower, Upper };
 const char* to_string(AtBound);
 
+// The discrepancy at the best point ([discrepancy] model = "gp"): its
+// hyperparameters (estimated ones by maximizing the marginal likelihood at
+// the parameters, alternating with the GLS fit of the parameters at them,
+// until both settle), and its estimate at each case's markers.
+struct DiscrepancyResult {
+  bool on = false;
+  DiscrepancyHyper hyper;
+  DiscrepancyBounds bounds;
+  int rounds = 0;          // fits of the parameters after the first
+  bool settled = true;     // the alternation reached its tolerance
+  double deviance = 0.0;   // -2 log marginal likelihood less its constant, at the end
+  double amplitude_x = 0.0, amplitude_y = 0.0;  // m: the amplitude times each coordinate's RMS deflection
+  bool amplitude_at_max = false;
+  bool length_scale_at_lower = false, length_scale_at_upper = false;
+  std::vector<EstimatedDiscrepancy> cases;  // per case, in the file order of its markers
+  std::vector<std::string> statements;
+};
+
 struct FitResult {
   FitOptimum best;
   std::vector<FitOptimum> starts;          // every start of a multistart, in order
@@ -41,6 +59,7 @@ struct FitResult {
   std::vector<AtBound> at_bound;       // per parameter
   std::vector<bool> interval_clipped;  // per parameter: ci95 reached past a bound
   AdequacyResult adequacy;             // lack of fit at the best point
+  DiscrepancyResult discrepancy;
   Eigen::VectorXd residual;                // weighted, at the best point
   std::vector<double> case_objective, case_objective_x, case_objective_y;
   std::vector<double> material_test_objective;  // per [[material_test]], in file order

@@ -68,6 +68,33 @@ struct FitSolverSpec {
   MatchBy match = MatchBy::Depth;
 };
 
+// The [discrepancy] table (discrepancy.hpp, docs/calibration.md "A
+// discrepancy model"): a Gaussian process along the pipe added to the
+// model; its amplitude (a fraction of each coordinate's RMS deflection),
+// length scale (m) and correlation between cases estimated by the restricted
+// marginal likelihood unless given.
+enum class DiscrepancyModel { None, GaussianProcess };
+inline constexpr double kDefaultCaseCorrelation = 0.75;
+enum class DiscrepancyKernel { Matern52, SquaredExponential };
+struct FitDiscrepancySpec {
+  DiscrepancyModel model = DiscrepancyModel::None;
+  DiscrepancyKernel kernel = DiscrepancyKernel::Matern52;
+  std::optional<double> amplitude, length_scale;  // fixed when given
+  // Fixed by default: the likelihood cannot tell a discrepancy common to the
+  // cases from the shared parameters, which absorb it (measured: estimated,
+  // it goes to 0 on the misspecified twin), so it is prior knowledge: a
+  // load-model error is common to every rpm of one pipe.
+  // case_correlation = "estimated" asks for it anyway.
+  double case_correlation = kDefaultCaseCorrelation;
+  bool estimate_case_correlation = false;
+  // Bounds of the estimated ones: the amplitude at most max_amplitude (a
+  // discrepancy as large as the profile explains the data without the
+  // model); the length scale between these (default: twice the median
+  // marker spacing, the span of the markers); the correlation in [0, 0.99].
+  double max_amplitude = 0.25;
+  std::optional<double> length_scale_lower, length_scale_upper;
+};
+
 // The [adequacy] table: the level of the lack-of-fit verdict (adequacy.hpp).
 struct FitAdequacySpec {
   double level = 1e-3;
@@ -81,6 +108,7 @@ struct FitSpec {
   std::vector<FitMaterialTestSpec> material_tests;  // none unless the file has [[material_test]]
   FitSolverSpec solver;
   FitAdequacySpec adequacy;
+  FitDiscrepancySpec discrepancy;
 };
 
 // Throws InputError "<file>:<line>: <key>: expected ..." for anything wrong
