@@ -156,3 +156,36 @@ TEST_CASE("data in millimetres or sigmas in the wrong unit are named as such", "
   CHECK(result["adequacy"]["rms_sigma"].get<double>() == Approx(1000.0).epsilon(0.15));
   CHECK_THAT(fit.out, Catch::Contains("WARNING: the residuals are"));
 }
+
+TEST_CASE("posterior and design carry the lack-of-fit verdict of their fit", "[honest][adequacy][cli]") {
+  const test::TwinRuns twins(test::misspecified_truth());
+  test::TempDir dir;
+  const auto data = twins.write(dir, 11);
+  const auto file = test::write_twin_fit(dir, "fit.toml", twins.truth(), data, test::demo_parameters());
+  const std::string fit = shell_quoted(file.string());
+  const auto out = [&](const char* name) { return " -o " + shell_quoted((dir.path() / name).string()); };
+
+  const test::Run posterior =
+      run_ancfit(dir, "posterior " + fit + " --steps 20 --walkers 8 --burn-in 10 --quiet --no-plots" + out("post"));
+  INFO(posterior.out << posterior.err);
+  REQUIRE(posterior.status == 0);
+  const nlohmann::json p = read_json(dir.path() / "post" / "posterior.json");
+  CHECK(p["adequacy"]["verdict"] == "inadequate");
+  CHECK_THAT(test::read_text(dir.path() / "post" / "report.md"), Catch::Contains("credible intervals are too narrow"));
+  CHECK_THAT(posterior.out, Catch::Contains("misses a systematic effect"));
+
+  const test::Run design = run_ancfit(dir, "design " + fit + " --candidate rpm=275 --quiet --no-plots" + out("design"));
+  INFO(design.out << design.err);
+  REQUIRE(design.status == 0);
+  CHECK(read_json(dir.path() / "design" / "design.json")["adequacy"]["verdict"] == "inadequate");
+  CHECK_THAT(test::read_text(dir.path() / "design" / "report.md"), Catch::Contains("## Lack of fit"));
+
+  // The same data fitted by the variant that holds the twin's physics: adequate.
+  const auto per_case =
+      test::write_twin_fit(dir, "per_case.toml", twins.truth(), data, test::per_case_lift_with_drag_parameters());
+  const test::Run design_ok =
+      run_ancfit(dir, "design " + shell_quoted(per_case.string()) + " --candidate rpm=275 --quiet --no-plots" +
+                          out("design_ok"));
+  REQUIRE(design_ok.status == 0);
+  CHECK(read_json(dir.path() / "design_ok" / "design.json")["adequacy"]["verdict"] == "adequate");
+}

@@ -284,6 +284,8 @@ TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal"
     CHECK(law["k"] == 1);
     CHECK(law["converged"] == true);
     CHECK(law["estimates"].contains("hydro.fy_scale"));
+    // A correctly specified twin: every law fits it without lack of fit.
+    CHECK(law["adequacy"]["verdict"] == "adequate");
   }
   CHECK(j["laws"][0]["law"] == "neo-hookean");
   CHECK(j["preference"] == "cannot be told apart");

@@ -96,6 +96,10 @@ int run_compare(int argc, char** argv) {
     for (const LikelihoodRatioTest& t : comparison.tests)
       std::printf("  LRT %s inside %s: statistic %.4g, p = %.3g (%s)\n", to_string(t.smaller),
                   to_string(t.larger), t.statistic, t.p_value, t.reference.c_str());
+    for (const LawFit& f : comparison.laws)
+      if (!f.adequacy.adequate)
+        std::printf("  lack of fit with %s (family p = %.2g): the model misses a systematic effect\n",
+                    to_string(f.law), f.adequacy.family_p_value);
     std::printf("  %s\n", comparison.verdict.c_str());
     for (const std::string& note : comparison.notes) std::printf("  - %s\n", note.c_str());
     std::printf("report: %s\n", (directory / "comparison.md").string().c_str());

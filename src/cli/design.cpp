@@ -77,6 +77,7 @@ int run_design(int argc, char** argv) {
                 study.method == "linearized" ? "linearized at the estimate"
                                              : ("averaged over " + std::to_string(study.samples.size()) +
                                                 " posterior samples").c_str());
+    for (const std::string& line : study.adequacy.statements) std::printf("  %s\n", line.c_str());
     std::printf("  now:");
     for (std::size_t j = 0; j < study.labels.size(); ++j)
       std::printf("  %s SE %.3g", study.labels[j].c_str(), study.current.std_error(j));

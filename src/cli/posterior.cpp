@@ -236,6 +236,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   for (const PosteriorParameter& s : result.parameters)
     std::printf("  %-36s %13.6g %11.4g [%12.6g, %12.6g] %13.6g %11.4g %8.3g %8.4g %7.4f\n", s.label.c_str(), s.mean,
                 s.sd, s.credible95[0], s.credible95[1], s.estimate, s.std_error, s.tau, s.ess, s.rhat);
+  for (const std::string& line : result.fit.adequacy.statements) std::printf("  %s\n", line.c_str());
   for (const std::string& w : result.warnings) std::printf("  - %s\n", w.c_str());
   std::printf("report: %s\n", (directory / "report.md").string().c_str());
   return result.interrupted ? kExitSolverFailed : kExitOk;

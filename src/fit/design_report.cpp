@@ -105,6 +105,7 @@ nlohmann::json design_json(const DesignStudy& s) {
                         {"variance_factor", number(s.variance_factor)},
                         {"fit_converged", s.fit_converged},
                         {"objective", s.objective},
+                        {"adequacy", to_json(s.adequacy)},
                         {"parameters", parameters},
                         {"grids", grids},
                         {"current", uncertainty_json(s.current)},
@@ -165,7 +166,12 @@ std::string design_markdown(const DesignStudy& s) {
     md << "criteria averaged over " << s.samples.size() << " posterior samples of `"
        << s.posterior->chains.string() << "` (burn-in " << s.posterior->burn_in << " of "
        << s.posterior->iterations << " iterations, from " << s.posterior->burn_in_source << ").\n\n";
-  md << kAssumptions << "\n\n## Now\n\n| parameter | estimate | fit SE | current SE |\n|---|---|---|---|\n";
+  md << "## Lack of fit\n\n";
+  for (const auto& line : s.adequacy.statements) md << "- " << line << "\n";
+  if (!s.adequacy.adequate)
+    md << "\nThe predicted standard errors below assume the model is exact; it is not, so they are too small "
+          "and the ranking favours runs where the model looks good.\n";
+  md << "\n" << kAssumptions << "\n\n## Now\n\n| parameter | estimate | fit SE | current SE |\n|---|---|---|---|\n";
   for (std::size_t j = 0; j < s.labels.size(); ++j)
     md << "| " << s.labels[j] << " | " << shown(s.estimate(j), 6) << " | " << shown(s.fit_std_error(j)) << " | "
        << shown(s.current.std_error(j)) << " |\n";

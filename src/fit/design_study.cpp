@@ -132,6 +132,7 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   study.sigma_given = problem.sigma_given();
   study.fit_converged = fit.converged();
   study.objective = fit.best.objective;
+  study.adequacy = fit.adequacy;
   study.method = samples.empty() ? "linearized" : "posterior";
   study.samples = samples.empty() ? std::vector<std::vector<double>>{fit.best.values} : samples;
   for (const auto& s : study.samples)

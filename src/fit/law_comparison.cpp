@@ -465,13 +465,15 @@ std::string comparison_markdown(const LawComparison& c) {
   md << "# Material laws compared: " << c.name << "\n\n"
      << c.n << " data, sigma " << (c.sigma_given ? "given" : "estimated (k counts it)")
      << "; Akaike weights from AICc.\n\n"
-     << "| law | k | SSR | -2 log L | AIC | AICc | BIC | dAICc | weight | converged |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| law | k | SSR | -2 log L | AIC | AICc | BIC | dAICc | weight | converged | lack of fit |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const LawFit& f : c.laws)
     md << "| " << to_string(f.law) << " | " << f.criteria.k << " | " << fmt(f.ssr, 8) << " | "
        << fmt(f.criteria.minus_two_log_likelihood, 8) << " | " << fmt(f.criteria.aic, 8) << " | "
        << fmt(f.criteria.aicc, 8) << " | " << fmt(f.criteria.bic, 8) << " | " << fmt(f.delta_aicc, 3)
-       << " | " << fmt(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " |\n";
+       << " | " << fmt(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " | "
+       << (f.adequacy.adequate ? "none detected" : "**inadequate** (p = " + fmt(f.adequacy.family_p_value, 2) + ")")
+       << " |\n";
   md << "\n## Estimates\n\n";
   for (const LawFit& f : c.laws) {
     md << "- " << to_string(f.law) << ":";

@@ -94,6 +94,7 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
   j["warnings"] = r.warnings;
   j["fit_converged"] = r.fit.converged();
   j["fit_objective"] = r.fit.best.objective;
+  j["adequacy"] = to_json(r.fit.adequacy);
   nlohmann::json parameters = nlohmann::json::array();
   for (std::size_t i = 0; i < r.parameters.size(); ++i) {
     const PosteriorParameter& s = r.parameters[i];
@@ -175,6 +176,11 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
   }
   m << "\n(Agreement: a shift under 0.25 SE and sd/SE within 15 % of 1.)  The chains are in chains.csv (after burn-in), the bands of the x and y profiles "
        "over the markers in predictive.csv (" << r.predictive_evaluations << " samples).\n";
+  m << "\n## Lack of fit (of the fit the chains start from)\n\n";
+  for (const std::string& line : r.fit.adequacy.statements) m << "- " << line << "\n";
+  if (!r.fit.adequacy.adequate)
+    m << "\nThe posterior, like the linearized intervals, assumes the model is exact: its credible intervals are "
+         "too narrow too.\n";
   if (!r.warnings.empty()) {
     m << "\n## Warnings\n\n";
     for (const std::string& w : r.warnings) m << "- " << w << "\n";

@@ -17,6 +17,8 @@
 // fit's own J^T J up to the warm start's round-off).
 #pragma once
 
+#include "ancfit/fit/adequacy.hpp"
+
 #include <Eigen/Core>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -57,6 +59,7 @@ struct DesignStudy {
   double variance_factor = 1.0;
   bool sigma_given = true, fit_converged = false;
   double objective = 0.0;
+  AdequacyResult adequacy;                     // lack of fit of the fit the design starts from
   std::string method;                          // "linearized" | "posterior"
   std::optional<PosteriorSamples> posterior;
   std::vector<std::vector<double>> samples;    // where the information is evaluated
