@@ -135,3 +135,28 @@ TEST_CASE("ancfit validate writes its files, refuses one case and an existing re
   CHECK(refused.status == 2);
   CHECK_THAT(refused.err, Catch::Contains(one.string()) && Catch::Contains("at least two [[case]] tables"));
 }
+
+TEST_CASE("validate with a discrepancy: the shared lift's band widens to cover the held-out runs",
+          "[validation][discrepancy][twin][slow]") {
+  const test::TwinRuns twins(test::misspecified_truth());
+  test::TempDir dir;
+  const int replicates = 20;
+  int carries = 0;
+  double smallest = 1.0, mean_coverage = 0.0;
+  for (unsigned seed = 1; seed <= replicates; ++seed) {
+    const auto data = twins.write(dir, 1700 + seed);
+    ValidationOptions options;
+    options.quiet = true;
+    const Validation v = validate_fit(read_fit_spec(test::write_twin_fit(dir, "gp.toml", twins.truth(), data,
+                                                                         test::demo_parameters(),
+                                                                         "[discrepancy]\nmodel = \"gp\"\n")),
+                                      options);
+    carries += v.overall.coverage95 >= 0.85;
+    smallest = std::min(smallest, v.overall.coverage95);
+    mean_coverage += v.overall.coverage95 / replicates;
+  }
+  WARN("shared lift with a discrepancy: 95 % coverage >= 0.85 in " << carries << " of " << replicates
+                                                                   << " (smallest " << smallest << ", mean "
+                                                                   << mean_coverage << ")");
+  CHECK(carries >= 18);
+}

@@ -196,7 +196,9 @@ void FitProblem::set_up_discrepancy() {
   b.estimate_length_scale = !d.length_scale;
   b.estimate_case_correlation = d.estimate_case_correlation && cases_.size() > 1;
   DiscrepancyHyper start;
-  start.amplitude = d.amplitude.value_or(0.0);
+  // A quarter of the bound: the first fit is then already generalized
+  // least squares near the usual estimate, and one refit often settles it.
+  start.amplitude = d.amplitude.value_or(0.25 * b.max_amplitude);
   start.length_scale = d.length_scale.value_or(std::sqrt(b.length_scale_lower * b.length_scale_upper));
   start.case_correlation = d.estimate_case_correlation ? 0.0 : d.case_correlation;
   discrepancy_start_ = start;

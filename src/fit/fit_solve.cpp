@@ -813,10 +813,12 @@ namespace {
 // Hyperparameters and parameters in turn (the first fit, the starts', is
 // at the starting hyperparameters): estimate the hyperparameters at the
 // best point, refit the parameters from there at them, until the
-// hyperparameters move less than kHyperTolerance (a fraction of an
-// amplitude's bound, or of log l).
+// hyperparameters move less than kHyperTolerance of their range (log
+// range for l): 2 % of the range is well inside their own uncertainty (the
+// amplitude from 174 residuals: about 20 %), and a refit for less moves the
+// parameters by a small fraction of their standard errors.
 constexpr int kMaxDiscrepancyRounds = 20;
-constexpr double kHyperTolerance = 1e-3;
+constexpr double kHyperTolerance = 2e-2;
 
 void fit_discrepancy(const FitProblem& problem, const FitOptions& options, Log& log, FitResult& result) {
   DiscrepancyResult& d = result.discrepancy;

@@ -109,8 +109,9 @@ class FitProblem {
   // The discrepancy model (discrepancy.hpp): when on, residuals() whitens
   // the cases' rows (jointly: the cases' discrepancies are correlated), so
   // an optimizer works on residuals(), not case by case.  Its
-  // hyperparameters start at the fixed values, or amplitude 0, the
-  // geometric mean of the length-scale bounds and correlation 0; run_fit
+  // hyperparameters start at the fixed values, or a quarter of the
+  // amplitude's bound, the geometric mean of the length-scale bounds and
+  // correlation 0 (when estimated); run_fit
   // estimates them and leaves them set here (set_discrepancy: not while
   // residuals are being evaluated).
   bool discrepancy_on() const { return spec_.discrepancy.model == DiscrepancyModel::GaussianProcess; }
