@@ -12,7 +12,11 @@ entries).  Writes RESULT_DIR/plots/
     profiles.{png,svg}     one panel per case: x and y against depth z (z
                            points down, so depth increases downward); markers
                            = measured (horizontal error bars +-sigma when
-                           given), lines = model
+                           given), lines = model; with the optional columns
+                           x_discrepancy, y_discrepancy, x_discrepancy_sd,
+                           y_discrepancy_sd (a fit with a discrepancy) also
+                           the model plus the discrepancy, dashed, with its
+                           95 % band
     residuals.{png,svg}    measured - model against depth per case, divided by
                            sigma when every marker has one (dimensionless),
                            otherwise in metres
@@ -40,6 +44,8 @@ import numpy as np  # noqa: E402
 
 REQUIRED = ["case", "z", "x_measured", "y_measured", "x_model", "y_model"]
 OPTIONAL = ["sigma_x", "sigma_y"]
+# With [discrepancy] model = "gp": the estimated discrepancy and its sd.
+DISCREPANCY = ["x_discrepancy", "y_discrepancy", "x_discrepancy_sd", "y_discrepancy_sd"]
 
 
 class InputError(Exception):
@@ -69,7 +75,7 @@ def read_profiles(path):
     if len(rows) < 2:
         raise InputError(f"{path}: no data rows")
     col = {h: k for k, h in enumerate(header)}
-    numeric = [c for c in REQUIRED[1:] + OPTIONAL if c in col]
+    numeric = [c for c in REQUIRED[1:] + OPTIONAL + DISCREPANCY if c in col]
     cases = {}
     for (lineno, _), row in zip(lines[1:], rows[1:]):
         if len(row) != len(header):
@@ -168,6 +174,11 @@ def plot_profiles(cases, outdir):
                         fmt=marker, ms=4, mfc="none", color=color, capsize=2, lw=0.8,
                         label=f"{comp} measured")
             ax.plot(d[f"{comp}_model"], z, "-", color=color, lw=1.5, label=f"{comp} model")
+            if f"{comp}_discrepancy" in d:
+                # The model plus the estimated discrepancy, with its 95 % band.
+                total, sd = d[f"{comp}_model"] + d[f"{comp}_discrepancy"], d[f"{comp}_discrepancy_sd"]
+                ax.plot(total, z, "--", color=color, lw=1.0, label=f"{comp} model + discrepancy")
+                ax.fill_betweenx(z, total - 1.96 * sd, total + 1.96 * sd, color=color, alpha=0.15, lw=0)
         ax.axvline(0.0, color="0.6", lw=0.6)
         if z.min() <= 0.0 <= z.max() or z.min() < 0.0:
             ax.axhline(0.0, color="tab:blue", lw=0.6, ls="--")  # waterline

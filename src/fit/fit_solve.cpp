@@ -779,8 +779,13 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
       }
   }
   clip_intervals(problem, u, result);
-  result.uncertainty = u;
   result.adequacy = assess_adequacy(adequacy_input(problem, r));
+  // "All 3 parameters are determined" holds only for an exact model.
+  if (!result.adequacy.adequate && !u.statements.empty() && u.statements[0].back() == '.')
+    u.statements[0].back() = ';',
+        u.statements[0] += " that is, if the model were exact: the lack-of-fit test finds it is not, so the "
+                           "intervals are too narrow.";
+  result.uncertainty = u;
 }
 
 namespace {
