@@ -208,6 +208,19 @@ TEST_CASE("ancfit fit with [discrepancy] writes it, and refuses data without sig
                                     "y_discrepancy,x_discrepancy_sd,y_discrepancy_sd\n"));
   CHECK_THAT(test::read_text(out / "report.md"), Catch::Contains("## Discrepancy"));
 
+  // design with the discrepancy: the fit's own information now, so the
+  // current standard errors are the fit's.
+  const test::Run design = test::run_ancfit(dir, "design " + test::shell_quoted(file.string()) +
+                                                     " --candidate rpm=275 --quiet --no-plots -o " +
+                                                     test::shell_quoted((dir.path() / "design").string()));
+  INFO(design.out << design.err);
+  REQUIRE(design.status == 0);
+  std::ifstream design_in(dir.path() / "design" / "design.json");
+  const nlohmann::json study = nlohmann::json::parse(design_in);
+  for (const auto& parameter : study["parameters"])
+    CHECK(parameter["current_std_error"].get<double>() ==
+          Approx(parameter["fit_std_error"].get<double>()).epsilon(1e-6));
+
   const auto without_sigma = twins.write(dir, 78, false);
   const auto bare = test::write_twin_fit(dir, "bare.toml", twins.truth(), without_sigma, test::demo_parameters(), kGp);
   const test::Run refused = test::run_ancfit(dir, "check " + test::shell_quoted(bare.string()));

@@ -126,3 +126,48 @@ TEST_CASE("ancfit compare --variant writes the comparison and refuses a variant 
   CHECK_THAT(refused.err, Catch::Contains(elsewhere.string()) && Catch::Contains("another file") &&
                               Catch::Contains("the same cases, data files and weights"));
 }
+
+TEST_CASE("variants nest by their free parameters and scopes, and only with the same discrepancy", "[variants]") {
+  const auto spec = [](std::vector<std::pair<std::string, ParameterScope>> parameters, bool gp) {
+    FitSpec s;
+    for (const auto& [name, scope] : parameters) {
+      FitParameterSpec p;
+      p.name = name;
+      p.scope = scope;
+      s.parameters.push_back(p);
+    }
+    if (gp) s.discrepancy.model = DiscrepancyModel::GaussianProcess;
+    return s;
+  };
+  const auto shared = ParameterScope::Shared, per_case = ParameterScope::PerCase;
+  const std::vector<FitSpec> specs = {
+      spec({{"hydro.fy_scale", shared}, {"damping.ratio", shared}}, false),
+      spec({{"hydro.fy_scale", per_case}, {"damping.ratio", shared}}, false),
+      spec({{"hydro.fy_scale", shared}, {"damping.ratio", shared}}, true),
+      spec({{"hydro.fy_scale", per_case}, {"damping.ratio", shared}, {"hydro.fx_scale", shared}}, true),
+      spec({{"hydro.fy_scale", shared}, {"hydro.fx_scale", shared}}, false)};
+  // -2 log L and k (parameters; the discrepancies count their two estimated hyperparameters).
+  const double deviance[] = {100.0, 90.0, 95.0, 80.0, 99.0};
+  const int k[] = {2, 4, 4, 7, 2};
+  VariantComparison c;
+  for (int i = 0; i < 5; ++i) {
+    VariantFit f;
+    f.name = "v" + std::to_string(i);
+    f.criteria = information_criteria(deviance[i], 174, k[i], true, 0.0);
+    c.variants.push_back(f);
+  }
+  summarize_variants(c, specs);
+  std::vector<std::pair<int, int>> pairs;
+  for (const NestedVariantTest& t : c.tests) pairs.push_back({t.smaller, t.larger});
+  // v0 in v1 (fy per case: df 2), v2 in v3 (fy per case, fx: df 3); nothing
+  // across a discrepancy, nothing between v0 and v4 (damping.ratio against
+  // fx_scale: neither contains the other).
+  CHECK(pairs == std::vector<std::pair<int, int>>{{0, 1}, {2, 3}});
+  REQUIRE(c.tests.size() == 2);
+  CHECK(c.tests[0].df == 2);
+  CHECK(c.tests[0].statistic == Approx(10.0));
+  CHECK(c.tests[0].p_value == Approx(std::exp(-5.0)).epsilon(1e-12));  // chi2_2 tail: exp(-t/2)
+  CHECK(c.tests[1].df == 3);
+  CHECK(c.tests[1].extra == std::vector<std::string>{"hydro.fy_scale per case", "hydro.fx_scale"});
+  CHECK_THAT(c.notes.front(), Catch::Contains("compared by AICc alone"));
+}

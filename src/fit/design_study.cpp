@@ -206,6 +206,20 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   for (int s : kept) {
     Eigen::MatrixXd f = Eigen::MatrixXd::Zero(p, p);
     for (int k = 0; k < n_cases; ++k) f += at(k, s);
+    // With a discrepancy the fit's cases are whitened together (their
+    // discrepancies are correlated): their information is the fit's own
+    // J^T J, material tests included, not the sum of per-case blocks.  A
+    // candidate run is added with its own discrepancy alone (run_information):
+    // its correlation with the fit's runs is left out, so the predicted
+    // gain is an upper bound.
+    if (problem.discrepancy_on()) {
+      problem.reset_warm_starts();
+      Eigen::VectorXd r;
+      Eigen::MatrixXd j;
+      problem.residuals(study.samples[s], r, &j);
+      current.push_back(j.transpose() * j);
+      continue;
+    }
     // The fit's material tests inform it too (their rows are closed form).
     for (int t = 0; t < static_cast<int>(problem.material_tests().size()); ++t) {
       Eigen::VectorXd r;

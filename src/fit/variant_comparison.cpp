@@ -43,8 +43,21 @@ void require_same_data(const FitSpec& base, const FitSpec& variant) {
 
 // What `larger` frees beyond `smaller` when `smaller` is nested in it
 // (header); empty when it is not.
+// Two discrepancy models alike (none, or the same settings).
+bool same_discrepancy(const FitDiscrepancySpec& a, const FitDiscrepancySpec& b) {
+  if (a.model != b.model) return false;
+  if (a.model == DiscrepancyModel::None) return true;
+  return a.kernel == b.kernel && a.amplitude == b.amplitude && a.length_scale == b.length_scale &&
+         a.case_correlation == b.case_correlation && a.estimate_case_correlation == b.estimate_case_correlation &&
+         a.max_amplitude == b.max_amplitude && a.length_scale_lower == b.length_scale_lower &&
+         a.length_scale_upper == b.length_scale_upper;
+}
+
 std::vector<std::string> nesting(const FitSpec& smaller, const FitSpec& larger, int k_smaller, int k_larger) {
   if (k_larger <= k_smaller) return {};
+  // A discrepancy's amplitude 0 is on the boundary of its range, and other
+  // settings are other likelihoods: only variants alike in it nest here.
+  if (!same_discrepancy(smaller.discrepancy, larger.discrepancy)) return {};
   std::map<std::string, ParameterScope> big;
   for (const FitParameterSpec& p : larger.parameters) big[p.name] = p.scope;
   std::vector<std::string> extra;
@@ -158,6 +171,12 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
       c.tests.push_back(t);
     }
 
+  for (int a = 1; a < m; ++a)
+    if (!same_discrepancy(specs[0].discrepancy, specs[a].discrepancy)) {
+      c.notes.push_back("the variants' [discrepancy] tables differ: those pairs are compared by AICc alone (no "
+                        "likelihood-ratio test: a discrepancy's amplitude 0 lies on the boundary of its range)");
+      break;
+    }
   std::ostringstream s;
   const VariantFit& best = c.variants[c.best];
   if (c.preference == Preference::Indistinguishable)
