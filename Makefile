@@ -51,7 +51,7 @@ SANITIZE_SKIP := stability changes at each fold of the damping path|the slowest 
 # And the statistical twin tests over 20 to 40 noise replicates (each
 # replicate a fit or more; minutes under the sanitizers): the code they run
 # is sanitized through the one-replicate tests of the same commands.
-SANITIZE_SKIP := $(SANITIZE_SKIP)|over 20 replicates|over 40 replicates|in at least 19 of 20 replicates|compare --variant prefers|compare --variant does not reject|validate: the variant with|validate with a discrepancy|the truth covered at the nominal rate
+SANITIZE_SKIP := $(SANITIZE_SKIP)|over 20 replicates|weaker on the misspecified twin|over 40 replicates|in at least 19 of 20 replicates|compare --variant prefers|compare --variant does not reject|validate: the variant with|validate with a discrepancy|the truth covered at the nominal rate
 test-sanitize: build-sanitize
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) -E '$(SANITIZE_SKIP)'

@@ -196,3 +196,26 @@ TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 repli
   WARN("fired in " << fired << " of 20; largest family p " << largest_p);
   CHECK(fired >= 19);
 }
+
+TEST_CASE("lack of fit with sigma estimated: quiet on exact twins, weaker on the misspecified twin",
+          "[adequacy][twin][slow]") {
+  const test::TwinRuns exact(test::exact_truth()), wrong(test::misspecified_truth());
+  test::TempDir dir;
+  int exact_alarms = 0, wrong_fired = 0;
+  for (int seed = 1; seed <= 20; ++seed) {
+    const auto quiet = exact.write(dir, static_cast<unsigned>(400 + seed), false);
+    const FitResult a = fit_file(test::write_twin_fit(dir, "exact.toml", exact.truth(), quiet, test::demo_parameters(),
+                                                      "[adequacy]\nlevel = 0.05\n"));
+    REQUIRE_FALSE(a.adequacy.sigma_given);
+    exact_alarms += !a.adequacy.adequate;
+    const auto loud = wrong.write(dir, static_cast<unsigned>(400 + seed), false);
+    const FitResult b = fit_file(test::write_twin_fit(dir, "wrong.toml", wrong.truth(), loud, test::demo_parameters()));
+    wrong_fired += !b.adequacy.adequate;
+  }
+  WARN("sigma estimated: false alarms at 0.05 in " << exact_alarms << " of 20; misspecified fired (1e-3) in "
+                                                   << wrong_fired << " of 20");
+  CHECK(exact_alarms <= 3);  // binomial(20, 0.05): P(> 3) = 0.016
+  // Without sigma there is no chi-square test: measured 12 of 20 (against 20
+  // with sigma given); the statement says the test is weaker.
+  CHECK(wrong_fired >= 8);
+}

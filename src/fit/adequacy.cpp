@@ -59,8 +59,9 @@ std::string describe(const AdequacyTest& t) {
     return (t.case_name.empty() ? std::string("all cases") : t.case_name) + ": chi-square " + g(t.statistic, 4) +
            " on " + g(t.dof, 4) + " degrees of freedom (p = " + g(t.p_value) + ")";
   if (t.name == "equal variances")
-    return "the cases' residual variances differ (Bartlett " + g(t.statistic, 3) + " on " + g(t.dof, 2) +
-           " dof, p = " + g(t.p_value) + ")";
+    return "the cases' residual variances differ, " + t.case_name + "'s most (Bartlett " + g(t.statistic, 3) +
+           " on " + g(t.dof, 2) + " dof, p = " + g(t.p_value) +
+           "): the model fits that case worse than the others, or its run is noisier";
   return t.case_name + " " + t.name.substr(t.name.size() - 1) +
          ": residuals correlated along the pipe (lag-1 autocorrelation " + g(t.lag1) + " over " +
          std::to_string(t.n) + " markers, Ljung-Box p = " + g(t.p_value) + ")";
@@ -107,7 +108,16 @@ AdequacyResult assess_adequacy(const AdequacyInput& in) {
     r.rms_sigma = rows > 0 ? std::sqrt(ssr / rows) : 0.0;
   } else {
     AdequacyTest t{"equal variances", "", 0.0, 0.0, 1.0};
-    if (bartlett(case_ssr, case_dof, t)) r.tests.push_back(t);
+    if (bartlett(case_ssr, case_dof, t)) {
+      // Named by the case whose variance is furthest from the pooled one (in log).
+      double pooled_ssr = 0.0, pooled_dof = 0.0, furthest = -1.0;
+      for (std::size_t k = 0; k < case_ssr.size(); ++k) pooled_ssr += case_ssr[k], pooled_dof += case_dof[k];
+      for (std::size_t k = 0; k < case_ssr.size(); ++k) {
+        const double distance = std::abs(std::log((case_ssr[k] / case_dof[k]) / (pooled_ssr / pooled_dof)));
+        if (distance > furthest) furthest = distance, t.case_name = in.cases[k].name;
+      }
+      r.tests.push_back(t);
+    }
   }
   for (const AdequacyCase& c : in.cases)
     for (const auto& [coordinate, e] : {std::pair<const char*, const Eigen::VectorXd*>{"x", &c.x}, {"y", &c.y}}) {
@@ -134,7 +144,9 @@ AdequacyResult assess_adequacy(const AdequacyInput& in) {
     r.statements.push_back("Lack of fit: none detected (" + std::to_string(r.tests.size()) +
                            " tests, smallest p = " + g(r.min_p_value) + ", family p = " + g(r.family_p_value) +
                            " against the level " + g(in.level) +
-                           "): the residuals look like the noise the intervals assume.");
+                           "): the residuals look like the noise the intervals assume" +
+                           (in.sigma_given ? "." : " (without sigma in the data there is no chi-square test, so "
+                                                   "this one is weaker: give sigma_x, sigma_y)."));
   } else {
     std::string where;
     for (const auto& name : r.inadequate_cases) where += (where.empty() ? "" : ", ") + name;

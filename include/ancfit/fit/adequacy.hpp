@@ -51,7 +51,7 @@ struct AdequacyInput {
 
 struct AdequacyTest {
   std::string name;      // "chi-square", "serial correlation x", "equal variances"
-  std::string case_name; // empty: over every case
+  std::string case_name; // empty: over every case; equal variances: the case furthest from the pooled variance
   double statistic = 0.0, dof = 0.0, p_value = 1.0;
   double lag1 = 0.0;     // serial-correlation tests: r1
   int n = 0;
