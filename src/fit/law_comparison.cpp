@@ -217,6 +217,49 @@ InformationCriteria fit_information_criteria(const FitProblem& problem, const Fi
                               problem.sigma_given(), log_sigma_term(problem) + problem.discrepancy_log_det());
 }
 
+void fill_compared_fit(const FitProblem& problem, const FitResult& result, ComparedFit& f) {
+  for (int j = 0; j < problem.num_parameters(); ++j) {
+    f.labels.push_back(problem.parameters()[j].label);
+    f.estimates.push_back(result.best.values[j]);
+    f.std_errors.push_back(result.uncertainty.std_error(j));
+  }
+  f.ssr = result.residual.squaredNorm();
+  f.criteria = fit_information_criteria(problem, result);
+  f.adequacy = result.adequacy;
+  f.converged = result.converged();
+}
+
+nlohmann::json compared_fit_json(const ComparedFit& f) {
+  nlohmann::json parameters = nlohmann::json::array(), estimates = nlohmann::json::object();
+  for (std::size_t j = 0; j < f.labels.size(); ++j) {
+    parameters.push_back(
+        {{"name", f.labels[j]}, {"estimate", f.estimates[j]}, {"std_error", number_or_null(f.std_errors[j])}});
+    estimates[f.labels[j]] = f.estimates[j];
+  }
+  return {{"ssr", f.ssr},
+          {"log_likelihood", -0.5 * f.criteria.minus_two_log_likelihood},
+          {"k", f.criteria.k},
+          {"n", f.criteria.n},
+          {"aic", f.criteria.aic},
+          {"aicc", number_or_null(f.criteria.aicc)},
+          {"bic", f.criteria.bic},
+          {"delta_aicc", number_or_null(f.delta_aicc)},
+          {"akaike_weight", f.akaike_weight},
+          {"converged", f.converged},
+          {"adequacy", to_json(f.adequacy)},
+          {"estimates", estimates},
+          {"parameters", parameters},
+          {"wall_time_s", f.wall_time_s}};
+}
+
+std::string compared_fit_estimates(const ComparedFit& f) {
+  std::string text;
+  for (std::size_t j = 0; j < f.labels.size(); ++j)
+    text += (j ? ", " : " ") + f.labels[j] + " = " + fmt(f.estimates[j]) + " +- " +
+            (std::isfinite(f.std_errors[j]) ? fmt(f.std_errors[j], 3) : std::string("(not identifiable)"));
+  return text;
+}
+
 std::vector<double> akaike_weights(const std::vector<double>& criterion) {
   if (criterion.empty()) return {};
   const double best = *std::min_element(criterion.begin(), criterion.end());
@@ -387,17 +430,9 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
     const FitResult result = run_fit(problem, fit_options);
     LawFit f;
     f.law = law;
-    for (int j = 0; j < problem.num_parameters(); ++j) {
-      f.labels.push_back(problem.parameters()[j].label);
-      f.estimates.push_back(result.best.values[j]);
-      f.std_errors.push_back(result.uncertainty.std_error(j));
-    }
-    f.ssr = result.residual.squaredNorm();
+    fill_compared_fit(problem, result, f);
     c.sigma_given = problem.sigma_given();
     c.n = problem.num_residuals();
-    f.criteria = fit_information_criteria(problem, result);
-    f.adequacy = result.adequacy;
-    f.converged = result.converged();
     f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (!options.quiet)
       std::cerr << "compare: " << to_string(law) << ": SSR " << fmt(f.ssr) << ", AICc "
@@ -416,27 +451,9 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
 nlohmann::json comparison_json(const LawComparison& c) {
   nlohmann::json laws = nlohmann::json::array();
   for (const LawFit& f : c.laws) {
-    nlohmann::json parameters = nlohmann::json::array(), estimates = nlohmann::json::object();
-    for (std::size_t j = 0; j < f.labels.size(); ++j) {
-      parameters.push_back({{"name", f.labels[j]}, {"estimate", f.estimates[j]},
-                            {"std_error", number_or_null(f.std_errors[j])}});
-      estimates[f.labels[j]] = f.estimates[j];
-    }
-    laws.push_back({{"law", to_string(f.law)},
-                    {"ssr", f.ssr},
-                    {"log_likelihood", -0.5 * f.criteria.minus_two_log_likelihood},
-                    {"k", f.criteria.k},
-                    {"n", f.criteria.n},
-                    {"aic", f.criteria.aic},
-                    {"aicc", number_or_null(f.criteria.aicc)},
-                    {"bic", f.criteria.bic},
-                    {"delta_aicc", number_or_null(f.delta_aicc)},
-                    {"akaike_weight", f.akaike_weight},
-                    {"converged", f.converged},
-                    {"adequacy", to_json(f.adequacy)},
-                    {"estimates", estimates},
-                    {"parameters", parameters},
-                    {"wall_time_s", f.wall_time_s}});
+    nlohmann::json entry = compared_fit_json(f);
+    entry["law"] = to_string(f.law);
+    laws.push_back(entry);
   }
   nlohmann::json tests = nlohmann::json::array();
   for (const LikelihoodRatioTest& t : c.tests)
@@ -475,13 +492,7 @@ std::string comparison_markdown(const LawComparison& c) {
        << (f.adequacy.adequate ? "none detected" : "**inadequate** (p = " + fmt(f.adequacy.family_p_value, 2) + ")")
        << " |\n";
   md << "\n## Estimates\n\n";
-  for (const LawFit& f : c.laws) {
-    md << "- " << to_string(f.law) << ":";
-    for (std::size_t j = 0; j < f.labels.size(); ++j)
-      md << (j ? "," : "") << " " << f.labels[j] << " = " << fmt(f.estimates[j]) << " +- "
-         << (std::isfinite(f.std_errors[j]) ? fmt(f.std_errors[j], 3) : std::string("(not identifiable)"));
-    md << "\n";
-  }
+  for (const LawFit& f : c.laws) md << "- " << to_string(f.law) << ":" << compared_fit_estimates(f) << "\n";
   if (!c.tests.empty()) {
     md << "\n## Likelihood-ratio test\n\n";
     for (const LikelihoodRatioTest& t : c.tests)

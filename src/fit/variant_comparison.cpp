@@ -17,7 +17,6 @@ namespace ancfit {
 namespace {
 
 std::string fmt(double v, int digits = 6) { return format_significant(v, digits); }
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // The same data: cases in the same order with the same case files, data
 // files and weights.
@@ -108,15 +107,7 @@ VariantComparison compare_variants(const std::vector<FitSpec>& specs, const LawC
          ++repeat)
       f.name = spec.source.stem().string() + "-" + std::to_string(repeat);
     f.file = spec.source;
-    for (int j = 0; j < problem.num_parameters(); ++j) {
-      f.labels.push_back(problem.parameters()[j].label);
-      f.estimates.push_back(result.best.values[j]);
-      f.std_errors.push_back(result.uncertainty.std_error(j));
-    }
-    f.ssr = result.residual.squaredNorm();
-    f.criteria = fit_information_criteria(problem, result);
-    f.converged = result.converged();
-    f.adequacy = result.adequacy;
+    fill_compared_fit(problem, result, f);
     f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     c.sigma_given = problem.sigma_given();
     c.n = problem.num_residuals();
@@ -203,28 +194,10 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
 nlohmann::json variant_comparison_json(const VariantComparison& c) {
   nlohmann::json variants = nlohmann::json::array();
   for (const VariantFit& f : c.variants) {
-    nlohmann::json parameters = nlohmann::json::array(), estimates = nlohmann::json::object();
-    for (std::size_t j = 0; j < f.labels.size(); ++j) {
-      parameters.push_back(
-          {{"name", f.labels[j]}, {"estimate", f.estimates[j]}, {"std_error", number_or_null(f.std_errors[j])}});
-      estimates[f.labels[j]] = f.estimates[j];
-    }
-    variants.push_back({{"name", f.name},
-                        {"file", f.file.string()},
-                        {"ssr", f.ssr},
-                        {"log_likelihood", -0.5 * f.criteria.minus_two_log_likelihood},
-                        {"k", f.criteria.k},
-                        {"n", f.criteria.n},
-                        {"aic", f.criteria.aic},
-                        {"aicc", number_or_null(f.criteria.aicc)},
-                        {"bic", f.criteria.bic},
-                        {"delta_aicc", number_or_null(f.delta_aicc)},
-                        {"akaike_weight", f.akaike_weight},
-                        {"converged", f.converged},
-                        {"adequacy", to_json(f.adequacy)},
-                        {"estimates", estimates},
-                        {"parameters", parameters},
-                        {"wall_time_s", f.wall_time_s}});
+    nlohmann::json entry = compared_fit_json(f);
+    entry["name"] = f.name;
+    entry["file"] = f.file.string();
+    variants.push_back(entry);
   }
   nlohmann::json tests = nlohmann::json::array();
   for (const NestedVariantTest& t : c.tests)
@@ -265,13 +238,8 @@ std::string variant_comparison_markdown(const VariantComparison& c) {
        << (f.adequacy.adequate ? "none detected" : "**inadequate** (p = " + fmt(f.adequacy.family_p_value, 2) + ")")
        << " | " << (f.converged ? "yes" : "NO") << " |\n";
   md << "\n## Estimates\n\n";
-  for (const VariantFit& f : c.variants) {
-    md << "- " << f.name << " (`" << f.file.filename().string() << "`):";
-    for (std::size_t j = 0; j < f.labels.size(); ++j)
-      md << (j ? "," : "") << " " << f.labels[j] << " = " << fmt(f.estimates[j]) << " +- "
-         << (std::isfinite(f.std_errors[j]) ? fmt(f.std_errors[j], 3) : std::string("(not determined)"));
-    md << "\n";
-  }
+  for (const VariantFit& f : c.variants)
+    md << "- " << f.name << " (`" << f.file.filename().string() << "`):" << compared_fit_estimates(f) << "\n";
   if (!c.tests.empty()) {
     md << "\n## Likelihood-ratio tests of nested variants\n\n";
     for (const NestedVariantTest& t : c.tests)

@@ -85,16 +85,29 @@ enum class Preference { Indistinguishable, Weak, Strong, Decisive };
 const char* to_string(Preference);
 Preference preference_of(double aicc_gap, double deviance_spread);
 
-struct LawFit {
-  MaterialModel law;
-  std::vector<std::string> labels;  // free parameters of this law's fit
+// One fit of a comparison, of laws or of variants (variant_comparison.hpp).
+struct ComparedFit {
+  std::vector<std::string> labels;  // free parameters of this fit
   std::vector<double> estimates, std_errors;  // std_error inf when not identifiable
   double ssr = 0.0;
   InformationCriteria criteria;
   double delta_aicc = 0.0, akaike_weight = 0.0;
   bool converged = false;
-  AdequacyResult adequacy;  // lack of fit of this law's fit
+  AdequacyResult adequacy;  // lack of fit of this fit
   double wall_time_s = 0.0;
+};
+
+// The fields of a finished fit (not the weights: summarize_* set them; the
+// wall time is the caller's).
+void fill_compared_fit(const FitProblem& problem, const FitResult& result, ComparedFit& f);
+// ssr, log_likelihood, k, n, aic, aicc, bic, delta_aicc, akaike_weight,
+// converged, adequacy, estimates, parameters, wall_time_s.
+nlohmann::json compared_fit_json(const ComparedFit& f);
+// "| k | SSR | -2 log L | ..." cells of the comparison tables, and the estimates line.
+std::string compared_fit_estimates(const ComparedFit& f);
+
+struct LawFit : ComparedFit {
+  MaterialModel law;
 };
 
 struct LikelihoodRatioTest {

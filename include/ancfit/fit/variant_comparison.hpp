@@ -26,17 +26,9 @@
 
 namespace ancfit {
 
-struct VariantFit {
-  std::string name;              // the fit file's stem (unique: "-2", "-3" after repeats)
+struct VariantFit : ComparedFit {
+  std::string name;  // the fit file's stem (unique: "-2", "-3" after repeats)
   std::filesystem::path file;
-  std::vector<std::string> labels;
-  std::vector<double> estimates, std_errors;
-  double ssr = 0.0;
-  InformationCriteria criteria;
-  double delta_aicc = 0.0, akaike_weight = 0.0;
-  bool converged = false;
-  AdequacyResult adequacy;
-  double wall_time_s = 0.0;
 };
 
 struct NestedVariantTest {
