@@ -123,25 +123,32 @@ TEST_CASE("a held parameter leaves the others' covariance of the reduced problem
   in.residual = residual;
   in.estimate = Eigen::Vector3d(1.0, 2.0, 5.0);
   in.names = {"a", "b", "c"};
-  in.held = {2};
-  in.held_notes = {"c is at its upper bound 5."};
+  // b, the middle one, held: the others' entries must land on a and c.
+  in.held = {1};
+  in.held_notes = {"b is at its upper bound 2."};
   const UncertaintyResult u = analyse_uncertainty(in);
-  const Eigen::Matrix2d expected = (j.leftCols(2).transpose() * j.leftCols(2)).inverse();
+  Eigen::MatrixXd kept(n, 2);
+  kept << j.col(0), j.col(2);
+  const Eigen::Matrix2d expected = (kept.transpose() * kept).inverse();
   CHECK(u.dof == n - 2);
   CHECK(u.covariance(0, 0) == Approx(expected(0, 0)).epsilon(1e-10));
-  CHECK(u.covariance(0, 1) == Approx(expected(0, 1)).epsilon(1e-10));
-  CHECK(u.covariance(1, 1) == Approx(expected(1, 1)).epsilon(1e-10));
-  CHECK(std::isnan(u.std_error(2)));
-  CHECK(std::isnan(u.ci95[2][0]));
-  CHECK(std::isnan(u.covariance(0, 2)));
-  CHECK_FALSE(u.identifiable[2]);
+  CHECK(u.covariance(0, 2) == Approx(expected(0, 1)).epsilon(1e-10));
+  CHECK(u.covariance(2, 2) == Approx(expected(1, 1)).epsilon(1e-10));
+  CHECK(u.std_error(2) == Approx(std::sqrt(expected(1, 1))).epsilon(1e-10));
+  CHECK(std::isnan(u.std_error(1)));
+  CHECK(std::isnan(u.ci95[1][0]));
+  CHECK(std::isnan(u.covariance(0, 1)));
+  CHECK_FALSE(u.identifiable[1]);
   CHECK(u.identifiable[0]);
-  CHECK(u.held[2]);
-  CHECK_FALSE(u.held[0]);
+  CHECK(u.identifiable[2]);
+  CHECK(u.held[1]);
+  CHECK_FALSE(u.held[2]);
+  for (const auto& subset : u.subsets)
+    for (int member : subset.members) CHECK(member != 1);
   REQUIRE(u.statements.size() > 3);
-  CHECK_THAT(u.statements[0], Catch::Contains("1 of the 3 parameters is at a bound") && Catch::Contains("(c)") &&
+  CHECK_THAT(u.statements[0], Catch::Contains("1 of the 3 parameters is at a bound") && Catch::Contains("(b)") &&
                                   Catch::Contains("the other 2 are determined"));
-  CHECK(u.statements[2] == "c is at its upper bound 5.");
+  CHECK(u.statements[2] == "b is at its upper bound 2.");
   for (const auto& s : u.statements) CHECK_THAT(s, !Catch::Contains("All 3"));
 }
 

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "ancfit/fit/discrepancy.hpp"
 #include "ancfit/fit/fit.hpp"
@@ -91,6 +92,48 @@ TEST_CASE("the whitened residuals are generalized least squares with Sigma + K, 
   }
   CHECK(whitened.squaredNorm() == Approx(gls).epsilon(1e-10));
   CHECK(problem.discrepancy_log_det() == Approx(log_det).epsilon(1e-9));
+
+  // The restricted deviance of the result, |L^-1 e|^2 + log det C + log det
+  // (J^T (Sigma + K)^-1 J), against the dense matrices, at the optimum.
+  {
+    FitOptions options;
+    options.quiet = true;
+    const FitResult fit = run_fit(problem, options);
+    REQUIRE(fit.discrepancy.on);
+    std::vector<double> r_x, r_y;
+    std::vector<Eigen::RowVectorXd> j_x, j_y;
+    for (int k = 0; k < 2; ++k) {
+      const FitCase& fc = problem.cases()[k];
+      const ForwardEvaluation model = fc.model->evaluate(problem.case_values(k, fit.best.values), true,
+                                                         DerivativeMethod::Exact);
+      for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
+        r_x.push_back(model.x(i) - fc.run.markers[i].x), r_y.push_back(model.y(i) - fc.run.markers[i].y);
+        j_x.push_back(model.dx_dp.row(i)), j_y.push_back(model.dy_dp.row(i));  // both cases: all 3 parameters
+      }
+    }
+    double quadratic = 0.0, log_det_c = 0.0;
+    Eigen::MatrixXd information = Eigen::MatrixXd::Zero(3, 3);
+    for (int c = 0; c < 2; ++c) {
+      Eigen::MatrixXd total(n, n), jac(n, 3);
+      Eigen::VectorXd residual(n);
+      for (int i = 0; i < n; ++i) {
+        residual(i) = c == 0 ? r_x[i] : r_y[i];
+        jac.row(i) = c == 0 ? j_x[i] : j_y[i];
+        for (int j = 0; j < n; ++j) {
+          const double d = std::abs(s[i] - s[j]) / 0.8;
+          const double rho = (1 + std::sqrt(5.0) * d + 5 * d * d / 3) * std::exp(-std::sqrt(5.0) * d);
+          total(i, j) = (c == 0 ? ax * ax : ay * ay) * rho * (which[i] == which[j] ? 1.0 : 0.6);
+        }
+        total(i, i) += std::pow(c == 0 ? sx[i] : sy[i], 2);
+      }
+      quadratic += residual.dot(total.ldlt().solve(residual));
+      log_det_c += std::log(total.determinant());
+      for (int i = 0; i < n; ++i) log_det_c -= 2.0 * std::log(c == 0 ? sx[i] : sy[i]);
+      information += jac.transpose() * total.ldlt().solve(jac);
+    }
+    const double expected = quadratic + log_det_c + std::log(information.determinant());
+    CHECK(fit.discrepancy.deviance == Approx(expected).epsilon(1e-8));
+  }
 
   // The Jacobian against central differences of the whitened residuals.
   for (int j = 0; j < 3; ++j) {
@@ -220,6 +263,38 @@ TEST_CASE("ancfit fit with [discrepancy] writes it, and refuses data without sig
   for (const auto& parameter : study["parameters"])
     CHECK(parameter["current_std_error"].get<double>() ==
           Approx(parameter["fit_std_error"].get<double>()).epsilon(1e-6));
+
+  // posterior with the discrepancy samples the fit's likelihood: no sample
+  // above the optimum's, and a sample's log posterior is -SSR/2 of the
+  // fit's whitened residuals there (a uniform prior).
+  const auto post = dir.path() / "post";
+  const test::Run posterior = test::run_ancfit(dir, "posterior " + test::shell_quoted(file.string()) +
+                                                        " --steps 12 --walkers 6 --burn-in 2 --quiet --no-plots -o " +
+                                                        test::shell_quoted(post.string()));
+  INFO(posterior.out << posterior.err);
+  REQUIRE(posterior.status == 0);
+  {
+    std::istringstream chains(test::read_text(post / "chains.csv"));
+    std::string line;
+    std::getline(chains, line);  // header
+    std::vector<std::vector<double>> rows;
+    while (std::getline(chains, line)) {
+      std::vector<double> row;
+      std::istringstream cells(line);
+      for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+      rows.push_back(row);
+    }
+    REQUIRE(rows.size() > 10);
+    const double optimum = -0.5 * result["objective"].get<double>();
+    for (const auto& row : rows) CHECK(row[2] <= optimum + 1e-6 * std::abs(optimum));
+    const FitProblem problem(read_fit_spec(file));
+    FitOptions options;
+    options.quiet = true;
+    run_fit(problem, options);  // sets the estimated discrepancy
+    Eigen::VectorXd r;
+    problem.residuals({rows[5][3], rows[5][4], rows[5][5]}, r, nullptr);
+    CHECK(rows[5][2] == Approx(-0.5 * r.squaredNorm()).epsilon(1e-8));
+  }
 
   const auto without_sigma = twins.write(dir, 78, false);
   const auto bare = test::write_twin_fit(dir, "bare.toml", twins.truth(), without_sigma, test::demo_parameters(), kGp);

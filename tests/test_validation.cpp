@@ -76,7 +76,7 @@ TEST_CASE("validate: the variant with the twin's physics is covered, the shared 
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const int replicates = 20;
-  int adequate_carries = 0, shared_flagged = 0;
+  int adequate_covers = 0, adequate_carries = 0, shared_flagged = 0;
   double smallest_coverage = 1.0, largest_shared_coverage = 0.0;
   for (unsigned seed = 1; seed <= replicates; ++seed) {
     const auto data = twins.write(dir, 700 + seed);
@@ -89,16 +89,20 @@ TEST_CASE("validate: the variant with the twin's physics is covered, the shared 
     const Validation shared = validate_fit(
         read_fit_spec(test::write_twin_fit(dir, "shared.toml", twins.truth(), data, test::demo_parameters())),
         options);
-    adequate_carries += adequate.overall.coverage95 >= 0.85;
+    adequate_covers += adequate.overall.coverage95 >= 0.85;
+    adequate_carries += adequate.carries;  // every held-out run covered at 85 % or more
     shared_flagged += !shared.carries;
     smallest_coverage = std::min(smallest_coverage, adequate.overall.coverage95);
     largest_shared_coverage = std::max(largest_shared_coverage, shared.overall.coverage95);
   }
-  WARN("per-case lift + drag: 95 % coverage >= 0.85 in " << adequate_carries << " of " << replicates
-                                                        << " (smallest " << smallest_coverage
-                                                        << "); shared lift flagged in " << shared_flagged
-                                                        << " (largest coverage " << largest_shared_coverage << ")");
-  CHECK(adequate_carries == replicates);
+  WARN("per-case lift + drag: 95 % band covers >= 85 % of all held-out data in "
+       << adequate_covers << " of " << replicates << " (smallest " << smallest_coverage << "), every run in "
+       << adequate_carries << "; shared lift flagged in " << shared_flagged << " (largest coverage "
+       << largest_shared_coverage << ")");
+  CHECK(adequate_covers == replicates);
+  // Run by run, an end rpm held out is an extrapolation of a lift that follows
+  // rpm from two cases: measured 14 of 20 with every run at 85 % or more.
+  CHECK(adequate_carries >= 10);
   CHECK(shared_flagged == replicates);
 }
 
@@ -141,7 +145,7 @@ TEST_CASE("validate with a discrepancy: the shared lift's band widens to cover t
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const int replicates = 20;
-  int carries = 0;
+  int carries = 0, every_run = 0;
   double smallest = 1.0, mean_coverage = 0.0;
   for (unsigned seed = 1; seed <= replicates; ++seed) {
     const auto data = twins.write(dir, 1700 + seed);
@@ -152,11 +156,17 @@ TEST_CASE("validate with a discrepancy: the shared lift's band widens to cover t
                                                                          "[discrepancy]\nmodel = \"gp\"\n")),
                                       options);
     carries += v.overall.coverage95 >= 0.85;
+    every_run += v.carries;
     smallest = std::min(smallest, v.overall.coverage95);
     mean_coverage += v.overall.coverage95 / replicates;
   }
   WARN("shared lift with a discrepancy: 95 % coverage >= 0.85 in " << carries << " of " << replicates
                                                                    << " (smallest " << smallest << ", mean "
-                                                                   << mean_coverage << ")");
+                                                                   << mean_coverage << "); every held-out run at "
+                                                                   "85 % or more in "
+                                                                   << every_run);
+  // The band over all held-out data covers; run by run the end rpm, whose
+  // lift error the shared fit cannot follow, often fall short, and the
+  // verdict says so.
   CHECK(carries >= 18);
 }

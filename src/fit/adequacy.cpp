@@ -70,7 +70,7 @@ std::string describe(const AdequacyTest& t) {
 }  // namespace
 
 double chi_square_upper_tail(double t, double dof) {
-  if (!(dof > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(dof > 0.0) || std::isnan(t)) return std::numeric_limits<double>::quiet_NaN();
   if (!(t > 0.0)) return 1.0;
   if (!std::isfinite(t)) return 0.0;
   return boost::math::gamma_q(dof / 2.0, t / 2.0);
@@ -125,6 +125,9 @@ AdequacyResult assess_adequacy(const AdequacyInput& in) {
       if (serial_correlation(*e, t)) r.tests.push_back(t);
     }
 
+  // A test that cannot be computed (NaN residuals) counts as failed.
+  for (AdequacyTest& t : r.tests)
+    if (std::isnan(t.p_value)) t.p_value = 0.0;
   const double m = static_cast<double>(r.tests.size());
   for (const AdequacyTest& t : r.tests) r.min_p_value = std::min(r.min_p_value, t.p_value);
   r.family_p_value = std::min(1.0, m * r.min_p_value);

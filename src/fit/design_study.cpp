@@ -210,8 +210,8 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
     // discrepancies are correlated): their information is the fit's own
     // J^T J, material tests included, not the sum of per-case blocks.  A
     // candidate run is added with its own discrepancy alone (run_information):
-    // its correlation with the fit's runs is left out, so the predicted
-    // gain is an upper bound.
+    // its correlation with the fit's runs is left out, an approximation of
+    // either sign (docs/calibration.md).
     if (problem.discrepancy_on()) {
       problem.reset_warm_starts();
       Eigen::VectorXd r;

@@ -151,6 +151,17 @@ void FitProblem::set_up_discrepancy() {
   if (!sigma_given_)
     throw InputError(where_text + "model = \"gp\" needs sigma_x, sigma_y in the tank runs (the discrepancy "
                      "is told from the noise by their size)");
+  // The cases are whitened together: a case weight would scale rows that
+  // the whitening then mixes across cases, and a robust loss would act on
+  // the whitened sum, not on a marker: neither means what it says.
+  for (std::size_t k = 0; k < spec_.cases.size(); ++k)
+    if (spec_.cases[k].weight != 1.0)
+      throw InputError(where_text + "model = \"gp\" needs case.weight = 1 (case." + std::to_string(k) +
+                       ".weight is " + std::to_string(spec_.cases[k].weight) +
+                       "): the cases' discrepancies are whitened together");
+  if (spec_.solver.loss != "none")
+    throw InputError(where_text + "model = \"gp\" needs solver.loss = \"none\" (got \"" + spec_.solver.loss +
+                     "\"): a robust loss on whitened residuals does not down-weight a marker");
   DiscrepancyLayout& layout = discrepancy_layout_;
   layout.kernel = d.kernel;
   double squares_x = 0.0, squares_y = 0.0, span = 0.0;

@@ -445,10 +445,15 @@ void clip_intervals(const FitProblem& problem, UncertaintyResult& u, FitResult& 
 
 // The residuals of each case along the pipe (by depth), for the lack-of-fit
 // tests: in sigma when given, in metres otherwise (the weight divided out).
-AdequacyInput adequacy_input(const FitProblem& problem, const Eigen::VectorXd& r) {
+AdequacyInput adequacy_input(const FitProblem& problem, const Eigen::VectorXd& r,
+                             const std::vector<AtBound>& at_bound) {
   AdequacyInput in;
   in.sigma_given = problem.sigma_given();
-  in.parameters = problem.num_parameters();
+  // The free ones: a parameter held at a bound is fixed; a discrepancy's
+  // estimated settings are fitted to the same residuals.
+  in.parameters = 0;
+  for (AtBound side : at_bound) in.parameters += side == AtBound::None;
+  if (problem.discrepancy_on()) in.parameters += problem.discrepancy_bounds().estimated();
   in.level = problem.spec().adequacy.level;
   int case_rows = 0, shared = 0;
   for (const FitCase& fc : problem.cases()) case_rows += 2 * static_cast<int>(fc.run.markers.size());
@@ -500,6 +505,15 @@ struct HyperObjective {
   int evaluations = 0;
 };
 
+// The estimated ones of `h` in the optimizer's coordinates (hyper_from's inverse).
+std::vector<double> hyper_coordinates(const DiscrepancyBounds& b, const DiscrepancyHyper& h) {
+  std::vector<double> x;
+  if (b.estimate_amplitude) x.push_back(h.amplitude);
+  if (b.estimate_length_scale) x.push_back(std::log(h.length_scale));
+  if (b.estimate_case_correlation) x.push_back(h.case_correlation);
+  return x;
+}
+
 DiscrepancyHyper hyper_from(const DiscrepancyBounds& b, const DiscrepancyHyper& fixed, const double* x) {
   DiscrepancyHyper h = fixed;
   int i = 0;
@@ -514,8 +528,8 @@ DiscrepancyHyper hyper_from(const DiscrepancyBounds& b, const DiscrepancyHyper& 
 // The last (REML) term: without it the likelihood ignores that the
 // parameters were fitted to the same residuals and sets the amplitude too
 // small (the parameters absorb what the discrepancy cannot be told from).
-// A tiny ridge keeps an undetermined combination (c10 - c01) from sending
-// it to -inf.
+// A tiny ridge, relative to each diagonal entry, keeps an undetermined
+// combination (c10 - c01) from sending it to -inf.
 double hyper_deviance(unsigned, const double* x, double*, void* raw) {
   auto& d = *static_cast<HyperObjective*>(raw);
   ++d.evaluations;
@@ -527,7 +541,8 @@ double hyper_deviance(unsigned, const double* x, double*, void* raw) {
   const Eigen::Index p = rows.cols() - 1;
   Eigen::MatrixXd information = d.other_information;
   information.noalias() += rows.rightCols(p).transpose() * rows.rightCols(p);
-  information.diagonal().array() += 1e-12 * std::max(information.diagonal().maxCoeff(), 1e-300);
+  // Relative to each diagonal entry (the parameters' units differ by 1e4).
+  information.diagonal() = (information.diagonal().array() * (1.0 + 1e-12) + 1e-300).matrix();
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(information);
   return rows.col(0).squaredNorm() + w.log_det + ldlt.vectorD().array().abs().log().sum();
 }
@@ -551,11 +566,9 @@ Eigen::MatrixXd case_rows(const FitProblem& problem, const std::vector<double>& 
   return rows;
 }
 
-// The estimated hyperparameters at `values` (BOBYQA on the restricted
-// marginal likelihood: one forward solve with derivatives per case, then
-// milliseconds).
-DiscrepancyHyper estimate_hyper(const FitProblem& problem, const std::vector<double>& values, double& deviance) {
-  const DiscrepancyBounds& b = problem.discrepancy_bounds();
+// The restricted likelihood's data at `values`: the cases' rows and the
+// material tests' information.
+HyperObjective hyper_objective(const FitProblem& problem, const std::vector<double>& values) {
   HyperObjective data;
   data.problem = &problem;
   data.fixed = problem.discrepancy_hyper();
@@ -567,6 +580,15 @@ DiscrepancyHyper estimate_hyper(const FitProblem& problem, const std::vector<dou
     problem.material_test_residuals(t, values, r, &j);
     data.other_information += j.transpose() * j;
   }
+  return data;
+}
+
+// The estimated hyperparameters at `values` (BOBYQA on the restricted
+// marginal likelihood: one forward solve with derivatives per case, then
+// milliseconds).
+DiscrepancyHyper estimate_hyper(const FitProblem& problem, const std::vector<double>& values, double& deviance) {
+  const DiscrepancyBounds& b = problem.discrepancy_bounds();
+  HyperObjective data = hyper_objective(problem, values);
   std::vector<double> x, lower, upper;
   const auto add = [&](double start, double lo, double hi) {
     x.push_back(std::clamp(start, lo + 0.02 * (hi - lo), hi - 0.02 * (hi - lo)));  // off the bounds to begin
@@ -684,14 +706,12 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   if (!d.settled)
     d.statements.push_back("WARNING: the alternation of hyperparameters and parameters did not settle in " +
                            std::to_string(d.rounds) + " rounds: the estimates are those of the last round.");
-  d.deviance = 0.0;
-  double unused = 0.0;
-  HyperObjective at;
-  at.problem = &problem;
-  at.fixed = d.hyper;
-  at.rows = case_rows(problem, values);
-  at.other_information = Eigen::MatrixXd::Zero(problem.num_parameters(), problem.num_parameters());
-  d.deviance = hyper_deviance(0, &unused, nullptr, &at);
+  HyperObjective at = hyper_objective(problem, values);
+  std::vector<double> x = hyper_coordinates(b, d.hyper);
+  x.push_back(0.0);  // never read: hyper_from reads only the estimated ones
+  d.deviance = hyper_deviance(static_cast<unsigned>(x.size() - 1), x.data(), nullptr, &at);
+  d.statements.push_back("The starts' objectives (distinct_optima) are at the starting discrepancy settings; "
+                         "the objective and everything else at the estimated ones.");
 }
 
 }  // namespace
@@ -750,7 +770,8 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   for (int j : logs) {
     in.jacobian.col(j) *= values[j];
     in.estimate(j) = std::log(values[j]);
-    in.names[j] = "log(" + in.names[j] + ")";  // the sentences speak of log p
+    // The sentences speak of log p (a parameter held at a bound keeps its name: it is not analysed).
+    if (result.at_bound[j] == AtBound::None) in.names[j] = "log(" + in.names[j] + ")";
   }
   if (!logs.empty()) in.scale = Eigen::VectorXd::Ones(values.size());
   for (int j = 0; j < problem.num_parameters() && !logs.empty(); ++j)
@@ -779,7 +800,7 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
       }
   }
   clip_intervals(problem, u, result);
-  result.adequacy = assess_adequacy(adequacy_input(problem, r));
+  result.adequacy = assess_adequacy(adequacy_input(problem, r, result.at_bound));
   // "All 3 parameters are determined" holds only for an exact model.
   if (!result.adequacy.adequate && !u.statements.empty() && u.statements[0].back() == '.')
     u.statements[0].back() = ';',
@@ -837,6 +858,8 @@ void fit_discrepancy(const FitProblem& problem, const FitOptions& options, Log& 
     double deviance = 0.0;
     const DiscrepancyHyper before = problem.discrepancy_hyper();
     const DiscrepancyHyper hyper = estimate_hyper(problem, result.best.values, deviance);
+    // The last allowed round has no refit: keep the settings the best point was fitted at.
+    if (round == kMaxDiscrepancyRounds) return;
     problem.set_discrepancy(hyper);
     if (!log.quiet)
       std::fprintf(stderr, "discrepancy: amplitude %.3g, length scale %.3g m, correlation %.3g (deviance %.6g)\n",
@@ -845,7 +868,6 @@ void fit_discrepancy(const FitProblem& problem, const FitOptions& options, Log& 
       d.settled = true;
       return;
     }
-    if (round == kMaxDiscrepancyRounds) return;
     problem.reset_warm_starts();
     const FitOptimum refit = problem.spec().solver.backend == "ceres"
                                  ? solve_ceres(problem, result.best.values, log, options)

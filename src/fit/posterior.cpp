@@ -56,7 +56,11 @@ class PosteriorDensity {
     for (std::size_t k = 0; k < spec.cases.size(); ++k)
       spec.cases[k].overrides.push_back("mesh.elements=" +
                                         std::to_string(problem.cases()[k].model->base().mesh.elements));
-    for (int t = 0; t < threads; ++t) workers_.push_back(std::make_unique<FitProblem>(spec));
+    for (int t = 0; t < threads; ++t) {
+      workers_.push_back(std::make_unique<FitProblem>(spec));
+      // The fit's estimated discrepancy, not the starting one: the same likelihood.
+      if (problem.discrepancy_on()) workers_.back()->set_discrepancy(problem.discrepancy_hyper());
+    }
   }
 
   double log_prior(const Eigen::VectorXd& p) const {

@@ -61,11 +61,28 @@ PredictedParameters parameters_for(const FitProblem& full, int k, const FitProbl
     for (int i : sources) mean += fit.best.values[i] / m, a(j, i) = 1.0 / m;
     out.values[j] = mean;
     if (fp.case_index == k && sources.size() > 1) {
-      double s2 = 0.0;
+      // The spread between cases, tau^2, by moments: the sample variance
+      // s^2 of the m estimates less what their own noise puts into it,
+      // (1 / (m - 1)) sum_t Var(theta_t - mean) from the fit's covariance
+      // (not their standard errors: those hold the noise shared through the
+      // common parameters, which moves every estimate alike).  A new case
+      // adds tau^2 and the mean's share tau^2 / m; the mean's estimation
+      // error is A Sigma A^T's.
+      double s2 = 0.0, noise = 0.0;
       for (int i : sources) s2 += (fit.best.values[i] - mean) * (fit.best.values[i] - mean) / (m - 1.0);
-      spread(j) = s2 * (1.0 + 1.0 / m);
+      for (int i : sources) {
+        double v = fit.uncertainty.covariance(i, i);
+        for (int l : sources) v += -2.0 * fit.uncertainty.covariance(i, l) / m;
+        for (int l : sources)
+          for (int o : sources) v += fit.uncertainty.covariance(l, o) / (m * m);
+        noise += std::isfinite(v) ? v / (m - 1.0) : 0.0;
+      }
+      const double tau2 = std::max(0.0, s2 - noise);
+      spread(j) = tau2 * (1.0 + 1.0 / m);
       out.notes.push_back(fp.label + " = " + fmt(mean, 6) + ", the mean of the other cases' " + fp.name +
-                          " (their spread " + fmt(std::sqrt(s2), 3) + " in the band)");
+                          " (their spread between cases " + fmt(std::sqrt(tau2), 3) + " in the band, from " +
+                          std::to_string(sources.size()) + " cases" +
+                          (sources.size() == 2 ? ": one degree of freedom, a rough estimate" : "") + ")");
     } else if (fp.case_index == k) {
       out.notes.push_back(fp.label + " = " + fmt(mean, 6) + ", from the one other case: the spread of " + fp.name +
                           " over cases is unknown and left out of the band (too narrow)");
@@ -188,8 +205,12 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     h.noise_sd_x = full.sigma_given() ? Eigen::VectorXd(fc.sigma_x) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
     h.noise_sd_y = full.sigma_given() ? Eigen::VectorXd(fc.sigma_y) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
     full.reset_warm_starts();
-    // A new case's discrepancy is a new draw: its prior variance, at the
-    // hyperparameters the fit of the others estimated.
+    // A new case's discrepancy: mean 0 and its prior variance, at the
+    // settings the fit of the others estimated.  Conditioning on the others'
+    // residuals through the correlation between cases was measured worse on
+    // the misspecified twin (mean coverage 0.83 against 0.89: its lift error
+    // has opposite signs at the end rpm, the correlation assumes one sign),
+    // so the band does not lean on that assumption.
     Eigen::VectorXd extra_x = h.noise_sd_x.array().square(), extra_y = h.noise_sd_y.array().square();
     if (fit.discrepancy.on) {
       extra_x.array() += fit.discrepancy.amplitude_x * fit.discrepancy.amplitude_x;

@@ -35,9 +35,16 @@ void require_same_data(const FitSpec& base, const FitSpec& variant) {
       differ("case." + std::to_string(k) + ".file is " + variant.cases[k].file.string() + ", another case");
     if (variant.cases[k].weight != base.cases[k].weight)
       differ("case." + std::to_string(k) + ".weight is " + fmt(variant.cases[k].weight) + ", another weight");
+    if (variant.cases[k].overrides != base.cases[k].overrides)
+      differ("case." + std::to_string(k) + ".set differs, another case");
   }
   if (variant.material_tests.size() != base.material_tests.size())
     differ("has other [[material_test]] tables");
+  for (std::size_t t = 0; t < base.material_tests.size(); ++t)
+    if (variant.material_tests[t].data != base.material_tests[t].data ||
+        variant.material_tests[t].weight != base.material_tests[t].weight)
+      differ("material_test." + std::to_string(t) + " has another file or weight");
+  if (variant.solver.match != base.solver.match) differ("matches the markers otherwise (solver.match)");
 }
 
 // What `larger` frees beyond `smaller` when `smaller` is nested in it
@@ -158,7 +165,12 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
       // Below 0.1 in -2 log L: the optimizer's stopping tolerance, not a local optimum.
       if (difference < -0.1)
         c.notes.push_back(c.variants[b].name + " ended " + fmt(-difference, 3) + " worse in -2 log L than " +
-                          c.variants[a].name + ", which it contains: a local optimum; the statistic is taken as 0");
+                          c.variants[a].name + ", which it contains: " +
+                          (specs[a].discrepancy.model == DiscrepancyModel::GaussianProcess
+                               ? "with a discrepancy its settings are restricted-likelihood estimates, not the "
+                                 "likelihood's maximum, so the test is approximate"
+                               : "a local optimum") +
+                          "; the statistic is taken as 0");
       c.tests.push_back(t);
     }
 

@@ -12,11 +12,13 @@
 //  * variance at each marker, in m^2: J Sigma J^T (J the model's exact
 //    derivatives at the markers, Sigma the estimates' covariance from the
 //    fit of the other cases, a per-case parameter's entry its mean's, plus
-//    s^2 (1 + 1/m) with s^2 the sample variance of the m per-case
-//    estimates: the spread of a new draw), plus the noise (sigma of the
-//    held-out run, or the fit's estimated variance over the case's
-//    weight), plus the discrepancy's variance where one is modelled (a new
-//    case's discrepancy is a new draw, so its prior variance).
+//    tau^2 (1 + 1/m) for a new draw, tau^2 the spread between cases by
+//    moments: the sample variance of the m per-case estimates less the
+//    part their own noise puts into it, from the covariance), plus the
+//    noise (sigma of the held-out run, or the fit's estimated variance over
+//    the case's weight), plus where one is modelled the discrepancy's prior
+//    variance (a new case's discrepancy, mean 0: validation.cpp says why
+//    not conditioned on the others').
 // A parameter held at a bound or not determined in the fit of the others
 // enters with no variance (the notes say so: the band is too narrow there).
 //

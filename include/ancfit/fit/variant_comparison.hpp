@@ -11,7 +11,10 @@
 // more.  Then A is B with the extra freedom fixed (a per-case parameter
 // made equal over the cases, a parameter fixed at its case value), an
 // interior restriction, and 2 (log L_B - log L_A) ~ chi2 with df = k_B - k_A
-// under A (Wilks).
+// under A (Wilks), provided the value A fixes lies inside B's bounds (not
+// checked here: the user's to see).  Only variants with the same
+// [discrepancy] table nest; with a discrepancy its settings are REML
+// estimates and the test is approximate.
 #pragma once
 
 #include <filesystem>
