@@ -12,11 +12,11 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
-#include <thread>
 
 #include "ancfit/fit/fit_problem.hpp"
 #include "ancfit/fit/forward_model.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/parallel.hpp"
 #include "ancfit/general/format.hpp"
 
 namespace ancfit {
@@ -152,33 +152,25 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   study.threads = std::max(1, static_cast<int>(std::min<long>(
                                   options.threads > 0 ? options.threads : problem.spec().solver.threads, n_items)));
   Progress progress(n_items, options.quiet);
-  std::atomic<long> next{0}, done{0}, failed{0};
-  auto work = [&] {
-    for (long item = next++; item < n_items; item = next++) {
-      const int unit = static_cast<int>(item / n_samples), s = static_cast<int>(item % n_samples);
-      const int k = unit < n_cases ? unit : study.candidates[unit - n_cases].case_index;
-      const Case& run_case = unit < n_cases ? problem.cases()[k].model->base()
-                                            : study.candidates[unit - n_cases].run_case;
-      try {
-        information[item] = run_information(problem, k, run_case, study.samples[s]);
-      } catch (const SolverError& e) {
-        failure[item] = e.what();
-      } catch (const InputError& e) {  // a sample's values impossible for the case
-        failure[item] = e.what();
-      }
-      if (!failure[item].empty()) {
-        information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
-        ++failed;
-      }
-      progress.update(++done, failed.load());
+  std::atomic<long> done{0}, failed{0};
+  parallel_for(n_items, study.threads, [&](int, long item) {
+    const int unit = static_cast<int>(item / n_samples), s = static_cast<int>(item % n_samples);
+    const int k = unit < n_cases ? unit : study.candidates[unit - n_cases].case_index;
+    const Case& run_case = unit < n_cases ? problem.cases()[k].model->base()
+                                          : study.candidates[unit - n_cases].run_case;
+    try {
+      information[item] = run_information(problem, k, run_case, study.samples[s]);
+    } catch (const SolverError& e) {
+      failure[item] = e.what();
+    } catch (const InputError& e) {  // a sample's values impossible for the case
+      failure[item] = e.what();
     }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (int t = 1; t < study.threads; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-  }
+    if (!failure[item].empty()) {
+      information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
+      ++failed;
+    }
+    progress.update(++done, failed.load());
+  });
   study.forward_solves = static_cast<int>(n_items);
   study.failed_solves = static_cast<int>(failed.load());
   const auto at = [&](int unit, int s) -> const Eigen::MatrixXd& {

@@ -1,12 +1,13 @@
 // The affine-invariant ensemble sampler (ensemble_sampler.hpp).
 #include "ancfit/fit/ensemble_sampler.hpp"
 
+#include "ancfit/general/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 namespace ancfit {
 
@@ -34,34 +35,6 @@ SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker) {
 }
 
 namespace {
-
-// Runs work(worker, index) for index in [0, count) on up to `threads` threads.
-// Each index is claimed once; the results must not depend on which worker
-// ran it.
-template <class Work>
-void parallel_for(int count, int threads, const Work& work) {
-  threads = std::max(1, std::min(threads, count));
-  if (threads == 1) {
-    for (int i = 0; i < count; ++i) work(0, i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::vector<std::exception_ptr> errors(threads);
-  auto body = [&](int worker) {
-    try {
-      for (int i = next++; i < count; i = next++) work(worker, i);
-    } catch (...) {
-      errors[worker] = std::current_exception();
-      next = count;  // the others stop at their next claim
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(body, t);
-  body(0);
-  for (auto& t : pool) t.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
 
 }  // namespace
 

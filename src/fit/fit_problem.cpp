@@ -6,10 +6,10 @@
 #include <cmath>
 #include <future>
 #include <sstream>
-#include <thread>
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/parallel.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/fit/fit_mesh_error.hpp"
 #include "ancfit/solvers/simulate.hpp"
@@ -393,21 +393,15 @@ void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r,
   std::vector<Eigen::VectorXd> parts(n_cases);
   std::vector<Eigen::MatrixXd> jacobians(n_cases);
   std::vector<std::exception_ptr> errors(n_cases);
-  const int threads = std::max(1, std::min(spec_.solver.threads, n_cases));
-  std::vector<std::thread> pool;
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int k = next++; k < n_cases; k = next++) {
-      try {
-        case_residuals(k, p, parts[k], jacobian ? &jacobians[k] : nullptr);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
+  // Every case runs (an error is kept by case, not thrown at once) so that
+  // the one reported is the first case's that failed, whatever the threads.
+  parallel_for(n_cases, spec_.solver.threads, [&](int, int k) {
+    try {
+      case_residuals(k, p, parts[k], jacobian ? &jacobians[k] : nullptr);
+    } catch (...) {
+      errors[k] = std::current_exception();
     }
-  };
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   r.resize(num_residuals_);

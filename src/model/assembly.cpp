@@ -5,6 +5,8 @@
 #include <thread>
 #include <vector>
 
+#include "ancfit/general/parallel.hpp"
+
 namespace ancfit {
 namespace {
 
@@ -42,24 +44,13 @@ void for_each_element(int elements, int cores, bool jacobians, Compute compute, 
   std::vector<ElementVector> forces(static_cast<std::size_t>(elements));
   // Without Jacobians compute() does not touch its stiffness: one shared dummy.
   std::vector<ElementMatrix> stiffnesses(jacobians ? static_cast<std::size_t>(elements) : 1);
-  // An exception in a worker (bad_alloc) is carried to the caller, as on one thread.
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(cores));
-  auto work = [&](int thread, int first, int last) {
-    try {
-      for (int element = first; element < last; ++element)
-        compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
-    } catch (...) {
-      errors[thread] = std::current_exception();
-    }
-  };
-  std::vector<std::jthread> threads;  // joined on every way out
+  // One contiguous chunk of elements per thread; an exception in a worker
+  // (bad_alloc) is carried to the caller, as on one thread.
   const int chunk = (elements + cores - 1) / cores;
-  for (int t = 1; t < cores; ++t)
-    threads.emplace_back(work, t, std::min(elements, t * chunk), std::min(elements, (t + 1) * chunk));
-  work(0, 0, std::min(elements, chunk));
-  for (std::jthread& thread : threads) thread.join();
-  for (const std::exception_ptr& error : errors)
-    if (error) std::rethrow_exception(error);
+  parallel_for(cores, cores, [&](int, int t) {
+    for (int element = t * chunk; element < std::min(elements, (t + 1) * chunk); ++element)
+      compute(element, forces[element], stiffnesses[jacobians ? element : 0]);
+  });
   for (int element = 0; element < elements; ++element)
     add(element, forces[element], stiffnesses[jacobians ? element : 0]);
 }

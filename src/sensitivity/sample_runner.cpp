@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/parallel.hpp"
 #include "ancfit/sensitivity/sample_runner.hpp"
 #include "sensitivity/gsa_detail.hpp"
 #include "sensitivity/progress_line.hpp"
@@ -39,7 +40,7 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
   if (failed) *failed = 0;
   if (rows == 0) return results;
 
-  std::atomic<long> next{0}, done{0}, failures{0};
+  std::atomic<long> done{0}, failures{0};
   std::mutex failure_mutex;
   auto report_failure = [&](Eigen::Index row, const std::string& reason) {
     ++failures;
@@ -71,9 +72,11 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
   ProgressLine progress(total);
   std::exception_ptr run_error;  // from on_run; under failure_mutex
 
-  auto work = [&]() {
+  std::atomic<bool> stop{false};  // after an on_run error: the claimed rows are skipped
+  const auto work = [&](int, long n) {
+    if (stop) return;
     std::vector<double> parameters(static_cast<std::size_t>(samples.cols()));
-    for (long n = next++; n < total; n = next++) {
+    {
       const long i = todo[static_cast<std::size_t>(n)];
       const Eigen::Index row = begin + i;
       for (Eigen::Index c = 0; c < samples.cols(); ++c)
@@ -105,7 +108,7 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
           // E.g. the journal cannot be written: stop here rather than run on
           // without a record of what was done.
           run_error = std::current_exception();
-          next = total;
+          stop = true;
         }
       }
       const long finished = ++done;
@@ -113,13 +116,7 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
     }
   };
 
-  if (total > 0) {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(threads - 1));
-    for (long t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();  // the calling thread is one of the workers
-    for (auto& thread : pool) thread.join();
-  }
+  if (total > 0) parallel_for(total, static_cast<int>(threads), work);
   if (run_error) std::rethrow_exception(run_error);
 
   if (failed) *failed = static_cast<int>(failures.load());

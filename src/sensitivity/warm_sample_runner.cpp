@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "ancfit/general/parallel.hpp"
 #include "ancfit/sensitivity/warm_samples.hpp"
 #include "sensitivity/progress_line.hpp"
 
@@ -93,10 +94,10 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
     std::vector<Eigen::Index> rows;
     for (Eigen::Index row = 0; row < all; ++row)
       if (at(solve, row) && at(plan.wave, row) == wave) rows.push_back(row);
-    std::atomic<std::size_t> next{0};
-    auto work = [&]() {
+    const auto work = [&](int, std::size_t n) {
+      if (stop) return;  // after an on_run error: the claimed rows are skipped
       std::vector<double> parameters(static_cast<std::size_t>(samples.cols()));
-      for (std::size_t n = next++; n < rows.size() && !stop; n = next++) {
+      {
         const Eigen::Index row = rows[n];
         for (Eigen::Index c = 0; c < samples.cols(); ++c) parameters[static_cast<std::size_t>(c)] = samples(row, c);
         // The parent ran in an earlier wave: its state is final (or absent: it failed).
@@ -120,7 +121,7 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
         }
         if (!reason.empty()) y.clear();
         else if (at(needs_state, row)) at(state, row) = std::move(solved);  // only this thread writes it
-        if (!at(report, row)) continue;
+        if (!at(report, row)) return;
         if (!reason.empty()) report_failure(row, reason);
         at(results, row - begin) = y;
         if (options.on_run) {
@@ -138,12 +139,7 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
         if (options.progress) progress.update(finished, failures.load() - earlier_failures);
       }
     };
-    const long threads = std::max(1L, std::min<long>(requested, static_cast<long>(rows.size())));
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(threads - 1));
-    for (long t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();  // the calling thread is one of the workers
-    for (auto& thread : pool) thread.join();
+    parallel_for(rows.size(), static_cast<int>(std::min<long>(requested, 1L << 20)), work);
     // States no later wave starts from.
     for (Eigen::Index row = 0; row < all; ++row)
       if (at(state, row) && at(last_use, row) <= wave) at(state, row).reset();
