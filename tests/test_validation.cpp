@@ -132,6 +132,10 @@ TEST_CASE("ancfit validate writes its files, refuses one case and an existing re
   const test::Run again = test::run_ancfit(dir, arguments);
   CHECK(again.status == 2);
   CHECK_THAT(again.err, Catch::Contains("exists") && Catch::Contains("--force"));
+  const std::string before = test::read_text(out / "predictions.csv");
+  const test::Run forced = test::run_ancfit(dir, arguments + " --force --no-plots");
+  CHECK(forced.status == 0);
+  CHECK(test::read_text(out / "predictions.csv") == before);  // the same inputs, the same predictions
 
   const auto one = test::write_twin_fit(dir, "one.toml", {twins.truth()[0]}, {data[0]}, test::demo_parameters());
   const test::Run refused = test::run_ancfit(

@@ -176,6 +176,7 @@ void FitProblem::set_up_discrepancy() {
     for (std::size_t i = 0; i < order.size(); ++i) {
       const Eigen::Index m = order[i];
       layout.case_of.push_back(k);
+      layout.marker.push_back(m);
       layout.row.push_back(row + 2 * m);
       position.push_back(fc.positions(m));
       sigma_x.push_back(fc.sigma_x(m));
@@ -237,15 +238,12 @@ void FitProblem::whiten_case(int k, Eigen::Ref<Eigen::MatrixXd> rows) const {
   for (std::size_t i = 0; i < discrepancy_layout_.size(); ++i) {
     if (discrepancy_layout_.case_of[i] != k) continue;
     own.case_of.push_back(0);
-    own.row.push_back(discrepancy_layout_.row[i]);
+    own.marker.push_back(discrepancy_layout_.marker[i]);
+    own.row.push_back(2 * discrepancy_layout_.marker[i]);  // rows of case k alone
     position.push_back(discrepancy_layout_.position(static_cast<Eigen::Index>(i)));
     sigma_x.push_back(discrepancy_layout_.sigma_x(static_cast<Eigen::Index>(i)));
     sigma_y.push_back(discrepancy_layout_.sigma_y(static_cast<Eigen::Index>(i)));
   }
-  // Rows of case k start at 0 here: shift by the case's first row.
-  Eigen::Index offset = 0;
-  for (int j = 0; j < k; ++j) offset += 2 * cases_[j].positions.size();
-  for (Eigen::Index& r : own.row) r -= offset;
   own.position = Eigen::Map<Eigen::VectorXd>(position.data(), static_cast<Eigen::Index>(position.size()));
   own.sigma_x = Eigen::Map<Eigen::VectorXd>(sigma_x.data(), static_cast<Eigen::Index>(sigma_x.size()));
   own.sigma_y = Eigen::Map<Eigen::VectorXd>(sigma_y.data(), static_cast<Eigen::Index>(sigma_y.size()));

@@ -287,17 +287,18 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const auto& u = result.uncertainty;
     const bool held = i < static_cast<int>(result.at_bound.size()) && result.at_bound[i] != AtBound::None;
-    md << "| " << problem.parameters()[i].label << " | " << format_significant(result.best.values[i], 6) << " | "
-       << (held ? std::string("at its ") + to_string(result.at_bound[i]) + " bound"
-           : std::isfinite(u.std_error(i)) ? format_significant(u.std_error(i), 6)
-                                           : "not determined")
-       << " | "
-       << (held ? std::string("none (held at the bound)")
-           : std::isfinite(u.ci95[i][0])
-               ? "[" + format_significant(u.ci95[i][0], 6) + ", " + format_significant(u.ci95[i][1], 6) + "]" +
-                     (result.interval_clipped[i] ? " (clipped to the bounds)" : "")
-               : "unbounded")
-       << " | " << (u.identifiable[i] ? "yes" : "**no**") << " |\n";
+    md << "| " << problem.parameters()[i].label << " | " << format_significant(result.best.values[i], 6) << " | ";
+    if (held)
+      md << "at its " << to_string(result.at_bound[i]) << " bound | none (held at the bound)";
+    else {
+      md << (std::isfinite(u.std_error(i)) ? format_significant(u.std_error(i), 6) : "not determined") << " | ";
+      if (std::isfinite(u.ci95[i][0]))
+        md << "[" << format_significant(u.ci95[i][0], 6) << ", " << format_significant(u.ci95[i][1], 6) << "]"
+           << (result.interval_clipped[i] ? " (clipped to the bounds)" : "");
+      else
+        md << "unbounded";
+    }
+    md << " | " << (u.identifiable[i] ? "yes" : "**no**") << " |\n";
   }
   if (!result.adequacy.adequate)
     md << "\nThese intervals assume the model is exact; the lack-of-fit test says it is not, so they are too "

@@ -654,13 +654,9 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   Eigen::VectorXd rx(n), ry(n);
   std::vector<ForwardEvaluation> models;
   for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) models.push_back(problem.case_model(k, values));
-  std::vector<Eigen::Index> first_row(problem.cases().size(), 0);
-  for (std::size_t k = 1; k < problem.cases().size(); ++k)
-    first_row[k] = first_row[k - 1] + 2 * static_cast<Eigen::Index>(problem.cases()[k - 1].run.markers.size());
-  const auto marker_of = [&](std::size_t i) { return (layout.row[i] - first_row[layout.case_of[i]]) / 2; };
   for (std::size_t i = 0; i < n; ++i) {
     const int k = layout.case_of[i];
-    const Eigen::Index m = marker_of(i);
+    const Eigen::Index m = layout.marker[i];
     rx(i) = problem.cases()[k].run.markers[m].x - models[k].x(m);
     ry(i) = problem.cases()[k].run.markers[m].y - models[k].y(m);
   }
@@ -672,7 +668,7 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   }
   for (std::size_t i = 0; i < n; ++i) {
     EstimatedDiscrepancy& c = d.cases[layout.case_of[i]];
-    const Eigen::Index m = marker_of(i);
+    const Eigen::Index m = layout.marker[i];
     const Eigen::Index at = static_cast<Eigen::Index>(i);
     c.x(m) = joint.x(at), c.y(m) = joint.y(at), c.x_sd(m) = joint.x_sd(at), c.y_sd(m) = joint.y_sd(at);
   }
@@ -710,8 +706,9 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   std::vector<double> x = hyper_coordinates(b, d.hyper);
   x.push_back(0.0);  // never read: hyper_from reads only the estimated ones
   d.deviance = hyper_deviance(static_cast<unsigned>(x.size() - 1), x.data(), nullptr, &at);
-  d.statements.push_back("The starts' objectives (distinct_optima) are at the starting discrepancy settings; "
-                         "the objective and everything else at the estimated ones.");
+  if (b.estimated() > 0)
+    d.statements.push_back("The starts' objectives (distinct_optima) are at the starting discrepancy settings; "
+                           "the objective and everything else at the estimated ones.");
 }
 
 }  // namespace

@@ -42,11 +42,11 @@ struct DiscrepancyHyper {
 };
 
 // Every marker of every case in one list, ordered by case, then along the
-// pipe; `row` is the marker's x row in the residual vector (its y row is
-// row + 1).
+// pipe; `marker` is its index in its case's run (file order), `row` its x
+// row in the residual vector (its y row is row + 1).
 struct DiscrepancyLayout {
   std::vector<int> case_of;
-  std::vector<Eigen::Index> row;
+  std::vector<Eigen::Index> marker, row;
   Eigen::VectorXd position, sigma_x, sigma_y;
   double scale_x = 0.0, scale_y = 0.0;  // R_x, R_y (m)
   DiscrepancyKernel kernel = DiscrepancyKernel::Matern52;
