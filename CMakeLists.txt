@@ -38,49 +38,49 @@ find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 
 configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfit/version.hpp @ONLY)
 
-file(GLOB_RECURSE ANCFIT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-list(FILTER ANCFIT_SOURCES EXCLUDE REGEX "/src/cli/")
-# The library in two parts, so that the commands that do not fit start
-# without Ceres' shared libraries (glog, gflags, SuiteSparse, ...) and NLopt
-# (docs/performance.md, "Start-up"):
-#  - ancfit_model: everything that needs no Ceres, NLopt or MPI at link time
-#    (case, data, fem, model, solvers, general, sensitivity, and of fit/ the
-#    problem, its specification and the uncertainty; ceres/jet.h is
-#    header-only).  LAPACK: the banded LU of the solvers and the dense
-#    eigenvalues of the stability check; Spectra (header-only) its Arnoldi.
-#  - ancfit_core: ancfit_model plus the fit's solve (Ceres, NLopt) and the
-#    objects that run a fit.  A new call of run_fit() from an ancfit_model
-#    source shows as an undefined reference when `ancfit` is linked: move
-#    that source here.
-set(ANCFIT_CALIBRATION_SOURCES src/fit/fit_solve.cpp src/fit/law_comparison.cpp src/fit/variant_comparison.cpp src/fit/validation.cpp
-  src/fit/design_study.cpp src/fit/posterior.cpp src/fit/posterior_report.cpp)
-list(TRANSFORM ANCFIT_CALIBRATION_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
-list(REMOVE_ITEM ANCFIT_SOURCES ${ANCFIT_CALIBRATION_SOURCES})
-add_library(ancfit_model STATIC ${ANCFIT_SOURCES})
-target_include_directories(ancfit_model PUBLIC include ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
-# Private headers live beside their sources (src/<layer>/*.hpp).
-target_include_directories(ancfit_model PRIVATE src)
-target_compile_definitions(ancfit_model PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
-target_compile_options(ancfit_model PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(ancfit_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json Threads::Threads Spectra::Spectra ${LAPACK_LIBRARIES})
-
-add_library(ancfit_core STATIC ${ANCFIT_CALIBRATION_SOURCES})
-target_include_directories(ancfit_core PRIVATE src)
-target_compile_options(ancfit_core PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(ancfit_core PUBLIC ancfit_model Ceres::ceres NLopt::nlopt)
+# One static library per layer folder, each linking only the layers below
+# it (the order is the README's, "Where things are"; test_layers.cpp reads
+# it and fails on an include that goes up or sideways).  A source that calls
+# up a layer shows as an undefined reference when a program is linked.
+#  - problem/ (the calibration problem: fit specification, forward model,
+#    residuals, uncertainty) needs no Ceres, NLopt or MPI at link time
+#    (ceres/jet.h is header-only), so the commands that do not fit start
+#    without Ceres' shared libraries (docs/performance.md, "Start-up").
+#  - fit/ (the solve and the commands built on it) links Ceres and NLopt.
+#  LAPACK: the banded LU of the solvers and the dense eigenvalues of the
+#  stability check; Spectra (header-only) its Arnoldi.
+function(ancfit_layer layer)
+  file(GLOB_RECURSE layer_sources CONFIGURE_DEPENDS src/${layer}/*.cpp)
+  add_library(ancfit_${layer} STATIC ${layer_sources})
+  target_include_directories(ancfit_${layer} PUBLIC include ${CMAKE_BINARY_DIR}/generated)
+  # Private headers live beside their sources (src/<layer>/*.hpp).
+  target_include_directories(ancfit_${layer} PRIVATE src)
+  target_compile_options(ancfit_${layer} PRIVATE -Wall -Wextra -Wpedantic)
+  target_link_libraries(ancfit_${layer} PUBLIC ${ARGN})
+endfunction()
+ancfit_layer(general Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(ancfit_general PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
+ancfit_layer(fem ancfit_general)
+ancfit_layer(case ancfit_fem tomlplusplus::tomlplusplus)
+ancfit_layer(data ancfit_case)
+target_include_directories(ancfit_data PUBLIC ${FCCP_INCLUDE_DIR})
+ancfit_layer(model ancfit_data)
+ancfit_layer(solvers ancfit_model Spectra::Spectra ${LAPACK_LIBRARIES})
+ancfit_layer(problem ancfit_solvers)
+ancfit_layer(sensitivity ancfit_problem)
+ancfit_layer(fit ancfit_problem Ceres::ceres NLopt::nlopt)
 
 # Two programs.  `ancfit` has the commands that need neither Ceres nor MPI
 # (simulate, check, average, synth, --help, --version) and links
-# ancfit_model only; for fit, compare, design, posterior and sensitivity it
+# the layers up to problem/ only; for fit, compare, design, posterior and sensitivity it
 # replaces itself (execv, the same argv and process, so mpirun and signals
 # see no difference) by `ancfit-calibrate` from its own directory, which has
-# every command, links ancfit_core and MPI, and is installed beside it.
+# every command, links ancfit_fit, ancfit_sensitivity and MPI, and is installed beside it.
 set(ANCFIT_CALIBRATION_PROGRAM ancfit-calibrate)
 file(GLOB ANCFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 list(FILTER ANCFIT_CLI_SOURCES EXCLUDE REGEX "/src/cli/exec_calibration\\.cpp$")
 add_executable(${ANCFIT_CALIBRATION_PROGRAM} ${ANCFIT_CLI_SOURCES})
-target_link_libraries(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ancfit_core Boost::program_options)
+target_link_libraries(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ancfit_fit ancfit_sensitivity Boost::program_options)
 target_compile_definitions(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ANCFIT_ALL_COMMANDS=1)
 target_compile_options(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE -Wall -Wextra -Wpedantic)
 
@@ -88,7 +88,7 @@ set(ANCFIT_LIGHT_CLI_SOURCES main.cpp common.cpp simulate.cpp check.cpp average.
   exec_calibration.cpp)
 list(TRANSFORM ANCFIT_LIGHT_CLI_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/")
 add_executable(ancfit ${ANCFIT_LIGHT_CLI_SOURCES})
-target_link_libraries(ancfit PRIVATE ancfit_model Boost::program_options)
+target_link_libraries(ancfit PRIVATE ancfit_problem Boost::program_options)
 target_compile_definitions(ancfit PRIVATE
   ANCFIT_CALIBRATION_PROGRAM="$<TARGET_FILE_NAME:${ANCFIT_CALIBRATION_PROGRAM}>")
 target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
@@ -118,7 +118,7 @@ endif()
 enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
-target_link_libraries(ancfit_tests PRIVATE ancfit_core Catch2::Catch2)
+target_link_libraries(ancfit_tests PRIVATE ancfit_fit ancfit_sensitivity Catch2::Catch2)
 # Unit tests of private parts (the path predictor) reach src/ directly.
 target_include_directories(ancfit_tests PRIVATE src)
 target_compile_definitions(ancfit_tests PRIVATE
@@ -133,7 +133,7 @@ file(GLOB ANCFIT_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
 foreach(bench_source ${ANCFIT_BENCH_SOURCES})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
-  target_link_libraries(${bench_name} PRIVATE ancfit_core)
+  target_link_libraries(${bench_name} PRIVATE ancfit_fit ancfit_sensitivity)
   target_compile_definitions(${bench_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 
@@ -144,7 +144,7 @@ if(ANCFIT_FUZZ)
   foreach(fuzz_source ${ANCFIT_FUZZ_SOURCES})
     get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
     add_executable(${fuzz_name} EXCLUDE_FROM_ALL ${fuzz_source})
-    target_link_libraries(${fuzz_name} PRIVATE ancfit_core)
+    target_link_libraries(${fuzz_name} PRIVATE ancfit_fit ancfit_sensitivity)
     target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(${fuzz_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(fuzz_targets ${fuzz_name})

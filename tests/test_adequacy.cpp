@@ -7,10 +7,10 @@
 #include <cmath>
 #include <random>
 
-#include "ancfit/fit/adequacy.hpp"
+#include "ancfit/problem/adequacy.hpp"
 #include "ancfit/fit/fit.hpp"
-#include "ancfit/fit/fit_spec.hpp"
-#include "ancfit/fit/uncertainty.hpp"
+#include "ancfit/problem/fit_spec.hpp"
+#include "ancfit/problem/uncertainty.hpp"
 #include "twin_runs.hpp"
 
 using namespace ancfit;

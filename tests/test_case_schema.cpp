@@ -179,3 +179,11 @@ TEST_CASE("docs/case-keys.md is the schema's key reference", "[case_schema]") {
   // On a difference: build/ancfit check --keys > docs/case-keys.md
   CHECK(text.str() == ancfit::case_keys_markdown());
 }
+
+TEST_CASE("the element's law names are the schema's spelling of material.model", "[case_schema]") {
+  // fem/ names its laws without the schema (it sits below case/); a law
+  // renamed in one place and not the other would name it wrongly in errors.
+  for (ancfit::MaterialModel model : {ancfit::MaterialModel::Hookean, ancfit::MaterialModel::NeoHookean,
+                                      ancfit::MaterialModel::MooneyRivlin})
+    CHECK(std::string(ancfit::law_name(model)) == ancfit::to_string(model));
+}

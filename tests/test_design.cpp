@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "ancfit/case/case_io.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/fit/design_study.hpp"
 #include "ancfit/fit/fit.hpp"

@@ -11,7 +11,7 @@
 #include <random>
 #include <sstream>
 
-#include "ancfit/fit/discrepancy.hpp"
+#include "ancfit/problem/discrepancy.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "run_ancfit.hpp"
 #include "twin_runs.hpp"

@@ -11,11 +11,11 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_report.hpp"
-#include "ancfit/fit/fit_spec.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/fit_spec.hpp"
+#include "ancfit/problem/forward_model.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/solvers/simulate.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 #include "temp_dir.hpp"
 
 using namespace ancfit;

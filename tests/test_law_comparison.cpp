@@ -14,10 +14,10 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/fem/material.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/law_comparison.hpp"
 #include "run_ancfit.hpp"
 #include "support.hpp"

@@ -13,8 +13,6 @@ using namespace ancfit::test;
 
 namespace {
 
-const char* law_name(MaterialModel m) { return to_string(m); }
-
 double tip_deflection(const Case& c) {
   const Eigen::VectorXd e = solve(c);
   return node_coordinates(e, c.mesh.elements)(0);

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/fit/uncertainty.hpp"
+#include "ancfit/problem/uncertainty.hpp"
 
 using ancfit::analyse_uncertainty;
 using ancfit::collinearity_index;

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "temp_dir.hpp"
 

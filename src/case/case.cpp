@@ -31,4 +31,22 @@ void fill_small_strain_moduli(MaterialSpec& material) {
 
 double DriveSpec::omega() const { return rpm * 2.0 * std::numbers::pi / 60.0; }
 
+std::array<double, 3> law_constants(const MaterialSpec& material) {
+  if (material.model == MaterialModel::Hookean)
+    return {material.youngs_modulus, material.poisson_ratio, 0.0};
+  return {material.c10, material.c01, material.bulk_modulus};
+}
+
+void set_law_constants(MaterialSpec& material, const std::array<double, 3>& constants) {
+  if (material.model == MaterialModel::Hookean) {
+    material.youngs_modulus = constants[0];
+    material.poisson_ratio = constants[1];
+    return;
+  }
+  material.c10 = constants[0];
+  material.c01 = constants[1];
+  material.bulk_modulus = constants[2];
+  fill_small_strain_moduli(material);
+}
+
 }  // namespace ancfit

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/law_comparison.hpp"
 #include "ancfit/fit/variant_comparison.hpp"
 #include "commands.hpp"

@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "ancfit/fit/design_study.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 

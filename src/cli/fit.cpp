@@ -21,7 +21,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/fit_report.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/general/file_hash.hpp"
 #include "ancfit/general/journal.hpp"
 #include "commands.hpp"

@@ -14,7 +14,7 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/posterior.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/file_hash.hpp"

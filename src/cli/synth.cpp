@@ -5,7 +5,7 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
 #include "common.hpp"

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/validation.hpp"
 #include "commands.hpp"
 #include "common.hpp"

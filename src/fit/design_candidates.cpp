@@ -9,7 +9,7 @@
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/data/tank_data.hpp"
-#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/problem/fit_problem.hpp"
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"

@@ -3,20 +3,19 @@
 // writes are in design_report.cpp.
 #include "ancfit/fit/design_study.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <mutex>
+#include <optional>
 
-#include "ancfit/fit/fit_problem.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/fit_problem.hpp"
+#include "ancfit/problem/forward_model.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/parallel.hpp"
+#include "ancfit/general/progress_line.hpp"
 #include "ancfit/general/format.hpp"
 
 namespace ancfit {
@@ -34,43 +33,6 @@ void check_design_size(long runs, long samples) {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string duration_text(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = std::lround(seconds);
-  char text[32];
-  std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
-  return text;
-}
-
-// "design: forward solves i/N, f failed, elapsed, ETA" on stderr: in place on
-// a terminal, a new line every 10 s otherwise, always a final line.
-class Progress {
- public:
-  Progress(long total, bool quiet)
-      : total_(total), quiet_(quiet), start_(Clock::now()), last_(start_), tty_(isatty(STDERR_FILENO) != 0) {}
-  void update(long done, long failed) {
-    if (quiet_) return;
-    const std::lock_guard lock(mutex_);
-    const bool final = done == total_;
-    const auto now = Clock::now();
-    if (!final && std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.25 : 10.0)) return;
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : kNaN;
-    std::fprintf(stderr, "%sdesign: forward solves %ld/%ld, %ld failed, elapsed %s, ETA %s%s", tty_ ? "\r" : "",
-                 done, total_, failed, duration_text(elapsed).c_str(),
-                 final ? "0:00" : duration_text(eta).c_str(), tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  long total_;
-  bool quiet_;
-  Clock::time_point start_, last_;
-  bool tty_;
-  std::mutex mutex_;
-};
 
 PredictedUncertainty failed_uncertainty(Eigen::Index p) {
   PredictedUncertainty u;
@@ -151,7 +113,8 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   std::vector<std::string> failure(static_cast<std::size_t>(n_items));
   study.threads = std::max(1, static_cast<int>(std::min<long>(
                                   options.threads > 0 ? options.threads : problem.spec().solver.threads, n_items)));
-  Progress progress(n_items, options.quiet);
+  std::optional<ProgressLine> progress;
+  if (!options.quiet) progress.emplace("design: forward solves", n_items);
   std::atomic<long> done{0}, failed{0};
   parallel_for(n_items, study.threads, [&](int, long item) {
     const int unit = static_cast<int>(item / n_samples), s = static_cast<int>(item % n_samples);
@@ -169,7 +132,8 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
       information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
       ++failed;
     }
-    progress.update(++done, failed.load());
+    const long now_done = ++done;
+    if (progress) progress->update(now_done, failed.load());
   });
   study.forward_solves = static_cast<int>(n_items);
   study.failed_solves = static_cast<int>(failed.load());

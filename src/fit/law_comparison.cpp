@@ -15,7 +15,7 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/fem/material.hpp"
-#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/problem/fit_problem.hpp"
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"

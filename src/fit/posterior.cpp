@@ -12,7 +12,7 @@
 
 #include "ancfit/fit/chain_diagnostics.hpp"
 #include "ancfit/general/errors.hpp"
-#include "sensitivity/progress_line.hpp"
+#include "ancfit/general/progress_line.hpp"
 
 namespace ancfit {
 namespace {
@@ -405,8 +405,8 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
     return values;
   };
   const long to_run = std::max(0L, options.steps - (state.iteration + 1));
-  std::unique_ptr<sample_detail::ProgressLine> progress;
-  if (!options.quiet && to_run > 0) progress = std::make_unique<sample_detail::ProgressLine>(to_run * r.walkers);
+  std::unique_ptr<ProgressLine> progress;
+  if (!options.quiet && to_run > 0) progress = std::make_unique<ProgressLine>("samples:", to_run * r.walkers);
   long done = 0, failures_seen = 0;
   const auto after = [&](const EnsembleState& s) {
     const long failed_now = failures - failures_seen;

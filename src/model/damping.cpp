@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "ancfit/general/errors.hpp"
-#include "ancfit/fem/material.hpp"
+#include "ancfit/model/material.hpp"
 #include "ancfit/fem/section.hpp"
 
 namespace ancfit {

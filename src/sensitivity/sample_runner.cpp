@@ -16,11 +16,10 @@
 #include "ancfit/general/parallel.hpp"
 #include "ancfit/sensitivity/sample_runner.hpp"
 #include "sensitivity/gsa_detail.hpp"
-#include "sensitivity/progress_line.hpp"
+#include "ancfit/general/progress_line.hpp"
 
 namespace ancfit {
 
-using sample_detail::ProgressLine;
 
 std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
                                              const SampleRunOptions& options, int* failed) {
@@ -69,7 +68,7 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
   long threads = options.threads > 0 ? options.threads
                                      : static_cast<long>(std::thread::hardware_concurrency());
   threads = std::max(1L, std::min(threads, std::max(total, 1L)));
-  ProgressLine progress(total);
+  ProgressLine progress("samples:", total);
   std::exception_ptr run_error;  // from on_run; under failure_mutex
 
   std::atomic<bool> stop{false};  // after an on_run error: the claimed rows are skipped

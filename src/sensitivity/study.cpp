@@ -12,6 +12,7 @@
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/fem/element.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/model/centreline.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/summary.hpp"

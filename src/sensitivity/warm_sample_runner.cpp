@@ -12,11 +12,10 @@
 
 #include "ancfit/general/parallel.hpp"
 #include "ancfit/sensitivity/warm_samples.hpp"
-#include "sensitivity/progress_line.hpp"
+#include "ancfit/general/progress_line.hpp"
 
 namespace ancfit {
 
-using sample_detail::ProgressLine;
 
 std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, const Eigen::MatrixXd& samples,
                                                   const WarmStartPlan& plan, Eigen::Index begin,
@@ -83,7 +82,7 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
 
   long total = 0;
   for (char r : report) total += r;
-  ProgressLine progress(total);
+  ProgressLine progress("samples:", total);
   std::vector<std::optional<Eigen::VectorXd>> state(static_cast<std::size_t>(all));
   std::exception_ptr run_error;  // from on_run; under callback_mutex
   std::atomic<bool> stop{false};

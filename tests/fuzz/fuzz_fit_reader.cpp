@@ -1,6 +1,6 @@
 // The fit-specification reader on arbitrary text, placed in fits/ so that the
 // shipped cases and tank runs it names resolve.
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

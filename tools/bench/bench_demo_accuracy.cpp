@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "ancfit/fit/fit.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 
 using namespace ancfit;
 

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "ancfit/case/case.hpp"
 #include "ancfit/fem/internal_forces.hpp"
 #include "ancfit/model/mesh.hpp"
 

@@ -12,8 +12,8 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/fit/fit.hpp"
-#include "ancfit/fit/fit_spec.hpp"
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/fit_spec.hpp"
+#include "ancfit/problem/synthetic.hpp"
 
 using namespace ancfit;
 namespace fs = std::filesystem;

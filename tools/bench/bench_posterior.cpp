@@ -11,8 +11,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "ancfit/fit/fit_problem.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_problem.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/posterior.hpp"
 
 using namespace ancfit;

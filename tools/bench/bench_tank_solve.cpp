@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "ancfit/case/case_io.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/forward_model.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/steady_solver.hpp"
 

@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/fem/element_formulation.hpp"
+#include "ancfit/fem/material_model.hpp"
+
 namespace ancfit {
 
 using Vec3 = std::array<double, 3>;
@@ -22,8 +25,6 @@ struct PipeSpec {
   double density = 2160.0;          // kg/m^3
   bool flooded = true;              // bore water below the waterline is carried
 };
-
-enum class MaterialModel { Hookean, NeoHookean, MooneyRivlin };
 
 struct MaterialSpec {
   MaterialModel model = MaterialModel::Hookean;
@@ -102,14 +103,6 @@ struct LoadSpec {
   double s_from = 0.0, s_to = 0.0;  // distributed
   double s = 0.0;                   // point
 };
-
-// The element's strain interpolation (docs/element.md).  ElasticLine: the
-// bending curvature from the centreline's second derivative r_xx against the
-// nodal section gradients, transverse and shear strains tied at the nodes
-// (converges like a cubic Hermite beam, no curvature-thickness locking).
-// Continuum: the thesis' fully parameterized element, strains from
-// D = [r_x r_y r_z] everywhere (curvature constant per element, h^2).
-enum class ElementFormulation { ElasticLine, Continuum };
 
 struct MeshSpec {
   int elements = 30;
@@ -193,5 +186,14 @@ const char* to_string(ElementFormulation);
 // alone).  Every path that changes those constants calls this, so a written
 // and re-read case is bit-identical.
 void fill_small_strain_moduli(MaterialSpec& material);
+
+// The constants the law is written in, in this order (the arguments of
+// homogeneous_stress):
+//   neo-hookean, mooney-rivlin: c10, c01, bulk_modulus (Pa; neo-hookean
+//     ignores c01, as make_material does, and its derivative is 0);
+//   hookean: youngs_modulus (Pa), poisson_ratio, 0 (unused).
+std::array<double, 3> law_constants(const MaterialSpec& material);
+// Writes them back (the inverse of law_constants; derived moduli refreshed).
+void set_law_constants(MaterialSpec& material, const std::array<double, 3>& constants);
 
 }  // namespace ancfit

@@ -19,20 +19,13 @@
 
 #include <array>
 
-#include "ancfit/case/case.hpp"
+#include "ancfit/fem/material_model.hpp"
 
 namespace ancfit {
 
 enum class HomogeneousTest { Uniaxial, Equibiaxial };
 const char* to_string(HomogeneousTest);
 
-// The constants the law is written in, in this order:
-//   neo-hookean, mooney-rivlin: c10, c01, bulk_modulus (Pa; neo-hookean
-//     ignores c01, as make_material does, and its derivative is 0);
-//   hookean: youngs_modulus (Pa), poisson_ratio, 0 (unused).
-std::array<double, 3> law_constants(const MaterialSpec& material);
-// Writes them back (the inverse of law_constants; derived moduli refreshed).
-void set_law_constants(MaterialSpec& material, const std::array<double, 3>& constants);
 
 struct HomogeneousStress {
   double nominal_stress = 0.0;   // P along the imposed stretch, per reference area (Pa)
@@ -45,7 +38,9 @@ struct HomogeneousStress {
 // St. Venant-Kirchhoff law cannot stretch a bar beyond l^2 = 1 + 1/nu) or
 // Newton's method does not converge; InputError for a stretch <= 0 or not
 // finite.
-HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test,
-                                     double stretch);
+// `constants` are the law's, in the order of law_constants (case.hpp):
+// c10, c01, bulk_modulus; for hookean youngs_modulus, poisson_ratio, 0.
+HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants,
+                                     HomogeneousTest test, double stretch);
 
 }  // namespace ancfit

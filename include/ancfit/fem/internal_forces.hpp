@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "ancfit/fem/element.hpp"
+#include "ancfit/fem/element_formulation.hpp"
 #include "ancfit/fem/material.hpp"
 #include "ancfit/fem/section.hpp"
 

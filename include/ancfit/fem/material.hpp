@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "ancfit/case/case.hpp"
+#include "ancfit/fem/material_model.hpp"
 
 namespace ancfit {
 
@@ -47,7 +47,5 @@ std::unique_ptr<MaterialLaw> make_hookean(double youngs_modulus, double poisson_
 // neo-hookean (c01 = 0) and mooney-rivlin, nearly incompressible:
 // W = c10 (I1bar - 3) + c01 (I2bar - 3) + kappa/2 (J - 1)^2.
 std::unique_ptr<MaterialLaw> make_mooney_rivlin(double c10, double c01, double bulk_modulus);
-// The law named by a validated case.
-std::unique_ptr<MaterialLaw> make_material(const MaterialSpec& spec);
 
 }  // namespace ancfit

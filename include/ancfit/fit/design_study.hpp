@@ -17,7 +17,7 @@
 // fit's own J^T J up to the warm start's round-off).
 #pragma once
 
-#include "ancfit/fit/adequacy.hpp"
+#include "ancfit/problem/adequacy.hpp"
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -29,7 +29,7 @@
 #include "ancfit/fit/design_candidates.hpp"
 #include "ancfit/fit/design_criteria.hpp"
 #include "ancfit/fit/fit_solve.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/fit/posterior_samples.hpp"
 
 namespace ancfit {

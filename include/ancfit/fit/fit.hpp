@@ -1,7 +1,7 @@
 // Calibration, the whole of it: the least-squares problem over tank runs
-// (fit_problem.hpp, src/fit/fit_problem.cpp) and its solution
+// (fit_problem.hpp, src/problem/fit_problem.cpp) and its solution
 // (fit_solve.hpp, src/fit/fit_solve.cpp).
 #pragma once
 
-#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/problem/fit_problem.hpp"
 #include "ancfit/fit/fit_solve.hpp"

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/fit/adequacy.hpp"
-#include "ancfit/fit/fit_mesh_error.hpp"
-#include "ancfit/fit/fit_problem.hpp"
-#include "ancfit/fit/uncertainty.hpp"
+#include "ancfit/problem/adequacy.hpp"
+#include "ancfit/problem/fit_mesh_error.hpp"
+#include "ancfit/problem/fit_problem.hpp"
+#include "ancfit/problem/uncertainty.hpp"
 
 namespace ancfit {
 

@@ -28,7 +28,7 @@
 
 #include "ancfit/case/case.hpp"
 #include "ancfit/fit/fit_solve.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 
 namespace ancfit {
 

@@ -42,7 +42,7 @@
 #include <vector>
 
 #include "ancfit/fit/ensemble_sampler.hpp"
-#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/problem/fit_problem.hpp"
 #include "ancfit/fit/fit_solve.hpp"
 
 namespace ancfit {

@@ -36,9 +36,9 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/fit/adequacy.hpp"
+#include "ancfit/problem/adequacy.hpp"
 #include "ancfit/fit/fit_solve.hpp"
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 
 namespace ancfit {
 

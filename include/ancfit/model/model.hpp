@@ -15,7 +15,7 @@
 #include "ancfit/model/hydrodynamics.hpp"
 #include "ancfit/fem/internal_forces.hpp"
 #include "ancfit/model/loads.hpp"
-#include "ancfit/fem/material.hpp"
+#include "ancfit/model/material.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/fem/section.hpp"
 

@@ -47,8 +47,8 @@
 
 #include "ancfit/case/markers.hpp"
 #include "ancfit/case/case.hpp"
-#include "ancfit/fit/fit_spec.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/fit_spec.hpp"
+#include "ancfit/problem/forward_model.hpp"
 #include "ancfit/sensitivity/morris.hpp"
 #include "ancfit/sensitivity/sample_runner.hpp"
 #include "ancfit/sensitivity/sobol.hpp"

@@ -77,39 +77,20 @@ const char* to_string(HomogeneousTest test) {
   return test == HomogeneousTest::Uniaxial ? "uniaxial" : "equibiaxial";
 }
 
-std::array<double, 3> law_constants(const MaterialSpec& material) {
-  if (material.model == MaterialModel::Hookean)
-    return {material.youngs_modulus, material.poisson_ratio, 0.0};
-  return {material.c10, material.c01, material.bulk_modulus};
-}
-
-void set_law_constants(MaterialSpec& material, const std::array<double, 3>& constants) {
-  if (material.model == MaterialModel::Hookean) {
-    material.youngs_modulus = constants[0];
-    material.poisson_ratio = constants[1];
-    return;
-  }
-  material.c10 = constants[0];
-  material.c01 = constants[1];
-  material.bulk_modulus = constants[2];
-  fill_small_strain_moduli(material);
-}
-
-HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test,
-                                     double stretch) {
+HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants,
+                                     HomogeneousTest test, double stretch) {
   if (!(stretch > 0.0) || !std::isfinite(stretch)) {
     std::ostringstream m;
     m << "homogeneous_stress: stretch " << stretch << ": expected a finite number > 0";
     throw InputError(m.str());
   }
-  const std::array<double, 3> constants = law_constants(material);
   // The incompressible free stretch as the start: the bulk modulus of the
   // laws is large against their shear modulus, so Newton starts close.
   double m = test == HomogeneousTest::Uniaxial ? 1.0 / std::sqrt(stretch) : 1.0 / (stretch * stretch);
   HomogeneousStress out;
   bool converged = false;
   for (int iteration = 1; iteration <= 100 && !converged; ++iteration) {
-    const Evaluation e = evaluate(material.model, test, stretch, m, constants);
+    const Evaluation e = evaluate(model, test, stretch, m, constants);
     const double g = e.lateral_stress.a, slope = e.lateral_stress.v[0];
     out.newton_iterations = iteration;
     if (!std::isfinite(g) || !std::isfinite(slope) || slope == 0.0) break;
@@ -121,18 +102,18 @@ HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTe
     // ~1e-24 m, below round-off (a tighter test could stall on round-off).
     converged = std::abs(step) <= 1e-12 * m;
   }
-  const Evaluation e = evaluate(material.model, test, stretch, m, constants);
+  const Evaluation e = evaluate(model, test, stretch, m, constants);
   // The residual at the root is round-off of the terms of S_m: ~1e-16 of the
   // largest, the bulk term kappa |J - 1| J / m^2 or the deviatoric scale.
   const double scale = std::abs(constants[0]) + std::abs(constants[1]) + std::abs(constants[2]);
   if (!converged || !std::isfinite(e.nominal_stress.a) ||
       !(std::abs(e.lateral_stress.a) <= 1e-9 * std::max(scale, 1.0))) {
     std::ostringstream msg;
-    msg << to_string(material.model) << " law: no " << (test == HomogeneousTest::Uniaxial ? "lateral" : "thickness")
+    msg << law_name(model) << " law: no " << (test == HomogeneousTest::Uniaxial ? "lateral" : "thickness")
         << " stretch gives zero stress across it at a " << to_string(test) << " stretch of " << stretch;
     // E_free = -nu E (uniaxial), -2 nu / (1 - nu) E (equibiaxial) must stay above -1/2.
-    const double nu = material.poisson_ratio;
-    if (material.model == MaterialModel::Hookean)
+    const double nu = constants[1];
+    if (model == MaterialModel::Hookean)
       msg << " (St. Venant-Kirchhoff carries it only to stretch^2 < "
           << (test == HomogeneousTest::Uniaxial ? "1 + 1/nu = " : "1 + (1 - nu)/(2 nu) = ")
           << (test == HomogeneousTest::Uniaxial ? 1.0 + 1.0 / nu : 1.0 + (1.0 - nu) / (2.0 * nu)) << ")";

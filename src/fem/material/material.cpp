@@ -22,16 +22,16 @@ Matrix6 isotropic_voigt_matrix(double lame, double shear) {
   return d;
 }
 
-std::unique_ptr<MaterialLaw> make_material(const MaterialSpec& spec) {
-  switch (spec.model) {
+const char* law_name(MaterialModel model) {
+  switch (model) {
     case MaterialModel::Hookean:
-      return make_hookean(spec.youngs_modulus, spec.poisson_ratio);
+      return "hookean";
     case MaterialModel::NeoHookean:
-      return make_mooney_rivlin(spec.c10, 0.0, spec.bulk_modulus);
+      return "neo-hookean";
     case MaterialModel::MooneyRivlin:
-      return make_mooney_rivlin(spec.c10, spec.c01, spec.bulk_modulus);
+      return "mooney-rivlin";
   }
-  throw std::logic_error("make_material: unknown model");
+  return "unknown";
 }
 
 }  // namespace ancfit

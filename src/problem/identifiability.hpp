@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "ancfit/fit/uncertainty.hpp"
+#include "ancfit/problem/uncertainty.hpp"
 
 namespace ancfit::identifiability {
 

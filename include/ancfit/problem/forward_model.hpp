@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/model/centreline.hpp"
 #include "ancfit/model/mesh.hpp"
 
 namespace ancfit {
@@ -41,7 +42,6 @@ struct ForceTable;
 class Model;
 class SteadySolver;
 struct SteadySolution;
-struct DepthPoint;
 
 // The case's input files are read once, by the constructor: evaluate() reads
 // none (a fit calls it inside its loop, and builds a Model per derivative).
@@ -92,14 +92,5 @@ class ForwardModel {
   mutable std::mutex warm_start_mutex_;
   mutable Eigen::VectorXd warm_start_;
 };
-
-// Centreline position at depth z (the first crossing from the top): s, x, y
-// and the local derivatives; throws SolverError when z is not reached.
-struct DepthPoint {
-  int element;
-  double xi, s;
-  Eigen::Vector3d position, tangent;  // r and dr/ds (unnormalized r_x)
-};
-DepthPoint locate_depth(const Eigen::VectorXd& coordinates, const Mesh& mesh, double z);
 
 }  // namespace ancfit

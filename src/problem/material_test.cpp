@@ -3,7 +3,7 @@
 // block.  The reading follows the tank runs' (data/tank_data.cpp): the file
 // is read whole, fast-cpp-csv-parser splits header and rows, parse_number
 // converts the cells, and every error names the file and line.
-#include "ancfit/fit/material_test.hpp"
+#include "ancfit/problem/material_test.hpp"
 
 #include <algorithm>
 #include <cmath>

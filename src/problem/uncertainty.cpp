@@ -1,7 +1,7 @@
 // Covariance, standard errors and t intervals from the SVD of the scaled
 // weighted Jacobian, with an explicit rank decision (calibration.md §4).
-// The conventions are documented in include/ancfit/fit/uncertainty.hpp.
-#include "ancfit/fit/uncertainty.hpp"
+// The conventions are documented in include/ancfit/problem/uncertainty.hpp.
+#include "ancfit/problem/uncertainty.hpp"
 
 #include "identifiability.hpp"
 #include "ancfit/general/format.hpp"

@@ -1,8 +1,8 @@
 // Uncertainty and identifiability of a least-squares fit, from the weighted
 // Jacobian at the optimum (calibration.md §4 and §5).  Pure linear algebra:
-// no model code.  Implemented in src/fit/uncertainty.cpp (covariance,
-// intervals, JSON), src/fit/identifiability.cpp (parameter groups, Brun's
-// collinearity index) and src/fit/identifiability_statements.cpp (the
+// no model code.  Implemented in src/problem/uncertainty.cpp (covariance,
+// intervals, JSON), src/problem/identifiability.cpp (parameter groups, Brun's
+// collinearity index) and src/problem/identifiability_statements.cpp (the
 // statements in words).
 //
 // Conventions (all of them chosen here, and why):

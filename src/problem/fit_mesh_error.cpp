@@ -1,4 +1,4 @@
-#include "ancfit/fit/fit_mesh_error.hpp"
+#include "ancfit/problem/fit_mesh_error.hpp"
 
 #include <algorithm>
 #include <cmath>

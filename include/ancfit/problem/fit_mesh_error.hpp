@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/forward_model.hpp"
 
 namespace ancfit {
 

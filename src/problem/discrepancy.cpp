@@ -1,5 +1,5 @@
-// The discrepancy's kernels, whitening and estimate (include/ancfit/fit/discrepancy.hpp).
-#include "ancfit/fit/discrepancy.hpp"
+// The discrepancy's kernels, whitening and estimate (include/ancfit/problem/discrepancy.hpp).
+#include "ancfit/problem/discrepancy.hpp"
 
 #include <Eigen/Cholesky>
 

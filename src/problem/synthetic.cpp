@@ -1,8 +1,8 @@
-#include "ancfit/data/synthetic.hpp"
+#include "ancfit/problem/synthetic.hpp"
 
 #include <random>
 
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/model/centreline.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
 #include "ancfit/model/mesh.hpp"

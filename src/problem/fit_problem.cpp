@@ -1,6 +1,6 @@
 // The least-squares problem of a fit (fit_problem.hpp): free parameters,
 // tank runs and their forward models, weighted residuals and Jacobians.
-#include "ancfit/fit/fit_problem.hpp"
+#include "ancfit/problem/fit_problem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/parallel.hpp"
 #include "ancfit/case/parameters.hpp"
-#include "ancfit/fit/fit_mesh_error.hpp"
+#include "ancfit/problem/fit_mesh_error.hpp"
 #include "ancfit/solvers/simulate.hpp"
 
 namespace ancfit {

@@ -27,7 +27,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 
 namespace ancfit {
 

@@ -1,4 +1,4 @@
-#include "ancfit/fit/fit_spec.hpp"
+#include "ancfit/problem/fit_spec.hpp"
 
 #include <limits>
 #include <toml++/toml.h>

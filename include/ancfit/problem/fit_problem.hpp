@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "ancfit/data/tank_data.hpp"
-#include "ancfit/fit/discrepancy.hpp"
-#include "ancfit/fit/fit_spec.hpp"
-#include "ancfit/fit/material_test.hpp"
-#include "ancfit/fit/forward_model.hpp"
+#include "ancfit/problem/discrepancy.hpp"
+#include "ancfit/problem/fit_spec.hpp"
+#include "ancfit/problem/material_test.hpp"
+#include "ancfit/problem/forward_model.hpp"
 #include "ancfit/general/errors.hpp"
 
 namespace ancfit {

@@ -1,5 +1,5 @@
-// Lack-of-fit tests on the residuals at the optimum (include/ancfit/fit/adequacy.hpp).
-#include "ancfit/fit/adequacy.hpp"
+// Lack-of-fit tests on the residuals at the optimum (include/ancfit/problem/adequacy.hpp).
+#include "ancfit/problem/adequacy.hpp"
 
 #include <boost/math/special_functions/gamma.hpp>
 

@@ -26,6 +26,12 @@
 
 namespace ancfit {
 
+// homogeneous_stress of the law a case names (fem/ takes its constants).
+inline HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test,
+                                            double stretch) {
+  return homogeneous_stress(material.model, law_constants(material), test, stretch);
+}
+
 struct MaterialTestPoint {
   double stretch = 1.0;
   double nominal_stress = 0.0;  // Pa
