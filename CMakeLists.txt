@@ -8,21 +8,33 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(ANCFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-if(ANCFIT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
-# `make fuzz`: the library instrumented for libFuzzer (clang), plus ASan/UBSan.
-option(ANCFIT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+# The checked build (`make test-sanitize`): AddressSanitizer and
+# UndefinedBehaviorSanitizer; with clang also the libFuzzer targets of
+# tests/fuzz (`make fuzz`), from the same objects: the code is instrumented
+# for coverage (fuzzer-no-link) once, and the tests and the fuzzers link it.
+option(ANCFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (with clang: and the fuzz targets)" OFF)
+option(ANCFIT_FUZZ "The same as ANCFIT_SANITIZE, and clang is required (the fuzz targets need libFuzzer)" OFF)
 if(ANCFIT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ANCFIT_FUZZ needs clang++ (libFuzzer): configure with CXX=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  set(ANCFIT_SANITIZE ON)
 endif()
+if(ANCFIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-fsanitize=fuzzer-no-link)
+    set(ANCFIT_FUZZ ON)
+  endif()
+endif()
+# Benchmarks (tools/bench) are for timing: not built into the checked build.
+if(ANCFIT_SANITIZE)
+  set(ANCFIT_BENCHMARKS_DEFAULT OFF)
+else()
+  set(ANCFIT_BENCHMARKS_DEFAULT ON)
+endif()
+option(ANCFIT_BENCHMARKS "Build the benchmarks of tools/bench" ${ANCFIT_BENCHMARKS_DEFAULT})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -127,15 +139,25 @@ target_compile_definitions(ancfit_tests PRIVATE
   ANCFIT_CALIBRATION_PROGRAM="$<TARGET_FILE_NAME:${ANCFIT_CALIBRATION_PROGRAM}>")
 add_dependencies(ancfit_tests ancfit ${ANCFIT_CALIBRATION_PROGRAM})
 include(Catch)
-catch_discover_tests(ancfit_tests)
+# The checked build leaves out the tests tagged [unsanitized]: the longest
+# transient runs and the statistical twins over 20 to 40 replicates (minutes
+# each under the sanitizers); the code they run is sanitized through the
+# shorter tests of the same solvers and commands, and they run in Release.
+if(ANCFIT_SANITIZE)
+  catch_discover_tests(ancfit_tests TEST_SPEC "~[unsanitized]")
+else()
+  catch_discover_tests(ancfit_tests)
+endif()
 
-file(GLOB ANCFIT_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
-foreach(bench_source ${ANCFIT_BENCH_SOURCES})
-  get_filename_component(bench_name ${bench_source} NAME_WE)
-  add_executable(${bench_name} ${bench_source})
-  target_link_libraries(${bench_name} PRIVATE ancfit_fit ancfit_sensitivity)
-  target_compile_definitions(${bench_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-endforeach()
+if(ANCFIT_BENCHMARKS)
+  file(GLOB ANCFIT_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
+  foreach(bench_source ${ANCFIT_BENCH_SOURCES})
+    get_filename_component(bench_name ${bench_source} NAME_WE)
+    add_executable(${bench_name} ${bench_source})
+    target_link_libraries(${bench_name} PRIVATE ancfit_fit ancfit_sensitivity)
+    target_compile_definitions(${bench_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()
 
 # Fuzz targets (tests/fuzz), one per reader; `make fuzz` builds and runs them.
 if(ANCFIT_FUZZ)
@@ -143,7 +165,7 @@ if(ANCFIT_FUZZ)
   file(GLOB ANCFIT_FUZZ_SOURCES CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
   foreach(fuzz_source ${ANCFIT_FUZZ_SOURCES})
     get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
-    add_executable(${fuzz_name} EXCLUDE_FROM_ALL ${fuzz_source})
+    add_executable(${fuzz_name} ${fuzz_source})
     target_link_libraries(${fuzz_name} PRIVATE ancfit_fit ancfit_sensitivity)
     target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(${fuzz_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -153,7 +153,7 @@ TEST_CASE("a held parameter leaves the others' covariance of the reduced problem
 }
 
 TEST_CASE("lack of fit on correctly specified twins fires at its nominal rate over 40 replicates",
-          "[adequacy][twin][slow]") {
+          "[adequacy][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::exact_truth());
   const int replicates = 40;
   test::TempDir dir;
@@ -182,7 +182,7 @@ TEST_CASE("lack of fit on correctly specified twins fires at its nominal rate ov
   CHECK(ks < 0.252);
 }
 
-TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 replicates", "[adequacy][twin][slow]") {
+TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 replicates", "[adequacy][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   int fired = 0;
@@ -205,7 +205,7 @@ TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 repli
 }
 
 TEST_CASE("lack of fit with sigma estimated: quiet on exact twins, weaker on the misspecified twin",
-          "[adequacy][twin][slow]") {
+          "[adequacy][twin][slow][unsanitized]") {
   const test::TwinRuns exact(test::exact_truth()), wrong(test::misspecified_truth());
   test::TempDir dir;
   int exact_alarms = 0, wrong_fired = 0;

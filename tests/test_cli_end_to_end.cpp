@@ -402,7 +402,7 @@ transform = "log"
 }
 
 TEST_CASE("ancfit simulate --check-stability: whirl of an internally damped pipe above its critical speed",
-          "[cli][stability]") {
+          "[cli][stability][unsanitized]") {
   // A dry pipe, top clamped, bottom guided (clamped-clamped in bending), no
   // gravity, no water: its only damping is the internal one, which drives
   // forward whirl above the first bending frequency omega_1.  One mode with
@@ -535,7 +535,7 @@ elements = 8
 
 TEST_CASE("ancfit simulate --check-stability: a damping path that stops short says how the motion "
           "about its last point behaves",
-          "[cli][stability]") {
+          "[cli][stability][unsanitized]") {
   // The 1423 m pipe at 60 elements, its damping path cut after 7 points:
   // between its first two folds (damping factor 0.0487), where one real
   // root has crossed into Re > 0 (test_modal_stability: 4.789 /s).

@@ -101,7 +101,7 @@ TEST_CASE("a damping stage that cannot come in says so with omega gamma_b", "[re
                         Contains("the internal damping did not come in: omega gamma_b = 615.6"));
 }
 
-TEST_CASE("the stability check reaches its perturbed state on the 1423 m pipe", "[reliability][stability]") {
+TEST_CASE("the stability check reaches its perturbed state on the 1423 m pipe", "[reliability][stability][unsanitized]") {
   // It stopped with "reached load factor 0" (a continuation from zero load
   // started at the loaded state); now one step from the steady state, the
   // kick quartered when that step fails.

@@ -636,7 +636,7 @@ TEST_CASE("design: a fit with a material test counts its rows in the current inf
   }
 }
 
-TEST_CASE("design --posterior reads the chains ancfit posterior writes", "[design][posterior][cli]") {
+TEST_CASE("design --posterior reads the chains ancfit posterior writes", "[design][posterior][cli][unsanitized]") {
   // The two commands end to end on the demo: a short chain (burn-in 10 of 20
   // iterations; chains.csv holds iterations 10..19 and posterior.json says
   // burn_in = 10), then the design over 4 of its samples.  The iteration

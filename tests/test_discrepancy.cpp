@@ -172,7 +172,7 @@ TEST_CASE("the estimated discrepancy interpolates without noise and vanishes wit
   CHECK(none.y_sd.norm() == 0.0);
 }
 
-TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 replicates", "[discrepancy][twin][slow]") {
+TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 replicates", "[discrepancy][twin][slow][unsanitized]") {
   const test::TwinRuns wrong(test::misspecified_truth());
   const test::TwinRuns right(test::exact_truth());
   test::TempDir dir;
@@ -207,7 +207,7 @@ TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 r
 }
 
 TEST_CASE("discrepancy on a correctly specified twin: the truth covered at the nominal rate",
-          "[discrepancy][twin][slow]") {
+          "[discrepancy][twin][slow][unsanitized]") {
   const test::TwinRuns right(test::exact_truth());
   test::TempDir dir;
   const double truth[] = {1.75, 0.02, 22.5};

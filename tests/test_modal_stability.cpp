@@ -174,7 +174,7 @@ TEST_CASE("an undamped spinning pipe has its roots on the imaginary axis", "[sta
   CHECK(modes.unstable_eigenvalues == 0);
 }
 
-TEST_CASE("stability changes at each fold of the damping path", "[stability][damping_path]") {
+TEST_CASE("stability changes at each fold of the damping path", "[stability][damping_path][unsanitized]") {
   // The 1423 m pipe at 60 elements: the arclength damping path folds at
   // lambda = 0.0691 (point 3) and 0.0082 (point 12).  At a fold the
   // Jacobian J, the pencil at lambda = 0, is singular: one real root passes
@@ -214,7 +214,7 @@ TEST_CASE("stability changes at each fold of the damping path", "[stability][dam
 }
 
 TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots of smallest modulus",
-          "[stability]") {
+          "[stability][unsanitized]") {
   // The shipped 1423 m case at 30 elements (708 roots; 40 slowest) and the
   // whirling shaft at 200 rpm (8 slowest: beyond them lies the cluster of
   // equal real roots at -1/gamma that Arnoldi cannot split), both ways.

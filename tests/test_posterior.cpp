@@ -75,7 +75,7 @@ int kill_after_records(const TempDir& dir, const std::string& arguments, int rec
 }  // namespace
 
 TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover the truth and match the linearization",
-          "[posterior][twin]") {
+          "[posterior][twin][unsanitized]") {
   const TempDir dir;
   const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
   const fs::path out = dir.path() / "out";
@@ -232,7 +232,7 @@ TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file
     CHECK_THAT(run.out, Catch::Contains(option));
 }
 
-TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior]") {
+TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior][unsanitized]") {
   // fy_scale alone, nearly linear: a normal prior N(m0, s0) combines with
   // the likelihood N(estimate, SE) into precision 1/SE^2 + 1/s0^2.  With
   // s0 = SE and m0 = estimate + 2 SE the sd shrinks by sqrt(2) and the mean

@@ -73,7 +73,7 @@ TEST_CASE("first bending frequency of a clamped-clamped pipe in vacuum", "[trans
 }
 
 TEST_CASE("transient run settles on the steady relative equilibrium (subcritical spin)",
-          "[transient][steady]") {
+          "[transient][steady][unsanitized]") {
   // Side-loaded, internally damped pipe spinning below its first critical
   // speed (no water: internal damping alone damps the transient).
   Case c = bare_pipe(8, 0.46);
@@ -104,7 +104,7 @@ TEST_CASE("transient run settles on the steady relative equilibrium (subcritical
 }
 
 TEST_CASE("steady solver agrees with the transient run to steady state on the 250 rpm tank case",
-          "[transient][steady][tank]") {
+          "[transient][steady][tank][unsanitized]") {
   // Table 5.2 geometry, crossflow hydrodynamics, internal damping; a small
   // mesh to keep the suite fast.  model.md §8: within 1 % of the peak.
   const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
@@ -173,7 +173,7 @@ double generalized_alpha_energy_ratio(double omega_h, double rho, int steps) {
 }  // namespace
 
 TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates it below",
-          "[transient]") {
+          "[transient][unsanitized]") {
   // Free vibration of a cantilever from a static tip deflection of 5 % of L
   // (nonlinear internal forces), no damping, no loads: T + U is constant for
   // the exact motion.  Step T1 / 200: at T1 / 100 and rho_inf = 1 Newton
@@ -283,7 +283,7 @@ double damping_ratio(const std::vector<double>& peaks, std::size_t first) {
 }  // namespace
 
 TEST_CASE("free vibration decays at the damping ratio with the uniform and the htun2020 split",
-          "[transient][damping]") {
+          "[transient][damping][unsanitized]") {
   // xi is defined at the reference frequency: released from a static
   // deflection, the first clamped-clamped bending mode (the reference) must
   // decay with logarithmic decrement 2 pi xi / sqrt(1 - xi^2), whichever way
@@ -313,7 +313,7 @@ TEST_CASE("free vibration decays at the damping ratio with the uniform and the h
   }
 }
 
-TEST_CASE("torsional free vibration decays at xi with the htun2020 split", "[transient][damping]") {
+TEST_CASE("torsional free vibration decays at xi with the htun2020 split", "[transient][damping][unsanitized]") {
   // The split's purpose: the first torsional mode of a clamped-free pipe,
   // omega_t = pi/(2L) sqrt(mu/rho), decays at xi too (the uniform split gives
   // it xi omega_t / omega_b, 22 x more here).  Released from a static twist.

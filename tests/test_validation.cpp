@@ -72,7 +72,7 @@ TEST_CASE("the prediction's parameter band is the model's difference quotient ti
 }
 
 TEST_CASE("validate: the variant with the twin's physics is covered, the shared lift is flagged",
-          "[validation][twin][slow]") {
+          "[validation][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const int replicates = 20;
@@ -145,7 +145,7 @@ TEST_CASE("ancfit validate writes its files, refuses one case and an existing re
 }
 
 TEST_CASE("validate with a discrepancy: the shared lift's band widens to cover the held-out runs",
-          "[validation][discrepancy][twin][slow]") {
+          "[validation][discrepancy][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const int replicates = 20;

@@ -45,7 +45,7 @@ Replicate compare_replicate(const test::TwinRuns& twins, const test::TempDir& di
 }  // namespace
 
 TEST_CASE("compare --variant prefers per-case lift with free drag on the misspecified twin",
-          "[variants][twin][slow]") {
+          "[variants][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   int preferred = 0, rejected = 0, larger_adequate = 0;
@@ -70,7 +70,7 @@ TEST_CASE("compare --variant prefers per-case lift with free drag on the misspec
 }
 
 TEST_CASE("compare --variant does not reject the shared lift on a correctly specified twin",
-          "[variants][twin][slow]") {
+          "[variants][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::exact_truth());
   test::TempDir dir;
   const int replicates = 40;

@@ -1,10 +1,33 @@
 #include "common.hpp"
 
+#include <csignal>
 #include <iostream>
 
 #include "ancfit/general/errors.hpp"
 
 namespace ancfit::cli {
+namespace {
+
+std::atomic<bool> interrupt_flag{false};
+
+extern "C" void on_interrupt(int signal_number) {
+  interrupt_flag = true;
+  std::signal(signal_number, SIG_DFL);
+}
+
+}  // namespace
+
+std::atomic<bool>& interrupted() { return interrupt_flag; }
+
+InterruptGuard::InterruptGuard() {
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+}
+
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
 
 namespace po = boost::program_options;
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <boost/program_options.hpp>
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -18,6 +19,20 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 2;     // InputError, bad command line
 inline constexpr int kExitSolverFailed = 3; // SolverError, no convergence
 inline constexpr int kExitInternal = 4;     // anything else
+
+// Ctrl-C or a batch system's SIGTERM while a guard lives sets interrupted():
+// the command stops and writes what it has.  A second signal ends the
+// process (the first one's writing may take a while, and a batch system's
+// SIGKILL follows SIGTERM anyway).  The default actions return with the
+// guard's end.
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+};
+std::atomic<bool>& interrupted();
 
 // A command line that cannot be acted on; reported with a hint to --help.
 class UsageError : public std::runtime_error {

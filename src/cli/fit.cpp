@@ -11,7 +11,6 @@
 #include <chrono>
 #include <optional>
 #include <cmath>
-#include <csignal>
 #include <functional>
 #include <cstdio>
 #include <iostream>
@@ -34,13 +33,6 @@ namespace ancfit::cli {
 namespace {
 
 namespace po = boost::program_options;
-std::atomic<bool> interrupted{false};
-// A second signal then ends the process (the first one's writing may take a
-// while, and a batch system's SIGKILL follows SIGTERM anyway).
-extern "C" void on_interrupt(int signal_number) {
-  interrupted = true;
-  std::signal(signal_number, SIG_DFL);
-}
 
 // What the starts read: the fit file, every case's files and tank run.
 nlohmann::json fit_journal_header(const FitProblem& problem) {
@@ -132,7 +124,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
     problem.emplace(*spec);
     options.quiet = args.count("quiet") > 0;
     options.profile_likelihood = args.count("profile-likelihood") > 0;
-    options.interrupt = &interrupted;
+    options.interrupt = &interrupted();
     if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
     journal.emplace(open_journal(directory, fit_journal_header(*problem), resume, force, records));
@@ -146,8 +138,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
     journal->append(start_record(start, s));
   };
   // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  std::optional<InterruptGuard> interrupt_guard(std::in_place);
   const auto began = std::chrono::steady_clock::now();
   FitResult result;
   if (!spread) {
@@ -158,18 +149,13 @@ int fit_command(int argc, char** argv, const Processes& processes) {
     // The starts on every rank; then rank 0 alone does what one process does
     // after its last start (all starts known to run_fit, none solved again).
     const std::map<int, FinishedStart> starts =
-        spread_starts(*problem, options, finished, processes, append, interrupted);
-    if (!root) {
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
-      return kExitOk;
-    }
+        spread_starts(*problem, options, finished, processes, append, interrupted());
+    if (!root) return kExitOk;
     options.finished_starts = &starts;
     result = run_fit(*problem, options);
     result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  interrupt_guard.reset();  // a signal while writing ends the process (the writes are atomic)
   write_fit_outputs(*problem, result, directory, true, args.count("no-plots") == 0);
   if (!result.interrupted) journal->finish();  // a finished run: its journal says so
 

@@ -9,7 +9,6 @@
 // Under mpirun with several processes the walkers of each half-step are
 // spread over the ranks (posterior_ranks.hpp); rank 0 journals and writes.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -29,11 +28,6 @@ namespace ancfit::cli {
 namespace {
 
 namespace po = boost::program_options;
-std::atomic<bool> interrupted{false};
-extern "C" void on_posterior_interrupt(int signal_number) {
-  interrupted = true;
-  std::signal(signal_number, SIG_DFL);
-}
 
 // What the chain depends on: the fit file (its priors too), every case's
 // files and tank run, the ensemble's size, length and seed.  Not --threads
@@ -160,7 +154,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     // The bands are rank 0's: the other ranks end after the sampling.
     options.predictive_samples = root ? args["predictive-samples"].as<int>() : 0;
     options.quiet = args.count("quiet") > 0 || !root;
-    options.interrupt = &interrupted;
+    options.interrupt = &interrupted();
     const int walkers = options.walkers;
     if (walkers % 2 != 0 || walkers < std::max(4, 2 * problem->num_parameters()))
       throw UsageError("--walkers: expected an even number >= " +
@@ -191,7 +185,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       read_iterations(directory / "journal.jsonl",
                       nlohmann::json::parse(journal_records).get<std::vector<nlohmann::json>>(), options.walkers,
                       problem->num_parameters(), options.steps, options);
-    options.evaluate_batch = spread_walkers(processes, interrupted, stop, evaluated);
+    options.evaluate_batch = spread_walkers(processes, interrupted(), stop, evaluated);
     options.interrupt = &stop;
   }
   if (root)
@@ -199,8 +193,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       journal->append(iteration_record(s, failed));
     };
 
-  std::signal(SIGINT, on_posterior_interrupt);
-  std::signal(SIGTERM, on_posterior_interrupt);
+  std::optional<InterruptGuard> interrupt_guard(std::in_place);
   PosteriorResult result;
   try {
     result = ancfit::run_posterior(*problem, options);
@@ -212,8 +205,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     processes.abort("posterior: rank " + std::to_string(processes.rank()) + ": " + error.what(),
                     exit_status_of(error));
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  interrupt_guard.reset();  // a signal while writing ends the process (the writes are atomic)
   if (spread && !args.count("quiet")) {
     std::fprintf(stderr, "posterior: rank %d of %d evaluated %ld walker positions\n", processes.rank(),
                  processes.size(), evaluated);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/file_hash.hpp"
 #include "common.hpp"
 
 #ifdef ANCFIT_WITH_MPI
@@ -22,11 +23,7 @@ namespace {
 // FNV-1a over the points' bytes: equal on every rank exactly when the
 // ranks propose the same points.
 std::uint64_t points_hash(const Eigen::MatrixXd& points) {
-  std::uint64_t hash = 0xcbf29ce484222325ULL;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(points.data());
-  for (std::size_t i = 0; i < sizeof(double) * static_cast<std::size_t>(points.size()); ++i)
-    hash = (hash ^ bytes[i]) * 0x100000001b3ULL;
-  return hash;
+  return fnv1a64(points.data(), sizeof(double) * static_cast<std::size_t>(points.size()));
 }
 
 }  // namespace

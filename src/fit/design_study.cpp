@@ -49,8 +49,7 @@ Eigen::MatrixXd run_information(const FitProblem& problem, int case_index, const
   const FitCase& fc = problem.cases()[case_index];
   // Its own model: a fresh one starts cold, and no other thread touches it.
   const ForwardModel model(run_case, fc.model->parameters(), fc.model->markers(), fc.model->force_table());
-  const DerivativeMethod method =
-      problem.spec().solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
+  const DerivativeMethod method = problem.spec().solver.jacobian;
   const ForwardEvaluation e = model.evaluate(problem.case_values(case_index, values), true, method);
   const Eigen::Index m = e.x.size();
   const double root_weight = std::sqrt(fc.weight);

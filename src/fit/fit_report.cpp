@@ -113,8 +113,8 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   j["dof"] = u.dof;
   j["sigma_convention"] = problem.sigma_given() ? "given" : "estimated";
   j["variance_factor"] = u.variance_factor;
-  j["backend"] = problem.spec().solver.backend + " " + problem.spec().solver.algorithm;
-  j["jacobian"] = problem.spec().solver.jacobian;
+  j["backend"] = std::string(to_string(problem.spec().solver.backend)) + " " + algorithm_name(problem.spec().solver);
+  j["jacobian"] = to_string(problem.spec().solver.jacobian);
   j["failed_evaluations"] = result.failed_evaluations;
   j["wall_time_s"] = result.wall_time_s;
   nlohmann::json parameters = nlohmann::json::array();

@@ -175,6 +175,20 @@ class Progress final : public ceres::IterationCallback {
   const std::atomic<bool>* interrupt_;
 };
 
+// The robust loss of [solver] loss for one residual block (null: least
+// squares); the problem takes ownership.
+ceres::LossFunction* make_loss(const FitSolverSpec& s) {
+  switch (s.loss) {
+    case RobustLoss::Huber:
+      return new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : kHuberDefaultScale);
+    case RobustLoss::Cauchy:
+      return new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : kCauchyDefaultScale);
+    case RobustLoss::None:
+      break;
+  }
+  return nullptr;
+}
+
 // `fixed` >= 0 holds that parameter at its start value (profile likelihood).
 FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& start, Log& log,
                        const FitOptions& options, int fixed = -1) {
@@ -187,26 +201,17 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
   if (problem.discrepancy_on()) {
     std::vector<double*> blocks;
     for (int j = 0; j < p; ++j) blocks.push_back(&internal[j]);
-    ceres::LossFunction* loss = nullptr;
-    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
-    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
-    ceres_problem.AddResidualBlock(new AllRowsCost(problem, log), loss, blocks);
+    ceres_problem.AddResidualBlock(new AllRowsCost(problem, log), make_loss(s), blocks);
   }
   for (int k = 0; k < static_cast<int>(problem.cases().size()) && !problem.discrepancy_on(); ++k) {
     std::vector<double*> blocks;
     for (int j : problem.cases()[k].parameter_index) blocks.push_back(&internal[j]);
-    ceres::LossFunction* loss = nullptr;
-    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
-    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
-    ceres_problem.AddResidualBlock(new CaseCost(problem, k, log), loss, blocks);
+    ceres_problem.AddResidualBlock(new CaseCost(problem, k, log), make_loss(s), blocks);
   }
   for (int t = 0; t < static_cast<int>(problem.material_tests().size()) && !problem.discrepancy_on(); ++t) {
     std::vector<double*> blocks;
     for (int j : problem.material_parameter_index()) blocks.push_back(&internal[j]);
-    ceres::LossFunction* loss = nullptr;
-    if (s.loss == "huber") loss = new ceres::HuberLoss(s.loss_scale > 0 ? s.loss_scale : 1.345);
-    if (s.loss == "cauchy") loss = new ceres::CauchyLoss(s.loss_scale > 0 ? s.loss_scale : 2.385);
-    ceres_problem.AddResidualBlock(new MaterialTestCost(problem, t, log), loss, blocks);
+    ceres_problem.AddResidualBlock(new MaterialTestCost(problem, t, log), make_loss(s), blocks);
   }
   for (int j = 0; j < p; ++j) {
     if (!ceres_problem.HasParameterBlock(&internal[j])) continue;
@@ -219,12 +224,12 @@ FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& sta
   }
   ceres::Solver::Options solver_options;
   solver_options.trust_region_strategy_type =
-      s.algorithm == "dogleg" ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+      s.trust_region == TrustRegion::Dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   solver_options.linear_solver_type = ceres::DENSE_QR;
   solver_options.max_num_iterations = s.max_iterations;
-  solver_options.function_tolerance = 1e-12;
-  solver_options.gradient_tolerance = 1e-14;
-  solver_options.parameter_tolerance = 1e-10;
+  solver_options.function_tolerance = s.tolerances.function;
+  solver_options.gradient_tolerance = s.tolerances.gradient;
+  solver_options.parameter_tolerance = s.tolerances.parameter;
   solver_options.num_threads = s.threads;
   solver_options.logging_type = ceres::SILENT;
   Progress progress(log, options.interrupt);
@@ -288,7 +293,7 @@ FitOptimum solve_nlopt(const FitProblem& problem, const std::vector<double>& sta
                        const FitOptions& options) {
   const FitSolverSpec& s = problem.spec().solver;
   const unsigned n = static_cast<unsigned>(problem.num_parameters());
-  nlopt::opt opt(s.algorithm.c_str(), n);
+  nlopt::opt opt(s.nlopt_algorithm.c_str(), n);
   std::vector<double> lower(n), upper(n), x(n);
   for (unsigned j = 0; j < n; ++j) {
     lower[j] = problem.to_internal(static_cast<int>(j), problem.parameters()[j].lower);
@@ -303,13 +308,13 @@ FitOptimum solve_nlopt(const FitProblem& problem, const std::vector<double>& sta
   data.options = &options;
   data.opt = &opt;
   opt.set_min_objective(nlopt_objective, &data);
-  opt.set_xtol_rel(1e-10);
-  opt.set_ftol_rel(1e-14);
+  opt.set_xtol_rel(s.tolerances.xtol_rel);
+  opt.set_ftol_rel(s.tolerances.ftol_rel);
   opt.set_maxeval(10 * s.max_iterations);
-  if (s.algorithm == "G_MLSL_LDS") {
+  if (s.nlopt_algorithm == "G_MLSL_LDS") {
     nlopt::opt local(s.local_algorithm.c_str(), n);
-    local.set_xtol_rel(1e-8);
-    local.set_ftol_rel(1e-12);
+    local.set_xtol_rel(s.tolerances.local_xtol_rel);
+    local.set_ftol_rel(s.tolerances.local_ftol_rel);
     opt.set_local_optimizer(local);
   }
   FitOptimum out;
@@ -822,7 +827,7 @@ void quiet_glog() {
 FitOptimum solve_start(const FitProblem& problem, const std::vector<std::vector<double>>& start_points,
                        std::size_t index, Log& log, const FitOptions& options) {
   problem.reset_warm_starts();
-  if (problem.spec().solver.backend == "ceres") return solve_ceres(problem, start_points[index], log, options);
+  if (problem.spec().solver.backend == FitBackend::Ceres) return solve_ceres(problem, start_points[index], log, options);
   // NLopt's own generator (CRS, ISRES, MLSL) is seeded from the clock
   // unless told: a seed per start makes each start reproducible.
   nlopt::srand(static_cast<unsigned long>(problem.spec().solver.seed) * 1000003ul + index);
@@ -866,7 +871,7 @@ void fit_discrepancy(const FitProblem& problem, const FitOptions& options, Log& 
       return;
     }
     problem.reset_warm_starts();
-    const FitOptimum refit = problem.spec().solver.backend == "ceres"
+    const FitOptimum refit = problem.spec().solver.backend == FitBackend::Ceres
                                  ? solve_ceres(problem, result.best.values, log, options)
                                  : solve_nlopt(problem, result.best.values, log, options);
     ++d.rounds;

@@ -405,8 +405,8 @@ void summarize_comparison(LawComparison& c) {
 
 LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>& laws,
                            const LawComparisonOptions& options) {
-  if (spec.solver.loss != "none")
-    throw InputError(spec.source.string() + ": solver.loss = \"" + spec.solver.loss +
+  if (spec.solver.loss != RobustLoss::None)
+    throw InputError(spec.source.string() + ": solver.loss = \"" + to_string(spec.solver.loss) +
                      "\": the comparison of laws uses the Gaussian likelihood; use loss = \"none\"");
   LawComparison c;
   c.name = spec.name;

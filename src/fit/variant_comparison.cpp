@@ -95,8 +95,8 @@ VariantComparison compare_variants(const std::vector<FitSpec>& specs, const LawC
   c.name = specs.front().name;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const FitSpec& spec = specs[i];
-    if (spec.solver.loss != "none")
-      throw InputError(spec.source.string() + ": solver.loss = \"" + spec.solver.loss +
+    if (spec.solver.loss != RobustLoss::None)
+      throw InputError(spec.source.string() + ": solver.loss = \"" + to_string(spec.solver.loss) +
                        "\": the comparison uses the Gaussian likelihood; use loss = \"none\"");
     if (i > 0) require_same_data(specs.front(), spec);
     const auto started = std::chrono::steady_clock::now();

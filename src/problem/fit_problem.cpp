@@ -110,7 +110,7 @@ void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters,
 }  // namespace
 
 FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
-  derivatives_ = spec.solver.jacobian == "central" ? DerivativeMethod::Central : DerivativeMethod::Exact;
+  derivatives_ = spec.solver.jacobian;
   std::vector<Case> bases;
   for (const FitCaseSpec& cs : spec.cases) {
     bases.push_back(read_case(cs.file, cs.overrides));
@@ -159,8 +159,8 @@ void FitProblem::set_up_discrepancy() {
       throw InputError(where_text + "model = \"gp\" needs case.weight = 1 (case." + std::to_string(k) +
                        ".weight is " + std::to_string(spec_.cases[k].weight) +
                        "): the cases' discrepancies are whitened together");
-  if (spec_.solver.loss != "none")
-    throw InputError(where_text + "model = \"gp\" needs solver.loss = \"none\" (got \"" + spec_.solver.loss +
+  if (spec_.solver.loss != RobustLoss::None)
+    throw InputError(where_text + "model = \"gp\" needs solver.loss = \"none\" (got \"" + to_string(spec_.solver.loss) +
                      "\"): a robust loss on whitened residuals does not down-weight a marker");
   DiscrepancyLayout& layout = discrepancy_layout_;
   layout.kernel = d.kernel;

@@ -237,22 +237,30 @@ void read_solver(const Reader& r, const toml::table& root, FitSpec& spec) {
               "loss_scale", "max_iterations", "threads", "match"},
          "solver.");
   FitSolverSpec& s = spec.solver;
-  s.backend = r.choice(*t, "backend", "solver.backend", "ceres", {"ceres", "nlopt"});
+  s.backend = r.choice(*t, "backend", "solver.backend", "ceres", {"ceres", "nlopt"}) == "ceres"
+                  ? FitBackend::Ceres
+                  : FitBackend::Nlopt;
   const std::set<std::string> nlopt_algorithms = {
       "LN_BOBYQA", "LN_SBPLX",   "LN_NELDERMEAD", "LN_COBYLA", "GN_DIRECT_L",
       "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS",    "LD_LBFGS",  "LD_SLSQP"};
-  s.algorithm = s.backend == "ceres"
-                    ? r.choice(*t, "algorithm", "solver.algorithm", "levenberg-marquardt",
-                               {"levenberg-marquardt", "dogleg"})
-                    : r.choice(*t, "algorithm", "solver.algorithm", "LN_BOBYQA", nlopt_algorithms);
+  if (s.backend == FitBackend::Ceres)
+    s.trust_region = r.choice(*t, "algorithm", "solver.algorithm", "levenberg-marquardt",
+                              {"levenberg-marquardt", "dogleg"}) == "dogleg"
+                         ? TrustRegion::Dogleg
+                         : TrustRegion::LevenbergMarquardt;
+  else
+    s.nlopt_algorithm = r.choice(*t, "algorithm", "solver.algorithm", "LN_BOBYQA", nlopt_algorithms);
   s.local_algorithm = r.choice(*t, "local_algorithm", "solver.local_algorithm", "LN_BOBYQA",
                                {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA", "LD_LBFGS",
                                 "LD_SLSQP"});
-  s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"});
+  s.jacobian = r.choice(*t, "jacobian", "solver.jacobian", "exact", {"exact", "central"}) == "central"
+                   ? DerivativeMethod::Central
+                   : DerivativeMethod::Exact;
   // Each start is a whole fit: 10000 are days of the demo's.
   s.multistart = r.integer(*t, "multistart", "solver.multistart", 0, 0, 10000);
   s.seed = static_cast<unsigned>(r.integer(*t, "seed", "solver.seed", 1, 0));
-  s.loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
+  const std::string loss = r.choice(*t, "loss", "solver.loss", "none", {"none", "huber", "cauchy"});
+  s.loss = loss == "huber" ? RobustLoss::Huber : loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
   s.loss_scale = r.number(*t, "loss_scale", "solver.loss_scale", 0.0);
   if (s.loss_scale < 0.0) r.fail(t->get("loss_scale"), "solver.loss_scale", "expected a number >= 0");
   s.max_iterations = r.integer(*t, "max_iterations", "solver.max_iterations", 100, 1, 1000000);
@@ -350,6 +358,27 @@ FitSpec read_fit_spec(const fs::path& path) {
   read_adequacy(r, root, spec);
   read_discrepancy(r, root, spec);
   return spec;
+}
+
+const char* to_string(FitBackend backend) { return backend == FitBackend::Ceres ? "ceres" : "nlopt"; }
+
+const char* to_string(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::Huber:
+      return "huber";
+    case RobustLoss::Cauchy:
+      return "cauchy";
+    case RobustLoss::None:
+      break;
+  }
+  return "none";
+}
+
+const char* to_string(DerivativeMethod method) { return method == DerivativeMethod::Central ? "central" : "exact"; }
+
+std::string algorithm_name(const FitSolverSpec& solver) {
+  if (solver.backend == FitBackend::Nlopt) return solver.nlopt_algorithm;
+  return solver.trust_region == TrustRegion::Dogleg ? "dogleg" : "levenberg-marquardt";
 }
 
 }  // namespace ancfit

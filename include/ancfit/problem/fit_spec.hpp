@@ -9,6 +9,7 @@
 
 #include "ancfit/case/case.hpp"
 #include "ancfit/fem/homogeneous_stress.hpp"
+#include "ancfit/problem/derivative_method.hpp"
 
 namespace ancfit {
 
@@ -54,19 +55,52 @@ struct FitMaterialTestSpec {
 
 enum class MatchBy { Depth, ArcLength };
 
+enum class FitBackend { Ceres, Nlopt };
+enum class TrustRegion { LevenbergMarquardt, Dogleg };  // Ceres' strategies
+enum class RobustLoss { None, Huber, Cauchy };
+
+// The default scales of the robust losses (in units of the whitened
+// residual): 95 % efficiency at the normal distribution (Holland and Welsch
+// 1977).
+inline constexpr double kHuberDefaultScale = 1.345;
+inline constexpr double kCauchyDefaultScale = 2.385;
+
+// When the optimizers stop, besides max_iterations.  Tight: a fit's
+// optimum feeds the covariance and the information criteria, and a start
+// costs little next to its forward solves.
+struct FitTolerances {
+  // Ceres: relative change of the cost, max-norm of the projected
+  // gradient, relative change of the parameters.
+  double function = 1e-12, gradient = 1e-14, parameter = 1e-10;
+  // NLopt: relative change of the parameters and of the objective, for the
+  // optimizer and for G_MLSL_LDS's local one.
+  double xtol_rel = 1e-10, ftol_rel = 1e-14;
+  double local_xtol_rel = 1e-8, local_ftol_rel = 1e-12;
+};
+
 struct FitSolverSpec {
-  std::string backend = "ceres";                    // ceres | nlopt
-  std::string algorithm = "levenberg-marquardt";    // ceres: levenberg-marquardt | dogleg
-  std::string local_algorithm = "LN_BOBYQA";        // nlopt G_MLSL_LDS local optimizer
-  std::string jacobian = "exact";                   // exact | central
+  FitBackend backend = FitBackend::Ceres;
+  TrustRegion trust_region = TrustRegion::LevenbergMarquardt;  // ceres
+  // NLopt's own algorithm names (nlopt::opt takes them), checked by the reader.
+  std::string nlopt_algorithm = "LN_BOBYQA";
+  std::string local_algorithm = "LN_BOBYQA";        // G_MLSL_LDS's local optimizer
+  DerivativeMethod jacobian = DerivativeMethod::Exact;
   int multistart = 0;
   unsigned seed = 1;
-  std::string loss = "none";                        // none | huber | cauchy
-  double loss_scale = 0.0;                          // 0: 1.345 (huber), 2.385 (cauchy)
+  RobustLoss loss = RobustLoss::None;
+  double loss_scale = 0.0;                          // 0: the default scale of the loss
   int max_iterations = 100;                         // ceres iterations / nlopt evaluations x 10
   int threads = 2;                                  // cases solved concurrently
   MatchBy match = MatchBy::Depth;
+  FitTolerances tolerances;
 };
+
+// Names as fit files spell them.
+const char* to_string(FitBackend backend);
+const char* to_string(RobustLoss loss);
+const char* to_string(DerivativeMethod method);
+// "levenberg-marquardt", "dogleg" or the NLopt algorithm.
+std::string algorithm_name(const FitSolverSpec& solver);
 
 // The [discrepancy] table (discrepancy.hpp, docs/calibration.md "A
 // discrepancy model"): a Gaussian process along the pipe added to the

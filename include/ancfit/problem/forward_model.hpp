@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/problem/derivative_method.hpp"
 #include "ancfit/model/centreline.hpp"
 #include "ancfit/model/mesh.hpp"
 
@@ -28,8 +29,6 @@ struct MarkerLocation {
   double z = 0.0;                // measured depth (m)
   std::optional<double> s;       // arc length, when matching by s
 };
-
-enum class DerivativeMethod { Exact, Central };
 
 struct ForwardEvaluation {
   Eigen::VectorXd x, y;          // at the markers
