@@ -41,11 +41,11 @@ nlohmann::json fit_journal_header(const FitProblem& problem) {
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const std::string role = "case " + std::to_string(k + 1);
     add_case_files(header, role, problem.spec().cases[k].file, problem.cases()[k].model->base());
-    header[role + " data"] = file_hash(problem.spec().cases[k].data);
+    header[role + " data"] = problem.cases()[k].data_hash;
   }
   // Keys only with [[material_test]]: a journal without them is what it was.
   for (std::size_t t = 0; t < problem.spec().material_tests.size(); ++t)
-    header["material test " + std::to_string(t + 1) + " data"] = file_hash(problem.spec().material_tests[t].data);
+    header["material test " + std::to_string(t + 1) + " data"] = problem.material_tests()[t].data_hash;
   header["starts"] = fit_start_count(problem);
   header["seed"] = problem.spec().solver.seed;
   return header;

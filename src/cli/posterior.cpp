@@ -38,7 +38,7 @@ nlohmann::json posterior_journal_header(const FitProblem& problem, int walkers, 
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const std::string role = "case " + std::to_string(k + 1);
     add_case_files(header, role, problem.spec().cases[k].file, problem.cases()[k].model->base());
-    header[role + " data"] = file_hash(problem.spec().cases[k].data);
+    header[role + " data"] = problem.cases()[k].data_hash;
   }
   header["walkers"] = walkers;
   header["steps"] = steps;

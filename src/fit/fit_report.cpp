@@ -146,7 +146,7 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   for (std::size_t k = 0; k < problem.cases().size(); ++k)
     cases.push_back({{"name", problem.cases()[k].name},
                      {"data", problem.spec().cases[k].data.string()},
-                     {"data_hash", file_hash(problem.spec().cases[k].data)},
+                     {"data_hash", problem.cases()[k].data_hash},
                      {"weight", problem.cases()[k].weight},
                      {"objective", result.case_objective[k]},
                      {"objective_x", result.case_objective_x[k]},
@@ -157,25 +157,26 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   // Only with [[material_test]] tables: a fit without them writes what it always did.
   if (!problem.material_tests().empty()) {
     nlohmann::json tests = nlohmann::json::array();
-    const MaterialSpec material = problem.material_at(result.best.values);
+    const MaterialSpec material = problem.material_at(result.best.values);  // its law's name
     Eigen::Index row = problem.num_residuals() - problem.num_material_residuals();
     for (std::size_t t = 0; t < problem.material_tests().size(); ++t) {
       const FitMaterialTest& test = problem.material_tests()[t];
       nlohmann::json points = nlohmann::json::array();
-      for (const MaterialTestPoint& p : test.data.points) {
+      const FitResult::MaterialTestModel& model = result.material_test_models[t];
+      for (std::size_t i = 0; i < test.data.points.size(); ++i) {
+        const MaterialTestPoint& p = test.data.points[i];
         nlohmann::json point = {{"stretch", p.stretch}, {"nominal_stress", p.nominal_stress}, {"sigma", p.sigma},
                                 {"residual", result.residual(row++)}};
-        try {
-          const HomogeneousStress model = homogeneous_stress(material, test.data.test, p.stretch);
-          point["model_stress"] = model.nominal_stress;
-          point["lateral_stretch"] = model.lateral_stretch;
-        } catch (const SolverError&) {
+        if (std::isfinite(model.nominal_stress[i])) {
+          point["model_stress"] = model.nominal_stress[i];
+          point["lateral_stretch"] = model.lateral_stretch[i];
+        } else {
           point["model_stress"] = nullptr;  // cannot happen at a point the fit evaluated
         }
         points.push_back(point);
       }
       tests.push_back({{"data", problem.spec().material_tests[t].data.string()},
-                       {"data_hash", file_hash(problem.spec().material_tests[t].data)},
+                       {"data_hash", test.data_hash},
                        {"kind", to_string(test.data.test)},
                        {"law", to_string(material.model)},
                        {"weight", test.weight},
@@ -214,7 +215,7 @@ std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
   char line[768];
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const FitCase& fc = problem.cases()[k];
-    const ForwardEvaluation model = problem.case_model(static_cast<int>(k), result.best.values);
+    const FitResult::CaseModel& model = result.case_models[k];
     for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
       const TankMarker& m = fc.run.markers[i];
       std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
@@ -235,8 +236,9 @@ std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
 // "# material test: <file> (<hash>)" lines, one per [[material_test]].
 std::string material_test_provenance(const FitProblem& problem) {
   std::string lines;
-  for (const FitMaterialTestSpec& t : problem.spec().material_tests)
-    lines += "# material test: " + t.data.string() + " (" + file_hash(t.data) + ")\n";
+  for (std::size_t t = 0; t < problem.material_tests().size(); ++t)
+    lines += "# material test: " + problem.spec().material_tests[t].data.string() + " (" +
+             problem.material_tests()[t].data_hash + ")\n";
   return lines;
 }
 
@@ -250,7 +252,7 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
     head << "# Calibrated by ancfit " << kVersion << " on " << now_utc() << "\n"
          << "# fit file: " << problem.spec().source.string() << "\n"
          << "# case file: " << problem.spec().cases[k].file.string() << "\n"
-         << "# data file: " << problem.spec().cases[k].data.string() << " (" << file_hash(problem.spec().cases[k].data)
+         << "# data file: " << problem.spec().cases[k].data.string() << " (" << fc.data_hash
          << ")\n"
          << material_test_provenance(problem)
          << "# objective: " << format_significant(result.best.objective, 6) << " (this case "

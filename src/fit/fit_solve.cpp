@@ -897,6 +897,33 @@ FinishedStart solve_fit_start(const FitProblem& problem, int index, const FitOpt
   return out;
 }
 
+namespace {
+
+// FitResult::case_models and material_test_models at the best point.
+void model_at_best(const FitProblem& problem, FitResult& result) {
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    const ForwardEvaluation model = problem.case_model(k, result.best.values);
+    result.case_models.push_back({model.x, model.y});
+  }
+  if (problem.material_tests().empty()) return;
+  const MaterialSpec material = problem.material_at(result.best.values);
+  for (const FitMaterialTest& test : problem.material_tests()) {
+    FitResult::MaterialTestModel& m = result.material_test_models.emplace_back();
+    for (const MaterialTestPoint& p : test.data.points) {
+      double stress = NAN, lateral = NAN;
+      try {
+        const HomogeneousStress h = homogeneous_stress(material, test.data.test, p.stretch);
+        stress = h.nominal_stress, lateral = h.lateral_stretch;
+      } catch (const SolverError&) {
+      }
+      m.nominal_stress.push_back(stress);
+      m.lateral_stretch.push_back(lateral);
+    }
+  }
+}
+
+}  // namespace
+
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   quiet_glog();
   problem.reset_discrepancy();  // every run from the same hyperparameters
@@ -972,6 +999,7 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
     result.interrupted = true;
     result.profiles.clear();
   }
+  model_at_best(problem, result);
   result.failed_evaluations = earlier_failures + log.failures.load();
   result.wall_time_s = log.elapsed();
   return result;

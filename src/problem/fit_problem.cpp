@@ -9,6 +9,7 @@
 
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
+#include "ancfit/general/file_hash.hpp"
 #include "ancfit/general/parallel.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/problem/fit_mesh_error.hpp"
@@ -41,6 +42,7 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
   fc.name = base.name;
   fc.weight = spec.cases[k].weight;
   fc.run = read_tank_run(spec.cases[k].data);
+  fc.data_hash = file_hash(spec.cases[k].data);
   std::vector<std::string> names;
   for (std::size_t j = 0; j < parameters.size(); ++j) {
     const FreeParameter& p = parameters[j];
@@ -277,7 +279,7 @@ void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
                      "material.*, e.g. material.c10); a material test informs only the material");
   material_parameters_are_constants_ = constants_only;
   for (const FitMaterialTestSpec& ms : spec_.material_tests) {
-    material_tests_.push_back({read_material_test(ms.data, ms.kind), ms.weight});
+    material_tests_.push_back({read_material_test(ms.data, ms.kind), ms.weight, file_hash(ms.data)});
     num_material_residuals_ += static_cast<int>(material_tests_.back().data.points.size());
   }
   // A law that cannot carry a test's stretch at the starting values (St.

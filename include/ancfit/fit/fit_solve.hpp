@@ -68,6 +68,19 @@ struct FitResult {
   // model at the markers (fit_mesh_error.hpp), in units of sigma (given, or
   // estimated as sqrt(SSR/(n - p)) when the data give none).
   std::vector<CaseMeshError> mesh_error;
+  // The model at the best point, computed once, last (the views read it:
+  // profiles.csv, result.json's material tests).  Per case at its markers;
+  // per [[material_test]] point its nominal stress and free stretch (NaN
+  // where the law has no free stretch, which a point the fit evaluated
+  // cannot be).
+  struct CaseModel {
+    Eigen::VectorXd x, y;
+  };
+  std::vector<CaseModel> case_models;
+  struct MaterialTestModel {
+    std::vector<double> nominal_stress, lateral_stretch;
+  };
+  std::vector<MaterialTestModel> material_test_models;
   bool interrupted = false;
   double wall_time_s = 0.0;
   // What result.json, report.md and the calibrated files call converged.

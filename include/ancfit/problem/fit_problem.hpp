@@ -40,6 +40,7 @@ struct FitCase {
   std::string name;      // the case's own name
   double weight = 1.0;
   TankRun run;
+  std::string data_hash;  // file_hash of the run's file as it was read (provenance)
   std::vector<int> parameter_index;  // global index of each of the model's parameters
   std::unique_ptr<ForwardModel> model;
   Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
@@ -50,6 +51,7 @@ struct FitCase {
 struct FitMaterialTest {
   MaterialTestData data;
   double weight = 1.0;
+  std::string data_hash;  // file_hash of the lab's file as it was read
 };
 
 // The law cannot carry a material test's stretch at the starting values
