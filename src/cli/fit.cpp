@@ -51,39 +51,13 @@ nlohmann::json fit_journal_header(const FitProblem& problem) {
   return header;
 }
 
-nlohmann::json start_record(int start, const FinishedStart& s) {
-  return {{"start", start},
-          {"values", exact_doubles(s.optimum.values)},
-          {"objective", exact_double(s.optimum.objective)},
-          {"converged", s.optimum.converged},
-          {"iterations", s.optimum.iterations},
-          {"message", s.optimum.message},
-          {"failed_evaluations", s.failed_evaluations}};
-}
-
 std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::vector<nlohmann::json>& records,
                                          const FitProblem& problem) {
   std::map<int, FinishedStart> starts;
   for (const nlohmann::json& r : records) {
-    const int start = record_index(journal.path(), r, "start", fit_start_count(problem));
-    const std::string where = journal.path().string() + ": start " + std::to_string(start);
-    FinishedStart s;
-    s.optimum.values = parse_exact_doubles(r.value("values", nlohmann::json()), where + ": values");
-    if (static_cast<int>(s.optimum.values.size()) != problem.num_parameters())
-      throw InputError(where + ": " + std::to_string(s.optimum.values.size()) + " values for " +
-                       std::to_string(problem.num_parameters()) + " parameters");
-    s.optimum.objective = parse_exact_double(r.value("objective", nlohmann::json()), where + ": objective");
-    // A field of the wrong type is a damaged journal, named as such.
-    try {
-      s.optimum.converged = r.value("converged", false);
-      s.optimum.iterations = r.value("iterations", 0);
-      s.optimum.message = r.value("message", std::string());
-      s.failed_evaluations = r.value("failed_evaluations", 0);
-    } catch (const nlohmann::json::exception&) {
-      throw InputError(where + ": expected converged (true/false), iterations, failed_evaluations "
-                       "(integers) and message (text): the journal is damaged; run with --force to start over");
-    }
-    if (!starts.emplace(start, s).second) throw InputError(where + ": recorded twice");
+    JournalRecord record(journal.path(), r);
+    auto [start, s] = read_finished_start(record, fit_start_count(problem), problem.num_parameters());
+    if (!starts.emplace(start, s).second) throw InputError(record.where() + ": recorded twice");
   }
   return starts;
 }
@@ -135,7 +109,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
   if (!parsed) return kExitOk;  // --help
   const po::variables_map& args = *parsed;
   const std::function<void(int, const FinishedStart&)> append = [&journal](int start, const FinishedStart& s) {
-    journal->append(start_record(start, s));
+    journal->append(journal_record(start, s));
   };
   // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
   std::optional<InterruptGuard> interrupt_guard(std::in_place);

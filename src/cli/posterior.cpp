@@ -46,52 +46,13 @@ nlohmann::json posterior_journal_header(const FitProblem& problem, int walkers, 
   return header;
 }
 
-nlohmann::json iteration_record(const EnsembleState& s, long failed) {
-  std::vector<double> positions;
-  for (Eigen::Index k = 0; k < s.positions.rows(); ++k)
-    for (Eigen::Index j = 0; j < s.positions.cols(); ++j) positions.push_back(s.positions(k, j));
-  std::vector<int> accepted(s.accepted.begin(), s.accepted.end());
-  return {{"iteration", s.iteration},
-          {"positions", exact_doubles(positions)},
-          {"log_density", exact_doubles(std::vector<double>(s.log_density.data(),
-                                                             s.log_density.data() + s.log_density.size()))},
-          {"accepted", accepted},
-          {"failed", failed}};
-}
-
 void read_iterations(const std::filesystem::path& journal, const std::vector<nlohmann::json>& records, int walkers,
                      int parameters, long steps, PosteriorOptions& options) {
   for (const nlohmann::json& r : records) {
-    const long expected = static_cast<long>(options.recorded.size());
-    const int iteration = record_index(journal, r, "iteration", static_cast<int>(steps));
-    const std::string where = journal.string() + ": iteration " + std::to_string(iteration);
-    if (iteration != expected)
-      throw InputError(where + ": expected iteration " + std::to_string(expected) +
-                       " (the records follow one another); the journal is damaged, run with --force to start over");
-    const std::vector<double> positions = parse_exact_doubles(r.value("positions", nlohmann::json()), where + ": positions");
-    const std::vector<double> log_density =
-        parse_exact_doubles(r.value("log_density", nlohmann::json()), where + ": log_density");
-    if (static_cast<long>(positions.size()) != long(walkers) * parameters ||
-        static_cast<int>(log_density.size()) != walkers)
-      throw InputError(where + ": expected " + std::to_string(walkers * parameters) + " positions and " +
-                       std::to_string(walkers) + " log densities; the journal is damaged");
-    EnsembleState s;
-    s.iteration = iteration;
-    s.positions.resize(walkers, parameters);
-    for (int k = 0; k < walkers; ++k)
-      for (int j = 0; j < parameters; ++j) s.positions(k, j) = positions[std::size_t(k) * parameters + j];
-    s.log_density = Eigen::Map<const Eigen::VectorXd>(log_density.data(), walkers);
+    JournalRecord record(journal, r);
     long failed = 0;
-    try {
-      const std::vector<int> accepted = r.at("accepted").get<std::vector<int>>();
-      if (static_cast<int>(accepted.size()) != walkers) throw InputError("size");
-      s.accepted.assign(accepted.begin(), accepted.end());
-      failed = r.at("failed").get<long>();
-    } catch (const std::exception&) {
-      throw InputError(where + ": expected accepted (" + std::to_string(walkers) +
-                       " integers) and failed (an integer): the journal is damaged; run with --force to start over");
-    }
-    options.recorded.push_back(std::move(s));
+    options.recorded.push_back(read_ensemble_state(record, static_cast<long>(options.recorded.size()), steps,
+                                                   walkers, parameters, failed));
     options.recorded_failures.push_back(failed);
   }
 }
@@ -190,7 +151,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   }
   if (root)
     options.on_iteration = [&journal](const EnsembleState& s, long failed) {
-      journal->append(iteration_record(s, failed));
+      journal->append(journal_record(s, failed));
     };
 
   std::optional<InterruptGuard> interrupt_guard(std::in_place);

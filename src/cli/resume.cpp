@@ -66,12 +66,4 @@ void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total,
   std::fflush(stderr);
 }
 
-int record_index(const std::filesystem::path& journal, const json& record, const char* key, int limit) {
-  const auto it = record.find(key);
-  if (it == record.end() || !it->is_number_integer() || it->get<long long>() < 0 || it->get<long long>() >= limit)
-    throw InputError(journal.string() + ": record " + record.dump().substr(0, 80) + ": expected \"" + key +
-                     "\" an integer in [0, " + std::to_string(limit) + ")");
-  return it->get<int>();
-}
-
 }  // namespace ancfit::cli

@@ -45,8 +45,4 @@ RunJournal open_journal(const std::filesystem::path& directory, const nlohmann::
 // "resumed: N of M <units> from PATH" on stderr.
 void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total, const char* units);
 
-// The integer `key` of a journal record, in [0, limit); InputError naming the
-// journal and the record otherwise.
-int record_index(const std::filesystem::path& journal, const nlohmann::json& record, const char* key, int limit);
-
 }  // namespace ancfit::cli

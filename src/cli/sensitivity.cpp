@@ -249,19 +249,9 @@ class StudyJournal {
     std::vector<nlohmann::json> records;
     journal_.emplace(open_journal(m.directory, header, m.resume, m.force, records));
     for (const nlohmann::json& r : records) {
-      const Eigen::Index row = record_index(journal_->path(), r, "run", static_cast<int>(rows));
-      const std::string where = journal_->path().string() + ": run " + std::to_string(row);
-      SampleOutcome outcome;
-      if (r.contains("failed")) {
-        outcome.reason = r["failed"].is_string() ? r["failed"].get<std::string>() : std::string();
-        if (outcome.reason.empty()) throw InputError(where + ": expected \"failed\" a reason");
-      } else {
-        outcome.outputs = parse_exact_doubles(r.value("outputs", nlohmann::json()), where + ": outputs");
-        if (outputs > 0 ? outcome.outputs.size() != outputs : outcome.outputs.empty())
-          throw InputError(where + ": " + std::to_string(outcome.outputs.size()) + " outputs, expected " +
-                           std::to_string(outputs));
-      }
-      if (!finished_.emplace(row, std::move(outcome)).second) throw InputError(where + ": recorded twice");
+      JournalRecord record(journal_->path(), r);
+      auto [row, outcome] = read_sample_outcome(record, rows, outputs);
+      if (!finished_.emplace(row, std::move(outcome)).second) throw InputError(record.where() + ": recorded twice");
     }
     if (m.resume && m.run.progress)
       say_resumed(*journal_, finished_.size(), static_cast<std::size_t>(rows), "runs");
@@ -274,10 +264,7 @@ class StudyJournal {
     out.finished = &finished_;
     RunJournal* journal = &*journal_;
     out.on_run = [journal](Eigen::Index row, const SampleOutcome& outcome) {
-      nlohmann::json record = {{"run", row}};
-      if (outcome.reason.empty()) record["outputs"] = exact_doubles(outcome.outputs);
-      else record["failed"] = outcome.reason;
-      journal->append(record);
+      journal->append(journal_record(row, outcome));
     };
     return out;
   }

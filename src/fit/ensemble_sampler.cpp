@@ -1,6 +1,7 @@
 // The affine-invariant ensemble sampler (ensemble_sampler.hpp).
 #include "ancfit/fit/ensemble_sampler.hpp"
 
+#include "ancfit/general/errors.hpp"
 #include "ancfit/general/parallel.hpp"
 
 #include <algorithm>
@@ -99,6 +100,50 @@ EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState stat
     if (after_iteration) after_iteration(state);
   }
   return state;
+}
+
+nlohmann::json journal_record(const EnsembleState& s, long failed) {
+  std::vector<double> positions;
+  for (Eigen::Index k = 0; k < s.positions.rows(); ++k)
+    for (Eigen::Index j = 0; j < s.positions.cols(); ++j) positions.push_back(s.positions(k, j));
+  std::vector<int> accepted(s.accepted.begin(), s.accepted.end());
+  return {{"iteration", s.iteration},
+          {"positions", exact_doubles(positions)},
+          {"log_density", exact_doubles(std::vector<double>(s.log_density.data(),
+                                                             s.log_density.data() + s.log_density.size()))},
+          {"accepted", accepted},
+          {"failed", failed}};
+}
+
+EnsembleState read_ensemble_state(JournalRecord& record, long expected_iteration, long steps, int walkers,
+                                  int parameters, long& failed) {
+  const int iteration = record.index("iteration", static_cast<int>(steps));
+  const std::string& where = record.where();
+  if (iteration != expected_iteration)
+    throw InputError(where + ": expected iteration " + std::to_string(expected_iteration) +
+                     " (the records follow one another); the journal is damaged, run with --force to start over");
+  const std::vector<double> positions = record.exact_doubles("positions");
+  const std::vector<double> log_density = record.exact_doubles("log_density");
+  if (static_cast<long>(positions.size()) != long(walkers) * parameters ||
+      static_cast<int>(log_density.size()) != walkers)
+    throw InputError(where + ": expected " + std::to_string(walkers * parameters) + " positions and " +
+                     std::to_string(walkers) + " log densities; the journal is damaged");
+  EnsembleState s;
+  s.iteration = iteration;
+  s.positions.resize(walkers, parameters);
+  for (int k = 0; k < walkers; ++k)
+    for (int j = 0; j < parameters; ++j) s.positions(k, j) = positions[std::size_t(k) * parameters + j];
+  s.log_density = Eigen::Map<const Eigen::VectorXd>(log_density.data(), walkers);
+  try {
+    const std::vector<int> accepted = record.fields().at("accepted").get<std::vector<int>>();
+    if (static_cast<int>(accepted.size()) != walkers) throw InputError("size");
+    s.accepted.assign(accepted.begin(), accepted.end());
+    failed = record.fields().at("failed").get<long>();
+  } catch (const std::exception&) {
+    throw InputError(where + ": expected accepted (" + std::to_string(walkers) +
+                     " integers) and failed (an integer): the journal is damaged; run with --force to start over");
+  }
+  return s;
 }
 
 }  // namespace ancfit

@@ -1005,4 +1005,37 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   return result;
 }
 
+nlohmann::json journal_record(int start, const FinishedStart& s) {
+  return {{"start", start},
+          {"values", exact_doubles(s.optimum.values)},
+          {"objective", exact_double(s.optimum.objective)},
+          {"converged", s.optimum.converged},
+          {"iterations", s.optimum.iterations},
+          {"message", s.optimum.message},
+          {"failed_evaluations", s.failed_evaluations}};
+}
+
+std::pair<int, FinishedStart> read_finished_start(JournalRecord& record, int starts, int parameters) {
+  const int start = record.index("start", starts);
+  const std::string& where = record.where();
+  FinishedStart s;
+  s.optimum.values = record.exact_doubles("values");
+  if (static_cast<int>(s.optimum.values.size()) != parameters)
+    throw InputError(where + ": " + std::to_string(s.optimum.values.size()) + " values for " +
+                     std::to_string(parameters) + " parameters");
+  s.optimum.objective = record.exact_double("objective");
+  // A field of the wrong type is a damaged journal, named as such.
+  const nlohmann::json& r = record.fields();
+  try {
+    s.optimum.converged = r.value("converged", false);
+    s.optimum.iterations = r.value("iterations", 0);
+    s.optimum.message = r.value("message", std::string());
+    s.failed_evaluations = r.value("failed_evaluations", 0);
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(where + ": expected converged (true/false), iterations, failed_evaluations "
+                     "(integers) and message (text): the journal is damaged; run with --force to start over");
+  }
+  return {start, s};
+}
+
 }  // namespace ancfit

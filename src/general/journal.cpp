@@ -213,4 +213,25 @@ std::vector<double> parse_exact_doubles(const json& texts, const std::string& wh
   return out;
 }
 
+JournalRecord::JournalRecord(const fs::path& journal, const json& record)
+    : journal_(journal), record_(record), where_(journal.string()) {}
+
+int JournalRecord::index(const char* key, int limit) {
+  const auto it = record_.find(key);
+  if (it == record_.end() || !it->is_number_integer() || it->get<long long>() < 0 || it->get<long long>() >= limit)
+    throw InputError(journal_.string() + ": record " + record_.dump().substr(0, 80) + ": expected \"" + key +
+                     "\" an integer in [0, " + std::to_string(limit) + ")");
+  const int index = it->get<int>();
+  where_ = journal_.string() + ": " + key + " " + std::to_string(index);
+  return index;
+}
+
+double JournalRecord::exact_double(const char* key) const {
+  return parse_exact_double(record_.value(key, json()), where_ + ": " + key);
+}
+
+std::vector<double> JournalRecord::exact_doubles(const char* key) const {
+  return parse_exact_doubles(record_.value(key, json()), where_ + ": " + key);
+}
+
 }  // namespace ancfit

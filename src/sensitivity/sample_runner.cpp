@@ -194,4 +194,29 @@ double sample_std(const std::vector<double>& values) {
 
 }  // namespace gsa_detail
 
+nlohmann::json journal_record(Eigen::Index row, const SampleOutcome& outcome) {
+  nlohmann::json record = {{"run", row}};
+  if (outcome.reason.empty()) record["outputs"] = exact_doubles(outcome.outputs);
+  else record["failed"] = outcome.reason;
+  return record;
+}
+
+std::pair<Eigen::Index, SampleOutcome> read_sample_outcome(JournalRecord& record, Eigen::Index rows,
+                                                           std::size_t outputs) {
+  const Eigen::Index row = record.index("run", static_cast<int>(rows));
+  const std::string& where = record.where();
+  const nlohmann::json& r = record.fields();
+  SampleOutcome outcome;
+  if (r.contains("failed")) {
+    outcome.reason = r["failed"].is_string() ? r["failed"].get<std::string>() : std::string();
+    if (outcome.reason.empty()) throw InputError(where + ": expected \"failed\" a reason");
+  } else {
+    outcome.outputs = record.exact_doubles("outputs");
+    if (outputs > 0 ? outcome.outputs.size() != outputs : outcome.outputs.empty())
+      throw InputError(where + ": " + std::to_string(outcome.outputs.size()) + " outputs, expected " +
+                       std::to_string(outputs));
+  }
+  return {row, outcome};
+}
+
 }  // namespace ancfit

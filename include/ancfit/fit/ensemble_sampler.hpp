@@ -23,6 +23,8 @@
 #include <functional>
 #include <vector>
 
+#include "ancfit/general/journal.hpp"
+
 namespace ancfit {
 
 // SplitMix64 (Steele, Lea & Flood 2014): a tiny generator that is good from
@@ -63,6 +65,14 @@ struct EnsembleState {
   Eigen::VectorXd log_density;    // per walker
   std::vector<char> accepted;     // per walker: its move of this iteration was accepted
 };
+
+// An iteration's journal record ({"iteration", "positions" (walker-major),
+// "log_density", "accepted", "failed"}; docs/journal.md) and back, with the
+// forward solves that failed in it: InputError naming the journal and the
+// iteration when the record is damaged or out of order.
+nlohmann::json journal_record(const EnsembleState& s, long failed);
+EnsembleState read_ensemble_state(JournalRecord& record, long expected_iteration, long steps, int walkers,
+                                  int parameters, long& failed);
 
 struct EnsembleOptions {
   long steps = 0;                 // run up to and including iteration steps - 1

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/journal.hpp"
 #include "ancfit/problem/adequacy.hpp"
 #include "ancfit/problem/fit_mesh_error.hpp"
 #include "ancfit/problem/fit_problem.hpp"
@@ -101,6 +102,11 @@ struct FinishedStart {
   FitOptimum optimum;
   int failed_evaluations = 0;
 };
+// Its journal record ({"start", "values", "objective", "converged",
+// "iterations", "message", "failed_evaluations"}; docs/journal.md) and back:
+// InputError naming the journal and the start when the record is damaged.
+nlohmann::json journal_record(int start, const FinishedStart& s);
+std::pair<int, FinishedStart> read_finished_start(JournalRecord& record, int starts, int parameters);
 
 struct FitOptions {
   bool quiet = false;

@@ -79,4 +79,27 @@ double parse_exact_double(const nlohmann::json& text, const std::string& where);
 nlohmann::json exact_doubles(const std::vector<double>& values);
 std::vector<double> parse_exact_doubles(const nlohmann::json& texts, const std::string& where);
 
+// One record read back: its errors name the journal and the record.  Each
+// command declares its records beside its result type (FinishedStart in
+// fit_solve.hpp, EnsembleState in ensemble_sampler.hpp, SampleOutcome in
+// sample_runner.hpp) and reads them through this.
+class JournalRecord {
+ public:
+  JournalRecord(const std::filesystem::path& journal, const nlohmann::json& record);
+  // The integer `key` in [0, limit), the record's index (InputError naming
+  // the journal and the record otherwise); where() then says
+  // "<journal>: <key> <index>".
+  int index(const char* key, int limit);
+  const std::string& where() const { return where_; }
+  const nlohmann::json& fields() const { return record_; }
+  // A field written by exact_double(s), back (InputError naming where() and the key).
+  double exact_double(const char* key) const;
+  std::vector<double> exact_doubles(const char* key) const;
+
+ private:
+  std::filesystem::path journal_;
+  const nlohmann::json& record_;
+  std::string where_;
+};
+
 }  // namespace ancfit

@@ -39,6 +39,8 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/journal.hpp"
+
 namespace ancfit {
 
 // Uniform range of one parameter, in its physical units; lower < upper.
@@ -58,6 +60,13 @@ struct SampleOutcome {
   std::vector<double> outputs;
   std::string reason;
 };
+// A run's journal record ({"run", "outputs"} or {"run", "failed": reason};
+// docs/journal.md) and back: InputError naming the journal and the run when
+// the record is damaged or has another count of outputs (`outputs` 0: any
+// number but none).
+nlohmann::json journal_record(Eigen::Index row, const SampleOutcome& outcome);
+std::pair<Eigen::Index, SampleOutcome> read_sample_outcome(JournalRecord& record, Eigen::Index rows,
+                                                           std::size_t outputs);
 
 struct SampleRunOptions {
   int threads = 0;       // worker threads; 0 = std::thread::hardware_concurrency()
