@@ -16,29 +16,39 @@
 
 namespace ancfit::cli {
 
+namespace {
+
+boost::program_options::options_description compare_options() {
+  namespace po = boost::program_options;
+  po::options_description visible(
+      "Usage: ancfit compare FIT.toml --law LIST -o DIR [options]\n"
+      "       ancfit compare FIT.toml --variant OTHER.toml [--variant ...] -o DIR [options]\n"
+      "Which material law the data support: fits FIT.toml once per law of LIST (hookean,\n"
+      "neo-hookean, mooney-rivlin; comma separated) with the same data and free parameters,\n"
+      "each law from the same small-strain material, and writes DIR/comparison.json and\n"
+      "DIR/comparison.md: SSR, AIC, AICc, BIC, Akaike weights, the likelihood-ratio test of\n"
+      "neo-hookean inside mooney-rivlin, and which law the data prefer.  With --variant:\n"
+      "FIT.toml and each variant (the same cases and data, other free parameters or scopes)\n"
+      "fitted and compared the same way, with the likelihood-ratio test of every nested pair\n"
+      "(shared against per-case, a parameter fixed against freed) and each fit's lack of fit.\n\nOptions");
+  add_help_option(visible);
+  visible.add_options()(
+      "law", po::value<std::string>()->value_name("LIST")->default_value("hookean,neo-hookean,mooney-rivlin"),
+      "the laws to compare")(
+      "variant", po::value<std::vector<std::string>>()->value_name("OTHER.toml"),
+      "a variant fit file to compare with FIT.toml (repeatable; instead of --law)")(
+      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+      "force", "overwrite an existing comparison in DIR")("quiet,q", "no progress on stderr");
+  add_set_option(visible, "override a key of every case of the fit (repeatable)");
+  return visible;
+}
+
+}  // namespace
+
 int run_compare(int argc, char** argv) {
   namespace po = boost::program_options;
   return run_guarded("compare", [&] {
-    po::options_description visible(
-        "Usage: ancfit compare FIT.toml --law LIST -o DIR [options]\n"
-        "       ancfit compare FIT.toml --variant OTHER.toml [--variant ...] -o DIR [options]\n"
-        "Which material law the data support: fits FIT.toml once per law of LIST (hookean,\n"
-        "neo-hookean, mooney-rivlin; comma separated) with the same data and free parameters,\n"
-        "each law from the same small-strain material, and writes DIR/comparison.json and\n"
-        "DIR/comparison.md: SSR, AIC, AICc, BIC, Akaike weights, the likelihood-ratio test of\n"
-        "neo-hookean inside mooney-rivlin, and which law the data prefer.  With --variant:\n"
-        "FIT.toml and each variant (the same cases and data, other free parameters or scopes)\n"
-        "fitted and compared the same way, with the likelihood-ratio test of every nested pair\n"
-        "(shared against per-case, a parameter fixed against freed) and each fit's lack of fit.\n\nOptions");
-    add_help_option(visible);
-    visible.add_options()(
-        "law", po::value<std::string>()->value_name("LIST")->default_value("hookean,neo-hookean,mooney-rivlin"),
-        "the laws to compare")(
-        "variant", po::value<std::vector<std::string>>()->value_name("OTHER.toml"),
-        "a variant fit file to compare with FIT.toml (repeatable; instead of --law)")(
-        "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
-        "force", "overwrite an existing comparison in DIR")("quiet,q", "no progress on stderr");
-    add_set_option(visible, "override a key of every case of the fit (repeatable)");
+    const po::options_description visible = compare_options();
     const auto parsed = parse_command_line(argc, argv, visible, "fit");
     if (!parsed) return kExitOk;
     const po::variables_map& args = *parsed;

@@ -62,7 +62,7 @@ std::map<int, FinishedStart> read_starts(const RunJournal& journal, const std::v
   return starts;
 }
 
-int fit_command(int argc, char** argv, const Processes& processes) {
+po::options_description fit_options() {
   po::options_description visible(
       "Usage: ancfit fit FIT.toml -o DIR [options]\n"
       "Calibrates the cases of a fit file against their tank runs; writes DIR/result.json,\n"
@@ -78,6 +78,11 @@ int fit_command(int argc, char** argv, const Processes& processes) {
       "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
       "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
   add_resume_option(visible, "starts");
+  return visible;
+}
+
+int fit_command(int argc, char** argv, const Processes& processes) {
+  const po::options_description visible = fit_options();
   const bool root = processes.rank() == 0, spread = processes.size() > 1;
   std::optional<po::variables_map> parsed;
   std::filesystem::path directory;

@@ -82,6 +82,8 @@ StartRecord unpack(const std::string& bytes) {
 
 }  // namespace
 
+// Long by design: rank 0 receiving starts as they finish (to journal them) while
+// solving its own, and the other ranks sending theirs, on one set of requests.
 std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitOptions& options,
                                            const std::map<int, FinishedStart>& finished,
                                            const Processes& processes,

@@ -57,7 +57,7 @@ void read_iterations(const std::filesystem::path& journal, const std::vector<nlo
   }
 }
 
-int posterior_command(int argc, char** argv, const Processes& processes) {
+po::options_description posterior_options() {
   po::options_description visible(
       "Usage: ancfit posterior FIT.toml -o DIR [options]\n"
       "Bayesian calibration by MCMC: fits FIT.toml, then samples the posterior of its free parameters\n"
@@ -83,6 +83,35 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       "force", "overwrite an existing result in DIR (and start a new chain)")(
       "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
   add_resume_option(visible, "iterations");
+  return visible;
+}
+
+// The terminal's summary: the verdict, the table of parameters, lack of fit and warnings.
+void print_posterior(const FitSpec& spec, const PosteriorResult& result, const std::filesystem::path& directory,
+                     const Processes& processes) {
+  const bool spread = processes.size() > 1;
+  std::printf("posterior '%s': %s; %d walkers x %ld iterations (burn-in %ld), acceptance %.3g, sigma %s, %.3g s%s\n",
+              spec.name.c_str(),
+              result.interrupted ? "INTERRUPTED (the chain so far written)"
+              : result.trusted   ? "trusted"
+                                 : "TOO SHORT TO TRUST",
+              result.walkers, result.completed, result.burn_in, result.acceptance, result.sigma_convention.c_str(),
+              result.wall_time_s,
+              spread ? (", walkers on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
+  std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible",
+              "estimate", "SE", "tau", "ESS", "R-hat");
+  for (const PosteriorParameter& s : result.parameters)
+    std::printf("  %-36s %13.6g %11.4g [%12.6g, %12.6g] %13.6g %11.4g %8.3g %8.4g %7.4f\n", s.label.c_str(), s.mean,
+                s.sd, s.credible95[0], s.credible95[1], s.estimate, s.std_error, s.tau, s.ess, s.rhat);
+  for (const std::string& line : result.fit.adequacy.statements) std::printf("  %s\n", line.c_str());
+  for (const std::string& w : result.warnings) std::printf("  - %s\n", w.c_str());
+  std::printf("report: %s\n", (directory / "report.md").string().c_str());
+}
+
+// Long by design: what every rank prepares and agrees on, the journal's
+// broadcast and the run, in the order the ranks go through them together.
+int posterior_command(int argc, char** argv, const Processes& processes) {
+  const po::options_description visible = posterior_options();
   const bool root = processes.rank() == 0, spread = processes.size() > 1;
   std::optional<po::variables_map> parsed;
   std::filesystem::path directory;
@@ -176,22 +205,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   write_posterior_outputs(*problem, result, directory, args.count("no-plots") == 0);
   if (!result.interrupted) journal->finish();
 
-  std::printf("posterior '%s': %s; %d walkers x %ld iterations (burn-in %ld), acceptance %.3g, sigma %s, %.3g s%s\n",
-              spec->name.c_str(),
-              result.interrupted ? "INTERRUPTED (the chain so far written)"
-              : result.trusted   ? "trusted"
-                                 : "TOO SHORT TO TRUST",
-              result.walkers, result.completed, result.burn_in, result.acceptance, result.sigma_convention.c_str(),
-              result.wall_time_s,
-              spread ? (", walkers on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
-  std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible",
-              "estimate", "SE", "tau", "ESS", "R-hat");
-  for (const PosteriorParameter& s : result.parameters)
-    std::printf("  %-36s %13.6g %11.4g [%12.6g, %12.6g] %13.6g %11.4g %8.3g %8.4g %7.4f\n", s.label.c_str(), s.mean,
-                s.sd, s.credible95[0], s.credible95[1], s.estimate, s.std_error, s.tau, s.ess, s.rhat);
-  for (const std::string& line : result.fit.adequacy.statements) std::printf("  %s\n", line.c_str());
-  for (const std::string& w : result.warnings) std::printf("  - %s\n", w.c_str());
-  std::printf("report: %s\n", (directory / "report.md").string().c_str());
+  print_posterior(*spec, result, directory, processes);
   return result.interrupted ? kExitSolverFailed : kExitOk;
 }
 

@@ -65,12 +65,13 @@ Eigen::MatrixXd run_information(const FitProblem& problem, int case_index, const
   return jacobian.transpose() * jacobian;
 }
 
-DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
-                            const std::vector<CandidateGrid>& grids, std::vector<DesignCandidate> candidates,
-                            const std::vector<std::vector<double>>& samples, const DesignOptions& options) {
-  const auto started = Clock::now();
+namespace {
+
+// The study's description of the fit it starts from: labels, estimate,
+// scales, s2, the samples and the candidates.
+DesignStudy describe_start(const FitProblem& problem, const FitResult& fit, const std::vector<CandidateGrid>& grids,
+                           std::vector<DesignCandidate> candidates, const std::vector<std::vector<double>>& samples) {
   const int p = problem.num_parameters();
-  if (options.count < 1) throw InputError("--count: expected an integer >= 1, got " + std::to_string(options.count));
   DesignStudy study;
   study.name = problem.spec().name;
   study.fit_file = problem.spec().source;
@@ -100,35 +101,50 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
     if (static_cast<int>(s.size()) != p) throw std::invalid_argument("evaluate_design: a sample of the wrong size");
   study.grids = grids;
   study.candidates = std::move(candidates);
+  return study;
+}
 
-  // Units: the fit cases, then the candidates; items: unit x sample.
-  const int n_cases = static_cast<int>(problem.cases().size());
-  const int n_candidates = static_cast<int>(study.candidates.size());
-  const int n_samples = static_cast<int>(study.samples.size());
-  const int n_units = n_cases + n_candidates;
-  const long n_items = static_cast<long>(n_units) * n_samples;
-  check_design_size(n_units, n_samples);
-  std::vector<Eigen::MatrixXd> information(static_cast<std::size_t>(n_items));
-  std::vector<std::string> failure(static_cast<std::size_t>(n_items));
+// The information of every unit (the fit's cases, then the candidates) at
+// every sample, on threads; a failed solve leaves NaN and its reason.
+struct InformationTable {
+  int n_cases = 0, n_samples = 0;
+  std::vector<Eigen::MatrixXd> information;  // unit-major: unit * n_samples + sample
+  std::vector<std::string> failure;          // empty where the solve succeeded
+  const Eigen::MatrixXd& at(int unit, int s) const { return information[index(unit, s)]; }
+  const std::string& why(int unit, int s) const { return failure[index(unit, s)]; }
+  std::size_t index(int unit, int s) const { return static_cast<std::size_t>(unit) * n_samples + s; }
+};
+
+InformationTable tabulate_information(const FitProblem& problem, DesignStudy& study, const DesignOptions& options) {
+  const int p = problem.num_parameters();
+  InformationTable table;
+  table.n_cases = static_cast<int>(problem.cases().size());
+  table.n_samples = static_cast<int>(study.samples.size());
+  const int n_units = table.n_cases + static_cast<int>(study.candidates.size());
+  const long n_items = static_cast<long>(n_units) * table.n_samples;
+  check_design_size(n_units, table.n_samples);
+  table.information.resize(static_cast<std::size_t>(n_items));
+  table.failure.resize(static_cast<std::size_t>(n_items));
   study.threads = std::max(1, static_cast<int>(std::min<long>(
                                   options.threads > 0 ? options.threads : problem.spec().solver.threads, n_items)));
   std::optional<ProgressLine> progress;
   if (!options.quiet) progress.emplace("design: forward solves", n_items);
   std::atomic<long> done{0}, failed{0};
   parallel_for(n_items, study.threads, [&](int, long item) {
-    const int unit = static_cast<int>(item / n_samples), s = static_cast<int>(item % n_samples);
+    const int unit = static_cast<int>(item / table.n_samples), s = static_cast<int>(item % table.n_samples);
+    const int n_cases = table.n_cases;
     const int k = unit < n_cases ? unit : study.candidates[unit - n_cases].case_index;
     const Case& run_case = unit < n_cases ? problem.cases()[k].model->base()
                                           : study.candidates[unit - n_cases].run_case;
     try {
-      information[item] = run_information(problem, k, run_case, study.samples[s]);
+      table.information[item] = run_information(problem, k, run_case, study.samples[s]);
     } catch (const SolverError& e) {
-      failure[item] = e.what();
+      table.failure[item] = e.what();
     } catch (const InputError& e) {  // a sample's values impossible for the case
-      failure[item] = e.what();
+      table.failure[item] = e.what();
     }
-    if (!failure[item].empty()) {
-      information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
+    if (!table.failure[item].empty()) {
+      table.information[item] = Eigen::MatrixXd::Constant(p, p, kNaN);
       ++failed;
     }
     const long now_done = ++done;
@@ -136,31 +152,39 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   });
   study.forward_solves = static_cast<int>(n_items);
   study.failed_solves = static_cast<int>(failed.load());
-  const auto at = [&](int unit, int s) -> const Eigen::MatrixXd& {
-    return information[static_cast<std::size_t>(unit) * n_samples + s];
-  };
+  return table;
+}
 
-  // Samples at which a fit case fails carry no current information: dropped.
+// Samples at which a fit case fails carry no current information: dropped
+// (with a note); SolverError when none is left.
+std::vector<int> kept_samples(const FitProblem& problem, const InformationTable& table, DesignStudy& study) {
   std::vector<int> kept;
-  for (int s = 0; s < n_samples; ++s) {
+  for (int s = 0; s < table.n_samples; ++s) {
     int bad = -1;
-    for (int k = 0; k < n_cases && bad < 0; ++k)
-      if (!failure[static_cast<std::size_t>(k) * n_samples + s].empty()) bad = k;
+    for (int k = 0; k < table.n_cases && bad < 0; ++k)
+      if (!table.why(k, s).empty()) bad = k;
     if (bad < 0) {
       kept.push_back(s);
       continue;
     }
     study.notes.push_back("sample " + std::to_string(s + 1) + " dropped: the fit case " + problem.cases()[bad].name +
-                          " failed there (" + failure[static_cast<std::size_t>(bad) * n_samples + s] + ")");
+                          " failed there (" + table.why(bad, s) + ")");
   }
   if (kept.empty())
     throw SolverError(study.method == "linearized"
-                          ? "design: the forward solve of a fit case failed at the estimate: " + failure[0]
+                          ? "design: the forward solve of a fit case failed at the estimate: " + table.failure[0]
                           : "design: the forward solve of a fit case failed at every posterior sample");
+  return kept;
+}
+
+// The fit's own information at each kept sample.
+std::vector<Eigen::MatrixXd> current_information(const FitProblem& problem, const InformationTable& table,
+                                                 const DesignStudy& study, const std::vector<int>& kept) {
+  const int p = problem.num_parameters();
   std::vector<Eigen::MatrixXd> current;
   for (int s : kept) {
     Eigen::MatrixXd f = Eigen::MatrixXd::Zero(p, p);
-    for (int k = 0; k < n_cases; ++k) f += at(k, s);
+    for (int k = 0; k < table.n_cases; ++k) f += table.at(k, s);
     // With a discrepancy the fit's cases are whitened together (their
     // discrepancies are correlated): their information is the fit's own
     // J^T J, material tests included, not the sum of per-case blocks.  A
@@ -184,23 +208,31 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
     }
     current.push_back(f);
   }
-  study.current = expected_uncertainty(current, study.variance_factor, study.scale);
+  return current;
+}
 
-  std::vector<std::vector<Eigen::MatrixXd>> own(n_candidates);
+// Each candidate's expected uncertainty with the fit's runs, its D and A
+// ranks; `own` receives each candidate's information at the kept samples.
+void rank_candidates(const InformationTable& table, const std::vector<int>& kept,
+                     const std::vector<Eigen::MatrixXd>& current, DesignStudy& study,
+                     std::vector<std::vector<Eigen::MatrixXd>>& own) {
+  const int n_candidates = static_cast<int>(study.candidates.size());
+  const Eigen::Index p = study.scale.size();
+  own.assign(n_candidates, {});
   study.results.resize(n_candidates);
   std::vector<double> log_det, trace;
   for (int c = 0; c < n_candidates; ++c) {
     DesignCandidateResult& r = study.results[c];
     std::vector<Eigen::MatrixXd> with;
     for (std::size_t i = 0; i < kept.size(); ++i) {
-      const int unit = n_cases + c;
-      const std::string& why = failure[static_cast<std::size_t>(unit) * n_samples + kept[i]];
+      const int unit = table.n_cases + c;
+      const std::string& why = table.why(unit, kept[i]);
       if (!why.empty() && !r.failed) {
         r.failed = true;
         r.failure = why;
       }
-      own[c].push_back(at(unit, kept[i]));
-      with.push_back(current[i] + at(unit, kept[i]));
+      own[c].push_back(table.at(unit, kept[i]));
+      with.push_back(current[i] + table.at(unit, kept[i]));
     }
     if (r.failed) {
       r.uncertainty = failed_uncertainty(p);
@@ -217,16 +249,12 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   }
   const std::vector<int> rank_d = ascending_ranks(log_det), rank_a = ascending_ranks(trace);
   for (int c = 0; c < n_candidates; ++c) study.results[c].rank_d = rank_d[c], study.results[c].rank_a = rank_a[c];
+}
 
-  study.greedy = greedy_design(current, own, options.count, study.variance_factor, study.scale);
-  for (std::size_t i = 0; i < study.greedy.size(); ++i)
-    study.results[study.greedy[i].candidate].greedy_step = static_cast<int>(i) + 1;
-  if (static_cast<int>(study.greedy.size()) < options.count)
-    study.notes.push_back("--count " + std::to_string(options.count) + ": only " +
-                          std::to_string(study.greedy.size()) +
-                          " candidates could be chosen (a run is chosen only when, with the runs before "
-                          "it, every parameter is determined: finite log det)");
-
+// The notes on the study as a whole, and the best candidate per parameter.
+void summarize_design(DesignStudy& study) {
+  const Eigen::Index p = study.scale.size();
+  const int n_candidates = static_cast<int>(study.candidates.size());
   study.best_per_parameter.assign(p, -1);
   for (int j = 0; j < p; ++j)
     for (int c = 0; c < n_candidates; ++c) {
@@ -249,6 +277,31 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
                               ") differs from the fit's (" + format_significant(b, 4) +
                               "): the fit's rank decision dropped a direction the design keeps");
     }
+}
+
+}  // namespace
+
+DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
+                            const std::vector<CandidateGrid>& grids, std::vector<DesignCandidate> candidates,
+                            const std::vector<std::vector<double>>& samples, const DesignOptions& options) {
+  const auto started = Clock::now();
+  if (options.count < 1) throw InputError("--count: expected an integer >= 1, got " + std::to_string(options.count));
+  DesignStudy study = describe_start(problem, fit, grids, std::move(candidates), samples);
+  const InformationTable table = tabulate_information(problem, study, options);
+  const std::vector<int> kept = kept_samples(problem, table, study);
+  const std::vector<Eigen::MatrixXd> current = current_information(problem, table, study, kept);
+  study.current = expected_uncertainty(current, study.variance_factor, study.scale);
+  std::vector<std::vector<Eigen::MatrixXd>> own;
+  rank_candidates(table, kept, current, study, own);
+  study.greedy = greedy_design(current, own, options.count, study.variance_factor, study.scale);
+  for (std::size_t i = 0; i < study.greedy.size(); ++i)
+    study.results[study.greedy[i].candidate].greedy_step = static_cast<int>(i) + 1;
+  if (static_cast<int>(study.greedy.size()) < options.count)
+    study.notes.push_back("--count " + std::to_string(options.count) + ": only " +
+                          std::to_string(study.greedy.size()) +
+                          " candidates could be chosen (a run is chosen only when, with the runs before "
+                          "it, every parameter is determined: finite log det)");
+  summarize_design(study);
   study.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
   return study;
 }

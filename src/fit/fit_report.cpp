@@ -99,6 +99,8 @@ std::vector<std::string> mesh_error_statements(const FitProblem& problem, const 
   return lines;
 }
 
+// Long by design: result.json's keys in the order interfaces.md gives them, one
+// assignment each; a view of FitResult that computes nothing.
 nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& result) {
   const UncertaintyResult& u = result.uncertainty;
   nlohmann::json j;

@@ -727,6 +727,8 @@ const char* to_string(AtBound side) {
   return "none";
 }
 
+// Long by design: the objective per case, the bounds held, the log transform of
+// the linearization and its mapping back, on one residual and Jacobian.
 void analyse_at(const FitProblem& problem, const std::vector<double>& values, FitResult& result) {
   Eigen::VectorXd r;
   Eigen::MatrixXd jacobian;

@@ -300,6 +300,8 @@ Preference preference_of(double aicc_gap, double deviance_spread) {
   return Preference::Decisive;
 }
 
+// Long by design: the verdict's rules (nesting, AICc gap, deviance spread) and
+// the sentence they make, read top to bottom as docs/calibration.md states them.
 void summarize_comparison(LawComparison& c) {
   if (c.laws.empty()) throw std::invalid_argument("summarize_comparison: no laws");
   const int m = static_cast<int>(c.laws.size());

@@ -333,6 +333,8 @@ double parameter_log_posterior(const FitProblem& problem, const Eigen::VectorXd&
   return log_density - log_jacobian(problem, internal);
 }
 
+// Long by design: the fit, the start (or the journal's last state), the ensemble
+// and the diagnostics in the order they depend on each other.
 PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions& options) {
   const auto began = std::chrono::steady_clock::now();
   const int p = problem.num_parameters();

@@ -56,6 +56,8 @@ std::optional<long> burn_in_of(const std::filesystem::path& file) {
 
 }  // namespace
 
+// Long by design: one reader of chains.csv and posterior.json, each check with
+// its own message naming the file and line.
 PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
                                         const std::vector<std::string>& labels,
                                         const std::vector<bool>& positive, int count) {

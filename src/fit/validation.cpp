@@ -154,6 +154,9 @@ PredictionScores score_prediction(const Eigen::VectorXd& measured_x, const Eigen
   return s;
 }
 
+// Long by design: the folds in order (refit without a case, predict it, score
+// it), each step reading the one before; the parts are parameters_for,
+// predict_markers and score_prediction.
 Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
   if (spec.cases.size() < 2)
     throw InputError(spec.source.string() + ": case: validate needs at least two [[case]] tables (it fits all "

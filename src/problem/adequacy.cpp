@@ -76,6 +76,8 @@ double chi_square_upper_tail(double t, double dof) {
   return boost::math::gamma_q(dof / 2.0, t / 2.0);
 }
 
+// Long by design: the family of tests (chi-square, Ljung-Box per case and
+// coordinate, Bartlett) and the one Bonferroni verdict over all of them.
 AdequacyResult assess_adequacy(const AdequacyInput& in) {
   AdequacyResult r;
   r.sigma_given = in.sigma_given;

@@ -192,6 +192,8 @@ void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
 
 namespace {
 
+// Long by design: the reduced analysis and every per-parameter field widened
+// back to p, field by field, so that none is missed.
 UncertaintyResult analyse_with_held(const UncertaintyInput& in);
 
 }  // namespace

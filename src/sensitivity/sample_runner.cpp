@@ -26,6 +26,8 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
   return run_samples(f, samples, 0, samples.rows(), options, failed);
 }
 
+// Long by design: the checks of the row range, the workers and the failure
+// bookkeeping of one pass over the rows.
 std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
                                              Eigen::Index begin, Eigen::Index end,
                                              const SampleRunOptions& options, int* failed) {

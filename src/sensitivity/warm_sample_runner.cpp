@@ -17,6 +17,8 @@
 namespace ancfit {
 
 
+// Long by design: the waves, the workers of a wave and the warm starts they
+// hand on share one schedule (warm_start_plan) and one progress count.
 std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, const Eigen::MatrixXd& samples,
                                                   const WarmStartPlan& plan, Eigen::Index begin,
                                                   Eigen::Index end, const SampleRunOptions& options,

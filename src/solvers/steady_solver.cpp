@@ -120,6 +120,8 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
   path_end_ = static_cast<double>(stages_.size());
 }
 
+// Long by design: one Newton loop, its line search and its stopping tests on one
+// residual and one factorization; the named constants above give their reasons.
 bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
                           double& residual_norm, Bordering* border) {
   const Constraints& constraints = model_.constraints();
@@ -275,6 +277,9 @@ Eigen::VectorXd SteadySolver::damping_derivative(const Eigen::VectorXd& e, doubl
   return r_lambda;
 }
 
+// Long by design: the pseudo-arclength predictor, the bordered corrector and the
+// step control share the path's state (point, tangent, step, fold count); split,
+// each piece would take and return all of it.
 void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solution) {
   last_path_point_ = PathPoint{};
   const Constraints& constraints = model_.constraints();
