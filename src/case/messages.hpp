@@ -1,4 +1,5 @@
-// Private to src/case/: where a value came from and what was expected.
+// Private to the library (src/; the fit reader in src/problem/ shares its
+// key suggestions): where a value came from and what was expected.
 //
 // Every message of the case reader, the overrides and the validator has the
 // form "<origin>: expected <what>, got <value>", where the origin is

@@ -15,6 +15,7 @@
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
 #include "ancfit/problem/fit_problem.hpp"
+#include "ancfit/problem/fit_schema.hpp"
 #include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "commands.hpp"
@@ -54,19 +55,24 @@ int run_check(int argc, char** argv) {
   return run_guarded("check", [&] {
     po::options_description visible(
         "Usage: ancfit check FILE [options]\n"
-        "       ancfit check --keys\n"
+        "       ancfit check --keys | --fit-keys\n"
         "Validates a case file or a fit specification (.toml) or a tank run (.csv) and says\n"
         "what is wrong.  A fit file is checked with everything it names: its case\n"
         "files, their tank runs against the pipe, and its parameters.\n\nOptions");
     add_help_option(visible);
     visible.add_options()(
-        "keys", "print the reference of every case-file key (docs/case-keys.md) and exit");
+        "keys", "print the reference of every case-file key (docs/case-keys.md) and exit")(
+        "fit-keys", "print the reference of every fit-file key (docs/fit-keys.md) and exit");
     add_set_option(visible, "override a case key before checking (repeatable)");
     const auto parsed = parse_command_line(argc, argv, visible, "file");
     if (!parsed) return kExitOk;
     const po::variables_map& args = *parsed;
     if (args.count("keys")) {
       std::cout << case_keys_markdown();
+      return kExitOk;
+    }
+    if (args.count("fit-keys")) {
+      std::cout << fit_keys_markdown();
       return kExitOk;
     }
     require(args, "file", "check", "FILE");
