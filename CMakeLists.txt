@@ -10,8 +10,11 @@ endif()
 
 # The checked build (`make test-sanitize`): AddressSanitizer and
 # UndefinedBehaviorSanitizer; with clang also the libFuzzer targets of
-# tests/fuzz (`make fuzz`), from the same objects: the code is instrumented
-# for coverage (fuzzer-no-link) once, and the tests and the fuzzers link it.
+# tests/fuzz (`make fuzz`), from the same objects.  Only the readers the
+# fuzzers aim at carry libFuzzer's coverage instrumentation (fuzzer-no-link:
+# the layers general, case and data, and the fit-file reader); the numerical
+# layers would run the tests several times slower with it and give the
+# fuzzers nothing to steer by.
 option(ANCFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (with clang: and the fuzz targets)" OFF)
 option(ANCFIT_FUZZ "The same as ANCFIT_SANITIZE, and clang is required (the fuzz targets need libFuzzer)" OFF)
 if(ANCFIT_FUZZ)
@@ -24,7 +27,6 @@ if(ANCFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    add_compile_options(-fsanitize=fuzzer-no-link)
     set(ANCFIT_FUZZ ON)
   endif()
 endif()
@@ -61,6 +63,20 @@ configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfi
 #  - fit/ (the solve and the commands built on it) links Ceres and NLopt.
 #  LAPACK: the banded LU of the solvers and the dense eigenvalues of the
 #  stability check; Spectra (header-only) its Arnoldi.
+# Precompiled headers: the standard library, Eigen and nlohmann/json take
+# about 2.5 s of every source's compile to parse (gcc 12, -fsyntax-only of
+# those headers alone); each target parses them once instead
+# (docs/performance.md, "The CI's steps").  No source configures them with a
+# macro of its own (tests/main.cpp's CATCH_CONFIG_MAIN is kept out).
+option(ANCFIT_PCH "Precompile the headers every source includes" ON)
+set(ANCFIT_PCH_HEADERS <algorithm> <cmath> <cstdio> <filesystem> <functional> <map> <memory> <optional>
+  <sstream> <string> <vector> <Eigen/Core> <Eigen/Dense> <nlohmann/json.hpp>)
+function(ancfit_precompile target)
+  if(ANCFIT_PCH)
+    target_precompile_headers(${target} PRIVATE ${ANCFIT_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+
 function(ancfit_layer layer)
   file(GLOB_RECURSE layer_sources CONFIGURE_DEPENDS src/${layer}/*.cpp)
   add_library(ancfit_${layer} STATIC ${layer_sources})
@@ -69,6 +85,7 @@ function(ancfit_layer layer)
   target_include_directories(ancfit_${layer} PRIVATE src)
   target_compile_options(ancfit_${layer} PRIVATE -Wall -Wextra -Wpedantic)
   target_link_libraries(ancfit_${layer} PUBLIC ${ARGN})
+  ancfit_precompile(ancfit_${layer})
 endfunction()
 ancfit_layer(general Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(ancfit_general PRIVATE ANCFIT_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
@@ -81,6 +98,13 @@ ancfit_layer(solvers ancfit_model Spectra::Spectra ${LAPACK_LIBRARIES})
 ancfit_layer(problem ancfit_solvers)
 ancfit_layer(sensitivity ancfit_problem)
 ancfit_layer(fit ancfit_problem Ceres::ceres NLopt::nlopt)
+if(ANCFIT_FUZZ)
+  foreach(reader_layer general case data)
+    target_compile_options(ancfit_${reader_layer} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+  set_source_files_properties(src/problem/fit_spec.cpp src/problem/fit_schema.cpp TARGET_DIRECTORY ancfit_problem
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
+endif()
 
 # Two programs.  `ancfit` has the commands that need neither Ceres nor MPI
 # (simulate, check, average, synth, --help, --version) and links
@@ -95,6 +119,7 @@ add_executable(${ANCFIT_CALIBRATION_PROGRAM} ${ANCFIT_CLI_SOURCES})
 target_link_libraries(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ancfit_fit ancfit_sensitivity Boost::program_options)
 target_compile_definitions(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE ANCFIT_ALL_COMMANDS=1)
 target_compile_options(${ANCFIT_CALIBRATION_PROGRAM} PRIVATE -Wall -Wextra -Wpedantic)
+ancfit_precompile(${ANCFIT_CALIBRATION_PROGRAM})
 
 set(ANCFIT_LIGHT_CLI_SOURCES main.cpp common.cpp simulate.cpp check.cpp average.cpp synth.cpp
   exec_calibration.cpp)
@@ -104,6 +129,7 @@ target_link_libraries(ancfit PRIVATE ancfit_problem Boost::program_options)
 target_compile_definitions(ancfit PRIVATE
   ANCFIT_CALIBRATION_PROGRAM="$<TARGET_FILE_NAME:${ANCFIT_CALIBRATION_PROGRAM}>")
 target_compile_options(ancfit PRIVATE -Wall -Wextra -Wpedantic)
+ancfit_precompile(ancfit)
 # Built together: `ancfit fit` needs the other program.
 add_dependencies(ancfit ${ANCFIT_CALIBRATION_PROGRAM})
 install(TARGETS ancfit ${ANCFIT_CALIBRATION_PROGRAM} RUNTIME DESTINATION bin)
@@ -130,6 +156,8 @@ endif()
 enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
+ancfit_precompile(ancfit_tests <catch2/catch.hpp>)
+set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(ancfit_tests PRIVATE ancfit_fit ancfit_sensitivity Catch2::Catch2)
 # Unit tests of private parts (the path predictor) reach src/ directly.
 target_include_directories(ancfit_tests PRIVATE src)
@@ -147,6 +175,10 @@ if(ANCFIT_SANITIZE)
   catch_discover_tests(ancfit_tests TEST_SPEC "~[unsanitized]")
 else()
   catch_discover_tests(ancfit_tests)
+endif()
+# The style of every C++ file (.clang-format), once: in the Release pass.
+if(NOT ANCFIT_SANITIZE)
+  add_test(NAME "the tree follows .clang-format" COMMAND ${CMAKE_SOURCE_DIR}/tools/check_format.sh)
 endif()
 
 if(ANCFIT_BENCHMARKS)

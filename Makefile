@@ -5,7 +5,7 @@
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev \
   libboost-program-options-dev catch2 libfccp-dev libtomlplusplus-dev \
   nlohmann-json3-dev liblapack-dev libspectra-dev python3-matplotlib libopenmpi-dev openmpi-bin \
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
 JOBS ?= 2
 BUILD := build
 BUILD_SAN := build-sanitize

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Runs every fuzz target of BUILD (a build configured with -DANCFIT_FUZZ=ON)
-# for SECONDS each, seeded from the shipped files:
-#   tools/run_fuzzers.sh build-fuzz 60
+# Runs every fuzz target of BUILD (the checked build, `make build-sanitize`:
+# clang with -DANCFIT_FUZZ=ON) for SECONDS each, seeded from the shipped files:
+#   tools/run_fuzzers.sh build-sanitize 60
 # A finding (crash, sanitizer report, leak aside, or an input taking over 1 s)
 # stops that target, leaves the input in BUILD/fuzz-findings/ and makes the
 # script exit 1.  New interesting inputs accumulate in BUILD/fuzz-corpus/.

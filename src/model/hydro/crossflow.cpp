@@ -47,15 +47,12 @@ T coefficient(const std::vector<std::array<double, 2>>& pairs, const T& a) {
   return T(pairs[i][1]) + slope * (a - T(pairs[i][0]));
 }
 
-
-bool same_pairs(const std::vector<std::array<double, 2>>& a,
-                const std::vector<std::array<double, 2>>& b) {
+bool same_pairs(const std::vector<std::array<double, 2>>& a, const std::vector<std::array<double, 2>>& b) {
   return a == b;
 }
 
 std::string describe_pairs(const std::vector<std::array<double, 2>>& pairs) {
-  if (pairs.size() == 1 ||
-      std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p[1] == pairs[0][1]; }))
+  if (pairs.size() == 1 || std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p[1] == pairs[0][1]; }))
     return "= " + format_significant(pairs.front()[1], 3);
   std::string text = "(a, C) =";
   for (const auto& [a, value] : pairs)
@@ -89,16 +86,12 @@ class CrossflowForce final : public hydro_detail::JetForce<CrossflowForce> {
     if (same_pairs(drag_, defaults.drag) && same_pairs(lift_, defaults.lift))
       text += " (nominal defaults, not calibrated)";
     if (friction_ != 0) text += ", C_t = " + format_significant(friction_ / std::numbers::pi, 3);
-    if (scale_ != Eigen::Vector3d::Ones())
-      text += ", scales fx " + format_significant(scale_.x(), 3) + " fy " + format_significant(scale_.y(), 3) + " fz " +
-              format_significant(scale_.z(), 3);
-    return text;
+    return text + hydro_detail::describe_scales(scale_);
   }
 
  private:
   template <typename T>
-  Eigen::Matrix<T, 3, 1> evaluate(const Eigen::Matrix<T, 3, 1>& r_x,
-                                  const Eigen::Matrix<T, 3, 1>& rdot) const {
+  Eigen::Matrix<T, 3, 1> evaluate(const Eigen::Matrix<T, 3, 1>& r_x, const Eigen::Matrix<T, 3, 1>& rdot) const {
     using std::abs;
     using std::sqrt;
     using Vec = Eigen::Matrix<T, 3, 1>;
@@ -119,8 +112,7 @@ class CrossflowForce final : public hydro_detail::JetForce<CrossflowForce> {
       const T speed = sqrt(v_n.squaredNorm());
       const T a = T(radius_ * std::abs(omega_)) / speed;
       f += (half_rho_d_ * coefficient(drag_, a) * speed) * v_n;
-      if (spin_sign_ != 0)
-        f += (half_rho_d_ * spin_sign_ * coefficient(lift_, a) * speed) * v_n.cross(t);
+      if (spin_sign_ != 0) f += (half_rho_d_ * spin_sign_ * coefficient(lift_, a) * speed) * v_n.cross(t);
     }
     for (int i = 0; i < 3; ++i) f[i] *= scale_[i];
     return f;
@@ -137,8 +129,6 @@ double interpolate_coefficient(const std::vector<std::array<double, 2>>& pairs, 
   return coefficient(pairs, a);
 }
 
-std::unique_ptr<HydroForce> make_crossflow_force(const Case& c) {
-  return std::make_unique<CrossflowForce>(c);
-}
+std::unique_ptr<HydroForce> make_crossflow_force(const Case& c) { return std::make_unique<CrossflowForce>(c); }
 
 }  // namespace ancfit

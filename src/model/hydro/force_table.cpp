@@ -19,8 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Column-major least squares helpers.
-void monomials(double xi, double eta, int degree, const std::vector<std::array<int, 2>>& powers,
-               double* out) {
+void monomials(double xi, double eta, int degree, const std::vector<std::array<int, 2>>& powers, double* out) {
   double xp[16], ep[16];
   xp[0] = ep[0] = 1.0;
   for (int i = 1; i <= degree; ++i) {
@@ -45,14 +44,8 @@ double oblique_angle(const Eigen::Vector3d& t) { return std::atan2(t.y(), t.z())
 // ---------------------------------------------------------------------------
 // GridInterpolant
 
-GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation method, int degree,
-                                 const fs::path& file)
-    : method_(method),
-      degree_(degree),
-      rpm_(grid.rpm),
-      tilt_(grid.tilt),
-      oblique_(grid.oblique),
-      force_(grid.force) {
+GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation method, int degree, const fs::path& file)
+    : method_(method), degree_(degree), rpm_(grid.rpm), tilt_(grid.tilt), oblique_(grid.oblique), force_(grid.force) {
   if (method_ != TableInterpolation::Polynomial) return;
   const auto nt = static_cast<Eigen::Index>(tilt_.size());
   const auto na = static_cast<Eigen::Index>(oblique_.size());
@@ -60,13 +53,11 @@ GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation metho
     for (int j = 0; j <= total; ++j) powers_.push_back({total - j, j});
   const auto m = static_cast<Eigen::Index>(powers_.size());
   if (degree_ < 0 || degree_ > 15 || nt < degree_ + 1 || na < degree_ + 1 || nt * na < m)
-    throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " +
-                     format_significant(rpm_, 10) + ": a polynomial surface of degree " + std::to_string(degree_) +
-                     " (hydro.table_degree) has " + std::to_string(m) +
-                     " coefficients and needs at least " + std::to_string(degree_ + 1) +
-                     " tilt_deg and " + std::to_string(degree_ + 1) +
-                     " oblique_deg values; this rpm has " + std::to_string(nt) + " x " +
-                     std::to_string(na) + " (lower hydro.table_degree or use bilinear)");
+    throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " + format_significant(rpm_, 10) +
+                     ": a polynomial surface of degree " + std::to_string(degree_) + " (hydro.table_degree) has " +
+                     std::to_string(m) + " coefficients and needs at least " + std::to_string(degree_ + 1) +
+                     " tilt_deg and " + std::to_string(degree_ + 1) + " oblique_deg values; this rpm has " +
+                     std::to_string(nt) + " x " + std::to_string(na) + " (lower hydro.table_degree or use bilinear)");
 
   tilt_centre_ = 0.5 * (tilt_.front() + tilt_.back());
   tilt_half_ = 0.5 * (tilt_.back() - tilt_.front());
@@ -79,28 +70,25 @@ GridInterpolant::GridInterpolant(const ForceGrid& grid, TableInterpolation metho
     for (Eigen::Index j = 0; j < na; ++j) {
       const Eigen::Index row = i * na + j;
       Eigen::VectorXd basis(m);
-      monomials((tilt_[i] - tilt_centre_) / tilt_half_,
-                (oblique_[j] - oblique_centre_) / oblique_half_, degree_, powers_, basis.data());
+      monomials((tilt_[i] - tilt_centre_) / tilt_half_, (oblique_[j] - oblique_centre_) / oblique_half_, degree_,
+                powers_, basis.data());
       design.row(row) = basis.transpose();
       for (int k = 0; k < 3; ++k) values(row, k) = force_[k](i, j);
     }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
   if (qr.rank() < m)
-    throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " +
-                     format_significant(rpm_, 10) + ": the grid does not determine a polynomial of degree " +
-                     std::to_string(degree_) + " (rank " + std::to_string(qr.rank()) + " < " +
-                     std::to_string(m) + ")");
+    throw InputError(file.string() + ":" + std::to_string(grid.first_line) + ": rpm " + format_significant(rpm_, 10) +
+                     ": the grid does not determine a polynomial of degree " + std::to_string(degree_) + " (rank " +
+                     std::to_string(qr.rank()) + " < " + std::to_string(m) + ")");
   coefficients_ = qr.solve(values);
 }
 
-Eigen::Vector3d GridInterpolant::evaluate(double theta, double alpha,
-                                          Eigen::Matrix<double, 3, 2>* gradient) const {
+Eigen::Vector3d GridInterpolant::evaluate(double theta, double alpha, Eigen::Matrix<double, 3, 2>* gradient) const {
   return method_ == TableInterpolation::Polynomial ? polynomial(theta, alpha, gradient)
                                                    : bilinear(theta, alpha, gradient);
 }
 
-Eigen::Vector3d GridInterpolant::bilinear(double theta, double alpha,
-                                          Eigen::Matrix<double, 3, 2>* gradient) const {
+Eigen::Vector3d GridInterpolant::bilinear(double theta, double alpha, Eigen::Matrix<double, 3, 2>* gradient) const {
   const bool tilt_inside = theta >= tilt_.front() && theta <= tilt_.back();
   const bool oblique_inside = alpha >= oblique_.front() && alpha <= oblique_.back();
   const double x = std::clamp(theta, tilt_.front(), tilt_.back());
@@ -122,13 +110,11 @@ Eigen::Vector3d GridInterpolant::bilinear(double theta, double alpha,
   return f;
 }
 
-Eigen::Vector3d GridInterpolant::polynomial(double theta, double alpha,
-                                            Eigen::Matrix<double, 3, 2>* gradient) const {
+Eigen::Vector3d GridInterpolant::polynomial(double theta, double alpha, Eigen::Matrix<double, 3, 2>* gradient) const {
   const bool tilt_inside = theta >= tilt_.front() && theta <= tilt_.back();
   const bool oblique_inside = alpha >= oblique_.front() && alpha <= oblique_.back();
   const double xi = (std::clamp(theta, tilt_.front(), tilt_.back()) - tilt_centre_) / tilt_half_;
-  const double eta =
-      (std::clamp(alpha, oblique_.front(), oblique_.back()) - oblique_centre_) / oblique_half_;
+  const double eta = (std::clamp(alpha, oblique_.front(), oblique_.back()) - oblique_centre_) / oblique_half_;
   double xp[17], ep[17];
   xp[0] = ep[0] = 1.0;
   for (int i = 1; i <= degree_; ++i) {
@@ -148,8 +134,7 @@ Eigen::Vector3d GridInterpolant::polynomial(double theta, double alpha,
   }
   if (gradient) {
     gradient->col(0) = tilt_inside ? Eigen::Vector3d(d_xi / tilt_half_) : Eigen::Vector3d::Zero();
-    gradient->col(1) =
-        oblique_inside ? Eigen::Vector3d(d_eta / oblique_half_) : Eigen::Vector3d::Zero();
+    gradient->col(1) = oblique_inside ? Eigen::Vector3d(d_eta / oblique_half_) : Eigen::Vector3d::Zero();
   }
   return f;
 }
@@ -157,8 +142,8 @@ Eigen::Vector3d GridInterpolant::polynomial(double theta, double alpha,
 // ---------------------------------------------------------------------------
 // ForceTableInterpolator
 
-ForceTableInterpolator::ForceTableInterpolator(const ForceTable& table, double rpm,
-                                               TableInterpolation method, int degree)
+ForceTableInterpolator::ForceTableInterpolator(const ForceTable& table, double rpm, TableInterpolation method,
+                                               int degree)
     : rpm_(rpm) {
   if (table.grids.empty()) throw InputError(table.file.string() + ": no data rows");
   for (const ForceGrid& grid : table.grids) grids_.emplace_back(grid, method, degree, table.file);
@@ -182,10 +167,8 @@ Eigen::Vector3d ForceTableInterpolator::evaluate(double theta, double alpha,
                                                  Eigen::Matrix<double, 3, 2>* gradient) const {
   if (lower_ == upper_) return grids_[lower_].evaluate(theta, alpha, gradient);
   Eigen::Matrix<double, 3, 2> g_lower, g_upper;
-  const Eigen::Vector3d f_lower =
-      grids_[lower_].evaluate(theta, alpha, gradient ? &g_lower : nullptr);
-  const Eigen::Vector3d f_upper =
-      grids_[upper_].evaluate(theta, alpha, gradient ? &g_upper : nullptr);
+  const Eigen::Vector3d f_lower = grids_[lower_].evaluate(theta, alpha, gradient ? &g_lower : nullptr);
+  const Eigen::Vector3d f_upper = grids_[upper_].evaluate(theta, alpha, gradient ? &g_upper : nullptr);
   if (gradient) *gradient = (1 - weight_) * g_lower + weight_ * g_upper;
   return (1 - weight_) * f_lower + weight_ * f_upper;
 }
@@ -195,8 +178,7 @@ std::string ForceTableInterpolator::describe() const {
   const double lo = grids_.front().rpm(), hi = grids_.back().rpm();
   if (clamped_) {
     const double used = grids_[lower_].rpm();
-    const std::string opposite =
-        rpm_ * used < 0 ? " (spin opposite to the table's: its lift is not reversed)" : "";
+    const std::string opposite = rpm_ * used < 0 ? " (spin opposite to the table's: its lift is not reversed)" : "";
     if (grids_.size() == 1)
       return here + " but the table has only " + format_significant(used, 6) + " rpm: clamped to it" + opposite;
     return here + " outside the table's " + format_significant(lo, 6) + ".." + format_significant(hi, 6) +
@@ -237,8 +219,7 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
  public:
   TableForce(const Case& c, std::shared_ptr<const ForceTable> table)
       : table_(std::move(table)),
-        interpolator_(*table_, equivalent_table_rpm(c), c.hydro.table_interpolation,
-                      c.hydro.table_degree),
+        interpolator_(*table_, equivalent_table_rpm(c), c.hydro.table_interpolation, c.hydro.table_degree),
         rpm_(c.drive.rpm),
         table_rpm_(equivalent_table_rpm(c)),
         method_(c.hydro.table_interpolation),
@@ -262,25 +243,21 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
 
   std::string describe() const override {
     std::string text = "table " + table_->file.filename().string() + " (";
-    text += method_ == TableInterpolation::Polynomial
-                ? "least-squares polynomial of degree " + std::to_string(degree_)
-                : std::string("bilinear");
-    text += " in tilt and oblique), indexed by spin ratio: " + format_significant(rpm_, 6) + " rpm at U = " +
-            format_significant(current_, 4) + " m/s is a = " + format_significant(spin_ratio_, 4) + ", the table's " +
-            format_significant(table_rpm_, 6) + " rpm at U_ref = " + format_significant(reference_, 4) + " m/s; " +
-            interpolator_.describe() + "; scaled by (U/U_ref)^2 = " + format_significant(factor_, 4) +
+    text += method_ == TableInterpolation::Polynomial ? "least-squares polynomial of degree " + std::to_string(degree_)
+                                                      : std::string("bilinear");
+    text += " in tilt and oblique), indexed by spin ratio: " + format_significant(rpm_, 6) +
+            " rpm at U = " + format_significant(current_, 4) + " m/s is a = " + format_significant(spin_ratio_, 4) +
+            ", the table's " + format_significant(table_rpm_, 6) +
+            " rpm at U_ref = " + format_significant(reference_, 4) + " m/s; " + interpolator_.describe() +
+            "; scaled by (U/U_ref)^2 = " + format_significant(factor_, 4) +
             ", transient drag damping C_D = " + format_significant(drag_coefficient_, 3) +
             " at a = " + format_significant(spin_ratio_, 3);
-    if (scale_ != Eigen::Vector3d::Ones())
-      text += ", scales fx " + format_significant(scale_.x(), 4) + " fy " + format_significant(scale_.y(), 4) + " fz " +
-              format_significant(scale_.z(), 4);
-    return text;
+    return text + hydro_detail::describe_scales(scale_);
   }
 
  private:
   template <typename T>
-  Eigen::Matrix<T, 3, 1> evaluate(const Eigen::Matrix<T, 3, 1>& r_x,
-                                  const Eigen::Matrix<T, 3, 1>& rdot) const {
+  Eigen::Matrix<T, 3, 1> evaluate(const Eigen::Matrix<T, 3, 1>& r_x, const Eigen::Matrix<T, 3, 1>& rdot) const {
     using std::sqrt;
     using Vec = Eigen::Matrix<T, 3, 1>;
     Vec f = Vec::Zero();
@@ -294,8 +271,7 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
     const double theta0 = value_of(theta), alpha0 = value_of(alpha);
     const Eigen::Vector3d f0 = interpolator_.evaluate(theta0, alpha0, &gradient);
     for (int k = 0; k < 3; ++k)
-      f[k] = factor_ * (T(f0[k]) + gradient(k, 0) * (theta - T(theta0)) +
-                        gradient(k, 1) * (alpha - T(alpha0)));
+      f[k] = factor_ * (T(f0[k]) + gradient(k, 0) * (theta - T(theta0)) + gradient(k, 1) * (alpha - T(alpha0)));
 
     // Transient drag damping -1/2 rho_w D C_D |v_n| rdot_n (zero when rdot = 0).
     if (damping_ != 0) {
@@ -325,8 +301,7 @@ class TableForce final : public hydro_detail::JetForce<TableForce> {
 
 }  // namespace
 
-std::unique_ptr<HydroForce> make_table_force(const Case& c,
-                                             std::shared_ptr<const ForceTable> table) {
+std::unique_ptr<HydroForce> make_table_force(const Case& c, std::shared_ptr<const ForceTable> table) {
   return std::make_unique<TableForce>(c, std::move(table));
 }
 

@@ -6,7 +6,9 @@
 #include <ceres/jet.h>
 
 #include <Eigen/Core>
+#include <string>
 
+#include "ancfit/general/format.hpp"
 #include "ancfit/model/hydrodynamics.hpp"
 
 namespace ancfit::hydro_detail {
@@ -29,8 +31,8 @@ inline double value_of(const ceres::Jet<double, N>& x) {
 template <typename Law>
 class JetForce : public HydroForce {
  public:
-  Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
-                        Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const override {
+  Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity, Eigen::Matrix3d* d_tangent,
+                        Eigen::Matrix3d* d_velocity) const override {
     const Law& law = static_cast<const Law&>(*this);
     if (!d_tangent && !d_velocity) return law.template evaluate<double>(r_x, velocity);
     Eigen::Matrix<Jet6, 3, 1> r, v;
@@ -48,5 +50,13 @@ class JetForce : public HydroForce {
     return out;
   }
 };
+
+// ", scales fx .. fy .. fz .." of a law's describe() when its force is
+// scaled (empty when not), 4 significant digits for every law.
+inline std::string describe_scales(const Eigen::Vector3d& scale) {
+  if (scale == Eigen::Vector3d::Ones()) return "";
+  return ", scales fx " + format_significant(scale.x(), 4) + " fy " + format_significant(scale.y(), 4) + " fz " +
+         format_significant(scale.z(), 4);
+}
 
 }  // namespace ancfit::hydro_detail
