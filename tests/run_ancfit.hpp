@@ -28,8 +28,8 @@ inline std::string shell_quoted(const std::string& text) {
 inline Run run_ancfit(const TempDir& dir, const std::string& arguments) {
   const auto out = dir.path() / "stdout.txt";
   const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
-                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
+  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" + shell_quoted(out.string()) +
+                              " 2>" + shell_quoted(err.string());
   const int raw = std::system(command.c_str());
   Run run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

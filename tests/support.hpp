@@ -32,8 +32,7 @@ inline Case bare_pipe(int elements = 16, double poisson = 0.3) {
 
 // Sets the material of `c` to `model` with small-strain Young's modulus E
 // and Poisson's ratio nu (hyperelastic: c10 + c01 = mu / 2, c01 a fraction).
-inline void set_material(Case& c, MaterialModel model, double youngs, double poisson,
-                         double c01_fraction = 0.3) {
+inline void set_material(Case& c, MaterialModel model, double youngs, double poisson, double c01_fraction = 0.3) {
   c.material.model = model;
   c.material.youngs_modulus = youngs;
   c.material.poisson_ratio = poisson;
@@ -65,12 +64,10 @@ inline LoadSpec distributed_load(double s_from, double s_to, Vec3 force) {
 }
 
 inline double second_moment(const Case& c) {
-  return std::numbers::pi / 64.0 *
-         (std::pow(c.pipe.outer_diameter, 4) - std::pow(c.pipe.inner_diameter, 4));
+  return std::numbers::pi / 64.0 * (std::pow(c.pipe.outer_diameter, 4) - std::pow(c.pipe.inner_diameter, 4));
 }
 inline double area(const Case& c) {
-  return std::numbers::pi / 4.0 *
-         (std::pow(c.pipe.outer_diameter, 2) - std::pow(c.pipe.inner_diameter, 2));
+  return std::numbers::pi / 4.0 * (std::pow(c.pipe.outer_diameter, 2) - std::pow(c.pipe.inner_diameter, 2));
 }
 
 // Solves the steady problem of c; returns all coordinates.

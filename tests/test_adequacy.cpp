@@ -29,8 +29,7 @@ double ks_uniform(std::vector<double> p) {
   std::sort(p.begin(), p.end());
   const double n = static_cast<double>(p.size());
   double d = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    d = std::max({d, std::abs((i + 1) / n - p[i]), std::abs(p[i] - i / n)});
+  for (std::size_t i = 0; i < p.size(); ++i) d = std::max({d, std::abs((i + 1) / n - p[i]), std::abs(p[i] - i / n)});
   return d;
 }
 
@@ -54,8 +53,7 @@ TEST_CASE("chi-square tail probabilities match their closed forms", "[adequacy]"
   CHECK(chi_square_upper_tail(0.0, 3.0) == 1.0);
 }
 
-TEST_CASE("Ljung-Box and Bartlett keep their level on white noise and see correlated or unequal noise",
-          "[adequacy]") {
+TEST_CASE("Ljung-Box and Bartlett keep their level on white noise and see correlated or unequal noise", "[adequacy]") {
   // 29 markers per coordinate, as in a tank run; level 0.05 per test.
   std::mt19937_64 engine(21);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -87,8 +85,8 @@ TEST_CASE("Ljung-Box and Bartlett keep their level on white noise and see correl
       Eigen::VectorXd x(n), y(n);
       for (int i = 0; i < n; ++i) x(i) = normal(engine), y(i) = normal(engine);
       variances.cases.push_back({"c" + std::to_string(k), x, y, 0.0});
-      unequal.cases.push_back({"c" + std::to_string(k), k == 2 ? Eigen::VectorXd(1.5 * x) : x,
-                               k == 2 ? Eigen::VectorXd(1.5 * y) : y, 0.0});
+      unequal.cases.push_back(
+          {"c" + std::to_string(k), k == 2 ? Eigen::VectorXd(1.5 * x) : x, k == 2 ? Eigen::VectorXd(1.5 * y) : y, 0.0});
     }
     equal_alarms += assess_adequacy(variances).tests.front().p_value < 0.05;
     unequal_found += assess_adequacy(unequal).tests.front().p_value < 0.05;
@@ -182,7 +180,8 @@ TEST_CASE("lack of fit on correctly specified twins fires at its nominal rate ov
   CHECK(ks < 0.252);
 }
 
-TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 replicates", "[adequacy][twin][slow][unsanitized]") {
+TEST_CASE("lack of fit fires on the misspecified twin in at least 19 of 20 replicates",
+          "[adequacy][twin][slow][unsanitized]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   int fired = 0;

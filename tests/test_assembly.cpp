@@ -13,8 +13,7 @@ using namespace ancfit;
 
 TEST_CASE("assembly on several threads is bitwise the assembly on one", "[assembly]") {
   // The tank case with spin, damping, current and gravity, in a bent state.
-  const std::string file =
-      std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+  const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
   const Case c = read_case(file, {"mesh.elements=37", "damping.ratio=0.05"});
   const Model model(c);
   Eigen::VectorXd e = model.state_at_phase(0.4);
@@ -47,13 +46,11 @@ TEST_CASE("assembly on several threads is bitwise the assembly on one", "[assemb
   }
 }
 
-TEST_CASE("assembled steady Jacobian matches central differences, damping stage included",
-          "[assembly][jacobian]") {
+TEST_CASE("assembled steady Jacobian matches central differences, damping stage included", "[assembly][jacobian]") {
   // dR/de = K + (d omega) C G + omega^2 M G^2 + hydro, on the tank case in a
   // bent, turned state; at the end of the path and half way through the
   // damping stage (LoadLevel::damping = 0.5).
-  const std::string file =
-      std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+  const std::string file = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
   const Case c = read_case(file, {"mesh.elements=6", "damping.ratio=0.05"});
   const Model model(c);
   Eigen::VectorXd e = model.state_at_phase(0.4);
@@ -76,8 +73,8 @@ TEST_CASE("assembled steady Jacobian matches central differences, damping stage 
       const double scale = exact.col(static_cast<Eigen::Index>(j)).cwiseAbs().maxCoeff();
       for (std::size_t i = 0; i < free.size(); ++i) {
         const double difference = (plus(free[i]) - minus(free[i])) / (2.0 * h);
-        worst = std::max(worst, std::abs(difference - exact(static_cast<Eigen::Index>(i),
-                                                            static_cast<Eigen::Index>(j))) / scale);
+        worst = std::max(
+            worst, std::abs(difference - exact(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j))) / scale);
       }
     }
     INFO("damping factor " << level.damping << ": worst relative column error " << worst);

@@ -51,9 +51,8 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
 Run run_ancfit_limited(const TempDir& dir, const std::string& arguments, int blocks = 2) {
   const auto out = dir.path() / "stdout.txt";
   const auto err = dir.path() / "stderr.txt";
-  const std::string command = "trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " +
-                              shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" +
-                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
+  const std::string command = "trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " + shell_quoted(ANCFIT_BINARY) +
+                              " " + arguments + " >" + shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
   const int raw = std::system(command.c_str());
   Run run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -110,12 +109,10 @@ TEST_CASE("write_file_atomically replaces a file and leaves nothing beside it", 
   // Mode 0666 less the umask, as an ordinary file.
   const mode_t mask = ::umask(0);
   ::umask(mask);
-  CHECK((fs::status(path).permissions() & fs::perms::all) ==
-        (static_cast<fs::perms>(0666 & ~mask) & fs::perms::all));
+  CHECK((fs::status(path).permissions() & fs::perms::all) == (static_cast<fs::perms>(0666 & ~mask) & fs::perms::all));
 }
 
-TEST_CASE("write_file_atomically names the file and leaves no temporary when the open or rename fails",
-          "[atomic]") {
+TEST_CASE("write_file_atomically names the file and leaves no temporary when the open or rename fails", "[atomic]") {
   const TempDir dir;
   const fs::path plain = dir.write("plain", "a regular file\n");
   const fs::path taken = dir.path() / "taken";
@@ -145,8 +142,7 @@ TEST_CASE("write_file_atomically names the file and leaves no temporary when the
   CHECK(snapshot(dir.path()) == before);
 }
 
-TEST_CASE("write_file_atomically that fails half-way keeps the old file and removes the temporary",
-          "[atomic]") {
+TEST_CASE("write_file_atomically that fails half-way keeps the old file and removes the temporary", "[atomic]") {
   // In a child process: 4 KiB files at most and SIGXFSZ ignored, so write()
   // stops with EFBIG after the first 4 KiB of 100 KiB (a full disk).
   const TempDir dir;
@@ -170,8 +166,9 @@ TEST_CASE("write_file_atomically that fails half-way keeps the old file and remo
   int status = 0;
   REQUIRE(::waitpid(child, &status, 0) == child);
   REQUIRE(WIFEXITED(status));
-  INFO("child: 0 the expected error, 10 setrlimit failed, 11 another message, 12 another "
-       "exception, 13 no error");
+  INFO(
+      "child: 0 the expected error, 10 setrlimit failed, 11 another message, 12 another "
+      "exception, 13 no error");
   CHECK(WEXITSTATUS(status) == 0);
   CHECK(snapshot(dir.path()) == std::map<std::string, std::string>{{"out.txt", "the earlier result\n"}});
 }
@@ -182,20 +179,20 @@ TEST_CASE("simulate whose write fails exits 2 naming the file and keeps the earl
   const fs::path profile = dir.write("p.csv", "the earlier profile\n");
   const std::string c = shell_quoted(case_file.string());
   // 1001 rows at ds = 1 mm: about 60 kB against a 1 kB limit.
-  Run run = run_ancfit_limited(dir, "simulate " + c + " -o " + shell_quoted(profile.string()) +
-                                        " --ds 0.001 --force --quiet");
+  Run run = run_ancfit_limited(
+      dir, "simulate " + c + " -o " + shell_quoted(profile.string()) + " --ds 0.001 --force --quiet");
   CHECK(run.status == 2);
   CHECK(run.err == cannot_write(profile, EFBIG));
-  CHECK(snapshot(dir.path()) == std::map<std::string, std::string>{
-                                    {"case.toml", kCantilever}, {"p.csv", "the earlier profile\n"}});
+  CHECK(snapshot(dir.path()) ==
+        std::map<std::string, std::string>{{"case.toml", kCantilever}, {"p.csv", "the earlier profile\n"}});
 
   // The summary's name is taken by a directory: the profile is written, the
   // summary's rename fails; the directory and what it holds stay.
   fs::create_directory(dir.path() / "s.json");
   dir.write("s.json/kept.txt", "kept\n");
   const fs::path fresh = dir.path() / "fresh.csv";
-  run = ancfit::test::run_ancfit(dir, "simulate " + c + " -o " + shell_quoted(fresh.string()) +
-                                          " --summary " + shell_quoted((dir.path() / "s.json").string()) +
+  run = ancfit::test::run_ancfit(dir, "simulate " + c + " -o " + shell_quoted(fresh.string()) + " --summary " +
+                                          shell_quoted((dir.path() / "s.json").string()) +
                                           " --force --quiet --no-mesh-error");
   CHECK(run.status == 2);
   CHECK_THAT(run.err, Catch::StartsWith("ancfit: " + (dir.path() / "s.json").string() + ": cannot write ("));
@@ -209,11 +206,9 @@ TEST_CASE("simulate whose write fails exits 2 naming the file and keeps the earl
 
   // An output whose directory is a regular file: refused before the solve.
   const fs::path plain = dir.write("plain", "x\n");
-  run = ancfit::test::run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((plain / "p.csv").string()) +
-                                          " --quiet");
+  run = ancfit::test::run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((plain / "p.csv").string()) + " --quiet");
   CHECK(run.status == 2);
-  CHECK(run.err == "ancfit: " + (plain / "p.csv").string() + ": cannot write (no directory " +
-                       plain.string() + ")\n");
+  CHECK(run.err == "ancfit: " + (plain / "p.csv").string() + ": cannot write (no directory " + plain.string() + ")\n");
   CHECK(read_text(plain) == "x\n");
 }
 
@@ -226,8 +221,8 @@ TEST_CASE("synth whose write fails exits 2 naming the file and keeps the earlier
   Run run = run_ancfit_limited(dir, synth + shell_quoted(run_file.string()) + " --force");
   CHECK(run.status == 2);
   CHECK(run.err == cannot_write(run_file, EFBIG));
-  CHECK(snapshot(dir.path()) == std::map<std::string, std::string>{{"case.toml", kCantilever},
-                                                                   {"run.csv", "the earlier run\n"}});
+  CHECK(snapshot(dir.path()) ==
+        std::map<std::string, std::string>{{"case.toml", kCantilever}, {"run.csv", "the earlier run\n"}});
   // Without the limit the same command writes the run.
   run = ancfit::test::run_ancfit(dir, synth + shell_quoted(run_file.string()) + " --force");
   CHECK(run.status == 0);
@@ -306,7 +301,7 @@ transform = "log"
   const fs::path plain = dir.write("plain", "x\n");
   run = ancfit::test::run_ancfit(dir, command + shell_quoted((plain / "out").string()));
   CHECK(run.status == 2);
-  CHECK(run.err == "ancfit: " + (plain / "out").string() + ": cannot create (" + plain.string() +
-                       " is not a directory)\n");
+  CHECK(run.err ==
+        "ancfit: " + (plain / "out").string() + ": cannot create (" + plain.string() + " is not a directory)\n");
   CHECK(read_text(plain) == "x\n");
 }

@@ -200,8 +200,7 @@ TEST_CASE("the example case of interfaces.md parses to the expected values", "[c
   CHECK(c.material.bulk_modulus == 1.6e9);
   const double mu = 2.0 * (4.4e7 + 1.0e7);
   CHECK(c.material.youngs_modulus == Approx(9.0 * 1.6e9 * mu / (3.0 * 1.6e9 + mu)));
-  CHECK(c.material.poisson_ratio ==
-        Approx((3.0 * 1.6e9 - 2.0 * mu) / (2.0 * (3.0 * 1.6e9 + mu))));
+  CHECK(c.material.poisson_ratio == Approx((3.0 * 1.6e9 - 2.0 * mu) / (2.0 * (3.0 * 1.6e9 + mu))));
   CHECK(c.material.locking_cure);
   CHECK(c.damping.ratio == 0.02);
   CHECK(c.damping.reference == ancfit::ReferenceFrequency::ClampedClamped);
@@ -304,17 +303,13 @@ average_revolutions = 3
   CHECK(c.transient.steady_tolerance == 1e-3);
   CHECK(c.transient.average_revolutions == 3);
 
-  for (const auto& [name, reference] :
-       {std::pair{"clamped-free", ancfit::ReferenceFrequency::ClampedFree},
-        std::pair{"pinned-pinned", ancfit::ReferenceFrequency::PinnedPinned}}) {
-    const Case d = parse_case(std::string("[damping]\nreference_frequency = \"") + name + "\"\n",
-                              "d.toml");
+  for (const auto& [name, reference] : {std::pair{"clamped-free", ancfit::ReferenceFrequency::ClampedFree},
+                                        std::pair{"pinned-pinned", ancfit::ReferenceFrequency::PinnedPinned}}) {
+    const Case d = parse_case(std::string("[damping]\nreference_frequency = \"") + name + "\"\n", "d.toml");
     CHECK(d.damping.reference == reference);
   }
-  CHECK(parse_case("[boundary]\nbottom = \"clamped\"\n", "b.toml").boundary.bottom ==
-        ancfit::EndCondition::Clamped);
-  CHECK(parse_case("[boundary]\nbottom = \"pinned\"\n", "b.toml").boundary.bottom ==
-        ancfit::EndCondition::Pinned);
+  CHECK(parse_case("[boundary]\nbottom = \"clamped\"\n", "b.toml").boundary.bottom == ancfit::EndCondition::Clamped);
+  CHECK(parse_case("[boundary]\nbottom = \"pinned\"\n", "b.toml").boundary.bottom == ancfit::EndCondition::Pinned);
 }
 
 TEST_CASE("an empty file gives the defaults of case.hpp", "[case_io]") {
@@ -330,9 +325,8 @@ TEST_CASE("hyperelastic constants from E and nu, or G and K, and back", "[case_i
   const double kappa = youngs / (3.0 * (1.0 - 2.0 * poisson));
 
   SECTION("neo-hookean from youngs_modulus and poisson_ratio") {
-    const Case c = parse_case(
-        "[material]\nmodel = \"neo-hookean\"\nyoungs_modulus = 0.640e9\npoisson_ratio = 0.46\n",
-        "nh.toml");
+    const Case c =
+        parse_case("[material]\nmodel = \"neo-hookean\"\nyoungs_modulus = 0.640e9\npoisson_ratio = 0.46\n", "nh.toml");
     CHECK(c.material.c10 == Approx(mu / 2.0).epsilon(1e-14));
     CHECK(c.material.c01 == 0.0);
     CHECK(c.material.bulk_modulus == Approx(kappa).epsilon(1e-14));
@@ -363,8 +357,7 @@ TEST_CASE("hyperelastic constants from E and nu, or G and K, and back", "[case_i
     CHECK(c.material.poisson_ratio == Approx((9e9 - 4e8) / (2.0 * (9e9 + 2e8))));
   }
   SECTION("neo-hookean from c10 and bulk_modulus fills E and nu") {
-    const Case c =
-        parse_case("[material]\nmodel = \"neo-hookean\"\nc10 = 1e8\nbulk_modulus = 1e9\n", "nh.toml");
+    const Case c = parse_case("[material]\nmodel = \"neo-hookean\"\nc10 = 1e8\nbulk_modulus = 1e9\n", "nh.toml");
     CHECK(c.material.c01 == 0.0);
     CHECK(c.material.youngs_modulus == Approx(9.0 * 1e9 * 2e8 / (3e9 + 2e8)));
     CHECK(c.material.poisson_ratio == Approx((3e9 - 4e8) / (2.0 * (3e9 + 2e8))));
@@ -407,8 +400,7 @@ TEST_CASE("impossible values are errors naming the file and the key", "[case_io]
       {mr + "shear_modulus = 0\nbulk_modulus = 1e9", "material.shear_modulus"},
       {mr + "shear_modulus = 1e8\nbulk_modulus = -1", "material.bulk_modulus"},
       {mr + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nc01_fraction = 1", "material.c01_fraction"},
-      {mr + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nc01_fraction = -0.1",
-       "material.c01_fraction"},
+      {mr + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nc01_fraction = -0.1", "material.c01_fraction"},
       {"[damping]\nratio = 1", "damping.ratio"},
       {"[damping]\nratio = -0.01", "damping.ratio"},
       {"[damping]\nreference_frequency = 0", "damping.reference_frequency"},
@@ -507,8 +499,7 @@ TEST_CASE("material parameter sets must match the law", "[case_io]") {
       {"[material]\nc01_fraction = 0.1", "material.c01_fraction"},
       // c01 and c01_fraction are Mooney-Rivlin only.
       {nh + "c10 = 1e7\nc01 = 1e6\nbulk_modulus = 1e9", "material.c01"},
-      {nh + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nc01_fraction = 0.1",
-       "material.c01_fraction"},
+      {nh + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nc01_fraction = 0.1", "material.c01_fraction"},
       // Exactly one complete set.
       {nh, "material"},
       {nh + "c10 = 1e7\nbulk_modulus = 1e9\nyoungs_modulus = 1e9", "material.youngs_modulus"},
@@ -517,8 +508,7 @@ TEST_CASE("material parameter sets must match the law", "[case_io]") {
       {mr + "c01 = 1e7\nbulk_modulus = 1e9", "material.c10"},
       {nh + "youngs_modulus = 1e9", "material.poisson_ratio"},
       {nh + "poisson_ratio = 0.3", "material.youngs_modulus"},
-      {nh + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nbulk_modulus = 1e9",
-       "material.bulk_modulus"},
+      {nh + "youngs_modulus = 1e9\npoisson_ratio = 0.3\nbulk_modulus = 1e9", "material.bulk_modulus"},
       {mr + "shear_modulus = 1e8", "material.bulk_modulus"},
       {mr + "c10 = 1e7\nbulk_modulus = 1e9\nc01_fraction = 0.1", "material.c01_fraction"},
       {"[material]\nmodel = \"ogden\"", "material.model"},
@@ -537,14 +527,12 @@ TEST_CASE("wrong types are errors naming the key and the type", "[case_io]") {
       {"[hydro]\ntable = 3", "hydro.table"},
       {"[drive]\nrpm = 1979-05-27", "drive.rpm"},
   });
-  CHECK_THAT(error_of("[pipe]\nlength = \"3.155\""),
-             Catch::Contains("expected a number, got the string \"3.155\""));
+  CHECK_THAT(error_of("[pipe]\nlength = \"3.155\""), Catch::Contains("expected a number, got the string \"3.155\""));
   CHECK_THAT(error_of("[mesh]\nelements = 30.5"), Catch::Contains("expected an integer, got 30.5"));
 }
 
 TEST_CASE("messages have the form file:line: key: expected ..., got ...", "[case_io]") {
-  CHECK(error_of("[pipe]\nlength = -1\n") ==
-        "bad.toml:2: pipe.length: expected a number > 0, got -1");
+  CHECK(error_of("[pipe]\nlength = -1\n") == "bad.toml:2: pipe.length: expected a number > 0, got -1");
   // A key the file does not give has no line.
   CHECK(error_of("[pipe]\nouter_diameter = 0.01\n") ==
         "bad.toml: pipe.inner_diameter: expected a number >= 0 and < outer_diameter = 0.01, "
@@ -558,8 +546,7 @@ TEST_CASE("read_case puts the file name and the line in messages", "[case_io]") 
     ancfit::read_case(file);
     FAIL("no InputError");
   } catch (const InputError& error) {
-    CHECK(std::string(error.what()) ==
-          file.string() + ":5: pipe.length: expected a number > 0, got -3");
+    CHECK(std::string(error.what()) == file.string() + ":5: pipe.length: expected a number > 0, got -3");
   }
   CHECK_THROWS_WITH(ancfit::read_case(dir.path() / "missing.toml"),
                     (dir.path() / "missing.toml").string() + ": cannot open");
@@ -587,9 +574,8 @@ TEST_CASE("unknown keys are errors with the closest known key", "[case_io]") {
 TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]") {
   SECTION("numbers, strings and bare words") {
     const Case c = parse_case(kExampleCase, "ex.toml",
-                              {"drive.rpm=300", "hydro.fy_scale=1.5", "name=\"renamed\"",
-                               "boundary.bottom=free", "mesh.elements=8",
-                               "damping.reference_frequency=pinned-pinned"});
+                              {"drive.rpm=300", "hydro.fy_scale=1.5", "name=\"renamed\"", "boundary.bottom=free",
+                               "mesh.elements=8", "damping.reference_frequency=pinned-pinned"});
     CHECK(c.drive.rpm == 300.0);
     CHECK(c.hydro.fy_scale == 1.5);
     CHECK(c.name == "renamed");
@@ -598,19 +584,19 @@ TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]
     CHECK(c.damping.reference == ancfit::ReferenceFrequency::PinnedPinned);
   }
   SECTION("arrays and a number where the file had a string") {
-    const Case c = parse_case(kExampleCase, "ex.toml",
-                              {"hydro.drag=[[0, 1.2], [2, 1.5]]", "damping.reference_frequency=40",
-                               "load.1.force=[0, 2, 0]"});
+    const Case c =
+        parse_case(kExampleCase, "ex.toml",
+                   {"hydro.drag=[[0, 1.2], [2, 1.5]]", "damping.reference_frequency=40", "load.1.force=[0, 2, 0]"});
     CHECK(c.hydro.drag == std::vector<std::array<double, 2>>{{0.0, 1.2}, {2.0, 1.5}});
     CHECK(c.damping.reference == ancfit::ReferenceFrequency::Given);
     CHECK(c.damping.reference_frequency == 40.0);
     CHECK(c.loads[1].force == ancfit::Vec3{0.0, 2.0, 0.0});
   }
   SECTION("creating tables, keys and a load") {
-    const Case c = parse_case("", "empty.toml",
-                              {"transient.time_step=0.001", "load.0.kind=point", "load.0.s=1.5",
-                               "load.0.force=[1, 0, 0]", "material.model=neo-hookean",
-                               "material.c10=1e7", "material.bulk_modulus=1e9"});
+    const Case c =
+        parse_case("", "empty.toml",
+                   {"transient.time_step=0.001", "load.0.kind=point", "load.0.s=1.5", "load.0.force=[1, 0, 0]",
+                    "material.model=neo-hookean", "material.c10=1e7", "material.bulk_modulus=1e9"});
     CHECK(c.transient.time_step == 0.001);
     REQUIRE(c.loads.size() == 1);
     CHECK(c.loads[0].kind == ancfit::LoadKind::Point);
@@ -619,12 +605,9 @@ TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]
     CHECK(c.material.model == ancfit::MaterialModel::NeoHookean);
     CHECK(c.material.c10 == 1e7);
   }
-  SECTION("later overrides win") {
-    CHECK(parse_case("", "e.toml", {"drive.rpm=1", "drive.rpm=2"}).drive.rpm == 2.0);
-  }
+  SECTION("later overrides win") { CHECK(parse_case("", "e.toml", {"drive.rpm=1", "drive.rpm=2"}).drive.rpm == 2.0); }
   SECTION("unknown keys are errors naming them") {
-    CHECK(error_of("", {"pipe.lenght=3"}) ==
-          "bad.toml: --set pipe.lenght: unknown key (did you mean pipe.length?)");
+    CHECK(error_of("", {"pipe.lenght=3"}) == "bad.toml: --set pipe.lenght: unknown key (did you mean pipe.length?)");
     CHECK_THAT(error_of("", {"colour=red"}), Catch::Contains("--set colour: unknown key"));
     CHECK_THAT(error_of("", {"pipe=3"}), Catch::Contains("--set pipe: unknown key"));
     CHECK_THAT(error_of("", {"load.x.s=3"}), Catch::Contains("--set load.x.s: unknown key"));
@@ -633,12 +616,10 @@ TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]
     CHECK_THAT(error_of("", {"drive.rpm"}), Catch::Contains("--set drive.rpm: expected KEY=VALUE"));
   }
   SECTION("bad values name --set and the key, without a line") {
-    CHECK(error_of(kExampleCase, {"pipe.length=-2"}) ==
-          "bad.toml: --set pipe.length: expected a number > 0, got -2");
+    CHECK(error_of(kExampleCase, {"pipe.length=-2"}) == "bad.toml: --set pipe.length: expected a number > 0, got -2");
     CHECK(error_of(kExampleCase, {"pipe.length=abc"}) ==
           "bad.toml: --set pipe.length: expected a number, got the string \"abc\"");
-    CHECK_THAT(error_of(kExampleCase, {"load.5.s=1"}),
-               Catch::Contains("--set load.5.s: expected a load index <= 2"));
+    CHECK_THAT(error_of(kExampleCase, {"load.5.s=1"}), Catch::Contains("--set load.5.s: expected a load index <= 2"));
     CHECK_THAT(error_of("pipe = 3", {"pipe.length=1"}), Catch::Contains("bad.toml:1: pipe"));
   }
 }
@@ -646,8 +627,7 @@ TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]
 TEST_CASE("hydro.table is relative to the case file", "[case_io]") {
   const ancfit::test::TempDir dir;
   const auto table = dir.write("tables/forces.csv", "rpm,tilt_deg,oblique_deg,fx,fy,fz\n");
-  const auto file = dir.write("cases/tank.toml",
-                              "[hydro]\nmodel = \"table\"\ntable = \"../tables/forces.csv\"\n");
+  const auto file = dir.write("cases/tank.toml", "[hydro]\nmodel = \"table\"\ntable = \"../tables/forces.csv\"\n");
   const Case c = ancfit::read_case(file);
   CHECK(c.hydro.table.is_absolute());
   CHECK(std::filesystem::equivalent(c.hydro.table, table));
@@ -669,8 +649,7 @@ TEST_CASE("validate() checks a case built in code", "[case_io]") {
   Case c;
   CHECK_NOTHROW(ancfit::validate(c, "built"));
   c.pipe.length = -1.0;
-  CHECK_THROWS_WITH(ancfit::validate(c, "built"),
-                    "built: pipe.length: expected a number > 0, got -1");
+  CHECK_THROWS_WITH(ancfit::validate(c, "built"), "built: pipe.length: expected a number > 0, got -1");
   c = Case{};
   c.material.model = ancfit::MaterialModel::NeoHookean;  // c10 = 0, bulk_modulus = 0
   CHECK_THROWS_AS(ancfit::validate(c, "built"), InputError);
@@ -688,31 +667,31 @@ TEST_CASE("case_to_toml writes a file that reads back to the same case", "[case_
   std::vector<Case> cases;
   cases.push_back(parse_case(kExampleCase, dir.path() / "example.toml"));
   cases.push_back(Case{});
-  cases.push_back(parse_case(
-      "name = \"odd \\\"name\\\" \\\\ \\t\"\n"
-      "[material]\nmodel = \"neo-hookean\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.46\n"
-      "locking_cure = false\n"
-      "[damping]\nratio = 0.1\nreference_frequency = 12.345678901234567\nsplit = \"htun2020\"\n"
-      "[environment]\ngravity = 1e-300\ncurrent_speed = 0.1\n"
-      "[drive]\nrpm = -123.456\n"
-      "[boundary]\ntop = \"free\"\nbottom = \"clamped\"\n"
-      "[bottom_reaction]\nnr_percent = -5.5\nbasis = \"submerged-weight\"\n"
-      "[hydro]\nmodel = \"table\"\ntable = \"forces.csv\"\ntable_interpolation = \"bilinear\"\n"
-      "table_degree = 5\ntable_reference_speed = 0.7\ntangential_drag = 0.01\n"
-      "lift = [[0.1, -0.3]]\n"
-      "[[load]]\nkind = \"point\"\ns = 0.1\nforce = [0.1, 0.2, 0.3]\nmoment = [1e-9, 2, 3]\n"
-      "[[load]]\nkind = \"distributed\"\ns_from = 1\ns_to = 2\nforce = [3, 2, 1]\n"
-      "[mesh]\nelements = 7\nelement = \"continuum\"\ngrading = 2.5\naxial_points = 4\n"
-      "radial_points = 3\nangular_points = 12\n"
-      "[solver]\nmethod = \"transient\"\nmax_iterations = 5\ntolerance = 3e-7\n"
-      "max_load_steps = 2\n"
-      "[transient]\ntime_step = 1e-4\nend_time = 3\nramp_time = 0.5\nspectral_radius = 0\n"
-      "steady_tolerance = 1e-5\naverage_revolutions = 4\n",
-      dir.path() / "odd.toml"));
-  cases.push_back(parse_case(
-      "[material]\nmodel = \"mooney-rivlin\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.4999\n"
-      "c01_fraction = 0.3\n[damping]\nreference_frequency = \"clamped-free\"\n",
-      dir.path() / "mr.toml"));
+  cases.push_back(
+      parse_case("name = \"odd \\\"name\\\" \\\\ \\t\"\n"
+                 "[material]\nmodel = \"neo-hookean\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.46\n"
+                 "locking_cure = false\n"
+                 "[damping]\nratio = 0.1\nreference_frequency = 12.345678901234567\nsplit = \"htun2020\"\n"
+                 "[environment]\ngravity = 1e-300\ncurrent_speed = 0.1\n"
+                 "[drive]\nrpm = -123.456\n"
+                 "[boundary]\ntop = \"free\"\nbottom = \"clamped\"\n"
+                 "[bottom_reaction]\nnr_percent = -5.5\nbasis = \"submerged-weight\"\n"
+                 "[hydro]\nmodel = \"table\"\ntable = \"forces.csv\"\ntable_interpolation = \"bilinear\"\n"
+                 "table_degree = 5\ntable_reference_speed = 0.7\ntangential_drag = 0.01\n"
+                 "lift = [[0.1, -0.3]]\n"
+                 "[[load]]\nkind = \"point\"\ns = 0.1\nforce = [0.1, 0.2, 0.3]\nmoment = [1e-9, 2, 3]\n"
+                 "[[load]]\nkind = \"distributed\"\ns_from = 1\ns_to = 2\nforce = [3, 2, 1]\n"
+                 "[mesh]\nelements = 7\nelement = \"continuum\"\ngrading = 2.5\naxial_points = 4\n"
+                 "radial_points = 3\nangular_points = 12\n"
+                 "[solver]\nmethod = \"transient\"\nmax_iterations = 5\ntolerance = 3e-7\n"
+                 "max_load_steps = 2\n"
+                 "[transient]\ntime_step = 1e-4\nend_time = 3\nramp_time = 0.5\nspectral_radius = 0\n"
+                 "steady_tolerance = 1e-5\naverage_revolutions = 4\n",
+                 dir.path() / "odd.toml"));
+  cases.push_back(
+      parse_case("[material]\nmodel = \"mooney-rivlin\"\nyoungs_modulus = 0.64e9\npoisson_ratio = 0.4999\n"
+                 "c01_fraction = 0.3\n[damping]\nreference_frequency = \"clamped-free\"\n",
+                 dir.path() / "mr.toml"));
   cases.push_back(parse_case("[mesh]\nelements = \"auto\"\ntolerance = 0.001\n", dir.path() / "auto.toml"));
   REQUIRE(cases.back().mesh.auto_elements);
   for (const Case& original : cases) {
@@ -740,6 +719,5 @@ TEST_CASE("validate() of a case built in code does not look at its files", "[cas
   c.hydro.table = "/nonexistent/forces.csv";
   CHECK_NOTHROW(ancfit::validate(c, "built"));
   c.hydro.table.clear();
-  CHECK_THROWS_WITH(ancfit::validate(c, "built"),
-                    Catch::Contains("hydro.table: expected a force table file"));
+  CHECK_THROWS_WITH(ancfit::validate(c, "built"), Catch::Contains("hydro.table: expected a force table file"));
 }

@@ -43,16 +43,20 @@ std::vector<std::string> other_values(const CaseKey& key, const KeyValue& curren
       const int d = std::get<int>(current);
       return {std::to_string(d + 1), std::to_string(d - 1)};
     }
-    case KeyType::Boolean: return {std::get<bool>(current) ? "false" : "true"};
-    case KeyType::String: return {"\"renamed\""};
+    case KeyType::Boolean:
+      return {std::get<bool>(current) ? "false" : "true"};
+    case KeyType::String:
+      return {"\"renamed\""};
     case KeyType::Choice: {
       std::vector<std::string> values;
       for (const auto& choice : key.choices)
         if (choice != std::get<std::string>(current)) values.push_back("\"" + choice + "\"");
       return values;
     }
-    case KeyType::NumberPairs: return {"[[0.0, 0.5], [5.0, 0.75]]"};
-    default: return {};
+    case KeyType::NumberPairs:
+      return {"[[0.0, 0.5], [5.0, 0.75]]"};
+    default:
+      return {};
   }
 }
 
@@ -103,8 +107,7 @@ TEST_CASE("every key read by hand round-trips through its own snippet", "[case_s
   // One case text per key the reader handles itself; the test fails when a
   // key is added to the schema without one.
   const std::map<std::string, std::string> snippets = {
-      {"material.shear_modulus",
-       "[material]\nmodel = \"neo-hookean\"\nshear_modulus = 3e7\nbulk_modulus = 1e9\n"},
+      {"material.shear_modulus", "[material]\nmodel = \"neo-hookean\"\nshear_modulus = 3e7\nbulk_modulus = 1e9\n"},
       {"material.c01_fraction",
        "[material]\nmodel = \"mooney-rivlin\"\nshear_modulus = 3e7\nbulk_modulus = 1e9\nc01_fraction = 0.25\n"},
       {"damping.reference_frequency", "[damping]\nratio = 0.02\nreference_frequency = 12.5\n"},
@@ -121,12 +124,14 @@ TEST_CASE("every key read by hand round-trips through its own snippet", "[case_s
   using Check = std::function<bool(const Case&)>;
   const std::map<std::string, Check> read_as_given = {
       {"material.shear_modulus", [](const Case& c) { return 2.0 * (c.material.c10 + c.material.c01) == 3e7; }},
-      {"material.c01_fraction",
-       [](const Case& c) { return std::abs(c.material.c01 - 0.25 * 3e7 / 2.0) < 1e-9 * 3e7; }},
+      {"material.c01_fraction", [](const Case& c) { return std::abs(c.material.c01 - 0.25 * 3e7 / 2.0) < 1e-9 * 3e7; }},
       {"damping.reference_frequency", [](const Case& c) { return c.damping.reference_frequency == 12.5; }},
       {"hydro.table", [](const Case& c) { return c.hydro.table.filename() == "forces.csv"; }},
       {"load.<index>.kind", [](const Case& c) { return c.loads.at(0).kind == ancfit::LoadKind::Point; }},
-      {"load.<index>.force", [](const Case& c) { return c.loads.at(0).force == ancfit::Vec3{1.0, 2.0, 3.0}; }},
+      {"load.<index>.force",
+       [](const Case& c) {
+         return c.loads.at(0).force == ancfit::Vec3{1.0, 2.0, 3.0};
+       }},
       {"load.<index>.moment", [](const Case& c) { return c.loads.at(0).moment[0] == 0.5; }},
       {"load.<index>.s_from", [](const Case& c) { return c.loads.at(0).s_from == 0.5; }},
       {"load.<index>.s_to", [](const Case& c) { return c.loads.at(0).s_to == 2.5; }},
@@ -149,8 +154,7 @@ TEST_CASE("every key read by hand round-trips through its own snippet", "[case_s
   }
 }
 
-TEST_CASE("every schema key is accepted by --set and every parameter is settable",
-          "[case_schema]") {
+TEST_CASE("every schema key is accepted by --set and every parameter is settable", "[case_schema]") {
   for (const CaseKey& key : ancfit::case_schema()) {
     INFO(key.dotted());
     // A known key fails (if at all) on its value, never as unknown.
@@ -183,7 +187,7 @@ TEST_CASE("docs/case-keys.md is the schema's key reference", "[case_schema]") {
 TEST_CASE("the element's law names are the schema's spelling of material.model", "[case_schema]") {
   // fem/ names its laws without the schema (it sits below case/); a law
   // renamed in one place and not the other would name it wrongly in errors.
-  for (ancfit::MaterialModel model : {ancfit::MaterialModel::Hookean, ancfit::MaterialModel::NeoHookean,
-                                      ancfit::MaterialModel::MooneyRivlin})
+  for (ancfit::MaterialModel model :
+       {ancfit::MaterialModel::Hookean, ancfit::MaterialModel::NeoHookean, ancfit::MaterialModel::MooneyRivlin})
     CHECK(std::string(ancfit::law_name(model)) == ancfit::to_string(model));
 }

@@ -26,8 +26,7 @@ std::string replace_first(std::string text, const std::string& from, const std::
 
 }  // namespace
 
-TEST_CASE("check reads the force table a case names and a force table given alone",
-          "[cli][check]") {
+TEST_CASE("check reads the force table a case names and a force table given alone", "[cli][check]") {
   ancfit::test::TempDir dir;
   const std::string good = ancfit::test::read_text(kTable);
   const std::string header = "rpm,tilt_deg,oblique_deg,fx,fy,fz\n";
@@ -35,8 +34,8 @@ TEST_CASE("check reads the force table a case names and a force table given alon
   REQUIRE(good.find(header + first_row) != std::string::npos);
   const std::vector<std::pair<std::string, std::string>> defects = {
       {"nan", replace_first(good, first_row, "200,-20,-10,nan,-0.572972462,0.159244649\n")},
-      {"missing", replace_first(replace_first(good, header, "rpm,tilt_deg,oblique_deg,fx,fy\n"),
-                                first_row, "200,-20,-10,0.715100107,-0.572972462\n")},
+      {"missing", replace_first(replace_first(good, header, "rpm,tilt_deg,oblique_deg,fx,fy\n"), first_row,
+                                "200,-20,-10,0.715100107,-0.572972462\n")},
       {"duplicate", replace_first(good, first_row, first_row + first_row)},
       {"empty", header}};
   const std::string tank_case = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
@@ -63,24 +62,21 @@ TEST_CASE("check reads the force table a case names and a force table given alon
 
 TEST_CASE("check bounds a fit's multistart to what can run", "[cli][check]") {
   ancfit::test::TempDir dir;
-  const std::string fit = replace_first(
-      ancfit::test::read_text(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml"), "[solver]",
-      "[solver]\nmultistart = 2147483648");
+  const std::string fit = replace_first(ancfit::test::read_text(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml"),
+                                        "[solver]", "[solver]\nmultistart = 2147483648");
   const auto file = dir.write("fits/many.toml", fit);
   std::filesystem::create_directory_symlink(std::string(ANCFIT_SOURCE_DIR) + "/experiments",
                                             dir.path() / "experiments");
   const auto run = run_ancfit(dir, "check " + shell_quoted(file.string()));
   CHECK(run.status == 2);
-  CHECK(run.err.find("solver.multistart: expected an integer in [0, 10000], got 2147483648") !=
-        std::string::npos);
+  CHECK(run.err.find("solver.multistart: expected an integer in [0, 10000], got 2147483648") != std::string::npos);
 }
 
 TEST_CASE("a fit whose data names a directory says so", "[cli][check]") {
   ancfit::test::TempDir dir;
-  const std::string fit = replace_first(
-      ancfit::test::read_text(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml"),
-      "data = \"../experiments/osaka/runs/synthetic_200rpm.csv\"",
-      "data = \"../experiments/osaka/runs\"");
+  const std::string fit = replace_first(ancfit::test::read_text(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml"),
+                                        "data = \"../experiments/osaka/runs/synthetic_200rpm.csv\"",
+                                        "data = \"../experiments/osaka/runs\"");
   const auto file = dir.write("fits/dir.toml", fit);
   std::filesystem::create_directory_symlink(std::string(ANCFIT_SOURCE_DIR) + "/experiments",
                                             dir.path() / "experiments");

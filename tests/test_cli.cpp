@@ -24,7 +24,6 @@ using ancfit::test::run_ancfit;
 using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 
-
 // A cantilever small enough to solve in a blink: hookean, 4 elements, no
 // gravity, no water, a side load at the tip.
 const std::string kSmallCase = R"(name = "cli-cantilever"
@@ -97,8 +96,8 @@ TEST_CASE("ancfit rejects an unknown command and bad options", "[cli]") {
 TEST_CASE("ancfit simulate on a missing file names it", "[cli]") {
   const TempDir dir;
   const auto missing = dir.path() / "no-such-case.toml";
-  const Run run = run_ancfit(dir, "simulate " + shell_quoted(missing.string()) + " -o " +
-                                      shell_quoted((dir.path() / "p.csv").string()));
+  const Run run = run_ancfit(
+      dir, "simulate " + shell_quoted(missing.string()) + " -o " + shell_quoted((dir.path() / "p.csv").string()));
   CHECK(run.status != 0);
   CHECK_THAT(run.err, Catch::Contains(missing.string()) && Catch::Contains("cannot open"));
   CHECK(lines_of(run.err).size() == 1);
@@ -107,15 +106,14 @@ TEST_CASE("ancfit simulate on a missing file names it", "[cli]") {
 TEST_CASE("ancfit simulate with a bad key exits 2 naming the key", "[cli]") {
   const TempDir dir;
   const auto file = dir.write("bad.toml", "[pipe]\nlenght = 3.0\n");
-  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
-                                      shell_quoted((dir.path() / "p.csv").string()));
+  const Run run = run_ancfit(
+      dir, "simulate " + shell_quoted(file.string()) + " -o " + shell_quoted((dir.path() / "p.csv").string()));
   CHECK(run.status == 2);
   CHECK_THAT(run.err, Catch::Contains("pipe.lenght") && Catch::Contains("unknown key"));
 
   const auto good = dir.write("good.toml", kSmallCase);
   const Run set = run_ancfit(dir, "simulate " + shell_quoted(good.string()) + " -o " +
-                                      shell_quoted((dir.path() / "p.csv").string()) +
-                                      " --set mesh.elements=0");
+                                      shell_quoted((dir.path() / "p.csv").string()) + " --set mesh.elements=0");
   CHECK(set.status == 2);
   CHECK_THAT(set.err, Catch::Contains("--set mesh.elements"));
   CHECK_FALSE(std::filesystem::exists(dir.path() / "p.csv"));
@@ -131,14 +129,12 @@ TEST_CASE("ancfit check says ok or what is wrong", "[cli]") {
   const auto bad = dir.write("bad.toml", "[mesh]\nelements = -4\n");
   const Run wrong = run_ancfit(dir, "check " + shell_quoted(bad.string()));
   CHECK(wrong.status == 2);
-  CHECK(wrong.err == "ancfit: " + bad.string() +
-                         ":2: mesh.elements: expected an integer in [2, 10000], got -4\n");
+  CHECK(wrong.err == "ancfit: " + bad.string() + ":2: mesh.elements: expected an integer in [2, 10000], got -4\n");
 
   const auto syntax = dir.write("syntax.toml", "[mesh\n");
   const Run broken = run_ancfit(dir, "check " + shell_quoted(syntax.string()));
   CHECK(broken.status == 2);
   CHECK_THAT(broken.err, Catch::Contains(syntax.string() + ":1:"));
-
 }
 
 TEST_CASE("ancfit check validates a fit file with the cases and runs it names", "[cli]") {
@@ -149,8 +145,10 @@ TEST_CASE("ancfit check validates a fit file with the cases and runs it names", 
   const std::string parameters =
       "[[parameter]]\nname = \"material.youngs_modulus\"\ninitial = 1.0e9\n"
       "lower = 1.0e8\nupper = 1.0e10\n";
-  const auto fit = dir.write("fit.toml", "name = \"cli-fit\"\n[[case]]\nfile = \"good.toml\"\n"
-                                         "data = \"run.csv\"\n" + parameters);
+  const auto fit = dir.write("fit.toml",
+                             "name = \"cli-fit\"\n[[case]]\nfile = \"good.toml\"\n"
+                             "data = \"run.csv\"\n" +
+                                 parameters);
   const Run ok = run_ancfit(dir, "check " + shell_quoted(fit.string()));
   CHECK(ok.status == 0);
   CHECK(ok.out == fit.string() +
@@ -159,23 +157,24 @@ TEST_CASE("ancfit check validates a fit file with the cases and runs it names", 
 
   // Everything the fit names is read: a missing run, a marker below the
   // pipe, an unknown parameter are errors naming the file that is wrong.
-  const auto missing = dir.write("missing.toml", "[[case]]\nfile = \"good.toml\"\n"
-                                                 "data = \"nowhere.csv\"\n" + parameters);
+  const auto missing = dir.write("missing.toml",
+                                 "[[case]]\nfile = \"good.toml\"\n"
+                                 "data = \"nowhere.csv\"\n" +
+                                     parameters);
   const Run no_run = run_ancfit(dir, "check " + shell_quoted(missing.string()));
   CHECK(no_run.status == 2);
   CHECK_THAT(no_run.err, Catch::Contains(missing.string()) && Catch::Contains("nowhere.csv"));
 
   dir.write("deep.csv", "z,x,y\n0.5,0.004,0.0\n1.5,0.01,0.0\n");
-  const auto deep = dir.write("deep.toml", "[[case]]\nfile = \"good.toml\"\ndata = \"deep.csv\"\n" +
-                                               parameters);
+  const auto deep = dir.write("deep.toml", "[[case]]\nfile = \"good.toml\"\ndata = \"deep.csv\"\n" + parameters);
   const Run below = run_ancfit(dir, "check " + shell_quoted(deep.string()));
   CHECK(below.status == 2);
   CHECK_THAT(below.err, Catch::Contains("deep.csv:3"));
 
-  const auto unknown = dir.write(
-      "unknown.toml", "[[case]]\nfile = \"good.toml\"\ndata = \"run.csv\"\n"
-                      "[[parameter]]\nname = \"hydro.lift_scale\"\ninitial = 1.0\nlower = 0.5\n"
-                      "upper = 2.0\n");
+  const auto unknown = dir.write("unknown.toml",
+                                 "[[case]]\nfile = \"good.toml\"\ndata = \"run.csv\"\n"
+                                 "[[parameter]]\nname = \"hydro.lift_scale\"\ninitial = 1.0\nlower = 0.5\n"
+                                 "upper = 2.0\n");
   const Run bad_name = run_ancfit(dir, "check " + shell_quoted(unknown.string()));
   CHECK(bad_name.status == 2);
   CHECK_THAT(bad_name.err, Catch::Contains(unknown.string()) && Catch::Contains("hydro.lift_scale"));
@@ -187,9 +186,8 @@ TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
   const auto profile = dir.path() / "out" / "profile.csv";
   const auto summary = dir.path() / "out" / "summary.json";
   std::filesystem::create_directories(profile.parent_path());
-  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
-                                      shell_quoted(profile.string()) + " --summary " +
-                                      shell_quoted(summary.string()) + " --quiet");
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " + shell_quoted(profile.string()) +
+                                      " --summary " + shell_quoted(summary.string()) + " --quiet");
   INFO(run.err);
   REQUIRE(run.status == 0);
   CHECK_THAT(run.out, Catch::Contains("converged"));
@@ -200,9 +198,8 @@ TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
   CHECK(rows[1].rfind("0,", 0) == 0);
 
   const auto json = nlohmann::json::parse(read_text(summary));
-  for (const char* key : {"converged", "iterations", "max_abs_x", "max_abs_y", "s_at_max_abs_x",
-                          "s_at_max_abs_y", "bottom_z", "top_force", "top_torque", "omega_b",
-                          "gamma_d", "gamma_s", "wall_time_s"}) {
+  for (const char* key : {"converged", "iterations", "max_abs_x", "max_abs_y", "s_at_max_abs_x", "s_at_max_abs_y",
+                          "bottom_z", "top_force", "top_torque", "omega_b", "gamma_d", "gamma_s", "wall_time_s"}) {
     INFO(key);
     CHECK(json.contains(key));
   }
@@ -219,8 +216,8 @@ TEST_CASE("ancfit simulate writes the profile and the summary", "[cli][core]") {
 
   // With --ds the rows are at that spacing, ends included.
   const auto fine = dir.path() / "fine.csv";
-  const Run spaced = run_ancfit(dir, "simulate " + shell_quoted(file.string()) + " -o " +
-                                         shell_quoted(fine.string()) + " --ds 0.1 --quiet");
+  const Run spaced = run_ancfit(
+      dir, "simulate " + shell_quoted(file.string()) + " -o " + shell_quoted(fine.string()) + " --ds 0.1 --quiet");
   REQUIRE(spaced.status == 0);
   CHECK(lines_of(read_text(fine)).size() == 12);
 }
@@ -238,8 +235,7 @@ TEST_CASE("every command that writes a result refuses to overwrite it without --
   const struct {
     std::string arguments, message;
   } commands[] = {
-      {"synth " + small + " -o " + shell_quoted(taken.string()),
-       taken.string() + ": exists; use --force to overwrite"},
+      {"synth " + small + " -o " + shell_quoted(taken.string()), taken.string() + ": exists; use --force to overwrite"},
       {"average " + small + " -o " + shell_quoted(taken.string()),
        taken.string() + ": exists (use --force to overwrite it)"},
       {"fit " + fit + " -o " + shell_quoted(result_dir.string()),

@@ -121,8 +121,7 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 }  // namespace
 
-TEST_CASE("ancfit synth writes the model at markers every 0.1 m below the waterline and says so",
-          "[cli][synth]") {
+TEST_CASE("ancfit synth writes the model at markers every 0.1 m below the waterline and says so", "[cli][synth]") {
   const TempDir dir;
   const fs::path case_file = dir.write("hanging.toml", kHanging);
   const std::string c = shell_quoted(case_file.string());
@@ -172,8 +171,7 @@ TEST_CASE("ancfit synth writes the model at markers every 0.1 m below the waterl
   double curvature = 0.0;
   for (const char* name : {"x", "y"})
     for (std::size_t i = 1; i + 1 < columns[name].size(); ++i)
-      curvature = std::max(curvature, std::abs(columns[name][i + 1] - 2.0 * columns[name][i] +
-                                               columns[name][i - 1]));
+      curvature = std::max(curvature, std::abs(columns[name][i + 1] - 2.0 * columns[name][i] + columns[name][i - 1]));
   double worst = 0.0;
   for (std::size_t k = 0; k < tank.markers.size(); ++k) {
     const ancfit::TankMarker& m = tank.markers[k];
@@ -184,8 +182,7 @@ TEST_CASE("ancfit synth writes the model at markers every 0.1 m below the waterl
     REQUIRE(m.s.has_value());
     CHECK(std::abs(*m.s - interpolate(zs, columns["s"], m.z)) < 1e-9);
   }
-  INFO("largest difference from simulate's profile " << worst << " m, interpolation bound "
-                                                     << curvature / 4.0 << " m");
+  INFO("largest difference from simulate's profile " << worst << " m, interpolation bound " << curvature / 4.0 << " m");
   CHECK(worst < curvature / 4.0 + 1e-12);
   CHECK(std::abs(tank.markers.back().x) > 0.5);  // a profile with something to compare
 }
@@ -249,8 +246,7 @@ TEST_CASE("ancfit synth: one seed one file and Gaussian noise of the sigma asked
   CHECK(statistics(noise_other).sd > 0.5 * sigma);
 }
 
-TEST_CASE("ancfit fit end to end: a twin experiment synthesized on 6 times the mesh of the fit",
-          "[cli][fit][twin]") {
+TEST_CASE("ancfit fit end to end: a twin experiment synthesized on 6 times the mesh of the fit", "[cli][fit][twin]") {
   // Truth fy_scale = 1.75 and damping ratio 0.03 on 120 elements, 1 mm noise;
   // the fit on 20 elements (mesh error 0.05 sigma) from neutral starts.
   const TempDir dir;
@@ -277,8 +273,8 @@ upper = 0.2
 transform = "log"
 )");
   const fs::path out = dir.path() / "out";
-  run = run_ancfit(dir, "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
-                            " --no-plots --quiet");
+  run = run_ancfit(dir,
+                   "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   CHECK_THAT(run.out, Catch::Contains("fit 'e2e-twin': converged"));
@@ -369,8 +365,8 @@ transform = "log"
   CHECK(ancfit::get_parameter(exported, "damping.ratio") == estimate[1]);
   CHECK(exported.mesh.elements == 20);
   const fs::path replay = dir.path() / "replay.csv";
-  run = run_ancfit(dir, "synth " + shell_quoted(calibrated.string()) + " -o " + shell_quoted(replay.string()) +
-                            " --noise 0");
+  run = run_ancfit(
+      dir, "synth " + shell_quoted(calibrated.string()) + " -o " + shell_quoted(replay.string()) + " --noise 0");
   REQUIRE(run.status == 0);
   const ancfit::TankRun again = ancfit::read_tank_run(replay);
   REQUIRE(again.markers.size() == measured.markers.size());
@@ -391,11 +387,11 @@ transform = "log"
 
   // Exit statuses: an existing result is refused, --force repeats the fit
   // to the same numbers.
-  run = run_ancfit(dir, "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
-                            " --no-plots --quiet");
+  run = run_ancfit(dir,
+                   "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet");
   CHECK(run.status == 2);
-  run = run_ancfit(dir, "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
-                            " --no-plots --quiet --force");
+  run = run_ancfit(
+      dir, "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet --force");
   CHECK(run.status == 0);
   const auto repeated = nlohmann::json::parse(read_text(out / "result.json"));
   CHECK(repeated["parameters"] == result["parameters"]);
@@ -462,10 +458,10 @@ elements = 8
   };
   const auto check = [&](double rpm, const std::string& extra = "") {
     const fs::path summary = dir.path() / "summary.json";
-    const Run run = run_ancfit(dir, "simulate " + c + " -o " + shell_quoted((dir.path() / "p.csv").string()) +
-                                        " --summary " + shell_quoted(summary.string()) +
-                                        " --check-stability --no-mesh-error --quiet --force --set drive.rpm=" +
-                                        std::to_string(rpm) + extra);
+    const Run run = run_ancfit(
+        dir, "simulate " + c + " -o " + shell_quoted((dir.path() / "p.csv").string()) + " --summary " +
+                 shell_quoted(summary.string()) +
+                 " --check-stability --no-mesh-error --quiet --force --set drive.rpm=" + std::to_string(rpm) + extra);
     INFO(run.err);
     REQUIRE(run.status == 0);
     CHECK_THAT(run.out, Catch::Contains("stability: "));
@@ -533,9 +529,10 @@ elements = 8
   CHECK_FALSE(fs::exists(dir.path() / "q.csv"));
 }
 
-TEST_CASE("ancfit simulate --check-stability: a damping path that stops short says how the motion "
-          "about its last point behaves",
-          "[cli][stability][unsanitized]") {
+TEST_CASE(
+    "ancfit simulate --check-stability: a damping path that stops short says how the motion "
+    "about its last point behaves",
+    "[cli][stability][unsanitized]") {
   // The 1423 m pipe at 60 elements, its damping path cut after 7 points:
   // between its first two folds (damping factor 0.0487), where one real
   // root has crossed into Re > 0 (test_modal_stability: 4.789 /s).

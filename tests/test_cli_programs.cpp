@@ -23,8 +23,8 @@ constexpr const char* kCalibrationCommands[] = {"fit", "compare", "design", "pos
 Run run_program(const TempDir& dir, const std::filesystem::path& program, const std::string& arguments) {
   const auto out = dir.path() / "stdout.txt";
   const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(program.string()) + " " + arguments + " >" +
-                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
+  const std::string command = shell_quoted(program.string()) + " " + arguments + " >" + shell_quoted(out.string()) +
+                              " 2>" + shell_quoted(err.string());
   const int raw = std::system(command.c_str());
   Run run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

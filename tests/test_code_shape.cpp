@@ -36,20 +36,25 @@ std::vector<Definition> definitions(const std::vector<std::string>& lines) {
     for (std::size_t c = 0; c < line.size(); ++c) {
       const char ch = line[c];
       if (in_string || in_char) {
-        if (ch == '\\') ++c;
-        else if ((in_string && ch == '"') || (in_char && ch == '\'')) in_string = in_char = false;
+        if (ch == '\\')
+          ++c;
+        else if ((in_string && ch == '"') || (in_char && ch == '\''))
+          in_string = in_char = false;
         continue;
       }
       if (ch == '/' && c + 1 < line.size() && line[c + 1] == '/') break;
-      if (ch == '"') in_string = true;
-      else if (ch == '\'') in_char = true;
-      else if (ch == '{' && depth++ == 0) start = i;
+      if (ch == '"')
+        in_string = true;
+      else if (ch == '\'')
+        in_char = true;
+      else if (ch == '{' && depth++ == 0)
+        start = i;
       else if (ch == '}' && --depth == 0 && start >= 0) {
         // The comment block above the signature: back over the signature's
         // lines to the first blank, comment or end of a statement.
         int j = start;
-        while (j > 0 && !lines[j - 1].empty() && lines[j - 1].find("//") != 0 &&
-               lines[j - 1].back() != ';' && lines[j - 1].back() != '}')
+        while (j > 0 && !lines[j - 1].empty() && lines[j - 1].find("//") != 0 && lines[j - 1].back() != ';' &&
+               lines[j - 1].back() != '}')
           --j;
         bool reason = false;
         for (int k = j - 1; k >= 0 && lines[k].find("//") == 0; --k)
@@ -96,23 +101,23 @@ TEST_CASE("no function of src/ over about 80 lines without a reason written abov
 
 TEST_CASE("the function scan measures bodies and finds the reason above the signature", "[shape]") {
   const std::vector<std::string> lines = {
-      "namespace ancfit {",              // 0: not a body
-      "// Long by design: a reason.",   // 1
-      "int f(int a,",                    // 2
-      "      int b) {",                  // 3: body opens
-      "  const char* s = \"}{\";",       // 4: braces in a string
-      "  if (a) { return '}'; }",        // 5
-      "  return b;  // }",               // 6: brace in a comment
-      "}",                               // 7: body closes
-      "",                                // 8
-      "int g() {",                       // 9
-      "  return 0;",                     // 10
-      "}",                               // 11
-      "class Reader {",                  // 12: a type, not a function
-      " public:",                        // 13
-      "  int h() { return 1; }",         // 14
-      "};",                              // 15
-      "}  // namespace ancfit",          // 16
+      "namespace ancfit {",            // 0: not a body
+      "// Long by design: a reason.",  // 1
+      "int f(int a,",                  // 2
+      "      int b) {",                // 3: body opens
+      "  const char* s = \"}{\";",     // 4: braces in a string
+      "  if (a) { return '}'; }",      // 5
+      "  return b;  // }",             // 6: brace in a comment
+      "}",                             // 7: body closes
+      "",                              // 8
+      "int g() {",                     // 9
+      "  return 0;",                   // 10
+      "}",                             // 11
+      "class Reader {",                // 12: a type, not a function
+      " public:",                      // 13
+      "  int h() { return 1; }",       // 14
+      "};",                            // 15
+      "}  // namespace ancfit",        // 16
   };
   const std::vector<Definition> d = definitions(lines);
   REQUIRE(d.size() == 3);

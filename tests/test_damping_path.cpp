@@ -25,15 +25,14 @@ const std::string kSource = ANCFIT_SOURCE_DIR;
 double max_centreline_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d = 0.0;
   for (Eigen::Index node = 0; node < a.size() / kCoordinatesPerNode; ++node)
-    d = std::max(d, (a.segment<3>(kCoordinatesPerNode * node) -
-                     b.segment<3>(kCoordinatesPerNode * node)).lpNorm<Eigen::Infinity>());
+    d = std::max(d, (a.segment<3>(kCoordinatesPerNode * node) - b.segment<3>(kCoordinatesPerNode * node))
+                        .lpNorm<Eigen::Infinity>());
   return d;
 }
 
 }  // namespace
 
-TEST_CASE("dR/d(damping factor) of the bordering agrees with central differences",
-          "[damping_path]") {
+TEST_CASE("dR/d(damping factor) of the bordering agrees with central differences", "[damping_path]") {
   // The solver takes R_lambda as R(lambda + 1) - R(lambda) (R is affine in
   // the damping factor); central differences of the assembled residual are
   // an independent route.  At a bent, twisted state: the 142.3 m pipe's
@@ -56,12 +55,11 @@ TEST_CASE("dR/d(damping factor) of the bordering agrees with central differences
     size = std::max(size, std::abs(central));
   }
   INFO("|R_lambda|_inf " << size << " N, difference " << difference << " N");
-  CHECK(size > 1.0);  // the damping's force is there
+  CHECK(size > 1.0);                // the damping's force is there
   CHECK(difference < 2e-7 * size);  // measured 6.6e-8 (24 uN of 369 N)
 }
 
-TEST_CASE("without a turning point the arclength damping stage ends where the natural one does",
-          "[damping_path]") {
+TEST_CASE("without a turning point the arclength damping stage ends where the natural one does", "[damping_path]") {
   // The 142.3 m pipe (its whole path fails in one step, so the damping comes
   // in as a stage): no fold between no damping and xi = 0.08.
   const std::string file = kSource + "/experiments/fullscale/tenth_142m.toml";
@@ -78,8 +76,7 @@ TEST_CASE("without a turning point the arclength damping stage ends where the na
   CHECK(difference < 1e-10);
 }
 
-TEST_CASE("at 30 elements the solver's damping path ends where build/damping_path's does",
-          "[damping_path]") {
+TEST_CASE("at 30 elements the solver's damping path ends where build/damping_path's does", "[damping_path]") {
   // The shipped 1423 m case (no fold): the second implementation's end point,
   // printed as the largest nodal |x|, |y| (2026-12-15): 31.6362 m, 66.4600 m.
   // The summary's max |x| = 31.6521 m is that of the profile between the
@@ -99,8 +96,7 @@ TEST_CASE("at 30 elements the solver's damping path ends where build/damping_pat
   CHECK(std::abs(max_y - 66.4600) < 2e-4);
 }
 
-TEST_CASE("the arclength damping stage passes the folds where the natural one stops",
-          "[damping_path]") {
+TEST_CASE("the arclength damping stage passes the folds where the natural one stops", "[damping_path]") {
   // The 1423 m pipe at 60 elements (xi = 0.05, omega gamma_b = 0.1): the
   // natural steps stop at the first fold (damping factor 0.069); the path
   // reaches lambda = 1 after 10 folds.  The end point against
@@ -127,8 +123,8 @@ TEST_CASE("the arclength damping stage passes the folds where the natural one st
   Assembler(model).steady(solution.coordinates, LoadLevel{}, residual, nullptr);
   double free_residual = 0.0;
   for (int f : model.constraints().free_to_full()) free_residual = std::max(free_residual, std::abs(residual(f)));
-  INFO("max |x| " << max_x << " m, max |y| " << max_y << " m, |R| " << free_residual << " N, "
-                  << solution.path_points << " points");
+  INFO("max |x| " << max_x << " m, max |y| " << max_y << " m, |R| " << free_residual << " N, " << solution.path_points
+                  << " points");
   // The round-off band of the Newton corrector, 1e4 eps E A = 2.3e-3 N; measured 1.1e-3 N.
   CHECK(free_residual < 2.5e-3);
   // The reference is printed to 1e-4 m; measured 4.9e-5 / 6.5e-6 m.

@@ -311,7 +311,8 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
   REQUIRE(bottom >= 0);
   const auto refit = [&](int c, unsigned seed) {
     std::vector<std::string> conditions;
-    for (std::size_t g = 0; g < grids.size(); ++g) conditions.push_back(condition_of(grids[g], study.candidates[c].values[g]));
+    for (std::size_t g = 0; g < grids.size(); ++g)
+      conditions.push_back(condition_of(grids[g], study.candidates[c].values[g]));
     const TwinRun added = synthesize(dir, "added" + std::to_string(c), conditions, seed);
     const FitProblem both(read_fit_spec(write_fit(dir, "fit" + std::to_string(c) + ".toml", {measured, added})));
     const FitResult result = run_fit(both, quiet_fit());
@@ -372,8 +373,8 @@ std::string chains_header(const std::vector<std::string>& labels) {
 
 // chains.csv with rows[i] at iteration i / walkers, walker i % walkers.
 std::filesystem::path write_chains(const test::TempDir& dir, const std::string& name,
-                                   const std::vector<std::string>& labels,
-                                   const std::vector<std::vector<double>>& rows, int walkers) {
+                                   const std::vector<std::string>& labels, const std::vector<std::vector<double>>& rows,
+                                   int walkers) {
   std::ostringstream text;
   text << "# written by test_design\n" << chains_header(labels);
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -403,8 +404,8 @@ TEST_CASE("design: posterior samples at the estimate give the linearized design;
 
   SECTION("every sample at the estimate") {
     // 4 iterations x 2 walkers; the first half dropped; 3 of the 4 rows left.
-    const auto directory = write_chains(dir, "at-estimate", linear.labels,
-                                        std::vector<std::vector<double>>(8, estimate), 2);
+    const auto directory =
+        write_chains(dir, "at-estimate", linear.labels, std::vector<std::vector<double>>(8, estimate), 2);
     const PosteriorSamples samples = read_posterior_samples(directory, linear.labels, {false, false}, 3);
     CHECK(samples.iterations == 4);
     CHECK(samples.burn_in == 2);
@@ -522,7 +523,8 @@ TEST_CASE("design: bad command lines exit 2 naming the option or file and what w
       {"--candidate rpm=150:350:0", "--candidate rpm=150:350:0: expected step > 0 in KEY=lo:hi:step, got 0"},
       {"--candidate hydro.fy_scale=1:2:0.5", "hydro.fy_scale is a free parameter of the fit"},
       {"--candidate rpm=150:350:25 --candidate drive.rpm=100", "given by two --candidate options"},
-      {"--candidate environment.gravity=9.81,-1", "--candidate environment.gravity=-1 (case osaka-table52-200rpm): environment.gravity"},
+      {"--candidate environment.gravity=9.81,-1",
+       "--candidate environment.gravity=-1 (case osaka-table52-200rpm): environment.gravity"},
       {"", "missing --candidate"},
       {"--candidate rpm=200 --count 0", "--count: expected an integer >= 1"},
   };
@@ -537,8 +539,8 @@ TEST_CASE("design: bad command lines exit 2 naming the option or file and what w
   }
   // A chains.csv of other parameters: named, with its line, before the fit runs.
   dir.write("post/chains.csv", "iteration,walker,log_posterior,hydro.fy_scale,damping.ratio\n0,0,-1,1.7,0.02\n");
-  const test::Run run = test::run_ancfit(
-      dir, "design " + fit + " --candidate rpm=200 --posterior " + test::shell_quoted((dir.path() / "post").string()) + out);
+  const test::Run run = test::run_ancfit(dir, "design " + fit + " --candidate rpm=200 --posterior " +
+                                                  test::shell_quoted((dir.path() / "post").string()) + out);
   INFO(run.err);
   CHECK(run.status == 2);
   CHECK_THAT(run.err, Catch::Contains((dir.path() / "post" / "chains.csv").string() +
@@ -550,8 +552,7 @@ TEST_CASE("design: bad command lines exit 2 naming the option or file and what w
   // --quiet the fit would print its iterations).  The three demo cases
   // differ only in rpm, so 300 rpm values are 300 candidates, + 3 cases.
   std::string chains = "iteration,walker,log_posterior,hydro.fy_scale,damping.ratio,bottom_reaction.nr_percent\n";
-  for (int i = 0; i < 7000; ++i)
-    chains += std::to_string(i / 10) + "," + std::to_string(i % 10) + ",-1,1.7,0.02,22\n";
+  for (int i = 0; i < 7000; ++i) chains += std::to_string(i / 10) + "," + std::to_string(i % 10) + ",-1,1.7,0.02,22\n";
   dir.write("many/chains.csv", chains);
   const test::Run many = test::run_ancfit(
       dir, "design " + fit + " --candidate rpm=150:449:1 --posterior-samples 3400 --no-plots --posterior " +
@@ -584,7 +585,8 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
   CHECK(json["grids"][0]["key"] == "drive.rpm");
   const std::string csv = test::read_text(dir.path() / "out" / "design.csv");
   CHECK(csv.rfind("candidate,case,drive.rpm,se_hydro.fy_scale,se_bottom_reaction.nr_percent,log_det,trace,"
-                  "trace_relative,rank_d,rank_a,greedy_step\n", 0) == 0);
+                  "trace_relative,rank_d,rank_a,greedy_step\n",
+                  0) == 0);
   CHECK_THAT(test::read_text(dir.path() / "out" / "report.md"), Catch::Contains("## Ranking"));
   const test::Run again = test::run_ancfit(dir, arguments + " --no-plots");
   CHECK(again.status == 2);
@@ -603,12 +605,14 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
     const std::string saved = before ? before : "";
     setenv("PYTHONPATH", (dir.path() / "broken").c_str(), 1);
     const test::Run broken = test::run_ancfit(dir, arguments + " --force");
-    if (before) setenv("PYTHONPATH", saved.c_str(), 1);
-    else unsetenv("PYTHONPATH");
+    if (before)
+      setenv("PYTHONPATH", saved.c_str(), 1);
+    else
+      unsetenv("PYTHONPATH");
     INFO(broken.err);
     CHECK(broken.status == 0);
-    CHECK_THAT(broken.err, Catch::Contains("warning: plotting failed") &&
-                               Catch::Contains("plots of an earlier run removed from"));
+    CHECK_THAT(broken.err,
+               Catch::Contains("warning: plotting failed") && Catch::Contains("plots of an earlier run removed from"));
     CHECK_FALSE(std::filesystem::exists(plot));
     CHECK(std::filesystem::exists(dir.path() / "out" / "design.json"));
   }
@@ -620,9 +624,9 @@ TEST_CASE("design: a fit with a material test counts its rows in the current inf
   // errors are the fit's own (they were +inf before: measured 1e-13 now).
   test::TempDir dir;
   const std::string out = (dir.path() / "out").string();
-  const test::Run run = test::run_ancfit(
-      dir, "design " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
-               " --candidate rpm=300 --quiet --no-plots -o " + test::shell_quoted(out));
+  const test::Run run =
+      test::run_ancfit(dir, "design " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+                                " --candidate rpm=300 --quiet --no-plots -o " + test::shell_quoted(out));
   INFO(run.err);
   REQUIRE(run.status == 0);
   const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "out" / "design.json"));
@@ -644,9 +648,9 @@ TEST_CASE("design --posterior reads the chains ancfit posterior writes", "[desig
   test::TempDir dir;
   const std::string fit = test::shell_quoted(kSource + "/fits/demo.toml");
   const std::string chains = (dir.path() / "posterior").string();
-  const test::Run posterior = test::run_ancfit(
-      dir, "posterior " + fit + " --steps 20 --walkers 6 --burn-in 10 --quiet --no-plots -o " +
-               test::shell_quoted(chains));
+  const test::Run posterior =
+      test::run_ancfit(dir, "posterior " + fit + " --steps 20 --walkers 6 --burn-in 10 --quiet --no-plots -o " +
+                                test::shell_quoted(chains));
   INFO(posterior.err);
   REQUIRE(posterior.status == 0);
   const test::Run design = test::run_ancfit(

@@ -104,8 +104,8 @@ TEST_CASE("the whitened residuals are generalized least squares with Sigma + K, 
     std::vector<Eigen::RowVectorXd> j_x, j_y;
     for (int k = 0; k < 2; ++k) {
       const FitCase& fc = problem.cases()[k];
-      const ForwardEvaluation model = fc.model->evaluate(problem.case_values(k, fit.best.values), true,
-                                                         DerivativeMethod::Exact);
+      const ForwardEvaluation model =
+          fc.model->evaluate(problem.case_values(k, fit.best.values), true, DerivativeMethod::Exact);
       for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
         r_x.push_back(model.x(i) - fc.run.markers[i].x), r_y.push_back(model.y(i) - fc.run.markers[i].y);
         j_x.push_back(model.dx_dp.row(i)), j_y.push_back(model.dy_dp.row(i));  // both cases: all 3 parameters
@@ -172,7 +172,8 @@ TEST_CASE("the estimated discrepancy interpolates without noise and vanishes wit
   CHECK(none.y_sd.norm() == 0.0);
 }
 
-TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 replicates", "[discrepancy][twin][slow][unsanitized]") {
+TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 replicates",
+          "[discrepancy][twin][slow][unsanitized]") {
   const test::TwinRuns wrong(test::misspecified_truth());
   const test::TwinRuns right(test::exact_truth());
   test::TempDir dir;
@@ -181,10 +182,13 @@ TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 r
   double width_ratio[3] = {0, 0, 0};
   for (unsigned seed = 1; seed <= 20; ++seed) {
     const auto data = wrong.write(dir, 900 + seed);
-    const FitResult gp = fit_file(test::write_twin_fit(dir, "gp.toml", wrong.truth(), data, test::demo_parameters(), kGp));
-    const FitResult plain = fit_file(test::write_twin_fit(dir, "plain.toml", wrong.truth(), data, test::demo_parameters()));
+    const FitResult gp =
+        fit_file(test::write_twin_fit(dir, "gp.toml", wrong.truth(), data, test::demo_parameters(), kGp));
+    const FitResult plain =
+        fit_file(test::write_twin_fit(dir, "plain.toml", wrong.truth(), data, test::demo_parameters()));
     const auto exact_data = right.write(dir, 900 + seed);
-    const FitResult exact = fit_file(test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
+    const FitResult exact =
+        fit_file(test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
     for (int j = 1; j < 3; ++j) {
       covered[j] += gp.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= gp.uncertainty.ci95[j][1];
       covered_plain[j] += plain.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= plain.uncertainty.ci95[j][1];
@@ -214,7 +218,8 @@ TEST_CASE("discrepancy on a correctly specified twin: the truth covered at the n
   int covered[3] = {0, 0, 0};
   for (unsigned seed = 1; seed <= 20; ++seed) {
     const auto data = right.write(dir, 1200 + seed);
-    const FitResult gp = fit_file(test::write_twin_fit(dir, "gp.toml", right.truth(), data, test::demo_parameters(), kGp));
+    const FitResult gp =
+        fit_file(test::write_twin_fit(dir, "gp.toml", right.truth(), data, test::demo_parameters(), kGp));
     for (int j = 0; j < 3; ++j)
       covered[j] += gp.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= gp.uncertainty.ci95[j][1];
   }
@@ -230,8 +235,8 @@ TEST_CASE("ancfit fit with [discrepancy] writes it, and refuses data without sig
   const auto data = twins.write(dir, 77);
   const auto file = test::write_twin_fit(dir, "gp.toml", twins.truth(), data, test::demo_parameters(), kGp);
   const auto out = dir.path() / "out";
-  const test::Run run = test::run_ancfit(
-      dir, "fit " + test::shell_quoted(file.string()) + " -o " + test::shell_quoted(out.string()) + " --quiet --no-plots");
+  const test::Run run = test::run_ancfit(dir, "fit " + test::shell_quoted(file.string()) + " -o " +
+                                                  test::shell_quoted(out.string()) + " --quiet --no-plots");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   std::ifstream in(out / "result.json");

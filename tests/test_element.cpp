@@ -16,9 +16,10 @@ using namespace ancfit;
 namespace {
 
 // Both element formulations, with the locking cure on and off.
-const std::vector<std::pair<bool, ElementFormulation>> kVariants = {
-    {true, ElementFormulation::ElasticLine}, {false, ElementFormulation::ElasticLine},
-    {true, ElementFormulation::Continuum}, {false, ElementFormulation::Continuum}};
+const std::vector<std::pair<bool, ElementFormulation>> kVariants = {{true, ElementFormulation::ElasticLine},
+                                                                    {false, ElementFormulation::ElasticLine},
+                                                                    {true, ElementFormulation::Continuum},
+                                                                    {false, ElementFormulation::Continuum}};
 
 ElementVector reference_element(double length) {
   Mesh mesh(length, 1, 0.0);
@@ -30,8 +31,7 @@ ElementVector deformed_element(double length, unsigned seed, double amplitude = 
   std::mt19937 generator(seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   ElementVector e = reference_element(length);
-  for (int i = 0; i < kElementCoordinates; ++i)
-    e(i) += amplitude * uniform(generator) * (i % 12 < 3 ? length : 1.0);
+  for (int i = 0; i < kElementCoordinates; ++i) e(i) += amplitude * uniform(generator) * (i % 12 < 3 ? length : 1.0);
   return e;
 }
 
@@ -53,14 +53,11 @@ std::vector<LawCase> all_laws() {
   laws.push_back({make_hookean(0.64e9, 0.46), "hookean"});
   const SmallStrainModuli m = moduli_from_youngs_poisson(0.64e9, 0.46);
   laws.push_back({make_mooney_rivlin(m.shear / 2.0, 0.0, m.bulk), "neo-hookean"});
-  laws.push_back({make_mooney_rivlin(0.35 * m.shear, 0.15 * m.shear, 50.0 * m.shear),
-                  "mooney-rivlin"});
+  laws.push_back({make_mooney_rivlin(0.35 * m.shear, 0.15 * m.shear, 50.0 * m.shear), "mooney-rivlin"});
   return laws;
 }
 
-double relative_error(const ElementMatrix& a, const ElementMatrix& b) {
-  return (a - b).norm() / b.norm();
-}
+double relative_error(const ElementMatrix& a, const ElementMatrix& b) { return (a - b).norm() / b.norm(); }
 
 }  // namespace
 
@@ -120,11 +117,11 @@ TEST_CASE("generalized gravity of the element is the Hermite load vector", "[ele
   const Model model(c);
   const double w = c.pipe.density * test::area(c) * 9.81, l = c.pipe.length;
   const Eigen::VectorXd& q = model.loads().constant_force();
-  CHECK(q(2) == Approx(w * l / 2).epsilon(1e-13));        // r1_z
-  CHECK(q(5) == Approx(w * l * l / 12).epsilon(1e-13));   // r1_x (z)
-  CHECK(q(14) == Approx(w * l / 2).epsilon(1e-13));       // r2_z
-  CHECK(q(17) == Approx(-w * l * l / 12).epsilon(1e-13)); // r2_x (z)
-  CHECK(q.segment<3>(6).norm() == 0.0);                   // no force on r_y
+  CHECK(q(2) == Approx(w * l / 2).epsilon(1e-13));         // r1_z
+  CHECK(q(5) == Approx(w * l * l / 12).epsilon(1e-13));    // r1_x (z)
+  CHECK(q(14) == Approx(w * l / 2).epsilon(1e-13));        // r2_z
+  CHECK(q(17) == Approx(-w * l * l / 12).epsilon(1e-13));  // r2_x (z)
+  CHECK(q.segment<3>(6).norm() == 0.0);                    // no force on r_y
 }
 
 TEST_CASE("elastic force is the gradient of the strain energy", "[element][jacobian]") {
@@ -165,8 +162,7 @@ TEST_CASE("stiffness and damping Jacobians match central differences", "[element
       ElementMatrix numeric_stiffness, numeric_damping;
       for (int i = 0; i < kElementCoordinates; ++i) {
         const double h = 1e-6 * (i % 12 < 3 ? length : 1.0);
-        ElementVector plus = e, minus = e, q_plus = ElementVector::Zero(),
-                      q_minus = ElementVector::Zero();
+        ElementVector plus = e, minus = e, q_plus = ElementVector::Zero(), q_minus = ElementVector::Zero();
         plus(i) += h;
         minus(i) -= h;
         forces.add(plus, &rate, q_plus, nullptr, nullptr);
@@ -243,9 +239,8 @@ TEST_CASE("closed-form section sums equal the point-by-point sums", "[element][j
       ElementMatrix ca = ElementMatrix::Zero(), cb = ElementMatrix::Zero();
       a.add(e, &rate, qa, &ka, &ca);
       b.add(e, &rate, qb, &kb, &cb);
-      INFO(law.name << " " << to_string(element) << ": force " << (qa - qb).norm() / qb.norm()
-                    << ", stiffness " << relative_error(ka, kb) << ", damping "
-                    << relative_error(ca, cb));
+      INFO(law.name << " " << to_string(element) << ": force " << (qa - qb).norm() / qb.norm() << ", stiffness "
+                    << relative_error(ka, kb) << ", damping " << relative_error(ca, cb));
       // Measured below 1e-15 (the constant tensors, 2026-12-15).
       CHECK((qa - qb).norm() < 1e-14 * qb.norm());
       CHECK(relative_error(ka, kb) < 1e-14);
@@ -274,5 +269,5 @@ TEST_CASE("one ring of section points: the closed form still equals the point-by
   b.add(e, nullptr, qb, &kb, nullptr);
   INFO("force " << (qa - qb).norm() / qb.norm() << ", stiffness " << relative_error(ka, kb));
   CHECK((qa - qb).norm() < 1e-14 * qb.norm());  // measured 4.5e-16
-  CHECK(relative_error(ka, kb) < 1e-14);            // measured 3.2e-16
+  CHECK(relative_error(ka, kb) < 1e-14);        // measured 3.2e-16
 }

@@ -20,8 +20,7 @@ using namespace ancfit::test;
 
 namespace {
 
-double clamped_guided_error(int elements, ElementFormulation element, MaterialModel law,
-                            double poisson) {
+double clamped_guided_error(int elements, ElementFormulation element, MaterialModel law, double poisson) {
   Case c = bare_pipe(elements);
   set_material(c, law, 0.640e9, poisson);
   c.mesh.element = element;
@@ -35,8 +34,7 @@ double clamped_guided_error(int elements, ElementFormulation element, MaterialMo
 
 }  // namespace
 
-TEST_CASE("elastic-line element: clamped-guided uniform load exact at 8 elements",
-          "[element][accuracy]") {
+TEST_CASE("elastic-line element: clamped-guided uniform load exact at 8 elements", "[element][accuracy]") {
   // A cubic Hermite beam with a consistent load is exact at the nodes;
   // measured -5e-11 (Hookean, nu = 0.3).  The continuum element: -6.2 %.
   for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::MooneyRivlin})
@@ -47,30 +45,24 @@ TEST_CASE("elastic-line element: clamped-guided uniform load exact at 8 elements
     }
 }
 
-TEST_CASE("continuum (thesis) element stays available and converges as h^2",
-          "[element][accuracy]") {
-  const double e12 = clamped_guided_error(12, ElementFormulation::Continuum,
-                                          MaterialModel::Hookean, 0.3);
-  const double e24 = clamped_guided_error(24, ElementFormulation::Continuum,
-                                          MaterialModel::Hookean, 0.3);
+TEST_CASE("continuum (thesis) element stays available and converges as h^2", "[element][accuracy]") {
+  const double e12 = clamped_guided_error(12, ElementFormulation::Continuum, MaterialModel::Hookean, 0.3);
+  const double e24 = clamped_guided_error(24, ElementFormulation::Continuum, MaterialModel::Hookean, 0.3);
   const double order = std::log2(e12 / e24);
   INFO("continuum: " << e12 << " at 12, " << e24 << " at 24 elements, order " << order);
-  CHECK(e12 < -0.02);  // too stiff: -2.73 %
+  CHECK(e12 < -0.02);                        // too stiff: -2.73 %
   CHECK(order == Approx(2.0).margin(0.15));  // h^2: measured 2.08
 }
 
-TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elements",
-          "[element][accuracy]") {
-  for (MaterialModel law :
-       {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin})
+TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elements", "[element][accuracy]") {
+  for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin})
     for (double nu : {0.0, 0.3, 0.4995}) {
       Case c = bare_pipe(4);
       set_material(c, law, 0.640e9, nu);
       const double length = c.pipe.length, ei = 0.640e9 * second_moment(c);
       const double force = 1e-4 * ei / (length * length);
       c.loads = {point_load(length, {force, 0.0, 0.0})};
-      const double error = node_coordinates(solve(c), 4)(0) /
-                               (force * std::pow(length, 3) / (3.0 * ei)) - 1.0;
+      const double error = node_coordinates(solve(c), 4)(0) / (force * std::pow(length, 3) / (3.0 * ei)) - 1.0;
       // Measured -1.5e-9; at nu = 0.4995 -1.2e-7 (the near-incompressible
       // centreline law couples the pointwise E_xx with the node-tied E_yy).
       INFO(to_string(law) << " nu = " << nu << ": error " << error);
@@ -78,8 +70,7 @@ TEST_CASE("elastic-line element: cantilever tip load P L^3 / (3 E I) at 4 elemen
     }
 }
 
-TEST_CASE("elastic-line element: Mattiasson elastica at 10 elements, no locking at 4",
-          "[element][accuracy][large]") {
+TEST_CASE("elastic-line element: Mattiasson elastica at 10 elements, no locking at 4", "[element][accuracy][large]") {
   // P L^2 / EI -> tip w / L, u / L (Mattiasson 1981).  Measured at 10
   // elements: P = 10: -0.10 % / -0.087 %; P = 5: -0.057 % / -0.059 %.  At 4
   // elements (up to 35 degrees per element) -1.4 %; the continuum element
@@ -94,15 +85,14 @@ TEST_CASE("elastic-line element: Mattiasson elastica at 10 elements, no locking 
       c.loads = {point_load(length, {load[i] * ei / (length * length), 0.0, 0.0})};
       const auto tip = node_coordinates(solve(c), elements);
       const double w = tip(0) / length, u = (length - tip(2)) / length;
-      INFO("P L^2/EI = " << load[i] << ", " << elements << " elements: w/L " << w << " ("
-                         << w_ref[i] << "), u/L " << u << " (" << u_ref[i] << ")");
+      INFO("P L^2/EI = " << load[i] << ", " << elements << " elements: w/L " << w << " (" << w_ref[i] << "), u/L " << u
+                         << " (" << u_ref[i] << ")");
       CHECK(w == Approx(w_ref[i]).epsilon(tolerance));
       CHECK(u == Approx(u_ref[i]).epsilon(tolerance));
     }
 }
 
-TEST_CASE("elastic-line element: first clamped-clamped bending frequency at 8 elements",
-          "[element][accuracy]") {
+TEST_CASE("elastic-line element: first clamped-clamped bending frequency at 8 elements", "[element][accuracy]") {
   // Euler-Bernoulli: (4.730040745)^2 sqrt(E I / (rho A L^4)); measured +6.3e-5
   // (the rotary inertia of the section adds -1e-5).
   Case c = bare_pipe(8);
@@ -117,10 +107,8 @@ TEST_CASE("elastic-line element: first clamped-clamped bending frequency at 8 el
   const Eigen::MatrixXd k_dense(stiffness), m_dense(mass);
   const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eigen(k_dense, m_dense);
   const double lowest = std::sqrt(eigen.eigenvalues()(0));
-  const double expected =
-      std::pow(4.730040745, 2) *
-      std::sqrt(c.material.youngs_modulus * second_moment(c) /
-                (c.pipe.density * area(c) * std::pow(c.pipe.length, 4)));
+  const double expected = std::pow(4.730040745, 2) * std::sqrt(c.material.youngs_modulus * second_moment(c) /
+                                                               (c.pipe.density * area(c) * std::pow(c.pipe.length, 4)));
   INFO("lowest " << lowest << " rad/s, Euler-Bernoulli " << expected);
   CHECK(lowest == Approx(expected).epsilon(2e-4));
 }
@@ -151,7 +139,8 @@ TEST_CASE("graded mesh: node positions, and a linear beam still nodally exact", 
   CHECK(std::abs(error) < 1e-8);
 }
 
-TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 graded, vs 120", "[element][accuracy][tank]") {
+TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 graded, vs 120",
+          "[element][accuracy][tank]") {
   // max |x|, max |y| of the damped spinning pipe in the current: measured
   // -4.1e-4 / -3.8e-4 at 16 elements against 240 (12: -1.75e-3 / -1.42e-3;
   // the continuum element -2.3 % at 16).
@@ -164,8 +153,8 @@ TEST_CASE("elastic-line element: 250 rpm tank case at 16 elements and at 12 grad
     return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
   };
   const auto fine = peaks(120), coarse = peaks(16);
-  INFO("16 elements: x " << coarse.first << " m, y " << coarse.second << " m; 120: "
-                         << fine.first << ", " << fine.second);
+  INFO("16 elements: x " << coarse.first << " m, y " << coarse.second << " m; 120: " << fine.first << ", "
+                         << fine.second);
   CHECK(coarse.first == Approx(fine.first).epsilon(1e-3));
   CHECK(coarse.second == Approx(fine.second).epsilon(1e-3));
   // 12 elements graded 2 (middle / end element) toward the two supports:
@@ -184,8 +173,7 @@ TEST_CASE("Mooney-Rivlin and neo-Hookean laws at large bending: the elastica at 
   // and 10 elements, as the Hookean law.
   const double w_ref = 0.81061, u_ref = 0.55500;
   std::map<MaterialModel, std::pair<double, double>> tip;
-  for (MaterialModel law :
-       {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
+  for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
     Case c = bare_pipe(10);
     set_material(c, law, 0.640e9, 0.46);
     const double length = c.pipe.length, ei = 0.640e9 * second_moment(c);

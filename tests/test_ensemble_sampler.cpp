@@ -27,21 +27,19 @@ struct Chain {
 };
 
 // A start: a small ball around `centre`.
-EnsembleState ball(const LogDensity& f, const Eigen::VectorXd& centre, double radius, int walkers,
-                   std::uint64_t seed) {
+EnsembleState ball(const LogDensity& f, const Eigen::VectorXd& centre, double radius, int walkers, std::uint64_t seed) {
   EnsembleState s;
   s.positions.resize(walkers, centre.size());
   for (int k = 0; k < walkers; ++k) {
     SplitMix64 stream = walker_stream(seed, -1, k);
-    for (Eigen::Index j = 0; j < centre.size(); ++j)
-      s.positions(k, j) = centre(j) + radius * stream.standard_normal();
+    for (Eigen::Index j = 0; j < centre.size(); ++j) s.positions(k, j) = centre(j) + radius * stream.standard_normal();
   }
   s.log_density = evaluate_log_density(f, s.positions, 1);
   return s;
 }
 
-Chain sample(const LogDensity& f, const Eigen::VectorXd& centre, double radius, int walkers, long steps,
-             long burn_in, std::uint64_t seed = 7) {
+Chain sample(const LogDensity& f, const Eigen::VectorXd& centre, double radius, int walkers, long steps, long burn_in,
+             std::uint64_t seed = 7) {
   EnsembleOptions o;
   o.steps = steps;
   o.seed = seed;
@@ -105,14 +103,13 @@ TEST_CASE("ensemble sampler: a linear-Gaussian regression's posterior mean and c
   CHECK(chain.acceptance < 0.8);
   for (int j = 0; j < 3; ++j) {
     const Estimate m = estimate(series(chain, [j](const Eigen::VectorXd& x) { return x(j); }));
-    INFO("parameter " << j << ": mean " << m.mean << " truth " << mean(j) << " se " << m.standard_error
-                      << " tau " << m.tau);
+    INFO("parameter " << j << ": mean " << m.mean << " truth " << mean(j) << " se " << m.standard_error << " tau "
+                      << m.tau);
     CHECK(std::abs(m.mean - mean(j)) < 4.0 * m.standard_error);
     CHECK(m.tau < 100.0);
     for (int l = j; l < 3; ++l) {
-      const Estimate c = estimate(series(chain, [&, j, l](const Eigen::VectorXd& x) {
-        return (x(j) - mean(j)) * (x(l) - mean(l));
-      }));
+      const Estimate c =
+          estimate(series(chain, [&, j, l](const Eigen::VectorXd& x) { return (x(j) - mean(j)) * (x(l) - mean(l)); }));
       INFO("covariance " << j << "," << l << ": " << c.mean << " truth " << covariance(j, l) << " se "
                          << c.standard_error);
       CHECK(std::abs(c.mean - covariance(j, l)) < 4.0 * c.standard_error);
@@ -182,7 +179,7 @@ TEST_CASE("split R-hat: 1 for well-mixed chains, large when the walkers disagree
     for (int i = 0; i < n; ++i) {
       const double e = normal(random);
       mixed(i, k) = e;
-      stuck(i, k) = e + (k % 2 ? 1.0 : -1.0);  // two groups of walkers one sd apart
+      stuck(i, k) = e + (k % 2 ? 1.0 : -1.0);    // two groups of walkers one sd apart
       drifting(i, k) = e + 2.0 * double(i) / n;  // not stationary: the split catches it
     }
   // Per walker and over 4 groups.  Expected about 1 + 1/(2n) for iid draws;

@@ -27,8 +27,8 @@ const std::string kSource = ANCFIT_SOURCE_DIR;
 std::string tank_case(int rpm) { return kSource + "/experiments/osaka/table52_" + std::to_string(rpm) + "rpm.toml"; }
 
 // The truth of the twin experiments and a small mesh to keep the suite fast.
-const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
-                                         "bottom_reaction.nr_percent=22.5", "mesh.elements=10"};
+const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5",
+                                         "mesh.elements=10"};
 
 // Synthetic runs at 200/250/300 rpm with 1.5 mm noise, in a temporary
 // directory, synthesized on 8 times the truth's mesh (no inverse crime: the
@@ -50,14 +50,13 @@ struct Twin {
 };
 
 // A fit file over the twin's runs; `parameters` is TOML for the [[parameter]] tables.
-std::filesystem::path write_fit(const Twin& twin, const std::string& parameters,
-                                const std::string& solver = "", const std::string& name = "fit.toml",
+std::filesystem::path write_fit(const Twin& twin, const std::string& parameters, const std::string& solver = "",
+                                const std::string& name = "fit.toml",
                                 const std::vector<std::string>& case_set = kTruth) {
   std::ostringstream text;
   text << "name = \"twin\"\n";
   const int rpms[] = {200, 250, 300};
-  for (int i = 0; i < 3; ++i)
-  {
+  for (int i = 0; i < 3; ++i) {
     // The cases carry the truth; the fit overwrites the values it fits.
     text << "[[case]]\nfile = \"" << tank_case(rpms[i]) << "\"\ndata = \"" << twin.data[i] << "\"\nset = [";
     for (const auto& assignment : case_set) text << "\"" << assignment << "\", ";
@@ -103,8 +102,7 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       {"hydro.fy_scale", "hydro.fx_scale", "damping.ratio", "bottom_reaction.nr_percent"},
       {"material.c10", "material.c01", "material.bulk_modulus"},
       {"material.shear_modulus", "material.c01_fraction", "pipe.density"},
-      {"drive.rpm", "environment.current_speed", "environment.length_in_air",
-       "pipe.outer_diameter"}};
+      {"drive.rpm", "environment.current_speed", "environment.length_in_air", "pipe.outer_diameter"}};
   for (const auto& names : groups) {
     const ForwardModel model(base, names, markers);
     std::vector<double> values;
@@ -128,8 +126,8 @@ TEST_CASE("exact Jacobian equals central differences for every parameter kind", 
       const double size = central_scaled[j].norm();
       const double difference = (exact_scaled[j] - central_scaled[j]).norm();
       const double error = size > 1e-3 * group ? difference / size : difference / group;
-      INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group
-                    << " m), relative difference " << error);
+      INFO(names[j] << ": |p d profile/dp| = " << size << " m (group " << group << " m), relative difference "
+                    << error);
       // Measured 5.8e-7 for material.bulk_modulus (4 % of the group; 7.1e-9
       // with the linear Newton update: the central differences of solves
       // that stop at the round-off floor); was 1e-5.
@@ -155,9 +153,8 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
     const FitResult result = run_fit(problem, quiet());
     for (int j = 0; j < 3; ++j) {
       const double error = (result.best.values[j] - expected[j]) / result.uncertainty.std_error(j);
-      INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- "
-                                        << result.uncertainty.std_error(j) << ", truth " << expected[j]
-                                        << ", " << error << " standard errors");
+      INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- " << result.uncertainty.std_error(j)
+                                        << ", truth " << expected[j] << ", " << error << " standard errors");
       CHECK(result.best.converged);
       CHECK(std::abs(error) < 3.0);
     }
@@ -170,8 +167,7 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
   }
 }
 
-TEST_CASE("the thesis element on 20 elements is biased and the fit says so through its mesh error",
-          "[fit][twin]") {
+TEST_CASE("the thesis element on 20 elements is biased and the fit says so through its mesh error", "[fit][twin]") {
   // The same twin (truth on 240 elastic-line elements, 0.3 mm); the fit on
   // 20 continuum elements: the estimates are biased by more than 3 standard
   // errors, the estimated mesh error passes the warning level.
@@ -209,19 +205,22 @@ TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is"
        << "\nlower = " << 0.1 * base.material.c01 << "\nupper = " << 10.0 * base.material.c01 << "\n";
   const FitProblem separate(read_fit_spec(write_fit(twin, both.str(), "", "both.toml")));
   const FitResult r1 = run_fit(separate, quiet());
-  INFO("statements: " << [&] { std::string s; for (auto& x : r1.uncertainty.statements) s += x + " | "; return s; }());
+  INFO("statements: " << [&] {
+    std::string s;
+    for (auto& x : r1.uncertainty.statements) s += x + " | ";
+    return s;
+  }());
   CHECK_FALSE(r1.uncertainty.identifiable[1]);
   CHECK_FALSE(r1.uncertainty.identifiable[2]);
   bool says_sum = false;
   for (const auto& s : r1.uncertainty.statements)
-    says_sum |= s.find("material.c10 + material.c01") != std::string::npos &&
-                s.find("only") != std::string::npos;
+    says_sum |= s.find("material.c10 + material.c01") != std::string::npos && s.find("only") != std::string::npos;
   CHECK(says_sum);
 
   const double mu = get_parameter(base, "material.shear_modulus");
   shear << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
-        << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.3 * mu
-        << "\nlower = " << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
+        << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.3 * mu << "\nlower = " << 0.3 * mu
+        << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
   const FitProblem combined(read_fit_spec(write_fit(twin, shear.str(), "", "shear.toml")));
   const FitResult r2 = run_fit(combined, quiet());
   INFO("shear modulus " << r2.best.values[1] << " +- " << r2.uncertainty.std_error(1) << ", truth " << mu);
@@ -248,9 +247,9 @@ upper = 60.0
       write_fit(twin, two, "backend = \"nlopt\"\nalgorithm = \"LN_BOBYQA\"\nmax_iterations = 60", "nlopt.toml")));
   const FitResult a = run_fit(ceres, quiet());
   const FitResult b = run_fit(bobyqa, quiet());
-  INFO("ceres " << a.best.objective << " at (" << a.best.values[0] << ", " << a.best.values[1]
-                << "), bobyqa " << b.best.objective << " at (" << b.best.values[0] << ", "
-                << b.best.values[1] << ") after " << b.best.iterations << " evaluations");
+  INFO("ceres " << a.best.objective << " at (" << a.best.values[0] << ", " << a.best.values[1] << "), bobyqa "
+                << b.best.objective << " at (" << b.best.values[0] << ", " << b.best.values[1] << ") after "
+                << b.best.iterations << " evaluations");
   // Measured 1.6e-15 (was 1e-6); 1e-11 leaves the derivative-free optimizer its own path.
   CHECK(std::abs(a.best.objective - b.best.objective) < 1e-11 * a.best.objective);
 }
@@ -270,8 +269,8 @@ TEST_CASE("exported calibrated case reproduces the fitted profile", "[fit][expor
     const ForwardModel fresh(exported, {}, markers);
     const ForwardEvaluation replay = fresh.evaluate({}, false);
     const ForwardEvaluation fitted = problem.case_model(k, result.best.values);
-    const double difference = std::max((replay.x - fitted.x).lpNorm<Eigen::Infinity>(),
-                                       (replay.y - fitted.y).lpNorm<Eigen::Infinity>());
+    const double difference =
+        std::max((replay.x - fitted.x).lpNorm<Eigen::Infinity>(), (replay.y - fitted.y).lpNorm<Eigen::Infinity>());
     const double scale = std::max(fitted.x.lpNorm<Eigen::Infinity>(), fitted.y.lpNorm<Eigen::Infinity>());
     INFO(fc.name << ": largest difference " << difference << " m of " << scale << " m");
     // Measured 1.1e-11 (the interface promises 1e-9): the fresh Newton
@@ -292,8 +291,7 @@ initial = 0.2
 lower = 0.10
 upper = 0.40
 )";
-  const FitProblem problem(read_fit_spec(
-      write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 2")));
+  const FitProblem problem(read_fit_spec(write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 2")));
   FitResult result;
   REQUIRE_NOTHROW(result = run_fit(problem, quiet()));
   INFO("length in air " << result.best.values[0] << " after " << result.failed_evaluations << " failed solves");
@@ -318,16 +316,16 @@ TEST_CASE("bad fit files are clear errors naming the file and key", "[fit][error
              Catch::Contains("parameter.0.initial"));
   CHECK_THAT(message("[[parameter]]\nname = \"hydro.colour\"\ninitial = 1\nlower = 0\nupper = 2\n"),
              Catch::Contains("parameter.0.name") && Catch::Contains("not a numeric case key"));
-  CHECK_THAT(message("[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1\nlower = 0\nupper = 2\ntransform = \"log\"\n"),
-             Catch::Contains("parameter.0.lower"));
+  CHECK_THAT(
+      message("[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1\nlower = 0\nupper = 2\ntransform = \"log\"\n"),
+      Catch::Contains("parameter.0.lower"));
   CHECK_THAT(message(ok, "backend = \"scipy\""), Catch::Contains("solver.backend"));
   CHECK_THAT(message(ok, "backend = \"nlopt\"\nalgorithm = \"LN_FOO\""), Catch::Contains("solver.algorithm"));
   const auto missing = twin.dir.write("missing.toml", "[[case]]\nfile = \"nope.toml\"\ndata = \"nope.csv\"\n" + ok);
   CHECK_THROWS_WITH(read_fit_spec(missing), Catch::Contains("case.0.file") && Catch::Contains("no such file"));
 }
 
-TEST_CASE("profile-likelihood intervals agree with the linearized ones for a near-linear parameter",
-          "[fit][profile]") {
+TEST_CASE("profile-likelihood intervals agree with the linearized ones for a near-linear parameter", "[fit][profile]") {
   const Twin twin(7);
   const std::string two = R"(
 [[parameter]]
@@ -351,9 +349,8 @@ upper = 60.0
     const int j = profile.parameter;
     const double wald = result.uncertainty.ci95[j][1] - result.uncertainty.ci95[j][0];
     const double width = profile.interval[1] - profile.interval[0];
-    INFO(problem.parameters()[j].name << ": profile interval [" << profile.interval[0] << ", "
-                                      << profile.interval[1] << "], linearized ["
-                                      << result.uncertainty.ci95[j][0] << ", "
+    INFO(problem.parameters()[j].name << ": profile interval [" << profile.interval[0] << ", " << profile.interval[1]
+                                      << "], linearized [" << result.uncertainty.ci95[j][0] << ", "
                                       << result.uncertainty.ci95[j][1] << "]");
     CHECK(profile.bounded_below);
     CHECK(profile.bounded_above);
@@ -417,11 +414,10 @@ TEST_CASE("a fit reads no file inside its loop", "[fit][table]") {
   write_tank_run(synthesize_run(truth, 0.0, 1), own.dir.path() / "run.csv");
   std::string set;
   for (const auto& assignment : own.settings()) set += "\"" + assignment + "\", ";
-  const auto fit_file = own.dir.write(
-      "fit.toml", "name = \"own table\"\n[[case]]\nfile = \"" + tank_case(250) +
-                      "\"\ndata = \"run.csv\"\nset = [" + set +
-                      "]\n[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\n"
-                      "lower = 0.5\nupper = 3.0\n");
+  const auto fit_file = own.dir.write("fit.toml", "name = \"own table\"\n[[case]]\nfile = \"" + tank_case(250) +
+                                                      "\"\ndata = \"run.csv\"\nset = [" + set +
+                                                      "]\n[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\n"
+                                                      "lower = 0.5\nupper = 3.0\n");
   const FitProblem problem(read_fit_spec(fit_file));
   own.spoil();
   const FitResult result = run_fit(problem, quiet());

@@ -28,9 +28,8 @@ Interrupted interrupt_fit(const ancfit::test::TempDir& dir, const std::string& s
   const std::string script =
       shell_quoted(ANCFIT_BINARY) + " fit " + shell_quoted(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml") +
       " -o " + shell_quoted((dir.path() / "out").string()) + " --no-plots > /dev/null 2> " +
-      shell_quoted(err.string()) + " & pid=$!; n=0; " +
-      "while ! grep -q 'iteration   3' " + shell_quoted(err.string()) +
-      " && [ $n -lt 1200 ]; do sleep 0.05; n=$((n+1)); done; kill -" + signal_name +
+      shell_quoted(err.string()) + " & pid=$!; n=0; " + "while ! grep -q 'iteration   3' " +
+      shell_quoted(err.string()) + " && [ $n -lt 1200 ]; do sleep 0.05; n=$((n+1)); done; kill -" + signal_name +
       " $pid; wait $pid; echo $? > " + shell_quoted(status.string());
   std::system(("sh -c " + shell_quoted(script)).c_str());
   Interrupted out;
@@ -61,7 +60,6 @@ TEST_CASE("an interrupted fit writes its best point so far", "[fit][cli][interru
     // The best point is better than the start: iterations were kept.
     const double objective = result["objective"].get<double>();
     CHECK(objective < 0.1 * first_objective(run.err));
-    CHECK(ancfit::test::read_text(dir.path() / "out" / "report.md").find("**interrupted**") !=
-          std::string::npos);
+    CHECK(ancfit::test::read_text(dir.path() / "out" / "report.md").find("**interrupted**") != std::string::npos);
   }
 }

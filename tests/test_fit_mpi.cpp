@@ -29,8 +29,12 @@ const std::string kSource = ANCFIT_SOURCE_DIR;
 // One case, two parameters, a coarse mesh, 1 + 3 starts (a few seconds).
 std::string four_start_fit() {
   return "name = \"mpi-test\"\n"
-         "[[case]]\nfile = \"" + kSource + "/experiments/osaka/table52_250rpm.toml\"\n"
-         "data = \"" + kSource + "/experiments/osaka/runs/synthetic_250rpm.csv\"\n"
+         "[[case]]\nfile = \"" +
+         kSource +
+         "/experiments/osaka/table52_250rpm.toml\"\n"
+         "data = \"" +
+         kSource +
+         "/experiments/osaka/runs/synthetic_250rpm.csv\"\n"
          "set = [\"mesh.elements=8\"]\n"
          "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
          "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n"

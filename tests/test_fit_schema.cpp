@@ -91,8 +91,8 @@ std::string dump(const FitSpec& s) {
     out << "\n";
   }
   for (const auto& p : s.parameters)
-    out << "parameter " << p.name << " " << p.initial << " " << p.lower << " " << p.upper << " " << int(p.scope)
-        << " " << int(p.transform) << " " << int(p.prior) << " " << p.prior_mean << " " << p.prior_sd << "\n";
+    out << "parameter " << p.name << " " << p.initial << " " << p.lower << " " << p.upper << " " << int(p.scope) << " "
+        << int(p.transform) << " " << int(p.prior) << " " << p.prior_mean << " " << p.prior_sd << "\n";
   for (const auto& m : s.material_tests)
     out << "material_test " << m.data << " " << m.weight << " " << (m.kind ? int(*m.kind) : -1) << "\n";
   const auto& v = s.solver;
@@ -174,17 +174,18 @@ TEST_CASE("an undeclared fit-file key in each table is refused with the closest 
       REQUIRE(std::find(names.begin(), names.end(), typo) == names.end());
       const fs::path file = dir.write("typo.toml", fit_text({{table.name, typo + " = 1\n"}}));
       const std::string message = error_of(file);
-      CHECK_THAT(message, Catch::StartsWith(file.string() + ":") &&
-                              Catch::EndsWith(": " + prefix + typo + ": unknown key (did you mean " + prefix + name +
-                                              "?)"));
+      CHECK_THAT(message,
+                 Catch::StartsWith(file.string() + ":") &&
+                     Catch::EndsWith(": " + prefix + typo + ": unknown key (did you mean " + prefix + name + "?)"));
       ++refused;
     }
     // Nothing close: the message lists the table's keys.
     std::string list;
     for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
     const fs::path file = dir.write("colour.toml", fit_text({{table.name, "colour = 1\n"}}));
-    CHECK_THAT(error_of(file), Catch::StartsWith(file.string() + ":") &&
-                                   Catch::EndsWith(": " + prefix + "colour: unknown key (expected one of " + list + ")"));
+    CHECK_THAT(error_of(file),
+               Catch::StartsWith(file.string() + ":") &&
+                   Catch::EndsWith(": " + prefix + "colour: unknown key (expected one of " + list + ")"));
   }
   CHECK(refused == int(ancfit::fit_schema().size()) + int(ancfit::fit_tables().size()) - 1);
 }
@@ -243,8 +244,11 @@ TEST_CASE("every fit-file choice reads as its enum and every value given arrives
           values.emplace_back(b.kind == KeyBound::Kind::IntegerRange ? int(0.5 * (b.lo + b.hi))
                                                                      : std::get<int>(*key.default_value) + 1);
           break;
-        case KeyType::Boolean: values.emplace_back(!std::get<bool>(*key.default_value)); break;
-        default: break;
+        case KeyType::Boolean:
+          values.emplace_back(!std::get<bool>(*key.default_value));
+          break;
+        default:
+          break;
       }
     }
     REQUIRE_FALSE(values.empty());

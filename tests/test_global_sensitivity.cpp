@@ -24,14 +24,11 @@ namespace {
 
 const double pi = std::acos(-1.0);
 
-std::vector<ParameterRange> ishigami_ranges() {
-  return {{"x1", -pi, pi}, {"x2", -pi, pi}, {"x3", -pi, pi}};
-}
+std::vector<ParameterRange> ishigami_ranges() { return {{"x1", -pi, pi}, {"x2", -pi, pi}, {"x3", -pi, pi}}; }
 
 // Second output: the same plus a large offset (S1 must not change).
 std::vector<double> ishigami(const std::vector<double>& x) {
-  const double f = std::sin(x[0]) + 7.0 * std::pow(std::sin(x[1]), 2) +
-                   0.1 * std::pow(x[2], 4) * std::sin(x[0]);
+  const double f = std::sin(x[0]) + 7.0 * std::pow(std::sin(x[1]), 2) + 0.1 * std::pow(x[2], 4) * std::sin(x[0]);
   return {f, f + 1000.0};
 }
 
@@ -164,8 +161,10 @@ TEST_CASE("run_samples takes finished rows as they are and runs only the others"
   for (const auto& [row, outcome] : outcomes) {
     CHECK(ran.insert(row).second);
     CHECK(outcome.reason.empty() == (row != 5));
-    if (row == 5) CHECK(outcome.reason == "no convergence");
-    else CHECK(outcome.outputs == std::vector<double>{2.0 * double(row)});
+    if (row == 5)
+      CHECK(outcome.reason == "no convergence");
+    else
+      CHECK(outcome.outputs == std::vector<double>{2.0 * double(row)});
   }
   CHECK(calls == 15);
   CHECK(ran.size() == 15);
@@ -202,8 +201,7 @@ TEST_CASE("Saltelli design: blocks A, B, AB_i inside the ranges", "[sensitivity]
     CHECK(d.middleRows((2 + i) * 64, 64) == expected);
     // Balanced: a power-of-2 Sobol net (also shifted) puts 32 points in each half.
     int lower_half = 0;
-    for (int j = 0; j < 64; ++j)
-      lower_half += a(j, i) < 0.5 * (ranges[i].lower + ranges[i].upper) ? 1 : 0;
+    for (int j = 0; j < 64; ++j) lower_half += a(j, i) < 0.5 * (ranges[i].lower + ranges[i].upper) ? 1 : 0;
     CHECK(lower_half == 32);
   }
   CHECK(saltelli_design(ranges, options) == d);  // same seed, same design
@@ -235,8 +233,8 @@ TEST_CASE("Sobol indices of the Ishigami function, N = 4096", "[sensitivity]") {
   REQUIRE(r.S1.cols() == 3);
   const Analytic ref = ishigami_indices();
   for (int i = 0; i < 3; ++i) {
-    INFO("x" << i + 1 << ": S1 " << r.S1(0, i) << " +- " << r.S1_conf(0, i) << ", ST " << r.ST(0, i)
-              << " +- " << r.ST_conf(0, i));
+    INFO("x" << i + 1 << ": S1 " << r.S1(0, i) << " +- " << r.S1_conf(0, i) << ", ST " << r.ST(0, i) << " +- "
+             << r.ST_conf(0, i));
     CHECK(r.S1_conf(0, i) > 0.0);
     CHECK(r.ST_conf(0, i) > 0.0);
     CHECK(r.S1_conf(0, i) < 0.1);
@@ -264,8 +262,8 @@ TEST_CASE("Sobol indices of the g-function, a = (0, 1, 4.5, 9, 99, 99)", "[sensi
   const Analytic ref = g_indices();
   CHECK(ref.s1[0] == Approx(0.7164).margin(1e-4));  // V = 0.46533
   for (int i = 0; i < 6; ++i) {
-    INFO("x" << i + 1 << ": S1 " << r.S1(0, i) << " (" << ref.s1[i] << ") +- " << r.S1_conf(0, i)
-              << ", ST " << r.ST(0, i) << " (" << ref.st[i] << ") +- " << r.ST_conf(0, i));
+    INFO("x" << i + 1 << ": S1 " << r.S1(0, i) << " (" << ref.s1[i] << ") +- " << r.S1_conf(0, i) << ", ST "
+             << r.ST(0, i) << " (" << ref.st[i] << ") +- " << r.ST_conf(0, i));
     CHECK(std::abs(r.S1(0, i) - ref.s1[i]) < 0.01);
     CHECK(std::abs(r.ST(0, i) - ref.st[i]) < 0.01);
     CHECK(std::abs(r.S1(0, i) - ref.s1[i]) < 1.5 * r.S1_conf(0, i));
@@ -470,9 +468,7 @@ TEST_CASE("Failed runs are counted and their rows left out", "[sensitivity]") {
     CHECK(r.mu_star(0, 2) == Approx(pi).epsilon(1e-12));
   }
   SECTION("Nothing left") {
-    const ModelFunction never = [](const std::vector<double>&) -> std::vector<double> {
-      throw SolverError("always");
-    };
+    const ModelFunction never = [](const std::vector<double>&) -> std::vector<double> { throw SolverError("always"); };
     SobolOptions options;
     options.base_samples = 16;
     const Eigen::MatrixXd d = saltelli_design(ranges, options);

@@ -43,8 +43,8 @@ TEST_CASE("ancfit fit: a parameter at its bound is held there, with no interval 
   const auto data = twins.write(dir, 7);
   const auto file = test::write_twin_fit(dir, "fit.toml", truth, data, test::demo_parameters("shared", 25.0));
   const auto out = dir.path() / "out";
-  const test::Run run = run_ancfit(dir, "fit " + shell_quoted(file.string()) + " -o " +
-                                            shell_quoted(out.string()) + " --no-plots --quiet");
+  const test::Run run = run_ancfit(
+      dir, "fit " + shell_quoted(file.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   const nlohmann::json result = read_json(out / "result.json");
@@ -85,8 +85,8 @@ TEST_CASE("ancfit check and fit refuse a run whose metadata belong to another ca
                             Catch::Contains(test::tank_case_file(200)) && Catch::Contains("drive.rpm = 200") &&
                             Catch::Contains("check_metadata = false"));
   const auto out = dir.path() / "out";
-  const test::Run fit = run_ancfit(dir, "fit " + shell_quoted(file.string()) + " -o " + shell_quoted(out.string()) +
-                                            " --no-plots --quiet");
+  const test::Run fit = run_ancfit(
+      dir, "fit " + shell_quoted(file.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet");
   CHECK(fit.status == 2);
   CHECK_THAT(fit.err, Catch::Contains("metadata rpm = 300"));
   CHECK_FALSE(std::filesystem::exists(out / "result.json"));
@@ -97,8 +97,8 @@ TEST_CASE("ancfit check and fit refuse a run whose metadata belong to another ca
   const auto speed = test::write_twin_fit(dir, "speed.toml", truth, same, test::demo_parameters());
   const test::Run wrong_speed = run_ancfit(dir, "check " + shell_quoted(speed.string()));
   CHECK(wrong_speed.status == 2);
-  CHECK_THAT(wrong_speed.err, Catch::Contains("metadata current_speed = 0.25") &&
-                                  Catch::Contains("environment.current_speed = 0.3"));
+  CHECK_THAT(wrong_speed.err,
+             Catch::Contains("metadata current_speed = 0.25") && Catch::Contains("environment.current_speed = 0.3"));
 
   // check_metadata = false: the user says the difference is intended.
   std::string text = test::read_text(file);
@@ -107,8 +107,8 @@ TEST_CASE("ancfit check and fit refuse a run whose metadata belong to another ca
   const test::Run ok = run_ancfit(dir, "check " + shell_quoted(allowed.string()));
   INFO(ok.err);
   CHECK(ok.status == 0);
-  const auto typo = dir.write("typo.toml", std::regex_replace(text, std::regex("check_metadata = false"),
-                                                              "check_metadata = \"no\""));
+  const auto typo =
+      dir.write("typo.toml", std::regex_replace(text, std::regex("check_metadata = false"), "check_metadata = \"no\""));
   const test::Run bad = run_ancfit(dir, "check " + shell_quoted(typo.string()));
   CHECK(bad.status == 2);
   CHECK_THAT(bad.err, Catch::Contains("case.0.check_metadata: expected true or false"));
@@ -143,8 +143,8 @@ TEST_CASE("data in millimetres or sigmas in the wrong unit are named as such", "
   auto tiny = twins.write(dir, 6, true, 1e-3);
   const auto small_sigma = test::write_twin_fit(dir, "sigma.toml", truth, tiny, test::demo_parameters());
   const auto out = dir.path() / "out";
-  const test::Run fit = run_ancfit(dir, "fit " + shell_quoted(small_sigma.string()) + " -o " +
-                                            shell_quoted(out.string()) + " --no-plots --quiet");
+  const test::Run fit = run_ancfit(
+      dir, "fit " + shell_quoted(small_sigma.string()) + " -o " + shell_quoted(out.string()) + " --no-plots --quiet");
   INFO(fit.out << fit.err);
   REQUIRE(fit.status == 0);
   const nlohmann::json result = read_json(out / "result.json");
@@ -183,9 +183,8 @@ TEST_CASE("posterior and design carry the lack-of-fit verdict of their fit", "[h
   // The same data fitted by the variant that holds the twin's physics: adequate.
   const auto per_case =
       test::write_twin_fit(dir, "per_case.toml", twins.truth(), data, test::per_case_lift_with_drag_parameters());
-  const test::Run design_ok =
-      run_ancfit(dir, "design " + shell_quoted(per_case.string()) + " --candidate rpm=275 --quiet --no-plots" +
-                          out("design_ok"));
+  const test::Run design_ok = run_ancfit(
+      dir, "design " + shell_quoted(per_case.string()) + " --candidate rpm=275 --quiet --no-plots" + out("design_ok"));
   REQUIRE(design_ok.status == 0);
   CHECK(read_json(dir.path() / "design_ok" / "design.json")["adequacy"]["verdict"] == "adequate");
 }

@@ -37,13 +37,10 @@ Case tank_case(HydroModel model = HydroModel::Crossflow) {
   return c;
 }
 
-double relative_error(const Matrix3d& exact, const Matrix3d& approx) {
-  return (exact - approx).norm() / exact.norm();
-}
+double relative_error(const Matrix3d& exact, const Matrix3d& approx) { return (exact - approx).norm() / exact.norm(); }
 
 // Central differences of force(r_x, velocity) with respect to r_x (wrt = 0) or velocity (1).
-Matrix3d central_difference(const HydroForce& h, const Vector3d& r_x, const Vector3d& velocity,
-                            int wrt) {
+Matrix3d central_difference(const HydroForce& h, const Vector3d& r_x, const Vector3d& velocity, int wrt) {
   const Vector3d& x = wrt == 0 ? r_x : velocity;
   const double step = 1e-6 * std::max(1.0, x.norm());
   Matrix3d jacobian;
@@ -51,10 +48,8 @@ Matrix3d central_difference(const HydroForce& h, const Vector3d& r_x, const Vect
     Vector3d plus = x, minus = x;
     plus[j] += step;
     minus[j] -= step;
-    const Vector3d fp =
-        wrt == 0 ? h.force(plus, velocity, nullptr, nullptr) : h.force(r_x, plus, nullptr, nullptr);
-    const Vector3d fm = wrt == 0 ? h.force(minus, velocity, nullptr, nullptr)
-                                 : h.force(r_x, minus, nullptr, nullptr);
+    const Vector3d fp = wrt == 0 ? h.force(plus, velocity, nullptr, nullptr) : h.force(r_x, plus, nullptr, nullptr);
+    const Vector3d fm = wrt == 0 ? h.force(minus, velocity, nullptr, nullptr) : h.force(r_x, minus, nullptr, nullptr);
     jacobian.col(j) = (fp - fm) / (2 * step);
   }
   return jacobian;
@@ -87,17 +82,15 @@ using TableFunction = std::function<Vector3d(double rpm, double tilt, double obl
 
 // Lines of a table file: one comment line, the header, then for each rpm
 // every (tilt, oblique) in degrees, values from f at the angles in rad.
-std::vector<std::string> table_lines(const std::vector<double>& rpms,
-                                     const std::vector<double>& tilts_deg,
-                                     const std::vector<double>& obliques_deg,
-                                     const TableFunction& f) {
+std::vector<std::string> table_lines(const std::vector<double>& rpms, const std::vector<double>& tilts_deg,
+                                     const std::vector<double>& obliques_deg, const TableFunction& f) {
   std::vector<std::string> lines = {"# test table", "rpm, tilt_deg, oblique_deg, fx, fy, fz"};
   for (double rpm : rpms)
     for (double tilt : tilts_deg)
       for (double oblique : obliques_deg) {
         const Vector3d v = f(rpm, tilt * kDeg, oblique * kDeg);
-        lines.push_back(format17(rpm) + ", " + format17(tilt) + ", " + format17(oblique) + ", " +
-                        format17(v.x()) + ", " + format17(v.y()) + ", " + format17(v.z()));
+        lines.push_back(format17(rpm) + ", " + format17(tilt) + ", " + format17(oblique) + ", " + format17(v.x()) +
+                        ", " + format17(v.y()) + ", " + format17(v.z()));
       }
   return lines;
 }
@@ -114,22 +107,20 @@ const std::vector<double> kObliques = {-10, 0, 10, 20, 30, 40};
 // A cubic (total degree 3) in (tilt, oblique) per component, different per rpm.
 Vector3d cubic(double rpm, double x, double y) {
   const double s = rpm / 250.0;
-  return {0.8 * s - 0.3 * x + 0.5 * y + 0.2 * x * y - 0.4 * y * y + 0.1 * x * x * x -
-              0.25 * x * y * y + 0.05 * y * y * y,
-          -0.6 * s + 0.1 * x - 0.7 * y + 0.3 * x * x - 0.15 * x * x * y + 0.2 * y * y * y,
-          0.05 + 0.4 * x + 0.3 * y - 0.5 * x * y + 0.35 * x * x * y - 0.1 * x * x * x};
+  return {
+      0.8 * s - 0.3 * x + 0.5 * y + 0.2 * x * y - 0.4 * y * y + 0.1 * x * x * x - 0.25 * x * y * y + 0.05 * y * y * y,
+      -0.6 * s + 0.1 * x - 0.7 * y + 0.3 * x * x - 0.15 * x * x * y + 0.2 * y * y * y,
+      0.05 + 0.4 * x + 0.3 * y - 0.5 * x * y + 0.35 * x * x * y - 0.1 * x * x * x};
 }
 
 // Smooth and not a polynomial: bilinear interpolation is not exact on it.
 Vector3d wavy(double rpm, double x, double y) {
   const double s = rpm / 250.0;
-  return {s * (1.0 + 0.3 * std::sin(3 * x) * std::cos(2 * y)), -s * (0.5 + std::exp(y) * x),
-          0.2 * std::cos(x + 2 * y)};
+  return {s * (1.0 + 0.3 * std::sin(3 * x) * std::cos(2 * y)), -s * (0.5 + std::exp(y) * x), 0.2 * std::cos(x + 2 * y)};
 }
 
 // Builds the table case with a table written to `dir`.
-Case table_case(const TempDir& dir, const std::vector<std::string>& lines,
-                TableInterpolation method, int degree = 3) {
+Case table_case(const TempDir& dir, const std::vector<std::string>& lines, TableInterpolation method, int degree = 3) {
   Case c = tank_case(HydroModel::Table);
   c.hydro.table = dir.write("forces.csv", join(lines));
   c.hydro.table_interpolation = method;
@@ -154,8 +145,7 @@ TEST_CASE("coefficient tables are piecewise linear and held beyond the ends", "[
   CHECK(interpolate_coefficient({{2.0, 1.3}}, 0.0) == 1.3);
 }
 
-TEST_CASE("crossflow: Magnus lift points to -y for omega > 0 and reverses with omega",
-          "[hydro][crossflow]") {
+TEST_CASE("crossflow: Magnus lift points to -y for omega > 0 and reverses with omega", "[hydro][crossflow]") {
   Case c = tank_case();
   c.hydro.drag = {{0.0, 1.1}, {10.0, 1.1}};
   c.hydro.lift = {{0.0, 0.0}, {3.0, 3.0}, {10.0, 3.0}};
@@ -183,8 +173,7 @@ TEST_CASE("crossflow: Magnus lift points to -y for omega > 0 and reverses with o
   CHECK(h.y() == 0.0);
 }
 
-TEST_CASE("crossflow: drag is 1/2 rho D C_D U^2 along +x, scaled per component",
-          "[hydro][crossflow]") {
+TEST_CASE("crossflow: drag is 1/2 rho D C_D U^2 along +x, scaled per component", "[hydro][crossflow]") {
   Case c = tank_case();
   c.drive.rpm = 0.0;
   c.environment.current_speed = 0.45;
@@ -221,8 +210,7 @@ TEST_CASE("crossflow: drag opposes the pipe's own motion in still water", "[hydr
   CHECK(f.x() == 0.0);
 }
 
-TEST_CASE("crossflow: tangential friction, and no normal force along the flow",
-          "[hydro][crossflow]") {
+TEST_CASE("crossflow: tangential friction, and no normal force along the flow", "[hydro][crossflow]") {
   Case c = tank_case();
   c.hydro.tangential_drag = 0.02;
   // Pipe axis along the current: v_n = 0, so neither drag nor lift, and a zero
@@ -265,27 +253,24 @@ TEST_CASE("crossflow: Jacobians match central differences", "[hydro][crossflow][
 
 TEST_CASE("table: polynomial surface reproduces a cubic at off-grid angles", "[hydro][table]") {
   TempDir dir;
-  const Case c = table_case(dir, table_lines({250}, kTilts, kObliques, cubic),
-                            TableInterpolation::Polynomial, 3);
+  const Case c = table_case(dir, table_lines({250}, kTilts, kObliques, cubic), TableInterpolation::Polynomial, 3);
   const auto h = make_hydro_force(c);
-  for (const auto& [tilt, oblique] : std::vector<std::pair<double, double>>{
-           {0.0, 0.0}, {0.123, 0.271}, {-0.3, -0.15}, {0.47, 0.66}, {-0.05, 0.4}}) {
+  for (const auto& [tilt, oblique] :
+       std::vector<std::pair<double, double>>{{0.0, 0.0}, {0.123, 0.271}, {-0.3, -0.15}, {0.47, 0.66}, {-0.05, 0.4}}) {
     const Vector3d f = h->force(tangent_at(tilt, oblique), Vector3d::Zero(), nullptr, nullptr);
     const Vector3d expected = cubic(250, tilt, oblique);
     CHECK((f - expected).norm() < 1e-13 * expected.norm());  // measured 5.8e-16 (was 1e-10)
   }
   // A quadratic fit of the same data is not exact (the fit is least squares).
-  const Case quadratic = table_case(dir, table_lines({250}, kTilts, kObliques, cubic),
-                                    TableInterpolation::Polynomial, 2);
-  const Vector3d q = make_hydro_force(quadratic)->force(tangent_at(0.123, 0.271), Vector3d::Zero(),
-                                                        nullptr, nullptr);
+  const Case quadratic =
+      table_case(dir, table_lines({250}, kTilts, kObliques, cubic), TableInterpolation::Polynomial, 2);
+  const Vector3d q = make_hydro_force(quadratic)->force(tangent_at(0.123, 0.271), Vector3d::Zero(), nullptr, nullptr);
   CHECK((q - cubic(250, 0.123, 0.271)).norm() > 1e-4);
 }
 
 TEST_CASE("table: bilinear reproduces grid values and is linear between them", "[hydro][table]") {
   TempDir dir;
-  const Case c =
-      table_case(dir, table_lines({250}, kTilts, kObliques, wavy), TableInterpolation::Bilinear);
+  const Case c = table_case(dir, table_lines({250}, kTilts, kObliques, wavy), TableInterpolation::Bilinear);
   const ForceTable table = read_force_table(c.hydro.table);
   REQUIRE(table.grids.size() == 1);
   const ForceGrid& grid = table.grids[0];
@@ -302,15 +287,13 @@ TEST_CASE("table: bilinear reproduces grid values and is linear between them", "
   // Inside the cell tilt [10, 20] deg x oblique [20, 30] deg, at u = 0.3, w = 0.6.
   const double t0 = 10 * kDeg, t1 = 20 * kDeg, a0 = 20 * kDeg, a1 = 30 * kDeg;
   const double u = 0.3, w = 0.6;
-  const Vector3d expected = (1 - u) * (1 - w) * wavy(250, t0, a0) +
-                            u * (1 - w) * wavy(250, t1, a0) + (1 - u) * w * wavy(250, t0, a1) +
-                            u * w * wavy(250, t1, a1);
+  const Vector3d expected = (1 - u) * (1 - w) * wavy(250, t0, a0) + u * (1 - w) * wavy(250, t1, a0) +
+                            (1 - u) * w * wavy(250, t0, a1) + u * w * wavy(250, t1, a1);
   const double tilt = t0 + u * (t1 - t0), oblique = a0 + w * (a1 - a0);
   const Vector3d f = interpolator.evaluate(tilt, oblique, nullptr);
   CHECK((f - expected).norm() < 1e-14 * expected.norm());
   // The same through the force law (angles from the tangent).
-  const Vector3d g =
-      make_hydro_force(c)->force(tangent_at(tilt, oblique), Vector3d::Zero(), nullptr, nullptr);
+  const Vector3d g = make_hydro_force(c)->force(tangent_at(tilt, oblique), Vector3d::Zero(), nullptr, nullptr);
   CHECK((g - expected).norm() < 1e-13 * expected.norm());  // measured 7.8e-17 (was 1e-12)
   // ... and the table is not itself bilinear (so the check above means something).
   CHECK((expected - wavy(250, tilt, oblique)).norm() > 1e-4);
@@ -342,8 +325,7 @@ TEST_CASE("table: Jacobians match central differences", "[hydro][table][jacobian
 
 TEST_CASE("table: linear in rpm between tables, clamped outside", "[hydro][table]") {
   TempDir dir;
-  Case c = table_case(dir, table_lines({200, 300}, kTilts, kObliques, wavy),
-                      TableInterpolation::Bilinear);
+  Case c = table_case(dir, table_lines({200, 300}, kTilts, kObliques, wavy), TableInterpolation::Bilinear);
   const Vector3d r_x = tangent_at(0.1, 0.2);
 
   c.drive.rpm = 200;
@@ -377,8 +359,7 @@ TEST_CASE("table: linear in rpm between tables, clamped outside", "[hydro][table
 
 TEST_CASE("table: force scales with (U/U_ref)^2 and says so", "[hydro][table]") {
   TempDir dir;
-  Case c = table_case(dir, table_lines({250}, kTilts, kObliques, wavy),
-                      TableInterpolation::Polynomial, 3);
+  Case c = table_case(dir, table_lines({250}, kTilts, kObliques, wavy), TableInterpolation::Polynomial, 3);
   const Vector3d r_x = tangent_at(0.05, 0.15);
   c.environment.current_speed = 0.3;
   const auto reference = make_hydro_force(c);
@@ -399,8 +380,7 @@ TEST_CASE("table: force scales with (U/U_ref)^2 and says so", "[hydro][table]") 
 
 TEST_CASE("table: transient drag damping, zero in the steady state", "[hydro][table]") {
   TempDir dir;
-  Case c =
-      table_case(dir, table_lines({250}, kTilts, kObliques, wavy), TableInterpolation::Bilinear);
+  Case c = table_case(dir, table_lines({250}, kTilts, kObliques, wavy), TableInterpolation::Bilinear);
   c.hydro.drag = {{0.0, 1.2}, {2.0, 0.8}};
   c.hydro.fx_scale = 1.1;
   const auto h = make_hydro_force(c);
@@ -427,8 +407,7 @@ namespace {
 // speed U and rpm, at grid and off-grid pipe angles.
 void check_nominal_table_is_crossflow(double speed, double rpm) {
   Case c = tank_case(HydroModel::Table);
-  c.hydro.table =
-      std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
+  c.hydro.table = std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
   c.hydro.table_interpolation = TableInterpolation::Bilinear;
   REQUIRE(c.hydro.table_reference_speed == 0.3);
   Case crossflow = tank_case(HydroModel::Crossflow);
@@ -436,13 +415,12 @@ void check_nominal_table_is_crossflow(double speed, double rpm) {
   c.drive.rpm = crossflow.drive.rpm = rpm;
   const auto table = make_hydro_force(c);
   const auto reference = make_hydro_force(crossflow);
-  for (const auto& [tilt, oblique] :
-       std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
+  for (const auto& [tilt, oblique] : std::vector<std::pair<double, double>>{{0, 0}, {10, 20}, {-20, 40}, {30, -10}}) {
     const Vector3d r_x = tangent_at(tilt * kDeg, oblique * kDeg);
     const Vector3d f = table->force(r_x, Vector3d::Zero(), nullptr, nullptr);
     const Vector3d g = reference->force(r_x, Vector3d::Zero(), nullptr, nullptr);
-    INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique
-                << ": table " << f.transpose() << ", crossflow " << g.transpose());
+    INFO("U = " << speed << ", " << rpm << " rpm, tilt " << tilt << ", oblique " << oblique << ": table "
+                << f.transpose() << ", crossflow " << g.transpose());
     CHECK((f - g).norm() < 3e-9 * g.norm());  // measured 7.6e-10 (was 1e-6)
   }
 }
@@ -468,12 +446,10 @@ TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossfl
   for (const auto& [speed, rpm] : std::vector<std::pair<double, double>>{{0.2, 200}, {0.25, 225}, {0.4, 300}})
     check_nominal_table_is_crossflow(speed, rpm);
   Case c = tank_case(HydroModel::Table);
-  c.hydro.table =
-      std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
+  c.hydro.table = std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
   c.environment.current_speed = 0.2;
   c.drive.rpm = 200;
-  CHECK(make_hydro_force(c)->describe().find("the table's 300 rpm at U_ref = 0.3 m/s") !=
-        std::string::npos);
+  CHECK(make_hydro_force(c)->describe().find("the table's 300 rpm at U_ref = 0.3 m/s") != std::string::npos);
 }
 
 // ---------------------------------------------------------------------------
@@ -482,12 +458,10 @@ TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossfl
 namespace {
 
 // 1 comment line, the header on line 2, rpm 200 on lines 3-11, rpm 300 on 12-20.
-std::vector<std::string> small_table() {
-  return table_lines({200, 300}, {-10, 0, 10}, {0, 10, 20}, wavy);
-}
+std::vector<std::string> small_table() { return table_lines({200, 300}, {-10, 0, 10}, {0, 10, 20}, wavy); }
 
-std::string error_of(const std::vector<std::string>& lines,
-                     TableInterpolation method = TableInterpolation::Bilinear, int degree = 1) {
+std::string error_of(const std::vector<std::string>& lines, TableInterpolation method = TableInterpolation::Bilinear,
+                     int degree = 1) {
   TempDir dir;
   const Case c = table_case(dir, lines, method, degree);
   try {
@@ -560,8 +534,7 @@ TEST_CASE("table errors: duplicate point", "[hydro][table][errors]") {
   // Line 15 is rpm 300, tilt 0, oblique 0; line 16 (oblique 10) becomes a second copy.
   lines[15] = "300, 0, 0, 4, 5, 6";
   const std::string message = error_of(lines);
-  CHECK(contains(message,
-                 ":16: duplicate point rpm 300, tilt_deg 0, oblique_deg 0 (also at line 15)"));
+  CHECK(contains(message, ":16: duplicate point rpm 300, tilt_deg 0, oblique_deg 0 (also at line 15)"));
 }
 
 TEST_CASE("table errors: NaN and infinite values", "[hydro][table][errors]") {
@@ -609,8 +582,7 @@ TEST_CASE("table errors: header and column count", "[hydro][table][errors]") {
   lines[7] += ", 7";
   CHECK(contains(error_of(lines), ":8: expected 6 columns"));
 
-  CHECK(
-      contains(error_of({"# nothing", "rpm, tilt_deg, oblique_deg, fx, fy, fz"}), "no data rows"));
+  CHECK(contains(error_of({"# nothing", "rpm, tilt_deg, oblique_deg, fx, fy, fz"}), "no data rows"));
   CHECK(contains(error_of({"# only comments"}), "no header line"));
 }
 
@@ -627,14 +599,12 @@ TEST_CASE("table errors: too few values on an axis, polynomial degree too high, 
   // Degree 2 on 3 x 3 is fine.
   {
     TempDir dir;
-    CHECK_NOTHROW(
-        make_hydro_force(table_case(dir, small_table(), TableInterpolation::Polynomial, 2)));
+    CHECK_NOTHROW(make_hydro_force(table_case(dir, small_table(), TableInterpolation::Polynomial, 2)));
   }
 
   lines = small_table();
   lines[4] = "200, -10, 200, 1, 2, 3";  // line 5
-  CHECK(contains(error_of(lines),
-                 ":5: column 3 (oblique_deg): expected an angle in degrees within [-180, 180]"));
+  CHECK(contains(error_of(lines), ":5: column 3 (oblique_deg): expected an angle in degrees within [-180, 180]"));
 }
 
 TEST_CASE("table errors: a missing file", "[hydro][table][errors]") {

@@ -46,8 +46,8 @@ std::filesystem::path tank_twin(const test::TempDir& dir, const std::string& par
   const TankRun run = synthesize_run(read_case(file, fine), 0.0015, 7, fine);
   write_tank_run(run, dir.path() / "run.csv");
   std::ostringstream text;
-  text << "name = \"tank-twin\"\n[[case]]\nfile = \"" << file << "\"\ndata = \""
-       << (dir.path() / "run.csv").string() << "\"\nset = [";
+  text << "name = \"tank-twin\"\n[[case]]\nfile = \"" << file << "\"\ndata = \"" << (dir.path() / "run.csv").string()
+       << "\"\nset = [";
   for (const auto& s : truth) text << "\"" << s << "\", ";
   text << "\"mesh.elements=10\"]\n" << parameters;
   return dir.write("fit.toml", text.str());
@@ -57,14 +57,13 @@ const std::string kFyScale = "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial 
 
 }  // namespace
 
-TEST_CASE("law comparison: information criteria of nested regressions computed by hand",
-          "[compare][unit]") {
+TEST_CASE("law comparison: information criteria of nested regressions computed by hand", "[compare][unit]") {
   // y at x = 0..7; model 1 the mean (1 parameter), model 2 a line (2).
   const std::vector<double> x = {0, 1, 2, 3, 4, 5, 6, 7}, y = {1.2, 1.9, 3.2, 3.8, 5.1, 6.2, 6.8, 8.1};
   const int n = 8;
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
   for (int i = 0; i < n; ++i) sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
-  const double ssr1 = syy - sy * sy / n;                                    // about the mean
+  const double ssr1 = syy - sy * sy / n;                                            // about the mean
   const double ssr2 = ssr1 - std::pow(sxy - sx * sy / n, 2) / (sxx - sx * sx / n);  // about the line
 
   SECTION("sigma estimated: profile likelihood, k counts sigma") {
@@ -160,8 +159,7 @@ TEST_CASE("law comparison: the boundary likelihood-ratio test and the preference
   CHECK(c.verdict.find("hookean fits worse") != std::string::npos);
 }
 
-TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefers Mooney-Rivlin",
-          "[compare][twin]") {
+TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefers Mooney-Rivlin", "[compare][twin]") {
   // A 1 m pipe clamped at the top, pulled at its free end by T = 2, 4, 7 kN
   // along the pipe and 0.05 T across it: the centreline stretches 4, 7 and
   // 14 % (the laws differ in the centreline's finite-strain response,
@@ -224,7 +222,8 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefer
   // Data with sigma: the right law fits to the noise (SSR about n).
   CHECK(c.laws[2].ssr < 2.0 * c.n);
   // It finds the truth: c01 fraction 0.5, shear modulus mu.
-  INFO("mooney-rivlin: mu " << c.laws[2].estimates[0] << " (truth " << mu << "), c01 fraction " << c.laws[2].estimates[1]);
+  INFO("mooney-rivlin: mu " << c.laws[2].estimates[0] << " (truth " << mu << "), c01 fraction "
+                            << c.laws[2].estimates[1]);
   CHECK(c.laws[2].estimates[1] == Approx(truth_fraction).margin(0.05));
   CHECK(c.laws[2].estimates[0] == Approx(mu).epsilon(0.02));
   REQUIRE(c.tests.size() == 1);
@@ -250,8 +249,8 @@ TEST_CASE("law comparison: at tank strains the laws cannot be told apart", "[com
     const Case base = read_case(kSource + "/experiments/osaka/table52_250rpm.toml");
     const double mu = get_parameter(base, "material.shear_modulus");
     std::ostringstream p;
-    p << kFyScale << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.2 * mu << "\nlower = "
-      << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
+    p << kFyScale << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.2 * mu
+      << "\nlower = " << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
     const FitSpec spec = read_fit_spec(tank_twin(dir, p.str()));
     const LawComparison c = compare_laws(spec, parse_law_list("neo-hookean,mooney-rivlin"), quiet());
     INFO(c.verdict);
@@ -278,8 +277,8 @@ TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal"
   const nlohmann::json j = nlohmann::json::parse(in);
   REQUIRE(j["laws"].size() == 2);
   for (const auto& law : j["laws"]) {
-    for (const char* key : {"ssr", "log_likelihood", "k", "n", "aic", "aicc", "bic", "akaike_weight", "converged",
-                            "estimates"})
+    for (const char* key :
+         {"ssr", "log_likelihood", "k", "n", "aic", "aicc", "bic", "akaike_weight", "converged", "estimates"})
       CHECK(law.contains(key));
     CHECK(law["k"] == 1);
     CHECK(law["converged"] == true);
@@ -301,8 +300,8 @@ TEST_CASE("ancfit compare end to end: outputs and verdict and overwrite refusal"
                                                   " --law hookean,rubber -o " + test::shell_quoted(out) + " --force");
   CHECK(bad.status == 2);
   CHECK(bad.err.find("rubber") != std::string::npos);
-  const test::Run one = test::run_ancfit(dir, "compare " + test::shell_quoted(fit.string()) +
-                                                  " --law hookean -o " + test::shell_quoted(out) + " --force");
+  const test::Run one = test::run_ancfit(
+      dir, "compare " + test::shell_quoted(fit.string()) + " --law hookean -o " + test::shell_quoted(out) + " --force");
   CHECK(one.status == 2);
   CHECK(one.err.find("at least two") != std::string::npos);
   const test::Run help = test::run_ancfit(dir, "--help");
@@ -319,9 +318,9 @@ TEST_CASE("ancfit compare leaves out a law that cannot describe the material tes
   // stopped with exit 2 before) and says why hookean is missing.
   test::TempDir dir;
   const std::string out = (dir.path() / "out").string();
-  const test::Run run = test::run_ancfit(
-      dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
-               " --law hookean,neo-hookean,mooney-rivlin --quiet -o " + test::shell_quoted(out));
+  const test::Run run =
+      test::run_ancfit(dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+                                " --law hookean,neo-hookean,mooney-rivlin --quiet -o " + test::shell_quoted(out));
   INFO(run.err);
   REQUIRE(run.status == 0);
   const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "out" / "comparison.json"));
@@ -332,9 +331,9 @@ TEST_CASE("ancfit compare leaves out a law that cannot describe the material tes
   CHECK_THAT(json["notes"][0].get<std::string>(),
              Catch::Contains("the hookean law is left out") && Catch::Contains("teflon_uniaxial_synthetic.csv:22"));
   // With only hookean and one other, fewer than two laws remain: exit 2.
-  const test::Run two = test::run_ancfit(
-      dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
-               " --law hookean,neo-hookean --quiet --force -o " + test::shell_quoted(out));
+  const test::Run two =
+      test::run_ancfit(dir, "compare " + test::shell_quoted(kSource + "/fits/demo_material.toml") +
+                                " --law hookean,neo-hookean --quiet --force -o " + test::shell_quoted(out));
   CHECK(two.status == 2);
   CHECK_THAT(two.err, Catch::Contains("fewer than two of the laws can describe the material tests"));
 }

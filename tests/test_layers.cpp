@@ -52,8 +52,7 @@ struct IncludeEdge {
 
 // The edges the order does not allow: up, sideways, or a private header
 // from a public one.
-std::vector<std::string> violations(const std::map<std::string, int>& rank,
-                                    const std::vector<IncludeEdge>& edges) {
+std::vector<std::string> violations(const std::map<std::string, int>& rank, const std::vector<IncludeEdge>& edges) {
   std::vector<std::string> out;
   for (const IncludeEdge& e : edges) {
     const bool from_public_header = e.file.rfind("include/", 0) == 0;
@@ -119,8 +118,7 @@ TEST_CASE("the include graph of src/ and include/ follows the README's layer ord
   CHECK(bad.empty());
 }
 
-TEST_CASE("the layer check catches an include that goes up, sideways or into a private header",
-          "[layers]") {
+TEST_CASE("the layer check catches an include that goes up, sideways or into a private header", "[layers]") {
   // The order as the README has it, and edges that must each be refused.
   const std::map<std::string, int> rank = parse_layer_order(layer_order_line());
   CHECK(rank.at("general") < rank.at("fem"));

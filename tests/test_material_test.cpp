@@ -126,8 +126,8 @@ TEST_CASE("material test: nearly incompressible Mooney-Rivlin approaches 2 (l - 
   double worst = 0.0;
   for (double l : {0.8, 1.2, 1.5, 2.0}) {
     const double closed = 2.0 * (l - std::pow(l, -5.0)) * (material.c10 + material.c01 * l * l);
-    worst = std::max(worst, std::abs(homogeneous_stress(material, HomogeneousTest::Equibiaxial, l).nominal_stress /
-                                         closed - 1.0));
+    worst = std::max(
+        worst, std::abs(homogeneous_stress(material, HomogeneousTest::Equibiaxial, l).nominal_stress / closed - 1.0));
   }
   INFO("equibiaxial: largest relative deviation " << worst);
   CHECK(worst < 1.5e-3);  // measured 4.3e-4: the larger pressure of the biaxial state, over K
@@ -176,8 +176,9 @@ TEST_CASE("material test: exact derivatives of the nominal stress against centra
           MaterialSpec mp = material, mm = material;
           set_law_constants(mp, plus);
           set_law_constants(mm, minus);
-          const double central = (homogeneous_stress(mp, test, l).nominal_stress -
-                                  homogeneous_stress(mm, test, l).nominal_stress) / (2.0 * step);
+          const double central =
+              (homogeneous_stress(mp, test, l).nominal_stress - homogeneous_stress(mm, test, l).nominal_stress) /
+              (2.0 * step);
           // Relative to the stress scale |P| / |k_i|: the derivative may be ~0 (c01 of neo-Hookean).
           const double scale = std::abs(h.nominal_stress) / std::abs(k[i]) + 1e-300;
           worst = std::max(worst, std::abs(h.d_stress_d_constants[i] - central) / scale);
@@ -193,7 +194,8 @@ TEST_CASE("material test: exact derivatives of the nominal stress against centra
 
 TEST_CASE("material test: the reader checks the file and names the line", "[material_test][errors]") {
   TempDir dir;
-  const auto good = dir.write("ok.csv", "# lab = synthetic\nstretch, nominal_stress, sigma\n0.8,-1e6,1e4\n1.5,2e6,2e4\n");
+  const auto good =
+      dir.write("ok.csv", "# lab = synthetic\nstretch, nominal_stress, sigma\n0.8,-1e6,1e4\n1.5,2e6,2e4\n");
   const MaterialTestData data = read_material_test(good);
   REQUIRE(data.points.size() == 2);
   CHECK(data.test == HomogeneousTest::Uniaxial);
@@ -217,18 +219,21 @@ TEST_CASE("material test: the reader checks the file and names the line", "[mate
   };
   fails("header.csv", "stretch,stress,sigma\n1.1,1,1\n", ":1: unknown column 'stress'");
   fails("missing_column.csv", "stretch,nominal_stress\n1.1,1\n", ":1: missing column 'sigma'");
-  fails("negative.csv", "stretch,nominal_stress,sigma\n1.1,1,1\n-0.5,1,1\n", ":3: column stretch: expected a stretch > 0");
-  fails("sigma.csv", "stretch,nominal_stress,sigma\n1.1,1,0\n", ":2: column sigma: expected a standard uncertainty > 0");
+  fails("negative.csv", "stretch,nominal_stress,sigma\n1.1,1,1\n-0.5,1,1\n",
+        ":3: column stretch: expected a stretch > 0");
+  fails("sigma.csv", "stretch,nominal_stress,sigma\n1.1,1,0\n",
+        ":2: column sigma: expected a standard uncertainty > 0");
   fails("nan.csv", "stretch,nominal_stress,sigma\n1.1,nan,1\n", ":2: column nominal_stress");
   fails("text.csv", "stretch,nominal_stress,sigma\n1.1,abc,1\n", ":2: column nominal_stress");
   fails("empty.csv", "# only a comment\nstretch,nominal_stress,sigma\n", ":2: no data rows");
   fails("kind.csv", "# kind = shear\nstretch,nominal_stress,sigma\n1.1,1,1\n", ":1: metadata 'kind'");
-  fails("conflict.csv", "\n# kind = equibiaxial\nstretch,nominal_stress,sigma\n1.1,1,1\n", ":2: metadata 'kind': the file says",
-        HomogeneousTest::Uniaxial);
+  fails("conflict.csv", "\n# kind = equibiaxial\nstretch,nominal_stress,sigma\n1.1,1,1\n",
+        ":2: metadata 'kind': the file says", HomogeneousTest::Uniaxial);
   fails("absent.csv", "", "absent.csv");
 
   // Written and read back exactly.
-  MaterialTestData synthetic = synthesize_material_test(tank_material(), HomogeneousTest::Uniaxial, stretch_grid(), 0.01, 7);
+  MaterialTestData synthetic =
+      synthesize_material_test(tank_material(), HomogeneousTest::Uniaxial, stretch_grid(), 0.01, 7);
   write_material_test(synthetic, dir.path() / "synthetic.csv");
   const MaterialTestData back = read_material_test(dir.path() / "synthetic.csv");
   REQUIRE(back.points.size() == synthetic.points.size());
@@ -248,8 +253,8 @@ struct MaterialTwin {
   std::filesystem::path run, lab;
   MaterialSpec truth;
   std::string case_file = kSource + "/experiments/osaka/table52_250rpm.toml";
-  std::vector<std::string> fit_set = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
-                                      "bottom_reaction.nr_percent=22.5", "mesh.elements=10"};
+  std::vector<std::string> fit_set = {"hydro.fy_scale=1.75", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5",
+                                      "mesh.elements=10"};
   MaterialTwin() {
     std::vector<std::string> truth_set = fit_set;
     truth_set.push_back("mesh.elements=80");
@@ -272,10 +277,10 @@ struct MaterialTwin {
     t << "]\n";
     if (parameters.empty())
       t << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
-        << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * truth.c10 << "\nlower = "
-        << 0.2 * truth.c10 << "\nupper = " << 5.0 * truth.c10 << "\n"
-        << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * truth.c01 << "\nlower = "
-        << 0.1 * truth.c01 << "\nupper = " << 10.0 * truth.c01 << "\n";
+        << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * truth.c10 << "\nlower = " << 0.2 * truth.c10
+        << "\nupper = " << 5.0 * truth.c10 << "\n"
+        << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * truth.c01 << "\nlower = " << 0.1 * truth.c01
+        << "\nupper = " << 10.0 * truth.c01 << "\n";
     else
       t << parameters;
     t << material_test;
@@ -293,15 +298,17 @@ FitOptions quiet() {
 
 TEST_CASE("material test: the fit's material block has the exact Jacobian", "[material_test][jacobian][fit]") {
   const MaterialTwin twin;
-  const std::string block = "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = 2.0\n"
-                            "[[material_test]]\ndata = \"equibiaxial.csv\"\nkind = \"equibiaxial\"\n";
+  const std::string block =
+      "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = 2.0\n"
+      "[[material_test]]\ndata = \"equibiaxial.csv\"\nkind = \"equibiaxial\"\n";
   const double mu = 2.0 * (twin.truth.c10 + twin.truth.c01);
   std::ostringstream reparameterized;
-  reparameterized << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.1 * mu << "\nlower = "
-                  << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n"
+  reparameterized << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.1 * mu
+                  << "\nlower = " << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n"
                   << "[[parameter]]\nname = \"material.c01_fraction\"\ninitial = 0.3\nlower = 0.0\nupper = 0.95\n"
                   << "[[parameter]]\nname = \"material.bulk_modulus\"\ninitial = " << 1.1 * twin.truth.bulk_modulus
-                  << "\nlower = " << 0.1 * twin.truth.bulk_modulus << "\nupper = " << 10.0 * twin.truth.bulk_modulus << "\n";
+                  << "\nlower = " << 0.1 * twin.truth.bulk_modulus << "\nupper = " << 10.0 * twin.truth.bulk_modulus
+                  << "\n";
   for (const std::string& parameters : {std::string(), reparameterized.str()}) {
     const FitProblem problem(read_fit_spec(twin.fit("jacobian.toml", block, parameters)));
     REQUIRE(problem.num_material_residuals() == 14 + 4);
@@ -310,23 +317,23 @@ TEST_CASE("material test: the fit's material block has the exact Jacobian", "[ma
     for (const auto& fp : problem.parameters()) p.push_back(fp.initial);
     double worst = 0.0;
     for (int t = 0; t < 2; ++t)
-    for (int j = 0; j < problem.num_parameters(); ++j) {
-      Eigen::VectorXd r;
-      Eigen::MatrixXd jacobian;
-      problem.material_test_residuals(t, p, r, &jacobian);
-      const double h = 1e-6 * std::abs(p[j]);
-      std::vector<double> plus = p, minus = p;
-      plus[j] += h, minus[j] -= h;
-      Eigen::VectorXd rp, rm;
-      problem.material_test_residuals(t, plus, rp, nullptr);
-      problem.material_test_residuals(t, minus, rm, nullptr);
-      const Eigen::VectorXd central = (rp - rm) / (2.0 * h);
-      // Per unit relative change of the parameter, against the block's scale.
-      const double error = (jacobian.col(j) - central).norm() * std::abs(p[j]) / (r.norm() + 1.0);
-      INFO("test " << t << ", " << problem.parameters()[j].label << ": |exact - central| " << error);
-      worst = std::max(worst, error);
-      if (problem.parameters()[j].name == "hydro.fy_scale") CHECK(jacobian.col(j).norm() == 0.0);
-    }
+      for (int j = 0; j < problem.num_parameters(); ++j) {
+        Eigen::VectorXd r;
+        Eigen::MatrixXd jacobian;
+        problem.material_test_residuals(t, p, r, &jacobian);
+        const double h = 1e-6 * std::abs(p[j]);
+        std::vector<double> plus = p, minus = p;
+        plus[j] += h, minus[j] -= h;
+        Eigen::VectorXd rp, rm;
+        problem.material_test_residuals(t, plus, rp, nullptr);
+        problem.material_test_residuals(t, minus, rm, nullptr);
+        const Eigen::VectorXd central = (rp - rm) / (2.0 * h);
+        // Per unit relative change of the parameter, against the block's scale.
+        const double error = (jacobian.col(j) - central).norm() * std::abs(p[j]) / (r.norm() + 1.0);
+        INFO("test " << t << ", " << problem.parameters()[j].label << ": |exact - central| " << error);
+        worst = std::max(worst, error);
+        if (problem.parameters()[j].name == "hydro.fy_scale") CHECK(jacobian.col(j).norm() == 0.0);
+      }
     INFO("largest difference " << worst);
     CHECK(worst < 1e-7);  // measured 1.4e-8 / 2.2e-8: the central differences' own error
   }
@@ -354,16 +361,15 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
   for (int j = 0; j < 3; ++j) {
     const double se = both.uncertainty.std_error(j);
     const double z = (both.best.values[j] - truth[j]) / se;
-    INFO(joint.parameters()[j].name << " = " << both.best.values[j] << " +- " << se << " (truth " << truth[j]
-                                    << ", " << z << " SE)");
+    INFO(joint.parameters()[j].name << " = " << both.best.values[j] << " +- " << se << " (truth " << truth[j] << ", "
+                                    << z << " SE)");
     CHECK(both.uncertainty.identifiable[j]);
     CHECK(std::isfinite(se));
     CHECK(std::abs(z) < 3.0);
   }
   // The material block's objective is in the split, and the rest is the tank's.
   REQUIRE(both.material_test_objective.size() == 1);
-  CHECK(both.case_objective[0] + both.material_test_objective[0] ==
-        Approx(both.best.objective).epsilon(1e-12));
+  CHECK(both.case_objective[0] + both.material_test_objective[0] == Approx(both.best.objective).epsilon(1e-12));
   const nlohmann::json j = fit_result_json(joint, both);
   REQUIRE(j.contains("material_tests"));
   CHECK(j["material_tests"][0]["n"] == 14);
@@ -376,16 +382,17 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
   // method needs for parameters of 1e7 Pa next to fy_scale ~ 1.
   std::ostringstream logs;
   logs << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
-       << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * twin.truth.c10 << "\nlower = "
-       << 0.2 * twin.truth.c10 << "\nupper = " << 5.0 * twin.truth.c10 << "\ntransform = \"log\"\n"
-       << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * twin.truth.c01 << "\nlower = "
-       << 0.1 * twin.truth.c01 << "\nupper = " << 10.0 * twin.truth.c01 << "\ntransform = \"log\"\n";
-  const FitProblem nlopt(read_fit_spec(twin.fit(
-      "nlopt.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\n[solver]\nbackend = \"nlopt\"\nalgorithm = \"LD_LBFGS\"\n",
-      logs.str())));
+       << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * twin.truth.c10
+       << "\nlower = " << 0.2 * twin.truth.c10 << "\nupper = " << 5.0 * twin.truth.c10 << "\ntransform = \"log\"\n"
+       << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * twin.truth.c01
+       << "\nlower = " << 0.1 * twin.truth.c01 << "\nupper = " << 10.0 * twin.truth.c01 << "\ntransform = \"log\"\n";
+  const FitProblem nlopt(read_fit_spec(
+      twin.fit("nlopt.toml",
+               "[[material_test]]\ndata = \"uniaxial.csv\"\n[solver]\nbackend = \"nlopt\"\nalgorithm = \"LD_LBFGS\"\n",
+               logs.str())));
   const FitResult by_nlopt = run_fit(nlopt, quiet());
   INFO("ceres " << both.best.objective << ", nlopt LD_LBFGS " << by_nlopt.best.objective << ", relative difference "
-                 << by_nlopt.best.objective / both.best.objective - 1.0);
+                << by_nlopt.best.objective / both.best.objective - 1.0);
   CHECK(by_nlopt.best.objective == Approx(both.best.objective).epsilon(1e-12));  // measured 1.9e-14
 }
 
@@ -408,8 +415,10 @@ TEST_CASE("material test: bad fit-file tables and files exit 2 through the binar
   run("negative.toml", "[[material_test]]\ndata = \"negative.csv\"\n",
       (twin.dir.path() / "negative.csv").string() + ":3: column stretch: expected a stretch > 0");
   run("missing.toml", "[[material_test]]\ndata = \"no_such.csv\"\n", "material_test.0.data: no such file");
-  run("kind.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nkind = \"shear\"\n", "material_test.0.kind: expected one of");
-  run("weight.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = -1\n", "material_test.0.weight: expected a number > 0");
+  run("kind.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nkind = \"shear\"\n",
+      "material_test.0.kind: expected one of");
+  run("weight.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nweight = -1\n",
+      "material_test.0.weight: expected a number > 0");
   run("key.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\nsigma = 1\n", "material_test.0.sigma: unknown key");
 
   // St. Venant-Kirchhoff with nu = 0.46 carries a bar only to stretch 1.78
@@ -426,9 +435,10 @@ TEST_CASE("material test: bad fit-file tables and files exit 2 through the binar
     }
   };
   const std::string block = "[[material_test]]\ndata = \"uniaxial.csv\"\n";
-  refused(read_fit_spec(twin.fit("no_material.toml", block,
-                                 "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n")),
-          "no free material parameter");
+  refused(
+      read_fit_spec(twin.fit("no_material.toml", block,
+                             "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n")),
+      "no free material parameter");
   {
     // Tank runs without sigma (noise-free): the blocks could not be weighed.
     std::vector<std::string> truth_set = twin.fit_set;

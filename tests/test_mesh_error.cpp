@@ -61,8 +61,8 @@ TEST_CASE("mesh error estimate against the true error of the tank case", "[mesh_
     const SimulationResult r = solve_tank(elements, true);
     REQUIRE(r.mesh_error);
     const double truth = true_error(r, reference);
-    INFO(elements << " elements: estimate " << r.mesh_error->profile << " m, true " << truth
-                  << " m, ratio " << r.mesh_error->profile / truth);
+    INFO(elements << " elements: estimate " << r.mesh_error->profile << " m, true " << truth << " m, ratio "
+                  << r.mesh_error->profile / truth);
     CHECK(r.mesh_error->profile / truth > 1.0);
     CHECK(r.mesh_error->profile / truth < 2.0);
   }
@@ -84,14 +84,12 @@ TEST_CASE("mesh.elements = auto picks the smallest mesh under the tolerance", "[
   CHECK(previous.mesh_error->coarse_elements < previous.mesh_error->elements);
   CHECK(previous.mesh_error->relative() > kDefaultMeshTolerance);
   // A looser tolerance takes a coarser mesh.
-  const SimulationResult loose =
-      simulate(read_case(kTankCase, {"mesh.elements=auto", "mesh.tolerance=0.01"}), options);
+  const SimulationResult loose = simulate(read_case(kTankCase, {"mesh.elements=auto", "mesh.tolerance=0.01"}), options);
   CHECK(loose.model->mesh().num_elements() < elements);
   CHECK(loose.mesh_error->relative() <= 0.01);
 }
 
-TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors through the binary",
-          "[mesh_error][cli]") {
+TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors through the binary", "[mesh_error][cli]") {
   const TempDir dir;
   const std::string profile = shell_quoted((dir.path() / "p.csv").string());
   const std::string summary_path = (dir.path() / "s.json").string();
@@ -106,8 +104,8 @@ TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors throu
   CHECK(j["mesh_error"]["relative_to_peak"].get<double>() < 1e-4);
   CHECK(run.out.find("mesh error: about") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile + " --summary " + summary +
-                            " --quiet --no-mesh-error");
+  run = run_ancfit(
+      dir, "simulate --force " + tank + " -o " + profile + " --summary " + summary + " --quiet --no-mesh-error");
   REQUIRE(run.status == 0);
   CHECK_FALSE(nlohmann::json::parse(read_text(summary_path)).contains("mesh_error"));
 
@@ -124,8 +122,8 @@ TEST_CASE("ancfit simulate reports the mesh error, and auto and its errors throu
   CHECK(run.err.find("mesh.elements") != std::string::npos);
   CHECK(run.err.find("\"auto\"") != std::string::npos);
 
-  run = run_ancfit(dir, "simulate --force " + tank + " -o " + profile +
-                            " --set mesh.elements=auto --set solver.method=transient");
+  run = run_ancfit(
+      dir, "simulate --force " + tank + " -o " + profile + " --set mesh.elements=auto --set solver.method=transient");
   CHECK(run.status == 2);
   CHECK(run.err.find("mesh.elements") != std::string::npos);
   CHECK(run.err.find("\"auto\" needs the steady solver") != std::string::npos);

@@ -45,9 +45,10 @@ Eigen::VectorXd steady_state(const Model& model) {
 
 }  // namespace
 
-TEST_CASE("the linearized motion about a relative equilibrium agrees with differences of the "
-          "transient residual in the turning frame",
-          "[stability]") {
+TEST_CASE(
+    "the linearized motion about a relative equilibrium agrees with differences of the "
+    "transient residual in the turning frame",
+    "[stability]") {
   // In the turning frame, e = q, edot = v + omega G q, eddot = a + 2 omega G
   // v + omega^2 G^2 q at t = 0; the transient residual R(q, v, a) there is
   // zero at (q*, 0, 0), and its derivatives by v, q, a are D, J, M.  The
@@ -81,21 +82,20 @@ TEST_CASE("the linearized motion about a relative equilibrium agrees with differ
     const double h_position = position ? 1e-6 * c.pipe.length : 1e-6;
     Eigen::VectorXd step = zero;
     step(full) = h_position;
-    by_position.col(i) = (turning_frame_residual(steady + step, zero, zero) -
-                          turning_frame_residual(steady - step, zero, zero)) / (2.0 * h_position);
+    by_position.col(i) =
+        (turning_frame_residual(steady + step, zero, zero) - turning_frame_residual(steady - step, zero, zero)) /
+        (2.0 * h_position);
     step(full) = 1e-6;
     by_velocity.col(i) =
         (turning_frame_residual(steady, step, zero) - turning_frame_residual(steady, -step, zero)) / 2e-6;
     by_acceleration.col(i) =
         (turning_frame_residual(steady, zero, step) - turning_frame_residual(steady, zero, -step)) / 2e-6;
   }
-  const auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-    return (a - b).norm() / b.norm();
-  };
+  const auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); };
   const double scale = motion.stiffness.cwiseAbs().maxCoeff();
   INFO("residual at the relative equilibrium " << at_rest.lpNorm<Eigen::Infinity>() << " N");
-  INFO("J " << relative(motion.stiffness, by_position) << ", D " << relative(motion.damping, by_velocity)
-            << ", M " << relative(motion.mass, by_acceleration));
+  INFO("J " << relative(motion.stiffness, by_position) << ", D " << relative(motion.damping, by_velocity) << ", M "
+            << relative(motion.mass, by_acceleration));
   CHECK(at_rest.lpNorm<Eigen::Infinity>() < 1e-9 * scale);
   // Measured 5.9e-11, 2.3e-11, 1.2e-9 (central differences, h = 1e-6).
   CHECK(relative(motion.stiffness, by_position) < 1e-9);
@@ -129,8 +129,7 @@ TEST_CASE("the rightmost root of an internally damped shaft is its forward whirl
         if (l.real() > 0.0) whirling += 2;
       }
     }
-    std::sort(expected.begin(), expected.end(),
-              [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
+    std::sort(expected.begin(), expected.end(), [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
     const ModalStability modes = relative_equilibrium_stability(model, steady_state(model));
     REQUIRE(modes.computed);
     REQUIRE(modes.rightmost.size() >= 4);
@@ -201,9 +200,9 @@ TEST_CASE("stability changes at each fold of the damping path", "[stability][dam
       free_residual = std::max(free_residual, std::abs(residual(f)));
     const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates);
     REQUIRE(modes.computed);
-    INFO(points << " points: lambda " << point.damping_factor << ", " << point.turning_points
-                << " folds, |R| " << free_residual << " N, " << modes.unstable_eigenvalues
-                << " unstable, rightmost " << modes.rightmost.front());
+    INFO(points << " points: lambda " << point.damping_factor << ", " << point.turning_points << " folds, |R| "
+                << free_residual << " N, " << modes.unstable_eigenvalues << " unstable, rightmost "
+                << modes.rightmost.front());
     CHECK(free_residual < 5e-4);  // measured 4.9e-5 to 5.5e-5 N
     unstable.push_back(modes.unstable_eigenvalues);
     if (modes.unstable_eigenvalues > 0) CHECK(modes.rightmost.front().imag() == 0.0);  // a divergence
@@ -242,10 +241,9 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
       for (const auto& r : reference) nearest = std::min(nearest, std::abs(l - r) / std::abs(r));
       worst = std::max(worst, nearest);
     }
-    INFO("worst relative distance to a dense root " << worst << "; coverage " << arnoldi.coverage
-                                                    << " 1/s against the dense |root| number " << k
-                                                    << ", " << std::abs(reference[k - 1]) << "; backward error "
-                                                    << arnoldi.backward_error);
+    INFO("worst relative distance to a dense root "
+         << worst << "; coverage " << arnoldi.coverage << " 1/s against the dense |root| number " << k << ", "
+         << std::abs(reference[k - 1]) << "; backward error " << arnoldi.backward_error);
     CHECK(worst < 1e-9);  // measured 2.2e-10, 1.3e-12 and 1.2e-11 (74 roots to 2.10 1/s)
     if (count > 0) CHECK(arnoldi.coverage == Approx(std::abs(reference[k - 1])).epsilon(1e-9));
     CHECK(arnoldi.backward_error < 2e-13);  // measured 5.2e-16 and 2.7e-17 (Ritz tolerance 1e-10)
@@ -266,8 +264,8 @@ TEST_CASE("the slowest roots by shift-invert Arnoldi are the dense solve's roots
   {
     // slowest_roots = 0: as many as reach 1.1 |omega|.  The 1423 m pipe at
     // 60 elements turned at 15 rpm: 40 roots reach 1.43 1/s, short of 1.73.
-    const Case c = read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml",
-                             {"mesh.elements=60", "drive.rpm=15"});
+    const Case c =
+        read_case(kSource + "/experiments/fullscale/fullscale_1423m.toml", {"mesh.elements=60", "drive.rpm=15"});
     const Model model(c);
     const auto [dense, reaching] = compare(model, steady_state(model), 0);
     INFO(reaching.roots << " roots reach " << reaching.coverage << " 1/s");

@@ -20,8 +20,7 @@ TEST_CASE("parallel_for runs every index once and carries an exception to the ca
     parallel_for(count, threads, [&](int worker, long i) {
       ++runs[static_cast<std::size_t>(i)];
       int seen = highest_worker.load();
-      while (worker > seen && !highest_worker.compare_exchange_weak(seen, worker)) {
-      }
+      while (worker > seen && !highest_worker.compare_exchange_weak(seen, worker)) {}
     });
     for (const auto& r : runs) CHECK(r.load() == 1);
     CHECK(highest_worker.load() < std::max(1, threads));

@@ -41,15 +41,15 @@ TEST_CASE("path predictor extrapolates turning gradient frames by rotation", "[s
     const Eigen::VectorXd expected = turned_state(previous, 1.0 + ratio);
     double worst = 0.0, linear_stretch = 0.0;
     for (int node = 1; node <= c.mesh.elements; ++node) {  // node 0 is prescribed
-      worst = std::max(worst, (predicted.segment<12>(12 * node) - expected.segment<12>(12 * node))
-                                  .cwiseAbs().maxCoeff());
+      worst =
+          std::max(worst, (predicted.segment<12>(12 * node) - expected.segment<12>(12 * node)).cwiseAbs().maxCoeff());
       const Eigen::Vector3d linear = last.segment<3>(12 * node + 6) +
-          ratio * (last.segment<3>(12 * node + 6) - previous.segment<3>(12 * node + 6));
+                                     ratio * (last.segment<3>(12 * node + 6) - previous.segment<3>(12 * node + 6));
       linear_stretch = std::max(linear_stretch, linear.norm() - 1.0);
     }
-    INFO("ratio " << ratio << ": worst coordinate error " << worst
-                  << "; a linear predictor would stretch r_y by " << linear_stretch);
-    CHECK(worst < 1e-13);  // measured 1.1e-15 of unit gradients (was 1e-12)
+    INFO("ratio " << ratio << ": worst coordinate error " << worst << "; a linear predictor would stretch r_y by "
+                  << linear_stretch);
+    CHECK(worst < 1e-13);          // measured 1.1e-15 of unit gradients (was 1e-12)
     CHECK(linear_stretch > 1e-2);  // the case is one where the difference matters
     // Prescribed coordinates (the clamped top) come from the last state.
     CHECK((predicted.segment<12>(0) - last.segment<12>(0)).norm() == 0.0);
@@ -87,7 +87,8 @@ TEST_CASE("turning Newton update applies a rigid rotation step exactly", "[stead
   Eigen::VectorXd step = Eigen::VectorXd::Zero(e0.size());
   for (Eigen::Index node = 0; node < e0.size() / 12; ++node)
     for (int g = 0; g < 12; g += 3) {
-      const Eigen::Vector3d v = e0.segment<3>(12 * node + g) - (g == 0 ? Eigen::Vector3d(e0.segment<3>(0)) : Eigen::Vector3d::Zero());
+      const Eigen::Vector3d v =
+          e0.segment<3>(12 * node + g) - (g == 0 ? Eigen::Vector3d(e0.segment<3>(0)) : Eigen::Vector3d::Zero());
       step.segment<3>(12 * node + g) = theta * axis.cross(v);
     }
   for (int i = 0; i < e0.size(); ++i)
@@ -102,8 +103,7 @@ TEST_CASE("turning Newton update applies a rigid rotation step exactly", "[stead
       const Eigen::Vector3d origin = g == 0 ? Eigen::Vector3d(e0.segment<3>(0)) : Eigen::Vector3d::Zero();
       const Eigen::Vector3d exact = origin + rotation * (e0.segment<3>(12 * node + g) - origin);
       error = std::max(error, (turned.segment<3>(12 * node + g) - exact).norm());
-      if (g == 3)
-        linear_stretch = std::max(linear_stretch, (e0 + step).segment<3>(12 * node + g).norm() - 1.0);
+      if (g == 3) linear_stretch = std::max(linear_stretch, (e0 + step).segment<3>(12 * node + g).norm() - 1.0);
     }
   INFO("turning update error " << error << ", linear update stretches by " << linear_stretch);
   CHECK(linear_stretch == Approx(std::sqrt(1.0 + theta * theta) - 1.0).epsilon(1e-12));

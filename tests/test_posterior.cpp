@@ -183,7 +183,8 @@ TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file
   const auto fit_with = [&](const std::string& name, const std::string& prior) {
     return dir.write(name, "[[case]]\nfile = \"" + tank + "\"\ndata = \"" + data +
                                "\"\n[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.2\nlower = 0.5\n"
-                               "upper = 3.0\n" + prior);
+                               "upper = 3.0\n" +
+                               prior);
   };
   const struct {
     const char* prior;
@@ -232,7 +233,8 @@ TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file
     CHECK_THAT(run.out, Catch::Contains(option));
 }
 
-TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says", "[posterior][prior][unsanitized]") {
+TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate formula says",
+          "[posterior][prior][unsanitized]") {
   // fy_scale alone, nearly linear: a normal prior N(m0, s0) combines with
   // the likelihood N(estimate, SE) into precision 1/SE^2 + 1/s0^2.  With
   // s0 = SE and m0 = estimate + 2 SE the sd shrinks by sqrt(2) and the mean
@@ -240,8 +242,8 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   // (which ignores priors).
   const TempDir dir;
   const fs::path flat = pipe_twin(dir, kFyScale);
-  Run run = run_ancfit(dir, "fit " + shell_quoted(flat.string()) + " -o " + shell_quoted((dir.path() / "fit").string()) +
-                                " --no-plots --quiet");
+  Run run = run_ancfit(dir, "fit " + shell_quoted(flat.string()) + " -o " +
+                                shell_quoted((dir.path() / "fit").string()) + " --no-plots --quiet");
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   const auto fitted = nlohmann::json::parse(read_text(dir.path() / "fit" / "result.json"))["parameters"][0];
@@ -273,8 +275,8 @@ TEST_CASE("mpirun -np 2 ancfit posterior spreads the walkers and writes the one-
   // 8 walkers: each half-step's 4 proposals, 2 on each rank.
   const std::string common = "--walkers 8 --steps 16 --burn-in 4 --predictive-samples 4 --threads 1 --no-plots";
   const fs::path one = dir.path() / "one", spread = dir.path() / "spread", resumed = dir.path() / "resumed";
-  const Run run = run_ancfit(dir, "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(one.string()) +
-                                      " --quiet " + common);
+  const Run run = run_ancfit(
+      dir, "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(one.string()) + " --quiet " + common);
   INFO(run.out << run.err);
   REQUIRE(run.status == 0);
   std::string log;
@@ -315,8 +317,9 @@ TEST_CASE("mpirun -np 2 ancfit posterior spreads the walkers and writes the one-
   CHECK(nlohmann::json::parse(read_text(resumed / "posterior.json"))["resumed_iterations"] == 6);
 
   // Bad input under mpirun: exit 2, the message once.
-  status = run_ancfit_mpi(dir, "posterior " + shell_quoted((dir.path() / "missing.toml").string()) + " -o " +
-                                   shell_quoted((dir.path() / "bad").string()),
+  status = run_ancfit_mpi(dir,
+                          "posterior " + shell_quoted((dir.path() / "missing.toml").string()) + " -o " +
+                              shell_quoted((dir.path() / "bad").string()),
                           log);
   CHECK(status == 2);
   CHECK(log.find("missing.toml") != std::string::npos);

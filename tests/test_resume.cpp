@@ -27,12 +27,17 @@ const std::string kSource = ANCFIT_SOURCE_DIR;
 // A one-case fit of two parameters on a coarse mesh, 1 + 5 starts.
 std::string small_fit(const std::string& extra = "") {
   return "name = \"resume-test\"\n"
-         "[[case]]\nfile = \"" + kSource + "/experiments/osaka/table52_250rpm.toml\"\n"
-         "data = \"" + kSource + "/experiments/osaka/runs/synthetic_250rpm.csv\"\n"
+         "[[case]]\nfile = \"" +
+         kSource +
+         "/experiments/osaka/table52_250rpm.toml\"\n"
+         "data = \"" +
+         kSource +
+         "/experiments/osaka/runs/synthetic_250rpm.csv\"\n"
          "set = [\"mesh.elements=16\"]\n"
          "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
          "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n"
-         "[solver]\nmultistart = 5\nseed = 2\n" + extra;
+         "[solver]\nmultistart = 5\nseed = 2\n" +
+         extra;
 }
 
 // The journal's complete lines (header, records, end).
@@ -171,8 +176,8 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   CHECK_FALSE(fs::exists(b / "result.json"));
 
   // --resume into a directory without a journal, and together with --force.
-  const auto none = ancfit::test::run_ancfit(
-      dir, "fit " + shell_quoted(fit.string()) + " --no-plots --resume -o " + shell_quoted((dir.path() / "c").string()));
+  const auto none = ancfit::test::run_ancfit(dir, "fit " + shell_quoted(fit.string()) + " --no-plots --resume -o " +
+                                                      shell_quoted((dir.path() / "c").string()));
   CHECK(none.status == 2);
   CHECK(none.err.find("journal.jsonl") != std::string::npos);
   const auto both = ancfit::test::run_ancfit(dir, "fit " + common + " --resume --force");
@@ -182,7 +187,8 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   const fs::path s = dir.path() / "s";
   const std::string study = "sensitivity " + shell_quoted(kSource + "/experiments/osaka/table52_250rpm.toml") +
                             " --method morris --trajectories 4 --bootstrap 10 --threads 1 --no-plots"
-                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 -o " + shell_quoted(s.string());
+                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 -o " +
+                            shell_quoted(s.string());
   kill_after_records(dir, study + " --seed 3", 1);
   REQUIRE(journal_lines(s / "journal.jsonl").size() >= 2);
   const auto reseeded = ancfit::test::run_ancfit(dir, study + " --seed 4 --resume");
@@ -195,7 +201,8 @@ TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit]
   CHECK(cold.err.find("starts") != std::string::npos);
 }
 
-TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes bitwise", "[sensitivity][cli][resume][warm]") {
+TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes bitwise",
+          "[sensitivity][cli][resume][warm]") {
   TempDir dir;
   const fs::path a = dir.path() / "a", b = dir.path() / "b";
   const std::string study = "sensitivity " + shell_quoted(kSource + "/fits/sensitivity_250rpm.toml") +
@@ -223,10 +230,11 @@ TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes b
 TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise", "[sensitivity][cli][resume]") {
   TempDir dir;
   const fs::path a = dir.path() / "a", b = dir.path() / "b";
-  const std::string study = "sensitivity " + shell_quoted(kSource + "/fits/sensitivity_250rpm.toml") +
-                            " --method morris --trajectories 3 --bootstrap 50 --threads 1 --no-plots"
-                            " --set mesh.elements=16 --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
-                            " --param damping.ratio=0.01:0.08:log -o ";
+  const std::string study =
+      "sensitivity " + shell_quoted(kSource + "/fits/sensitivity_250rpm.toml") +
+      " --method morris --trajectories 3 --bootstrap 50 --threads 1 --no-plots"
+      " --set mesh.elements=16 --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
+      " --param damping.ratio=0.01:0.08:log -o ";
   const int runs = 3 * (3 + 1);
 
   const auto whole = ancfit::test::run_ancfit(dir, study + shell_quoted(a.string()));

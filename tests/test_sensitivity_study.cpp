@@ -49,9 +49,7 @@ double dry_weight(const Case& c) {
 }
 
 StudyParameter named(const std::string& name) { return {name, 0.0, 0.0, false, false}; }
-StudyParameter ranged(const std::string& name, double lower, double upper) {
-  return {name, lower, upper, true, false};
-}
+StudyParameter ranged(const std::string& name, double lower, double upper) { return {name, lower, upper, true, false}; }
 
 StudyRunOptions quiet(int threads) {
   StudyRunOptions o;
@@ -149,12 +147,11 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
     const Eigen::VectorXd fx = factor * central.dx_dp.col(c), fy = factor * central.dy_dp.col(c);
     const double size = std::max(fx.cwiseAbs().maxCoeff(), fy.cwiseAbs().maxCoeff());
     REQUIRE(size > 0.1);  // the parameter moves the markers
-    const double error = std::max((local.ss_x.col(c) - fx).cwiseAbs().maxCoeff(),
-                                  (local.ss_y.col(c) - fy).cwiseAbs().maxCoeff());
+    const double error =
+        std::max((local.ss_x.col(c) - fx).cwiseAbs().maxCoeff(), (local.ss_y.col(c) - fy).cwiseAbs().maxCoeff());
     CHECK(error / size < 3e-8);  // measured 2.8e-9 (was 1e-5)
     // css: rms over the markers, x and y.
-    const double css =
-        std::sqrt((fx.squaredNorm() + fy.squaredNorm()) / static_cast<double>(2 * markers.size()));
+    const double css = std::sqrt((fx.squaredNorm() + fy.squaredNorm()) / static_cast<double>(2 * markers.size()));
     CHECK(local.css(c) == Approx(css).epsilon(3e-8));  // measured 2.6e-9 (was 1e-5)
   }
   // The lift is proportional to fy_scale and (at a 10 % rms shape change)
@@ -177,13 +174,13 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
   CHECK(local.scaled_sensitivity(1, 3) < -0.3);  // max_abs_y vs shear modulus
 }
 
-TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a one-sided difference",
-          "[sensitivity]") {
+TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a one-sided difference", "[sensitivity]") {
   // xi = 0 and NR = 0: scaled by the range widths.  xi = 0 - h is an
   // impossible case (a failed run), so d/dxi is the one-sided three-point
   // difference; NR = 0 - h is a valid case (a pulling bottom).
   const Case base = small_tank({"damping.ratio=0.0"});
-  const SensitivityStudy study(base, {ranged("damping.ratio", 0.0, 0.08), ranged("bottom_reaction.nr_percent", 0.0, 40.0)});
+  const SensitivityStudy study(base,
+                               {ranged("damping.ratio", 0.0, 0.08), ranged("bottom_reaction.nr_percent", 0.0, 40.0)});
   LocalOptions options;
   options.run = quiet(1);
   const LocalResult local = run_local(study, options);
@@ -204,7 +201,8 @@ TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a on
   CHECK(std::abs(exact.y(0)) == Approx(local.output_values[1]).epsilon(1e-12));
   for (int j = 0; j < 2; ++j) {
     INFO("parameter " << j);
-    CHECK(local.output_derivative(1, j) == Approx(sign * exact.dy_dp(0, j)).epsilon(5e-6));  // measured 7.1e-7 (was 1e-4)
+    CHECK(local.output_derivative(1, j) ==
+          Approx(sign * exact.dy_dp(0, j)).epsilon(5e-6));  // measured 7.1e-7 (was 1e-4)
   }
   // NR adds an upward bottom force of NR % of the dry weight: F_z at the top
   // changes by 1 % of the dry weight per % of NR (the pipe's dry weight is 5.81 N).
@@ -213,8 +211,8 @@ TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a on
 }
 
 TEST_CASE("Morris: the same seed gives identical results with 1 and 2 threads", "[sensitivity]") {
-  const SensitivityStudy study(small_tank(), {ranged("hydro.fy_scale", 1.0, 2.0),
-                                              ranged("bottom_reaction.nr_percent", 20.0, 35.0)});
+  const SensitivityStudy study(small_tank(),
+                               {ranged("hydro.fy_scale", 1.0, 2.0), ranged("bottom_reaction.nr_percent", 20.0, 35.0)});
   MorrisOptions options;
   options.trajectories = 3;
   options.seed = 7;
@@ -247,7 +245,7 @@ MorrisStudy hand_made_morris() {
   MorrisStudy r;
   const Eigen::Index outputs = static_cast<Eigen::Index>(study_output_names().size());
   r.indices.mu = r.indices.mu_star = r.indices.sigma = r.indices.mu_star_conf = Eigen::MatrixXd::Zero(outputs, 2);
-  r.indices.mu_star.row(1) << 0.0123456789, 0.00234567;   // max |y|
+  r.indices.mu_star.row(1) << 0.0123456789, 0.00234567;  // max |y|
   r.indices.mu.row(1) << -0.0123456789, 0.0001;
   r.indices.sigma.row(1) << 0.00456789, 0.003;
   r.indices.mu_star_conf.row(1) << 0.000987654, NAN;
@@ -263,8 +261,8 @@ MorrisStudy hand_made_morris() {
 }  // namespace
 
 TEST_CASE("The study report is a view of the typed result", "[sensitivity]") {
-  const SensitivityStudy study(small_tank(), {ranged("hydro.fy_scale", 1.0, 2.0),
-                                              ranged("bottom_reaction.nr_percent", 20.0, 35.0)});
+  const SensitivityStudy study(small_tank(),
+                               {ranged("hydro.fy_scale", 1.0, 2.0), ranged("bottom_reaction.nr_percent", 20.0, 35.0)});
   MorrisStudy morris = hand_made_morris();
   const auto& i = morris.indices;
   std::string md = study_report(study, morris);
@@ -323,9 +321,9 @@ TEST_CASE("The local report writes the css and scaled sensitivities of the resul
 
 TEST_CASE("Sweeps behave physically on the tank case", "[sensitivity]") {
   const SensitivityStudy study(small_tank(), {named("hydro.fy_scale"), named("bottom_reaction.nr_percent")});
-  const OatResult r = run_oat(study, {parse_sweep("hydro.fy_scale=1.0:2.0:0.25"),
-                                      parse_sweep("bottom_reaction.nr_percent=20,35")},
-                              quiet(2), 0.05);
+  const OatResult r =
+      run_oat(study, {parse_sweep("hydro.fy_scale=1.0:2.0:0.25"), parse_sweep("bottom_reaction.nr_percent=20,35")},
+              quiet(2), 0.05);
   CHECK(r.runs == 7);
   CHECK(r.failures.empty());
   REQUIRE(r.sweeps.size() == 2);
@@ -375,8 +373,8 @@ TEST_CASE("The misfit output is the fit objective against a tank run", "[sensiti
   double expected = 0.0;
   for (std::size_t i = 0; i < data.markers.size(); ++i) {
     REQUIRE(at_one.markers[i].z == Approx(data.markers[i].z).margin(1e-12));
-    expected += std::pow(at_one.markers[i].x - data.markers[i].x, 2) +
-                std::pow(at_one.markers[i].y - data.markers[i].y, 2);
+    expected +=
+        std::pow(at_one.markers[i].x - data.markers[i].x, 2) + std::pow(at_one.markers[i].y - data.markers[i].y, 2);
   }
   CHECK(off == Approx(expected).epsilon(1e-9));
   // Local with data: the data's markers, sigma assumed (the run gives none).
@@ -388,8 +386,7 @@ TEST_CASE("The misfit output is the fit objective against a tank run", "[sensiti
   CHECK(local.sigma_source.find("gives no sigma") != std::string::npos);
 }
 
-TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the interface keys",
-          "[sensitivity][cli]") {
+TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the interface keys", "[sensitivity][cli]") {
   const TempDir dir;
   const auto out = dir.path() / "study";
   const std::string arguments = "sensitivity " + shell_quoted(kTankCase) + " --method morris -o " +
@@ -431,8 +428,9 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
   CHECK_THAT(err, Catch::Contains("--force"));
   CHECK(run_ancfit(dir, arguments + " --no-plots --force") == 0);
   // Bad input: exit 2 naming the option.
-  CHECK(run_ancfit(dir, "sensitivity " + shell_quoted(kTankCase) + " --method sobol -o " +
-                            shell_quoted((dir.path() / "x").string()) + " --param hydro.fy_scale=2:1",
+  CHECK(run_ancfit(dir,
+                   "sensitivity " + shell_quoted(kTankCase) + " --method sobol -o " +
+                       shell_quoted((dir.path() / "x").string()) + " --param hydro.fy_scale=2:1",
                    &err) == 2);
   CHECK_THAT(err, Catch::Contains("--param hydro.fy_scale"));
   CHECK(run_ancfit(dir, "sensitivity " + shell_quoted(kTankCase) + " --method magic -o x", &err) == 2);

@@ -32,8 +32,7 @@ Case side_loaded_spinning_pipe(double rpm, double damping_ratio) {
 
 }  // namespace
 
-TEST_CASE("internal damping turns the deflection toward the spin by atan(omega gamma_b)",
-          "[spin][damping]") {
+TEST_CASE("internal damping turns the deflection toward the spin by atan(omega gamma_b)", "[spin][damping]") {
   const double xi = 0.05;
   const Case at_rest = side_loaded_spinning_pipe(0.0, xi);
   const Eigen::VectorXd static_state = solve(at_rest);
@@ -56,10 +55,9 @@ TEST_CASE("internal damping turns the deflection toward the spin by atan(omega g
     }
     const Eigen::Vector2d mid = spinning.segment<2>(12 * 8);
     const double turned = std::atan2(mid.y(), mid.x());
-    INFO("rpm " << rpm << ": omega gamma_b = " << tan_phi << ", turned by " << turned
-                << " rad, expected " << phi << "; shrink " << mid.norm() /
-                       static_state.segment<2>(12 * 8).norm()
-                << " expected " << std::cos(phi) << "; worst node error / peak " << worst / peak);
+    INFO("rpm " << rpm << ": omega gamma_b = " << tan_phi << ", turned by " << turned << " rad, expected " << phi
+                << "; shrink " << mid.norm() / static_state.segment<2>(12 * 8).norm() << " expected " << std::cos(phi)
+                << "; worst node error / peak " << worst / peak);
     // Measured 1.9e-5, 1.8e-5 and 1.8e-5 (each was 0.01): the side load's
     // small nonlinearity.
     CHECK(turned == Approx(phi).epsilon(1e-4));
@@ -83,8 +81,8 @@ TEST_CASE("steady solution does not depend on the material phase of the start", 
       peak = std::max(peak, reference.segment<2>(o).norm());
       // r_y, r_z at phase p are the phase-0 ones turned about the local axis;
       // undoing the turn, cos p r_y - sin p r_z must give the phase-0 r_y.
-      const Eigen::Vector3d undone = std::cos(phase) * turned.segment<3>(o + 6) -
-                                     std::sin(phase) * turned.segment<3>(o + 9);
+      const Eigen::Vector3d undone =
+          std::cos(phase) * turned.segment<3>(o + 6) - std::sin(phase) * turned.segment<3>(o + 9);
       gradients = std::max(gradients, (undone - reference.segment<3>(o + 6)).norm());
     }
     INFO("phase " << phase << ": centreline difference " << centreline << " m of peak " << peak
@@ -94,8 +92,7 @@ TEST_CASE("steady solution does not depend on the material phase of the start", 
   }
 }
 
-TEST_CASE("drive power equals the internal dissipation of the relative equilibrium",
-          "[spin][damping]") {
+TEST_CASE("drive power equals the internal dissipation of the relative equilibrium", "[spin][damping]") {
   // In the relative equilibrium the centreline is at rest, so gravity, the
   // current and the elastic energy do no work: the power the top support
   // puts in, torque_z omega, must all be dissipated by the Kelvin-Voigt
@@ -126,8 +123,7 @@ TEST_CASE("drive power equals the internal dissipation of the relative equilibri
       dissipation += edot.dot(force);
     }
     const double drive_power = result.reactions.top_torque[2] * omega;
-    INFO("xi " << xi << ": drive power " << drive_power << " W, dissipation " << dissipation
-               << " W");
+    INFO("xi " << xi << ": drive power " << drive_power << " W, dissipation " << dissipation << " W");
     CHECK(dissipation > 0.0);
     // Measured 2.4e-10 (9.6e-13 with the linear Newton update; the balance
     // holds at the solution, to its round-off floor); was 1e-6.

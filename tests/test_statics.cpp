@@ -22,8 +22,7 @@ double tip_deflection(const Case& c) {
 
 TEST_CASE("cantilever tip load matches P L^3 / (3 E I) for every law and nu", "[statics]") {
   const double youngs = 0.640e9;
-  for (MaterialModel law :
-       {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
+  for (MaterialModel law : {MaterialModel::Hookean, MaterialModel::NeoHookean, MaterialModel::MooneyRivlin}) {
     // nu = 0.4995 is a bulk modulus of 1000 x the shear modulus.
     for (double nu : {0.0, 0.3, 0.46, 0.49, 0.4995}) {
       Case c = bare_pipe(16);
@@ -33,8 +32,8 @@ TEST_CASE("cantilever tip load matches P L^3 / (3 E I) for every law and nu", "[
       c.loads = {point_load(length, {force, 0.0, 0.0})};
       const double expected = force * std::pow(length, 3) / (3.0 * ei);
       const double computed = tip_deflection(c);
-      INFO(law_name(law) << " nu = " << nu << ": tip " << computed << " m, beam theory "
-                         << expected << " m, error " << (computed / expected - 1.0));
+      INFO(law_name(law) << " nu = " << nu << ": tip " << computed << " m, beam theory " << expected << " m, error "
+                         << (computed / expected - 1.0));
       CHECK(computed == Approx(expected).epsilon(5e-9));  // measured 1.2e-9 (was 0.01)
     }
   }
@@ -52,15 +51,13 @@ TEST_CASE("locked element (cure off) is too stiff by (lambda + 2 mu) / E", "[sta
       const double locked = tip_deflection(c);
       // Constrained (uniaxial-strain) modulus over Young's modulus.
       const double expected_factor = (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
-      INFO(law_name(law) << " nu = " << nu << ": stiffening " << cured / locked << ", expected "
-                         << expected_factor);
+      INFO(law_name(law) << " nu = " << nu << ": stiffening " << cured / locked << ", expected " << expected_factor);
       CHECK(cured / locked == Approx(expected_factor).epsilon(5e-9));  // measured 1.1e-9 (was 0.01)
     }
   }
 }
 
-TEST_CASE("clamped-guided pipe under uniform load: q L^4 / (384 E I) at mid-length",
-          "[statics]") {
+TEST_CASE("clamped-guided pipe under uniform load: q L^4 / (384 E I) at mid-length", "[statics]") {
   // The elastic-line element is nodally exact here (test_element_accuracy.cpp);
   // these meshes keep the three laws' finite-strain paths in the check.
   for (auto [law, elements, tolerance] :
@@ -95,8 +92,7 @@ TEST_CASE("large deflection of a cantilever matches Mattiasson (1981)", "[static
     const auto tip = node_coordinates(e, c.mesh.elements);
     const double w = tip(0) / length;
     const double u = (length - tip(2)) / length;  // no length in air: reference tip z = L
-    INFO("P L^2/EI = " << load[i] << ": w/L " << w << " (" << w_ref[i] << "), u/L " << u << " ("
-                       << u_ref[i] << ")");
+    INFO("P L^2/EI = " << load[i] << ": w/L " << w << " (" << w_ref[i] << "), u/L " << u << " (" << u_ref[i] << ")");
     // Measured w 9.7e-5, u 1.5e-4 (was 0.005); the references' last digit is up to 9e-5.
     CHECK(w == Approx(w_ref[i]).epsilon(5e-4));
     CHECK(u == Approx(u_ref[i]).epsilon(5e-4));
@@ -133,8 +129,7 @@ TEST_CASE("uniaxial stretch to 1.3 carries the analytic hyperelastic force", "[s
     c.material.bulk_modulus = 1000.0 * shear;
     c.boundary = {EndCondition::Pinned, EndCondition::Guided};
     auto nominal_stress = [&](double stretch) {
-      return 2.0 * (stretch - 1.0 / (stretch * stretch)) *
-             (c.material.c10 + c.material.c01 / stretch);
+      return 2.0 * (stretch - 1.0 / (stretch * stretch)) * (c.material.c10 + c.material.c01 / stretch);
     };
     const double length = c.pipe.length;
     const double force = nominal_stress(1.3) * area(c);
@@ -161,8 +156,7 @@ TEST_CASE("pipe hanging under its own weight stretches by w L^2 / (2 E A)", "[st
   const Eigen::VectorXd e = solve(c);
   const double elongation = node_coordinates(e, c.mesh.elements)(2) - length;
   const double weight_per_length = c.pipe.density * area(c) * 9.81;
-  const double expected =
-      weight_per_length * length * length / (2.0 * c.material.youngs_modulus * area(c));
+  const double expected = weight_per_length * length * length / (2.0 * c.material.youngs_modulus * area(c));
   INFO("elongation " << elongation << " m, expected " << expected);
   CHECK(elongation == Approx(expected).epsilon(5e-4));  // measured 1.0e-4 (was 0.01)
 }
@@ -208,9 +202,8 @@ TEST_CASE("the elastica P L^2/EI = 5 at 24 elements in one load step of a few Ne
   const SteadySolution linear = solve_steady(model, options);
   const double w_turning = node_coordinates(turning.coordinates, 24)(0) / length;
   const double w_linear = node_coordinates(linear.coordinates, 24)(0) / length;
-  INFO("turning: " << turning.iterations << " iterations in " << turning.load_steps
-                   << " load steps; linear: " << linear.iterations << " in " << linear.load_steps
-                   << "; w/L " << w_turning << " vs " << w_linear);
+  INFO("turning: " << turning.iterations << " iterations in " << turning.load_steps << " load steps; linear: "
+                   << linear.iterations << " in " << linear.load_steps << "; w/L " << w_turning << " vs " << w_linear);
   CHECK(turning.load_steps == 1);
   CHECK(turning.iterations <= 12);
   CHECK(linear.iterations >= 5 * turning.iterations);

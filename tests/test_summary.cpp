@@ -20,8 +20,8 @@ using namespace ancfit;
 // The 250 rpm tank case on 8 elements; `everything`: with a mesh-error
 // estimate and a stability check, so that every optional part is there.
 SimulationResult tank_result(bool everything) {
-  const Case c = read_case(std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml",
-                           {"mesh.elements=8"});
+  const Case c =
+      read_case(std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml", {"mesh.elements=8"});
   SimulateOptions options;
   options.estimate_mesh_error = everything;
   options.check_stability = everything;

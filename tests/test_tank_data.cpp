@@ -69,7 +69,6 @@ std::vector<double> ar1_series(std::mt19937& random, double phi, double innovati
 
 // --------------------------------------------------------------- CLI runs --
 
-
 // Tracks of `markers` markers sampled every dt from t = 0 to t_end: in the
 // steady part (t >= t_steady) marker m sits at (mean_x[m], mean_y[m], z[m])
 // with AR(1) noise of correlation phi_x, phi_y; before t_steady it is 0.5 m
@@ -93,9 +92,8 @@ struct SyntheticTracks {
       const double t = static_cast<double>(i) * dt;
       const double offset = i < transient_samples ? 0.5 : 0.0;
       for (std::size_t m = 0; m < z.size(); ++m) {
-        std::snprintf(row, sizeof row, "%.6f,%zu,%.17g,%.17g,%.17g\n", t, m + 1,
-                      mean_x[m] + offset + xs[m][i], mean_y[m] + offset + ys[m][i],
-                      z[m] + 1e-4 * xs[m][i]);
+        std::snprintf(row, sizeof row, "%.6f,%zu,%.17g,%.17g,%.17g\n", t, m + 1, mean_x[m] + offset + xs[m][i],
+                      mean_y[m] + offset + ys[m][i], z[m] + 1e-4 * xs[m][i]);
         text += row;
       }
     }
@@ -137,7 +135,8 @@ TEST_CASE("a tank run reads back exactly what was written", "[data]") {
   ancfit::write_tank_run(run, file);
   const std::string text = read_text(file);
   CHECK(text.rfind("# rpm = 250\n# name = \"osaka 250\"\n# synthetic = true\n"
-                   "z,x,y,s,sigma_x,sigma_y,marker\n", 0) == 0);
+                   "z,x,y,s,sigma_x,sigma_y,marker\n",
+                   0) == 0);
 
   const TankRun back = ancfit::read_tank_run(file);
   CHECK(back.source == file);
@@ -179,9 +178,9 @@ TEST_CASE("tank-run metadata: '# key = value' lines, anywhere, in order", "[data
   const TempDir dir;
   const auto file = dir.write("meta.csv",
                               "# rpm = 250\n"
-                              "# produced by the tracker, v2\n"          // a comment
+                              "# produced by the tracker, v2\n"  // a comment
                               "#current_speed=0.3\n"
-                              "# a note with = in it, not a key\n"       // a comment
+                              "# a note with = in it, not a key\n"  // a comment
                               "# site = \"Osaka\"\r\n"
                               "\n"
                               "z, x, y, marker\r\n"
@@ -190,10 +189,8 @@ TEST_CASE("tank-run metadata: '# key = value' lines, anywhere, in order", "[data
                               "1.0, 0.02, -0.01, 8\n");
   const TankRun run = ancfit::read_tank_run(file);
   using Pair = std::pair<std::string, std::string>;
-  CHECK(run.metadata == std::vector<Pair>{{"rpm", "250"},
-                                          {"current_speed", "0.3"},
-                                          {"site", "\"Osaka\""},
-                                          {"length_in_air", "0.26"}});
+  CHECK(run.metadata ==
+        std::vector<Pair>{{"rpm", "250"}, {"current_speed", "0.3"}, {"site", "\"Osaka\""}, {"length_in_air", "0.26"}});
   CHECK(run.number("rpm") == 250.0);
   CHECK(run.number("current_speed") == 0.3);
   CHECK(run.number("length_in_air") == 0.26);
@@ -201,8 +198,8 @@ TEST_CASE("tank-run metadata: '# key = value' lines, anywhere, in order", "[data
   CHECK_FALSE(run.number("nr_percent").has_value());
   CHECK_FALSE(run.text("nr_percent").has_value());
   const std::string not_a_number = input_error_of([&] { (void)run.number("site"); });
-  CHECK_THAT(not_a_number, Catch::Contains(file.string()) && Catch::Contains("site") &&
-                               Catch::Contains("expected a number"));
+  CHECK_THAT(not_a_number,
+             Catch::Contains(file.string()) && Catch::Contains("site") && Catch::Contains("expected a number"));
   REQUIRE(run.markers.size() == 2);
   CHECK(run.markers[0].id == "7");
   CHECK(run.markers[0].line == 8);
@@ -211,8 +208,7 @@ TEST_CASE("tank-run metadata: '# key = value' lines, anywhere, in order", "[data
 
   const auto twice = dir.write("twice.csv", "# rpm = 250\nz,x,y\n1,0,0\n# rpm = 300\n");
   CHECK_THAT(input_error_of([&] { ancfit::read_tank_run(twice); }),
-             Catch::Contains(twice.string() + ":4:") && Catch::Contains("'rpm'") &&
-                 Catch::Contains("line 1"));
+             Catch::Contains(twice.string() + ":4:") && Catch::Contains("'rpm'") && Catch::Contains("line 1"));
 }
 
 TEST_CASE("every error in a tank run names the file, the line and the column", "[data]") {
@@ -237,7 +233,8 @@ TEST_CASE("every error in a tank run names the file, the line and the column", "
       {"negative sigma", "z,x,y,sigma_x,sigma_y\n1,2,3,-0.1,1\n", {":2:", "column sigma_x", "> 0"}},
       {"sigma_x alone", "z,x,y,sigma_x\n1,2,3,0.1\n", {":1:", "sigma_x given without sigma_y"}},
       {"sigma_y alone", "z,x,y,sigma_y\n1,2,3,0.1\n", {":1:", "sigma_y given without sigma_x"}},
-      {"duplicate marker id", "z,x,y,marker\n1,2,3,A\n2,2,3,B\n3,2,3,A\n",
+      {"duplicate marker id",
+       "z,x,y,marker\n1,2,3,A\n2,2,3,B\n3,2,3,A\n",
        {":4:", "column marker", "duplicate marker id 'A'", "line 2"}},
       {"empty marker id", "z,x,y,marker\n1,2,3,\n", {":2:", "column marker", "empty cell"}},
       {"too few cells", "z,x,y\n1,2,3\n1,2\n", {":3:", "fewer cells"}},
@@ -250,8 +247,7 @@ TEST_CASE("every error in a tank run names the file, the line and the column", "
   };
   for (const Bad& bad : cases) {
     INFO(bad.what);
-    const auto file = dir.write(std::string("bad-") + std::to_string(&bad - cases.data()) + ".csv",
-                                bad.content);
+    const auto file = dir.write(std::string("bad-") + std::to_string(&bad - cases.data()) + ".csv", bad.content);
     const std::string message = input_error_of([&] { ancfit::read_tank_run(file); });
     INFO(message);
     CHECK(message.rfind(file.string(), 0) == 0);
@@ -265,35 +261,27 @@ TEST_CASE("every error in a tank run names the file, the line and the column", "
 TEST_CASE("a tank run is checked against the pipe it is compared with", "[data]") {
   const TempDir dir;
   const double length = 3.155, in_air = 0.26;  // bottom at z = 2.895 m
-  const auto file = dir.write("run.csv",
-                              "# rpm = 250\nz,x,y,marker\n0.1,0,0,top\n2.895,0.01,0,bottom\n");
+  const auto file = dir.write("run.csv", "# rpm = 250\nz,x,y,marker\n0.1,0,0,top\n2.895,0.01,0,bottom\n");
   const TankRun good = ancfit::read_tank_run(file);
   CHECK_NOTHROW(ancfit::check_tank_run_geometry(good, in_air, length, 4));
 
   const auto above = dir.write("above.csv", "z,x,y,marker\n0.1,0,0,A\n0,0,0,B\n");
-  CHECK_THAT(input_error_of([&] {
-               ancfit::check_tank_run_geometry(ancfit::read_tank_run(above), in_air, length, 1);
-             }),
-             Catch::StartsWith(above.string() + ":3:") && Catch::Contains("column z") &&
-                 Catch::Contains("'B'") && Catch::Contains("above the waterline"));
+  CHECK_THAT(input_error_of([&] { ancfit::check_tank_run_geometry(ancfit::read_tank_run(above), in_air, length, 1); }),
+             Catch::StartsWith(above.string() + ":3:") && Catch::Contains("column z") && Catch::Contains("'B'") &&
+                 Catch::Contains("above the waterline"));
 
   const auto below = dir.write("below.csv", "z,x,y\n0.1,0,0\n2.8951,0,0\n");
-  CHECK_THAT(input_error_of([&] {
-               ancfit::check_tank_run_geometry(ancfit::read_tank_run(below), in_air, length, 1);
-             }),
+  CHECK_THAT(input_error_of([&] { ancfit::check_tank_run_geometry(ancfit::read_tank_run(below), in_air, length, 1); }),
              Catch::StartsWith(below.string() + ":3:") && Catch::Contains("column z") &&
                  Catch::Contains("below the bottom") && Catch::Contains("2.895"));
 
   const auto off = dir.write("off.csv", "z,x,y,s\n0.1,0,0,3.2\n");
-  CHECK_THAT(input_error_of([&] {
-               ancfit::check_tank_run_geometry(ancfit::read_tank_run(off), in_air, length, 1);
-             }),
+  CHECK_THAT(input_error_of([&] { ancfit::check_tank_run_geometry(ancfit::read_tank_run(off), in_air, length, 1); }),
              Catch::StartsWith(off.string() + ":2:") && Catch::Contains("column s"));
 
   // 2 markers = 4 points: enough for 4 free parameters, not for 5.
   CHECK_THAT(input_error_of([&] { ancfit::check_tank_run_geometry(good, in_air, length, 5); }),
-             Catch::StartsWith(file.string()) && Catch::Contains("4 points") &&
-                 Catch::Contains("5 free parameters"));
+             Catch::StartsWith(file.string()) && Catch::Contains("4 points") && Catch::Contains("5 free parameters"));
 }
 
 // ============================================================ averaging ==
@@ -369,8 +357,7 @@ TEST_CASE("mean_with_error: constant, anticorrelated and short series", "[data]"
   // A drift never decorrelates within the series: the result says so.
   std::vector<double> drift(400);
   std::normal_distribution<double> normal;
-  for (std::size_t i = 0; i < drift.size(); ++i)
-    drift[i] = 0.01 * static_cast<double>(i) + 0.1 * normal(random);
+  for (std::size_t i = 0; i < drift.size(); ++i) drift[i] = 0.01 * static_cast<double>(i) + 0.1 * normal(random);
   const ancfit::SeriesMean w = ancfit::mean_with_error(drift);
   CHECK_FALSE(w.window_found);
   CHECK(w.window == 200);
@@ -432,8 +419,8 @@ TEST_CASE("average_tracks: means, correlated sigma, window, depth order, metadat
   CHECK(part.number("samples") == 5001.0);
   CHECK(part.text("window") == "2..52");
   // Without a window every sample counts, the transient included.
-  const TankRun all = ancfit::average_tracks(file, -std::numeric_limits<double>::infinity(),
-                                             -std::numeric_limits<double>::infinity());
+  const TankRun all =
+      ancfit::average_tracks(file, -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity());
   CHECK(all.number("samples") == static_cast<double>(n + synthetic.transient_samples));
   CHECK(all.text("window") == "0..201.99");
 }
@@ -505,14 +492,14 @@ TEST_CASE("ancfit average writes a profile and refuses to overwrite it", "[cli][
   synthetic.steady_samples = 3000;
   const auto tracks = dir.write("tracks.csv", synthetic.csv(5));
   const auto profile = dir.path() / "profile.csv";
-  const std::string arguments = "average " + shell_quoted(tracks.string()) + " -o " +
-                                shell_quoted(profile.string()) + " --from 2";
+  const std::string arguments =
+      "average " + shell_quoted(tracks.string()) + " -o " + shell_quoted(profile.string()) + " --from 2";
 
   const Run first = run_ancfit(dir, arguments);
   INFO(first.err);
   CHECK(first.status == 0);
-  CHECK_THAT(first.out, Catch::Contains(profile.string()) && Catch::Contains("3 markers") &&
-                            Catch::Contains("3000 samples"));
+  CHECK_THAT(first.out,
+             Catch::Contains(profile.string()) && Catch::Contains("3 markers") && Catch::Contains("3000 samples"));
   const TankRun run = ancfit::read_tank_run(profile);
   CHECK(run.markers.size() == 3);
   CHECK(run.has_sigma());
@@ -521,8 +508,7 @@ TEST_CASE("ancfit average writes a profile and refuses to overwrite it", "[cli][
   const std::string before = read_text(profile);
   const Run again = run_ancfit(dir, arguments + " --to 20");
   CHECK(again.status == 2);
-  CHECK_THAT(again.err, Catch::Contains(profile.string()) && Catch::Contains("exists") &&
-                            Catch::Contains("--force"));
+  CHECK_THAT(again.err, Catch::Contains(profile.string()) && Catch::Contains("exists") && Catch::Contains("--force"));
   CHECK(read_text(profile) == before);
 
   const Run forced = run_ancfit(dir, arguments + " --to 20 --force");
@@ -535,15 +521,14 @@ TEST_CASE("ancfit average writes a profile and refuses to overwrite it", "[cli][
 
   const auto bad = dir.write("bad-tracks.csv", "t,marker,x,y,z\n0,A,0,0,1\n0.1,A,inf,0,1\n");
   const auto other = dir.path() / "other.csv";
-  const Run broken = run_ancfit(dir, "average " + shell_quoted(bad.string()) + " -o " +
-                                         shell_quoted(other.string()));
+  const Run broken = run_ancfit(dir, "average " + shell_quoted(bad.string()) + " -o " + shell_quoted(other.string()));
   CHECK(broken.status == 2);
   CHECK(broken.err.rfind("ancfit: " + bad.string() + ":3: column x", 0) == 0);
   CHECK(std::count(broken.err.begin(), broken.err.end(), '\n') == 1);
   CHECK_FALSE(std::filesystem::exists(other));
 
-  const Run missing = run_ancfit(dir, "average " + shell_quoted((dir.path() / "none.csv").string()) +
-                                          " -o " + shell_quoted(other.string()));
+  const Run missing = run_ancfit(
+      dir, "average " + shell_quoted((dir.path() / "none.csv").string()) + " -o " + shell_quoted(other.string()));
   CHECK(missing.status == 2);
   CHECK_THAT(missing.err, Catch::Contains("none.csv") && Catch::Contains("cannot open"));
 
@@ -573,14 +558,12 @@ TEST_CASE("ancfit check validates a tank run", "[cli][data]") {
   const auto bad = dir.write("bad.csv", "z,x,y,sigma_x,sigma_y\n0.5,0.01,0,1e-4,-1\n");
   const Run wrong = run_ancfit(dir, "check " + shell_quoted(bad.string()));
   CHECK(wrong.status == 2);
-  CHECK(wrong.err == "ancfit: " + bad.string() +
-                         ":2: column sigma_y: expected a standard uncertainty > 0 m, got -1\n");
+  CHECK(wrong.err == "ancfit: " + bad.string() + ":2: column sigma_y: expected a standard uncertainty > 0 m, got -1\n");
 
   const auto above = dir.write("above.csv", "z,x,y\n-0.1,0.01,0\n");
   const Run high = run_ancfit(dir, "check " + shell_quoted(above.string()));
   CHECK(high.status == 2);
-  CHECK_THAT(high.err, Catch::Contains(above.string() + ":2:") &&
-                           Catch::Contains("above the waterline"));
+  CHECK_THAT(high.err, Catch::Contains(above.string() + ":2:") && Catch::Contains("above the waterline"));
 }
 
 TEST_CASE("read_text_file names the file it cannot open, a directory too", "[tank_data][text_file]") {
@@ -588,6 +571,5 @@ TEST_CASE("read_text_file names the file it cannot open, a directory too", "[tan
   const ancfit::test::TempDir dir;
   CHECK(read_text_file(dir.write("a.txt", "x,y\n1,2\n")) == "x,y\n1,2\n");
   CHECK_THROWS_WITH(read_text_file(dir.path()), dir.path().string() + ": cannot open");
-  CHECK_THROWS_WITH(read_text_file(dir.path() / "none.csv"),
-                    (dir.path() / "none.csv").string() + ": cannot open");
+  CHECK_THROWS_WITH(read_text_file(dir.path() / "none.csv"), (dir.path() / "none.csv").string() + ": cannot open");
 }

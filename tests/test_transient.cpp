@@ -32,8 +32,7 @@ Released released_clamped_clamped(Case loaded) {
   loaded.loads = {distributed_load(0.0, length, {1e-3 * ei / std::pow(length, 3), 0.0, 0.0})};
   Released out{loaded, solve(loaded), 0.0};
   out.c.loads.clear();
-  out.omega = std::pow(4.730040744862704 / length, 2) *
-              std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+  out.omega = std::pow(4.730040744862704 / length, 2) * std::sqrt(ei / (loaded.pipe.density * area(loaded)));
   return out;
 }
 
@@ -66,8 +65,8 @@ TEST_CASE("first bending frequency of a clamped-clamped pipe in vacuum", "[trans
     REQUIRE(crossings.size() >= 5);
     const double measured_period = 2.0 * (crossings.back() - crossings.front()) / (crossings.size() - 1);
     const double measured = 2.0 * std::numbers::pi / measured_period;
-    INFO(elements << " elements: omega " << measured << " rad/s, Euler-Bernoulli " << expected
-                  << ", error " << measured / expected - 1.0);
+    INFO(elements << " elements: omega " << measured << " rad/s, Euler-Bernoulli " << expected << ", error "
+                  << measured / expected - 1.0);
     CHECK(measured == Approx(expected).epsilon(2e-3));  // measured 4.0e-4 (was 0.01)
   }
 }
@@ -93,12 +92,12 @@ TEST_CASE("transient run settles on the steady relative equilibrium (subcritical
   const TransientResult transient = run_transient(model, options);
   double worst = 0.0, peak = 0.0;
   for (int node = 0; node <= c.mesh.elements; ++node) {
-    worst = std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) -
-                             steady.segment<3>(12 * node)).norm());
+    worst =
+        std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) - steady.segment<3>(12 * node)).norm());
     peak = std::max(peak, steady.segment<2>(12 * node).norm());
   }
-  INFO("settled " << transient.settled << " at t = " << transient.time << " s after "
-                  << transient.steps << " steps; difference " << worst / peak << " of peak " << peak);
+  INFO("settled " << transient.settled << " at t = " << transient.time << " s after " << transient.steps
+                  << " steps; difference " << worst / peak << " of peak " << peak);
   CHECK(transient.settled);
   CHECK(worst < 1.5e-4 * peak);  // measured 2.8e-5 (was 0.01); settled at 1e-4 per revolution
 }
@@ -114,12 +113,12 @@ TEST_CASE("steady solver agrees with the transient run to steady state on the 25
   const TransientResult transient = run_transient(model, TransientOptions::from_case(c));
   double worst = 0.0, peak = 0.0;
   for (int node = 0; node <= c.mesh.elements; ++node) {
-    worst = std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) -
-                             steady.segment<3>(12 * node)).norm());
+    worst =
+        std::max(worst, (transient.averaged_coordinates.segment<3>(12 * node) - steady.segment<3>(12 * node)).norm());
     peak = std::max(peak, steady.segment<2>(12 * node).norm());
   }
-  INFO("settled " << transient.settled << " at t = " << transient.time << " s; difference "
-                  << worst << " m = " << worst / peak << " of the peak " << peak << " m");
+  INFO("settled " << transient.settled << " at t = " << transient.time << " s; difference " << worst
+                  << " m = " << worst / peak << " of the peak " << peak << " m");
   CHECK(transient.settled);
   CHECK(worst < 5e-4 * peak);  // measured 1.1e-4 (was 0.01); settled at 1e-4 per revolution
 }
@@ -162,8 +161,8 @@ double generalized_alpha_energy_ratio(double omega_h, double rho, int steps) {
   const double w2 = omega_h * omega_h;
   // Unknowns (x, v, a, x'') at n + 1: L y_{n+1} = R y_n.
   Eigen::Matrix4d left, right;
-  left << 1, 0, -beta, 0,  0, 1, -gamma, 0,  0, 0, 1 - am, -(1 - af),  w2, 0, 0, 1;
-  right << 1, 1, 0.5 - beta, 0,  0, 1, 1 - gamma, 0,  0, 0, -am, af,  0, 0, 0, 0;
+  left << 1, 0, -beta, 0, 0, 1, -gamma, 0, 0, 0, 1 - am, -(1 - af), w2, 0, 0, 1;
+  right << 1, 1, 0.5 - beta, 0, 0, 1, 1 - gamma, 0, 0, 0, -am, af, 0, 0, 0, 0;
   const Eigen::Matrix4d step = left.partialPivLu().solve(right);
   Eigen::Vector4d y(1.0, 0.0, -w2, -w2);
   for (int n = 0; n < steps; ++n) y = step * y;
@@ -189,8 +188,7 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
   Eigen::SparseMatrix<double> mass = assembler.pattern();
   assembler.mass(deflected, mass);
   const Eigen::VectorXd e0 = model.prescribed_state(0.0);
-  const double omega1 = std::pow(1.875104 / length, 2) *
-                        std::sqrt(ei / (loaded.pipe.density * area(loaded)));
+  const double omega1 = std::pow(1.875104 / length, 2) * std::sqrt(ei / (loaded.pipe.density * area(loaded)));
   const double period = 2.0 * std::numbers::pi / omega1;
   const double initial = strain_energy(assembler, model, e0, deflected);
   const auto& free = model.constraints().free_to_full();
@@ -248,8 +246,8 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
     remaining += share * generalized_alpha_energy_ratio(std::sqrt(omega2) * period / 200.0, 0.6, final_step);
   }
   const double predicted_loss = 1.0 - remaining / energy;
-  INFO("loss after " << final_step << " steps at rho 0.6: " << 1.0 - final_ratio[0.6]
-                     << ", linear modal prediction " << predicted_loss);
+  INFO("loss after " << final_step << " steps at rho 0.6: " << 1.0 - final_ratio[0.6] << ", linear modal prediction "
+                     << predicted_loss);
   // Measured 3.8964e-3 against 3.8952e-3 predicted (3.2e-4 relative: the
   // 5 % deflection's nonlinearity).
   CHECK(1.0 - final_ratio[0.6] == Approx(predicted_loss).epsilon(1.5e-3));
@@ -258,15 +256,14 @@ TEST_CASE("generalized-alpha conserves energy at rho_infinity = 1 and dissipates
 namespace {
 
 // |signal| at the first `count` extrema of a free vibration stepped by `solver`.
-std::vector<double> extrema(TransientSolver& solver, const std::function<double()>& signal,
-                            std::size_t count, double time_step) {
+std::vector<double> extrema(TransientSolver& solver, const std::function<double()>& signal, std::size_t count,
+                            double time_step) {
   std::vector<double> peaks;
   double before = signal(), current = before;
   while (peaks.size() < count) {
     solver.step();
     const double next = signal();
-    if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) &&
-        solver.time() > time_step * 2)
+    if (std::abs(current) > std::abs(before) && std::abs(current) >= std::abs(next) && solver.time() > time_step * 2)
       peaks.push_back(std::abs(current));
     before = current;
     current = next;
@@ -303,8 +300,8 @@ TEST_CASE("free vibration decays at the damping ratio with the uniform and the h
     TransientSolver solver(model, options);
     solver.start_from(deflected, Eigen::VectorXd::Zero(deflected.size()));
     const Eigen::Index mid = 12 * 8;  // the mid-length node's x
-    const auto peaks =
-        extrema(solver, [&] { return solver.coordinates()(mid); }, 5, options.time_step);
+    const auto peaks = extrema(
+        solver, [&] { return solver.coordinates()(mid); }, 5, options.time_step);
     const double xi = damping_ratio(peaks, 0);
     // Measured 0.019902 with either split (-0.5 %: higher modes of the
     // released static shape).

@@ -179,8 +179,9 @@ TEST_CASE("columns a, a, c: the pair is not identifiable, the sum is, c has the 
   CHECK(r.covariance(0, 0) == kInf);
 
   // In parameter units whatever the sizes of the estimates (4.4e7 vs 1e7).
-  CHECK(any_statement(r, "only material.c10 + material.c01 is determined; material.c10 - material.c01 is not "
-                         "(singular value "));
+  CHECK(any_statement(r,
+                      "only material.c10 + material.c01 is determined; material.c10 - material.c01 is not "
+                      "(singular value "));
   CHECK(any_statement(r, "material.c10 is not identifiable"));
   CHECK(any_statement(r, "hydro.fy_scale = 1.75 ± "));
   CHECK(any_statement(r, "The data determine 2 of 3 parameter directions; 1 is not"));
@@ -379,9 +380,9 @@ TEST_CASE("largest identifiable subset drops one of a collinear pair", "[identif
 TEST_CASE("JSON has the interface keys and null for unbounded values", "[uncertainty]") {
   const UncertaintyResult r = analyse_uncertainty(duplicate_column_input());
   const nlohmann::json j = ancfit::to_json(r);
-  for (const char* key : {"covariance", "correlation", "singular_values", "condition_number", "identifiable",
-                          "statements", "subsets", "std_error", "ci95", "dof", "sigma_convention",
-                          "largest_identifiable_subset", "collinearity_threshold"})
+  for (const char* key :
+       {"covariance", "correlation", "singular_values", "condition_number", "identifiable", "statements", "subsets",
+        "std_error", "ci95", "dof", "sigma_convention", "largest_identifiable_subset", "collinearity_threshold"})
     CHECK(j.contains(key));
   CHECK(j["std_error"][0].is_null());
   CHECK(j["std_error"][2].is_number());

@@ -39,13 +39,12 @@ TEST_CASE("prediction scores: coverage and log score of Gaussian data are the no
   CHECK(s.rms_standardized == Approx(1.0).margin(0.01));
 }
 
-TEST_CASE("the prediction's parameter band is the model's difference quotient times the parameter sd",
-          "[validation]") {
+TEST_CASE("the prediction's parameter band is the model's difference quotient times the parameter sd", "[validation]") {
   const test::TwinRuns twins(test::exact_truth({250}));
   test::TempDir dir;
   const auto data = twins.write(dir, 1);
-  const FitProblem problem(read_fit_spec(test::write_twin_fit(dir, "fit.toml", twins.truth(), data,
-                                                               test::demo_parameters())));
+  const FitProblem problem(
+      read_fit_spec(test::write_twin_fit(dir, "fit.toml", twins.truth(), data, test::demo_parameters())));
   const std::vector<double> values = {1.75, 0.02, 22.5};
   const Eigen::Index n = static_cast<Eigen::Index>(problem.cases()[0].run.markers.size());
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(n);
@@ -61,8 +60,8 @@ TEST_CASE("the prediction's parameter band is the model's difference quotient ti
     const ForwardEvaluation up = problem.case_model(0, plus), down = problem.case_model(0, minus);
     const Eigen::VectorXd dx = ((up.x - down.x) / (2 * h)).cwiseAbs() * sd;
     const Eigen::VectorXd dy = ((up.y - down.y) / (2 * h)).cwiseAbs() * sd;
-    INFO("parameter " << j << ": |band - difference| " << (p.x_sd - dx).norm() << ", " << (p.y_sd - dy).norm()
-                      << " of " << dx.norm() << ", " << dy.norm());
+    INFO("parameter " << j << ": |band - difference| " << (p.x_sd - dx).norm() << ", " << (p.y_sd - dy).norm() << " of "
+                      << dx.norm() << ", " << dy.norm());
     // Measured relative differences below 1e-6 (central differences of
     // converged solves); the noise term is zero here so sd = parameter sd.
     CHECK((p.x_sd - dx).norm() <= 1e-5 * dx.norm());
@@ -82,13 +81,12 @@ TEST_CASE("validate: the variant with the twin's physics is covered, the shared 
     const auto data = twins.write(dir, 700 + seed);
     ValidationOptions options;
     options.quiet = true;
-    const Validation adequate = validate_fit(
-        read_fit_spec(test::write_twin_fit(dir, "per_case.toml", twins.truth(), data,
-                                           test::per_case_lift_with_drag_parameters())),
-        options);
+    const Validation adequate =
+        validate_fit(read_fit_spec(test::write_twin_fit(dir, "per_case.toml", twins.truth(), data,
+                                                        test::per_case_lift_with_drag_parameters())),
+                     options);
     const Validation shared = validate_fit(
-        read_fit_spec(test::write_twin_fit(dir, "shared.toml", twins.truth(), data, test::demo_parameters())),
-        options);
+        read_fit_spec(test::write_twin_fit(dir, "shared.toml", twins.truth(), data, test::demo_parameters())), options);
     adequate_covers += adequate.overall.coverage95 >= 0.85;
     adequate_carries += adequate.carries;  // every held-out run covered at 85 % or more
     shared_flagged += !shared.carries;
@@ -155,19 +153,19 @@ TEST_CASE("validate with a discrepancy: the shared lift's band widens to cover t
     const auto data = twins.write(dir, 1700 + seed);
     ValidationOptions options;
     options.quiet = true;
-    const Validation v = validate_fit(read_fit_spec(test::write_twin_fit(dir, "gp.toml", twins.truth(), data,
-                                                                         test::demo_parameters(),
-                                                                         "[discrepancy]\nmodel = \"gp\"\n")),
-                                      options);
+    const Validation v =
+        validate_fit(read_fit_spec(test::write_twin_fit(dir, "gp.toml", twins.truth(), data, test::demo_parameters(),
+                                                        "[discrepancy]\nmodel = \"gp\"\n")),
+                     options);
     carries += v.overall.coverage95 >= 0.85;
     every_run += v.carries;
     smallest = std::min(smallest, v.overall.coverage95);
     mean_coverage += v.overall.coverage95 / replicates;
   }
-  WARN("shared lift with a discrepancy: 95 % coverage >= 0.85 in " << carries << " of " << replicates
-                                                                   << " (smallest " << smallest << ", mean "
-                                                                   << mean_coverage << "); every held-out run at "
-                                                                   "85 % or more in "
+  WARN("shared lift with a discrepancy: 95 % coverage >= 0.85 in " << carries << " of " << replicates << " (smallest "
+                                                                   << smallest << ", mean " << mean_coverage
+                                                                   << "); every held-out run at "
+                                                                      "85 % or more in "
                                                                    << every_run);
   // The band over all held-out data covers; run by run the end rpm, whose
   // lift error the shared fit cannot follow, often fall short, and the

@@ -24,8 +24,8 @@ struct Replicate {
 Replicate compare_replicate(const test::TwinRuns& twins, const test::TempDir& dir, unsigned seed) {
   const auto data = twins.write(dir, seed);
   const auto base = test::write_twin_fit(dir, "shared.toml", twins.truth(), data, test::demo_parameters());
-  const auto larger = test::write_twin_fit(dir, "per_case.toml", twins.truth(), data,
-                                           test::per_case_lift_with_drag_parameters());
+  const auto larger =
+      test::write_twin_fit(dir, "per_case.toml", twins.truth(), data, test::per_case_lift_with_drag_parameters());
   LawComparisonOptions options;
   options.quiet = true;
   const VariantComparison c = compare_variants({read_fit_spec(base), read_fit_spec(larger)}, options);
@@ -58,10 +58,9 @@ TEST_CASE("compare --variant prefers per-case lift with free drag on the misspec
     smallest_weight = std::min(smallest_weight, r.weight_of_per_case);
     largest_p = std::max(largest_p, r.shared_vs_per_case_p);
   }
-  WARN("per-case + fx preferred (weight > 0.9) in " << preferred << " of 20 (smallest weight " << smallest_weight
-                                                    << "); shared rejected (p < 1e-3) in " << rejected
-                                                    << " (largest p " << largest_p << "); the larger variant adequate in "
-                                                    << larger_adequate);
+  WARN("per-case + fx preferred (weight > 0.9) in "
+       << preferred << " of 20 (smallest weight " << smallest_weight << "); shared rejected (p < 1e-3) in " << rejected
+       << " (largest p " << largest_p << "); the larger variant adequate in " << larger_adequate);
   CHECK(preferred == 20);
   CHECK(rejected == 20);
   // The variant that holds the truth's physics passes the lack-of-fit test
@@ -81,14 +80,13 @@ TEST_CASE("compare --variant does not reject the shared lift on a correctly spec
   CHECK(not_rejected >= 0.9 * replicates);
 }
 
-TEST_CASE("ancfit compare --variant writes the comparison and refuses a variant over other data",
-          "[variants][cli]") {
+TEST_CASE("ancfit compare --variant writes the comparison and refuses a variant over other data", "[variants][cli]") {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const auto data = twins.write(dir, 41);
   const auto base = test::write_twin_fit(dir, "shared.toml", twins.truth(), data, test::demo_parameters());
-  const auto larger = test::write_twin_fit(dir, "per_case.toml", twins.truth(), data,
-                                           test::per_case_lift_with_drag_parameters());
+  const auto larger =
+      test::write_twin_fit(dir, "per_case.toml", twins.truth(), data, test::per_case_lift_with_drag_parameters());
   const auto out = dir.path() / "out";
   const std::string arguments = "compare " + test::shell_quoted(base.string()) + " --variant " +
                                 test::shell_quoted(larger.string()) + " -o " + test::shell_quoted(out.string()) +

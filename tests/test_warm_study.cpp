@@ -73,8 +73,8 @@ TEST_CASE("The warm-start plan: parents of earlier waves, nearest in the scaled 
   // scaled by the column spans, ties to the lower row.
   Eigen::MatrixXd scaled = design;
   for (Eigen::Index c = 0; c < design.cols(); ++c)
-    scaled.col(c) = (design.col(c).array() - design.col(c).minCoeff()) /
-                    (design.col(c).maxCoeff() - design.col(c).minCoeff());
+    scaled.col(c) =
+        (design.col(c).array() - design.col(c).minCoeff()) / (design.col(c).maxCoeff() - design.col(c).minCoeff());
   int ab_from_a = 0;
   for (Eigen::Index r = kColdStartRows; r < design.rows(); ++r) {
     const auto p = plan.parent[static_cast<std::size_t>(r)];
@@ -118,8 +118,7 @@ TEST_CASE("Warm runs: bitwise the same for any thread count, resumed or sliced",
     if (warm) start = Eigen::VectorXd::Constant(1, serial[static_cast<std::size_t>(parent)][0]);
     try {
       serial[static_cast<std::size_t>(r)] = chained(p, warm ? &start : nullptr, nullptr);
-    } catch (const std::runtime_error&) {
-    }
+    } catch (const std::runtime_error&) {}
   }
   CHECK(one == serial);
 
@@ -150,10 +149,9 @@ const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osa
 
 // The 250 rpm tank case on 8 elements over three of the fit file's ranges.
 SensitivityStudy small_study() {
-  return SensitivityStudy(read_case(kTankCase, {"mesh.elements=8"}),
-                          {{"hydro.fy_scale", 1.0, 2.0, true, false},
-                           {"damping.ratio", 0.01, 0.08, true, true},
-                           {"drive.rpm", 200.0, 300.0, true, false}});
+  return SensitivityStudy(read_case(kTankCase, {"mesh.elements=8"}), {{"hydro.fy_scale", 1.0, 2.0, true, false},
+                                                                      {"damping.ratio", 0.01, 0.08, true, true},
+                                                                      {"drive.rpm", 200.0, 300.0, true, false}});
 }
 
 StudyRunOptions study_run(int threads, bool warm) {
@@ -200,7 +198,8 @@ TEST_CASE("A warm Sobol study: bitwise over threads and resumes, the cold indice
   INFO("largest relative output difference " << output_difference);
   CHECK(output_difference < 2.5e-10);
   Eigen::MatrixXd s1 = one.indices.S1, s1_cold = cold.indices.S1, st = one.indices.ST, st_cold = cold.indices.ST;
-  for (Eigen::Index o : {2, 3}) s1.row(o).setZero(), s1_cold.row(o).setZero(), st.row(o).setZero(), st_cold.row(o).setZero();
+  for (Eigen::Index o : {2, 3})
+    s1.row(o).setZero(), s1_cold.row(o).setZero(), st.row(o).setZero(), st_cold.row(o).setZero();
   const double s1_difference = largest_difference(s1, s1_cold), st_difference = largest_difference(st, st_cold);
   INFO("largest index difference S1 " << s1_difference << ", ST " << st_difference);
   CHECK(s1_difference < 5e-7);

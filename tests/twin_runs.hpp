@@ -41,9 +41,10 @@ inline std::vector<TwinTruth> exact_truth(std::vector<int> rpms = {200, 250, 300
 // The misspecified twin of issue 21: lift 1.68 / 1.75 / 1.82 at 200 / 250 /
 // 300 rpm and drag 5 % above the table.
 inline std::vector<TwinTruth> misspecified_truth() {
-  return {{200, {"hydro.fy_scale=1.68", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}},
-          {250, {"hydro.fy_scale=1.75", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}},
-          {300, {"hydro.fy_scale=1.82", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}}};
+  return {
+      {200, {"hydro.fy_scale=1.68", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}},
+      {250, {"hydro.fy_scale=1.75", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}},
+      {300, {"hydro.fy_scale=1.82", "hydro.fx_scale=1.05", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5"}}};
 }
 
 class TwinRuns {

@@ -62,13 +62,11 @@ class CaseReader {
   }
 
  private:
-  [[noreturn]] void type_error(const std::string& key, const toml::node& node,
-                               std::string_view expected) const {
+  [[noreturn]] void type_error(const std::string& key, const toml::node& node, std::string_view expected) const {
     fail(origins_.of(key, &node), expected, describe(node));
   }
 
-  void check_unknown_keys(const toml::table& t, std::string_view prefix,
-                          const std::vector<std::string>& known) const {
+  void check_unknown_keys(const toml::table& t, std::string_view prefix, const std::vector<std::string>& known) const {
     for (const auto& [k, node] : t) {
       if (contains(known, k.str())) continue;
       std::vector<std::string> candidates;
@@ -76,10 +74,9 @@ class CaseReader {
       const std::string key = join(prefix, k.str());
       // The key's own position is better than its value's (a table's value
       // starts at its first entry).
-      const std::string origin =
-          k.source().begin.line > 0
-              ? origins_.file() + ":" + std::to_string(k.source().begin.line) + ": " + key
-              : origins_.of(key, &node);
+      const std::string origin = k.source().begin.line > 0
+                                     ? origins_.file() + ":" + std::to_string(k.source().begin.line) + ": " + key
+                                     : origins_.of(key, &node);
       throw InputError(origin + ": unknown key" + suggestion(key, candidates));
     }
   }
@@ -98,16 +95,23 @@ class CaseReader {
   KeyValue value(const toml::node& node, const CaseKey& key) const {
     const std::string dotted = key.dotted();
     switch (key.type) {
-      case KeyType::Number: return number_value(node, dotted);
-      case KeyType::Integer: return integer_value(node, dotted);
+      case KeyType::Number:
+        return number_value(node, dotted);
+      case KeyType::Integer:
+        return integer_value(node, dotted);
       case KeyType::Boolean:
         if (const auto* b = node.as_boolean()) return b->get();
         type_error(dotted, node, "true or false");
-      case KeyType::String: return string_value(node, dotted);
-      case KeyType::Choice: return choice_value(node, dotted, key.choices);
-      case KeyType::NumberPairs: return pairs_value(node, dotted);
-      case KeyType::Vector3: return vec3_value(node, dotted);
-      case KeyType::Path: break;
+      case KeyType::String:
+        return string_value(node, dotted);
+      case KeyType::Choice:
+        return choice_value(node, dotted, key.choices);
+      case KeyType::NumberPairs:
+        return pairs_value(node, dotted);
+      case KeyType::Vector3:
+        return vec3_value(node, dotted);
+      case KeyType::Path:
+        break;
     }
     throw std::logic_error("schema: " + dotted + " has no generic reader");
   }
@@ -151,16 +155,14 @@ class CaseReader {
     return v;
   }
 
-  std::vector<std::array<double, 2>> pairs_value(const toml::node& node,
-                                                 const std::string& key) const {
+  std::vector<std::array<double, 2>> pairs_value(const toml::node& node, const std::string& key) const {
     constexpr auto kExpected = "an array of [a, C] pairs, e.g. [[0.0, 1.0], [3.0, 1.0]]";
     const auto* a = node.as_array();
     if (!a) type_error(key, node, kExpected);
     std::vector<std::array<double, 2>> pairs;
     for (const auto& element : *a) {
       const auto* pair = element.as_array();
-      if (!pair || pair->size() != 2 || !pair->get(0)->is_number() ||
-          !pair->get(1)->is_number())
+      if (!pair || pair->size() != 2 || !pair->get(0)->is_number() || !pair->get(1)->is_number())
         type_error(key, element, kExpected);
       pairs.push_back({number_value(*pair->get(0), key), number_value(*pair->get(1), key)});
     }
@@ -168,15 +170,12 @@ class CaseReader {
   }
 
   // A key that does not belong to the chosen law or parameter set.
-  void reject(const toml::table& t, std::string_view prefix, std::string_view name,
-              const std::string& why) const {
+  void reject(const toml::table& t, std::string_view prefix, std::string_view name, const std::string& why) const {
     if (const auto* node = t.get(name))
-      fail(origins_.of(join(prefix, name), node), "no " + std::string(name) + " " + why,
-           describe(*node));
+      fail(origins_.of(join(prefix, name), node), "no " + std::string(name) + " " + why, describe(*node));
   }
 
-  double required(const toml::table& t, std::string_view prefix, std::string_view name,
-                  const std::string& why) const {
+  double required(const toml::table& t, std::string_view prefix, std::string_view name, const std::string& why) const {
     const auto* node = t.get(name);
     if (!node) fail(origins_.of(join(prefix, name), nullptr), "a number (" + why + ")", "nothing");
     return number_value(*node, join(prefix, name));
@@ -193,17 +192,14 @@ class CaseReader {
       const std::string why = "for " + model_name + ", which takes youngs_modulus and poisson_ratio";
       for (auto name : {"c10"sv, "c01"sv, "bulk_modulus"sv, "shear_modulus"sv, "c01_fraction"sv})
         reject(t, "material", name, why);
-      if (const auto* node = t.get("youngs_modulus"))
-        m.youngs_modulus = number_value(*node, "material.youngs_modulus");
-      if (const auto* node = t.get("poisson_ratio"))
-        m.poisson_ratio = number_value(*node, "material.poisson_ratio");
+      if (const auto* node = t.get("youngs_modulus")) m.youngs_modulus = number_value(*node, "material.youngs_modulus");
+      if (const auto* node = t.get("poisson_ratio")) m.poisson_ratio = number_value(*node, "material.poisson_ratio");
       m.c10 = m.c01 = m.bulk_modulus = 0.0;
       return;
     }
     if (m.model != MaterialModel::MooneyRivlin) {
       reject(t, "material", "c01", "for " + model_name + " (c01 is for \"mooney-rivlin\")");
-      reject(t, "material", "c01_fraction",
-             "for " + model_name + " (c01_fraction is for \"mooney-rivlin\")");
+      reject(t, "material", "c01_fraction", "for " + model_name + " (c01_fraction is for \"mooney-rivlin\")");
     }
     read_hyperelastic_set(t, m, model_name);
     fill_small_strain_moduli(m);
@@ -211,22 +207,20 @@ class CaseReader {
 
   // One of (c10 [, c01], bulk_modulus), (youngs_modulus, poisson_ratio
   // [, c01_fraction]) or (shear_modulus, bulk_modulus [, c01_fraction]).
-  void read_hyperelastic_set(const toml::table& t, MaterialSpec& m,
-                             const std::string& model_name) const {
+  void read_hyperelastic_set(const toml::table& t, MaterialSpec& m, const std::string& model_name) const {
     const bool by_constants = t.contains("c10") || t.contains("c01");
     const bool by_engineering = t.contains("youngs_modulus") || t.contains("poisson_ratio");
     const bool by_shear = t.contains("shear_modulus");
     const int sets = int(by_constants) + int(by_engineering) + int(by_shear);
-    const std::string sets_text = "(c10, bulk_modulus), (youngs_modulus, poisson_ratio) or "
-                                  "(shear_modulus, bulk_modulus)";
-    if (sets == 0)
-      fail(origins_.of("material", &t), "one of " + sets_text + " for " + model_name,
-           "none of them");
+    const std::string sets_text =
+        "(c10, bulk_modulus), (youngs_modulus, poisson_ratio) or "
+        "(shear_modulus, bulk_modulus)";
+    if (sets == 0) fail(origins_.of("material", &t), "one of " + sets_text + " for " + model_name, "none of them");
     if (sets > 1) {
       const auto* second = by_shear ? "shear_modulus" : "youngs_modulus";
       if (!t.contains(second)) second = "poisson_ratio";
-      fail(origins_.of(join("material", second), t.get(second)),
-           "one parameter set of " + sets_text, "keys of more than one set");
+      fail(origins_.of(join("material", second), t.get(second)), "one parameter set of " + sets_text,
+           "keys of more than one set");
     }
     const Checker check = checker();
     double fraction = 0.0;
@@ -253,8 +247,7 @@ class CaseReader {
       const double youngs = required(t, "material", "youngs_modulus", "required with poisson_ratio");
       const double poisson = required(t, "material", "poisson_ratio", "required with youngs_modulus");
       check.positive(youngs, "material.youngs_modulus");
-      check.bound(find_case_key("material", "poisson_ratio")->bound, poisson, false,
-                  "material.poisson_ratio");
+      check.bound(find_case_key("material", "poisson_ratio")->bound, poisson, false, "material.poisson_ratio");
       moduli = moduli_from_youngs_poisson(youngs, poisson);
     } else {
       moduli.shear = required(t, "material", "shear_modulus", "");
@@ -277,8 +270,7 @@ class CaseReader {
       d.reference_frequency = number_value(*node, "damping.reference_frequency");
     } else if (node->is_string()) {
       const std::string name = choice_value(*node, "damping.reference_frequency", names);
-      d.reference = static_cast<ReferenceFrequency>(
-          std::find(names.begin(), names.end(), name) - names.begin());
+      d.reference = static_cast<ReferenceFrequency>(std::find(names.begin(), names.end(), name) - names.begin());
     } else {
       std::string expected;
       for (const auto& name : names) expected += "\"" + name + "\", ";
@@ -299,8 +291,7 @@ class CaseReader {
     const auto* node = t.get("elements");
     if (!node) return;
     if (node->is_string()) {
-      if (node->as_string()->get() != "auto")
-        type_error("mesh.elements", *node, "an integer or \"auto\"");
+      if (node->as_string()->get() != "auto") type_error("mesh.elements", *node, "an integer or \"auto\"");
       mesh.auto_elements = true;
     } else {
       mesh.elements = integer_value(*node, "mesh.elements");
@@ -325,19 +316,17 @@ class CaseReader {
   LoadSpec read_load(const toml::table& t, const std::string& prefix) const {
     LoadSpec load;
     const auto* kind = t.get("kind");
-    if (!kind)
-      fail(origins_.of(prefix + ".kind", nullptr), "\"distributed\" or \"point\"", "nothing");
+    if (!kind) fail(origins_.of(prefix + ".kind", nullptr), "\"distributed\" or \"point\"", "nothing");
     const auto& kinds = find_case_key("load", "kind")->choices;
-    load.kind = choice_value(*kind, prefix + ".kind", kinds) == kinds[0] ? LoadKind::Distributed
-                                                                          : LoadKind::Point;
+    load.kind = choice_value(*kind, prefix + ".kind", kinds) == kinds[0] ? LoadKind::Distributed : LoadKind::Point;
     const std::string kind_name = kinds[static_cast<std::size_t>(load.kind)];
     const auto needed = [&](std::string_view name) {
       return required(t, prefix, name, "required for a " + kind_name + " load");
     };
     const auto not_for = [&](std::string_view name) {
       if (const auto* value = t.get(name))
-        fail(origins_.of(join(prefix, name), value),
-             "no " + std::string(name) + " for a " + kind_name + " load", describe(*value));
+        fail(origins_.of(join(prefix, name), value), "no " + std::string(name) + " for a " + kind_name + " load",
+             describe(*value));
     };
     if (const auto* force = t.get("force")) load.force = vec3_value(*force, prefix + ".force");
     if (load.kind == LoadKind::Distributed) {
@@ -349,8 +338,7 @@ class CaseReader {
       not_for("s_from");
       not_for("s_to");
       load.s = needed("s");
-      if (const auto* moment = t.get("moment"))
-        load.moment = vec3_value(*moment, prefix + ".moment");
+      if (const auto* moment = t.get("moment")) load.moment = vec3_value(*moment, prefix + ".moment");
     }
     return load;
   }
@@ -371,19 +359,19 @@ Case parse_case(const std::string& toml_text, const std::filesystem::path& sourc
     root = toml::parse(toml_text, file);
   } catch (const toml::parse_error& error) {
     const auto& begin = error.source().begin;
-    throw InputError(file + ":" + std::to_string(begin.line) + ":" +
-                     std::to_string(begin.column) + ": " + std::string(error.description()));
+    throw InputError(file + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) + ": " +
+                     std::string(error.description()));
   }
 
   std::set<std::string> overridden;
   for (const auto& assignment : overrides) overridden.insert(apply_override(root, assignment, file));
 
   const Origins origins(file, &root, overridden);
-  const fs::path base_directory =
-      source.empty() ? fs::current_path() : fs::absolute(source).parent_path();
+  const fs::path base_directory = source.empty() ? fs::current_path() : fs::absolute(source).parent_path();
   Case c = CaseReader(origins, base_directory).read(root);
   c.source = source;
-  validate_case(c, [&](const std::string& key) { return origins.of(key); }, true);
+  validate_case(
+      c, [&](const std::string& key) { return origins.of(key); }, true);
   return c;
 }
 

@@ -21,11 +21,21 @@ std::string toml_string(std::string_view text) {
   for (const char ch : text) {
     const auto byte = static_cast<unsigned char>(ch);
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (byte < 0x20 || byte == 0x7f) {
           std::array<char, 8> escape{};
@@ -85,9 +95,7 @@ class CaseWriter {
   }
 
  private:
-  void line(std::string_view key, const std::string& value) {
-    out_ << key << " = " << value << "\n";
-  }
+  void line(std::string_view key, const std::string& value) { out_ << key << " = " << value << "\n"; }
 
   void write_by_hand(const CaseKey& key) {
     const std::string dotted = key.dotted();
@@ -97,8 +105,7 @@ class CaseWriter {
       else
         line(key.name, toml_string(key.choices.at(static_cast<std::size_t>(c_.damping.reference))));
     } else if (dotted == "hydro.table") {
-      line(key.name, toml_string(c_.hydro.table.empty() ? std::string()
-                                                        : fs::absolute(c_.hydro.table).string()));
+      line(key.name, toml_string(c_.hydro.table.empty() ? std::string() : fs::absolute(c_.hydro.table).string()));
     } else if (dotted == "mesh.elements") {
       line(key.name, c_.mesh.auto_elements ? toml_string("auto") : std::to_string(c_.mesh.elements));
     } else if (key.written) {

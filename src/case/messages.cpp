@@ -44,8 +44,7 @@ std::string describe(const toml::node& node) {
   if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
   if (const auto* a = node.as_array())
     return a->empty() ? "an empty array"
-                      : "an array of " + std::to_string(a->size()) +
-                            (a->size() == 1 ? " element" : " elements");
+                      : "an array of " + std::to_string(a->size()) + (a->size() == 1 ? " element" : " elements");
   if (node.is_table()) return "a table";
   return "a date or time";
 }
@@ -125,15 +124,13 @@ void fail(const std::string& origin, std::string_view expected, std::string_view
   throw InputError(origin + ": expected " + std::string(expected) + ", got " + std::string(got));
 }
 
-void Checker::require(bool ok, const std::string& key, std::string_view expected,
-                      std::string_view got) const {
+void Checker::require(bool ok, const std::string& key, std::string_view expected, std::string_view got) const {
   if (!ok) fail(origin_of_(key), expected, got);
 }
 
 void Checker::bound(const KeyBound& bound, double v, bool integer, const std::string& key) const {
   if (bound.admits(v)) return;
-  require(false, key, bound.expected(),
-          integer ? std::to_string(static_cast<long long>(v)) : format_number(v));
+  require(false, key, bound.expected(), integer ? std::to_string(static_cast<long long>(v)) : format_number(v));
 }
 
 const std::vector<std::string>& keys_of_table(std::string_view table) {

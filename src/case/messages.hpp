@@ -53,8 +53,7 @@ class Origins {
   std::set<std::string> overridden_;
 };
 
-[[noreturn]] void fail(const std::string& origin, std::string_view expected,
-                       std::string_view got);
+[[noreturn]] void fail(const std::string& origin, std::string_view expected, std::string_view got);
 
 using OriginOf = std::function<std::string(const std::string& key)>;
 
@@ -63,19 +62,12 @@ class Checker {
  public:
   explicit Checker(OriginOf origin_of) : origin_of_(std::move(origin_of)) {}
 
-  void require(bool ok, const std::string& key, std::string_view expected,
-               std::string_view got) const;
+  void require(bool ok, const std::string& key, std::string_view expected, std::string_view got) const;
   // The schema's bound of a number (`integer`: written as one).
   void bound(const KeyBound& bound, double v, bool integer, const std::string& key) const;
-  void finite(double v, const std::string& key) const {
-    bound({KeyBound::Kind::Finite}, v, false, key);
-  }
-  void positive(double v, const std::string& key) const {
-    bound({KeyBound::Kind::Positive}, v, false, key);
-  }
-  void non_negative(double v, const std::string& key) const {
-    bound({KeyBound::Kind::NonNegative}, v, false, key);
-  }
+  void finite(double v, const std::string& key) const { bound({KeyBound::Kind::Finite}, v, false, key); }
+  void positive(double v, const std::string& key) const { bound({KeyBound::Kind::Positive}, v, false, key); }
+  void non_negative(double v, const std::string& key) const { bound({KeyBound::Kind::NonNegative}, v, false, key); }
   void integer_in(int v, int lo, int hi, const std::string& key) const {
     bound({KeyBound::Kind::IntegerRange, double(lo), double(hi)}, v, true, key);
   }
@@ -96,8 +88,7 @@ std::optional<std::string> canonical_case_key(std::string_view dotted);
 
 // Applies one "KEY=VALUE" to the tree, creating tables (and a [[load]] one
 // past the end) as needed; returns the canonical key it set.
-std::string apply_override(toml::table& root, const std::string& assignment,
-                           const std::string& file);
+std::string apply_override(toml::table& root, const std::string& assignment, const std::string& file);
 
 // Range and consistency checks of a case read or built in code; with
 // `check_files`, also that the files it names exist.

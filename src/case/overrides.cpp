@@ -12,18 +12,15 @@ std::optional<std::string> canonical_case_key(std::string_view dotted) {
   if (parts.size() == 2 && parts[0] != "load" && contains(keys_of_table(parts[0]), parts[1]))
     return parts[0] + "." + parts[1];
   if (parts.size() == 3 && parts[0] == "load" && contains(keys_of_table("load"), parts[2])) {
-    if (const auto index = parse_index(parts[1]))
-      return "load." + std::to_string(*index) + "." + parts[2];
+    if (const auto index = parse_index(parts[1])) return "load." + std::to_string(*index) + "." + parts[2];
   }
   return std::nullopt;
 }
 
-std::string apply_override(toml::table& root, const std::string& assignment,
-                           const std::string& file) {
+std::string apply_override(toml::table& root, const std::string& assignment, const std::string& file) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos || equals == 0)
-    throw InputError(file + ": --set " + assignment + ": expected KEY=VALUE, got " +
-                     in_quotes(assignment));
+    throw InputError(file + ": --set " + assignment + ": expected KEY=VALUE, got " + in_quotes(assignment));
   std::string key = assignment.substr(0, equals);
   const std::string text = assignment.substr(equals + 1);
   key.erase(key.find_last_not_of(" \t") + 1);
@@ -63,23 +60,19 @@ std::string apply_override(toml::table& root, const std::string& assignment,
   if (parts[0] == "load") {
     if (!root.contains("load")) root.insert("load", toml::array{});
     auto* loads = root.get("load")->as_array();
-    if (!loads) fail(origin_of_node("load", root.get("load")), "an array of tables ([[load]])",
-                     describe(*root.get("load")));
+    if (!loads)
+      fail(origin_of_node("load", root.get("load")), "an array of tables ([[load]])", describe(*root.get("load")));
     const std::size_t index = *parse_index(parts[1]);
     if (index > loads->size())
-      throw InputError(file + ": --set " + *canonical + ": expected a load index <= " +
-                       std::to_string(loads->size()) + " (the case has " +
-                       std::to_string(loads->size()) + " [[load]] tables), got " + parts[1]);
+      throw InputError(file + ": --set " + *canonical + ": expected a load index <= " + std::to_string(loads->size()) +
+                       " (the case has " + std::to_string(loads->size()) + " [[load]] tables), got " + parts[1]);
     if (index == loads->size()) loads->push_back(toml::table{});
     target = loads->get(index)->as_table();
-    if (!target)
-      fail(origin_of_node("load." + parts[1], loads->get(index)), "a table",
-           describe(*loads->get(index)));
+    if (!target) fail(origin_of_node("load." + parts[1], loads->get(index)), "a table", describe(*loads->get(index)));
   } else {
     if (!root.contains(parts[0])) root.insert(parts[0], toml::table{});
     target = root.get(parts[0])->as_table();
-    if (!target) fail(origin_of_node(parts[0], root.get(parts[0])), "a table",
-                      describe(*root.get(parts[0])));
+    if (!target) fail(origin_of_node(parts[0], root.get(parts[0])), "a table", describe(*root.get(parts[0])));
   }
   target->insert_or_assign(parts.back(), value);
   return *canonical;

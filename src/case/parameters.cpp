@@ -31,7 +31,6 @@ struct Accessor {
   std::function<void(Case&, double)> set;
 };
 
-
 // Long by design: one entry per reparameterized key, read best side by side.
 const std::map<std::string, Accessor>& accessors() {
   static const std::map<std::string, Accessor> table = [] {
@@ -44,23 +43,33 @@ const std::map<std::string, Accessor>& accessors() {
                          [&key](Case& c, double v) { key.set(c, v); }};
     }
     t["material.c10"] = {[](const Case& c) { return c.material.c10; },
-                         [](Case& c, double v) { c.material.c10 = v; refresh_material(c); }};
+                         [](Case& c, double v) {
+                           c.material.c10 = v;
+                           refresh_material(c);
+                         }};
     t["material.c01"] = {[](const Case& c) { return c.material.c01; },
-                         [](Case& c, double v) { c.material.c01 = v; refresh_material(c); }};
+                         [](Case& c, double v) {
+                           c.material.c01 = v;
+                           refresh_material(c);
+                         }};
     t["material.bulk_modulus"] = {
-        [](const Case& c) { return hyperelastic(c) ? c.material.bulk_modulus
-                                                   : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).bulk; },
+        [](const Case& c) {
+          return hyperelastic(c) ? c.material.bulk_modulus
+                                 : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).bulk;
+        },
         [](Case& c, double v) {
           if (!hyperelastic(c))
-            throw InputError("material.bulk_modulus: a parameter of the hyperelastic laws; for "
-                             "hookean fit material.youngs_modulus / material.poisson_ratio");
+            throw InputError(
+                "material.bulk_modulus: a parameter of the hyperelastic laws; for "
+                "hookean fit material.youngs_modulus / material.poisson_ratio");
           c.material.bulk_modulus = v;
           refresh_material(c);
         }};
     t["material.shear_modulus"] = {
         [](const Case& c) {
-          return hyperelastic(c) ? 2.0 * (c.material.c10 + c.material.c01)
-                                 : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).shear;
+          return hyperelastic(c)
+                     ? 2.0 * (c.material.c10 + c.material.c01)
+                     : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).shear;
         },
         [](Case& c, double v) {
           if (!hyperelastic(c)) {
@@ -71,45 +80,44 @@ const std::map<std::string, Accessor>& accessors() {
           set_shear_and_fraction(c, v, c01_fraction(c));
           refresh_material(c);
         }};
-    t["material.c01_fraction"] = {
-        [](const Case& c) { return c01_fraction(c); },
-        [](Case& c, double v) {
-          if (c.material.model != MaterialModel::MooneyRivlin)
-            throw InputError("material.c01_fraction: a parameter of mooney-rivlin only");
-          set_shear_and_fraction(c, 2.0 * (c.material.c10 + c.material.c01), v);
-          refresh_material(c);
-        }};
-    t["material.youngs_modulus"] = {
-        [](const Case& c) { return c.material.youngs_modulus; },
-        [](Case& c, double v) {
-          c.material.youngs_modulus = v;
-          if (!hyperelastic(c)) return;
-          const SmallStrainModuli m = moduli_from_youngs_poisson(v, c.material.poisson_ratio);
-          set_shear_and_fraction(c, m.shear, c01_fraction(c));
-          c.material.bulk_modulus = m.bulk;
-          refresh_material(c);
-        }};
-    t["material.poisson_ratio"] = {
-        [](const Case& c) { return c.material.poisson_ratio; },
-        [](Case& c, double v) {
-          c.material.poisson_ratio = v;
-          if (!hyperelastic(c)) return;
-          const SmallStrainModuli m = moduli_from_youngs_poisson(c.material.youngs_modulus, v);
-          set_shear_and_fraction(c, m.shear, c01_fraction(c));
-          c.material.bulk_modulus = m.bulk;
-          refresh_material(c);
-        }};
-    t["damping.reference_frequency"] = {
-        [](const Case& c) {
-          if (c.damping.reference != ReferenceFrequency::Given)
-            throw InputError("damping.reference_frequency: named (not numeric) in this case; "
-                             "give it in rad/s to fit it");
-          return c.damping.reference_frequency;
-        },
-        [](Case& c, double v) {
-          c.damping.reference = ReferenceFrequency::Given;
-          c.damping.reference_frequency = v;
-        }};
+    t["material.c01_fraction"] = {[](const Case& c) { return c01_fraction(c); },
+                                  [](Case& c, double v) {
+                                    if (c.material.model != MaterialModel::MooneyRivlin)
+                                      throw InputError("material.c01_fraction: a parameter of mooney-rivlin only");
+                                    set_shear_and_fraction(c, 2.0 * (c.material.c10 + c.material.c01), v);
+                                    refresh_material(c);
+                                  }};
+    t["material.youngs_modulus"] = {[](const Case& c) { return c.material.youngs_modulus; },
+                                    [](Case& c, double v) {
+                                      c.material.youngs_modulus = v;
+                                      if (!hyperelastic(c)) return;
+                                      const SmallStrainModuli m =
+                                          moduli_from_youngs_poisson(v, c.material.poisson_ratio);
+                                      set_shear_and_fraction(c, m.shear, c01_fraction(c));
+                                      c.material.bulk_modulus = m.bulk;
+                                      refresh_material(c);
+                                    }};
+    t["material.poisson_ratio"] = {[](const Case& c) { return c.material.poisson_ratio; },
+                                   [](Case& c, double v) {
+                                     c.material.poisson_ratio = v;
+                                     if (!hyperelastic(c)) return;
+                                     const SmallStrainModuli m =
+                                         moduli_from_youngs_poisson(c.material.youngs_modulus, v);
+                                     set_shear_and_fraction(c, m.shear, c01_fraction(c));
+                                     c.material.bulk_modulus = m.bulk;
+                                     refresh_material(c);
+                                   }};
+    t["damping.reference_frequency"] = {[](const Case& c) {
+                                          if (c.damping.reference != ReferenceFrequency::Given)
+                                            throw InputError(
+                                                "damping.reference_frequency: named (not numeric) in this case; "
+                                                "give it in rad/s to fit it");
+                                          return c.damping.reference_frequency;
+                                        },
+                                        [](Case& c, double v) {
+                                          c.damping.reference = ReferenceFrequency::Given;
+                                          c.damping.reference_frequency = v;
+                                        }};
     for (const CaseKey& key : case_schema())
       if (key.parameter && !t.count(key.dotted()))
         throw std::logic_error("parameters: no accessor for " + key.dotted());

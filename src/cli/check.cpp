@@ -60,8 +60,7 @@ int run_check(int argc, char** argv) {
         "what is wrong.  A fit file is checked with everything it names: its case\n"
         "files, their tank runs against the pipe, and its parameters.\n\nOptions");
     add_help_option(visible);
-    visible.add_options()(
-        "keys", "print the reference of every case-file key (docs/case-keys.md) and exit")(
+    visible.add_options()("keys", "print the reference of every case-file key (docs/case-keys.md) and exit")(
         "fit-keys", "print the reference of every fit-file key (docs/fit-keys.md) and exit");
     add_set_option(visible, "override a case key before checking (repeatable)");
     const auto parsed = parse_command_line(argc, argv, visible, "file");
@@ -81,8 +80,7 @@ int run_check(int argc, char** argv) {
     if (extension != ".csv" && extension != ".toml")
       throw InputError(file + ": expected a .toml case or fit file or a .csv data file");
     const bool case_file = extension == ".toml" && !is_fit_file(file);
-    if (args.count("set") && !case_file)
-      throw UsageError("check: --set applies to case files, not to " + file);
+    if (args.count("set") && !case_file) throw UsageError("check: --set applies to case files, not to " + file);
 
     if (extension == ".csv" && is_force_table(file)) {
       const ForceTable table = read_force_table(file);
@@ -99,8 +97,8 @@ int run_check(int argc, char** argv) {
       check_tank_run_geometry(run, 0.0, std::numeric_limits<double>::infinity(), 0);
       const auto rpm = run.number("rpm");
       std::cout << file << ": ok (tank run, " << run.markers.size()
-                << (run.markers.size() == 1 ? " marker" : " markers") << ", rpm = "
-                << (rpm ? format_number(*rpm) : std::string("not given")) << ", sigma "
+                << (run.markers.size() == 1 ? " marker" : " markers")
+                << ", rpm = " << (rpm ? format_number(*rpm) : std::string("not given")) << ", sigma "
                 << (run.has_sigma() ? "given" : "not given") << ")\n";
       return kExitOk;
     }
@@ -108,15 +106,13 @@ int run_check(int argc, char** argv) {
       // The same reading as `ancfit fit` up to the first forward solve.
       const FitSpec spec = read_fit_spec(file);
       const FitProblem problem(spec);
-      std::cout << file << ": ok (fit " << (spec.name.empty() ? "without a name" : "'" + spec.name + "'")
-                << ", " << spec.cases.size()
-                << (spec.cases.size() == 1 ? " case, " : " cases, ");
+      std::cout << file << ": ok (fit " << (spec.name.empty() ? "without a name" : "'" + spec.name + "'") << ", "
+                << spec.cases.size() << (spec.cases.size() == 1 ? " case, " : " cases, ");
       if (!problem.material_tests().empty())
         std::cout << problem.material_tests().size() << " material test"
                   << (problem.material_tests().size() == 1 ? "" : "s") << " (" << problem.num_material_residuals()
                   << " points), ";
-      std::cout << problem.num_residuals()
-                << " data, " << problem.num_parameters() << " free parameter"
+      std::cout << problem.num_residuals() << " data, " << problem.num_parameters() << " free parameter"
                 << (problem.num_parameters() == 1 ? "" : "s") << ":";
       for (const FreeParameter& parameter : problem.parameters()) std::cout << " " << parameter.label;
       std::cout << ")\n";
@@ -126,9 +122,8 @@ int run_check(int argc, char** argv) {
     // Everything short of the solve: the force table it names, the damping
     // split, the material law and the mesh.
     const Model model(c, read_case_force_table(c));
-    std::cout << file << ": ok (case '" << c.name << "', " << to_string(c.material.model) << ", "
-              << c.mesh.elements << " elements"
-              << (c.hydro.model == HydroModel::Table ? ", force table " + c.hydro.table.string() : "")
+    std::cout << file << ": ok (case '" << c.name << "', " << to_string(c.material.model) << ", " << c.mesh.elements
+              << " elements" << (c.hydro.model == HydroModel::Table ? ", force table " + c.hydro.table.string() : "")
               << ")\n";
     return kExitOk;
   });

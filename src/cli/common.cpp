@@ -64,14 +64,12 @@ po::variables_map parse_arguments(int argc, char** argv, const po::options_descr
   po::options_description all;
   all.add(visible).add(hidden);
   po::variables_map values;
-  po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(),
-            values);
+  po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), values);
   po::notify(values);
   return values;
 }
 
-std::optional<po::variables_map> parse_command_line(int argc, char** argv,
-                                                    const po::options_description& visible,
+std::optional<po::variables_map> parse_command_line(int argc, char** argv, const po::options_description& visible,
                                                     const char* positional) {
   po::options_description hidden;
   hidden.add_options()(positional, po::value<std::string>());
@@ -85,17 +83,14 @@ std::optional<po::variables_map> parse_command_line(int argc, char** argv,
   return args;
 }
 
-void add_help_option(po::options_description& visible) {
-  visible.add_options()("help,h", "show this help");
-}
+void add_help_option(po::options_description& visible) { visible.add_options()("help,h", "show this help"); }
 
 void add_set_option(po::options_description& visible, const char* description) {
-  visible.add_options()(
-      "set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(), description);
+  visible.add_options()("set", po::value<std::vector<std::string>>()->value_name("KEY=VALUE")->composing(),
+                        description);
 }
 
-void require(const po::variables_map& args, const char* key, const std::string& command,
-             const std::string& what) {
+void require(const po::variables_map& args, const char* key, const std::string& command, const std::string& what) {
   if (!args.count(key)) throw UsageError(command + ": missing " + what);
 }
 
@@ -105,8 +100,7 @@ std::vector<std::string> values_of(const po::variables_map& args, const char* ke
 
 void refuse_overwrite(const std::filesystem::path& file, bool force, const std::string& advice) {
   std::error_code error;
-  if (!force && std::filesystem::exists(file, error))
-    throw InputError(file.string() + ": exists" + advice);
+  if (!force && std::filesystem::exists(file, error)) throw InputError(file.string() + ": exists" + advice);
 }
 
 void require_directory_of(const std::filesystem::path& path) {

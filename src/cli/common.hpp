@@ -16,9 +16,9 @@ namespace ancfit::cli {
 
 // Exit statuses.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitBadInput = 2;     // InputError, bad command line
-inline constexpr int kExitSolverFailed = 3; // SolverError, no convergence
-inline constexpr int kExitInternal = 4;     // anything else
+inline constexpr int kExitBadInput = 2;      // InputError, bad command line
+inline constexpr int kExitSolverFailed = 3;  // SolverError, no convergence
+inline constexpr int kExitInternal = 4;      // anything else
 
 // Ctrl-C or a batch system's SIGTERM while a guard lives sets interrupted():
 // the command stops and writes what it has.  A second signal ends the
@@ -55,8 +55,7 @@ boost::program_options::variables_map parse_arguments(
 // with --help, prints `visible` on stdout and returns nothing (the command
 // then exits with kExitOk).
 std::optional<boost::program_options::variables_map> parse_command_line(
-    int argc, char** argv, const boost::program_options::options_description& visible,
-    const char* positional);
+    int argc, char** argv, const boost::program_options::options_description& visible, const char* positional);
 
 // The options whose spelling every command shares.  `description` is the
 // command's own help line for it.
@@ -64,8 +63,8 @@ void add_help_option(boost::program_options::options_description& visible);
 void add_set_option(boost::program_options::options_description& visible, const char* description);
 
 // UsageError "<command>: missing <what>" unless `key` was given.
-void require(const boost::program_options::variables_map& args, const char* key,
-             const std::string& command, const std::string& what);
+void require(const boost::program_options::variables_map& args, const char* key, const std::string& command,
+             const std::string& what);
 
 // The values of a repeatable option (empty when not given), e.g. --set.
 std::vector<std::string> values_of(const boost::program_options::variables_map& args, const char* key);

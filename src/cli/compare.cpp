@@ -34,9 +34,8 @@ boost::program_options::options_description compare_options() {
   add_help_option(visible);
   visible.add_options()(
       "law", po::value<std::string>()->value_name("LIST")->default_value("hookean,neo-hookean,mooney-rivlin"),
-      "the laws to compare")(
-      "variant", po::value<std::vector<std::string>>()->value_name("OTHER.toml"),
-      "a variant fit file to compare with FIT.toml (repeatable; instead of --law)")(
+      "the laws to compare")("variant", po::value<std::vector<std::string>>()->value_name("OTHER.toml"),
+                             "a variant fit file to compare with FIT.toml (repeatable; instead of --law)")(
       "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
       "force", "overwrite an existing comparison in DIR")("quiet,q", "no progress on stderr");
   add_set_option(visible, "override a key of every case of the fit (repeatable)");
@@ -100,16 +99,16 @@ int run_compare(int argc, char** argv) {
     std::printf("  %-14s %3s %14s %14s %14s %14s %9s %8s\n", "law", "k", "SSR", "AIC", "AICc", "BIC", "dAICc",
                 "weight");
     for (const LawFit& f : comparison.laws)
-      std::printf("  %-14s %3d %14.8g %14.8g %14.8g %14.8g %9.3g %8.3g%s\n", to_string(f.law), f.criteria.k,
-                  f.ssr, f.criteria.aic, f.criteria.aicc, f.criteria.bic, f.delta_aicc, f.akaike_weight,
+      std::printf("  %-14s %3d %14.8g %14.8g %14.8g %14.8g %9.3g %8.3g%s\n", to_string(f.law), f.criteria.k, f.ssr,
+                  f.criteria.aic, f.criteria.aicc, f.criteria.bic, f.delta_aicc, f.akaike_weight,
                   f.converged ? "" : "  NOT converged");
     for (const LikelihoodRatioTest& t : comparison.tests)
-      std::printf("  LRT %s inside %s: statistic %.4g, p = %.3g (%s)\n", to_string(t.smaller),
-                  to_string(t.larger), t.statistic, t.p_value, t.reference.c_str());
+      std::printf("  LRT %s inside %s: statistic %.4g, p = %.3g (%s)\n", to_string(t.smaller), to_string(t.larger),
+                  t.statistic, t.p_value, t.reference.c_str());
     for (const LawFit& f : comparison.laws)
       if (!f.adequacy.adequate)
-        std::printf("  lack of fit with %s (family p = %.2g): the model misses a systematic effect\n",
-                    to_string(f.law), f.adequacy.family_p_value);
+        std::printf("  lack of fit with %s (family p = %.2g): the model misses a systematic effect\n", to_string(f.law),
+                    f.adequacy.family_p_value);
     std::printf("  %s\n", comparison.verdict.c_str());
     for (const std::string& note : comparison.notes) std::printf("  - %s\n", note.c_str());
     std::printf("report: %s\n", (directory / "comparison.md").string().c_str());

@@ -34,13 +34,12 @@ int run_design(int argc, char** argv) {
         "count", po::value<int>()->value_name("K")->default_value(1), "choose K runs greedily (D-optimal)")(
         "posterior", po::value<std::string>()->value_name("DIR"),
         "average the criteria over the samples of DIR/chains.csv (ancfit posterior) instead of "
-        "linearizing at the estimate")(
-        "posterior-samples", po::value<int>()->value_name("N")->default_value(kDefaultPosteriorSamples),
-        "evenly thinned samples taken after the burn-in")(
+        "linearizing at the estimate")("posterior-samples",
+                                       po::value<int>()->value_name("N")->default_value(kDefaultPosteriorSamples),
+                                       "evenly thinned samples taken after the burn-in")(
         "threads,j", po::value<int>()->value_name("T")->default_value(0),
-        "forward solves at once (0: the fit file's solver.threads)")(
-        "force", "overwrite an existing design in DIR")("no-plots", "do not draw the plot")(
-        "quiet,q", "no progress on stderr");
+        "forward solves at once (0: the fit file's solver.threads)")("force", "overwrite an existing design in DIR")(
+        "no-plots", "do not draw the plot")("quiet,q", "no progress on stderr");
     add_set_option(visible, "override a key of every case of the fit (repeatable)");
     const auto parsed = parse_command_line(argc, argv, visible, "fit");
     if (!parsed) return kExitOk;
@@ -54,7 +53,8 @@ int run_design(int argc, char** argv) {
     options.count = args["count"].as<int>();
     if (options.count < 1) throw UsageError("--count: expected an integer >= 1, got " + std::to_string(options.count));
     options.threads = args["threads"].as<int>();
-    if (options.threads < 0) throw UsageError("--threads: expected an integer >= 0, got " + std::to_string(options.threads));
+    if (options.threads < 0)
+      throw UsageError("--threads: expected an integer >= 0, got " + std::to_string(options.threads));
     const int samples = args["posterior-samples"].as<int>();
     if (samples < 1 || samples > 100000)
       throw UsageError("--posterior-samples: expected an integer from 1 to 100000, got " + std::to_string(samples));
@@ -74,9 +74,9 @@ int run_design(int argc, char** argv) {
     write_design(study, directory, args.count("no-plots") == 0);
 
     std::printf("design '%s': %zu candidate runs, %s\n", study.name.c_str(), study.candidates.size(),
-                study.method == "linearized" ? "linearized at the estimate"
-                                             : ("averaged over " + std::to_string(study.samples.size()) +
-                                                " posterior samples").c_str());
+                study.method == "linearized"
+                    ? "linearized at the estimate"
+                    : ("averaged over " + std::to_string(study.samples.size()) + " posterior samples").c_str());
     for (const std::string& line : study.adequacy.statements) std::printf("  %s\n", line.c_str());
     std::printf("  now:");
     for (std::size_t j = 0; j < study.labels.size(); ++j)

@@ -72,11 +72,10 @@ po::options_description fit_options() {
       "the uninterrupted one would.  Under mpirun (a build with MPI) the starts are spread\n"
       "over the processes and rank 0 writes the same files as one process.\n\nOptions");
   add_help_option(visible);
-  visible.add_options()(
-      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+  visible.add_options()("output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
       "force", "overwrite an existing result in DIR (and start a new journal)")(
-      "profile-likelihood", "also compute profile-likelihood intervals (slow)")(
-      "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+      "profile-likelihood", "also compute profile-likelihood intervals (slow)")("no-plots", "do not draw the plots")(
+      "quiet,q", "no progress on stderr");
   add_resume_option(visible, "starts");
   return visible;
 }
@@ -140,23 +139,21 @@ int fit_command(int argc, char** argv, const Processes& processes) {
 
   const UncertaintyResult& u = result.uncertainty;
   std::printf("fit '%s': %s, objective %.6g over %d data (sigma %s), %.3g s%s\n", spec->name.c_str(),
-              result.interrupted ? "INTERRUPTED (best point so far written)"
+              result.interrupted      ? "INTERRUPTED (best point so far written)"
               : result.best.converged ? "converged"
                                       : "NOT converged",
-              result.best.objective, u.n, problem->sigma_given() ? "given" : "estimated",
-              result.wall_time_s,
+              result.best.objective, u.n, problem->sigma_given() ? "given" : "estimated", result.wall_time_s,
               spread ? (", starts on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
   for (const auto& statement : result.adequacy.statements) std::printf("  %s\n", statement.c_str());
   for (int i = 0; i < problem->num_parameters(); ++i) {
     if (result.at_bound[i] != AtBound::None)
-      std::printf("  %-40s %12.6g  at its %s bound (held there; no interval)\n",
-                  problem->parameters()[i].label.c_str(), result.best.values[i], to_string(result.at_bound[i]));
+      std::printf("  %-40s %12.6g  at its %s bound (held there; no interval)\n", problem->parameters()[i].label.c_str(),
+                  result.best.values[i], to_string(result.at_bound[i]));
     else if (std::isfinite(u.std_error(i)))
       std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]\n", problem->parameters()[i].label.c_str(),
                   result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1]);
     else
-      std::printf("  %-40s %12.6g  not identifiable\n", problem->parameters()[i].label.c_str(),
-                  result.best.values[i]);
+      std::printf("  %-40s %12.6g  not identifiable\n", problem->parameters()[i].label.c_str(), result.best.values[i]);
   }
   for (const auto& statement : result.discrepancy.statements) std::printf("  %s\n", statement.c_str());
   for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());

@@ -38,7 +38,8 @@ void put(std::string& bytes, const T& value) {
 template <typename T>
 T take(const std::string& bytes, std::size_t& at) {
   T value;
-  if (at + sizeof value > bytes.size()) throw std::runtime_error("fit: a start's record from another rank is cut short");
+  if (at + sizeof value > bytes.size())
+    throw std::runtime_error("fit: a start's record from another rank is cut short");
   std::memcpy(&value, bytes.data() + at, sizeof value);
   at += sizeof value;
   return value;
@@ -85,8 +86,7 @@ StartRecord unpack(const std::string& bytes) {
 // Long by design: rank 0 receiving starts as they finish (to journal them) while
 // solving its own, and the other ranks sending theirs, on one set of requests.
 std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitOptions& options,
-                                           const std::map<int, FinishedStart>& finished,
-                                           const Processes& processes,
+                                           const std::map<int, FinishedStart>& finished, const Processes& processes,
                                            const std::function<void(int, const FinishedStart&)>& on_finished,
                                            std::atomic<bool>& interrupt) {
   const int size = processes.size(), rank = processes.rank();
@@ -130,8 +130,10 @@ std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitO
     while (received < expected) {
       MPI_Status status;
       int ready = 1;
-      if (wait) MPI_Probe(MPI_ANY_SOURCE, kStartTag, MPI_COMM_WORLD, &status);
-      else MPI_Iprobe(MPI_ANY_SOURCE, kStartTag, MPI_COMM_WORLD, &ready, &status);
+      if (wait)
+        MPI_Probe(MPI_ANY_SOURCE, kStartTag, MPI_COMM_WORLD, &status);
+      else
+        MPI_Iprobe(MPI_ANY_SOURCE, kStartTag, MPI_COMM_WORLD, &ready, &status);
       if (!ready) return;
       int length = 0;
       MPI_Get_count(&status, MPI_BYTE, &length);
@@ -164,9 +166,9 @@ std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitO
       try {
         r.result = solve_fit_start(problem, r.start, local);
       } catch (const std::exception& error) {
-        processes.abort("fit: start " + std::to_string(r.start + 1) + " on rank " + std::to_string(rank) + ": " +
-                            error.what(),
-                        exit_status_of(error));
+        processes.abort(
+            "fit: start " + std::to_string(r.start + 1) + " on rank " + std::to_string(rank) + ": " + error.what(),
+            exit_status_of(error));
       }
       r.outcome = interrupt.load() ? Outcome::stopped : Outcome::finished;
     }
@@ -193,8 +195,7 @@ std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitO
 
 std::map<int, FinishedStart> spread_starts(const FitProblem&, const FitOptions&, const std::map<int, FinishedStart>&,
                                            const Processes& processes,
-                                           const std::function<void(int, const FinishedStart&)>&,
-                                           std::atomic<bool>&) {
+                                           const std::function<void(int, const FinishedStart&)>&, std::atomic<bool>&) {
   processes.abort("fit: built without MPI", kExitInternal);
 }
 

@@ -33,8 +33,7 @@ namespace ancfit::cli {
 // Returns on rank 0 every start it has, `finished` included; elsewhere an
 // empty map.
 std::map<int, FinishedStart> spread_starts(const FitProblem& problem, const FitOptions& options,
-                                           const std::map<int, FinishedStart>& finished,
-                                           const Processes& processes,
+                                           const std::map<int, FinishedStart>& finished, const Processes& processes,
                                            const std::function<void(int, const FinishedStart&)>& on_finished,
                                            std::atomic<bool>& interrupt);
 

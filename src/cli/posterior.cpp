@@ -51,8 +51,8 @@ void read_iterations(const std::filesystem::path& journal, const std::vector<nlo
   for (const nlohmann::json& r : records) {
     JournalRecord record(journal, r);
     long failed = 0;
-    options.recorded.push_back(read_ensemble_state(record, static_cast<long>(options.recorded.size()), steps,
-                                                   walkers, parameters, failed));
+    options.recorded.push_back(
+        read_ensemble_state(record, static_cast<long>(options.recorded.size()), steps, walkers, parameters, failed));
     options.recorded_failures.push_back(failed);
   }
 }
@@ -68,8 +68,7 @@ po::options_description posterior_options() {
       "mpirun (a build with MPI) each half-step's walkers are spread over the processes, each on\n"
       "--threads threads; rank 0 writes, and the chain is the one-process chain.\n\nOptions");
   add_help_option(visible);
-  visible.add_options()(
-      "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
+  visible.add_options()("output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
       "walkers", po::value<int>()->value_name("K")->default_value(0),
       "walkers of the ensemble (even, >= 2 x parameters; 0: max(8, 4 x parameters))")(
       "steps", po::value<long>()->value_name("N")->default_value(2000), "iterations of the ensemble")(
@@ -80,8 +79,8 @@ po::options_description posterior_options() {
       "walkers evaluated concurrently (0: [solver] threads of the fit file); the chain does not depend on it")(
       "predictive-samples", po::value<int>()->value_name("M")->default_value(100),
       "posterior samples the predictive bands are evaluated at")(
-      "force", "overwrite an existing result in DIR (and start a new chain)")(
-      "no-plots", "do not draw the plots")("quiet,q", "no progress on stderr");
+      "force", "overwrite an existing result in DIR (and start a new chain)")("no-plots", "do not draw the plots")(
+      "quiet,q", "no progress on stderr");
   add_resume_option(visible, "iterations");
   return visible;
 }
@@ -98,8 +97,8 @@ void print_posterior(const FitSpec& spec, const PosteriorResult& result, const s
               result.walkers, result.completed, result.burn_in, result.acceptance, result.sigma_convention.c_str(),
               result.wall_time_s,
               spread ? (", walkers on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
-  std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible",
-              "estimate", "SE", "tau", "ESS", "R-hat");
+  std::printf("  %-36s %13s %11s %27s %13s %11s %8s %8s %7s\n", "parameter", "mean", "sd", "95% credible", "estimate",
+              "SE", "tau", "ESS", "R-hat");
   for (const PosteriorParameter& s : result.parameters)
     std::printf("  %-36s %13.6g %11.4g [%12.6g, %12.6g] %13.6g %11.4g %8.3g %8.4g %7.4f\n", s.label.c_str(), s.mean,
                 s.sd, s.credible95[0], s.credible95[1], s.estimate, s.std_error, s.tau, s.ess, s.rhat);
@@ -148,15 +147,13 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     const int walkers = options.walkers;
     if (walkers % 2 != 0 || walkers < std::max(4, 2 * problem->num_parameters()))
       throw UsageError("--walkers: expected an even number >= " +
-                       std::to_string(std::max(4, 2 * problem->num_parameters())) + ", got " +
-                       std::to_string(walkers));
+                       std::to_string(std::max(4, 2 * problem->num_parameters())) + ", got " + std::to_string(walkers));
     if (options.burn_in >= options.steps)
       throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
     if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
-    journal.emplace(open_journal(directory,
-                                 posterior_journal_header(*problem, walkers, options.steps, options.seed), resume,
-                                 force, records));
+    journal.emplace(open_journal(directory, posterior_journal_header(*problem, walkers, options.steps, options.seed),
+                                 resume, force, records));
     read_iterations(journal->path(), records, walkers, problem->num_parameters(), options.steps, options);
     if (resume && !options.quiet) say_resumed(*journal, options.recorded.size(), options.steps, "iterations");
     if (spread) journal_records = nlohmann::json(records).dump();
@@ -192,8 +189,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     // exchange for a rank that left (rank 0's journal write failing, say):
     // stop them all.
     if (!spread) throw;
-    processes.abort("posterior: rank " + std::to_string(processes.rank()) + ": " + error.what(),
-                    exit_status_of(error));
+    processes.abort("posterior: rank " + std::to_string(processes.rank()) + ": " + error.what(), exit_status_of(error));
   }
   interrupt_guard.reset();  // a signal while writing ends the process (the writes are atomic)
   if (spread && !args.count("quiet")) {

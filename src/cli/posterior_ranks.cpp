@@ -28,10 +28,10 @@ std::uint64_t points_hash(const Eigen::MatrixXd& points) {
 
 }  // namespace
 
-BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool>& signalled,
-                              std::atomic<bool>& stop, long& evaluated) {
+BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool>& signalled, std::atomic<bool>& stop,
+                              long& evaluated) {
   return [&processes, &signalled, &stop, &evaluated](const LogDensity& log_density, const Eigen::MatrixXd& points,
-                                                      int threads) {
+                                                     int threads) {
     const int size = processes.size(), rank = processes.rank();
     const int n = static_cast<int>(points.rows());
     std::vector<int> counts(size), offsets(size);
@@ -68,9 +68,9 @@ BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool
 void broadcast_text(const Processes& processes, std::string& text) {
   unsigned long long length = text.size();
   if (length > static_cast<unsigned long long>(std::numeric_limits<int>::max()))
-    processes.abort("posterior: the journal is too large to send to the other ranks (" + std::to_string(length) +
-                        " bytes)",
-                    kExitInternal);
+    processes.abort(
+        "posterior: the journal is too large to send to the other ranks (" + std::to_string(length) + " bytes)",
+        kExitInternal);
   MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
   text.resize(static_cast<std::size_t>(length));
   MPI_Bcast(text.data(), static_cast<int>(length), MPI_CHAR, 0, MPI_COMM_WORLD);

@@ -23,8 +23,8 @@ namespace ancfit::cli {
 // make the chain wrong silently) and stop every process if not
 // (Processes::abort), as they do when an evaluation throws.  `evaluated`
 // counts the rows this rank evaluated.
-BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool>& signalled,
-                              std::atomic<bool>& stop, long& evaluated);
+BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool>& signalled, std::atomic<bool>& stop,
+                              long& evaluated);
 
 // Collective: rank 0's `text` to every rank.
 void broadcast_text(const Processes& processes, std::string& text);

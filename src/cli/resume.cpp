@@ -24,8 +24,8 @@ void check_resume_or_force(bool resume, bool force) {
     throw UsageError("--resume continues the run in DIR and --force starts it over: give one of them");
 }
 
-std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args,
-                                                 const char* command, const char* result, bool root) {
+std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args, const char* command,
+                                                 const char* result, bool root) {
   require(args, "fit", command, "FIT.toml");
   require(args, "output", command, "-o DIR");
   const std::filesystem::path directory = args["output"].as<std::string>();
@@ -38,9 +38,7 @@ std::filesystem::path journaled_output_directory(const boost::program_options::v
   return directory;
 }
 
-json journal_header(const std::string& command) {
-  return {{"ancfit", kVersion}, {"command", command}};
-}
+json journal_header(const std::string& command) { return {{"ancfit", kVersion}, {"command", command}}; }
 
 void add_case_files(json& header, const std::string& role, const fs::path& case_file, const Case& c) {
   header[role + " file"] = file_hash(case_file);
@@ -54,7 +52,8 @@ RunJournal open_journal(const fs::path& directory, const json& header, bool resu
   if (resume) return RunJournal::resume(path, header, records);
   std::error_code error;
   if (!force && fs::exists(path, error) && !RunJournal::finished_at(path))
-    throw InputError(path.string() + ": the journal of an unfinished run; use --resume to continue it "
+    throw InputError(path.string() +
+                     ": the journal of an unfinished run; use --resume to continue it "
                      "or --force to start over");
   fs::create_directories(directory, error);
   if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");

@@ -24,8 +24,8 @@ void check_resume_or_force(bool resume, bool force);
 // -o DIR required, --resume and --force not both; on rank 0 (`root`) an
 // existing DIR/`result` refused without --force (unless resuming) and DIR
 // checked creatable.  Returns DIR.
-std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args,
-                                                 const char* command, const char* result, bool root);
+std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args, const char* command,
+                                                 const char* result, bool root);
 
 // The header fields every journal has: the toolkit version and the command.
 nlohmann::json journal_header(const std::string& command);
@@ -39,8 +39,8 @@ void add_case_files(nlohmann::json& header, const std::string& role, const std::
 //            missing or written for other inputs); `records` gets its records.
 //   else:    InputError when DIR holds the journal of an unfinished run and
 //            not `force` (resume it or start over), then a new journal.
-RunJournal open_journal(const std::filesystem::path& directory, const nlohmann::json& header, bool resume,
-                        bool force, std::vector<nlohmann::json>& records);
+RunJournal open_journal(const std::filesystem::path& directory, const nlohmann::json& header, bool resume, bool force,
+                        std::vector<nlohmann::json>& records);
 
 // "resumed: N of M <units> from PATH" on stderr.
 void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total, const char* units);

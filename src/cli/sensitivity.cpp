@@ -84,13 +84,14 @@ void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const S
     offsets[static_cast<std::size_t>(r)] = static_cast<int>(first_row(r) * width);
   }
   std::vector<double> all(rank == 0 ? static_cast<std::size_t>(rows * width) : 0);
-  MPI_Gatherv(packed.data(), static_cast<int>(packed.size()), MPI_DOUBLE, all.data(), counts.data(),
-              offsets.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  MPI_Gatherv(packed.data(), static_cast<int>(packed.size()), MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
+              MPI_DOUBLE, 0, MPI_COMM_WORLD);
   const int length = static_cast<int>(text.size());
   std::vector<int> lengths(static_cast<std::size_t>(size)), starts(static_cast<std::size_t>(size));
   MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
   int total = 0;
-  for (int r = 0; r < size; ++r) starts[static_cast<std::size_t>(r)] = total, total += lengths[static_cast<std::size_t>(r)];
+  for (int r = 0; r < size; ++r)
+    starts[static_cast<std::size_t>(r)] = total, total += lengths[static_cast<std::size_t>(r)];
   std::string reasons(rank == 0 ? static_cast<std::size_t>(total) : 0, '\0');
   MPI_Gatherv(text.data(), length, MPI_CHAR, reasons.data(), lengths.data(), starts.data(), MPI_CHAR, 0,
               MPI_COMM_WORLD);
@@ -119,8 +120,8 @@ void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const S
 }
 
 template <typename Result>
-Result run_spread(const SensitivityStudy& study, const decltype(Result::options)& options,
-                  Eigen::MatrixXd design, const StudyRunOptions& run, const Processes& processes) {
+Result run_spread(const SensitivityStudy& study, const decltype(Result::options)& options, Eigen::MatrixXd design,
+                  const StudyRunOptions& run, const Processes& processes) {
   const auto start = std::chrono::steady_clock::now();
   Result result;
   result.options = options;
@@ -155,18 +156,16 @@ po::options_description sensitivity_options() {
       "On one process oat, morris and sobol keep each finished run in DIR/journal.jsonl: a study\n"
       "killed halfway resumes with --resume and ends as the uninterrupted one would.\n\nOptions");
   add_help_option(visible);
-  visible.add_options()(
-      "method,m", po::value<std::string>()->value_name("METHOD"), "local | oat | morris | sobol (required)")(
+  visible.add_options()("method,m", po::value<std::string>()->value_name("METHOD"),
+                        "local | oat | morris | sobol (required)")(
       "output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
       "param", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI[:log]")->composing(),
       "a parameter and its range (repeatable; replaces a fit file's parameters); local needs no range: "
-      "NAME alone")(
-      "sweep", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI:STEP")->composing(),
-      "oat: sweep NAME over LO, LO+STEP, ..., HI, or NAME=V1,V2,... (repeatable)");
+      "NAME alone")("sweep", po::value<std::vector<std::string>>()->value_name("NAME=LO:HI:STEP")->composing(),
+                    "oat: sweep NAME over LO, LO+STEP, ..., HI, or NAME=V1,V2,... (repeatable)");
   add_set_option(visible, "override a key of the base case (repeatable)");
-  visible.add_options()(
-      "data", po::value<std::string>()->value_name("RUN.csv"),
-      "tank run for the misfit output (and the markers of local)")(
+  visible.add_options()("data", po::value<std::string>()->value_name("RUN.csv"),
+                        "tank run for the misfit output (and the markers of local)")(
       "trajectories", po::value<int>()->value_name("N")->default_value(20), "morris: trajectories")(
       "levels", po::value<int>()->value_name("L"),
       "morris: grid levels (even, default 4); oat: points per parameter range when no --sweep (default 5)")(
@@ -253,8 +252,7 @@ class StudyJournal {
       auto [row, outcome] = read_sample_outcome(record, rows, outputs);
       if (!finished_.emplace(row, std::move(outcome)).second) throw InputError(record.where() + ": recorded twice");
     }
-    if (m.resume && m.run.progress)
-      say_resumed(*journal_, finished_.size(), static_cast<std::size_t>(rows), "runs");
+    if (m.resume && m.run.progress) say_resumed(*journal_, finished_.size(), static_cast<std::size_t>(rows), "runs");
   }
 
   // `run` with the finished rows and the journal's append.
@@ -324,8 +322,10 @@ RunCounts run_oat_method(const MethodContext& m, std::vector<Sweep> sweeps) {
   for (const SweepResult& s : r.sweeps) {
     std::printf("  %s:", s.parameter.c_str());
     for (const SweepRun& sr : s.runs)
-      if (sr.ok) std::printf(" %g -> max|y| %.4g m;", sr.value, sr.outputs[1]);
-      else std::printf(" %g -> failed;", sr.value);
+      if (sr.ok)
+        std::printf(" %g -> max|y| %.4g m;", sr.value, sr.outputs[1]);
+      else
+        std::printf(" %g -> failed;", sr.value);
     std::printf("\n");
   }
   return counts_of(r);
@@ -366,7 +366,8 @@ std::optional<RunCounts> run_morris_method(const MethodContext& m) {
   std::printf("morris: %d trajectories (%d used), mu* of max |y|:\n", options.trajectories, indices.used);
   for (std::size_t p = 0; p < m.study.parameters().size(); ++p)
     std::printf("  %-32s %.4g +- %.2g m\n", m.study.parameters()[p].name.c_str(),
-                indices.mu_star(1, static_cast<Eigen::Index>(p)), indices.mu_star_conf(1, static_cast<Eigen::Index>(p)));
+                indices.mu_star(1, static_cast<Eigen::Index>(p)),
+                indices.mu_star_conf(1, static_cast<Eigen::Index>(p)));
   return counts_of(*r);
 }
 
@@ -386,8 +387,8 @@ std::optional<RunCounts> run_sobol_method(const MethodContext& m) {
   std::printf("sobol: N = %d (%d used), indices of max |y|:\n", options.base_samples, indices.used);
   for (std::size_t p = 0; p < m.study.parameters().size(); ++p) {
     const auto c = static_cast<Eigen::Index>(p);
-    std::printf("  %-32s S1 %.3f +- %.3f   ST %.3f +- %.3f\n", m.study.parameters()[p].name.c_str(),
-                indices.S1(1, c), indices.S1_conf(1, c), indices.ST(1, c), indices.ST_conf(1, c));
+    std::printf("  %-32s S1 %.3f +- %.3f   ST %.3f +- %.3f\n", m.study.parameters()[p].name.c_str(), indices.S1(1, c),
+                indices.S1_conf(1, c), indices.ST(1, c), indices.ST_conf(1, c));
   }
   return counts_of(*r);
 }
@@ -408,8 +409,9 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
   const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
   check_resume_or_force(resume, force);
   if (resume && method == "local")
-    throw UsageError("sensitivity: --resume: --method local keeps no journal (its 2k + 2 solves take seconds); "
-                     "run it again with --force");
+    throw UsageError(
+        "sensitivity: --resume: --method local keeps no journal (its 2k + 2 solves take seconds); "
+        "run it again with --force");
   if (resume && processes.size() > 1)
     throw UsageError("sensitivity: --resume: a run on several MPI processes keeps no journal");
   if (!resume) refuse_overwrite(directory / "sensitivity.json", force, kOverwriteResult);
@@ -444,8 +446,10 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
   nlohmann::json header = journal_header("sensitivity");
   header["method"] = method;
   header["study file"] = file_hash(source.file);
-  if (source.is_fit) add_case_files(header, "case", source.case_file, study.base());
-  else if (study.base().hydro.model == HydroModel::Table) header["case table"] = file_hash(study.base().hydro.table);
+  if (source.is_fit)
+    add_case_files(header, "case", source.case_file, study.base());
+  else if (study.base().hydro.model == HydroModel::Table)
+    header["case table"] = file_hash(study.base().hydro.table);
   if (!source.data.empty()) header["data file"] = file_hash(source.data);
   header["set"] = values_of(args, "set");
   header["param"] = values_of(args, "param");

@@ -34,18 +34,15 @@ void print_summary(const SimulationSummary& s) {
   std::printf("  bottom z = %.6g m\n", s.bottom_z);
   const Vec3& force = s.reactions.top_force;
   std::printf("  top force = (%.6g, %.6g, %.6g) N\n", force[0], force[1], force[2]);
-  std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n",
-              s.damping.omega_b, s.damping.gamma_d, s.damping.gamma_s);
+  std::printf("  damping: omega_b = %.6g rad/s, gamma_d = %.6g s, gamma_s = %.6g s\n", s.damping.omega_b,
+              s.damping.gamma_d, s.damping.gamma_s);
   if (s.path_points > 0)
-    std::printf("  damping path: %d arclength points, %d turning points\n", s.path_points,
-                s.turning_points);
+    std::printf("  damping path: %d arclength points, %d turning points\n", s.path_points, s.turning_points);
   if (s.method == "transient")
-    std::printf("  transient: %s after %.4g s simulated\n", s.settled ? "settled" : "NOT settled",
-                s.simulated_time_s);
+    std::printf("  transient: %s after %.4g s simulated\n", s.settled ? "settled" : "NOT settled", s.simulated_time_s);
   if (s.mesh_error)
-    std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n",
-                s.mesh_error->profile, s.mesh_error->relative(), s.elements,
-                s.elements_auto ? " (chosen by mesh.elements = \"auto\")" : "",
+    std::printf("  mesh error: about %.3g m (%.3g of the peak) on %d elements%s, against %d\n", s.mesh_error->profile,
+                s.mesh_error->relative(), s.elements, s.elements_auto ? " (chosen by mesh.elements = \"auto\")" : "",
                 s.mesh_error->coarse_elements);
   else if (!s.mesh_error_note.empty())
     std::printf("  mesh error: %s\n", s.mesh_error_note.c_str());
@@ -53,20 +50,21 @@ void print_summary(const SimulationSummary& s) {
     const StabilityReport& st = s.stability;
     const ModalStability& roots = st.eigenvalues;
     if (roots.computed && !roots.rightmost.empty()) {
-      const std::string by = roots.all_roots ? "all " + std::to_string(roots.roots) + " eigenvalues"
-                                             : "the " + std::to_string(roots.roots) +
-                                                   " slowest eigenvalues (|lambda| <= " +
-                                                   format_significant(roots.coverage, 3) + " 1/s)";
+      const std::string by =
+          roots.all_roots ? "all " + std::to_string(roots.roots) + " eigenvalues"
+                          : "the " + std::to_string(roots.roots) +
+                                " slowest eigenvalues (|lambda| <= " + format_significant(roots.coverage, 3) + " 1/s)";
       const std::complex<double> rightmost = roots.rightmost.front();
-      std::printf("  stability: %s by %s: %d with Re > 0; rightmost %.4g %c %.4gi 1/s\n",
-                  roots.verdict.c_str(), by.c_str(), roots.unstable_eigenvalues, rightmost.real(),
-                  rightmost.imag() < 0.0 ? '-' : '+', std::abs(rightmost.imag()));
+      std::printf("  stability: %s by %s: %d with Re > 0; rightmost %.4g %c %.4gi 1/s\n", roots.verdict.c_str(),
+                  by.c_str(), roots.unstable_eigenvalues, rightmost.real(), rightmost.imag() < 0.0 ? '-' : '+',
+                  std::abs(rightmost.imag()));
       // Internal damping whirls the modes below the spin: say when some were not looked at.
       if (!roots.covers_spin)
-        std::printf("  stability: the roots above %.3g 1/s, among them modes below the spin (%.4g rad/s) "
-                    "that can whirl, were not computed (more with --stability-roots): the verdict is "
-                    "the transient's\n",
-                    roots.coverage, std::abs(s.rpm) * std::numbers::pi / 30.0);
+        std::printf(
+            "  stability: the roots above %.3g 1/s, among them modes below the spin (%.4g rad/s) "
+            "that can whirl, were not computed (more with --stability-roots): the verdict is "
+            "the transient's\n",
+            roots.coverage, std::abs(s.rpm) * std::numbers::pi / 30.0);
     } else if (roots.computed) {
       std::printf("  stability: %s by eigenvalues: %s\n", roots.verdict.c_str(), roots.reason.c_str());
     } else {
@@ -86,8 +84,7 @@ void print_summary(const SimulationSummary& s) {
 // Fails before a long solve, not after it, when an output cannot be placed,
 // would overwrite a file without --force, or is named twice (the second
 // write would replace the first: -o s.csv --summary s.csv lost the profile).
-void check_outputs(const std::vector<std::pair<std::string, std::optional<std::string>>>& outputs,
-                   bool force) {
+void check_outputs(const std::vector<std::pair<std::string, std::optional<std::string>>>& outputs, bool force) {
   std::vector<std::pair<std::string, std::filesystem::path>> seen;
   for (const auto& [option, path] : outputs) {
     if (!path) continue;  // not given
@@ -113,27 +110,24 @@ int run_simulate(int argc, char** argv) {
         "Usage: ancfit simulate CASE.toml -o PROFILE.csv [options]\n"
         "Forward solve of a case; writes the deformed centreline (s,x,y,z).\n\nOptions");
     add_help_option(visible);
-    visible.add_options()
-        ("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
-         "profile CSV to write (required)")
-        ("summary", po::value<std::string>()->value_name("SUMMARY.json"),
-         "also write the summary JSON")
-        ("ds", po::value<double>()->value_name("DS")->default_value(0.0, "0"),
-         "arc-length spacing of the profile rows in m (0: one row per mesh node)");
+    visible.add_options()("output,o", po::value<std::string>()->value_name("PROFILE.csv"),
+                          "profile CSV to write (required)")(
+        "summary", po::value<std::string>()->value_name("SUMMARY.json"), "also write the summary JSON")(
+        "ds", po::value<double>()->value_name("DS")->default_value(0.0, "0"),
+        "arc-length spacing of the profile rows in m (0: one row per mesh node)");
     add_set_option(visible, "override a case key by its dotted path (repeatable), e.g. drive.rpm=300");
-    visible.add_options()
-        ("history", po::value<std::string>()->value_name("FILE.csv"),
-         "transient: write marker time histories (t,marker,s,x,y,z)")
-        ("check-stability", "steady: check whether the state is dynamically stable, by the "
-                            "eigenvalues of its linearized motion and by a short perturbed "
-                            "transient (reported in the summary)")
-        ("stability-roots", po::value<int>()->default_value(0),
-         "with --check-stability on a mesh above the dense limit (800 free coordinates): how "
-         "many of the slowest eigenvalues to compute (0: as many as reach past the spin, up to 500)")
-        ("no-mesh-error", "with --summary: skip the second, coarser solve that estimates the "
-                          "profile's discretization error")
-        ("force", "overwrite outputs that exist")
-        ("quiet,q", "no progress on stderr");
+    visible.add_options()("history", po::value<std::string>()->value_name("FILE.csv"),
+                          "transient: write marker time histories (t,marker,s,x,y,z)")(
+        "check-stability",
+        "steady: check whether the state is dynamically stable, by the "
+        "eigenvalues of its linearized motion and by a short perturbed "
+        "transient (reported in the summary)")(
+        "stability-roots", po::value<int>()->default_value(0),
+        "with --check-stability on a mesh above the dense limit (800 free coordinates): how "
+        "many of the slowest eigenvalues to compute (0: as many as reach past the spin, up to 500)")(
+        "no-mesh-error",
+        "with --summary: skip the second, coarser solve that estimates the "
+        "profile's discretization error")("force", "overwrite outputs that exist")("quiet,q", "no progress on stderr");
     const auto parsed = parse_command_line(argc, argv, visible, "case");
     if (!parsed) return kExitOk;
     const po::variables_map& args = *parsed;
@@ -164,8 +158,9 @@ int run_simulate(int argc, char** argv) {
                        std::to_string(options.stability_roots));
     options.estimate_mesh_error = !summary_path.empty() && args.count("no-mesh-error") == 0;
     if (options.record_history && c.solver.method != SolverMethod::Transient)
-      throw InputError("--history: needs solver.method = \"transient\" (set it with --set "
-                       "solver.method=transient)");
+      throw InputError(
+          "--history: needs solver.method = \"transient\" (set it with --set "
+          "solver.method=transient)");
     const SimulationResult result = simulate(c, options);
     if (!history_path.empty()) write_history_csv(result.history, history_path);
 

@@ -20,8 +20,7 @@ int run_synth(int argc, char** argv) {
         "Synthetic tank run: the model at the case's values, markers every 0.1 m below the\n"
         "waterline, Gaussian noise of standard deviation SIGMA (m) on x and y.\n\nOptions");
     add_help_option(visible);
-    visible.add_options()(
-        "output,o", po::value<std::string>()->value_name("RUN.csv"), "tank run to write (required)")(
+    visible.add_options()("output,o", po::value<std::string>()->value_name("RUN.csv"), "tank run to write (required)")(
         "noise", po::value<double>()->value_name("SIGMA")->default_value(0.0, "0"), "noise, m")(
         "seed", po::value<unsigned>()->value_name("N")->default_value(1), "random seed");
     add_set_option(visible, "override a case key (repeatable)");
@@ -39,8 +38,8 @@ int run_synth(int argc, char** argv) {
     const Case c = read_case(args["case"].as<std::string>(), overrides);
     const TankRun run = synthesize_run(c, noise, args["seed"].as<unsigned>(), overrides);
     write_tank_run(run, output);
-    std::printf("%s: %zu synthetic markers of case '%s' (noise %g m, seed %u)\n", output.c_str(),
-                run.markers.size(), c.name.c_str(), noise, args["seed"].as<unsigned>());
+    std::printf("%s: %zu synthetic markers of case '%s' (noise %g m, seed %u)\n", output.c_str(), run.markers.size(),
+                c.name.c_str(), noise, args["seed"].as<unsigned>());
     return kExitOk;
   });
 }

@@ -24,8 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kColumns = 6;
-constexpr std::array<const char*, kColumns> kColumnNames = {"rpm", "tilt_deg", "oblique_deg",
-                                                            "fx",  "fy",       "fz"};
+constexpr std::array<const char*, kColumns> kColumnNames = {"rpm", "tilt_deg", "oblique_deg", "fx", "fy", "fz"};
 constexpr double kDegree = std::numbers::pi / 180.0;
 
 using CommentPolicy = io::single_and_empty_line_comment<'#'>;
@@ -46,8 +45,7 @@ struct Row {
 };
 
 // Parses one cell (already trimmed by the reader).
-double parse_cell(const char* text, const std::string& file, unsigned line, int column,
-                  const char* name) {
+double parse_cell(const char* text, const std::string& file, unsigned line, int column, const char* name) {
   const std::string where = "column " + std::to_string(column) + " (" + name + "): ";
   const std::string_view cell = trim_cell(text ? std::string_view(text) : std::string_view());
   double x = 0.0;
@@ -67,15 +65,14 @@ double parse_cell(const char* text, const std::string& file, unsigned line, int 
 
 // The file column (1-based) of each logical column in the header `cells`;
 // InputError on an unknown, repeated or missing column.
-ColumnOrder column_order(const std::vector<std::string>& cells, const std::string& file,
-                         unsigned line_number) {
+ColumnOrder column_order(const std::vector<std::string>& cells, const std::string& file, unsigned line_number) {
   ColumnOrder logical{};
   std::array<int, kColumns> position;  // file column (1-based) of each logical column, 0 = absent
   position.fill(0);
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const int column = static_cast<int>(i) + 1;
-    const auto it = std::find_if(kColumnNames.begin(), kColumnNames.end(),
-                                 [&](const char* name) { return cells[i] == name; });
+    const auto it =
+        std::find_if(kColumnNames.begin(), kColumnNames.end(), [&](const char* name) { return cells[i] == name; });
     if (it == kColumnNames.end())
       fail(file, line_number,
            "column " + std::to_string(column) + ": unexpected column \"" + cells[i] +
@@ -84,16 +81,15 @@ ColumnOrder column_order(const std::vector<std::string>& cells, const std::strin
     if (position[k] != 0)
       fail(file, line_number,
            "column " + std::to_string(column) + ": column \"" + cells[i] +
-               "\" appears twice in the header (first in column " + std::to_string(position[k]) +
-               ")");
+               "\" appears twice in the header (first in column " + std::to_string(position[k]) + ")");
     position[k] = column;
     logical[i] = k;
   }
   for (int k = 0; k < kColumns; ++k)
     if (position[k] == 0)
       fail(file, line_number,
-           std::string("missing column \"") + kColumnNames[k] +
-               "\" in the header (expected the columns " + expected_columns() + ")");
+           std::string("missing column \"") + kColumnNames[k] + "\" in the header (expected the columns " +
+               expected_columns() + ")");
   return logical;
 }
 
@@ -102,8 +98,7 @@ ColumnOrder read_header(Reader& reader, const std::string& file) {
   char* line = nullptr;
   do {
     line = reader.next_line();
-    if (!line)
-      throw InputError(file + ": no header line (expected the columns " + expected_columns() + ")");
+    if (!line) throw InputError(file + ": no header line (expected the columns " + expected_columns() + ")");
   } while (CommentPolicy::is_comment(line));
   const unsigned line_number = reader.get_file_line();
   std::string_view text(line);
@@ -116,16 +111,14 @@ ColumnOrder read_header(Reader& reader, const std::string& file) {
 }
 
 // One data row's cells, in file order, as a Row; the angles within [-180, 180].
-Row parse_row(char* const (&cell)[kColumns], const ColumnOrder& logical, const std::string& file,
-              unsigned line) {
+Row parse_row(char* const (&cell)[kColumns], const ColumnOrder& logical, const std::string& file, unsigned line) {
   Row row{};
   row.line = line;
   for (int i = 0; i < kColumns; ++i)
     row.value[logical[i]] = parse_cell(cell[i], file, row.line, i + 1, kColumnNames[logical[i]]);
   for (int k : {1, 2}) {
     if (std::abs(row.value[k]) > 180.0) {
-      const int column =
-          static_cast<int>(std::find(logical.begin(), logical.end(), k) - logical.begin()) + 1;
+      const int column = static_cast<int>(std::find(logical.begin(), logical.end(), k) - logical.begin()) + 1;
       fail(file, row.line,
            "column " + std::to_string(column) + " (" + kColumnNames[k] +
                "): expected an angle in degrees within [-180, 180], got " + format_significant(row.value[k], 10));
@@ -144,11 +137,9 @@ std::vector<Row> read_rows(Reader& reader, const std::string& file) {
       try {
         more = reader.read_row(cell[0], cell[1], cell[2], cell[3], cell[4], cell[5]);
       } catch (const io::error::too_few_columns&) {
-        fail(file, reader.get_file_line(),
-             "expected 6 columns (" + expected_columns() + "), found fewer");
+        fail(file, reader.get_file_line(), "expected 6 columns (" + expected_columns() + "), found fewer");
       } catch (const io::error::too_many_columns&) {
-        fail(file, reader.get_file_line(),
-             "expected 6 columns (" + expected_columns() + "), found more");
+        fail(file, reader.get_file_line(), "expected 6 columns (" + expected_columns() + "), found more");
       }
       if (!more) break;
       rows.push_back(parse_row(cell, logical, file, reader.get_file_line()));
@@ -158,8 +149,7 @@ std::vector<Row> read_rows(Reader& reader, const std::string& file) {
     fail(file, reader.get_file_line(), e.what());
   }
   if (rows.empty())
-    throw InputError(file + ": no data rows after the header (expected rows of " +
-                     expected_columns() + ")");
+    throw InputError(file + ": no data rows after the header (expected rows of " + expected_columns() + ")");
   return rows;
 }
 
@@ -176,8 +166,8 @@ void check_no_duplicates(const std::vector<Row>& rows, const std::string& file) 
     const auto [it, inserted] = seen.emplace(key, row.line);
     if (!inserted)
       fail(file, row.line,
-           "duplicate point " + point_text(key[0], key[1], key[2]) + " (also at line " +
-               std::to_string(it->second) + ")");
+           "duplicate point " + point_text(key[0], key[1], key[2]) + " (also at line " + std::to_string(it->second) +
+               ")");
   }
 }
 
@@ -211,8 +201,7 @@ ForceGrid make_grid(double rpm, const std::vector<const Row*>& group, const std:
   for (auto& f : grid.force) f.setZero(nt, na);
   for (const Row* row : group) {
     const auto i = std::lower_bound(tilts.begin(), tilts.end(), row->value[1]) - tilts.begin();
-    const auto j =
-        std::lower_bound(obliques.begin(), obliques.end(), row->value[2]) - obliques.begin();
+    const auto j = std::lower_bound(obliques.begin(), obliques.end(), row->value[2]) - obliques.begin();
     filled(i, j) = 1;
     for (int k = 0; k < 3; ++k) grid.force[k](i, j) = row->value[3 + k];
   }
@@ -222,10 +211,9 @@ ForceGrid make_grid(double rpm, const std::vector<const Row*>& group, const std:
         fail(file, first,
              "rpm " + format_significant(rpm, 10) + ": no row for tilt_deg " + format_significant(tilts[i], 10) +
                  ", oblique_deg " + format_significant(obliques[j], 10) +
-                 " (each rpm needs every tilt_deg with every oblique_deg: " + std::to_string(nt) +
-                 " x " + std::to_string(na) + " = " + std::to_string(nt * na) + " rows, found " +
-                 std::to_string(group.size()) + "; the rows of rpm " + format_significant(rpm, 10) +
-                 " start here)");
+                 " (each rpm needs every tilt_deg with every oblique_deg: " + std::to_string(nt) + " x " +
+                 std::to_string(na) + " = " + std::to_string(nt * na) + " rows, found " + std::to_string(group.size()) +
+                 "; the rows of rpm " + format_significant(rpm, 10) + " start here)");
   for (double t : tilts) grid.tilt.push_back(t * kDegree);
   for (double a : obliques) grid.oblique.push_back(a * kDegree);
   return grid;
@@ -236,8 +224,7 @@ ForceGrid make_grid(double rpm, const std::vector<const Row*>& group, const std:
 ForceTable read_force_table(const fs::path& path) {
   const std::string file = path.string();
   std::error_code error;
-  if (!fs::is_regular_file(path, error))
-    throw InputError(file + ": cannot open the force table (no such file)");
+  if (!fs::is_regular_file(path, error)) throw InputError(file + ": cannot open the force table (no such file)");
   std::unique_ptr<Reader> reader;
   try {
     reader = std::make_unique<Reader>(file);

@@ -31,8 +31,7 @@ constexpr const char* kTankColumns = "columns z, x, y and optionally s, sigma_x,
 
 // A raw-tracks file given where a tank run is expected.
 std::string tracks_hint(const std::string& column) {
-  return column == "t" ? "; a file of raw marker tracks? average it with 'ancfit average'"
-                       : std::string();
+  return column == "t" ? "; a file of raw marker tracks? average it with 'ancfit average'" : std::string();
 }
 
 std::string label(const TankMarker& marker) {
@@ -49,7 +48,6 @@ std::string id_cell(const std::string& id) {
 }
 
 }  // namespace
-
 
 // --------------------------------------------------------------- TankRun --
 
@@ -73,8 +71,7 @@ std::optional<double> TankRun::number(const std::string& key) const {
   if (!value) return std::nullopt;
   double parsed = 0.0;
   if (read_cell_number(trim_cell(*value), parsed) != CellNumber::Finite)
-    throw InputError(source.string() + ": metadata '" + key + "': expected a number, got " +
-                     shown_cell(*value));
+    throw InputError(source.string() + ": metadata '" + key + "': expected a number, got " + shown_cell(*value));
   return parsed;
 }
 
@@ -97,16 +94,14 @@ TankRun read_tank_run(const fs::path& path) {
 
   QuotedCsvReader<7> reader(path.string(), text.data(), text.data() + text.size());
   try {
-    reader.read_header(io::ignore_missing_column, "z", "x", "y", "s", "sigma_x", "sigma_y",
-                       "marker");
+    reader.read_header(io::ignore_missing_column, "z", "x", "y", "s", "sigma_x", "sigma_y", "marker");
   } catch (...) {
     rethrow_csv_error(path, reader.get_file_line(), kTankColumns, tracks_hint);
   }
   const unsigned header_line = reader.get_file_line();
   for (const char* required : {"z", "x", "y"})
     if (!reader.has_column(required))
-      throw InputError(where(path, header_line) + "missing column '" + required +
-                       "' (expected " + kTankColumns + ")");
+      throw InputError(where(path, header_line) + "missing column '" + required + "' (expected " + kTankColumns + ")");
   const bool has_s = reader.has_column("s"), has_marker = reader.has_column("marker");
   const bool has_sigma_x = reader.has_column("sigma_x"), has_sigma_y = reader.has_column("sigma_y");
   if (has_sigma_x != has_sigma_y)
@@ -116,8 +111,7 @@ TankRun read_tank_run(const fs::path& path) {
 
   std::unordered_map<std::string, unsigned> id_line;
   for (;;) {
-    char *z = nullptr, *x = nullptr, *y = nullptr, *s = nullptr, *sigma_x = nullptr,
-         *sigma_y = nullptr, *id = nullptr;
+    char *z = nullptr, *x = nullptr, *y = nullptr, *s = nullptr, *sigma_x = nullptr, *sigma_y = nullptr, *id = nullptr;
     bool got = false;
     try {
       got = reader.read_row(z, x, y, s, sigma_x, sigma_y, id);
@@ -135,28 +129,24 @@ TankRun read_tank_run(const fs::path& path) {
     if (has_sigma_x) {
       marker.sigma_x = parse_number(sigma_x, path, line, "sigma_x");
       marker.sigma_y = parse_number(sigma_y, path, line, "sigma_y");
-      for (const auto& [name, value] : {std::pair{"sigma_x", *marker.sigma_x},
-                                        std::pair{"sigma_y", *marker.sigma_y}})
+      for (const auto& [name, value] : {std::pair{"sigma_x", *marker.sigma_x}, std::pair{"sigma_y", *marker.sigma_y}})
         if (!(value > 0.0))
-          throw InputError(where(path, line) + "column " + name +
-                           ": expected a standard uncertainty > 0 m, got " +
+          throw InputError(where(path, line) + "column " + name + ": expected a standard uncertainty > 0 m, got " +
                            format_number(value));
     }
     if (has_marker) {
       marker.id = id ? id : "";
       if (marker.id.empty())
-        throw InputError(where(path, line) +
-                         "column marker: expected a marker id, got an empty cell");
+        throw InputError(where(path, line) + "column marker: expected a marker id, got an empty cell");
       const auto [seen, inserted] = id_line.emplace(marker.id, line);
       if (!inserted)
-        throw InputError(where(path, line) + "column marker: duplicate marker id '" +
-                         marker.id + "' (first on line " + std::to_string(seen->second) + ")");
+        throw InputError(where(path, line) + "column marker: duplicate marker id '" + marker.id + "' (first on line " +
+                         std::to_string(seen->second) + ")");
     }
     run.markers.push_back(std::move(marker));
   }
   if (run.markers.empty())
-    throw InputError(where(path, header_line) +
-                     "no data rows after the header (expected at least one marker)");
+    throw InputError(where(path, header_line) + "no data rows after the header (expected at least one marker)");
   return run;
 }
 
@@ -166,20 +156,18 @@ void write_tank_run(const TankRun& run, const fs::path& path) {
   const auto all_or_none = [&](auto has, const char* what) {
     const auto count = std::count_if(run.markers.begin(), run.markers.end(), has);
     if (count != 0 && count != static_cast<std::ptrdiff_t>(run.markers.size()))
-      throw std::invalid_argument(std::string("write_tank_run: ") + what +
-                                  " given for some markers only");
+      throw std::invalid_argument(std::string("write_tank_run: ") + what + " given for some markers only");
     return count != 0;
   };
   const bool has_s = all_or_none([](const TankMarker& m) { return m.s.has_value(); }, "s");
-  const bool has_sigma = all_or_none(
-      [](const TankMarker& m) { return m.sigma_x.has_value() || m.sigma_y.has_value(); }, "sigma");
+  const bool has_sigma =
+      all_or_none([](const TankMarker& m) { return m.sigma_x.has_value() || m.sigma_y.has_value(); }, "sigma");
   const bool has_id = all_or_none([](const TankMarker& m) { return !m.id.empty(); }, "marker id");
 
   std::string out;
   for (const auto& [key, value] : run.metadata) {
     if (!is_metadata_key(key))
-      throw std::invalid_argument("write_tank_run: metadata key '" + key +
-                                  "' is not letters, digits, '_', '-', '.'");
+      throw std::invalid_argument("write_tank_run: metadata key '" + key + "' is not letters, digits, '_', '-', '.'");
     if (value.find_first_of("\r\n") != std::string::npos)
       throw std::invalid_argument("write_tank_run: metadata '" + key + "' spans lines");
     out.append("# ").append(key).append(" = ").append(value).append("\n");
@@ -190,8 +178,7 @@ void write_tank_run(const TankRun& run, const fs::path& path) {
   if (has_id) out += ",marker";
   out += "\n";
   const auto add = [&](double value, const char* what) {
-    if (!std::isfinite(value))
-      throw std::invalid_argument(std::string("write_tank_run: ") + what + " is not finite");
+    if (!std::isfinite(value)) throw std::invalid_argument(std::string("write_tank_run: ") + what + " is not finite");
     out += format_exact(value);
   };
   for (const TankMarker& m : run.markers) {
@@ -220,8 +207,7 @@ void write_tank_run(const TankRun& run, const fs::path& path) {
 
 // ----------------------------------------------------------------- check --
 
-void check_tank_run_geometry(const TankRun& run, double length_in_air, double pipe_length,
-                             int free_parameters) {
+void check_tank_run_geometry(const TankRun& run, double length_in_air, double pipe_length, int free_parameters) {
   constexpr double kTolerance = 1e-9;  // m
   const double bottom = pipe_length - length_in_air;
   for (const TankMarker& m : run.markers) {
@@ -231,11 +217,9 @@ void check_tank_run_geometry(const TankRun& run, double length_in_air, double pi
                        " m is above the waterline (expected a depth z > 0 m below it)");
     if (m.z > bottom + kTolerance)
       throw InputError(at + "column z: " + label(m) + " at z = " + format_number(m.z) +
-                       " m is below the bottom of the pipe (expected z <= " +
-                       format_number(bottom) + " m: pipe length " +
-                       format_number(pipe_length) + " m less " +
-                       format_number(length_in_air) + " m in air)" +
-                       (m.z > 10.0 * bottom ? "; are the data in millimetres? (expected metres)" : ""));
+                       " m is below the bottom of the pipe (expected z <= " + format_number(bottom) +
+                       " m: pipe length " + format_number(pipe_length) + " m less " + format_number(length_in_air) +
+                       " m in air)" + (m.z > 10.0 * bottom ? "; are the data in millimetres? (expected metres)" : ""));
     // Millimetres for metres put the markers metres off the axis.
     const double off_axis = std::max(std::abs(m.x), std::abs(m.y));
     if (off_axis > pipe_length)
@@ -244,14 +228,12 @@ void check_tank_run_geometry(const TankRun& run, double length_in_air, double pi
                        format_number(pipe_length) + " m): are the data in millimetres? (expected metres)");
     if (m.s && (*m.s < -kTolerance || *m.s > pipe_length + kTolerance))
       throw InputError(at + "column s: " + label(m) + " at s = " + format_number(*m.s) +
-                       " m is off the pipe (expected 0 <= s <= " +
-                       format_number(pipe_length) + " m)");
+                       " m is off the pipe (expected 0 <= s <= " + format_number(pipe_length) + " m)");
   }
   const std::size_t points = 2 * run.markers.size();
   if (free_parameters > 0 && points < static_cast<std::size_t>(free_parameters))
-    throw InputError(where(run.source, 0) + std::to_string(run.markers.size()) +
-                     " markers give " + std::to_string(points) +
-                     " points (x and y), fewer than the " + std::to_string(free_parameters) +
+    throw InputError(where(run.source, 0) + std::to_string(run.markers.size()) + " markers give " +
+                     std::to_string(points) + " points (x and y), fewer than the " + std::to_string(free_parameters) +
                      " free parameters (expected at least one point per parameter)");
 }
 

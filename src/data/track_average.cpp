@@ -168,8 +168,8 @@ TrackFile read_tracks(const fs::path& tracks, const std::string& text) {
   const unsigned header_line = reader.get_file_line();
   for (const char* required : {"t", "marker", "x", "y", "z"})
     if (!reader.has_column(required))
-      throw InputError(where(tracks, header_line) + "missing column '" + required +
-                       "' (expected " + kTrackColumns + ")");
+      throw InputError(where(tracks, header_line) + "missing column '" + required + "' (expected " + kTrackColumns +
+                       ")");
   TrackFile file;
   file.has_s = reader.has_column("s");
   std::unordered_map<std::string, std::size_t> index_of;
@@ -193,8 +193,7 @@ TrackFile read_tracks(const fs::path& tracks, const std::string& text) {
     sample.s = file.has_s ? parse_number(s, tracks, line, "s") : 0.0;
     const std::string marker = id ? id : "";
     if (marker.empty())
-      throw InputError(where(tracks, line) +
-                       "column marker: expected a marker id, got an empty cell");
+      throw InputError(where(tracks, line) + "column marker: expected a marker id, got an empty cell");
     const auto [entry, inserted] = index_of.emplace(marker, file.tracks.size());
     if (inserted) file.tracks.push_back(Track{marker, {}});
     file.tracks[entry->second].samples.push_back(sample);
@@ -230,8 +229,7 @@ struct AverageNotes {
 
 // One marker: the means over the window, sigma the standard errors of the
 // means of x and y.  `track` is sorted by t.
-TankMarker average_track(Track& track, const fs::path& tracks, const Window& window, bool has_s,
-                         AverageNotes& notes) {
+TankMarker average_track(Track& track, const fs::path& tracks, const Window& window, bool has_s, AverageNotes& notes) {
   std::stable_sort(track.samples.begin(), track.samples.end(),
                    [](const Sample& a, const Sample& b) { return a.t < b.t; });
   for (std::size_t i = 1; i < track.samples.size(); ++i)
@@ -240,8 +238,8 @@ TankMarker average_track(Track& track, const fs::path& tracks, const Window& win
       const Sample& earlier = track.samples[i - 1];
       const Sample& later = track.samples[i];
       throw InputError(where(tracks, later.line) + "column t: marker " + quoted_id(track.id) +
-                       " has a second sample at t = " + format_number(later.t) +
-                       " s (first on line " + std::to_string(earlier.line) + ")");
+                       " has a second sample at t = " + format_number(later.t) + " s (first on line " +
+                       std::to_string(earlier.line) + ")");
     }
 
   std::vector<double> xs, ys, zs, ss;
@@ -256,10 +254,9 @@ TankMarker average_track(Track& track, const fs::path& tracks, const Window& win
   }
   const std::size_t n = xs.size();
   if (n < kMinSamplesPerMarker)
-    throw InputError(where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " +
-                     std::to_string(n) + " samples with t in " + window.text() +
-                     " (expected at least " + std::to_string(kMinSamplesPerMarker) +
-                     "; the file has " + std::to_string(track.samples.size()) +
+    throw InputError(where(tracks, 0) + "marker " + quoted_id(track.id) + ": only " + std::to_string(n) +
+                     " samples with t in " + window.text() + " (expected at least " +
+                     std::to_string(kMinSamplesPerMarker) + "; the file has " + std::to_string(track.samples.size()) +
                      " for it, t = " + format_number(track.samples.front().t) + ".." +
                      format_number(track.samples.back().t) + " s)");
   notes.fewest = std::min(notes.fewest, n);
@@ -278,8 +275,9 @@ TankMarker average_track(Track& track, const fs::path& tracks, const Window& win
       notes.floored += (notes.floored.empty() ? "" : ", ") + name;
     }
     if (!stats.window_found)
-      notes.unconverged += (notes.unconverged.empty() ? "" : ", ") + name + " (tau_int >= " +
-                           format_significant(stats.tau_int, 4) + " of " + std::to_string(n) + " samples)";
+      notes.unconverged += (notes.unconverged.empty() ? "" : ", ") + name +
+                           " (tau_int >= " + format_significant(stats.tau_int, 4) + " of " + std::to_string(n) +
+                           " samples)";
     if (stats.tau_int > notes.tau_max) {
       notes.tau_max = stats.tau_int;
       notes.tau_max_where = name;
@@ -304,8 +302,7 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
   TrackFile file = read_tracks(tracks, text);
 
   AverageNotes notes;
-  for (Track& track : file.tracks)
-    run.markers.push_back(average_track(track, tracks, window, file.has_s, notes));
+  for (Track& track : file.tracks) run.markers.push_back(average_track(track, tracks, window, file.has_s, notes));
   std::stable_sort(run.markers.begin(), run.markers.end(),
                    [](const TankMarker& a, const TankMarker& b) { return a.z < b.z; });
 
@@ -321,12 +318,10 @@ TankRun average_tracks(const fs::path& tracks, double t_start, double t_end) {
           "standard error of the mean with the integrated autocorrelation time "
           "(Sokal window c = 5; tau_int in samples)");
   if (!notes.floored.empty())
-    run.set("note_sigma_floor", "zero scatter, sigma set to " + format_number(kSigmaFloor) +
-                                    " m for " + notes.floored);
+    run.set("note_sigma_floor", "zero scatter, sigma set to " + format_number(kSigmaFloor) + " m for " + notes.floored);
   if (!notes.unconverged.empty())
-    run.set("note_tau_window",
-            "autocorrelation window not reached within half the samples for " + notes.unconverged +
-                "; sigma may be too small, average over a longer window");
+    run.set("note_tau_window", "autocorrelation window not reached within half the samples for " + notes.unconverged +
+                                   "; sigma may be too small, average over a longer window");
   return run;
 }
 

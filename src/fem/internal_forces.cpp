@@ -30,8 +30,7 @@ constexpr int kMonomials = 6;
 constexpr int kOne = 0, kY = 1, kZ = 2, kYSquared = 3, kYZProduct = 4, kZSquared = 5;
 using Monomials = std::array<double, kMonomials>;
 // The 3-point Gauss-Legendre abscissae on [0, 1].
-const std::array<double, 3> kAxialTyingPoints = {0.5 - 0.5 * std::sqrt(0.6), 0.5,
-                                                 0.5 + 0.5 * std::sqrt(0.6)};
+const std::array<double, 3> kAxialTyingPoints = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
 Monomials monomials(double y, double z) { return {1.0, y, z, y * y, y * z, z * z}; }
 
 // Nodal blocks: r1, r1_x, r1_y, r1_z, r2, r2_x, r2_y, r2_z.
@@ -165,16 +164,13 @@ void add_continuum_strain(std::array<Component, 6>& c, const Shape& rx, const Se
 // short by phi^2/12 on average (r_y shortens between the nodes) and the
 // product tied at the nodes, where r_y has its true length, long by
 // phi^2/12; their mean is exact to O(phi^4) (docs/element.md derives it).
-void add_elastic_line_strain(std::array<Component, 6>& c, double xi, double length,
-                             const SectionShapes& g) {
+void add_elastic_line_strain(std::array<Component, 6>& c, double xi, double length, const SectionShapes& g) {
   Shape rxx0, rxx1;  // r_xx at xi = 0 and at xi = 1
   const double l2 = length * length;
   rxx0 << -6.0 / l2, -4.0 / length, 0.0, 0.0, 6.0 / l2, -2.0 / length, 0.0, 0.0;
   rxx1 << 6.0 / l2, 2.0 / length, 0.0, 0.0, -6.0 / l2, 4.0 / length, 0.0, 0.0;
   const Shape rxx = (1.0 - xi) * rxx0 + xi * rxx1;
-  auto tied = [xi](const Block& node1, const Block& node2) -> Block {
-    return (1.0 - xi) * node1 + xi * node2;
-  };
+  auto tied = [xi](const Block& node1, const Block& node2) -> Block { return (1.0 - xi) * node1 + xi * node2; };
   // Axial strain of the centreline: (|r_x|^2 - 1)/2 interpolated through the
   // three Gauss points (quadratic), the space of u' of a cubic centreline.
   // Pointwise, the quartic part of w'^2/2 in a bent element has no axial
@@ -207,8 +203,7 @@ void add_elastic_line_strain(std::array<Component, 6>& c, double xi, double leng
 }
 
 // The strain polynomial of one axial station xi (docs/element.md).
-std::array<Component, 6> station_strain(ElementFormulation formulation, double xi,
-                                        double length) {
+std::array<Component, 6> station_strain(ElementFormulation formulation, double xi, double length) {
   SectionShapes g;
   g.ry(kY1) = 1.0 - xi, g.ry(kY2) = xi;
   g.rz(kZ1) = 1.0 - xi, g.rz(kZ2) = xi;
@@ -268,13 +263,10 @@ void evaluate_constant(const Component& component, const State& s, Evaluated& ou
     for (const Component::Entry& entry : component.entries[t]) {
       if (entry.row == 0) continue;
       value += entry.value * s.gram(entry.row, entry.col);
-      if (s.jacobians)
-        out.gradient[t].segment<3>(3 * entry.col) += entry.value * s.nodal.col(entry.row);
+      if (s.jacobians) out.gradient[t].segment<3>(3 * entry.col) += entry.value * s.nodal.col(entry.row);
       if (s.nodal_rate) {
         rate += entry.value * s.gram_rate(entry.row, entry.col);
-        if (s.jacobians)
-          out.gradient_rate[t].segment<3>(3 * entry.col) +=
-              entry.value * s.nodal_rate->col(entry.row);
+        if (s.jacobians) out.gradient_rate[t].segment<3>(3 * entry.col) += entry.value * s.nodal_rate->col(entry.row);
       }
     }
     out.value[t] = 0.5 * value;
@@ -317,8 +309,7 @@ struct PointStrain {
 
 template <int Rows>
 void point_strain(const std::array<Component, 6>& c, const std::array<Evaluated, 6>& ev,
-                  const std::array<int, Rows>& components, const Monomials& phi, const State& s,
-                  PointStrain<Rows>& p) {
+                  const std::array<int, Rows>& components, const Monomials& phi, const State& s, PointStrain<Rows>& p) {
   for (int row = 0; row < Rows; ++row) {
     const Component& comp = c[components[row]];
     const Evaluated& e = ev[components[row]];
@@ -360,10 +351,9 @@ struct Accumulator {
 // Deposits the point's stress (weight included) into G_s, and its
 // tangent, viscous matrix and rate terms into the Jacobians.
 template <int Rows>
-void deposit(const std::array<Component, 6>& c, const std::array<int, Rows>& components,
-             const Monomials& phi, const PointStrain<Rows>& p, const Vector<Rows>& stress,
-             const Square<Rows>* tangent, const Square<Rows>* viscous, const State& s,
-             double weight, Accumulator& acc) {
+void deposit(const std::array<Component, 6>& c, const std::array<int, Rows>& components, const Monomials& phi,
+             const PointStrain<Rows>& p, const Vector<Rows>& stress, const Square<Rows>* tangent,
+             const Square<Rows>* viscous, const State& s, double weight, Accumulator& acc) {
   for (int row = 0; row < Rows; ++row) {
     const Component& comp = c[components[row]];
     for (int t = 0; t < comp.count; ++t)
@@ -418,9 +408,8 @@ using Contracted = Eigen::Matrix<double, kTensorSize * kTensorBlocks, 3>;
 // U = T N^T (sum_q T[(p,a),(q,b)] N_jq) of the elastic tensor with N, and of
 // the viscous one with N (when `nodal_rate` is not null) and with Ndot (when
 // `viscous_rate` is not null too: only the Jacobian needs it).
-void contract_right(const BeamTensor& tensor, const InteriorNodal& nodal,
-                    const InteriorNodal* nodal_rate, Contracted& elastic, Contracted& viscous,
-                    Contracted* viscous_rate) {
+void contract_right(const BeamTensor& tensor, const InteriorNodal& nodal, const InteriorNodal* nodal_rate,
+                    Contracted& elastic, Contracted& viscous, Contracted* viscous_rate) {
   const Eigen::Matrix<double, 3, kTensorBlocks> n = nodal;
   for (int row = 0; row < BeamTensor::kRows; ++row) {
     Eigen::Vector3d e = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero(), r = Eigen::Vector3d::Zero();
@@ -460,8 +449,7 @@ void add_rate_stress(const Contracted& right, const InteriorNodal& other, Block&
     for (int p = 0; p < kTensorBlocks; ++p) {
       const int row = kTensorBlocks * (p + kTensorBlocks * a);
       double sum = 0.0;
-      for (int j = 0; j < 3; ++j)
-        sum += right.col(j).segment<kTensorBlocks>(row).dot(other.row(j).transpose());
+      for (int j = 0; j < 3; ++j) sum += right.col(j).segment<kTensorBlocks>(row).dot(other.row(j).transpose());
       out(p + 1, a + 1) += sum;
     }
 }
@@ -524,9 +512,8 @@ void add_tensor_part(const BeamTensor& tensor, const State& s, bool viscous_on, 
 
 // The centreline's elastic stress into `acc` and its Jacobian rows into
 // `stack` (deposit<6> with the product left to JacobianStack::add_to).
-void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
-                    const Vector6& stress, const Matrix6* tangent, const State& s,
-                    double weight, Accumulator& acc, JacobianStack& stack) {
+void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p, const Vector6& stress,
+                    const Matrix6* tangent, const State& s, double weight, Accumulator& acc, JacobianStack& stack) {
   for (int row = 0; row < 6; ++row) {
     const Component& comp = c[kAllComponents[row]];
     for (int t = 0; t < comp.count; ++t)
@@ -538,16 +525,14 @@ void deposit_centre(const std::array<Component, 6>& c, const PointStrain<6>& p,
   stack.rows += 6;
 }
 
-double beam_energy_closed_form(const ElementInternalForces::Station& station,
-                               const std::array<Evaluated, 6>& evaluated,
+double beam_energy_closed_form(const ElementInternalForces::Station& station, const std::array<Evaluated, 6>& evaluated,
                                const Vector<3>& modulus) {
   double energy = 0.0;
   for (int r = 0; r < 3; ++r) {
     const Component& comp = station.component[kBeamComponents[r]];
     const Evaluated& ev = evaluated[kBeamComponents[r]];
     Eigen::Matrix<double, kMonomials, 1> a = Eigen::Matrix<double, kMonomials, 1>::Zero();
-    for (int u = 0; u < comp.count; ++u)
-      a(u) = ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0);
+    for (int u = 0; u < comp.count; ++u) a(u) = ev.value[u] - (comp.monomial[u] == kOne ? comp.offset : 0.0);
     energy += 0.5 * modulus(r) * a.dot(station.beam[r].moment * a);
   }
   return energy;
@@ -555,21 +540,17 @@ double beam_energy_closed_form(const ElementInternalForces::Station& station,
 
 }  // namespace
 
-ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s,
-                            double gamma_b) {
+ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s, double gamma_b) {
   ViscousLaw law;
   // S_visc = 2 mu gamma_d dev(Edot) + K gamma_s tr(Edot) I
-  law.full = isotropic_voigt_matrix(moduli.bulk * gamma_s - 2.0 / 3.0 * moduli.shear * gamma_d,
-                                    moduli.shear * gamma_d);
+  law.full = isotropic_voigt_matrix(moduli.bulk * gamma_s - 2.0 / 3.0 * moduli.shear * gamma_d, moduli.shear * gamma_d);
   law.beam_normal = moduli.youngs * gamma_b;
   law.beam_shear = moduli.shear * gamma_d;
   return law;
 }
 
-ElementInternalForces::ElementInternalForces(double length, const AnnulusSection& section,
-                                             const MaterialLaw& material,
-                                             const ViscousLaw& viscous,
-                                             const ElementQuadratureOptions& options)
+ElementInternalForces::ElementInternalForces(double length, const AnnulusSection& section, const MaterialLaw& material,
+                                             const ViscousLaw& viscous, const ElementQuadratureOptions& options)
     : length_(length),
       material_(material),
       viscous_(viscous),
@@ -594,15 +575,13 @@ ElementInternalForces::ElementInternalForces(double length, const AnnulusSection
       for (const SectionPoint& q : section_points_)
         for (int t = 0; t < comp.count; ++t)
           for (int u = 0; u < comp.count; ++u)
-            beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] *
-                                 q.phi[comp.monomial[u]];
+            beam.moment(t, u) += station.weight * q.weight * q.phi[comp.monomial[t]] * q.phi[comp.monomial[u]];
       // The odd moments (of y, z, y z, y^3, ...) vanish on the annulus' symmetric
       // points; their sums leave rounding (1e-17 relative), which would fill
       // the beam tensor's structural zeros.
       for (int t = 0; t < comp.count; ++t)
         for (int u = 0; u < comp.count; ++u)
-          if (t != u && std::abs(beam.moment(t, u)) <=
-                            1e-13 * std::sqrt(beam.moment(t, t) * beam.moment(u, u)))
+          if (t != u && std::abs(beam.moment(t, u)) <= 1e-13 * std::sqrt(beam.moment(t, t) * beam.moment(u, u)))
             beam.moment(t, u) = 0.0;
     }
     stations_.push_back(std::move(station));
@@ -673,9 +652,8 @@ ElementInternalForces::~ElementInternalForces() = default;
 
 // Long by design: one pass over the stations, the section treatments (closed
 // form, point by point, no cure) side by side on one shared accumulator.
-void ElementInternalForces::add(const ElementVector& e, const ElementVector* edot,
-                                ElementVector& force, ElementMatrix* stiffness,
-                                ElementMatrix* damping) const {
+void ElementInternalForces::add(const ElementVector& e, const ElementVector* edot, ElementVector& force,
+                                ElementMatrix* stiffness, ElementMatrix* damping) const {
   State s;
   s.nodal = relative(e);
   s.gram.noalias() = s.nodal.transpose() * s.nodal;
@@ -722,8 +700,8 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
       Vector6 stress;
       Matrix6 tangent;
       centre_law(c.strain, stress, s.jacobians ? &tangent : nullptr);
-      deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr, centre,
-                     station.weight * area_, acc, stack);
+      deposit_centre(station.component, c, stress, s.jacobians ? &tangent : nullptr, centre, station.weight * area_,
+                     acc, stack);
       acc.flush(station.component);
     }
     if (s.jacobians) {
@@ -752,9 +730,8 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
         Matrix6 tangent;
         centre_law(c.strain, stress, s.jacobians ? &tangent : nullptr);
         if (viscous_on) stress.noalias() += centre_viscous * c.rate;
-        deposit<6>(station.component, kAllComponents, centreline, c, stress,
-                   s.jacobians ? &tangent : nullptr, viscous_on ? &centre_viscous : nullptr, s,
-                   station.weight * area_, acc);
+        deposit<6>(station.component, kAllComponents, centreline, c, stress, s.jacobians ? &tangent : nullptr,
+                   viscous_on ? &centre_viscous : nullptr, s, station.weight * area_, acc);
       } else {
         PointStrain<6> p;
         for (const SectionPoint& q : section_points_) {
@@ -763,9 +740,8 @@ void ElementInternalForces::add(const ElementVector& e, const ElementVector* edo
           Matrix6 tangent;
           material_.stress(p.strain, stress, s.jacobians ? &tangent : nullptr);
           if (viscous_on) stress.noalias() += viscous_.full * p.rate;
-          deposit<6>(station.component, kAllComponents, q.phi, p, stress,
-                     s.jacobians ? &tangent : nullptr, viscous_on ? &viscous_.full : nullptr, s,
-                     station.weight * q.weight, acc);
+          deposit<6>(station.component, kAllComponents, q.phi, p, stress, s.jacobians ? &tangent : nullptr,
+                     viscous_on ? &viscous_.full : nullptr, s, station.weight * q.weight, acc);
         }
       }
       acc.flush(station.component);
@@ -799,9 +775,8 @@ double ElementInternalForces::strain_energy(const ElementVector& e) const {
     for (int i = 0; i < 6; ++i) evaluate(station.component[i], s, evaluated[i]);
     if (locking_cure_) {
       if (closed_form_section_) {
-        energy += beam_energy_closed_form(
-            station, evaluated,
-            Vector<3>(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_));
+        energy += beam_energy_closed_form(station, evaluated,
+                                          Vector<3>(beam_normal_modulus_, beam_shear_modulus_, beam_shear_modulus_));
       } else {
         PointStrain<3> p;
         for (const SectionPoint& q : section_points_) {

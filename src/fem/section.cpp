@@ -12,8 +12,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
-AnnulusSection::AnnulusSection(double outer_diameter, double inner_diameter, int radial_points,
-                               int angular_points)
+AnnulusSection::AnnulusSection(double outer_diameter, double inner_diameter, int radial_points, int angular_points)
     : outer_diameter_(outer_diameter), inner_diameter_(inner_diameter) {
   if (!(outer_diameter > inner_diameter && inner_diameter >= 0.0))
     throw std::invalid_argument("AnnulusSection: need 0 <= inner < outer diameter");

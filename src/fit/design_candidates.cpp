@@ -35,9 +35,12 @@ std::vector<std::string> split(const std::string& text, char separator) {
 double number(const std::string& spec, const std::string& cell, const char* what) {
   double value = 0.0;
   switch (read_cell_number(cell, value)) {
-    case CellNumber::Finite: return value;
-    case CellNumber::Empty: fail(spec, std::string(what) + " is missing (" + kExpected + ")");
-    default: fail(spec, std::string(what) + ": expected a finite number, got " + shown_cell(cell));
+    case CellNumber::Finite:
+      return value;
+    case CellNumber::Empty:
+      fail(spec, std::string(what) + " is missing (" + kExpected + ")");
+    default:
+      fail(spec, std::string(what) + ": expected a finite number, got " + shown_cell(cell));
   }
 }
 
@@ -85,8 +88,8 @@ CandidateGrid parse_candidate_grid(const std::string& spec) {
       fail(spec, "expected lo:hi:step (three numbers), got " + std::to_string(parts.size()) + " parts");
     const double lo = number(spec, parts[0], "lo"), hi = number(spec, parts[1], "hi"),
                  step = number(spec, parts[2], "step");
-    if (lo > hi) fail(spec, "expected lo <= hi in KEY=lo:hi:step, got lo " + format_number(lo) + " > hi " +
-                                format_number(hi));
+    if (lo > hi)
+      fail(spec, "expected lo <= hi in KEY=lo:hi:step, got lo " + format_number(lo) + " > hi " + format_number(hi));
     if (!(step > 0.0)) fail(spec, "expected step > 0 in KEY=lo:hi:step, got " + format_number(step));
     const double intervals = (hi - lo) / step;
     if (!(intervals < kMaxGridPoints))
@@ -104,8 +107,7 @@ CandidateGrid parse_candidate_grid(const std::string& spec) {
   } else {
     const std::vector<std::string> parts = split(values, ',');
     if (static_cast<int>(parts.size()) > kMaxGridPoints)
-      fail(spec, "expected at most " + std::to_string(kMaxGridPoints) + " values, got " +
-                     std::to_string(parts.size()));
+      fail(spec, "expected at most " + std::to_string(kMaxGridPoints) + " values, got " + std::to_string(parts.size()));
     for (const std::string& part : parts) grid.values.push_back(number(spec, part, "a value"));
   }
   std::vector<double> sorted = grid.values;
@@ -115,14 +117,14 @@ CandidateGrid parse_candidate_grid(const std::string& spec) {
   return grid;
 }
 
-std::vector<DesignCandidate> make_design_candidates(const FitProblem& problem,
-                                                    const std::vector<CandidateGrid>& grids,
+std::vector<DesignCandidate> make_design_candidates(const FitProblem& problem, const std::vector<CandidateGrid>& grids,
                                                     int* removed_duplicates) {
   if (grids.empty()) throw InputError("--candidate: expected at least one, e.g. --candidate rpm=150:350:25");
   std::set<std::string> keys;
   for (const CandidateGrid& g : grids) {
     if (!keys.insert(g.key).second)
-      throw InputError("--candidate " + g.spec + ": " + g.key + " is given by two --candidate options "
+      throw InputError("--candidate " + g.spec + ": " + g.key +
+                       " is given by two --candidate options "
                        "(expected one grid per key; list the values in one)");
     for (const FreeParameter& p : problem.parameters())
       if (p.name == g.key)

@@ -34,8 +34,8 @@ bool covariance_of(const Eigen::MatrixXd& information, double variance_factor, c
       throw std::invalid_argument("design criteria: scale must be positive and finite");
   if (!information.allFinite() || !std::isfinite(variance_factor) || !(variance_factor >= 0.0)) return false;
   // Symmetrize exactly: J^T J products are symmetric to round-off only.
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * (0.5 * (information + information.transpose())) *
-                                 scale.asDiagonal();
+  const Eigen::MatrixXd scaled =
+      scale.asDiagonal() * (0.5 * (information + information.transpose())) * scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled);
   if (eigen.info() != Eigen::Success) return false;
   const Eigen::VectorXd& lambda = eigen.eigenvalues();  // ascending
@@ -67,8 +67,8 @@ PredictedUncertainty predicted_uncertainty(const Eigen::MatrixXd& information, d
   return u;
 }
 
-PredictedUncertainty expected_uncertainty(const std::vector<Eigen::MatrixXd>& information,
-                                          double variance_factor, const Eigen::VectorXd& scale) {
+PredictedUncertainty expected_uncertainty(const std::vector<Eigen::MatrixXd>& information, double variance_factor,
+                                          const Eigen::VectorXd& scale) {
   if (information.empty()) throw std::invalid_argument("expected_uncertainty: no samples");
   const Eigen::Index p = information.front().rows();
   double log_det = 0.0, trace = 0.0;
@@ -104,8 +104,8 @@ std::vector<int> ascending_ranks(const std::vector<double>& values) {
 }
 
 std::vector<GreedyStep> greedy_design(const std::vector<Eigen::MatrixXd>& current,
-                                      const std::vector<std::vector<Eigen::MatrixXd>>& candidates,
-                                      int count, double variance_factor, const Eigen::VectorXd& scale) {
+                                      const std::vector<std::vector<Eigen::MatrixXd>>& candidates, int count,
+                                      double variance_factor, const Eigen::VectorXd& scale) {
   const std::size_t samples = current.size();
   for (const auto& c : candidates)
     if (c.size() != samples) throw std::invalid_argument("greedy_design: a candidate without every sample");

@@ -29,7 +29,9 @@ nlohmann::json numbers(const Eigen::VectorXd& v) {
 }
 
 nlohmann::json uncertainty_json(const PredictedUncertainty& u) {
-  return {{"log_det", number(u.log_det)}, {"trace", number(u.trace)}, {"std_error", numbers(u.std_error)},
+  return {{"log_det", number(u.log_det)},
+          {"trace", number(u.trace)},
+          {"std_error", numbers(u.std_error)},
           {"determined", u.determined}};
 }
 
@@ -163,9 +165,9 @@ std::string design_markdown(const DesignStudy& s) {
   if (s.method == "linearized")
     md << "linearized at the estimate.\n\n";
   else
-    md << "criteria averaged over " << s.samples.size() << " posterior samples of `"
-       << s.posterior->chains.string() << "` (burn-in " << s.posterior->burn_in << " of "
-       << s.posterior->iterations << " iterations, from " << s.posterior->burn_in_source << ").\n\n";
+    md << "criteria averaged over " << s.samples.size() << " posterior samples of `" << s.posterior->chains.string()
+       << "` (burn-in " << s.posterior->burn_in << " of " << s.posterior->iterations << " iterations, from "
+       << s.posterior->burn_in_source << ").\n\n";
   md << "## Lack of fit\n\n";
   for (const auto& line : s.adequacy.statements) md << "- " << line << "\n";
   if (!s.adequacy.adequate)
@@ -189,7 +191,8 @@ std::string design_markdown(const DesignStudy& s) {
     const int c = order[i];
     const DesignCandidateResult& r = s.results[c];
     md << "| " << r.rank_d << " | " << r.rank_a << " | " << s.candidates[c].label << " |";
-    for (Eigen::Index j = 0; j < r.uncertainty.std_error.size(); ++j) md << " " << shown(r.uncertainty.std_error(j)) << " |";
+    for (Eigen::Index j = 0; j < r.uncertainty.std_error.size(); ++j)
+      md << " " << shown(r.uncertainty.std_error(j)) << " |";
     md << " " << shown(r.uncertainty.log_det, 6) << " | " << shown(r.uncertainty.trace) << " |\n";
   }
   md << "\n## Best per parameter\n\n";
@@ -214,15 +217,17 @@ std::string design_markdown(const DesignStudy& s) {
   for (std::size_t i = 0; i < s.greedy.size(); ++i) {
     const GreedyStep& g = s.greedy[i];
     md << "| " << i + 1 << " | " << s.candidates[g.candidate].label << " |";
-    for (Eigen::Index j = 0; j < g.uncertainty.std_error.size(); ++j) md << " " << shown(g.uncertainty.std_error(j)) << " |";
+    for (Eigen::Index j = 0; j < g.uncertainty.std_error.size(); ++j)
+      md << " " << shown(g.uncertainty.std_error(j)) << " |";
     md << " " << shown(g.uncertainty.log_det, 6) << " |\n";
   }
   if (!s.notes.empty()) {
     md << "\n## Notes\n\n";
     for (const std::string& n : s.notes) md << "- " << n << "\n";
   }
-  md << "\n" << s.forward_solves << " forward solves (" << s.failed_solves << " failed) on " << s.threads
-     << " threads, " << shown(s.wall_time_s, 3) << " s with the fit.\n";
+  md << "\n"
+     << s.forward_solves << " forward solves (" << s.failed_solves << " failed) on " << s.threads << " threads, "
+     << shown(s.wall_time_s, 3) << " s with the fit.\n";
   return md.str();
 }
 

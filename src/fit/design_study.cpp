@@ -134,8 +134,8 @@ InformationTable tabulate_information(const FitProblem& problem, DesignStudy& st
     const int unit = static_cast<int>(item / table.n_samples), s = static_cast<int>(item % table.n_samples);
     const int n_cases = table.n_cases;
     const int k = unit < n_cases ? unit : study.candidates[unit - n_cases].case_index;
-    const Case& run_case = unit < n_cases ? problem.cases()[k].model->base()
-                                          : study.candidates[unit - n_cases].run_case;
+    const Case& run_case =
+        unit < n_cases ? problem.cases()[k].model->base() : study.candidates[unit - n_cases].run_case;
     try {
       table.information[item] = run_information(problem, k, run_case, study.samples[s]);
     } catch (const SolverError& e) {
@@ -267,8 +267,9 @@ void summarize_design(DesignStudy& study) {
   if (!study.fit_converged)
     study.notes.push_back("the fit did not converge: the ranking is at its last point, not at an optimum");
   if (!study.current.determined)
-    study.notes.push_back("the fit's own runs do not determine every parameter (their information is singular): "
-                          "only a candidate that determines all of them gets finite criteria");
+    study.notes.push_back(
+        "the fit's own runs do not determine every parameter (their information is singular): "
+        "only a candidate that determines all of them gets finite criteria");
   if (study.method == "linearized" && study.current.determined)
     for (int j = 0; j < p; ++j) {
       const double a = study.current.std_error(j), b = study.fit_std_error(j);
@@ -281,9 +282,9 @@ void summarize_design(DesignStudy& study) {
 
 }  // namespace
 
-DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
-                            const std::vector<CandidateGrid>& grids, std::vector<DesignCandidate> candidates,
-                            const std::vector<std::vector<double>>& samples, const DesignOptions& options) {
+DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit, const std::vector<CandidateGrid>& grids,
+                            std::vector<DesignCandidate> candidates, const std::vector<std::vector<double>>& samples,
+                            const DesignOptions& options) {
   const auto started = Clock::now();
   if (options.count < 1) throw InputError("--count: expected an integer >= 1, got " + std::to_string(options.count));
   DesignStudy study = describe_start(problem, fit, grids, std::move(candidates), samples);
@@ -297,8 +298,7 @@ DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
   for (std::size_t i = 0; i < study.greedy.size(); ++i)
     study.results[study.greedy[i].candidate].greedy_step = static_cast<int>(i) + 1;
   if (static_cast<int>(study.greedy.size()) < options.count)
-    study.notes.push_back("--count " + std::to_string(options.count) + ": only " +
-                          std::to_string(study.greedy.size()) +
+    study.notes.push_back("--count " + std::to_string(options.count) + ": only " + std::to_string(study.greedy.size()) +
                           " candidates could be chosen (a run is chosen only when, with the runs before "
                           "it, every parameter is determined: finite log det)");
   summarize_design(study);
@@ -330,16 +330,17 @@ DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& gr
   fit_options.quiet = options.quiet;
   const FitResult fit = run_fit(problem, fit_options);
   if (!options.quiet)
-    std::fprintf(stderr, "design: %zu candidate runs%s at %s\n", candidates.size(),
-                 duplicates ? (" (" + std::to_string(duplicates) + " duplicates dropped)").c_str() : "",
-                 posterior ? (std::to_string(posterior->values.size()) + " posterior samples").c_str()
-                           : "the estimate");
+    std::fprintf(
+        stderr, "design: %zu candidate runs%s at %s\n", candidates.size(),
+        duplicates ? (" (" + std::to_string(duplicates) + " duplicates dropped)").c_str() : "",
+        posterior ? (std::to_string(posterior->values.size()) + " posterior samples").c_str() : "the estimate");
   DesignStudy study = evaluate_design(problem, fit, grids, std::move(candidates),
                                       posterior ? posterior->values : std::vector<std::vector<double>>{}, options);
   study.posterior = posterior;
   study.duplicates_removed = duplicates;
   if (duplicates)
-    study.notes.push_back(std::to_string(duplicates) + " candidate runs identical to an earlier one (the same case, "
+    study.notes.push_back(std::to_string(duplicates) +
+                          " candidate runs identical to an earlier one (the same case, "
                           "markers and sigma, differing only in name) were listed once");
   if (posterior && posterior->outside_support > 0)
     study.notes.push_back(std::to_string(posterior->outside_support) + " rows of " + posterior->chains.string() +

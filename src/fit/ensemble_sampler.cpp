@@ -35,15 +35,12 @@ SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker) {
   return SplitMix64(a.next() ^ (b.next() * 3) ^ (c.next() * 7));
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 Eigen::VectorXd evaluate_log_density(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads) {
   Eigen::VectorXd values(points.rows());
-  parallel_for(static_cast<int>(points.rows()), threads, [&](int worker, int i) {
-    values(i) = log_density(worker, points.row(i).transpose());
-  });
+  parallel_for(static_cast<int>(points.rows()), threads,
+               [&](int worker, int i) { values(i) = log_density(worker, points.row(i).transpose()); });
   return values;
 }
 
@@ -67,7 +64,8 @@ EnsembleState advance_ensemble(const LogDensity& log_density, EnsembleState stat
   state.accepted.assign(walkers, 0);
   Eigen::MatrixXd proposals(half, dimension);
   std::vector<double> log_z(half), log_u(half);
-  const BatchEvaluator evaluate = options.evaluate_batch ? options.evaluate_batch : BatchEvaluator(evaluate_log_density);
+  const BatchEvaluator evaluate =
+      options.evaluate_batch ? options.evaluate_batch : BatchEvaluator(evaluate_log_density);
   for (long iteration = state.iteration + 1; iteration < options.steps; ++iteration) {
     if (options.interrupt && options.interrupt->load()) break;
     for (int h = 0; h < 2; ++h) {
@@ -109,8 +107,8 @@ nlohmann::json journal_record(const EnsembleState& s, long failed) {
   std::vector<int> accepted(s.accepted.begin(), s.accepted.end());
   return {{"iteration", s.iteration},
           {"positions", exact_doubles(positions)},
-          {"log_density", exact_doubles(std::vector<double>(s.log_density.data(),
-                                                             s.log_density.data() + s.log_density.size()))},
+          {"log_density",
+           exact_doubles(std::vector<double>(s.log_density.data(), s.log_density.data() + s.log_density.size()))},
           {"accepted", accepted},
           {"failed", failed}};
 }

@@ -43,29 +43,32 @@ nlohmann::json discrepancy_json(const FitProblem& problem, const FitResult& resu
   if (!result.discrepancy.on) return {{"model", "none"}};
   const DiscrepancyResult& d = result.discrepancy;
   const DiscrepancyBounds& b = d.bounds;
-  return {{"model", "gp"},
-          {"kernel", problem.spec().discrepancy.kernel == DiscrepancyKernel::Matern52 ? "matern52"
-                                                                                      : "squared-exponential"},
-          {"amplitude", d.hyper.amplitude},
-          {"amplitude_x", d.amplitude_x},
-          {"amplitude_y", d.amplitude_y},
-          {"length_scale", d.hyper.length_scale},
-          {"case_correlation", d.hyper.case_correlation},
-          {"estimated",
-           {{"amplitude", b.estimate_amplitude}, {"length_scale", b.estimate_length_scale},
-            {"case_correlation", b.estimate_case_correlation}}},
-          {"bounds",
-           {{"max_amplitude", b.max_amplitude}, {"length_scale_lower", b.length_scale_lower},
-            {"length_scale_upper", b.length_scale_upper}, {"max_case_correlation", b.max_case_correlation}}},
-          {"at_bound",
-           {{"amplitude", d.amplitude_at_max ? nlohmann::json("upper") : nlohmann::json()},
-            {"length_scale", d.length_scale_at_lower ? nlohmann::json("lower")
-                             : d.length_scale_at_upper ? nlohmann::json("upper")
-                                                       : nlohmann::json()}}},
-          {"rounds", d.rounds},
-          {"settled", d.settled},
-          {"restricted_deviance", d.deviance},
-          {"statements", d.statements}};
+  return {
+      {"model", "gp"},
+      {"kernel", problem.spec().discrepancy.kernel == DiscrepancyKernel::Matern52 ? "matern52" : "squared-exponential"},
+      {"amplitude", d.hyper.amplitude},
+      {"amplitude_x", d.amplitude_x},
+      {"amplitude_y", d.amplitude_y},
+      {"length_scale", d.hyper.length_scale},
+      {"case_correlation", d.hyper.case_correlation},
+      {"estimated",
+       {{"amplitude", b.estimate_amplitude},
+        {"length_scale", b.estimate_length_scale},
+        {"case_correlation", b.estimate_case_correlation}}},
+      {"bounds",
+       {{"max_amplitude", b.max_amplitude},
+        {"length_scale_lower", b.length_scale_lower},
+        {"length_scale_upper", b.length_scale_upper},
+        {"max_case_correlation", b.max_case_correlation}}},
+      {"at_bound",
+       {{"amplitude", d.amplitude_at_max ? nlohmann::json("upper") : nlohmann::json()},
+        {"length_scale", d.length_scale_at_lower   ? nlohmann::json("lower")
+                         : d.length_scale_at_upper ? nlohmann::json("upper")
+                                                   : nlohmann::json()}}},
+      {"rounds", d.rounds},
+      {"settled", d.settled},
+      {"restricted_deviance", d.deviance},
+      {"statements", d.statements}};
 }
 
 // "lower" | "upper" | null
@@ -122,20 +125,19 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
   nlohmann::json parameters = nlohmann::json::array();
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const FreeParameter& fp = problem.parameters()[i];
-    parameters.push_back({{"name", fp.name},
-                          {"case", fp.case_index < 0 ? nlohmann::json(nullptr)
-                                                     : nlohmann::json(problem.cases()[fp.case_index].name)},
-                          {"estimate", result.best.values[i]},
-                          {"std_error", finite_or_null(u.std_error(i))},
-                          {"ci95", {finite_or_null(u.ci95[i][0]), finite_or_null(u.ci95[i][1])}},
-                          {"initial", fp.initial},
-                          {"lower", fp.lower},
-                          {"upper", fp.upper},
-                          {"transform", fp.transform == ParameterTransform::Log ? "log" : "none"},
-                          {"identifiable", static_cast<bool>(u.identifiable[i])},
-                          {"at_bound", at_bound_json(result, i)},
-                          {"ci95_clipped", i < static_cast<int>(result.interval_clipped.size()) &&
-                                               result.interval_clipped[i]}});
+    parameters.push_back(
+        {{"name", fp.name},
+         {"case", fp.case_index < 0 ? nlohmann::json(nullptr) : nlohmann::json(problem.cases()[fp.case_index].name)},
+         {"estimate", result.best.values[i]},
+         {"std_error", finite_or_null(u.std_error(i))},
+         {"ci95", {finite_or_null(u.ci95[i][0]), finite_or_null(u.ci95[i][1])}},
+         {"initial", fp.initial},
+         {"lower", fp.lower},
+         {"upper", fp.upper},
+         {"transform", fp.transform == ParameterTransform::Log ? "log" : "none"},
+         {"identifiable", static_cast<bool>(u.identifiable[i])},
+         {"at_bound", at_bound_json(result, i)},
+         {"ci95_clipped", i < static_cast<int>(result.interval_clipped.size()) && result.interval_clipped[i]}});
   }
   j["parameters"] = parameters;
   j["adequacy"] = to_json(result.adequacy);
@@ -167,7 +169,9 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
       const FitResult::MaterialTestModel& model = result.material_test_models[t];
       for (std::size_t i = 0; i < test.data.points.size(); ++i) {
         const MaterialTestPoint& p = test.data.points[i];
-        nlohmann::json point = {{"stretch", p.stretch}, {"nominal_stress", p.nominal_stress}, {"sigma", p.sigma},
+        nlohmann::json point = {{"stretch", p.stretch},
+                                {"nominal_stress", p.nominal_stress},
+                                {"sigma", p.sigma},
                                 {"residual", result.residual(row++)}};
         if (std::isfinite(model.nominal_stress[i])) {
           point["model_stress"] = model.nominal_stress[i];
@@ -199,8 +203,9 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
       profiles.push_back({{"parameter", problem.parameters()[p.parameter].label},
                           {"values", p.values},
                           {"objective", p.objective},
-                          {"interval", {p.bounded_below ? nlohmann::json(p.interval[0]) : nlohmann::json(nullptr),
-                                        p.bounded_above ? nlohmann::json(p.interval[1]) : nlohmann::json(nullptr)}}});
+                          {"interval",
+                           {p.bounded_below ? nlohmann::json(p.interval[0]) : nlohmann::json(nullptr),
+                            p.bounded_above ? nlohmann::json(p.interval[1]) : nlohmann::json(nullptr)}}});
     j["profile_likelihood"] = profiles;
   }
   return j;
@@ -220,9 +225,9 @@ std::string profiles_csv(const FitProblem& problem, const FitResult& result) {
     const FitResult::CaseModel& model = result.case_models[k];
     for (std::size_t i = 0; i < fc.run.markers.size(); ++i) {
       const TankMarker& m = fc.run.markers[i];
-      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
-                    fc.name.c_str(), m.z, m.x, m.y, model.x(i), model.y(i),
-                    problem.sigma_given() ? fc.sigma_x(i) : NAN, problem.sigma_given() ? fc.sigma_y(i) : NAN);
+      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", fc.name.c_str(), m.z, m.x, m.y,
+                    model.x(i), model.y(i), problem.sigma_given() ? fc.sigma_x(i) : NAN,
+                    problem.sigma_given() ? fc.sigma_y(i) : NAN);
       csv += line;
       if (discrepancy) {
         const EstimatedDiscrepancy& d = result.discrepancy.cases[k];
@@ -245,8 +250,7 @@ std::string material_test_provenance(const FitProblem& problem) {
 }
 
 // calibrated/<case>.toml: each case at the best point, with provenance.
-void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
-                            const fs::path& directory) {
+void write_calibrated_cases(const FitProblem& problem, const FitResult& result, const fs::path& directory) {
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const FitCase& fc = problem.cases()[k];
     const Case calibrated = fc.model->case_at(problem.case_values(static_cast<int>(k), result.best.values));
@@ -254,13 +258,11 @@ void write_calibrated_cases(const FitProblem& problem, const FitResult& result,
     head << "# Calibrated by ancfit " << kVersion << " on " << now_utc() << "\n"
          << "# fit file: " << problem.spec().source.string() << "\n"
          << "# case file: " << problem.spec().cases[k].file.string() << "\n"
-         << "# data file: " << problem.spec().cases[k].data.string() << " (" << fc.data_hash
-         << ")\n"
-         << material_test_provenance(problem)
-         << "# objective: " << format_significant(result.best.objective, 6) << " (this case "
-         << format_significant(result.case_objective[k], 6) << "), sigma "
-         << (problem.sigma_given() ? "given" : "estimated") << ", converged "
-         << (result.converged() ? "yes" : "no") << "\n";
+         << "# data file: " << problem.spec().cases[k].data.string() << " (" << fc.data_hash << ")\n"
+         << material_test_provenance(problem) << "# objective: " << format_significant(result.best.objective, 6)
+         << " (this case " << format_significant(result.case_objective[k], 6) << "), sigma "
+         << (problem.sigma_given() ? "given" : "estimated") << ", converged " << (result.converged() ? "yes" : "no")
+         << "\n";
     for (std::size_t local = 0; local < fc.parameter_index.size(); ++local) {
       const int j = fc.parameter_index[local];
       head << "# fitted " << problem.parameters()[j].name << " = " << format_significant(result.best.values[j], 6)
@@ -275,19 +277,18 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
   std::ostringstream md;
   md << "# Fit `" << problem.spec().name << "`\n\n"
      << "- fit file: `" << problem.spec().source.string() << "`\n"
-     << (result.interrupted ? "- **interrupted** (SIGINT or SIGTERM): the best point reached so far\n"
-                            : "")
-     << "- " << (result.converged() ? "converged" : "**not converged**") << " ("
-     << result.best.message << "); " << result.starts.size() << " start(s), "
-     << result.distinct_optima.size() << " distinct optimum/optima; " << result.failed_evaluations
-     << " rejected forward solves; " << format_significant(result.wall_time_s, 6) << " s\n"
+     << (result.interrupted ? "- **interrupted** (SIGINT or SIGTERM): the best point reached so far\n" : "") << "- "
+     << (result.converged() ? "converged" : "**not converged**") << " (" << result.best.message << "); "
+     << result.starts.size() << " start(s), " << result.distinct_optima.size() << " distinct optimum/optima; "
+     << result.failed_evaluations << " rejected forward solves; " << format_significant(result.wall_time_s, 6) << " s\n"
      << "- objective (sum of squared weighted residuals) " << format_significant(result.best.objective, 6) << " over "
      << result.uncertainty.n << " data, " << result.uncertainty.dof << " degrees of freedom; sigma "
      << (problem.sigma_given() ? "given by the data files (weights 1/sigma)"
                                : "not given: equal weights, variance estimated as SSR/(n - p)")
      << "\n\n## Lack of fit\n\n";
   for (const auto& s : result.adequacy.statements) md << "- " << s << "\n";
-  md << "\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable |\n|---|---|---|---|---|\n";
+  md << "\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable "
+        "|\n|---|---|---|---|---|\n";
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const auto& u = result.uncertainty;
     const bool held = i < static_cast<int>(result.at_bound.size()) && result.at_bound[i] != AtBound::None;
@@ -320,7 +321,8 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
        << format_significant(result.case_objective_y[k], 6) << " |\n";
   if (!problem.material_tests().empty()) {
     md << "\n## Material tests\n\nFitted with the tank runs, with the first case's material "
-          "(docs/calibration.md \"Material-test data\").\n\n| data | kind | points | weight | objective |\n|---|---|---|---|---|\n";
+          "(docs/calibration.md \"Material-test data\").\n\n| data | kind | points | weight | objective "
+          "|\n|---|---|---|---|---|\n";
     for (std::size_t t = 0; t < problem.material_tests().size(); ++t) {
       const FitMaterialTest& test = problem.material_tests()[t];
       md << "| `" << problem.spec().material_tests[t].data.filename().string() << "` | " << to_string(test.data.test)
@@ -336,14 +338,13 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
 
 }  // namespace
 
-void write_fit_outputs(const FitProblem& problem, const FitResult& result, const fs::path& directory,
-                       bool force, bool plots) {
+void write_fit_outputs(const FitProblem& problem, const FitResult& result, const fs::path& directory, bool force,
+                       bool plots) {
   std::error_code error;
   fs::create_directories(directory / "calibrated", error);
   if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
   if (!force && fs::exists(directory / "result.json"))
-    throw InputError((directory / "result.json").string() +
-                     ": exists; use --force to overwrite an earlier result");
+    throw InputError((directory / "result.json").string() + ": exists; use --force to overwrite an earlier result");
   const nlohmann::json json = fit_result_json(problem, result);
 
   const std::string csv = profiles_csv(problem, result);

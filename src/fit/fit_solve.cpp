@@ -162,8 +162,8 @@ class Progress final : public ceres::IterationCallback {
   Progress(Log& log, const std::atomic<bool>* interrupt) : log_(log), interrupt_(interrupt) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (!log_.quiet)
-      std::fprintf(stderr, "  iteration %3d  objective %.6e  |step| %.2e  elapsed %.1f s\n",
-                   s.iteration, 2.0 * s.cost, s.step_norm, log_.elapsed());
+      std::fprintf(stderr, "  iteration %3d  objective %.6e  |step| %.2e  elapsed %.1f s\n", s.iteration, 2.0 * s.cost,
+                   s.step_norm, log_.elapsed());
     // Stop with the last accepted iterate as a usable solution (SOLVER_ABORT
     // would make Ceres call it unusable and lose it).
     if (interrupt_ && interrupt_->load()) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
@@ -190,8 +190,8 @@ ceres::LossFunction* make_loss(const FitSolverSpec& s) {
 }
 
 // `fixed` >= 0 holds that parameter at its start value (profile likelihood).
-FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& start, Log& log,
-                       const FitOptions& options, int fixed = -1) {
+FitOptimum solve_ceres(const FitProblem& problem, const std::vector<double>& start, Log& log, const FitOptions& options,
+                       int fixed = -1) {
   const FitSolverSpec& s = problem.spec().solver;
   const int p = problem.num_parameters();
   std::vector<double> internal(p);
@@ -279,13 +279,12 @@ double nlopt_objective(unsigned n, const double* internal, double* gradient, voi
   const double objective = r.squaredNorm();
   if (gradient) {
     const Eigen::VectorXd g = 2.0 * jacobian.transpose() * r;
-    for (unsigned j = 0; j < n; ++j)
-      gradient[j] = g(j) * problem.internal_derivative(static_cast<int>(j), internal[j]);
+    for (unsigned j = 0; j < n; ++j) gradient[j] = g(j) * problem.internal_derivative(static_cast<int>(j), internal[j]);
   }
   if (objective < d.best) d.best = objective, d.best_values = p;
   if (!d.log->quiet && d.evaluations % 10 == 0)
-    std::fprintf(stderr, "  evaluation %4d  objective %.6e (best %.6e)  elapsed %.1f s\n",
-                 d.evaluations, objective, d.best, d.log->elapsed());
+    std::fprintf(stderr, "  evaluation %4d  objective %.6e (best %.6e)  elapsed %.1f s\n", d.evaluations, objective,
+                 d.best, d.log->elapsed());
   return objective;
 }
 
@@ -374,8 +373,7 @@ bool same_optimum(const FitProblem& problem, const FitOptimum& a, const FitOptim
 // interval is where the objective rises by less than chi2_1(0.95) = 3.841
 // (times the variance factor when sigma is estimated).  A flat profile
 // means the parameter is not identifiable.
-void profile_likelihood(const FitProblem& problem, const FitOptions& options, Log& log,
-                        FitResult& result) {
+void profile_likelihood(const FitProblem& problem, const FitOptions& options, Log& log, FitResult& result) {
   const double threshold = 3.841458820694124 * result.uncertainty.variance_factor;
   const int points = std::max(options.profile_points, 3);
   for (int j = 0; j < problem.num_parameters(); ++j) {
@@ -400,8 +398,10 @@ void profile_likelihood(const FitProblem& problem, const FitOptions& options, Lo
       const double a = profile.objective[k] - best - threshold, b = profile.objective[k + 1] - best - threshold;
       if (!(std::isfinite(a) && std::isfinite(b)) || (a > 0.0) == (b > 0.0)) continue;
       const double crossing = profile.values[k] + (profile.values[k + 1] - profile.values[k]) * a / (a - b);
-      if (crossing <= estimate) profile.interval[0] = crossing, profile.bounded_below = true;
-      else if (!profile.bounded_above) profile.interval[1] = crossing, profile.bounded_above = true;
+      if (crossing <= estimate)
+        profile.interval[0] = crossing, profile.bounded_below = true;
+      else if (!profile.bounded_above)
+        profile.interval[1] = crossing, profile.bounded_above = true;
     }
     result.profiles.push_back(profile);
   }
@@ -424,8 +424,8 @@ std::string held_note(const FreeParameter& fp, double value, AtBound side) {
   return fp.label + " = " + format_significant(value, 6) + " is at its " + to_string(side) + " bound " + bound +
          ": the data pull it " + (side == AtBound::Lower ? "below" : "past") +
          " the bound, so it is held there, with no interval of its own; the other parameters' "
-         "uncertainty is computed as for " + fp.label + " fixed at " + bound +
-         ", and their estimates may be biased by making up for it.  If " + bound +
+         "uncertainty is computed as for " +
+         fp.label + " fixed at " + bound + ", and their estimates may be biased by making up for it.  If " + bound +
          " is not a physical limit, widen the bound; if it is, the model or the data miss something "
          "(a run that belongs to another case, or physics the fit does not free).";
 }
@@ -504,8 +504,8 @@ namespace {
 // between cases as it is.
 struct HyperObjective {
   const FitProblem* problem = nullptr;
-  Eigen::MatrixXd rows;              // the cases' weighted standardized residuals, then their Jacobian
-  Eigen::MatrixXd other_information; // the material tests' J^T J (no discrepancy)
+  Eigen::MatrixXd rows;               // the cases' weighted standardized residuals, then their Jacobian
+  Eigen::MatrixXd other_information;  // the material tests' J^T J (no discrepancy)
   DiscrepancyHyper fixed;
   int evaluations = 0;
 };
@@ -669,7 +669,8 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   d.cases.assign(problem.cases().size(), {});
   for (std::size_t k = 0; k < problem.cases().size(); ++k) {
     const Eigen::Index m = static_cast<Eigen::Index>(problem.cases()[k].run.markers.size());
-    d.cases[k] = {Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m)};
+    d.cases[k] = {Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m),
+                  Eigen::VectorXd::Zero(m)};
   }
   for (std::size_t i = 0; i < n; ++i) {
     EstimatedDiscrepancy& c = d.cases[layout.case_of[i]];
@@ -692,10 +693,10 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   s << ".  The parameters' intervals include it.";
   d.statements = {s.str()};
   if (d.amplitude_at_max)
-    d.statements.push_back("WARNING: the amplitude is at its upper bound (max_amplitude = " +
-                           format_significant(b.max_amplitude, 3) +
-                           "): the discrepancy is as large as allowed and may absorb what the parameters should "
-                           "explain; free more physics (compare --variant) rather than raising the bound.");
+    d.statements.push_back(
+        "WARNING: the amplitude is at its upper bound (max_amplitude = " + format_significant(b.max_amplitude, 3) +
+        "): the discrepancy is as large as allowed and may absorb what the parameters should "
+        "explain; free more physics (compare --variant) rather than raising the bound.");
   if (d.length_scale_at_lower)
     d.statements.push_back("The length scale is at its lower bound " + format_significant(b.length_scale_lower, 3) +
                            " m: the discrepancy is as rough as the markers allow, which is noise rather than a "
@@ -712,17 +713,21 @@ void describe_discrepancy(const FitProblem& problem, const std::vector<double>& 
   x.push_back(0.0);  // never read: hyper_from reads only the estimated ones
   d.deviance = hyper_deviance(static_cast<unsigned>(x.size() - 1), x.data(), nullptr, &at);
   if (b.estimated() > 0)
-    d.statements.push_back("The starts' objectives (distinct_optima) are at the starting discrepancy settings; "
-                           "the objective and everything else at the estimated ones.");
+    d.statements.push_back(
+        "The starts' objectives (distinct_optima) are at the starting discrepancy settings; "
+        "the objective and everything else at the estimated ones.");
 }
 
 }  // namespace
 
 const char* to_string(AtBound side) {
   switch (side) {
-    case AtBound::Lower: return "lower";
-    case AtBound::Upper: return "upper";
-    case AtBound::None: break;
+    case AtBound::Lower:
+      return "lower";
+    case AtBound::Upper:
+      return "upper";
+    case AtBound::None:
+      break;
   }
   return "none";
 }
@@ -798,8 +803,7 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
         std::snprintf(text, sizeof text,
                       "%s = %.4g ± %.2g (relative standard error %.2g %%; 95 %% interval [%.4g, %.4g], "
                       "linearized in log p)",
-                      problem.parameters()[j].label.c_str(), p, p * se_log, 100.0 * se_log,
-                      u.ci95[j][0], u.ci95[j][1]);
+                      problem.parameters()[j].label.c_str(), p, p * se_log, 100.0 * se_log, u.ci95[j][0], u.ci95[j][1]);
         statement = text;
       }
   }
@@ -807,9 +811,9 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   result.adequacy = assess_adequacy(adequacy_input(problem, r, result.at_bound));
   // "All 3 parameters are determined" holds only for an exact model.
   if (!result.adequacy.adequate && !u.statements.empty() && u.statements[0].back() == '.')
-    u.statements[0].back() = ';',
-        u.statements[0] += " that is, if the model were exact: the lack-of-fit test finds it is not, so the "
-                           "intervals are too narrow.";
+    u.statements[0].back() = ';', u.statements[0] +=
+                                  " that is, if the model were exact: the lack-of-fit test finds it is not, so the "
+                                  "intervals are too narrow.";
   result.uncertainty = u;
 }
 
@@ -829,7 +833,8 @@ void quiet_glog() {
 FitOptimum solve_start(const FitProblem& problem, const std::vector<std::vector<double>>& start_points,
                        std::size_t index, Log& log, const FitOptions& options) {
   problem.reset_warm_starts();
-  if (problem.spec().solver.backend == FitBackend::Ceres) return solve_ceres(problem, start_points[index], log, options);
+  if (problem.spec().solver.backend == FitBackend::Ceres)
+    return solve_ceres(problem, start_points[index], log, options);
   // NLopt's own generator (CRS, ISRES, MLSL) is seeded from the clock
   // unless told: a seed per start makes each start reproducible.
   nlopt::srand(static_cast<unsigned long>(problem.spec().solver.seed) * 1000003ul + index);
@@ -916,8 +921,7 @@ void model_at_best(const FitProblem& problem, FitResult& result) {
       try {
         const HomogeneousStress h = homogeneous_stress(material, test.data.test, p.stretch);
         stress = h.nominal_stress, lateral = h.lateral_stretch;
-      } catch (const SolverError&) {
-      }
+      } catch (const SolverError&) {}
       m.nominal_stress.push_back(stress);
       m.lateral_stretch.push_back(lateral);
     }
@@ -978,19 +982,16 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   result.best.objective = result.residual.squaredNorm();
   // The discretization error per case at the best point, in sigma (the
   // estimated one when the data give none).
-  const double sigma_unit =
-      problem.sigma_given() ? 1.0 : std::sqrt(result.uncertainty.variance_factor);
+  const double sigma_unit = problem.sigma_given() ? 1.0 : std::sqrt(result.uncertainty.variance_factor);
   for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
     const FitCase& fc = problem.cases()[k];
     CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
-                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x,
-                                          fc.sigma_y);
+                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x, fc.sigma_y);
     // Residuals are sqrt(w) (model - data): the estimated noise of case k is
     // sqrt(s2 / w_k) metres.
     if (!problem.sigma_given())
-      error.max_sigma = sigma_unit > 0.0 && std::isfinite(sigma_unit)
-                            ? error.max_m * std::sqrt(fc.weight) / sigma_unit
-                            : NAN;
+      error.max_sigma =
+          sigma_unit > 0.0 && std::isfinite(sigma_unit) ? error.max_m * std::sqrt(fc.weight) / sigma_unit : NAN;
     result.mesh_error.push_back(error);
   }
   // Interrupted (during the starts or after them): the best point now,
@@ -1034,7 +1035,8 @@ std::pair<int, FinishedStart> read_finished_start(JournalRecord& record, int sta
     s.optimum.message = r.value("message", std::string());
     s.failed_evaluations = r.value("failed_evaluations", 0);
   } catch (const nlohmann::json::exception&) {
-    throw InputError(where + ": expected converged (true/false), iterations, failed_evaluations "
+    throw InputError(where +
+                     ": expected converged (true/false), iterations, failed_evaluations "
                      "(integers) and message (text): the journal is damaged; run with --force to start over");
   }
   return {start, s};

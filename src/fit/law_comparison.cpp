@@ -72,14 +72,16 @@ std::vector<MaterialModel> parse_law_list(const std::string& list) {
     name.erase(0, name.find_first_not_of(" \t"));
     name.erase(name.find_last_not_of(" \t") + 1);
     MaterialModel law;
-    if (name == "hookean") law = MaterialModel::Hookean;
-    else if (name == "neo-hookean") law = MaterialModel::NeoHookean;
-    else if (name == "mooney-rivlin") law = MaterialModel::MooneyRivlin;
+    if (name == "hookean")
+      law = MaterialModel::Hookean;
+    else if (name == "neo-hookean")
+      law = MaterialModel::NeoHookean;
+    else if (name == "mooney-rivlin")
+      law = MaterialModel::MooneyRivlin;
     else
       throw InputError("--law: " + (name.empty() ? std::string("an empty name") : "\"" + name + "\"") +
                        ": expected hookean, neo-hookean or mooney-rivlin");
-    if (std::find(laws.begin(), laws.end(), law) != laws.end())
-      throw InputError("--law: " + name + " given twice");
+    if (std::find(laws.begin(), laws.end(), law) != laws.end()) throw InputError("--law: " + name + " given twice");
     laws.push_back(law);
   }
   if (laws.size() < 2)
@@ -128,7 +130,8 @@ FitSpec law_fit_spec(const FitSpec& spec, MaterialModel law) {
     stiffness_count += is_stiffness(p.name) && p.name != "material.c01" ? 1 : 0;
   if (stiffness_count == 0 && c01 != spec.parameters.end()) stiffness_count = 1;
   if (stiffness_count > 1)
-    throw InputError(spec.source.string() + ": parameter: the comparison of laws takes one of material.c10 "
+    throw InputError(spec.source.string() +
+                     ": parameter: the comparison of laws takes one of material.c10 "
                      "(+ c01), material.shear_modulus, material.youngs_modulus as the material's stiffness, "
                      "not several");
 
@@ -148,7 +151,8 @@ FitSpec law_fit_spec(const FitSpec& spec, MaterialModel law) {
       shear.lower = 2.0 * ((free10 ? c10->lower : fixed10) + (free01 ? c01->lower : fixed01));
       shear.upper = 2.0 * ((free10 ? c10->upper : fixed10) + (free01 ? c01->upper : fixed01));
       if (!(shear.lower > 0.0) && shear.transform == ParameterTransform::Log)
-        throw InputError(spec.source.string() + ": parameter material.c10/c01: the shear modulus 2 (c10 + c01) "
+        throw InputError(spec.source.string() +
+                         ": parameter material.c10/c01: the shear modulus 2 (c10 + c01) "
                          "needs a positive lower bound with transform = \"log\"");
       out.parameters.push_back(shear);
       stiffness = static_cast<int>(out.parameters.size()) - 1;
@@ -159,7 +163,8 @@ FitSpec law_fit_spec(const FitSpec& spec, MaterialModel law) {
       continue;
     }
     if (p.name == "material.bulk_modulus" && law == MaterialModel::Hookean)
-      throw InputError(spec.source.string() + ": parameter material.bulk_modulus: not a parameter of hookean; "
+      throw InputError(spec.source.string() +
+                       ": parameter material.bulk_modulus: not a parameter of hookean; "
                        "to compare with hookean free material.poisson_ratio instead");
     out.parameters.push_back(p);
     if (is_stiffness(p.name)) stiffness = static_cast<int>(out.parameters.size()) - 1;
@@ -177,17 +182,15 @@ FitSpec law_fit_spec(const FitSpec& spec, MaterialModel law) {
   return out;
 }
 
-InformationCriteria information_criteria(double ssr, int n, int parameters, bool sigma_given,
-                                         double log_sigma_term) {
+InformationCriteria information_criteria(double ssr, int n, int parameters, bool sigma_given, double log_sigma_term) {
   InformationCriteria c;
   c.n = n;
   c.k = parameters + (sigma_given ? 0 : 1);
   c.minus_two_log_likelihood =
-      sigma_given ? ssr + log_sigma_term
-                  : n * (std::log(2.0 * std::numbers::pi * ssr / n) + 1.0) + log_sigma_term;
+      sigma_given ? ssr + log_sigma_term : n * (std::log(2.0 * std::numbers::pi * ssr / n) + 1.0) + log_sigma_term;
   c.aic = c.minus_two_log_likelihood + 2.0 * c.k;
-  c.aicc = n - c.k - 1 > 0 ? c.aic + 2.0 * c.k * (c.k + 1.0) / (n - c.k - 1.0)
-                           : std::numeric_limits<double>::infinity();
+  c.aicc =
+      n - c.k - 1 > 0 ? c.aic + 2.0 * c.k * (c.k + 1.0) / (n - c.k - 1.0) : std::numeric_limits<double>::infinity();
   c.bic = c.minus_two_log_likelihood + c.k * std::log(static_cast<double>(n));
   return c;
 }
@@ -197,8 +200,8 @@ double log_sigma_term(const FitProblem& problem) {
   for (const FitCase& fc : problem.cases()) {
     for (Eigen::Index m = 0; m < fc.sigma_x.size(); ++m) {
       if (problem.sigma_given())
-        term += 2.0 * std::log(2.0 * std::numbers::pi) + 2.0 * std::log(fc.sigma_x(m)) +
-                2.0 * std::log(fc.sigma_y(m)) - 2.0 * std::log(fc.weight);
+        term += 2.0 * std::log(2.0 * std::numbers::pi) + 2.0 * std::log(fc.sigma_x(m)) + 2.0 * std::log(fc.sigma_y(m)) -
+                2.0 * std::log(fc.weight);
       else
         term -= 2.0 * std::log(fc.weight);
     }
@@ -285,10 +288,14 @@ double boundary_lrt_p_value(double t) { return t <= 0.0 ? 1.0 : 0.5 * chi_square
 
 const char* to_string(Preference p) {
   switch (p) {
-    case Preference::Indistinguishable: return "cannot be told apart";
-    case Preference::Weak: return "weak";
-    case Preference::Strong: return "strong";
-    case Preference::Decisive: return "decisive";
+    case Preference::Indistinguishable:
+      return "cannot be told apart";
+    case Preference::Weak:
+      return "weak";
+    case Preference::Strong:
+      return "strong";
+    case Preference::Decisive:
+      return "decisive";
   }
   return "?";
 }
@@ -385,18 +392,17 @@ void summarize_comparison(LawComparison& c) {
   if (c.preference == Preference::Indistinguishable) {
     s << "The data cannot tell " << law_list_text(names) << " apart: the best two fits differ by "
       << fmt(c.deviance_gap, 3) << " in -2 log L and the runner-up ("
-      << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << fmt(c.aicc_gap, 3)
-      << " above " << best << " in AICc";
-    if (c.deviance_gap < 2.0 && c.aicc_gap >= 2.0)
-      s << " only by its parameter penalty";
+      << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << fmt(c.aicc_gap, 3) << " above "
+      << best << " in AICc";
+    if (c.deviance_gap < 2.0 && c.aicc_gap >= 2.0) s << " only by its parameter penalty";
     if (!worse.empty()) s << "; " << law_list_text(worse) << " fit" << (worse.size() == 1 ? "s" : "") << " worse";
     s << " (Akaike weights";
     for (const LawFit& f : c.laws) s << " " << to_string(f.law) << " " << fmt(f.akaike_weight, 3);
     s << "); choose the law on other grounds, or from tests that stretch the pipe enough to tell the laws apart.";
   } else {
-    s << "The data prefer " << best << " (" << to_string(c.preference) << ": AICc "
-      << fmt(c.aicc_gap, 3) << " below " << to_string(c.laws[c.runner_up].law)
-      << ", the next best; Akaike weight " << fmt(c.laws[c.best].akaike_weight, 3) << ").";
+    s << "The data prefer " << best << " (" << to_string(c.preference) << ": AICc " << fmt(c.aicc_gap, 3) << " below "
+      << to_string(c.laws[c.runner_up].law) << ", the next best; Akaike weight " << fmt(c.laws[c.best].akaike_weight, 3)
+      << ").";
   }
   for (const LikelihoodRatioTest& t : c.tests)
     s << " Likelihood-ratio test of neo-hookean inside mooney-rivlin: statistic " << fmt(t.statistic, 4)
@@ -415,8 +421,7 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
   for (std::size_t i = 0; i < laws.size(); ++i) {
     const MaterialModel law = laws[i];
     const auto started = std::chrono::steady_clock::now();
-    if (!options.quiet)
-      std::cerr << "compare: law " << i + 1 << "/" << laws.size() << ": " << to_string(law) << "\n";
+    if (!options.quiet) std::cerr << "compare: law " << i + 1 << "/" << laws.size() << ": " << to_string(law) << "\n";
     std::unique_ptr<FitProblem> built;
     try {
       built = std::make_unique<FitProblem>(law_fit_spec(spec, law));
@@ -437,9 +442,8 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
     c.n = problem.num_residuals();
     f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (!options.quiet)
-      std::cerr << "compare: " << to_string(law) << ": SSR " << fmt(f.ssr) << ", AICc "
-                << fmt(f.criteria.aicc, 8) << (f.converged ? "" : " (NOT converged)") << ", "
-                << fmt(f.wall_time_s, 3) << " s\n";
+      std::cerr << "compare: " << to_string(law) << ": SSR " << fmt(f.ssr) << ", AICc " << fmt(f.criteria.aicc, 8)
+                << (f.converged ? "" : " (NOT converged)") << ", " << fmt(f.wall_time_s, 3) << " s\n";
     if (!f.converged) c.notes.push_back(std::string("the ") + to_string(law) + " fit did not converge");
     c.laws.push_back(f);
   }
@@ -459,9 +463,12 @@ nlohmann::json comparison_json(const LawComparison& c) {
   }
   nlohmann::json tests = nlohmann::json::array();
   for (const LikelihoodRatioTest& t : c.tests)
-    tests.push_back({{"smaller", to_string(t.smaller)}, {"larger", to_string(t.larger)},
-                     {"extra_parameter", t.extra_parameter}, {"statistic", t.statistic},
-                     {"p_value", t.p_value}, {"reference", t.reference}});
+    tests.push_back({{"smaller", to_string(t.smaller)},
+                     {"larger", to_string(t.larger)},
+                     {"extra_parameter", t.extra_parameter},
+                     {"statistic", t.statistic},
+                     {"p_value", t.p_value},
+                     {"reference", t.reference}});
   return {{"name", c.name},
           {"sigma_convention", c.sigma_given ? "given" : "estimated"},
           {"n", c.n},
@@ -489,8 +496,8 @@ std::string comparison_markdown(const LawComparison& c) {
   for (const LawFit& f : c.laws)
     md << "| " << to_string(f.law) << " | " << f.criteria.k << " | " << fmt(f.ssr, 8) << " | "
        << fmt(f.criteria.minus_two_log_likelihood, 8) << " | " << fmt(f.criteria.aic, 8) << " | "
-       << fmt(f.criteria.aicc, 8) << " | " << fmt(f.criteria.bic, 8) << " | " << fmt(f.delta_aicc, 3)
-       << " | " << fmt(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " | "
+       << fmt(f.criteria.aicc, 8) << " | " << fmt(f.criteria.bic, 8) << " | " << fmt(f.delta_aicc, 3) << " | "
+       << fmt(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " | "
        << (f.adequacy.adequate ? "none detected" : "**inadequate** (p = " + fmt(f.adequacy.family_p_value, 2) + ")")
        << " |\n";
   md << "\n## Estimates\n\n";
@@ -499,8 +506,8 @@ std::string comparison_markdown(const LawComparison& c) {
     md << "\n## Likelihood-ratio test\n\n";
     for (const LikelihoodRatioTest& t : c.tests)
       md << "- " << to_string(t.smaller) << " inside " << to_string(t.larger) << " (" << t.extra_parameter
-         << " = 0): statistic " << fmt(t.statistic, 4) << ", p = " << fmt(t.p_value, 3) << ", reference "
-         << t.reference << "\n";
+         << " = 0): statistic " << fmt(t.statistic, 4) << ", p = " << fmt(t.p_value, 3) << ", reference " << t.reference
+         << "\n";
   }
   md << "\n## Verdict\n\n" << c.verdict << "\n";
   if (!c.notes.empty()) {

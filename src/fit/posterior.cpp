@@ -35,8 +35,7 @@ std::vector<const FitParameterSpec*> parameter_priors(const FitProblem& problem)
 // sum log(dp/dq): the density of q when p has the stated density.
 double log_jacobian(const FitProblem& problem, const Eigen::VectorXd& internal) {
   double sum = 0.0;
-  for (int j = 0; j < problem.num_parameters(); ++j)
-    sum += std::log(problem.internal_derivative(j, internal(j)));
+  for (int j = 0; j < problem.num_parameters(); ++j) sum += std::log(problem.internal_derivative(j, internal(j)));
   return sum;
 }
 
@@ -46,7 +45,9 @@ class PosteriorDensity {
  public:
   PosteriorDensity(const FitProblem& problem, int threads, std::vector<Eigen::VectorXd> optimum_solutions,
                    double variance_factor)
-      : problem_(problem), optimum_solutions_(std::move(optimum_solutions)), variance_factor_(variance_factor),
+      : problem_(problem),
+        optimum_solutions_(std::move(optimum_solutions)),
+        variance_factor_(variance_factor),
         priors_(parameter_priors(problem)) {
     // The workers read the same files; their meshes are the ones the main
     // problem chose (mesh.elements = "auto" is not chosen again) and each
@@ -125,8 +126,8 @@ Eigen::MatrixXd start_covariance(const FitProblem& problem, const FitResult& fit
   for (int i = 0; i < p; ++i)
     for (int j = 0; j < p; ++j) {
       if (finite[i] && finite[j]) {
-        c(i, j) = fit.uncertainty.covariance(i, j) / (problem.internal_derivative(i, q0(i)) *
-                                                      problem.internal_derivative(j, q0(j)));
+        c(i, j) = fit.uncertainty.covariance(i, j) /
+                  (problem.internal_derivative(i, q0(i)) * problem.internal_derivative(j, q0(j)));
       } else if (i == j) {
         const FreeParameter& fp = problem.parameters()[j];
         const double range = problem.to_internal(j, fp.upper) - problem.to_internal(j, fp.lower);
@@ -222,12 +223,12 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
         reasons.push_back(s.label + ": the autocorrelation window did not close (tau > " + short_number(s.tau) +
                           " of " + std::to_string(kept) + " iterations)");
       else if (double(kept) < 50.0 * s.tau)
-        reasons.push_back(s.label + ": " + std::to_string(kept) + " iterations after burn-in < 50 tau = " +
-                          short_number(50.0 * s.tau));
+        reasons.push_back(s.label + ": " + std::to_string(kept) +
+                          " iterations after burn-in < 50 tau = " + short_number(50.0 * s.tau));
       if (!(s.rhat <= 1.01)) reasons.push_back(s.label + ": split R-hat " + short_number(s.rhat, 4) + " > 1.01");
       if (double(r.burn_in) < 3.0 * s.tau)
-        reasons.push_back(s.label + ": burn-in " + std::to_string(r.burn_in) + " < 3 tau = " +
-                          short_number(3.0 * s.tau));
+        reasons.push_back(s.label + ": burn-in " + std::to_string(r.burn_in) +
+                          " < 3 tau = " + short_number(3.0 * s.tau));
     }
   }
   if (r.interrupted) reasons.push_back("interrupted after " + std::to_string(r.completed) + " iterations");
@@ -348,8 +349,8 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
                      std::to_string(std::max(4, 2 * p)) + ", got " + std::to_string(r.walkers));
   if (options.steps < 1) throw InputError("--steps: expected an integer >= 1, got " + std::to_string(options.steps));
   if (r.burn_in >= options.steps)
-    throw InputError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) +
-                     "), got " + std::to_string(r.burn_in));
+    throw InputError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + "), got " +
+                     std::to_string(r.burn_in));
   if (options.threads < 1) throw InputError("--threads: expected an integer >= 1");
   for (const FreeParameter& fp : problem.parameters()) r.labels.push_back(fp.label);
 
@@ -365,8 +366,9 @@ PosteriorResult run_posterior(const FitProblem& problem, const PosteriorOptions&
   if (!(std::isfinite(r.variance_factor) && r.variance_factor > 0.0))
     throw InputError(problem.spec().source.string() +
                      ": the tank runs give no sigma and the residual variance SSR/(n - p) cannot be estimated "
-                     "(n - p = " + std::to_string(r.fit.uncertainty.dof) + ", SSR = " +
-                     short_number(r.fit.uncertainty.ssr) + "): give sigma_x, sigma_y in the data");
+                     "(n - p = " +
+                     std::to_string(r.fit.uncertainty.dof) + ", SSR = " + short_number(r.fit.uncertainty.ssr) +
+                     "): give sigma_x, sigma_y in the data");
   problem.reset_warm_starts();
   std::vector<Eigen::VectorXd> optimum_solutions;
   for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k)

@@ -57,9 +57,9 @@ std::string predictive_csv(const FitProblem& problem, const PosteriorResult& r) 
       "y_model_q50,y_model_q975,x_predictive_q025,x_predictive_q975,y_predictive_q025,y_predictive_q975\n";
   for (const PredictiveMarker& m : r.predictive) {
     out += problem.cases()[m.case_index].name;
-    for (double v : {m.z, m.x_measured, m.y_measured, m.sigma_x, m.sigma_y, m.x_model[0], m.x_model[1], m.x_model[2],
-                     m.y_model[0], m.y_model[1], m.y_model[2], m.x_predictive[0], m.x_predictive[1],
-                     m.y_predictive[0], m.y_predictive[1]})
+    for (double v :
+         {m.z, m.x_measured, m.y_measured, m.sigma_x, m.sigma_y, m.x_model[0], m.x_model[1], m.x_model[2], m.y_model[0],
+          m.y_model[1], m.y_model[2], m.x_predictive[0], m.x_predictive[1], m.y_predictive[0], m.y_predictive[1]})
       (out += ',') += format_exact(v);
     out += "\n";
   }
@@ -74,8 +74,8 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
   j["sampler"] = "affine-invariant ensemble, stretch move a = 2, red-blue halves (Goodman & Weare 2010)";
   j["coordinates"] = "optimizer's (log p for transform = \"log\"), with the Jacobian term; values in p";
   j["likelihood"] = r.sigma_convention == "given" ? "Gaussian, sigma from the tank runs: log L = -SSR/2"
-                                                   : "Gaussian, sigma^2 = SSR_opt/(n - p) fixed at the optimum: "
-                                                     "log L = -SSR/(2 variance_factor)";
+                                                  : "Gaussian, sigma^2 = SSR_opt/(n - p) fixed at the optimum: "
+                                                    "log L = -SSR/(2 variance_factor)";
   j["sigma_convention"] = r.sigma_convention;
   j["variance_factor"] = r.variance_factor;
   j["walkers"] = r.walkers;
@@ -89,8 +89,7 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
   j["acceptance"] = finite_or_null(r.acceptance);
   j["failed_evaluations"] = r.failed_evaluations;
   j["trusted"] = r.trusted;
-  j["verdict"] = r.trusted ? "trusted: N >= 50 tau and split R-hat <= 1.01 for every parameter"
-                           : "too short to trust";
+  j["verdict"] = r.trusted ? "trusted: N >= 50 tau and split R-hat <= 1.01 for every parameter" : "too short to trust";
   j["warnings"] = r.warnings;
   j["fit_converged"] = r.fit.converged();
   j["fit_objective"] = r.fit.best.objective;
@@ -104,34 +103,36 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
       if (c.name == fp.name) spec = &c;
     nlohmann::json prior = {{"kind", "uniform"}, {"lower", fp.lower}, {"upper", fp.upper}};
     if (spec && spec->prior == ParameterPrior::Normal)
-      prior = {{"kind", "normal"}, {"mean", spec->prior_mean}, {"sd", spec->prior_sd},
-               {"lower", fp.lower}, {"upper", fp.upper}};
-    parameters.push_back({{"name", fp.name},
-                          {"label", s.label},
-                          {"case", fp.case_index < 0 ? nlohmann::json(nullptr)
-                                                     : nlohmann::json(problem.cases()[fp.case_index].name)},
-                          {"prior", prior},
-                          {"mean", finite_or_null(s.mean)},
-                          {"sd", finite_or_null(s.sd)},
-                          {"median", finite_or_null(s.median)},
-                          {"credible95", pair_json(s.credible95)},
-                          {"mcse", finite_or_null(s.mcse)},
-                          {"tau", finite_or_null(s.tau)},
-                          {"tau_windowed", s.tau_windowed},
-                          {"ess", finite_or_null(s.ess)},
-                          {"rhat", finite_or_null(s.rhat)},
-                          {"linearized",
-                           {{"estimate", finite_or_null(s.estimate)},
-                            {"std_error", finite_or_null(s.std_error)},
-                            {"ci95", pair_json(s.ci95)},
-                            {"shift_in_se", finite_or_null(agreement(s).shift)},
-                            {"sd_over_se", finite_or_null(agreement(s).ratio)},
-                            {"agrees", agreement(s).agrees}}}});
+      prior = {{"kind", "normal"},
+               {"mean", spec->prior_mean},
+               {"sd", spec->prior_sd},
+               {"lower", fp.lower},
+               {"upper", fp.upper}};
+    parameters.push_back(
+        {{"name", fp.name},
+         {"label", s.label},
+         {"case", fp.case_index < 0 ? nlohmann::json(nullptr) : nlohmann::json(problem.cases()[fp.case_index].name)},
+         {"prior", prior},
+         {"mean", finite_or_null(s.mean)},
+         {"sd", finite_or_null(s.sd)},
+         {"median", finite_or_null(s.median)},
+         {"credible95", pair_json(s.credible95)},
+         {"mcse", finite_or_null(s.mcse)},
+         {"tau", finite_or_null(s.tau)},
+         {"tau_windowed", s.tau_windowed},
+         {"ess", finite_or_null(s.ess)},
+         {"rhat", finite_or_null(s.rhat)},
+         {"linearized",
+          {{"estimate", finite_or_null(s.estimate)},
+           {"std_error", finite_or_null(s.std_error)},
+           {"ci95", pair_json(s.ci95)},
+           {"shift_in_se", finite_or_null(agreement(s).shift)},
+           {"sd_over_se", finite_or_null(agreement(s).ratio)},
+           {"agrees", agreement(s).agrees}}}});
   }
   j["parameters"] = parameters;
-  j["predictive"] = {{"file", "predictive.csv"},
-                     {"samples", r.predictive_evaluations},
-                     {"failed", r.predictive_failures}};
+  j["predictive"] = {
+      {"file", "predictive.csv"}, {"samples", r.predictive_evaluations}, {"failed", r.predictive_failures}};
   j["wall_time_s"] = r.wall_time_s;
   return j;
 }
@@ -144,9 +145,9 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
     << " of " << r.steps << " iterations, burn-in " << r.burn_in << ", " << (r.completed - r.burn_in) * r.walkers
     << " samples, acceptance " << g(r.acceptance, 3) << ", seed " << r.seed << ".\n\n";
   m << "Likelihood: Gaussian, sigma " << r.sigma_convention
-    << (r.sigma_convention == "given" ? " (log L = -SSR/2)"
-                                      : " (sigma^2 = SSR_opt/(n - p) = " + g(r.variance_factor) +
-                                            " fixed at the optimum)")
+    << (r.sigma_convention == "given"
+            ? " (log L = -SSR/2)"
+            : " (sigma^2 = SSR_opt/(n - p) = " + g(r.variance_factor) + " fixed at the optimum)")
     << ".  Sampler: affine-invariant ensemble (stretch move, a = 2), in the optimizer's coordinates.\n\n";
   m << "| parameter | prior | posterior mean | sd | 95 % credible | linearized estimate | SE | 95 % CI | sd/SE "
        "| tau | ESS | R-hat |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -156,8 +157,7 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
     std::string prior = "uniform [" + g(fp.lower) + ", " + g(fp.upper) + "]";
     for (const FitParameterSpec& c : problem.spec().parameters)
       if (c.name == fp.name && c.prior == ParameterPrior::Normal)
-        prior = "normal(" + g(c.prior_mean) + ", " + g(c.prior_sd) + ") in [" + g(fp.lower) + ", " + g(fp.upper) +
-                "]";
+        prior = "normal(" + g(c.prior_mean) + ", " + g(c.prior_sd) + ") in [" + g(fp.lower) + ", " + g(fp.upper) + "]";
     m << "| " << s.label << " | " << prior << " | " << g(s.mean) << " | " << g(s.sd, 3) << " | [" << g(s.credible95[0])
       << ", " << g(s.credible95[1]) << "] | " << g(s.estimate) << " | " << g(s.std_error, 3) << " | [" << g(s.ci95[0])
       << ", " << g(s.ci95[1]) << "] | " << g(s.sd / s.std_error, 3) << " | " << g(s.tau, 3) << " | " << g(s.ess, 4)
@@ -166,16 +166,18 @@ std::string report_md(const FitProblem& problem, const PosteriorResult& r) {
   m << "\n";
   for (const PosteriorParameter& s : r.parameters) {
     const Agreement a = agreement(s);
-    m << "- " << s.label << ": the posterior mean is " << g(a.shift, 2) << " SE from the estimate and sd/SE = "
-      << g(a.ratio, 3) << ": the linearization "
+    m << "- " << s.label << ": the posterior mean is " << g(a.shift, 2)
+      << " SE from the estimate and sd/SE = " << g(a.ratio, 3) << ": the linearization "
       << (a.agrees ? "agrees with the posterior" : "DIFFERS from the posterior")
       << (!r.trusted ? " (but the run is too short to trust: compare after a longer one)"
           : a.agrees ? ""
                      : " (trust the credible interval)")
       << ".\n";
   }
-  m << "\n(Agreement: a shift under 0.25 SE and sd/SE within 15 % of 1.)  The chains are in chains.csv (after burn-in), the bands of the x and y profiles "
-       "over the markers in predictive.csv (" << r.predictive_evaluations << " samples).\n";
+  m << "\n(Agreement: a shift under 0.25 SE and sd/SE within 15 % of 1.)  The chains are in chains.csv (after "
+       "burn-in), the bands of the x and y profiles "
+       "over the markers in predictive.csv ("
+    << r.predictive_evaluations << " samples).\n";
   m << "\n## Lack of fit (of the fit the chains start from)\n\n";
   for (const std::string& line : r.fit.adequacy.statements) m << "- " << line << "\n";
   if (!r.fit.adequacy.adequate)

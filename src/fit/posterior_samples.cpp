@@ -30,10 +30,8 @@ std::string joined(const std::vector<std::string>& cells) {
 
 long whole_number(const std::filesystem::path& path, unsigned line, const std::string& cell, const char* column) {
   double value = 0.0;
-  if (read_cell_number(cell, value) != CellNumber::Finite || value < 0.0 || value != std::floor(value) ||
-      value > 1e15)
-    throw InputError(where(path, line) + "column " + column + ": expected an integer >= 0, got " +
-                     shown_cell(cell));
+  if (read_cell_number(cell, value) != CellNumber::Finite || value < 0.0 || value != std::floor(value) || value > 1e15)
+    throw InputError(where(path, line) + "column " + column + ": expected an integer >= 0, got " + shown_cell(cell));
   return static_cast<long>(value);
 }
 
@@ -58,8 +56,7 @@ std::optional<long> burn_in_of(const std::filesystem::path& file) {
 
 // Long by design: one reader of chains.csv and posterior.json, each check with
 // its own message naming the file and line.
-PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
-                                        const std::vector<std::string>& labels,
+PosteriorSamples read_posterior_samples(const std::filesystem::path& directory, const std::vector<std::string>& labels,
                                         const std::vector<bool>& positive, int count) {
   if (count < 1) throw InputError("--posterior-samples: expected an integer >= 1, got " + std::to_string(count));
   PosteriorSamples out;
@@ -122,8 +119,7 @@ PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
     }
     rows.push_back(std::move(row));
   }
-  if (!header_seen)
-    throw InputError(path.string() + ": no header (expected '" + joined(expected) + "')");
+  if (!header_seen) throw InputError(path.string() + ": no header (expected '" + joined(expected) + "')");
   if (rows.empty()) throw InputError(path.string() + ": no samples after the header");
 
   std::set<long> iterations;
@@ -134,8 +130,8 @@ PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
   if (const auto given = burn_in_of(json)) {
     // An iteration number: ancfit posterior's chains.csv starts there.
     if (*given > *iterations.rbegin())
-      throw InputError(json.string() + ": burn_in: expected at most the last iteration of " + path.string() +
-                       " (" + std::to_string(*iterations.rbegin()) + "), got " + std::to_string(*given));
+      throw InputError(json.string() + ": burn_in: expected at most the last iteration of " + path.string() + " (" +
+                       std::to_string(*iterations.rbegin()) + "), got " + std::to_string(*given));
     out.burn_in = static_cast<int>(*given);
     out.burn_in_source = json.string();
     first_kept = *given;

@@ -38,8 +38,7 @@ struct PredictedParameters {
   std::vector<std::string> notes;
 };
 
-PredictedParameters parameters_for(const FitProblem& full, int k, const FitProblem& training,
-                                   const FitResult& fit) {
+PredictedParameters parameters_for(const FitProblem& full, int k, const FitProblem& training, const FitResult& fit) {
   const int p = full.num_parameters(), q = training.num_parameters();
   // Training case t is full case t (t < k) or t + 1.
   const auto full_case = [k](int t) { return t < k ? t : t + 1; };
@@ -121,8 +120,10 @@ MarkerPrediction predict_markers(const FitProblem& problem, int k, const std::ve
   MarkerPrediction out;
   out.x = eval.x;
   out.y = eval.y;
-  out.x_parameter_sd = (eval.dx_dp * local_covariance).cwiseProduct(eval.dx_dp).rowwise().sum().cwiseMax(0.0).cwiseSqrt();
-  out.y_parameter_sd = (eval.dy_dp * local_covariance).cwiseProduct(eval.dy_dp).rowwise().sum().cwiseMax(0.0).cwiseSqrt();
+  out.x_parameter_sd =
+      (eval.dx_dp * local_covariance).cwiseProduct(eval.dx_dp).rowwise().sum().cwiseMax(0.0).cwiseSqrt();
+  out.y_parameter_sd =
+      (eval.dy_dp * local_covariance).cwiseProduct(eval.dy_dp).rowwise().sum().cwiseMax(0.0).cwiseSqrt();
   out.x_sd = (out.x_parameter_sd.array().square() + extra_variance_x.head(n).array()).sqrt();
   out.y_sd = (out.y_parameter_sd.array().square() + extra_variance_y.head(n).array()).sqrt();
   return out;
@@ -159,10 +160,13 @@ PredictionScores score_prediction(const Eigen::VectorXd& measured_x, const Eigen
 // predict_markers and score_prediction.
 Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
   if (spec.cases.size() < 2)
-    throw InputError(spec.source.string() + ": case: validate needs at least two [[case]] tables (it fits all "
-                     "but one and predicts that one), got " + std::to_string(spec.cases.size()));
+    throw InputError(spec.source.string() +
+                     ": case: validate needs at least two [[case]] tables (it fits all "
+                     "but one and predicts that one), got " +
+                     std::to_string(spec.cases.size()));
   if (!spec.material_tests.empty())
-    throw InputError(spec.source.string() + ": material_test: validate holds out tank runs; fit the material "
+    throw InputError(spec.source.string() +
+                     ": material_test: validate holds out tank runs; fit the material "
                      "tests elsewhere or remove the [[material_test]] tables");
   const auto started = std::chrono::steady_clock::now();
   Validation v;
@@ -205,8 +209,10 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     }
     // The noise: the run's sigma, or the fit's estimated variance over the weight.
     const double estimated = full.sigma_given() ? 1.0 : fit.uncertainty.variance_factor / fc.weight;
-    h.noise_sd_x = full.sigma_given() ? Eigen::VectorXd(fc.sigma_x) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
-    h.noise_sd_y = full.sigma_given() ? Eigen::VectorXd(fc.sigma_y) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
+    h.noise_sd_x =
+        full.sigma_given() ? Eigen::VectorXd(fc.sigma_x) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
+    h.noise_sd_y =
+        full.sigma_given() ? Eigen::VectorXd(fc.sigma_y) : Eigen::VectorXd::Constant(n, std::sqrt(estimated));
     full.reset_warm_starts();
     // A new case's discrepancy: mean 0 and its prior variance, at the
     // settings the fit of the others estimated.  Conditioning on the others'
@@ -231,8 +237,8 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     if (!h.training_converged) v.notes.push_back("the fit without " + fc.name + " did not converge");
     if (h.scores.coverage95 < kValidationCoverage) v.failing_cases.push_back(fc.name);
     if (!options.quiet)
-      std::cerr << "validate: " << fc.name << ": 95 % band covers " << fmt(100.0 * h.scores.coverage95, 3)
-                << " % of " << h.scores.n << " data, log score " << fmt(h.scores.log_score, 4) << "\n";
+      std::cerr << "validate: " << fc.name << ": 95 % band covers " << fmt(100.0 * h.scores.coverage95, 3) << " % of "
+                << h.scores.n << " data, log score " << fmt(h.scores.log_score, 4) << "\n";
     v.cases.push_back(std::move(h));
   }
   v.overall.n = total;
@@ -247,8 +253,8 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     s << "The calibration carries to runs it has not seen: with each case held out in turn, the 95 % band of "
          "the fit of the others covers "
       << fmt(100.0 * v.overall.coverage95, 3) << " % of the held-out data (at least "
-      << fmt(100.0 * kValidationCoverage, 3) << " % in every case; 50 % band "
-      << fmt(100.0 * v.overall.coverage50, 3) << " %).";
+      << fmt(100.0 * kValidationCoverage, 3) << " % in every case; 50 % band " << fmt(100.0 * v.overall.coverage50, 3)
+      << " %).";
   } else {
     std::string names;
     for (const auto& name : v.failing_cases) names += (names.empty() ? "" : ", ") + name;
@@ -292,9 +298,10 @@ nlohmann::json validation_json(const Validation& v) {
                      {"parameters", parameters},
                      {"scores", scores_json(h.scores)},
                      {"standardized_errors", {{"x", standardized_x}, {"y", standardized_y}}},
-                     {"training", {{"converged", h.training_converged},
-                                   {"objective", h.training_objective},
-                                   {"adequacy", to_json(h.training_adequacy)}}},
+                     {"training",
+                      {{"converged", h.training_converged},
+                       {"objective", h.training_objective},
+                       {"adequacy", to_json(h.training_adequacy)}}},
                      {"notes", h.notes}});
   }
   return {{"toolkit", std::string("ancfit ") + kVersion},

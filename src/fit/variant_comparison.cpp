@@ -38,8 +38,7 @@ void require_same_data(const FitSpec& base, const FitSpec& variant) {
     if (variant.cases[k].overrides != base.cases[k].overrides)
       differ("case." + std::to_string(k) + ".set differs, another case");
   }
-  if (variant.material_tests.size() != base.material_tests.size())
-    differ("has other [[material_test]] tables");
+  if (variant.material_tests.size() != base.material_tests.size()) differ("has other [[material_test]] tables");
   for (std::size_t t = 0; t < base.material_tests.size(); ++t)
     if (variant.material_tests[t].data != base.material_tests[t].data ||
         variant.material_tests[t].weight != base.material_tests[t].weight)
@@ -75,8 +74,7 @@ std::vector<std::string> nesting(const FitSpec& smaller, const FitSpec& larger, 
       extra.push_back(p.name + " per case");
     big.erase(it);
   }
-  for (const auto& [name, scope] : big)
-    extra.push_back(name + (scope == ParameterScope::PerCase ? " (per case)" : ""));
+  for (const auto& [name, scope] : big) extra.push_back(name + (scope == ParameterScope::PerCase ? " (per case)" : ""));
   return extra;
 }
 
@@ -158,8 +156,8 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
       t.larger = b;
       t.df = kb - ka;
       t.extra = extra;
-      const double difference = c.variants[a].criteria.minus_two_log_likelihood -
-                                c.variants[b].criteria.minus_two_log_likelihood;
+      const double difference =
+          c.variants[a].criteria.minus_two_log_likelihood - c.variants[b].criteria.minus_two_log_likelihood;
       t.statistic = std::max(0.0, difference);
       t.p_value = chi_square_upper_tail(t.statistic, t.df);
       // Below 0.1 in -2 log L: the optimizer's stopping tolerance, not a local optimum.
@@ -176,8 +174,9 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
 
   for (int a = 1; a < m; ++a)
     if (!same_discrepancy(specs[0].discrepancy, specs[a].discrepancy)) {
-      c.notes.push_back("the variants' [discrepancy] tables differ: those pairs are compared by AICc alone (no "
-                        "likelihood-ratio test: a discrepancy's amplitude 0 lies on the boundary of its range)");
+      c.notes.push_back(
+          "the variants' [discrepancy] tables differ: those pairs are compared by AICc alone (no "
+          "likelihood-ratio test: a discrepancy's amplitude 0 lies on the boundary of its range)");
       break;
     }
   std::ostringstream s;
@@ -188,14 +187,13 @@ void summarize_variants(VariantComparison& c, const std::vector<FitSpec>& specs)
       << " in -2 log L and " << fmt(c.aicc_gap, 3) << " in AICc.";
   else
     s << "The data prefer " << best.name << " (" << to_string(c.preference) << ": AICc " << fmt(c.aicc_gap, 3)
-      << " below " << c.variants[c.runner_up].name << ", the next best; Akaike weight "
-      << fmt(best.akaike_weight, 3) << ").";
+      << " below " << c.variants[c.runner_up].name << ", the next best; Akaike weight " << fmt(best.akaike_weight, 3)
+      << ").";
   for (const NestedVariantTest& t : c.tests) {
     s << " " << c.variants[t.smaller].name << " inside " << c.variants[t.larger].name << " (which frees "
-      << list_text(t.extra) << "): likelihood ratio " << fmt(t.statistic, 4) << " on " << t.df << " dof, p = "
-      << fmt(t.p_value, 3)
-      << (t.p_value < 0.01 ? ", so the data need the extra freedom" : ", no evidence that the data need it")
-      << ".";
+      << list_text(t.extra) << "): likelihood ratio " << fmt(t.statistic, 4) << " on " << t.df
+      << " dof, p = " << fmt(t.p_value, 3)
+      << (t.p_value < 0.01 ? ", so the data need the extra freedom" : ", no evidence that the data need it") << ".";
   }
   if (!best.adequacy.adequate)
     s << " Even the preferred variant shows lack of fit (family p = " << fmt(best.adequacy.family_p_value, 2)
@@ -256,8 +254,8 @@ std::string variant_comparison_markdown(const VariantComparison& c) {
     md << "\n## Likelihood-ratio tests of nested variants\n\n";
     for (const NestedVariantTest& t : c.tests)
       md << "- " << c.variants[t.smaller].name << " inside " << c.variants[t.larger].name << " (frees "
-         << list_text(t.extra) << "): statistic " << fmt(t.statistic, 4) << " on " << t.df << " dof, p = "
-         << fmt(t.p_value, 3) << "\n";
+         << list_text(t.extra) << "): statistic " << fmt(t.statistic, 4) << " on " << t.df
+         << " dof, p = " << fmt(t.p_value, 3) << "\n";
   }
   md << "\n## Verdict\n\n" << c.verdict << "\n";
   if (!c.notes.empty()) {

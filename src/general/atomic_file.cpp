@@ -22,8 +22,7 @@ namespace {
 // Creates "<dir>/.<name>.<random>.tmp" exclusively (mode 0666 less the umask,
 // as for the final file); returns the descriptor and fills `temporary`.
 int create_temporary(const std::filesystem::path& path, std::filesystem::path& temporary) {
-  const std::filesystem::path directory =
-      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const std::filesystem::path directory = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   std::random_device entropy;
   for (int attempt = 0; attempt < 16; ++attempt) {
     char suffix[24];

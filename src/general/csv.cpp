@@ -36,8 +36,7 @@ std::vector<std::string> split_cells(std::string_view line) {
   std::vector<std::string> cells;
   for (std::size_t start = 0;;) {
     const std::size_t comma = line.find(',', start);
-    cells.emplace_back(
-        trim_cell(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start)));
+    cells.emplace_back(trim_cell(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -79,8 +78,7 @@ double parse_number(const char* cell, const fs::path& path, unsigned line, const
     case CellNumber::Empty:
       throw InputError(at + "expected a number, got an empty cell");
     case CellNumber::OutOfRange:
-      throw InputError(at + "expected a finite number, got " + shown_cell(text) +
-                       " (out of the range of a double)");
+      throw InputError(at + "expected a finite number, got " + shown_cell(text) + " (out of the range of a double)");
     case CellNumber::NotFinite:
       throw InputError(at + "expected a finite number, got " + shown_cell(text));
     case CellNumber::NotANumber:
@@ -92,13 +90,12 @@ double parse_number(const char* cell, const fs::path& path, unsigned line, const
 bool is_metadata_key(std::string_view key) {
   if (key.empty()) return false;
   return std::all_of(key.begin(), key.end(), [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-           ch == '_' || ch == '-' || ch == '.';
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' ||
+           ch == '.';
   });
 }
 
-std::vector<std::pair<std::string, std::string>> parse_metadata(const std::string& text,
-                                                                const fs::path& path) {
+std::vector<std::pair<std::string, std::string>> parse_metadata(const std::string& text, const fs::path& path) {
   std::vector<std::pair<std::string, std::string>> metadata;
   std::unordered_map<std::string, unsigned> first_line;
   std::string_view rest(text);
@@ -110,21 +107,20 @@ std::vector<std::pair<std::string, std::string>> parse_metadata(const std::strin
     if (row.empty() || row.front() != '#') continue;
     const std::string_view body = row.substr(1);
     const auto equals = body.find('=');
-    if (equals == std::string_view::npos) continue;            // a comment
+    if (equals == std::string_view::npos) continue;  // a comment
     const std::string key(trim_cell(body.substr(0, equals)));
-    if (!is_metadata_key(key)) continue;                       // a comment with an '=' in it
+    if (!is_metadata_key(key)) continue;  // a comment with an '=' in it
     const std::string value(trim_cell(body.substr(equals + 1)));
     if (const auto seen = first_line.find(key); seen != first_line.end())
-      throw InputError(where(path, line) + "metadata key '" + key +
-                       "' given twice (first on line " + std::to_string(seen->second) + ")");
+      throw InputError(where(path, line) + "metadata key '" + key + "' given twice (first on line " +
+                       std::to_string(seen->second) + ")");
     first_line.emplace(key, line);
     metadata.emplace_back(key, value);
   }
   return metadata;
 }
 
-void rethrow_csv_error(const fs::path& path, unsigned line, const std::string& columns,
-                       UnknownColumnHint hint) {
+void rethrow_csv_error(const fs::path& path, unsigned line, const std::string& columns, UnknownColumnHint hint) {
   // The file line of a row error, when the parser knows it.
   const auto row_line = [&](const auto& error) {
     return where(path, error.file_line > 0 ? static_cast<unsigned>(error.file_line) : line);
@@ -134,19 +130,18 @@ void rethrow_csv_error(const fs::path& path, unsigned line, const std::string& c
   } catch (const io::error::extra_column_in_header& error) {
     const std::string name = error.column_name;
     if (name.empty())
-      throw InputError(where(path, line) + "empty column name in the header (expected " +
-                       columns + ")");
+      throw InputError(where(path, line) + "empty column name in the header (expected " + columns + ")");
     throw InputError(where(path, line) + "unknown column '" + name + "' (expected " + columns +
                      (hint ? hint(name) : std::string()) + ")");
   } catch (const io::error::duplicated_column_in_header& error) {
-    throw InputError(where(path, line) + "column '" + error.column_name +
-                     "' appears twice in the header");
+    throw InputError(where(path, line) + "column '" + error.column_name + "' appears twice in the header");
   } catch (const io::error::missing_column_in_header& error) {
-    throw InputError(where(path, line) + "missing column '" + error.column_name +
-                     "' (expected " + columns + ")");
+    throw InputError(where(path, line) + "missing column '" + error.column_name + "' (expected " + columns + ")");
   } catch (const io::error::header_missing&) {
-    throw InputError(where(path, 0) + "no header line, the file is empty or all '#' lines "
-                     "(expected " + columns + ")");
+    throw InputError(where(path, 0) +
+                     "no header line, the file is empty or all '#' lines "
+                     "(expected " +
+                     columns + ")");
   } catch (const io::error::too_few_columns& error) {
     throw InputError(row_line(error) + "fewer cells than the header has columns");
   } catch (const io::error::too_many_columns& error) {

@@ -31,8 +31,6 @@ std::string file_hash(const std::filesystem::path& path) {
   return hex(hash);
 }
 
-std::string text_hash(const std::string& text) {
-  return hex(fnv1a64(text.data(), text.size(), kFileHashBasis));
-}
+std::string text_hash(const std::string& text) { return hex(fnv1a64(text.data(), text.size(), kFileHashBasis)); }
 
 }  // namespace ancfit

@@ -23,9 +23,7 @@ namespace {
 
 constexpr int kFormat = 1;
 
-[[noreturn]] void fail(const fs::path& path, const std::string& what) {
-  throw InputError(path.string() + ": " + what);
-}
+[[noreturn]] void fail(const fs::path& path, const std::string& what) { throw InputError(path.string() + ": " + what); }
 
 void sync_directory(const fs::path& file) {
   const fs::path directory = file.has_parent_path() ? file.parent_path() : fs::path(".");
@@ -45,8 +43,10 @@ std::string header_differences(const json& journal, const json& now) {
   };
   for (auto it = now.begin(); it != now.end(); ++it) {
     const auto other = journal.find(it.key());
-    if (other == journal.end()) add(it.key(), nullptr, &it.value());
-    else if (*other != it.value()) add(it.key(), &*other, &it.value());
+    if (other == journal.end())
+      add(it.key(), nullptr, &it.value());
+    else if (*other != it.value())
+      add(it.key(), &*other, &it.value());
   }
   for (auto it = journal.begin(); it != journal.end(); ++it)
     if (!now.contains(it.key())) add(it.key(), &it.value(), nullptr);
@@ -94,8 +94,9 @@ RunJournal RunJournal::start(const fs::path& path, const json& header) {
 RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vector<json>& records) {
   records.clear();
   if (!fs::exists(path))
-    fail(path, "no journal to resume (the directory holds no run of this ancfit that can be resumed); "
-               "run without --resume to start one");
+    fail(path,
+         "no journal to resume (the directory holds no run of this ancfit that can be resumed); "
+         "run without --resume to start one");
   const std::string text = read_text_file(path);
   // Complete lines only: what follows the last newline is a torn write.
   const std::size_t complete = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
@@ -107,8 +108,9 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
     begin = end + 1;
     json value = json::parse(content, nullptr, false);
     if (value.is_discarded() || !value.is_object())
-      fail(path, "line " + std::to_string(line) + ": not a journal record (the file is damaged); "
-                 "run with --force instead of --resume to start over");
+      fail(path, "line " + std::to_string(line) +
+                     ": not a journal record (the file is damaged); "
+                     "run with --force instead of --resume to start over");
     if (line == 1) {
       const auto format = value.find("ancfit_journal");
       if (format == value.end() || !format->is_number_integer() || format->get<int>() != kFormat ||
@@ -117,11 +119,11 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
       const std::string differences = header_differences(value["header"], header);
       if (!differences.empty())
         fail(path, "the journal is of a run with other inputs (" + differences +
-                   "); --resume continues only the same run: run with --force to start over");
+                       "); --resume continues only the same run: run with --force to start over");
       continue;
     }
-    if (const auto end_mark = value.find("end"); end_mark != value.end() && end_mark->is_boolean() &&
-                                                  end_mark->get<bool>()) {
+    if (const auto end_mark = value.find("end");
+        end_mark != value.end() && end_mark->is_boolean() && end_mark->get<bool>()) {
       finished = true;
       continue;
     }

@@ -19,8 +19,7 @@ std::string format_duration(double seconds) {
 }
 
 ProgressLine::ProgressLine(std::string label, long total)
-    : label_(std::move(label)), total_(total), start_(Clock::now()), last_(start_),
-      tty_(isatty(STDERR_FILENO) != 0) {}
+    : label_(std::move(label)), total_(total), start_(Clock::now()), last_(start_), tty_(isatty(STDERR_FILENO) != 0) {}
 
 void ProgressLine::update(long done, long failed) {
   const bool final = done == total_;
@@ -35,10 +34,9 @@ void ProgressLine::update(long done, long failed) {
   printed_ = done;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : NAN;
-  std::fprintf(stderr, "%s%s %ld/%ld (%.1f %%), %ld failed, elapsed %s, ETA %s%s", tty_ ? "\r" : "",
-               label_.c_str(), done, total_, 100.0 * double(done) / double(total_), failed,
-               format_duration(elapsed).c_str(), final ? "0:00" : format_duration(eta).c_str(),
-               tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
+  std::fprintf(stderr, "%s%s %ld/%ld (%.1f %%), %ld failed, elapsed %s, ETA %s%s", tty_ ? "\r" : "", label_.c_str(),
+               done, total_, 100.0 * double(done) / double(total_), failed, format_duration(elapsed).c_str(),
+               final ? "0:00" : format_duration(eta).c_str(), tty_ ? (final ? "\033[K\n" : "\033[K") : "\n");
   std::fflush(stderr);
 }
 

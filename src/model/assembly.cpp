@@ -78,14 +78,12 @@ ElementVector times_spin(const ElementVector& e) {
 // out += scale m (x) I_3 G^2: -scale m(k, l) on the section-gradient columns.
 void add_mass_times_spin_squared(const MassBlocks& m, double scale, ElementMatrix& out) {
   for (int l : {2, 3, 6, 7})
-    for (int k = 0; k < kElementBlocks; ++k)
-      out.block<3, 3>(3 * k, 3 * l).diagonal().array() -= scale * m(k, l);
+    for (int k = 0; k < kElementBlocks; ++k) out.block<3, 3>(3 * k, 3 * l).diagonal().array() -= scale * m(k, l);
 }
 
 }  // namespace
 
-Assembler::Assembler(const Model& model, bool jacobians, int threads)
-    : model_(model), requested_threads_(threads) {
+Assembler::Assembler(const Model& model, bool jacobians, int threads) : model_(model), requested_threads_(threads) {
   if (!jacobians) return;
   // The pattern is built directly in compressed columns: a coordinate's
   // column holds the rows of every element that contains it, one contiguous
@@ -106,8 +104,7 @@ Assembler::Assembler(const Model& model, bool jacobians, int threads)
   }
   // free_before[i]: free coordinates among 0 .. i-1.
   std::vector<int> free_before(static_cast<std::size_t>(coordinates) + 1, 0);
-  for (int i = 0; i < coordinates; ++i)
-    free_before[i + 1] = free_before[i] + (constraints.free_index(i) >= 0 ? 1 : 0);
+  for (int i = 0; i < coordinates; ++i) free_before[i + 1] = free_before[i] + (constraints.free_index(i) >= 0 ? 1 : 0);
   const int n_free = constraints.num_free();
   pattern_.resize(n_free, n_free);
   std::vector<int> outer(static_cast<std::size_t>(n_free) + 1, 0);
@@ -142,18 +139,15 @@ Assembler::Assembler(const Model& model, bool jacobians, int threads)
   }
 }
 
-void Assembler::scatter(int element, const ElementMatrix& block,
-                              Eigen::SparseMatrix<double>& target) const {
+void Assembler::scatter(int element, const ElementMatrix& block, Eigen::SparseMatrix<double>& target) const {
   double* values = target.valuePtr();
-  const int* map = scatter_.data() +
-                   static_cast<std::size_t>(element) * kElementCoordinates * kElementCoordinates;
+  const int* map = scatter_.data() + static_cast<std::size_t>(element) * kElementCoordinates * kElementCoordinates;
   const double* source = block.data();  // column-major, as the map
   for (int i = 0; i < kElementCoordinates * kElementCoordinates; ++i)
     if (map[i] >= 0) values[map[i]] += source[i];
 }
 
-void Assembler::prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian,
-                        Eigen::Index size) const {
+void Assembler::prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian, Eigen::Index size) const {
   residual.setZero(size);
   if (jacobian) {
     if (jacobian->nonZeros() != pattern_.nonZeros()) *jacobian = pattern_;
@@ -161,9 +155,8 @@ void Assembler::prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* 
   }
 }
 
-void Assembler::element_force(int element, const ElementVector& e, const ElementVector* edot,
-                              double factor, ElementVector& force, ElementMatrix* stiffness,
-                              ElementMatrix* damping) const {
+void Assembler::element_force(int element, const ElementVector& e, const ElementVector* edot, double factor,
+                              ElementVector& force, ElementMatrix* stiffness, ElementMatrix* damping) const {
   force.setZero();
   if (stiffness) stiffness->setZero();
   if (damping) damping->setZero();
@@ -173,9 +166,8 @@ void Assembler::element_force(int element, const ElementVector& e, const Element
   model_.hydro_loads().add_force(element, e, edot, -factor, force, stiffness, damping);
 }
 
-void Assembler::add_global_loads(const Eigen::VectorXd& e, double factor,
-                                 double jacobian_scale, Eigen::VectorXd& residual,
-                                 Eigen::SparseMatrix<double>* jacobian) const {
+void Assembler::add_global_loads(const Eigen::VectorXd& e, double factor, double jacobian_scale,
+                                 Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const {
   residual.noalias() -= factor * model_.loads().constant_force();
   Eigen::VectorXd external = Eigen::VectorXd::Zero(e.size());
   const ElementJacobianSink sink = [&](int element, const ElementMatrix& block) {
@@ -191,8 +183,8 @@ ElementMatrix Assembler::element_mass(int element, const ElementVector& e) const
   return m;
 }
 
-void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
-                       Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const {
+void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
+                       Eigen::SparseMatrix<double>* jacobian) const {
   const Mesh& mesh = model_.mesh();
   const double omega = level.spin * model_.omega();
   const bool spinning = omega != 0.0;
@@ -223,14 +215,13 @@ void Assembler::steady(const Eigen::VectorXd& e, const LoadLevel& level,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
-                   jacobian != nullptr, compute, add);
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()), jacobian != nullptr,
+                   compute, add);
   add_global_loads(e, level.loads, 1.0, residual, jacobian);
 }
 
-void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
-                          const Eigen::VectorXd& eddot, double factor, double c_velocity,
-                          double c_position, Eigen::VectorXd& residual,
+void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot, const Eigen::VectorXd& eddot,
+                          double factor, double c_velocity, double c_position, Eigen::VectorXd& residual,
                           Eigen::SparseMatrix<double>* jacobian) const {
   const Mesh& mesh = model_.mesh();
   prepare(residual, jacobian, e.size());
@@ -239,8 +230,8 @@ void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
     const ElementVector element_e = e.segment<kElementCoordinates>(offset);
     const ElementVector element_edot = edot.segment<kElementCoordinates>(offset);
     ElementMatrix damping;
-    element_force(element, element_e, &element_edot, factor, force,
-                  jacobian ? &stiffness : nullptr, jacobian ? &damping : nullptr);
+    element_force(element, element_e, &element_edot, factor, force, jacobian ? &stiffness : nullptr,
+                  jacobian ? &damping : nullptr);
     // The added mass depends on the tangent; its derivative is left out of
     // the iteration matrix (a modified Newton term, small beside K).
     const ElementMatrix mass = element_mass(element, element_e);
@@ -254,8 +245,8 @@ void Assembler::transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
     residual.segment<kElementCoordinates>(Mesh::element_offset(element)) += force;
     if (jacobian) scatter(element, stiffness, *jacobian);
   };
-  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()),
-                   jacobian != nullptr, compute, add);
+  for_each_element(mesh.num_elements(), threads_for(requested_threads_, mesh.num_elements()), jacobian != nullptr,
+                   compute, add);
   add_global_loads(e, factor, c_position, residual, jacobian);
 }
 
@@ -263,9 +254,7 @@ void Assembler::mass(const Eigen::VectorXd& e, Eigen::SparseMatrix<double>& mass
   if (mass.nonZeros() != pattern_.nonZeros()) mass = pattern_;
   std::fill(mass.valuePtr(), mass.valuePtr() + mass.nonZeros(), 0.0);
   for (int element = 0; element < model_.mesh().num_elements(); ++element)
-    scatter(element,
-            element_mass(element, e.segment<kElementCoordinates>(Mesh::element_offset(element))),
-            mass);
+    scatter(element, element_mass(element, e.segment<kElementCoordinates>(Mesh::element_offset(element))), mass);
 }
 
 }  // namespace ancfit

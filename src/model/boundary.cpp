@@ -24,8 +24,7 @@ std::vector<int> held_coordinates(EndCondition condition, bool top) {
 
 }  // namespace
 
-Constraints::Constraints(const BoundarySpec& spec, int num_nodes)
-    : full_to_free_(kCoordinatesPerNode * num_nodes, 0) {
+Constraints::Constraints(const BoundarySpec& spec, int num_nodes) : full_to_free_(kCoordinatesPerNode * num_nodes, 0) {
   for (int local : held_coordinates(spec.top, true)) full_to_free_[local] = -1;
   const int last = kCoordinatesPerNode * (num_nodes - 1);
   for (int local : held_coordinates(spec.bottom, false)) full_to_free_[last + local] = -1;

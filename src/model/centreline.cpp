@@ -29,15 +29,17 @@ DepthPoint locate_depth(const Eigen::VectorXd& e, const Mesh& mesh, double z) {
       const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
       const double f = centreline_position(ee, xi, h).z() - z;
       if (std::abs(f) < 1e-14) break;
-      if ((f > 0.0) == increasing) hi = xi; else lo = xi;
+      if ((f > 0.0) == increasing)
+        hi = xi;
+      else
+        lo = xi;
       const double slope = centreline_tangent(ee, xi, h).z() * h;
       double next = slope != 0.0 ? xi - f / slope : 0.5 * (lo + hi);
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
       xi = next;
     }
     const ElementVector ee = e.segment<kElementCoordinates>(Mesh::element_offset(element));
-    return {element, xi, mesh.node_s(element) + xi * h, centreline_position(ee, xi, h),
-            centreline_tangent(ee, xi, h)};
+    return {element, xi, mesh.node_s(element) + xi * h, centreline_position(ee, xi, h), centreline_tangent(ee, xi, h)};
   }
   std::ostringstream message;
   message << "the deformed pipe does not reach the marker depth z = " << z << " m";

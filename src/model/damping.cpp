@@ -24,8 +24,7 @@ DampingParameters damping_parameters(const Case& c) {
   p.omega_b = c.damping.reference == ReferenceFrequency::Given
                   ? c.damping.reference_frequency
                   : std::pow(beta_l / length, 2) *
-                        std::sqrt(moduli.youngs * section.second_moment() /
-                                  (c.pipe.density * section.area()));
+                        std::sqrt(moduli.youngs * section.second_moment() / (c.pipe.density * section.area()));
   p.omega_t = std::numbers::pi / (2.0 * length) * std::sqrt(moduli.shear / c.pipe.density);
   const double xi = c.damping.ratio;
   p.gamma_b = 2.0 * xi / p.omega_b;

@@ -29,14 +29,11 @@ ExternalLoads::ExternalLoads(const Case& c, const Mesh& mesh, const AnnulusSecti
   const double bore_weight_per_length = c.pipe.flooded ? rho_w * section.inner_area() * g : 0.0;
   const double buoyancy_per_length = rho_w * section.outer_area() * g;
   add_distributed(pipe_weight_per_length * down, 0.0, length);
-  if (submerged_length > 0.0)
-    add_distributed((bore_weight_per_length - buoyancy_per_length) * down, waterline, length);
+  if (submerged_length > 0.0) add_distributed((bore_weight_per_length - buoyancy_per_length) * down, waterline, length);
 
   dry_weight_ = pipe_weight_per_length * length;
-  submerged_weight_ =
-      dry_weight_ + (bore_weight_per_length - buoyancy_per_length) * submerged_length;
-  const double basis = c.bottom_reaction.basis == WeightBasis::DryWeight ? dry_weight_
-                                                                          : submerged_weight_;
+  submerged_weight_ = dry_weight_ + (bore_weight_per_length - buoyancy_per_length) * submerged_length;
+  const double basis = c.bottom_reaction.basis == WeightBasis::DryWeight ? dry_weight_ : submerged_weight_;
   bottom_reaction_ = c.bottom_reaction.nr_percent / 100.0 * basis;
   add_point(-bottom_reaction_ * down, length);
 
@@ -54,8 +51,7 @@ ExternalLoads::ExternalLoads(const Case& c, const Mesh& mesh, const AnnulusSecti
   }
 }
 
-void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, double s_from,
-                                    double s_to) {
+void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, double s_from, double s_to) {
   for (int element = 0; element < mesh_.num_elements(); ++element) {
     const double h = mesh_.element_length(element), element_start = mesh_.node_s(element);
     const double start = std::max(s_from, element_start);
@@ -65,8 +61,7 @@ void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, dou
     for (const auto& q : gauss_legendre(2, start, end)) {
       const ShapeValues n = shape_values((q.x - element_start) / h, 0.0, 0.0, h);
       for (int k = 0; k < kElementBlocks; ++k)
-        constant_.segment<3>(Mesh::element_offset(element) + 3 * k) +=
-            q.weight * n(k) * force_per_length;
+        constant_.segment<3>(Mesh::element_offset(element) + 3 * k) += q.weight * n(k) * force_per_length;
     }
   }
 }
@@ -74,12 +69,10 @@ void ExternalLoads::add_distributed(const Eigen::Vector3d& force_per_length, dou
 void ExternalLoads::add_point(const Eigen::Vector3d& force, double s) {
   const auto [element, xi] = mesh_.locate(s);
   const ShapeValues n = shape_values(xi, 0.0, 0.0, mesh_.element_length(element));
-  for (int k = 0; k < kElementBlocks; ++k)
-    constant_.segment<3>(Mesh::element_offset(element) + 3 * k) += n(k) * force;
+  for (int k = 0; k < kElementBlocks; ++k) constant_.segment<3>(Mesh::element_offset(element) + 3 * k) += n(k) * force;
 }
 
-void ExternalLoads::add_configuration_dependent(const Eigen::VectorXd& e, double factor,
-                                                Eigen::VectorXd& force,
+void ExternalLoads::add_configuration_dependent(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& force,
                                                 const ElementJacobianSink* jacobian) const {
   for (const PointMoment& m : moments_) {
     const ShapeGradients nd = shape_gradients(m.xi, 0.0, 0.0, mesh_.element_length(m.element));
@@ -88,14 +81,12 @@ void ExternalLoads::add_configuration_dependent(const Eigen::VectorXd& e, double
     const Eigen::Matrix3d half_cross = 0.5 * factor * cross_matrix(m.moment);
     // Q_k = sum_i Nd(k, i) (1/2 M x g_i)
     const NodalMatrix q = half_cross * gradients * nd.transpose();
-    force.segment<kElementCoordinates>(Mesh::element_offset(m.element)) +=
-        Eigen::Map<const ElementVector>(q.data());
+    force.segment<kElementCoordinates>(Mesh::element_offset(m.element)) += Eigen::Map<const ElementVector>(q.data());
     if (jacobian) {
       const Eigen::Matrix<double, kElementBlocks, kElementBlocks> nn = nd * nd.transpose();
       ElementMatrix block;
       for (int k = 0; k < kElementBlocks; ++k)
-        for (int l = 0; l < kElementBlocks; ++l)
-          block.block<3, 3>(3 * k, 3 * l) = nn(k, l) * half_cross;
+        for (int l = 0; l < kElementBlocks; ++l) block.block<3, 3>(3 * k, 3 * l) = nn(k, l) * half_cross;
       (*jacobian)(m.element, block);
     }
   }

@@ -27,16 +27,15 @@ Mesh::Mesh(double length, int elements, double length_in_air, double grading)
   for (int node = 0; node < num_nodes(); ++node) {
     auto q = reference_.segment<kCoordinatesPerNode>(node_offset(node));
     q.segment<3>(0) << 0.0, 0.0, reference_z(node_s(node));  // r
-    q.segment<3>(3) << 0.0, 0.0, 1.0;                          // r_x: along the pipe, +z
-    q.segment<3>(6) << 1.0, 0.0, 0.0;                          // r_y: +x
-    q.segment<3>(9) << 0.0, 1.0, 0.0;                          // r_z: +y
+    q.segment<3>(3) << 0.0, 0.0, 1.0;                        // r_x: along the pipe, +z
+    q.segment<3>(6) << 1.0, 0.0, 0.0;                        // r_y: +x
+    q.segment<3>(9) << 0.0, 1.0, 0.0;                        // r_z: +y
   }
 }
 
 std::pair<int, double> Mesh::locate(double s) const {
   const auto after = std::upper_bound(node_s_.begin(), node_s_.end(), s);
-  const int element =
-      std::clamp(static_cast<int>(after - node_s_.begin()) - 1, 0, elements_ - 1);
+  const int element = std::clamp(static_cast<int>(after - node_s_.begin()) - 1, 0, elements_ - 1);
   return {element, std::clamp((s - node_s_[element]) / element_length(element), 0.0, 1.0)};
 }
 

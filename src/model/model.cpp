@@ -14,8 +14,7 @@ Model::Model(const Case& c) : Model(c, read_case_force_table(c)) {}
 Model::Model(const Case& c, std::shared_ptr<const ForceTable> table)
     : case_(c),
       mesh_(c.pipe.length, c.mesh.elements, c.environment.length_in_air, c.mesh.grading),
-      section_(c.pipe.outer_diameter, c.pipe.inner_diameter, c.mesh.radial_points,
-               c.mesh.angular_points),
+      section_(c.pipe.outer_diameter, c.pipe.inner_diameter, c.mesh.radial_points, c.mesh.angular_points),
       material_(make_material(c.material)),
       damping_(damping_parameters(c)),
       constraints_(c.boundary, mesh_.num_nodes()),
@@ -23,10 +22,8 @@ Model::Model(const Case& c, std::shared_ptr<const ForceTable> table)
   loads_ = std::make_unique<ExternalLoads>(case_, mesh_, section_);
   const ViscousLaw viscous =
       make_viscous_law(material_->moduli(), damping_.gamma_d, damping_.gamma_s, damping_.gamma_b);
-  const ElementQuadratureOptions quadrature{c.mesh.axial_points, c.material.locking_cure,
-                                            c.mesh.element};
-  const double bore_mass_per_length =
-      c.pipe.flooded ? c.environment.water_density * section_.inner_area() : 0.0;
+  const ElementQuadratureOptions quadrature{c.mesh.axial_points, c.material.locking_cure, c.mesh.element};
+  const double bore_mass_per_length = c.pipe.flooded ? c.environment.water_density * section_.inner_area() : 0.0;
   for (int element = 0; element < mesh_.num_elements(); ++element) {
     const double h = mesh_.element_length(element);
     // One set of internal forces per distinct element length (one on an
@@ -43,8 +40,7 @@ Model::Model(const Case& c, std::shared_ptr<const ForceTable> table)
     } else {
       element_forces_.push_back(internal_forces_.size() - 1);
     }
-    MassBlocks m = element_mass_blocks(h, c.pipe.density, section_.area(), section_.second_moment(),
-                                       0.0);
+    MassBlocks m = element_mass_blocks(h, c.pipe.density, section_.area(), section_.second_moment(), 0.0);
     // Bore water below the waterline: centreline mass over the submerged part.
     const double element_start = mesh_.node_s(element);
     const double start = std::max(element_start, c.environment.length_in_air);
@@ -61,8 +57,8 @@ Model::Model(const Case& c, std::shared_ptr<const ForceTable> table)
   hydro_force_ = make_hydro_force(case_, force_table_);
   const double added_mass_per_length =
       c.environment.water_density * c.hydro.added_mass_coefficient * section_.outer_area();
-  hydro_loads_ = std::make_unique<HydroLoads>(mesh_, hydro_force_.get(), added_mass_per_length,
-                                              c.environment.length_in_air);
+  hydro_loads_ =
+      std::make_unique<HydroLoads>(mesh_, hydro_force_.get(), added_mass_per_length, c.environment.length_in_air);
 }
 
 Eigen::VectorXd Model::state_at_phase(double phase) const {

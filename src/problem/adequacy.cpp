@@ -59,12 +59,12 @@ std::string describe(const AdequacyTest& t) {
     return (t.case_name.empty() ? std::string("all cases") : t.case_name) + ": chi-square " + g(t.statistic, 4) +
            " on " + g(t.dof, 4) + " degrees of freedom (p = " + g(t.p_value) + ")";
   if (t.name == "equal variances")
-    return "the cases' residual variances differ, " + t.case_name + "'s most (Bartlett " + g(t.statistic, 3) +
-           " on " + g(t.dof, 2) + " dof, p = " + g(t.p_value) +
+    return "the cases' residual variances differ, " + t.case_name + "'s most (Bartlett " + g(t.statistic, 3) + " on " +
+           g(t.dof, 2) + " dof, p = " + g(t.p_value) +
            "): the model fits that case worse than the others, or its run is noisier";
   return t.case_name + " " + t.name.substr(t.name.size() - 1) +
-         ": residuals correlated along the pipe (lag-1 autocorrelation " + g(t.lag1) + " over " +
-         std::to_string(t.n) + " markers, Ljung-Box p = " + g(t.p_value) + ")";
+         ": residuals correlated along the pipe (lag-1 autocorrelation " + g(t.lag1) + " over " + std::to_string(t.n) +
+         " markers, Ljung-Box p = " + g(t.p_value) + ")";
 }
 
 }  // namespace
@@ -146,12 +146,12 @@ AdequacyResult assess_adequacy(const AdequacyInput& in) {
   if (r.tests.empty()) {
     r.statements.push_back("Lack of fit: not tested (too few residuals).");
   } else if (r.adequate) {
-    r.statements.push_back("Lack of fit: none detected (" + std::to_string(r.tests.size()) +
-                           " tests, smallest p = " + g(r.min_p_value) + ", family p = " + g(r.family_p_value) +
-                           " against the level " + g(in.level) +
-                           "): the residuals look like the noise the intervals assume" +
-                           (in.sigma_given ? "." : " (without sigma in the data there is no chi-square test, so "
-                                                   "this one is weaker: give sigma_x, sigma_y)."));
+    r.statements.push_back("Lack of fit: none detected (" + std::to_string(r.tests.size()) + " tests, smallest p = " +
+                           g(r.min_p_value) + ", family p = " + g(r.family_p_value) + " against the level " +
+                           g(in.level) + "): the residuals look like the noise the intervals assume" +
+                           (in.sigma_given ? "."
+                                           : " (without sigma in the data there is no chi-square test, so "
+                                             "this one is weaker: give sigma_x, sigma_y)."));
   } else {
     std::string where;
     for (const auto& name : r.inadequate_cases) where += (where.empty() ? "" : ", ") + name;

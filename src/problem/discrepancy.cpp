@@ -39,9 +39,9 @@ Eigen::MatrixXd discrepancy_covariance(const DiscrepancyLayout& layout, const Di
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j <= i; ++j) {
       const double between = layout.case_of[i] == layout.case_of[j] ? 1.0 : hyper.case_correlation;
-      k(i, j) = k(j, i) = amplitude * amplitude * between *
-                          kernel_correlation(layout.kernel, std::abs(layout.position(i) - layout.position(j)) /
-                                                                hyper.length_scale);
+      k(i, j) = k(j, i) =
+          amplitude * amplitude * between *
+          kernel_correlation(layout.kernel, std::abs(layout.position(i) - layout.position(j)) / hyper.length_scale);
     }
   return k;
 }

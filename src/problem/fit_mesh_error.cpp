@@ -10,8 +10,8 @@
 namespace ancfit {
 namespace {
 
-ForwardEvaluation markers_on(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                             int elements, const std::vector<MarkerLocation>& markers) {
+ForwardEvaluation markers_on(const Case& c, const std::shared_ptr<const ForceTable>& table, int elements,
+                             const std::vector<MarkerLocation>& markers) {
   Case on = c;
   on.mesh.elements = elements;
   on.mesh.auto_elements = false;
@@ -21,8 +21,7 @@ ForwardEvaluation markers_on(const Case& c, const std::shared_ptr<const ForceTab
 
 // Largest Richardson-scaled difference at the markers, in sigma and in m.
 void scaled_difference(const ForwardEvaluation& fine, const ForwardEvaluation& coarse, double factor,
-                       const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
-                       CaseMeshError& out) {
+                       const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y, CaseMeshError& out) {
   for (Eigen::Index i = 0; i < fine.x.size(); ++i) {
     const double dx = factor * std::abs(fine.x(i) - coarse.x(i));
     const double dy = factor * std::abs(fine.y(i) - coarse.y(i));
@@ -34,21 +33,19 @@ void scaled_difference(const ForwardEvaluation& fine, const ForwardEvaluation& c
 }  // namespace
 
 CaseMeshError case_mesh_error(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                              const std::vector<MarkerLocation>& markers,
-                              const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y) {
+                              const std::vector<MarkerLocation>& markers, const Eigen::VectorXd& sigma_x,
+                              const Eigen::VectorXd& sigma_y) {
   CaseMeshError out;
   out.elements = c.mesh.elements;
   out.coarse_elements = coarser_mesh(c.mesh.elements);
   if (out.coarse_elements >= out.elements) {
-    out.note = "not estimated: " + std::to_string(out.elements) +
-               " element(s) leave no coarser mesh to compare with";
+    out.note = "not estimated: " + std::to_string(out.elements) + " element(s) leave no coarser mesh to compare with";
     return out;
   }
   try {
     const ForwardEvaluation fine = markers_on(c, table, out.elements, markers);
     const ForwardEvaluation coarse = markers_on(c, table, out.coarse_elements, markers);
-    scaled_difference(fine, coarse,
-                      richardson_factor(out.elements, out.coarse_elements, element_order(c.mesh.element)),
+    scaled_difference(fine, coarse, richardson_factor(out.elements, out.coarse_elements, element_order(c.mesh.element)),
                       sigma_x, sigma_y, out);
   } catch (const SolverError& error) {
     out.note = "not estimated: a solve on " + std::to_string(out.elements) + " or " +
@@ -58,9 +55,8 @@ CaseMeshError case_mesh_error(const Case& c, const std::shared_ptr<const ForceTa
 }
 
 int choose_fit_mesh(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                    const std::vector<MarkerLocation>& markers,
-                    const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
-                    double tolerance) {
+                    const std::vector<MarkerLocation>& markers, const Eigen::VectorXd& sigma_x,
+                    const Eigen::VectorXd& sigma_y, double tolerance) {
   constexpr int kLargestAutoMesh = 4096;
   const double order = element_order(c.mesh.element);
   std::optional<ForwardEvaluation> previous;
@@ -77,16 +73,15 @@ int choose_fit_mesh(const Case& c, const std::shared_ptr<const ForceTable>& tabl
     }
     if (previous) {
       CaseMeshError estimate;
-      scaled_difference(*current, *previous, richardson_factor(elements, previous_elements, order),
-                        sigma_x, sigma_y, estimate);
+      scaled_difference(*current, *previous, richardson_factor(elements, previous_elements, order), sigma_x, sigma_y,
+                        estimate);
       if (estimate.max_sigma <= tolerance) return elements;
     }
     previous = std::move(current);
     previous_elements = elements;
   }
-  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
-                    std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
-                    std::to_string(tolerance) + " sigma at the markers" +
+  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " + std::to_string(kLargestAutoMesh) +
+                    " elements reaches mesh.tolerance " + std::to_string(tolerance) + " sigma at the markers" +
                     (last_failure.empty() ? std::string() : " (last failed solve: " + last_failure + ")"));
 }
 

@@ -27,8 +27,8 @@ std::vector<FreeParameter> free_parameters(const FitSpec& spec, const std::vecto
       parameters.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform});
     } else {
       for (std::size_t k = 0; k < spec.cases.size(); ++k)
-        parameters.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]",
-                              p.initial, p.lower, p.upper, p.transform});
+        parameters.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]", p.initial, p.lower,
+                              p.upper, p.transform});
     }
   }
   return parameters;
@@ -51,8 +51,7 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
       fc.parameter_index.push_back(static_cast<int>(j));
     }
   }
-  check_tank_run_geometry(fc.run, base.environment.length_in_air, base.pipe.length,
-                          static_cast<int>(names.size()));
+  check_tank_run_geometry(fc.run, base.environment.length_in_air, base.pipe.length, static_cast<int>(names.size()));
   if (spec.cases[k].check_metadata) check_tank_run_metadata(fc.run, base, spec.cases[k].file, names);
   std::vector<MarkerLocation> markers;
   const Eigen::Index m = static_cast<Eigen::Index>(fc.run.markers.size());
@@ -97,16 +96,14 @@ void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters,
     scale_y = scale_x;
     tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
   }
-  base.mesh.elements = choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(),
-                                       scale_x, scale_y, tolerance);
+  base.mesh.elements =
+      choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(), scale_x, scale_y, tolerance);
   base.mesh.auto_elements = false;
   std::ostringstream note;
-  note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under "
-       << tolerance << (sigma_given ? " sigma at every marker" : " of the data's peak")
-       << " at the starting values)";
+  note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under " << tolerance
+       << (sigma_given ? " sigma at every marker" : " of the data's peak") << " at the starting values)";
   fc.mesh_note = note.str();
-  fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(),
-                                            fc.model->force_table());
+  fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(), fc.model->force_table());
 }
 
 }  // namespace
@@ -132,7 +129,8 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
     cases_.push_back(std::move(fc));
   }
   if (any_sigma && !all_sigma)
-    throw InputError(spec.source.string() + ": case: some tank runs give sigma_x/sigma_y and "
+    throw InputError(spec.source.string() +
+                     ": case: some tank runs give sigma_x/sigma_y and "
                      "others do not; give them for all runs or none");
   sigma_given_ = all_sigma;
   if (!spec.material_tests.empty()) set_up_material_tests(bases);
@@ -151,16 +149,16 @@ void FitProblem::set_up_discrepancy() {
   const FitDiscrepancySpec& d = spec_.discrepancy;
   const std::string where_text = spec_.source.string() + ": discrepancy: ";
   if (!sigma_given_)
-    throw InputError(where_text + "model = \"gp\" needs sigma_x, sigma_y in the tank runs (the discrepancy "
+    throw InputError(where_text +
+                     "model = \"gp\" needs sigma_x, sigma_y in the tank runs (the discrepancy "
                      "is told from the noise by their size)");
   // The cases are whitened together: a case weight would scale rows that
   // the whitening then mixes across cases, and a robust loss would act on
   // the whitened sum, not on a marker: neither means what it says.
   for (std::size_t k = 0; k < spec_.cases.size(); ++k)
     if (spec_.cases[k].weight != 1.0)
-      throw InputError(where_text + "model = \"gp\" needs case.weight = 1 (case." + std::to_string(k) +
-                       ".weight is " + std::to_string(spec_.cases[k].weight) +
-                       "): the cases' discrepancies are whitened together");
+      throw InputError(where_text + "model = \"gp\" needs case.weight = 1 (case." + std::to_string(k) + ".weight is " +
+                       std::to_string(spec_.cases[k].weight) + "): the cases' discrepancies are whitened together");
   if (spec_.solver.loss != RobustLoss::None)
     throw InputError(where_text + "model = \"gp\" needs solver.loss = \"none\" (got \"" + to_string(spec_.solver.loss) +
                      "\"): a robust loss on whitened residuals does not down-weight a marker");
@@ -262,7 +260,8 @@ void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
                        to_string(bases[k].material.model) +
                        "); a material test is fitted with one material, the first case's");
   if (!sigma_given_)
-    throw InputError(where_text + "the tank runs give no sigma_x/sigma_y; the material test's sigma "
+    throw InputError(where_text +
+                     "the tank runs give no sigma_x/sigma_y; the material test's sigma "
                      "weighs it against the tank runs, so they need theirs (or fit without the material test)");
   const bool hookean = bases[0].material.model == MaterialModel::Hookean;
   bool constants_only = true;
@@ -271,11 +270,11 @@ void FitProblem::set_up_material_tests(const std::vector<Case>& bases) {
     if (name.rfind("material.", 0) != 0) continue;
     material_parameter_index_.push_back(j);
     constants_only &= hookean ? (name == "material.youngs_modulus" || name == "material.poisson_ratio")
-                              : (name == "material.c10" || name == "material.c01" ||
-                                 name == "material.bulk_modulus");
+                              : (name == "material.c10" || name == "material.c01" || name == "material.bulk_modulus");
   }
   if (material_parameter_index_.empty())
-    throw InputError(where_text + "no free material parameter (expected a [[parameter]] named "
+    throw InputError(where_text +
+                     "no free material parameter (expected a [[parameter]] named "
                      "material.*, e.g. material.c10); a material test informs only the material");
   material_parameters_are_constants_ = constants_only;
   for (const FitMaterialTestSpec& ms : spec_.material_tests) {
@@ -311,7 +310,9 @@ Eigen::MatrixXd FitProblem::material_constants_jacobian(const std::vector<double
     for (int i = 0; i < m; ++i) {
       const std::string& name = parameters_[material_parameter_index_[i]].name;
       const int row = hookean ? (name == "material.youngs_modulus" ? 0 : 1)
-                              : (name == "material.c10" ? 0 : name == "material.c01" ? 1 : 2);
+                              : (name == "material.c10"   ? 0
+                                 : name == "material.c01" ? 1
+                                                          : 2);
       d(row, i) = 1.0;
     }
     return d;
@@ -347,8 +348,7 @@ void FitProblem::material_test_residuals(int t, const std::vector<double>& p, Ei
                                          Eigen::MatrixXd* jacobian) const {
   const FitMaterialTest& test = material_tests_[t];
   Eigen::MatrixXd d_constants;
-  ancfit::material_test_residuals(test.data, test.weight, material_at(p), r,
-                                  jacobian ? &d_constants : nullptr);
+  ancfit::material_test_residuals(test.data, test.weight, material_at(p), r, jacobian ? &d_constants : nullptr);
   if (!jacobian) return;
   jacobian->setZero(r.size(), num_parameters());
   const Eigen::MatrixXd chain = material_constants_jacobian(p);
@@ -387,8 +387,7 @@ void FitProblem::case_residuals(int k, const std::vector<double>& p, Eigen::Vect
   }
 }
 
-void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r,
-                           Eigen::MatrixXd* jacobian) const {
+void FitProblem::residuals(const std::vector<double>& p, Eigen::VectorXd& r, Eigen::MatrixXd* jacobian) const {
   const int n_cases = static_cast<int>(cases_.size());
   std::vector<Eigen::VectorXd> parts(n_cases);
   std::vector<Eigen::MatrixXd> jacobians(n_cases);

@@ -51,16 +51,16 @@ struct Builder {
     return keys.back();
   }
   FitKey& required(std::string name, KeyType type, std::string unit, std::string doc, Get get) {
-    FitKey& key = add(std::move(name), type, std::move(unit), type == KeyType::Number ? finite : KeyBound{},
-                      std::move(doc));
+    FitKey& key =
+        add(std::move(name), type, std::move(unit), type == KeyType::Number ? finite : KeyBound{}, std::move(doc));
     key.required = true;
     key.get = std::move(get);
     return key;
   }
   // A number with a default; `fallback` empty: optional without one (then
   // `default_text` says what happens).
-  FitKey& number(std::string name, std::string unit, KeyBound bound, std::optional<double> fallback,
-                 std::string doc, Get get = {}) {
+  FitKey& number(std::string name, std::string unit, KeyBound bound, std::optional<double> fallback, std::string doc,
+                 Get get = {}) {
     FitKey& key = add(std::move(name), KeyType::Number, std::move(unit), bound, std::move(doc));
     if (fallback) key.default_value = *fallback;
     key.get = std::move(get);
@@ -139,29 +139,31 @@ std::vector<FitKey> declare_keys() {
 
   b.table = "parameter";
   {
-    FitKey& name = b.required("name", KeyType::String, "",
-                              "the case key the fit varies, e.g. hydro.fy_scale; each at most once",
-                              [](const FitSpec& s) -> KeyValue { return first_parameter(s).name; });
+    FitKey& name =
+        b.required("name", KeyType::String, "", "the case key the fit varies, e.g. hydro.fy_scale; each at most once",
+                   [](const FitSpec& s) -> KeyValue { return first_parameter(s).name; });
     name.by_hand = true;
     name.allowed_text = "a key marked *fit* in docs/case-keys.md";
   }
-  b.required("initial", KeyType::Number, "as name", "starting value of the fit (the nominal point of a sensitivity study)",
+  b.required("initial", KeyType::Number, "as name",
+             "starting value of the fit (the nominal point of a sensitivity study)",
              [](const FitSpec& s) -> KeyValue { return first_parameter(s).initial; })
       .allowed_text = "[lower, upper]";
-  b.required("lower", KeyType::Number, "as name", "lower bound",
-             [](const FitSpec& s) -> KeyValue { return first_parameter(s).lower; })
-      .allowed_text = "finite; > 0 with transform = `log`";
-  b.required("upper", KeyType::Number, "as name", "upper bound",
-             [](const FitSpec& s) -> KeyValue { return first_parameter(s).upper; })
-      .allowed_text = "> lower";
+  b.required("lower", KeyType::Number, "as name", "lower bound", [](const FitSpec& s) -> KeyValue {
+     return first_parameter(s).lower;
+   }).allowed_text = "finite; > 0 with transform = `log`";
+  b.required("upper", KeyType::Number, "as name", "upper bound", [](const FitSpec& s) -> KeyValue {
+     return first_parameter(s).upper;
+   }).allowed_text = "> lower";
   b.choice<ParameterScope>("scope", {"shared", "per-case"}, "one value for every case, or one per case",
                            [](const FitSpec& s) { return first_parameter(s).scope; });
   b.choice<ParameterTransform>("transform", {"none", "log"},
                                "the optimizer works in p or in log p (morris and sobol sample log-uniformly)",
                                [](const FitSpec& s) { return first_parameter(s).transform; });
-  b.choice<ParameterPrior>("prior", {"uniform", "normal"},
-                           "prior of `ancfit posterior`: uniform within the bounds, or normal truncated to them (the fit ignores it)",
-                           [](const FitSpec& s) { return first_parameter(s).prior; });
+  b.choice<ParameterPrior>(
+      "prior", {"uniform", "normal"},
+      "prior of `ancfit posterior`: uniform within the bounds, or normal truncated to them (the fit ignores it)",
+      [](const FitSpec& s) { return first_parameter(s).prior; });
   b.number("prior_mean", "as name", finite, std::nullopt,
            "mean of the normal prior; required with prior = \"normal\", refused otherwise")
       .default_text = "-";
@@ -191,11 +193,12 @@ std::vector<FitKey> declare_keys() {
   {
     std::vector<std::string> all = ceres_algorithms();
     all.insert(all.end(), nlopt_algorithms().begin(), nlopt_algorithms().end());
-    FitKey& algorithm = b.choice<TrustRegion>("algorithm", std::move(all),
-                                              "Ceres' trust-region strategy, or the NLopt algorithm as NLopt spells it", {});
+    FitKey& algorithm = b.choice<TrustRegion>(
+        "algorithm", std::move(all), "Ceres' trust-region strategy, or the NLopt algorithm as NLopt spells it", {});
     algorithm.by_hand = true;
     algorithm.get = [](const FitSpec& s) -> KeyValue { return algorithm_name(s.solver); };
-    algorithm.default_text = "\"" + ceres_algorithms().front() + "\" (ceres), \"" + nlopt_algorithms().front() + "\" (nlopt)";
+    algorithm.default_text =
+        "\"" + ceres_algorithms().front() + "\" (ceres), \"" + nlopt_algorithms().front() + "\" (nlopt)";
     std::string allowed;
     for (const auto* list : {&ceres_algorithms(), &nlopt_algorithms()}) {
       allowed += allowed.empty() ? "ceres: " : "; nlopt: ";
@@ -212,9 +215,10 @@ std::vector<FitKey> declare_keys() {
     key.default_value = local.front();
     key.get = [](const FitSpec& s) -> KeyValue { return s.solver.local_algorithm; };
   }
-  b.choice<DerivativeMethod>("jacobian", {"exact", "central"},
-                             "the Jacobian: implicit differentiation of the steady solve, or central differences of whole solves",
-                             [](const FitSpec& s) { return s.solver.jacobian; });
+  b.choice<DerivativeMethod>(
+      "jacobian", {"exact", "central"},
+      "the Jacobian: implicit differentiation of the steady solve, or central differences of whole solves",
+      [](const FitSpec& s) { return s.solver.jacobian; });
   // Each start is a whole fit: 10000 are days of the demo's.
   b.integer("multistart", integers(0, 10000), 0, "starts at Sobol' points inside the bounds, after the initial values",
             [](const FitSpec& s) -> KeyValue { return s.solver.multistart; });
@@ -240,7 +244,8 @@ std::vector<FitKey> declare_keys() {
       .bound_note = " (the false alarm rate of the verdict)";
 
   b.table = "discrepancy";
-  b.choice<DiscrepancyModel>("model", {"none", "gp"}, "no discrepancy, or a Gaussian process; the other keys only with \"gp\"",
+  b.choice<DiscrepancyModel>("model", {"none", "gp"},
+                             "no discrepancy, or a Gaussian process; the other keys only with \"gp\"",
                              [](const FitSpec& s) { return s.discrepancy.model; });
   b.choice<DiscrepancyKernel>("kernel", {"matern52", "squared-exponential"}, "the process's correlation along the pipe",
                               [](const FitSpec& s) { return s.discrepancy.kernel; });
@@ -267,10 +272,12 @@ std::vector<FitKey> declare_keys() {
            [](const FitSpec& s) -> KeyValue { return s.discrepancy.max_amplitude; })
       .bound_note = " (a discrepancy as large as the profile explains the data without the model)";
   {
-    FitKey& lower = b.number("length_scale_lower", "m", positive, std::nullopt, "lower bound of the estimated length scale");
+    FitKey& lower =
+        b.number("length_scale_lower", "m", positive, std::nullopt, "lower bound of the estimated length scale");
     lower.default_text = "twice the median marker spacing";
     lower.bound_note = " (m)";
-    FitKey& upper = b.number("length_scale_upper", "m", positive, std::nullopt, "upper bound of the estimated length scale");
+    FitKey& upper =
+        b.number("length_scale_upper", "m", positive, std::nullopt, "upper bound of the estimated length scale");
     upper.default_text = "the span of the markers";
     upper.allowed_text = "> 0, > length_scale_lower";
     upper.bound_note = " (m)";
@@ -281,14 +288,30 @@ std::vector<FitKey> declare_keys() {
 std::string type_name(const FitKey& key) {
   std::string name;
   switch (key.type) {
-    case KeyType::Number: name = "number"; break;
-    case KeyType::Integer: name = "integer"; break;
-    case KeyType::Boolean: name = "bool"; break;
-    case KeyType::String: name = "string"; break;
-    case KeyType::Choice: name = "choice"; break;
-    case KeyType::Path: name = "path"; break;
-    case KeyType::NumberPairs: name = "[[a, b], ...]"; break;
-    case KeyType::Vector3: name = "[x, y, z]"; break;
+    case KeyType::Number:
+      name = "number";
+      break;
+    case KeyType::Integer:
+      name = "integer";
+      break;
+    case KeyType::Boolean:
+      name = "bool";
+      break;
+    case KeyType::String:
+      name = "string";
+      break;
+    case KeyType::Choice:
+      name = "choice";
+      break;
+    case KeyType::Path:
+      name = "path";
+      break;
+    case KeyType::NumberPairs:
+      name = "[[a, b], ...]";
+      break;
+    case KeyType::Vector3:
+      name = "[x, y, z]";
+      break;
   }
   return key.array ? "[" + name + ", ...]" : name;
 }
@@ -312,8 +335,7 @@ std::string allowed_cell(const FitKey& key) {
   if (!key.allowed_text.empty()) return key.allowed_text;
   if (!key.choices.empty()) {
     std::string text;
-    for (std::size_t i = 0; i < key.choices.size(); ++i)
-      text += (i ? " \\| " : "") + ("`" + key.choices[i] + "`");
+    for (std::size_t i = 0; i < key.choices.size(); ++i) text += (i ? " \\| " : "") + ("`" + key.choices[i] + "`");
     return text;
   }
   return key.bound.text();

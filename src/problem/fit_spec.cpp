@@ -28,8 +28,7 @@ class Reader {
  public:
   explicit Reader(fs::path file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const toml::node* node, const std::string& key,
-                         const std::string& what) const {
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
     fail_at(node && node->source().begin ? node->source().begin.line : 0, key, what);
   }
 
@@ -60,8 +59,8 @@ class Reader {
       // The key's own line is better than its value's (a table's value
       // starts at its first entry).
       const std::size_t line = key.source().begin.line > 0 ? key.source().begin.line
-                               : node.source().begin   ? node.source().begin.line
-                                                       : 0;
+                               : node.source().begin       ? node.source().begin.line
+                                                           : 0;
       fail_at(line, dotted, "unknown key" + hint);
     }
   }
@@ -177,7 +176,8 @@ class Reader {
   bool boolean(const toml::table& t, const FitKey& key, const std::string& prefix) const {
     const toml::node* node = t.get(key.name);
     if (!node) return std::get<bool>(key.default_value.value());
-    if (!node->is_boolean()) fail(node, prefix + key.name, "expected true or false, got " + case_detail::describe(*node));
+    if (!node->is_boolean())
+      fail(node, prefix + key.name, "expected true or false, got " + case_detail::describe(*node));
     return *node->value<bool>();
   }
 
@@ -188,8 +188,7 @@ class Reader {
     std::error_code error;
     if (fs::is_directory(resolved, error))
       fail(t.get(key.name), path, "expected a file, got the directory " + resolved.string());
-    if (!fs::is_regular_file(resolved, error))
-      fail(t.get(key.name), path, "no such file: " + resolved.string());
+    if (!fs::is_regular_file(resolved, error)) fail(t.get(key.name), path, "no such file: " + resolved.string());
     return fs::absolute(resolved);
   }
 
@@ -267,8 +266,7 @@ void read_parameters(const Reader& r, const toml::table& root, FitSpec& spec) {
     p.initial = r.number(t, key("initial"), prefix);
     p.lower = r.number(t, key("lower"), prefix);
     p.upper = r.number(t, key("upper"), prefix);
-    if (!(p.lower < p.upper))
-      r.fail(t.get("upper"), prefix + "upper", "expected upper > lower");
+    if (!(p.lower < p.upper)) r.fail(t.get("upper"), prefix + "upper", "expected upper > lower");
     if (!(p.initial >= p.lower && p.initial <= p.upper))
       r.fail(t.get("initial"), prefix + "initial", "expected lower <= initial <= upper");
     p.scope = choice<ParameterScope>(r, t, key("scope"), prefix);
@@ -368,8 +366,8 @@ FitSpec read_fit_spec(const fs::path& path) {
     root = toml::parse_file(path.string());
   } catch (const toml::parse_error& error) {
     std::ostringstream m;
-    m << path.string() << ":" << error.source().begin.line << ":" << error.source().begin.column
-      << ": " << error.description();
+    m << path.string() << ":" << error.source().begin.line << ":" << error.source().begin.column << ": "
+      << error.description();
     throw InputError(m.str());
   } catch (const std::exception&) {
     throw InputError(path.string() + ": cannot open");

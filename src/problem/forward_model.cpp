@@ -17,8 +17,8 @@ namespace {
 
 // Full residual at fixed free coordinates `e` for the case c (prescribed
 // coordinates replaced by c's own).
-Eigen::VectorXd residual_at(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                            const Eigen::VectorXd& e, Eigen::VectorXd* prescribed) {
+Eigen::VectorXd residual_at(const Case& c, const std::shared_ptr<const ForceTable>& table, const Eigen::VectorXd& e,
+                            Eigen::VectorXd* prescribed) {
   const Model model(c, table);
   Eigen::VectorXd state = model.state_at_phase(0.0);
   for (int full : model.constraints().free_to_full()) state(full) = e(full);
@@ -31,15 +31,13 @@ Eigen::VectorXd residual_at(const Case& c, const std::shared_ptr<const ForceTabl
 
 }  // namespace
 
-ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters,
-                           std::vector<MarkerLocation> markers)
+ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters, std::vector<MarkerLocation> markers)
     : base_(std::move(base)), parameters_(std::move(parameters)), markers_(std::move(markers)) {
   for (const auto& p : parameters_) get_parameter(base_, p);  // names checked once
   force_table_ = read_case_force_table(base_);
 }
 
-ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters,
-                           std::vector<MarkerLocation> markers,
+ForwardModel::ForwardModel(Case base, std::vector<std::string> parameters, std::vector<MarkerLocation> markers,
                            std::shared_ptr<const ForceTable> table)
     : base_(std::move(base)),
       parameters_(std::move(parameters)),
@@ -101,8 +99,7 @@ SteadySolution ForwardModel::solve_warm(SteadySolver& solver, Eigen::Index coord
     try {
       solution = solver.solve(&start);
       solved = true;
-    } catch (const SolverError&) {
-    }
+    } catch (const SolverError&) {}
   }
   if (!solved) solution = solver.solve();
   {
@@ -112,8 +109,7 @@ SteadySolution ForwardModel::solve_warm(SteadySolver& solver, Eigen::Index coord
   return solution;
 }
 
-ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
-                                      const std::vector<double>& values) const {
+ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives, const std::vector<double>& values) const {
   const Model model(c, force_table_);
   SteadySolver solver(model, SteadyOptions::from_case(c));
   const SteadySolution solution = solve_warm(solver, model.mesh().num_coordinates());
@@ -145,10 +141,8 @@ ForwardEvaluation ForwardModel::solve(const Case& c, bool derivatives,
   return out;
 }
 
-void ForwardModel::marker_derivatives(const Model& model, SteadySolver& solver,
-                                      const Eigen::VectorXd& e,
-                                      const std::vector<DepthPoint>& points,
-                                      const std::vector<double>& values,
+void ForwardModel::marker_derivatives(const Model& model, SteadySolver& solver, const Eigen::VectorXd& e,
+                                      const std::vector<DepthPoint>& points, const std::vector<double>& values,
                                       ForwardEvaluation& out) const {
   // Implicit differentiation: de_free/dp = -J^-1 (dR/dp at fixed e_free).
   const Constraints& constraints = model.constraints();
@@ -177,8 +171,7 @@ void ForwardModel::marker_derivatives(const Model& model, SteadySolver& solver,
   out.dy_dp.resize(m, p);
   for (Eigen::Index i = 0; i < m; ++i) {
     const DepthPoint& point = points[i];
-    const ShapeValues n =
-        shape_values(point.xi, 0.0, 0.0, model.mesh().element_length(point.element));
+    const ShapeValues n = shape_values(point.xi, 0.0, 0.0, model.mesh().element_length(point.element));
     const Eigen::Index offset = Mesh::element_offset(point.element);
     for (int j = 0; j < p; ++j) {
       Eigen::Vector3d dr = Eigen::Vector3d::Zero();

@@ -24,8 +24,8 @@ struct SubsetEval {
 
 // Brun's index of subset K and whether fitting K alone determines it, from
 // the columns of R (a QR factor of the scaled Jacobian).
-SubsetEval evaluate_subset(const Eigen::MatrixXd& r_factor, const std::vector<int>& members,
-                           const UncertaintyInput& in, double s2) {
+SubsetEval evaluate_subset(const Eigen::MatrixXd& r_factor, const std::vector<int>& members, const UncertaintyInput& in,
+                           double s2) {
   const Eigen::Index k = static_cast<Eigen::Index>(members.size());
   Eigen::MatrixXd sub(r_factor.rows(), k);
   for (Eigen::Index c = 0; c < k; ++c) sub.col(c) = r_factor.col(members[c]);
@@ -54,8 +54,7 @@ bool next_combination(std::vector<int>& c, int p) {
 
 // The groups of parameters connected through the projector on the dropped
 // directions, each dropped direction assigned to the group it weighs most on.
-std::vector<identifiability::DroppedGroup> dropped_groups(const UncertaintyInput& in,
-                                                          const UncertaintyResult& r) {
+std::vector<identifiability::DroppedGroup> dropped_groups(const UncertaintyInput& in, const UncertaintyResult& r) {
   const int p = r.p;
   const Eigen::MatrixXd& w = r.right_singular_vectors;
   std::vector<int> dropped;
@@ -113,8 +112,8 @@ void set_determined(const Eigen::MatrixXd& w, identifiability::DroppedGroup& g) 
 
 // Brun's collinearity index over the subsets (all of them, or greedily past
 // max_subset_parameters): fills r.subsets and r.largest_identifiable_subset.
-void largest_subset(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor,
-                    UncertaintyResult& r, identifiability::Analysis& analysis) {
+void largest_subset(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor, UncertaintyResult& r,
+                    identifiability::Analysis& analysis) {
   const int p = r.p;
   const double s2 = r.variance_factor;
   std::vector<double> alone(p);  // scaled column norm if determined alone, else -1
@@ -196,8 +195,7 @@ double collinearity_index(const Eigen::MatrixXd& columns) {
   return 1.0 / s_min;
 }
 
-identifiability::Analysis identifiability::analyse(const UncertaintyInput& in,
-                                                   const Eigen::MatrixXd& r_factor,
+identifiability::Analysis identifiability::analyse(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor,
                                                    UncertaintyResult& r) {
   Analysis analysis;
   r.subsets.clear();

@@ -31,11 +31,9 @@ struct Analysis {
 // Fills subsets and largest_identifiable_subset of `r`, whose other fields
 // are already set, and returns what the statements need besides.  `r_factor`
 // is the R of a QR of the scaled Jacobian (min(n,p) x p).
-Analysis analyse(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor,
-                 UncertaintyResult& r);
+Analysis analyse(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor, UncertaintyResult& r);
 
 // The sentences of uncertainty.hpp ("Statements") in their order.
-std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r,
-                                    const Analysis& analysis);
+std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis);
 
 }  // namespace ancfit::identifiability

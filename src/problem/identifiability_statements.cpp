@@ -32,8 +32,7 @@ std::string relative_spread(double fraction) {
   return "±" + percent(fraction) + " of the parameter values";
 }
 
-std::string join_names(const std::vector<int>& idx, const std::vector<std::string>& names,
-                       const char* last = " and ") {
+std::string join_names(const std::vector<int>& idx, const std::vector<std::string>& names, const char* last = " and ") {
   std::string s;
   for (std::size_t k = 0; k < idx.size(); ++k) {
     if (k) s += (k + 1 == idx.size()) ? last : ", ";
@@ -52,9 +51,8 @@ std::string brace_names(const std::vector<int>& idx, const std::vector<std::stri
 // coefficient of parameter idx[k] in parameter units; `rel[k]` its weight in
 // scaled (relative) units, which decides the leading term (normalized to 1)
 // and which terms are too small to show.  The first shown term is positive.
-std::string combination(const std::vector<int>& idx, const std::vector<double>& raw,
-                        const std::vector<double>& rel, const std::vector<std::string>& names,
-                        double drop = kTermDrop) {
+std::string combination(const std::vector<int>& idx, const std::vector<double>& raw, const std::vector<double>& rel,
+                        const std::vector<std::string>& names, double drop = kTermDrop) {
   std::size_t lead = 0;
   for (std::size_t k = 1; k < idx.size(); ++k)
     if (std::abs(rel[k]) > std::abs(rel[lead])) lead = k;
@@ -79,9 +77,8 @@ std::string combination(const std::vector<int>& idx, const std::vector<double>& 
 }
 
 // Direction w (scaled coordinates) restricted to idx, in parameter units.
-std::string direction_text(const std::vector<int>& idx, const Eigen::VectorXd& w,
-                           const Eigen::VectorXd& scale, const std::vector<std::string>& names,
-                           double drop = kTermDrop) {
+std::string direction_text(const std::vector<int>& idx, const Eigen::VectorXd& w, const Eigen::VectorXd& scale,
+                           const std::vector<std::string>& names, double drop = kTermDrop) {
   std::vector<double> raw, rel;
   for (int j : idx) {
     raw.push_back(scale(j) * w(j));
@@ -91,8 +88,8 @@ std::string direction_text(const std::vector<int>& idx, const Eigen::VectorXd& w
 }
 
 // Functional f.q (scaled coordinates) restricted to idx, in parameter units.
-std::string functional_text(const std::vector<int>& idx, const Eigen::VectorXd& f,
-                            const Eigen::VectorXd& scale, const std::vector<std::string>& names) {
+std::string functional_text(const std::vector<int>& idx, const Eigen::VectorXd& f, const Eigen::VectorXd& scale,
+                            const std::vector<std::string>& names) {
   std::vector<double> raw, rel;
   for (std::size_t k = 0; k < idx.size(); ++k) {
     raw.push_back(f(k) / scale(idx[k]));
@@ -119,10 +116,10 @@ void overview(const UncertaintyResult& r, std::vector<std::string>& out) {
                          ", p = " + std::to_string(p) + (p == 1 ? " parameter" : " parameters");
   if (r.sigma_convention == "given") {
     if (r.dof > 0)
-      out.push_back("Weights were 1/sigma (sigma given): variance factor 1 (" + np + "); SSR/(n - p) = " +
-                    significant(r.ssr, 3) + "/" + std::to_string(r.dof) + " = " +
-                    significant(r.ssr / r.dof, 2) + " (whether that is too far from 1 for the model to be right is the " +
-                    "lack-of-fit test's to say).");
+      out.push_back(
+          "Weights were 1/sigma (sigma given): variance factor 1 (" + np + "); SSR/(n - p) = " + significant(r.ssr, 3) +
+          "/" + std::to_string(r.dof) + " = " + significant(r.ssr / r.dof, 2) +
+          " (whether that is too far from 1 for the model to be right is the " + "lack-of-fit test's to say).");
     else
       out.push_back("Weights were 1/sigma (sigma given) but n - p = " + std::to_string(r.dof) + " (" + np +
                     "): the 95 % intervals use the normal quantile " + significant(r.t_quantile, 3) + ".");
@@ -173,8 +170,8 @@ void group_statement(const UncertaintyInput& in, const UncertaintyResult& r, con
   if (gsize == 1) {
     const double s = r.singular_values(dg.front());
     const bool noise = s > 0.0 && s > in.rank_tolerance * r.singular_values(0);
-    out.push_back(names[mem[0]] + " is not determined: the residuals " +
-                  (noise ? "barely depend" : "do not depend") + " on it " + clause + ".");
+    out.push_back(names[mem[0]] + " is not determined: the residuals " + (noise ? "barely depend" : "do not depend") +
+                  " on it " + clause + ".");
     return;
   }
   std::vector<std::string> null_texts;
@@ -182,8 +179,8 @@ void group_statement(const UncertaintyInput& in, const UncertaintyResult& r, con
     // Show every member that makes a parameter unidentifiable (|w_j| > tol).
     double lead = 0.0;
     for (int j : mem) lead = std::max(lead, std::abs(w(j, i)));
-    null_texts.push_back(direction_text(mem, w.col(i), r.scale, names,
-                                        std::min(kTermDrop, in.involvement_tolerance / lead)));
+    null_texts.push_back(
+        direction_text(mem, w.col(i), r.scale, names, std::min(kTermDrop, in.involvement_tolerance / lead)));
   }
   if (c == 1) {
     const std::string det = functional_text(mem, g.determined, r.scale, names);
@@ -227,8 +224,9 @@ void parameter_statements(const UncertaintyResult& r, std::vector<std::string>& 
   for (int j = 0; j < p; ++j) {
     const double est = r.estimate(j), se = r.std_error(j);
     if (!r.identifiable[j]) {
-      out.push_back(names[j] + " is not identifiable: its standard error is unbounded (it takes part in a "
-                               "combination the data do not determine).");
+      out.push_back(names[j] +
+                    " is not identifiable: its standard error is unbounded (it takes part in a "
+                    "combination the data do not determine).");
     } else if (!std::isfinite(se)) {
       out.push_back(names[j] + " = " + significant(est, 4) +
                     ": determined by the Jacobian, but its standard error is unbounded without an estimate of "
@@ -237,8 +235,7 @@ void parameter_statements(const UncertaintyResult& r, std::vector<std::string>& 
       const std::string rel = est != 0.0 ? "relative standard error " + percent(se / std::abs(est))
                                          : "relative standard error undefined at estimate 0";
       out.push_back(names[j] + " = " + significant(est, 4) + " ± " + significant(se, 2) + " (" + rel +
-                    "; 95 % interval [" + significant(r.ci95[j][0], 4) + ", " + significant(r.ci95[j][1], 4) +
-                    "]).");
+                    "; 95 % interval [" + significant(r.ci95[j][0], 4) + ", " + significant(r.ci95[j][1], 4) + "]).");
     }
   }
   for (int j = 0; j < p; ++j)
@@ -257,13 +254,14 @@ void subset_statements(const UncertaintyInput& in, const UncertaintyResult& r, c
   const auto& names = r.names;
   const auto& best = r.largest_identifiable_subset;
   const double thr = in.collinearity_threshold;
-  const std::string how = analysis.enumerated ? "" : " (found greedily: p = " + std::to_string(p) + " > " +
-                                                         std::to_string(in.max_subset_parameters) +
-                                                         ", subsets not enumerated)";
+  const std::string how = analysis.enumerated
+                              ? ""
+                              : " (found greedily: p = " + std::to_string(p) + " > " +
+                                    std::to_string(in.max_subset_parameters) + ", subsets not enumerated)";
   const std::string rule = "collinearity index <= " + significant(thr, 3);
   if (best.size() >= 2)
-    out.push_back("Largest identifiable subset (" + rule + ")" + how + ": " + brace_names(best, names) +
-                  " (index " + significant(analysis.best_gamma, 3) + ").");
+    out.push_back("Largest identifiable subset (" + rule + ")" + how + ": " + brace_names(best, names) + " (index " +
+                  significant(analysis.best_gamma, 3) + ").");
   else if (best.size() == 1 && p >= 2)
     out.push_back("No two parameters are identifiable together (" + rule + ")" + how +
                   "; the best determined single one is " + names[best[0]] + ".");
@@ -279,8 +277,7 @@ void subset_statements(const UncertaintyInput& in, const UncertaintyResult& r, c
 
 }  // namespace
 
-std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r,
-                                    const Analysis& analysis) {
+std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis) {
   if (r.p == 0) return {"No free parameters: nothing to determine."};
   std::vector<std::string> out;
   overview(r, out);

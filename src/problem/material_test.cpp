@@ -33,8 +33,7 @@ unsigned metadata_line(const std::string& text, const std::string& key) {
     std::string_view row = trim_cell(std::string_view(text).substr(start, end - start));
     if (!row.empty() && row.front() == '#') {
       row = trim_cell(row.substr(1));
-      if (row.substr(0, key.size()) == key && trim_cell(row.substr(key.size())).substr(0, 1) == "=")
-        return line;
+      if (row.substr(0, key.size()) == key && trim_cell(row.substr(key.size())).substr(0, 1) == "=") return line;
     }
     start = end + 1;
     ++line;
@@ -91,8 +90,10 @@ MaterialTestData read_material_test(const fs::path& path, std::optional<Homogene
     point.nominal_stress = parse_number(stress, path, line, "nominal_stress");
     point.sigma = parse_number(sigma, path, line, "sigma");
     if (!(point.stretch > 0.0))
-      throw InputError(where(path, line) + "column stretch: expected a stretch > 0 (1 is the "
-                       "unloaded specimen, < 1 compression), got " + format_number(point.stretch));
+      throw InputError(where(path, line) +
+                       "column stretch: expected a stretch > 0 (1 is the "
+                       "unloaded specimen, < 1 compression), got " +
+                       format_number(point.stretch));
     if (!(point.sigma > 0.0))
       throw InputError(where(path, line) + "column sigma: expected a standard uncertainty > 0 Pa, got " +
                        format_number(point.sigma));
@@ -124,8 +125,7 @@ void write_material_test(const MaterialTestData& data, const fs::path& path) {
 }
 
 MaterialTestData synthesize_material_test(const MaterialSpec& material, HomogeneousTest test,
-                                          const std::vector<double>& stretches,
-                                          double relative_noise, unsigned seed) {
+                                          const std::vector<double>& stretches, double relative_noise, unsigned seed) {
   MaterialTestData data;
   data.test = test;
   data.metadata = {{"synthetic", "true"},

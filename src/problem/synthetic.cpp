@@ -12,15 +12,14 @@
 
 namespace ancfit {
 
-TankRun synthesize_run(const Case& c, double noise, unsigned seed,
-                       const std::vector<std::string>& overrides, double spacing) {
+TankRun synthesize_run(const Case& c, double noise, unsigned seed, const std::vector<std::string>& overrides,
+                       double spacing) {
   const SimulationResult result = simulate(c);
   const Mesh& mesh = result.model->mesh();
   // Depth of the deformed bottom end: markers only above it.
-  const ElementVector last = result.coordinates.segment<kElementCoordinates>(
-      Mesh::element_offset(mesh.num_elements() - 1));
-  const double bottom_z =
-      centreline_position(last, 1.0, mesh.element_length(mesh.num_elements() - 1)).z();
+  const ElementVector last =
+      result.coordinates.segment<kElementCoordinates>(Mesh::element_offset(mesh.num_elements() - 1));
+  const double bottom_z = centreline_position(last, 1.0, mesh.element_length(mesh.num_elements() - 1)).z();
   std::mt19937_64 generator(seed);
   std::normal_distribution<double> gaussian(0.0, 1.0);
   TankRun run;
@@ -36,10 +35,9 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
   // The material constants of the case's law: a Hookean case has no c10, c01
   // (their fields, unused, are 0: recording them said the pipe had no stiffness).
   const bool hookean = c.material.model == MaterialModel::Hookean;
-  for (const char* key : {"hydro.fy_scale", "damping.ratio", "bottom_reaction.nr_percent",
-                          "material.shear_modulus", hookean ? "material.youngs_modulus" : "material.c10",
-                          hookean ? "material.poisson_ratio" : "material.c01",
-                          "material.bulk_modulus"}) {
+  for (const char* key : {"hydro.fy_scale", "damping.ratio", "bottom_reaction.nr_percent", "material.shear_modulus",
+                          hookean ? "material.youngs_modulus" : "material.c10",
+                          hookean ? "material.poisson_ratio" : "material.c01", "material.bulk_modulus"}) {
     try {
       run.set(std::string("true.") + key, format_exact(get_parameter(c, key)));
     } catch (const std::exception&) {
@@ -60,10 +58,12 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed,
     run.markers.push_back(marker);
   }
   if (run.markers.empty())
-    throw InputError(c.source.string() + ": no marker below the waterline (the tank's markers are "
-                     "every " + format_number(spacing) + " m of depth below it; environment.length_in_air = " +
-                     format_number(c.environment.length_in_air) + " m of pipe.length = " +
-                     format_number(c.pipe.length) + " m)");
+    throw InputError(c.source.string() +
+                     ": no marker below the waterline (the tank's markers are "
+                     "every " +
+                     format_number(spacing) +
+                     " m of depth below it; environment.length_in_air = " + format_number(c.environment.length_in_air) +
+                     " m of pipe.length = " + format_number(c.pipe.length) + " m)");
   return run;
 }
 

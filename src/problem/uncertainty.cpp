@@ -60,10 +60,10 @@ namespace {
 void check_input(const UncertaintyInput& in) {
   const Eigen::Index n = in.jacobian.rows();
   const Eigen::Index p = in.jacobian.cols();
-  require(in.residual.size() == n, "residual has " + std::to_string(in.residual.size()) +
-                                       " entries, the Jacobian " + std::to_string(n) + " rows");
-  require(in.estimate.size() == p, "estimate has " + std::to_string(in.estimate.size()) +
-                                       " entries, the Jacobian " + std::to_string(p) + " columns");
+  require(in.residual.size() == n, "residual has " + std::to_string(in.residual.size()) + " entries, the Jacobian " +
+                                       std::to_string(n) + " rows");
+  require(in.estimate.size() == p, "estimate has " + std::to_string(in.estimate.size()) + " entries, the Jacobian " +
+                                       std::to_string(p) + " columns");
   require(in.names.empty() || static_cast<Eigen::Index>(in.names.size()) == p,
           "names has " + std::to_string(in.names.size()) + " entries, expected " + std::to_string(p));
   require(in.scale.size() == 0 || in.scale.size() == p,
@@ -73,8 +73,7 @@ void check_input(const UncertaintyInput& in) {
   require(in.estimate.allFinite(), "the estimate has a non-finite entry");
   require(in.rank_tolerance >= 0.0 && in.rank_tolerance < 1.0, "rank_tolerance must be in [0, 1)");
   require(in.max_relative_std_error > 0.0, "max_relative_std_error must be > 0");
-  require(in.involvement_tolerance > 0.0 && in.involvement_tolerance < 1.0,
-          "involvement_tolerance must be in (0, 1)");
+  require(in.involvement_tolerance > 0.0 && in.involvement_tolerance < 1.0, "involvement_tolerance must be in (0, 1)");
   require(in.collinearity_threshold >= 1.0, "collinearity_threshold must be >= 1");
   for (Eigen::Index j = 0; j < in.scale.size(); ++j)
     require(std::isfinite(in.scale(j)) && in.scale(j) > 0.0, "scale must be finite and > 0");
@@ -175,8 +174,7 @@ void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
     for (Eigen::Index k = 0; k < p; ++k) {
       if (!r.identifiable[k]) continue;
       if (std::isfinite(s2)) r.covariance(j, k) = s2 * shape(j, k);
-      if (k != j)
-        r.correlation(j, k) = std::clamp(shape(j, k) / std::sqrt(shape(j, j) * shape(k, k)), -1.0, 1.0);
+      if (k != j) r.correlation(j, k) = std::clamp(shape(j, k) / std::sqrt(shape(j, j) * shape(k, k)), -1.0, 1.0);
     }
     if (!std::isfinite(s2)) {
       r.covariance(j, j) = kInf;
@@ -286,8 +284,8 @@ UncertaintyResult analyse_with_held(const UncertaintyInput& in) {
                                      " of the free parameters' scaled Jacobian"
                                : "their scaled Jacobian is rank deficient";
   std::string overview = std::to_string(in.held.size()) + " of the " + std::to_string(p) + " parameters " +
-                         (in.held.size() == 1 ? "is" : "are") + " at a bound of the fit and held there (" +
-                         held_names + "), not determined by the data; ";
+                         (in.held.size() == 1 ? "is" : "are") + " at a bound of the fit and held there (" + held_names +
+                         "), not determined by the data; ";
   if (f == 0)
     overview += "no parameter is left free.";
   else if (sub.rank == f)

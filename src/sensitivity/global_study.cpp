@@ -11,8 +11,7 @@ namespace ancfit {
 using namespace study_detail;
 
 std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study, const Eigen::MatrixXd& design,
-                                                 Eigen::Index begin, Eigen::Index end,
-                                                 const StudyRunOptions& options,
+                                                 Eigen::Index begin, Eigen::Index end, const StudyRunOptions& options,
                                                  std::vector<FailedRun>* failures) {
   SampleRunOptions run;
   run.threads = options.threads;
@@ -50,17 +49,15 @@ void analyse_or_explain(GlobalStudy& out, const char* method, const Analyse& ana
   try {
     analyse();
   } catch (const SolverError& error) {
-    std::string message = std::string(method) + ": " + error.what() + "; " +
-                          std::to_string(out.failures.size()) + " of " + std::to_string(out.runs) +
-                          " runs failed";
+    std::string message = std::string(method) + ": " + error.what() + "; " + std::to_string(out.failures.size()) +
+                          " of " + std::to_string(out.runs) + " runs failed";
     if (!out.failures.empty()) message += " (first: " + out.failures.front().reason + ")";
     throw SolverError(message);
   }
 }
 
 template <typename Result>
-Result run_global(const SensitivityStudy& study, const decltype(Result::options)& options,
-                  const StudyRunOptions& run) {
+Result run_global(const SensitivityStudy& study, const decltype(Result::options)& options, const StudyRunOptions& run) {
   const auto start = Clock::now();
   Result out;
   out.options = options;

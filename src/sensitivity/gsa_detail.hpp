@@ -17,9 +17,8 @@ void check_ranges(const std::vector<ParameterRange>& ranges, const char* method)
 // The checks both analyses make before reading the outputs of a design:
 // the ranges, the bootstrap count and the shapes (rows a positive multiple of
 // k + `extra`).  Returns rows / (k + extra): trajectories or base rows.
-int check_analysis_input(const std::vector<ParameterRange>& ranges, int bootstrap,
-                         const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs,
-                         const std::string& method, int extra);
+int check_analysis_input(const std::vector<ParameterRange>& ranges, int bootstrap, const Eigen::MatrixXd& design,
+                         const std::vector<std::vector<double>>& outputs, const std::string& method, int extra);
 // Uniform integer in [0, n) from one 32-bit draw, the same on every platform.
 std::size_t uniform_index(std::uint64_t draw, std::size_t n);  // draw < 2^32 (mt19937)
 // Phi^-1((1 + confidence) / 2); throws InputError unless 0 < confidence < 1.

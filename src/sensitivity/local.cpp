@@ -23,8 +23,9 @@ namespace {
 
 void check_local(const SensitivityStudy& study, const LocalOptions& options) {
   if (study.base().solver.method != SolverMethod::Steady)
-    throw InputError("local: the exact derivatives are of the steady solve; set solver.method = \"steady\" "
-                     "(e.g. --set solver.method=steady)");
+    throw InputError(
+        "local: the exact derivatives are of the steady solve; set solver.method = \"steady\" "
+        "(e.g. --set solver.method=steady)");
   if (study.parameters().empty()) throw InputError("local: no parameters (give --param NAME or a fit file)");
   if (!(options.default_sigma > 0.0)) throw InputError("local: sigma must be > 0");
   if (!(options.relative_step > 0.0 && options.relative_step < 0.5))
@@ -36,9 +37,12 @@ void set_scales(const SensitivityStudy& study, const LocalOptions& options, Loca
   for (std::size_t j = 0; j < study.parameters().size(); ++j) {
     const StudyParameter& p = study.parameters()[j];
     const double v = out.values[j];
-    if (v != 0.0) out.scale.push_back(std::abs(v)), out.scale_basis.push_back("|p|");
-    else if (p.has_range) out.scale.push_back(p.upper - p.lower), out.scale_basis.push_back("range");
-    else out.scale.push_back(1.0), out.scale_basis.push_back("1");
+    if (v != 0.0)
+      out.scale.push_back(std::abs(v)), out.scale_basis.push_back("|p|");
+    else if (p.has_range)
+      out.scale.push_back(p.upper - p.lower), out.scale_basis.push_back("range");
+    else
+      out.scale.push_back(1.0), out.scale_basis.push_back("1");
     out.steps.push_back(options.relative_step * out.scale.back());
   }
 }
@@ -71,8 +75,7 @@ std::vector<MarkerLocation> set_markers(const SensitivityStudy& study, const Loc
 }
 
 // Exact derivatives at the markers; ss and css from them.
-void marker_sensitivities(const SensitivityStudy& study, const std::vector<MarkerLocation>& markers,
-                          LocalResult& out) {
+void marker_sensitivities(const SensitivityStudy& study, const std::vector<MarkerLocation>& markers, LocalResult& out) {
   const int k = static_cast<int>(study.parameters().size());
   const Eigen::Index m = static_cast<Eigen::Index>(markers.size());
   const ForwardModel forward(study.base(), study.parameter_names(), markers);
@@ -176,8 +179,7 @@ void output_sensitivities(const DifferenceRuns& d, int n_out, LocalResult& out) 
                   (-3.0 * f0 + 4.0 * one[static_cast<std::size_t>(o)] - two[static_cast<std::size_t>(o)]) / (2.0 * h);
       }
       out.output_derivative(o, j) = deriv;
-      out.scaled_sensitivity(o, j) =
-          f0 != 0.0 ? out.scale[static_cast<std::size_t>(j)] / std::abs(f0) * deriv : NAN;
+      out.scaled_sensitivity(o, j) = f0 != 0.0 ? out.scale[static_cast<std::size_t>(j)] / std::abs(f0) * deriv : NAN;
     }
   }
 }

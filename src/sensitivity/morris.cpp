@@ -23,8 +23,8 @@ void check_options(const MorrisOptions& options) {
   if (options.levels < 2 || options.levels % 2 != 0)
     throw InputError("morris: levels must be an even number >= 2, got " + std::to_string(options.levels));
   if (options.candidates != 0 && options.candidates < options.trajectories)
-    throw InputError("morris: candidates must be 0 or >= trajectories (" +
-                     std::to_string(options.trajectories) + "), got " + std::to_string(options.candidates));
+    throw InputError("morris: candidates must be 0 or >= trajectories (" + std::to_string(options.trajectories) +
+                     "), got " + std::to_string(options.candidates));
   if (options.bootstrap < 0)
     throw InputError("morris: bootstrap must be >= 0, got " + std::to_string(options.bootstrap));
 }
@@ -43,8 +43,7 @@ Eigen::MatrixXi random_trajectory(int k, int levels, std::mt19937& generator) {
   std::vector<int> order(static_cast<std::size_t>(k));
   for (int i = 0; i < k; ++i) order[static_cast<std::size_t>(i)] = i;
   for (int i = k - 1; i > 0; --i)  // Fisher-Yates
-    std::swap(order[static_cast<std::size_t>(i)],
-              order[uniform_index(generator(), static_cast<std::size_t>(i + 1))]);
+    std::swap(order[static_cast<std::size_t>(i)], order[uniform_index(generator(), static_cast<std::size_t>(i + 1))]);
   for (int m = 0; m < k; ++m) {
     t.row(m + 1) = t.row(m);
     const int i = order[static_cast<std::size_t>(m)];
@@ -71,8 +70,8 @@ std::vector<int> select_spread(const std::vector<Eigen::MatrixXd>& candidates, i
   Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(m, m);
   for (int a = 0; a < m; ++a)
     for (int b = a + 1; b < m; ++b) {
-      const double d = trajectory_distance(candidates[static_cast<std::size_t>(a)],
-                                           candidates[static_cast<std::size_t>(b)]);
+      const double d =
+          trajectory_distance(candidates[static_cast<std::size_t>(a)], candidates[static_cast<std::size_t>(b)]);
       d2(a, b) = d2(b, a) = d * d;
     }
   Eigen::Index first = 0, second = 0;
@@ -155,10 +154,9 @@ void read_steps(const std::vector<ParameterRange>& ranges, const Eigen::MatrixXd
           ++n_changed;
         }
       if (n_changed != 1 || seen[static_cast<std::size_t>(changed)])
-        throw std::invalid_argument("morris_analyse: not a Morris design: rows " + std::to_string(row) +
-                                    " and " + std::to_string(row + 1) + " differ in " +
-                                    std::to_string(n_changed) + " parameters" +
-                                    (n_changed == 1 ? " (one already moved in this trajectory)" : ""));
+        throw std::invalid_argument("morris_analyse: not a Morris design: rows " + std::to_string(row) + " and " +
+                                    std::to_string(row + 1) + " differ in " + std::to_string(n_changed) +
+                                    " parameters" + (n_changed == 1 ? " (one already moved in this trajectory)" : ""));
       seen[static_cast<std::size_t>(changed)] = 1;
       const auto& range = ranges[static_cast<std::size_t>(changed)];
       moved[static_cast<std::size_t>(t) * k + m] = changed;
@@ -215,8 +213,7 @@ void bootstrap_interval(const MorrisOptions& options, const Effect& at, int n_us
 }  // namespace
 
 MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const MorrisOptions& options,
-                            const Eigen::MatrixXd& design,
-                            const std::vector<std::vector<double>>& outputs) {
+                            const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs) {
   const int r = gsa_detail::check_analysis_input(ranges, options.bootstrap, design, outputs, "morris", 1);
   const int k = static_cast<int>(ranges.size());
   std::vector<int> moved;
@@ -258,8 +255,7 @@ MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const Mor
   auto at = [&](int u, int o, int i) { return ee[(static_cast<std::size_t>(u) * n_out + o) * k + i]; };
 
   estimate(at, n_used, n_out, k, result);
-  result.mu_star_conf =
-      Eigen::MatrixXd::Constant(n_out, k, std::numeric_limits<double>::quiet_NaN());
+  result.mu_star_conf = Eigen::MatrixXd::Constant(n_out, k, std::numeric_limits<double>::quiet_NaN());
   if (options.bootstrap > 0) bootstrap_interval(options, at, n_used, n_out, k, result);
   return result;
 }

@@ -9,8 +9,8 @@
 namespace ancfit {
 using namespace study_detail;
 
-OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweeps,
-                  const StudyRunOptions& options, double ds) {
+OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweeps, const StudyRunOptions& options,
+                  double ds) {
   const auto start = Clock::now();
   if (sweeps.empty()) throw InputError("oat: nothing to sweep (give --sweep NAME=LO:HI:STEP)");
   if (!(ds > 0.0)) throw InputError("oat: --ds must be > 0");

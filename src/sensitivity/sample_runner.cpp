@@ -20,7 +20,6 @@
 
 namespace ancfit {
 
-
 std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
                                              const SampleRunOptions& options, int* failed) {
   return run_samples(f, samples, 0, samples.rows(), options, failed);
@@ -28,13 +27,11 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
 
 // Long by design: the checks of the row range, the workers and the failure
 // bookkeeping of one pass over the rows.
-std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
-                                             Eigen::Index begin, Eigen::Index end,
-                                             const SampleRunOptions& options, int* failed) {
+std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples, Eigen::Index begin,
+                                             Eigen::Index end, const SampleRunOptions& options, int* failed) {
   if (begin < 0 || end < begin || end > samples.rows())
-    throw std::invalid_argument("run_samples: row range [" + std::to_string(begin) + ", " +
-                                std::to_string(end) + ") outside the " +
-                                std::to_string(samples.rows()) + " samples");
+    throw std::invalid_argument("run_samples: row range [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") outside the " + std::to_string(samples.rows()) + " samples");
   if (!f) throw std::invalid_argument("run_samples: empty model function");
   const long rows = static_cast<long>(end - begin);
   std::vector<std::vector<double>> results(static_cast<std::size_t>(rows));
@@ -61,14 +58,16 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
       const auto it = options.finished->find(begin + i);
       if (it != options.finished->end()) known = &it->second;
     }
-    if (!known) todo.push_back(i);
-    else if (known->reason.empty()) results[static_cast<std::size_t>(i)] = known->outputs;
-    else report_failure(begin + i, known->reason);
+    if (!known)
+      todo.push_back(i);
+    else if (known->reason.empty())
+      results[static_cast<std::size_t>(i)] = known->outputs;
+    else
+      report_failure(begin + i, known->reason);
   }
   const long earlier_failures = failures.load();  // the progress line counts this call's
   const long total = static_cast<long>(todo.size());
-  long threads = options.threads > 0 ? options.threads
-                                     : static_cast<long>(std::thread::hardware_concurrency());
+  long threads = options.threads > 0 ? options.threads : static_cast<long>(std::thread::hardware_concurrency());
   threads = std::max(1L, std::min(threads, std::max(total, 1L)));
   ProgressLine progress("samples:", total);
   std::exception_ptr run_error;  // from on_run; under failure_mutex
@@ -80,8 +79,7 @@ std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen
     {
       const long i = todo[static_cast<std::size_t>(n)];
       const Eigen::Index row = begin + i;
-      for (Eigen::Index c = 0; c < samples.cols(); ++c)
-        parameters[static_cast<std::size_t>(c)] = samples(row, c);
+      for (Eigen::Index c = 0; c < samples.cols(); ++c) parameters[static_cast<std::size_t>(c)] = samples(row, c);
       std::string reason;
       try {
         std::vector<double> y = f(parameters);
@@ -131,13 +129,12 @@ void check_ranges(const std::vector<ParameterRange>& ranges, const char* method)
   for (const auto& range : ranges)
     if (!std::isfinite(range.lower) || !std::isfinite(range.upper) || !(range.lower < range.upper))
       throw InputError(std::string(method) + ": parameter '" + range.name +
-                       "': expected finite bounds with lower < upper, got [" +
-                       std::to_string(range.lower) + ", " + std::to_string(range.upper) + "]");
+                       "': expected finite bounds with lower < upper, got [" + std::to_string(range.lower) + ", " +
+                       std::to_string(range.upper) + "]");
 }
 
-int check_analysis_input(const std::vector<ParameterRange>& ranges, int bootstrap,
-                         const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs,
-                         const std::string& method, int extra) {
+int check_analysis_input(const std::vector<ParameterRange>& ranges, int bootstrap, const Eigen::MatrixXd& design,
+                         const std::vector<std::vector<double>>& outputs, const std::string& method, int extra) {
   check_ranges(ranges, method.c_str());
   if (bootstrap < 0) throw InputError(method + ": bootstrap must be >= 0, got " + std::to_string(bootstrap));
   const int k = static_cast<int>(ranges.size());
@@ -198,8 +195,10 @@ double sample_std(const std::vector<double>& values) {
 
 nlohmann::json journal_record(Eigen::Index row, const SampleOutcome& outcome) {
   nlohmann::json record = {{"run", row}};
-  if (outcome.reason.empty()) record["outputs"] = exact_doubles(outcome.outputs);
-  else record["failed"] = outcome.reason;
+  if (outcome.reason.empty())
+    record["outputs"] = exact_doubles(outcome.outputs);
+  else
+    record["failed"] = outcome.reason;
   return record;
 }
 

@@ -158,10 +158,9 @@ void bootstrap_intervals(const SobolOptions& options, const std::vector<Blocks>&
 }  // namespace
 
 SobolResult sobol_analyse(const std::vector<ParameterRange>& ranges, const SobolOptions& options,
-                          const Eigen::MatrixXd& design,
-                          const std::vector<std::vector<double>>& outputs) {
-  const std::size_t n =
-      static_cast<std::size_t>(gsa_detail::check_analysis_input(ranges, options.bootstrap, design, outputs, "sobol", 2));
+                          const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs) {
+  const std::size_t n = static_cast<std::size_t>(
+      gsa_detail::check_analysis_input(ranges, options.bootstrap, design, outputs, "sobol", 2));
   const int k = static_cast<int>(ranges.size());
 
   SobolResult result;

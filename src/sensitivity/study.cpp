@@ -30,8 +30,8 @@ Eigen::Vector3d marker_position(const SimulationResult& r, const MarkerLocation&
   const Mesh& mesh = r.model->mesh();
   if (marker.s) {
     const auto [element, xi] = mesh.locate(*marker.s);
-    return centreline_position(r.coordinates.segment<kElementCoordinates>(Mesh::element_offset(element)),
-                               xi, mesh.element_length(element));
+    return centreline_position(r.coordinates.segment<kElementCoordinates>(Mesh::element_offset(element)), xi,
+                               mesh.element_length(element));
   }
   return locate_depth(r.coordinates, mesh, marker.z).position;
 }
@@ -41,23 +41,21 @@ Eigen::Vector3d marker_position(const SimulationResult& r, const MarkerLocation&
 // ----------------------------------------------------------------- outputs --
 
 const std::vector<std::string>& study_output_names() {
-  static const std::vector<std::string> names = {"max_abs_x",      "max_abs_y",   "s_at_max_abs_x",
-                                                 "s_at_max_abs_y", "bottom_z",    "top_force_x",
-                                                 "top_force_y",    "top_force_z"};
+  static const std::vector<std::string> names = {"max_abs_x", "max_abs_y",   "s_at_max_abs_x", "s_at_max_abs_y",
+                                                 "bottom_z",  "top_force_x", "top_force_y",    "top_force_z"};
   return names;
 }
 
 std::string output_label(const std::string& o) {
-  static const std::map<std::string, std::string> labels = {
-      {"max_abs_x", "max |x|"},
-      {"max_abs_y", "max |y|"},
-      {"s_at_max_abs_x", "the arc length s of max |x|"},
-      {"s_at_max_abs_y", "the arc length s of max |y|"},
-      {"bottom_z", "the bottom depth z"},
-      {"top_force_x", "the top reaction F_x"},
-      {"top_force_y", "the top reaction F_y"},
-      {"top_force_z", "the top reaction F_z"},
-      {"misfit", "the misfit to the data"}};
+  static const std::map<std::string, std::string> labels = {{"max_abs_x", "max |x|"},
+                                                            {"max_abs_y", "max |y|"},
+                                                            {"s_at_max_abs_x", "the arc length s of max |x|"},
+                                                            {"s_at_max_abs_y", "the arc length s of max |y|"},
+                                                            {"bottom_z", "the bottom depth z"},
+                                                            {"top_force_x", "the top reaction F_x"},
+                                                            {"top_force_y", "the top reaction F_y"},
+                                                            {"top_force_z", "the top reaction F_z"},
+                                                            {"misfit", "the misfit to the data"}};
   const auto it = labels.find(o);
   return it != labels.end() ? it->second : o;
 }
@@ -69,8 +67,7 @@ std::string output_unit(const std::string& o, bool sigma_given) {
 }
 // ------------------------------------------------------------------- data --
 
-StudyData load_study_data(const fs::path& path, const Case& c, MatchBy match, double weight,
-                          int free_parameters) {
+StudyData load_study_data(const fs::path& path, const Case& c, MatchBy match, double weight, int free_parameters) {
   StudyData d;
   d.run = read_tank_run(path);
   check_tank_run_geometry(d.run, c.environment.length_in_air, c.pipe.length, free_parameters);
@@ -96,8 +93,7 @@ StudyData load_study_data(const fs::path& path, const Case& c, MatchBy match, do
 
 // ------------------------------------------------------------------ study --
 
-SensitivityStudy::SensitivityStudy(Case base, std::vector<StudyParameter> parameters,
-                                   std::optional<StudyData> data)
+SensitivityStudy::SensitivityStudy(Case base, std::vector<StudyParameter> parameters, std::optional<StudyData> data)
     : base_(std::move(base)), parameters_(std::move(parameters)), data_(std::move(data)) {
   std::set<std::string> seen;
   for (const StudyParameter& p : parameters_) {
@@ -130,8 +126,8 @@ std::vector<double> SensitivityStudy::base_values() const {
 
 Case SensitivityStudy::case_at(const std::vector<double>& values) const {
   if (values.size() != parameters_.size())
-    throw std::invalid_argument("SensitivityStudy::case_at: " + std::to_string(values.size()) +
-                                " values for " + std::to_string(parameters_.size()) + " parameters");
+    throw std::invalid_argument("SensitivityStudy::case_at: " + std::to_string(values.size()) + " values for " +
+                                std::to_string(parameters_.size()) + " parameters");
   Case c = base_;
   for (std::size_t i = 0; i < parameters_.size(); ++i) set_parameter(c, parameters_[i].name, values[i]);
   return c;
@@ -159,9 +155,14 @@ std::vector<double> SensitivityStudy::physical(const std::vector<double>& row) c
 std::vector<double> SensitivityStudy::outputs_of(const SimulationResult& r) const {
   if (!r.converged) throw SolverError("the solve did not converge");
   const SimulationSummary s = summarize(r);
-  std::vector<double> y = {s.max_abs_x,      s.max_abs_y,           s.s_at_max_abs_x,
-                           s.s_at_max_abs_y, s.bottom_z,            s.reactions.top_force[0],
-                           s.reactions.top_force[1], s.reactions.top_force[2]};
+  std::vector<double> y = {s.max_abs_x,
+                           s.max_abs_y,
+                           s.s_at_max_abs_x,
+                           s.s_at_max_abs_y,
+                           s.bottom_z,
+                           s.reactions.top_force[0],
+                           s.reactions.top_force[1],
+                           s.reactions.top_force[2]};
   if (data_) {
     const double root_weight = std::sqrt(data_->weight);
     double misfit = 0.0;
@@ -187,7 +188,7 @@ std::vector<double> SensitivityStudy::outputs(const std::vector<double>& values,
 }
 
 std::vector<double> SensitivityStudy::outputs_from(const std::vector<double>& values, const Eigen::VectorXd* start,
-                                                  Eigen::VectorXd* state) const {
+                                                   Eigen::VectorXd* state) const {
   const Case c = case_at(values);
   validate(c, c.source.empty() ? c.name : c.source.string());
   auto run = [&](const Eigen::VectorXd* initial) {
@@ -203,8 +204,7 @@ std::vector<double> SensitivityStudy::outputs_from(const std::vector<double>& va
     // the continuation from the straight pipe does not.
     try {
       return run(start);
-    } catch (const SolverError&) {
-    }
+    } catch (const SolverError&) {}
   }
   return run(nullptr);
 }
@@ -220,8 +220,7 @@ bool is_fit_file(const fs::path& file) {
 }
 
 SensitivityStudy make_study(const fs::path& file, const std::vector<std::string>& overrides,
-                            const std::vector<StudyParameter>& params, const fs::path& data,
-                            StudySource* source) {
+                            const std::vector<StudyParameter>& params, const fs::path& data, StudySource* source) {
   StudySource info;
   info.file = file;
   info.is_fit = is_fit_file(file);

@@ -32,11 +32,9 @@ std::vector<std::string> split(const std::string& text, char separator) {
   return parts;
 }
 
-std::pair<std::string, std::string> split_assignment(const std::string& text, const char* option,
-                                                     const char* form) {
+std::pair<std::string, std::string> split_assignment(const std::string& text, const char* option, const char* form) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError(std::string(option) + " '" + text + "': expected " + form);
+  if (eq == std::string::npos || eq == 0) throw InputError(std::string(option) + " '" + text + "': expected " + form);
   return {trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
 }
 
@@ -54,7 +52,8 @@ StudyParameter parse_parameter_range(const std::string& text) {
   p.has_range = true;
   if (parts.size() == 3) {
     const std::string mode = trim(parts[2]);
-    if (mode == "log") p.log = true;
+    if (mode == "log")
+      p.log = true;
     else if (mode != "linear" && mode != "uniform")
       throw InputError("--param '" + text + "': expected 'log' (or 'linear') after LO:HI, got '" + mode + "'");
   }

@@ -47,8 +47,7 @@ json failures_json(const std::vector<FailedRun>& failures) {
 }
 
 // Keys every sensitivity.json has.
-json common_json(const SensitivityStudy& study, const std::string& method,
-                 const std::vector<std::string>& parameters) {
+json common_json(const SensitivityStudy& study, const std::string& method, const std::vector<std::string>& parameters) {
   json j;
   j["toolkit"] = std::string("ancfit ") + kVersion;
   j["method"] = method;
@@ -86,8 +85,7 @@ json common_json(const SensitivityStudy& study, const std::string& method,
   return j;
 }
 
-void add_run_counts(json& j, int runs, const std::vector<FailedRun>& failures, double wall, int threads,
-                    json seed) {
+void add_run_counts(json& j, int runs, const std::vector<FailedRun>& failures, double wall, int threads, json seed) {
   j["runs"] = runs;
   j["failed_runs"] = static_cast<int>(failures.size());
   j["failures"] = failures_json(failures);
@@ -181,8 +179,11 @@ json study_json(const SensitivityStudy& study, const OatResult& r) {
       v.push_back(run.value);
       status.push_back(run.ok);
       if (run.ok) {
-        p.push_back({{"value", run.value}, {"s", run.profile.s}, {"x", run.profile.x},
-                     {"y", run.profile.y}, {"z", run.profile.z}});
+        p.push_back({{"value", run.value},
+                     {"s", run.profile.s},
+                     {"x", run.profile.x},
+                     {"y", run.profile.y},
+                     {"z", run.profile.z}});
       } else {
         p.push_back({{"value", run.value}, {"failed", run.reason}});
       }

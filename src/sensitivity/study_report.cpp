@@ -150,13 +150,13 @@ void sobol_output(std::ostringstream& md, const SensitivityStudy& study, const S
     if (!std::isfinite(s1)) continue;
     sum += s1;
     if (std::isfinite(c1) && s1 + c1 < 0.01 && std::isfinite(ct) && st + ct < 0.01) {
-      md << "- `" << params[p] << "` has no detectable effect on " << output_label(output) << " (S1 "
-         << percent(s1) << " %, ST " << percent(st) << " %).\n";
+      md << "- `" << params[p] << "` has no detectable effect on " << output_label(output) << " (S1 " << percent(s1)
+         << " %, ST " << percent(st) << " %).\n";
       continue;
     }
     md << "- `" << params[p] << "` explains " << percent(std::max(s1, 0.0)) << " %" << sobol_interval(s1, c1)
-       << " of the variance of " << output_label(output) << "; with its interactions "
-       << percent(std::max(st, 0.0)) << " %" << sobol_interval(st, ct) << ".\n";
+       << " of the variance of " << output_label(output) << "; with its interactions " << percent(std::max(st, 0.0))
+       << " %" << sobol_interval(st, ct) << ".\n";
   }
   if (sum < 0.9)
     md << "- The first-order shares add up to " << percent(sum) << " %: the rest comes from interactions.\n";
@@ -191,8 +191,8 @@ void morris_output(std::ostringstream& md, const SensitivityStudy& study, const 
       continue;
     }
     md << "; " << (mu >= 0 ? "raises" : "lowers") << " " << output_label(output)
-       << (std::abs(mu) < 0.8 * ms ? " (not always in the same direction)" : "") << "; sigma/mu* = "
-       << format_significant(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
+       << (std::abs(mu) < 0.8 * ms ? " (not always in the same direction)" : "")
+       << "; sigma/mu* = " << format_significant(sd / ms, 2) << ": " << nonlinearity(sd / ms) << "\n";
   }
 }
 
@@ -344,8 +344,8 @@ void local_section(std::ostringstream& md, const SensitivityStudy& study, const 
 }  // namespace
 
 std::string study_report(const SensitivityStudy& study, const LocalResult& r, const std::string& source) {
-  const ReportRuns run{"local", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, 1,
-                       std::nullopt, "", source};
+  const ReportRuns run{
+      "local", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, 1, std::nullopt, "", source};
   return report(study, run, r, local_section, ", `local.csv`, `local_css.csv`, `local_outputs.csv`");
 }
 
@@ -357,14 +357,14 @@ std::string study_report(const SensitivityStudy& study, const OatResult& r, cons
 }
 
 std::string study_report(const SensitivityStudy& study, const MorrisStudy& r, const std::string& source) {
-  const ReportRuns run{"morris", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, r.ranks,
-                       r.seed, dropped(r, "trajectories"), source};
+  const ReportRuns run{"morris", study.parameter_names(),    r.runs, r.failures, r.wall_time_s, r.threads, r.ranks,
+                       r.seed,   dropped(r, "trajectories"), source};
   return report(study, run, r, morris_section, ", `morris.csv`, `samples.csv`");
 }
 
 std::string study_report(const SensitivityStudy& study, const SobolStudy& r, const std::string& source) {
   const ReportRuns run{"sobol", study.parameter_names(), r.runs, r.failures, r.wall_time_s, r.threads, r.ranks,
-                       r.seed, dropped(r, "base rows"), source};
+                       r.seed,  dropped(r, "base rows"), source};
   return report(study, run, r, sobol_section, ", `sobol.csv`, `samples.csv`");
 }
 

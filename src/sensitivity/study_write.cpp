@@ -35,9 +35,12 @@ json write_study_outputs(const fs::path& directory, const SensitivityStudy& stud
   return j;
 }
 
-template json write_study_outputs(const fs::path&, const SensitivityStudy&, const LocalResult&, const StudyWriteOptions&);
+template json write_study_outputs(const fs::path&, const SensitivityStudy&, const LocalResult&,
+                                  const StudyWriteOptions&);
 template json write_study_outputs(const fs::path&, const SensitivityStudy&, const OatResult&, const StudyWriteOptions&);
-template json write_study_outputs(const fs::path&, const SensitivityStudy&, const MorrisStudy&, const StudyWriteOptions&);
-template json write_study_outputs(const fs::path&, const SensitivityStudy&, const SobolStudy&, const StudyWriteOptions&);
+template json write_study_outputs(const fs::path&, const SensitivityStudy&, const MorrisStudy&,
+                                  const StudyWriteOptions&);
+template json write_study_outputs(const fs::path&, const SensitivityStudy&, const SobolStudy&,
+                                  const StudyWriteOptions&);
 
 }  // namespace ancfit

@@ -16,17 +16,15 @@
 
 namespace ancfit {
 
-
 // Long by design: the waves, the workers of a wave and the warm starts they
 // hand on share one schedule (warm_start_plan) and one progress count.
 std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, const Eigen::MatrixXd& samples,
-                                                  const WarmStartPlan& plan, Eigen::Index begin,
-                                                  Eigen::Index end, const SampleRunOptions& options,
-                                                  int* failed) {
+                                                  const WarmStartPlan& plan, Eigen::Index begin, Eigen::Index end,
+                                                  const SampleRunOptions& options, int* failed) {
   const Eigen::Index all = samples.rows();
   if (begin < 0 || end < begin || end > all)
-    throw std::invalid_argument("run_samples_warm: row range [" + std::to_string(begin) + ", " +
-                                std::to_string(end) + ") outside the " + std::to_string(all) + " samples");
+    throw std::invalid_argument("run_samples_warm: row range [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") outside the " + std::to_string(all) + " samples");
   if (!f) throw std::invalid_argument("run_samples_warm: empty model function");
   if (static_cast<Eigen::Index>(plan.parent.size()) != all || static_cast<Eigen::Index>(plan.wave.size()) != all)
     throw std::invalid_argument("run_samples_warm: the plan is for " + std::to_string(plan.parent.size()) +
@@ -71,7 +69,7 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
   const long earlier_failures = failures.load();  // the progress line counts this call's
   std::vector<char> needs_state(static_cast<std::size_t>(all), 0);
   std::vector<int> last_use(static_cast<std::size_t>(all), -1);  // wave of the last child solved
-  for (Eigen::Index row = all - 1; row >= 0; --row) {  // children come after their parents
+  for (Eigen::Index row = all - 1; row >= 0; --row) {            // children come after their parents
     if (!at(solve, row)) continue;
     const Eigen::Index parent = at(plan.parent, row);
     if (parent < 0) continue;
@@ -88,8 +86,7 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
   std::vector<std::optional<Eigen::VectorXd>> state(static_cast<std::size_t>(all));
   std::exception_ptr run_error;  // from on_run; under callback_mutex
   std::atomic<bool> stop{false};
-  const long requested = options.threads > 0 ? options.threads
-                                             : static_cast<long>(std::thread::hardware_concurrency());
+  const long requested = options.threads > 0 ? options.threads : static_cast<long>(std::thread::hardware_concurrency());
 
   for (int wave = 0; wave < plan.waves && !stop; ++wave) {
     std::vector<Eigen::Index> rows;
@@ -120,8 +117,10 @@ std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, co
         } catch (...) {
           reason = "unknown exception";
         }
-        if (!reason.empty()) y.clear();
-        else if (at(needs_state, row)) at(state, row) = std::move(solved);  // only this thread writes it
+        if (!reason.empty())
+          y.clear();
+        else if (at(needs_state, row))
+          at(state, row) = std::move(solved);  // only this thread writes it
         if (!at(report, row)) return;
         if (!reason.empty()) report_failure(row, reason);
         at(results, row - begin) = y;

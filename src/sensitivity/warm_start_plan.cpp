@@ -19,8 +19,10 @@ WarmStartPlan plan_warm_starts(const Eigen::MatrixXd& design) {
   Eigen::MatrixXd scaled = design;
   for (Eigen::Index c = 0; c < columns; ++c) {
     const double low = design.col(c).minCoeff(), span = design.col(c).maxCoeff() - low;
-    if (span > 0.0) scaled.col(c) = (design.col(c).array() - low) / span;
-    else scaled.col(c).setZero();
+    if (span > 0.0)
+      scaled.col(c) = (design.col(c).array() - low) / span;
+    else
+      scaled.col(c).setZero();
   }
 
   // Waves of doubling size: log2(rows) barriers in all, and each wave at

@@ -5,17 +5,15 @@
 #include <stdexcept>
 
 extern "C" {
-void dgbtrf_(const int* m, const int* n, const int* kl, const int* ku, double* ab,
-             const int* ldab, int* ipiv, int* info);
-void dgbtrs_(const char* trans, const int* n, const int* kl, const int* ku, const int* nrhs,
-             const double* ab, const int* ldab, const int* ipiv, double* b, const int* ldb,
+void dgbtrf_(const int* m, const int* n, const int* kl, const int* ku, double* ab, const int* ldab, int* ipiv,
              int* info);
+void dgbtrs_(const char* trans, const int* n, const int* kl, const int* ku, const int* nrhs, const double* ab,
+             const int* ldab, const int* ipiv, double* b, const int* ldb, int* info);
 }
 
 namespace ancfit {
 
-BandedLU::BandedLU(const Eigen::SparseMatrix<double>& pattern)
-    : n_(static_cast<int>(pattern.rows())) {
+BandedLU::BandedLU(const Eigen::SparseMatrix<double>& pattern) : n_(static_cast<int>(pattern.rows())) {
   if (pattern.rows() != pattern.cols()) throw std::invalid_argument("BandedLU: not square");
   for (int col = 0; col < pattern.outerSize(); ++col)
     for (Eigen::SparseMatrix<double>::InnerIterator it(pattern, col); it; ++it) {
@@ -66,8 +64,7 @@ void BandedLU::solve_in_place(Eigen::MatrixXd& b, bool transpose) const {
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (int i = 0; i < n_; ++i) b(i, j) *= before[i];
   int info = 0;
-  dgbtrs_(&trans, &n_, &kl_, &ku_, &nrhs, band_.data(), &ldab_, pivots_.data(), b.data(), &ldb,
-          &info);
+  dgbtrs_(&trans, &n_, &kl_, &ku_, &nrhs, band_.data(), &ldab_, pivots_.data(), b.data(), &ldb, &info);
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (int i = 0; i < n_; ++i) b(i, j) *= after[i];
 }

@@ -8,9 +8,7 @@
 
 namespace ancfit {
 
-double element_order(ElementFormulation element) {
-  return element == ElementFormulation::ElasticLine ? 4.0 : 2.0;
-}
+double element_order(ElementFormulation element) { return element == ElementFormulation::ElasticLine ? 4.0 : 2.0; }
 
 int next_auto_mesh(int elements) {
   // 6, 8, 12, 16, 24, 32, ...: powers of two and 1.5 times them.
@@ -35,8 +33,7 @@ MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationR
   estimate.elements = fine.model->mesh().num_elements();
   estimate.coarse_elements = coarse.model->mesh().num_elements();
   estimate.order = element_order(fine.model->spec().mesh.element);
-  const double factor =
-      richardson_factor(estimate.elements, estimate.coarse_elements, estimate.order);
+  const double factor = richardson_factor(estimate.elements, estimate.coarse_elements, estimate.order);
   // Equal arc lengths on both meshes: 20 points per shortest element of the finer.
   const double ds = fine.model->mesh().shortest_element() / 20.0;
   const Profile a = result_profile(fine, ds), b = result_profile(coarse, ds);

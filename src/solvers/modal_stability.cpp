@@ -13,9 +13,8 @@
 #include "ancfit/solvers/banded_lu.hpp"
 
 extern "C" {
-void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda,
-            double* wr, double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr,
-            double* work, const int* lwork, int* info);
+void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr, double* wi,
+            double* vl, const int* ldvl, double* vr, const int* ldvr, double* work, const int* lwork, int* info);
 }
 
 namespace ancfit {
@@ -78,12 +77,10 @@ std::vector<Complex> eigenvalues(Eigen::MatrixXd& a) {
   std::vector<double> wr(n), wi(n);
   int info = 0, lwork = -1, one = 1;
   double query = 0.0, none = 0.0;
-  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &none, &one, &none, &one, &query,
-         &lwork, &info);
+  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &none, &one, &none, &one, &query, &lwork, &info);
   lwork = static_cast<int>(query);
   std::vector<double> work(std::max(lwork, 1));
-  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &none, &one, &none, &one, work.data(),
-         &lwork, &info);
+  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &none, &one, &none, &one, work.data(), &lwork, &info);
   if (info != 0) return {};
   std::vector<Complex> values(n);
   for (int i = 0; i < n; ++i) values[i] = Complex(wr[i], wi[i]);
@@ -91,13 +88,12 @@ std::vector<Complex> eigenvalues(Eigen::MatrixXd& a) {
 }
 
 double pencil_scale(const SparseMotion& motion, Complex lambda) {
-  return std::norm(lambda) * motion.mass.norm() + std::abs(lambda) * motion.damping.norm() +
-         motion.stiffness.norm();
+  return std::norm(lambda) * motion.mass.norm() + std::abs(lambda) * motion.damping.norm() + motion.stiffness.norm();
 }
 
 Eigen::VectorXcd apply_pencil(const SparseMotion& motion, Complex lambda, const Eigen::VectorXcd& u) {
-  return (lambda * lambda) * (motion.mass.cast<Complex>() * u) +
-         lambda * (motion.damping.cast<Complex>() * u) + motion.stiffness.cast<Complex>() * u;
+  return (lambda * lambda) * (motion.mass.cast<Complex>() * u) + lambda * (motion.damping.cast<Complex>() * u) +
+         motion.stiffness.cast<Complex>() * u;
 }
 
 // Backward error of lambda as an eigenvalue of the pencil, from two steps
@@ -226,8 +222,7 @@ bool constraints_turn_with_material(const Constraints& constraints) {
 
 LinearizedMotion linearize_relative_equilibrium(const Model& model, const Eigen::VectorXd& steady) {
   const SparseMotion motion = linearize(model, steady);
-  return {Eigen::MatrixXd(motion.mass), Eigen::MatrixXd(motion.damping),
-          Eigen::MatrixXd(motion.stiffness)};
+  return {Eigen::MatrixXd(motion.mass), Eigen::MatrixXd(motion.damping), Eigen::MatrixXd(motion.stiffness)};
 }
 
 ModalStability relative_equilibrium_stability(const Model& model, const Eigen::VectorXd& steady,
@@ -236,9 +231,10 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   const int n = model.constraints().num_free();
   result.free_coordinates = n;
   if (!constraints_turn_with_material(model.constraints())) {
-    result.reason = "the end conditions hold one of a section's two gradients and not the other "
-                    "(a pinned top): the motion about the state is periodic, not constant, in the "
-                    "turning frame";
+    result.reason =
+        "the end conditions hold one of a section's two gradients and not the other "
+        "(a pinned top): the motion about the state is periodic, not constant, in the "
+        "turning frame";
     return result;
   }
   result.all_roots = n <= options.max_dense_coordinates;
@@ -284,8 +280,7 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   const auto by_modulus = [](const Complex& a, const Complex& b) { return std::abs(a) < std::abs(b); };
   result.slowest = *std::min_element(lambda.begin(), lambda.end(), by_modulus);
   result.coverage = std::abs(*std::max_element(lambda.begin(), lambda.end(), by_modulus));
-  std::sort(lambda.begin(), lambda.end(),
-            [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
+  std::sort(lambda.begin(), lambda.end(), [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
   bool all_left = true;
   for (const Complex& l : lambda) {
     const double tolerance = options.relative_tolerance * std::abs(l);
@@ -294,9 +289,9 @@ ModalStability relative_equilibrium_stability(const Model& model, const Eigen::V
   }
   result.covers_spin = result.all_roots || result.coverage >= std::abs(model.omega());
   result.verdict = result.unstable_eigenvalues > 0 ? "unstable"
-                   : !result.covers_spin         ? "undetermined"
-                   : all_left                    ? "stable"
-                                                 : "marginal";
+                   : !result.covers_spin           ? "undetermined"
+                   : all_left                      ? "stable"
+                                                   : "marginal";
   const std::size_t kept = std::min<std::size_t>(lambda.size(), std::max(options.reported, 0));
   result.rightmost.assign(lambda.begin(), lambda.begin() + static_cast<std::ptrdiff_t>(kept));
   // Inverse iteration costs a complex LU each: the six rightmost at most.

@@ -18,8 +18,7 @@ Eigen::VectorXd predict_on_path(const Constraints& constraints, const Eigen::Vec
     Eigen::Matrix3d correlation = Eigen::Matrix3d::Zero();
     for (int g = 3; g < kCoordinatesPerNode; g += 3)
       correlation += last.segment<3>(o + g) * previous.segment<3>(o + g).transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(correlation,
-                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(correlation, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Matrix3d sign = Eigen::Matrix3d::Identity();
     sign(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
     const Eigen::Matrix3d turn = svd.matrixU() * sign * svd.matrixV().transpose();
@@ -42,8 +41,8 @@ Eigen::VectorXd predict_on_path(const Constraints& constraints, const Eigen::Vec
 
 namespace ancfit {
 
-double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
-                          const Eigen::VectorXd& full_step_in, double max_angle) {
+double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e, const Eigen::VectorXd& full_step_in,
+                          double max_angle) {
   const Eigen::Index nodes = e.size() / kCoordinatesPerNode;
   std::vector<Eigen::Vector3d> rotation(static_cast<std::size_t>(nodes), Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3d> stretch(static_cast<std::size_t>(nodes), Eigen::Matrix3d::Zero());
@@ -84,8 +83,7 @@ double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
     for (int g = 0; g < 3; ++g) frame.col(g) = e.segment<3>(o + 3 + 3 * g);
     const double angle = rotation[node].norm();
     const Eigen::Matrix3d turn =
-        angle > 0.0 ? Eigen::AngleAxisd(angle, rotation[node] / angle).toRotationMatrix()
-                    : Eigen::Matrix3d::Identity();
+        angle > 0.0 ? Eigen::AngleAxisd(angle, rotation[node] / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d updated = turn * (frame + scale * stretch[node] * frame);
     for (int g = 0; g < 3; ++g) e.segment<3>(o + 3 + 3 * g) = updated.col(g);
   }
@@ -94,12 +92,11 @@ double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
   std::vector<Eigen::Vector3d> correction(static_cast<std::size_t>(nodes), Eigen::Vector3d::Zero());
   for (Eigen::Index node = 0; node + 1 < nodes; ++node) {
     const Eigen::Vector3d mean = 0.5 * (rotation[node] + rotation[node + 1]);
-    const Eigen::Vector3d chord = before.segment<3>(kCoordinatesPerNode * (node + 1)) -
-                                  before.segment<3>(kCoordinatesPerNode * node);
+    const Eigen::Vector3d chord =
+        before.segment<3>(kCoordinatesPerNode * (node + 1)) - before.segment<3>(kCoordinatesPerNode * node);
     const double angle = mean.norm();
     Eigen::Vector3d second_order = Eigen::Vector3d::Zero();
-    if (angle > 0.0)
-      second_order = Eigen::AngleAxisd(angle, mean / angle) * chord - chord - mean.cross(chord);
+    if (angle > 0.0) second_order = Eigen::AngleAxisd(angle, mean / angle) * chord - chord - mean.cross(chord);
     correction[node + 1] = correction[node] + second_order;
   }
   const Eigen::Index last = kCoordinatesPerNode * (nodes - 1);
@@ -107,8 +104,10 @@ double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
     const bool top = constraints.prescribed(j), bottom = constraints.prescribed(static_cast<int>(last + j));
     for (Eigen::Index node = 0; node < nodes; ++node) {
       double c = correction[node](j);
-      if (bottom && top) c -= correction[nodes - 1](j) * double(node) / double(nodes - 1);
-      else if (bottom) c -= correction[nodes - 1](j);
+      if (bottom && top)
+        c -= correction[nodes - 1](j) * double(node) / double(nodes - 1);
+      else if (bottom)
+        c -= correction[nodes - 1](j);
       if (!constraints.prescribed(static_cast<int>(kCoordinatesPerNode * node + j)))
         e(kCoordinatesPerNode * node + j) += c;
     }

@@ -30,7 +30,7 @@ namespace ancfit {
 // dF F^-1 exactly instead of linearly (a linear update by an angle theta
 // stretches the frame by theta^2 / 2), and stretched by its symmetric part.
 // Nodes with a prescribed gradient take the linear update.
-double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e,
-                          const Eigen::VectorXd& full_step, double max_angle);
+double apply_turning_step(const Constraints& constraints, Eigen::VectorXd& e, const Eigen::VectorXd& full_step,
+                          double max_angle);
 
 }  // namespace ancfit

@@ -20,7 +20,6 @@ struct ResidualScale {
 // Throws SolverError naming `solver` when the loads or the stiffness are not
 // finite, or when the round-off floor is above 1e-3 of the loads (double
 // precision cannot resolve them: E = 1e300 would "converge" unmoved).
-ResidualScale residual_scale(double tolerance, double loads, double axial_stiffness,
-                             const std::string& solver);
+ResidualScale residual_scale(double tolerance, double loads, double axial_stiffness, const std::string& solver);
 
 }  // namespace ancfit

@@ -21,40 +21,34 @@ namespace {
 
 Vec3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-Reactions compute_reactions(const Model& model, const Eigen::VectorXd& e,
-                            const Eigen::VectorXd& residual) {
+Reactions compute_reactions(const Model& model, const Eigen::VectorXd& e, const Eigen::VectorXd& residual) {
   // R = Q_int - Q_ext at a prescribed coordinate is the generalized force of
   // the support on the pipe.  The moment of the gradient forces is
   // sum_g g x Q_g (a virtual rotation turns each gradient g by dtheta x g).
   const Constraints& constraints = model.constraints();
   auto held = [&](int full) { return constraints.prescribed(full) ? residual(full) : 0.0; };
-  auto generalized = [&](int offset) {
-    return Eigen::Vector3d(held(offset), held(offset + 1), held(offset + 2));
-  };
+  auto generalized = [&](int offset) { return Eigen::Vector3d(held(offset), held(offset + 1), held(offset + 2)); };
   Reactions reactions;
   reactions.top_force = to_array(generalized(0));
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();
   for (int gradient = 3; gradient < kCoordinatesPerNode; gradient += 3)
     torque += Eigen::Vector3d(e.segment<3>(gradient)).cross(generalized(gradient));
   reactions.top_torque = to_array(torque);
-  reactions.bottom_force =
-      to_array(generalized(static_cast<int>(Mesh::node_offset(model.mesh().num_nodes() - 1))));
+  reactions.bottom_force = to_array(generalized(static_cast<int>(Mesh::node_offset(model.mesh().num_nodes() - 1))));
   return reactions;
 }
 
-
 Vec3 position_at(const Mesh& mesh, const Eigen::VectorXd& e, double s) {
   const auto [element, xi] = mesh.locate(s);
-  return to_array(centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)),
-                                      xi, mesh.element_length(element)));
+  return to_array(centreline_position(e.segment<kElementCoordinates>(Mesh::element_offset(element)), xi,
+                                      mesh.element_length(element)));
 }
 
-double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
-                                const Eigen::VectorXd& b) {
+double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double deviation = 0.0;
   for (int node = 0; node < model.mesh().num_nodes(); ++node)
-    deviation = std::max(deviation, (a.segment<3>(Mesh::node_offset(node)) -
-                                     b.segment<3>(Mesh::node_offset(node))).norm());
+    deviation =
+        std::max(deviation, (a.segment<3>(Mesh::node_offset(node)) - b.segment<3>(Mesh::node_offset(node))).norm());
   return deviation;
 }
 
@@ -64,13 +58,12 @@ double max_centreline_deviation(const Model& model, const Eigen::VectorXd& a,
 // displacement field the element can represent, with the velocities of the
 // relative equilibrium, so the run starts smoothly; its deviation from the
 // steady shape then decays (stable) or grows (whirl).
-void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady,
-                             const Reactions& reactions, bool verbose, StabilityReport& report) {
+void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady, const Reactions& reactions,
+                             bool verbose, StabilityReport& report) {
   const Case& c = model.spec();
   const Mesh& mesh = model.mesh();
-  const double lateral_support =
-      std::hypot(reactions.top_force[0], reactions.top_force[1]) +
-      std::hypot(reactions.bottom_force[0], reactions.bottom_force[1]);
+  const double lateral_support = std::hypot(reactions.top_force[0], reactions.top_force[1]) +
+                                 std::hypot(reactions.bottom_force[0], reactions.bottom_force[1]);
   const double weight_per_length = c.pipe.density * model.section().area() * 9.81;
   Case perturbed = c;
   LoadSpec kick;
@@ -95,9 +88,8 @@ void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady,
       break;
     } catch (const SolverError& error) {
       if (attempt == 3)
-        throw SolverError(std::string("stability check: the perturbed state (a lateral kick of ") +
-                          std::to_string(q) + " N/m and larger) did not converge from the steady one: " +
-                          error.what());
+        throw SolverError(std::string("stability check: the perturbed state (a lateral kick of ") + std::to_string(q) +
+                          " N/m and larger) did not converge from the steady one: " + error.what());
       q *= 0.25;
     }
   }
@@ -119,13 +111,11 @@ void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady,
   const std::size_t third = std::max<std::size_t>(deviations.size() / 3, 1);
   double first = 0.0, last = 0.0;
   for (std::size_t i = 0; i < third; ++i) first = std::max(first, deviations[i]);
-  for (std::size_t i = deviations.size() - third; i < deviations.size(); ++i)
-    last = std::max(last, deviations[i]);
+  for (std::size_t i = deviations.size() - third; i < deviations.size(); ++i) last = std::max(last, deviations[i]);
   report.initial_deviation = max_centreline_deviation(model, start, steady);
   report.amplification = last / std::max(first, 1e-300);
   // The maxima of the first and last thirds lie about 2/3 of the run apart.
-  report.growth_rate =
-      std::log(std::max(report.amplification, 1e-300)) / (2.0 / 3.0 * report.duration);
+  report.growth_rate = std::log(std::max(report.amplification, 1e-300)) / (2.0 / 3.0 * report.duration);
   report.transient_verdict = report.amplification < 0.9   ? "stable"
                              : report.amplification > 1.1 ? "unstable"
                                                           : "marginal";
@@ -134,8 +124,8 @@ void run_perturbed_transient(const Model& model, const Eigen::VectorXd& steady,
 // The eigenvalues first (they decide where they can), then the transient
 // as a second opinion; a transient that cannot start does not take away a
 // verdict the eigenvalues gave.
-StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady,
-                                const Reactions& reactions, bool verbose, int slowest_roots) {
+StabilityReport check_stability(const Model& model, const Eigen::VectorXd& steady, const Reactions& reactions,
+                                bool verbose, int slowest_roots) {
   StabilityReport report;
   report.checked = true;
   ModalStabilityOptions modal_options;
@@ -157,8 +147,7 @@ StabilityReport check_stability(const Model& model, const Eigen::VectorXd& stead
 
 // The stability of the last point of a damping path that did not reach the
 // case: a steady state of the case with damping.ratio times its factor.
-std::string describe_path_end(const Model& model, const SteadySolver::PathPoint& point,
-                              int slowest_roots) {
+std::string describe_path_end(const Model& model, const SteadySolver::PathPoint& point, int slowest_roots) {
   Case at_point = model.spec();
   at_point.damping.ratio *= point.damping_factor;
   const Model point_model(at_point, model.force_table());
@@ -166,16 +155,15 @@ std::string describe_path_end(const Model& model, const SteadySolver::PathPoint&
   modal_options.slowest_roots = slowest_roots;
   const ModalStability modes = relative_equilibrium_stability(point_model, point.coordinates, modal_options);
   std::ostringstream text;
-  text << "at the path's last point (damping factor " << point.damping_factor << ", omega gamma_b = "
-       << std::abs(model.omega()) * point_model.damping().gamma_b << ", " << point.turning_points
-       << " turning points passed) ";
+  text << "at the path's last point (damping factor " << point.damping_factor
+       << ", omega gamma_b = " << std::abs(model.omega()) * point_model.damping().gamma_b << ", "
+       << point.turning_points << " turning points passed) ";
   if (!modes.computed) {
     text << "the eigenvalues were not computed (" << modes.reason << ")";
     return text.str();
   }
   text << "the motion is " << modes.verdict << " by "
-       << (modes.all_roots ? std::string("eigenvalues")
-                           : "its " + std::to_string(modes.roots) + " slowest eigenvalues")
+       << (modes.all_roots ? std::string("eigenvalues") : "its " + std::to_string(modes.roots) + " slowest eigenvalues")
        << " (roots with Re > 0: " << modes.unstable_eigenvalues << ")";
   if (modes.rightmost.empty()) {
     text << ": " << modes.reason;
@@ -222,8 +210,7 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
       // Where a damping path ended short of the case, --check-stability
       // says what the motion about that last point does.
       const SteadySolver::PathPoint& last = solver.last_path_point();
-      if (!options.check_stability || last.coordinates.size() == 0 || !(last.damping_factor > 0.0))
-        throw;
+      if (!options.check_stability || last.coordinates.size() == 0 || !(last.damping_factor > 0.0)) throw;
       std::string described;
       try {
         described = describe_path_end(*model, last, options.stability_roots);
@@ -242,8 +229,7 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     result.reactions = compute_reactions(*model, solution.coordinates, solution.residual);
     if (options.check_stability)
       result.stability =
-          check_stability(*model, solution.coordinates, result.reactions, !options.quiet,
-                          options.stability_roots);
+          check_stability(*model, solution.coordinates, result.reactions, !options.quiet, options.stability_roots);
   } else {
     result.method = "transient";
     TransientOptions transient = TransientOptions::from_case(c);
@@ -267,8 +253,7 @@ SimulationResult simulate_once(const Case& c, const SimulateOptions& options) {
     result.coordinates = run.averaged_coordinates;
     result.reactions = compute_reactions(*model, run.averaged_coordinates, run.averaged_residual);
   }
-  result.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
@@ -283,7 +268,8 @@ SimulateOptions trial_options() {
 // estimate against the previous mesh is under the tolerance.
 SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
   if (c.solver.method != SolverMethod::Steady)
-    throw InputError(c.name + ": mesh.elements = \"auto\" needs solver.method = \"steady\" (each "
+    throw InputError(c.name +
+                     ": mesh.elements = \"auto\" needs solver.method = \"steady\" (each "
                      "trial mesh is a full solve)");
   const auto start = std::chrono::steady_clock::now();
   const double tolerance = c.mesh.tolerance > 0.0 ? c.mesh.tolerance : kDefaultMeshTolerance;
@@ -301,8 +287,7 @@ SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
     } catch (const SolverError& error) {
       last_failure = error.what();
       if (!options.quiet)
-        std::fprintf(stderr, "  auto mesh: %d elements: the solve failed, trying the next mesh\n",
-                     trial.mesh.elements);
+        std::fprintf(stderr, "  auto mesh: %d elements: the solve failed, trying the next mesh\n", trial.mesh.elements);
       previous.reset();
       continue;
     }
@@ -313,20 +298,17 @@ SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
                      trial.mesh.elements, estimate.relative(), tolerance);
       if (estimate.relative() <= tolerance) {
         if (options.check_stability)
-          current->stability = check_stability(*current->model, current->coordinates,
-                                               current->reactions, !options.quiet,
-                                               options.stability_roots);
+          current->stability = check_stability(*current->model, current->coordinates, current->reactions,
+                                               !options.quiet, options.stability_roots);
         current->mesh_error = estimate;
-        current->wall_time_s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        current->wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return std::move(*current);
       }
     }
     previous = std::move(current);
   }
-  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " +
-                    std::to_string(kLargestAutoMesh) + " elements reaches mesh.tolerance " +
-                    std::to_string(tolerance) + " of the peak" +
+  throw SolverError(c.name + ": mesh.elements = \"auto\": no mesh up to " + std::to_string(kLargestAutoMesh) +
+                    " elements reaches mesh.tolerance " + std::to_string(tolerance) + " of the peak" +
                     (last_failure.empty() ? std::string() : " (last failed solve: " + last_failure + ")"));
 }
 
@@ -339,8 +321,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options) {
     Case coarse = c;
     coarse.mesh.elements = coarser_mesh(c.mesh.elements);
     if (coarse.mesh.elements >= c.mesh.elements) {
-      result.mesh_error_note = "not estimated: " + std::to_string(c.mesh.elements) +
-                               " element(s) leave no coarser mesh to compare with";
+      result.mesh_error_note =
+          "not estimated: " + std::to_string(c.mesh.elements) + " element(s) leave no coarser mesh to compare with";
       return result;
     }
     try {
@@ -359,8 +341,8 @@ void write_history_csv(const MarkerHistory& history, const std::string& path) {
   for (std::size_t i = 0; i < history.time.size(); ++i)
     for (std::size_t m = 0; m < history.marker_s.size(); ++m) {
       const Vec3& p = history.position[i][m];
-      std::snprintf(line, sizeof line, "%.9g,%zu,%.17g,%.17g,%.17g,%.17g\n", history.time[i], m,
-                    history.marker_s[m], p[0], p[1], p[2]);
+      std::snprintf(line, sizeof line, "%.9g,%zu,%.17g,%.17g,%.17g,%.17g\n", history.time[i], m, history.marker_s[m],
+                    p[0], p[1], p[2]);
       text += line;
     }
   write_file_atomically(path, text);

@@ -25,10 +25,18 @@ LoadLevel level(const std::vector<PathStage>& stages, double path) {
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const double factor = std::clamp(path - static_cast<double>(i), 0.0, 1.0);
     switch (stages[i]) {
-      case PathStage::Loads: l.loads = factor; break;
-      case PathStage::Spin: l.spin = factor; break;
-      case PathStage::Flow: l.flow = factor; break;
-      case PathStage::Damping: l.damping = factor; break;
+      case PathStage::Loads:
+        l.loads = factor;
+        break;
+      case PathStage::Spin:
+        l.spin = factor;
+        break;
+      case PathStage::Flow:
+        l.flow = factor;
+        break;
+      case PathStage::Damping:
+        l.damping = factor;
+        break;
     }
   }
   return l;
@@ -65,8 +73,8 @@ double free_norm(const Eigen::VectorXd& residual, const Constraints& constraints
 std::string SteadySolver::describe_path(double path) const {
   std::ostringstream text;
   const LoadLevel l = level(stages_, path);
-  text << "load factor " << l.loads << ", spin factor " << l.spin << ", current factor "
-       << l.flow << " and damping factor " << l.damping;
+  text << "load factor " << l.loads << ", spin factor " << l.spin << ", current factor " << l.flow
+       << " and damping factor " << l.damping;
   return text.str();
 }
 
@@ -102,8 +110,7 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
   // forces of order E A, summed over the quadrature points).
   const double loads = model.loads().constant_force().lpNorm<Eigen::Infinity>();
   const double axial_stiffness = model.material().moduli().youngs * model.section().area();
-  const ResidualScale scale =
-      residual_scale(options_.tolerance, loads, axial_stiffness, "steady solver");
+  const ResidualScale scale = residual_scale(options_.tolerance, loads, axial_stiffness, "steady solver");
   round_off_ = scale.round_off;
   target_ = scale.target;
   // Without spin or internal damping the damping stage changes nothing; the
@@ -122,8 +129,8 @@ SteadySolver::SteadySolver(const Model& model, const SteadyOptions& options)
 
 // Long by design: one Newton loop, its line search and its stopping tests on one
 // residual and one factorization; the named constants above give their reasons.
-bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
-                          double& residual_norm, Bordering* border) {
+bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm,
+                          Bordering* border) {
   const Constraints& constraints = model_.constraints();
   const std::vector<int>& free_to_full = constraints.free_to_full();
   const int n_free = constraints.num_free();
@@ -135,9 +142,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
   const int max_iterations = border ? border->max_iterations : options_.max_iterations;
   // With a border the damping factor is an unknown beside e.
   double lambda = border ? border->lambda : 0.0;
-  const auto level_at = [&](double damping) {
-    return border ? damping_level(damping) : level(stages_, factor);
-  };
+  const auto level_at = [&](double damping) { return border ? damping_level(damping) : level(stages_, factor); };
   const auto converged = [&] {
     if (border) border->lambda = lambda;
     return true;
@@ -170,8 +175,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
       const double g = weighted_dot(border->tangent, offset) +
                        lambda_weight_ * border->tangent_lambda * (lambda - border->predicted_lambda);
       step_lambda = (-g - weighted_dot(border->tangent, step)) /
-                    (weighted_dot(border->tangent, rhs.col(1)) +
-                     lambda_weight_ * border->tangent_lambda);
+                    (weighted_dot(border->tangent, rhs.col(1)) + lambda_weight_ * border->tangent_lambda);
       step += step_lambda * rhs.col(1);
     }
     if (!step.allFinite() || !std::isfinite(step_lambda)) return false;
@@ -209,17 +213,16 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
     const double scaled_step = alpha * std::max(scaled_norm(step), std::abs(step_lambda));
     if (options_.verbose) {
       if (border)
-        std::fprintf(stderr, "  newton %2d  damping %.8g  |R| %.3e N  step %.3e  alpha %.3g\n",
-                     iterations, lambda, residual_norm, scaled_step, alpha);
+        std::fprintf(stderr, "  newton %2d  damping %.8g  |R| %.3e N  step %.3e  alpha %.3g\n", iterations, lambda,
+                     residual_norm, scaled_step, alpha);
       else
-        std::fprintf(stderr, "  newton %2d  path %.8g  |R| %.3e N  step %.3e  alpha %.3g\n",
-                     iterations, factor, residual_norm, scaled_step, alpha);
+        std::fprintf(stderr, "  newton %2d  path %.8g  |R| %.3e N  step %.3e  alpha %.3g\n", iterations, factor,
+                     residual_norm, scaled_step, alpha);
     }
     // A full Newton step this small means the previous iterate was already
     // converged to round-off (quadratic convergence): the residual can sit at
     // the round-off floor of the internal forces, above a tiny load's target.
-    if (alpha == 1.0 && scaled_step <= options_.step_tolerance && std::isfinite(residual_norm))
-      return converged();
+    if (alpha == 1.0 && scaled_step <= options_.step_tolerance && std::isfinite(residual_norm)) return converged();
     // Within 100 x the round-off floor, a step that no longer reduces |R| by
     // a tenth is round-off, not a convergence failure: the floor estimate
     // 100 eps E A is low for a long, soft pipe (1423 m: Newton stalls at 1e-4
@@ -236,8 +239,7 @@ bool SteadySolver::newton(Eigen::VectorXd& e, double factor, int& iterations,
       return converged();
     }
     // Diverging: give the step back to the continuation early.
-    if (iteration >= 4 && residual_norm > 1e3 * std::max(initial_norm, kFloorBand * round_off_))
-      return false;
+    if (iteration >= 4 && residual_norm > 1e3 * std::max(initial_norm, kFloorBand * round_off_)) return false;
   }
   if (residual_norm <= target) return converged();
   return false;
@@ -251,14 +253,12 @@ LoadLevel SteadySolver::damping_level(double lambda) const {
   return l;
 }
 
-double SteadySolver::weighted_dot(Eigen::Ref<const Eigen::VectorXd> a,
-                                  Eigen::Ref<const Eigen::VectorXd> b) const {
+double SteadySolver::weighted_dot(Eigen::Ref<const Eigen::VectorXd> a, Eigen::Ref<const Eigen::VectorXd> b) const {
   return (a.array() * weight_.array() * b.array()).sum();
 }
 
 void SteadySolver::compute_damping_derivative(const Eigen::VectorXd& e, double lambda,
-                                              const Eigen::VectorXd& residual_at_lambda,
-                                              Eigen::VectorXd& r_lambda) {
+                                              const Eigen::VectorXd& residual_at_lambda, Eigen::VectorXd& r_lambda) {
   // The viscous force is linear in the material rate lambda omega G e, and
   // nothing else depends on lambda: R is affine in it, so a difference over
   // a unit of lambda is its derivative to round-off (no Jacobian needed).
@@ -266,8 +266,7 @@ void SteadySolver::compute_damping_derivative(const Eigen::VectorXd& e, double l
   const std::vector<int>& free_to_full = model_.constraints().free_to_full();
   r_lambda.resize(static_cast<Eigen::Index>(free_to_full.size()));
   for (std::size_t i = 0; i < free_to_full.size(); ++i)
-    r_lambda(static_cast<Eigen::Index>(i)) =
-        lambda_scratch_(free_to_full[i]) - residual_at_lambda(free_to_full[i]);
+    r_lambda(static_cast<Eigen::Index>(i)) = lambda_scratch_(free_to_full[i]) - residual_at_lambda(free_to_full[i]);
 }
 
 Eigen::VectorXd SteadySolver::damping_derivative(const Eigen::VectorXd& e, double lambda) {
@@ -321,8 +320,7 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
   double ds = kFirstArclengthStep * range;
   const double max_ds = kMaxArclengthStep * range, min_ds = kMinArclengthStep * range;
 
-  Eigen::VectorXd last = e, previous, trial, full_step, free_trial(n_free), free_last(n_free),
-                  secant(n_free);
+  Eigen::VectorXd last = e, previous, trial, full_step, free_trial(n_free), free_last(n_free), secant(n_free);
   double lambda_last = 0.0, lambda_previous = 0.0, ds_last = 0.0, residual_norm = 0.0;
   // The path can fold back for good (clamped-clamped reference: up to
   // omega gamma_b = 0.140 at 60 elements, then down again): report the most.
@@ -333,8 +331,8 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
     message << "steady solver did not converge: the damping path (pseudo-arclength, "
                "solver.damping_path = \"arclength\") reached "
             << describe_path(path_end_ - 1.0 + std::clamp(lambda_last, 0.0, 1.0))
-            << " (omega gamma_b = " << omega_gamma * lambda_last << ", at most "
-            << omega_gamma * lambda_most << " on the way) after " << solution.path_points << " points, " << solution.turning_points
+            << " (omega gamma_b = " << omega_gamma * lambda_last << ", at most " << omega_gamma * lambda_most
+            << " on the way) after " << solution.path_points << " points, " << solution.turning_points
             << " turning points and " << solution.iterations << " Newton iterations: " << why
             << "; the internal damping did not come in: omega gamma_b = " << omega_gamma
             << " (its dissipation torque twists a long pipe; see docs/model-notes.md, "
@@ -356,8 +354,10 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
       // Frames turned exactly along the tangent, by at most pi (then the
       // damping's share shrinks with it).
       double taken = 1.0;
-      if (turning) taken = apply_turning_step(constraints, trial, full_step, std::numbers::pi);
-      else trial += full_step;
+      if (turning)
+        taken = apply_turning_step(constraints, trial, full_step, std::numbers::pi);
+      else
+        trial += full_step;
       lambda_predicted = taken * ds * border.tangent_lambda;
     } else {
       const double ratio = ds / ds_last;
@@ -377,11 +377,11 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
       secant = free_trial - free_last;
       step_lambda = border.lambda - lambda_last;
       step_length = std::sqrt(weighted_dot(secant, secant) + lambda_weight_ * step_lambda * step_lambda);
-      const double cosine = step_length > 0.0
-                                ? (weighted_dot(border.tangent, secant) +
-                                   lambda_weight_ * border.tangent_lambda * step_lambda) /
-                                      step_length
-                                : -1.0;
+      const double cosine =
+          step_length > 0.0
+              ? (weighted_dot(border.tangent, secant) + lambda_weight_ * border.tangent_lambda * step_lambda) /
+                    step_length
+              : -1.0;
       // A corrector that lands far off the tangent has jumped to another leg
       // of the path (several coexist at one damping): take a shorter step.
       accepted = cosine >= kMinTangentCosine;
@@ -408,21 +408,18 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
     border.tangent_lambda = step_lambda / step_length;
     if (options_.verbose)
       std::fprintf(stderr, "damping path point %d: damping %.8g (omega gamma_b %.4g), %d iterations, ds %.3g\n",
-                   solution.path_points, lambda_last, omega_gamma * lambda_last, iterations,
-                   step_length / range);
+                   solution.path_points, lambda_last, omega_gamma * lambda_last, iterations, step_length / range);
     if (lambda_last >= 1.0) {
       // Past the case's damping: Newton at lambda = 1 from the point between
       // the last two that the secant puts there.
-      e = predict_on_path(constraints, last, previous,
-                          (1.0 - lambda_last) / (lambda_last - lambda_previous));
+      e = predict_on_path(constraints, last, previous, (1.0 - lambda_last) / (lambda_last - lambda_previous));
       int landing = 0;
       const bool landed = newton(e, path_end_, landing, residual_norm);
       solution.iterations += landing;
       if (!landed) fail("Newton at damping factor 1 did not converge from the path's points around it");
       return;
     }
-    if (lambda_last < kLowestDamping)
-      fail("the path turned back past the undamped state");
+    if (lambda_last < kLowestDamping) fail("the path turned back past the undamped state");
     // The next step from the corrector's effort: about kCorrectorIterations a point.
     ds = std::min(max_ds, step_length * std::clamp(double(kCorrectorIterations) / std::max(iterations, 1), 0.5, 2.0));
   }
@@ -444,15 +441,13 @@ SteadySolution SteadySolver::solve(const Eigen::VectorXd* initial) {
   // arclength damping stage once the whole path failed in one step, the
   // undamped state (the damping stage then follows by arclength).
   double natural_end = path_end_;
-  const bool arclength =
-      options_.damping_path == DampingPath::Arclength && stages_.back() == PathStage::Damping;
+  const bool arclength = options_.damping_path == DampingPath::Arclength && stages_.back() == PathStage::Damping;
   while (reached < natural_end) {
     if (solution.load_steps >= options_.max_load_steps || increment < 1e-6) {
       std::ostringstream message;
       message << "steady solver did not converge: reached " << describe_path(reached) << " after "
               << solution.load_steps << " load steps and " << solution.iterations
-              << " Newton iterations (|R| = " << residual_norm << " N, target " << target_
-              << " N)";
+              << " Newton iterations (|R| = " << residual_norm << " N, target " << target_ << " N)";
       if (stages_.back() == PathStage::Damping && reached >= path_end_ - 1.0) {
         // Past the current: the internal damping stage is what failed.
         message << "; the internal damping did not come in: omega gamma_b = "

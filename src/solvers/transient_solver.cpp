@@ -59,8 +59,7 @@ double TransientSolver::drive_angle(double t) const { return model_.omega() * ra
 void TransientSolver::set_prescribed(double t) {
   // The driven top: gradients turned about +z by theta(t).
   const double omega = model_.omega();
-  const double theta = drive_angle(t), theta_rate = omega * ramp_.value(t),
-               theta_acceleration = omega * ramp_.rate(t);
+  const double theta = drive_angle(t), theta_rate = omega * ramp_.value(t), theta_acceleration = omega * ramp_.rate(t);
   const Eigen::VectorXd at_phase = model_.state_at_phase(theta);
   for (int full : model_.constraints().prescribed_coordinates()) {
     e_(full) = at_phase(full);
@@ -132,15 +131,14 @@ void TransientSolver::step() {
   Eigen::VectorXd rhs(n_free);
   const double length = model_.mesh().length();
   for (int iteration = 0;; ++iteration) {
-    assembler_.transient(e_, edot_, eddot_, factor, c_velocity, c_position, residual_,
-                         &iteration_matrix_);
+    assembler_.transient(e_, edot_, eddot_, factor, c_velocity, c_position, residual_, &iteration_matrix_);
     const double norm = free_max_norm(residual_, free_to_full);
     if (!std::isfinite(norm)) break;  // reported below
     if (norm <= target_ && iteration > 0) break;
     if (iteration >= options_.max_iterations) {
       std::ostringstream message;
-      message << "transient solver: Newton did not converge at t = " << t << " s (|R| = " << norm
-              << " N after " << iteration << " iterations); try a smaller transient.time_step";
+      message << "transient solver: Newton did not converge at t = " << t << " s (|R| = " << norm << " N after "
+              << iteration << " iterations); try a smaller transient.time_step";
       throw SolverError(message.str());
     }
     if (!lu_.factorize(iteration_matrix_))
@@ -159,8 +157,7 @@ void TransientSolver::step() {
     }
     ++newton_iterations_;
     if (options_.verbose)
-      std::fprintf(stderr, "  t %.5f  newton %d  |R| %.3e N  step %.3e\n", t, iteration + 1, norm,
-                   scaled);
+      std::fprintf(stderr, "  t %.5f  newton %d  |R| %.3e N  step %.3e\n", t, iteration + 1, norm, scaled);
     if (scaled <= 1e-13) {
       assembler_.transient(e_, edot_, eddot_, factor, c_velocity, c_position, residual_, nullptr);
       break;
@@ -176,8 +173,7 @@ void TransientSolver::step() {
 
 namespace ancfit {
 
-TransientResult run_transient(const Model& model, const TransientOptions& options,
-                              const TransientObserver& observer) {
+TransientResult run_transient(const Model& model, const TransientOptions& options, const TransientObserver& observer) {
   TransientSolver solver(model, options);
   solver.start_at_rest();
   TransientResult result;
@@ -191,15 +187,13 @@ TransientResult run_transient(const Model& model, const TransientOptions& option
   const int nodes = model.mesh().num_nodes();
   auto lateral_peak = [&](const Eigen::VectorXd& e) {
     double peak = 0.0;
-    for (int node = 0; node < nodes; ++node)
-      peak = std::max(peak, e.segment<2>(Mesh::node_offset(node)).norm());
+    for (int node = 0; node < nodes; ++node) peak = std::max(peak, e.segment<2>(Mesh::node_offset(node)).norm());
     return peak;
   };
   auto centreline_change = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
     double change = 0.0;
     for (int node = 0; node < nodes; ++node)
-      change = std::max(change, (a.segment<3>(Mesh::node_offset(node)) -
-                                 b.segment<3>(Mesh::node_offset(node))).norm());
+      change = std::max(change, (a.segment<3>(Mesh::node_offset(node)) - b.segment<3>(Mesh::node_offset(node))).norm());
     return change;
   };
   result.last_change = std::numeric_limits<double>::infinity();
@@ -222,8 +216,7 @@ TransientResult run_transient(const Model& model, const TransientOptions& option
       const double peak = std::max(lateral_peak(window_means.back()), 1e-12);
       result.last_change = centreline_change(window_means[k - 1], window_means[k - 2]) / peak;
       if (options.verbose)
-        std::fprintf(stderr, "  t %.3f s  revolution %zu  profile change %.3e\n", solver.time(), k,
-                     result.last_change);
+        std::fprintf(stderr, "  t %.3f s  revolution %zu  profile change %.3e\n", solver.time(), k, result.last_change);
       if (options.stop_when_steady && result.last_change < options.steady_tolerance &&
           static_cast<int>(k) >= options.average_revolutions) {
         result.settled = true;

@@ -21,12 +21,11 @@ namespace ancfit::fuzz {
 // fit file's "../experiments/..." names resolve as they do in fits/.
 inline const std::filesystem::path& work_directory() {
   static const std::filesystem::path directory = [] {
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("ancfit-fuzz-" + std::to_string(::getpid()));
+    const auto path = std::filesystem::temp_directory_path() / ("ancfit-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(path / "fits");
     std::error_code ignored;
-    std::filesystem::create_directory_symlink(std::string(ANCFIT_SOURCE_DIR) + "/experiments",
-                                              path / "experiments", ignored);
+    std::filesystem::create_directory_symlink(std::string(ANCFIT_SOURCE_DIR) + "/experiments", path / "experiments",
+                                              ignored);
     return path;
   }();
   return directory;
@@ -37,8 +36,7 @@ inline std::string as_text(const std::uint8_t* data, std::size_t size) {
 }
 
 // Writes the input to `name` under the work directory and returns its path.
-inline std::filesystem::path as_file(const std::uint8_t* data, std::size_t size,
-                                     const std::string& name) {
+inline std::filesystem::path as_file(const std::uint8_t* data, std::size_t size, const std::string& name) {
   const auto path = work_directory() / name;
   std::ofstream(path, std::ios::binary | std::ios::trunc)
       .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

@@ -41,10 +41,11 @@ int main(int argc, char** argv) {
     std::sort(t_one.begin(), t_one.end());
     std::sort(t_all.begin(), t_all.end());
     const double median_one = t_one[t_one.size() / 2], median_all = t_all[t_all.size() / 2];
-    std::printf("1423 m pipe, %d elements, damped steady residual%s: one thread %.1f ms, "
-                "%u threads %.1f ms: %.2f x\n",
-                elements, with_jacobian ? " + Jacobian" : " alone", 1e3 * median_one,
-                std::max(1u, std::thread::hardware_concurrency()), 1e3 * median_all, median_one / median_all);
+    std::printf(
+        "1423 m pipe, %d elements, damped steady residual%s: one thread %.1f ms, "
+        "%u threads %.1f ms: %.2f x\n",
+        elements, with_jacobian ? " + Jacobian" : " alone", 1e3 * median_one,
+        std::max(1u, std::thread::hardware_concurrency()), 1e3 * median_all, median_one / median_all);
   }
   return 0;
 }

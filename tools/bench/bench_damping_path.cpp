@@ -25,14 +25,17 @@ int main(int argc, char** argv) {
   std::vector<int> meshes;
   std::vector<std::string> overrides;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--elements") == 0 && i + 1 < argc) meshes.push_back(std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc) overrides.push_back(argv[++i]);
-    else file = argv[i];
+    if (std::strcmp(argv[i], "--elements") == 0 && i + 1 < argc)
+      meshes.push_back(std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc)
+      overrides.push_back(argv[++i]);
+    else
+      file = argv[i];
   }
   if (meshes.empty()) meshes = {30, 60, 120, 2846};
   std::printf("# %s\n", file.c_str());
-  std::printf("%8s %10s | %6s %6s %6s %5s %9s | %10s %10s | %s\n", "elements", "path", "iters", "steps",
-              "points", "folds", "wall s", "max|x| m", "max|y| m", "");
+  std::printf("%8s %10s | %6s %6s %6s %5s %9s | %10s %10s | %s\n", "elements", "path", "iters", "steps", "points",
+              "folds", "wall s", "max|x| m", "max|y| m", "");
   for (int elements : meshes) {
     for (const char* path : {"natural", "arclength"}) {
       std::vector<std::string> settings = overrides;
@@ -43,8 +46,8 @@ int main(int argc, char** argv) {
       try {
         const SimulationSummary s = summarize(simulate(c));
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-        std::printf("%8d %10s | %6d %6d %6d %5d %9.3f | %10.4f %10.4f |\n", elements, path, s.iterations,
-                    s.load_steps, s.path_points, s.turning_points, seconds, s.max_abs_x, s.max_abs_y);
+        std::printf("%8d %10s | %6d %6d %6d %5d %9.3f | %10.4f %10.4f |\n", elements, path, s.iterations, s.load_steps,
+                    s.path_points, s.turning_points, seconds, s.max_abs_x, s.max_abs_y);
       } catch (const SolverError& error) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
         std::printf("%8d %10s | failed after %.3f s: %s\n", elements, path, seconds, error.what());

@@ -25,23 +25,22 @@ int main() {
   double reference_time = 0.0;
   for (const Variant& v : variants) {
     FitSpec spec = read_fit_spec(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml");
-    for (auto& c : spec.cases)
-      c.overrides.insert(c.overrides.end(), v.overrides.begin(), v.overrides.end());
+    for (auto& c : spec.cases) c.overrides.insert(c.overrides.end(), v.overrides.begin(), v.overrides.end());
     const FitProblem problem(spec);
     FitOptions options;
     options.quiet = true;
     const auto start = std::chrono::steady_clock::now();
     const FitResult result = run_fit(problem, options);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (reference_time == 0.0) reference_time = seconds;
     double worst_mesh = 0.0;
     for (const auto& m : result.mesh_error) worst_mesh = std::max(worst_mesh, m.max_sigma);
-    std::printf("%-38s %7.3f s (%.2f x the first)  fy %.4f +- %.4f  xi %.5f +- %.5f  NR %.2f +- %.2f"
-                "  mesh error <= %.3g sigma\n",
-                v.label, seconds, seconds / reference_time, result.best.values[0],
-                result.uncertainty.std_error(0), result.best.values[1], result.uncertainty.std_error(1),
-                result.best.values[2], result.uncertainty.std_error(2), worst_mesh);
+    std::printf(
+        "%-38s %7.3f s (%.2f x the first)  fy %.4f +- %.4f  xi %.5f +- %.5f  NR %.2f +- %.2f"
+        "  mesh error <= %.3g sigma\n",
+        v.label, seconds, seconds / reference_time, result.best.values[0], result.uncertainty.std_error(0),
+        result.best.values[1], result.uncertainty.std_error(1), result.best.values[2], result.uncertainty.std_error(2),
+        worst_mesh);
   }
   return 0;
 }

@@ -31,9 +31,10 @@ int main(int argc, char** argv) {
   const test::TwinRuns twins(test::misspecified_truth());
   test::TempDir dir;
   const auto data = twins.write(dir, 1);
-  const FitSpec plain = read_fit_spec(test::write_twin_fit(dir, "plain.toml", twins.truth(), data, test::demo_parameters()));
-  const FitSpec gp = read_fit_spec(
-      test::write_twin_fit(dir, "gp.toml", twins.truth(), data, test::demo_parameters(), "[discrepancy]\nmodel = \"gp\"\n"));
+  const FitSpec plain =
+      read_fit_spec(test::write_twin_fit(dir, "plain.toml", twins.truth(), data, test::demo_parameters()));
+  const FitSpec gp = read_fit_spec(test::write_twin_fit(dir, "gp.toml", twins.truth(), data, test::demo_parameters(),
+                                                        "[discrepancy]\nmodel = \"gp\"\n"));
   FitOptions fit_options;
   fit_options.quiet = true;
   ValidationOptions validation_options;
@@ -56,9 +57,10 @@ int main(int argc, char** argv) {
       jobs[j].second();
       times[j].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
-  std::printf("misspecified twin, 3 runs x 29 markers, 30 elements, %d repeats (median; each includes building the "
-              "problem)\n",
-              repeats);
+  std::printf(
+      "misspecified twin, 3 runs x 29 markers, 30 elements, %d repeats (median; each includes building the "
+      "problem)\n",
+      repeats);
   const double base = median(times[0]);
   for (std::size_t j = 0; j < jobs.size(); ++j)
     std::printf("  %-24s %8.3f s   %5.2f x the plain fit\n", jobs[j].first, median(times[j]), median(times[j]) / base);

@@ -80,8 +80,7 @@ void clamped_guided() {
       c.loads = {load(LoadKind::Distributed, 0.0, length, {q, 0.0, 0.0})};
       const Solved s = solve(c);
       const double expected = q * std::pow(length, 4) / (384.0 * ei);
-      std::printf("%14s %9d %+12.3e %10.2f\n", name(f), n, node_x(s.e, n / 2) / expected - 1.0,
-                  1e3 * s.seconds);
+      std::printf("%14s %9d %+12.3e %10.2f\n", name(f), n, node_x(s.e, n / 2) / expected - 1.0, 1e3 * s.seconds);
     }
 }
 
@@ -95,13 +94,15 @@ void clamped_pinned() {
       c.boundary = {EndCondition::Clamped, EndCondition::Pinned};
       const double length = c.pipe.length, ei = kYoungs * second_moment(c);
       for (double level : {1e-3, 0.1, 1.0, 7.0}) {
-      const double q = level * ei / std::pow(length, 3);
-      c.loads = {load(LoadKind::Distributed, 0.0, length, {q, 0.0, 0.0})};
-      const Solved s = solve(c);
-      Case fine = c; fine.mesh.elements = 96;
-      const Solved sf = solve(fine);
-      std::printf("%14s %9d %6.3f %+12.3e vs 96: %+12.3e\n", name(f), n, level,
-                  node_x(s.e, n / 2) / (q * std::pow(length, 4) / (192.0 * ei)) - 1.0, node_x(s.e, n / 2) / node_x(sf.e, 48) - 1.0);
+        const double q = level * ei / std::pow(length, 3);
+        c.loads = {load(LoadKind::Distributed, 0.0, length, {q, 0.0, 0.0})};
+        const Solved s = solve(c);
+        Case fine = c;
+        fine.mesh.elements = 96;
+        const Solved sf = solve(fine);
+        std::printf("%14s %9d %6.3f %+12.3e vs 96: %+12.3e\n", name(f), n, level,
+                    node_x(s.e, n / 2) / (q * std::pow(length, 4) / (192.0 * ei)) - 1.0,
+                    node_x(s.e, n / 2) / node_x(sf.e, 48) - 1.0);
       }
     }
 }
@@ -122,8 +123,7 @@ double beam_column_mid(double q, double axial, double ei, double length) {
   auto particular_x = [&](double x) { return -q * x / axial; };
   Eigen::Matrix4d m;
   Eigen::Vector4d rhs;
-  m << 1, 0, c(0), s(0), 0, 1, c_x(0), s_x(0), 1, length, c(length), s(length), 0, 1, c_x(length),
-      s_x(length);
+  m << 1, 0, c(0), s(0), 0, 1, c_x(0), s_x(0), 1, length, c(length), s(length), 0, 1, c_x(length), s_x(length);
   rhs << -particular(0), -particular_x(0), -particular(length), -particular_x(length);
   const Eigen::Vector4d coef = m.fullPivLu().solve(rhs);
   const double x = 0.5 * length;
@@ -164,15 +164,14 @@ void cantilever() {
       const double force = 1e-4 * ei / (length * length);
       c.loads = {load(LoadKind::Point, length, length, {force, 0.0, 0.0})};
       const Solved s = solve(c);
-      std::printf("%14s %9d %+12.3e\n", name(f), n,
-                  node_x(s.e, n) / (force * std::pow(length, 3) / (3.0 * ei)) - 1.0);
+      std::printf("%14s %9d %+12.3e\n", name(f), n, node_x(s.e, n) / (force * std::pow(length, 3) / (3.0 * ei)) - 1.0);
     }
 }
 
 void elastica() {
   std::printf("\nMattiasson (1981) cantilever: tip w/L and u/L\n");
-  std::printf("%14s %7s %9s %12s %12s %10s %7s\n", "element", "PL2/EI", "elements", "w error",
-              "u error", "time [ms]", "iters");
+  std::printf("%14s %7s %9s %12s %12s %10s %7s\n", "element", "PL2/EI", "elements", "w error", "u error", "time [ms]",
+              "iters");
   const double loads[] = {5.0, 10.0};
   const double w_ref[] = {0.71379, 0.81061}, u_ref[] = {0.38763, 0.55500};
   for (int i = 0; i < 2; ++i)
@@ -189,8 +188,8 @@ void elastica() {
           continue;
         }
         const double w = node_x(s.e, n) / length, u = (length - s.e(12 * n + 2)) / length;
-        std::printf("%14s %7.0f %9d %+12.3e %+12.3e %10.2f %7d\n", name(f), loads[i], n,
-                    w / w_ref[i] - 1.0, u / u_ref[i] - 1.0, 1e3 * s.seconds, s.iterations);
+        std::printf("%14s %7.0f %9d %+12.3e %+12.3e %10.2f %7d\n", name(f), loads[i], n, w / w_ref[i] - 1.0,
+                    u / u_ref[i] - 1.0, 1e3 * s.seconds, s.iterations);
       }
 }
 
@@ -216,8 +215,7 @@ void frequency() {
       const double lowest = std::sqrt(eigen.eigenvalues()(0));
       const double length = c.pipe.length;
       const double expected = std::pow(4.730040745, 2) *
-                              std::sqrt(kYoungs * second_moment(c) /
-                                        (c.pipe.density * area(c) * std::pow(length, 4)));
+                              std::sqrt(kYoungs * second_moment(c) / (c.pipe.density * area(c) * std::pow(length, 4)));
       std::printf("%14s %9d %+12.3e\n", name(f), n, lowest / expected - 1.0);
     }
 }
@@ -225,32 +223,31 @@ void frequency() {
 // The 250 rpm tank case: max |x|, max |y| against the 240-element values.
 void tank(const std::string& source_dir) {
   std::printf("\n250 rpm tank case (table52_250rpm.toml): max |x|, max |y| vs 240 elements\n");
-  std::printf("%14s %9s %12s %12s %10s\n", "element", "elements", "x error", "y error",
-              "time [ms]");
+  std::printf("%14s %9s %12s %12s %10s\n", "element", "elements", "x error", "y error", "time [ms]");
   const Case base = read_case(source_dir + "/experiments/osaka/table52_250rpm.toml");
   for (ElementFormulation f : {ElementFormulation::Continuum, ElementFormulation::ElasticLine})
-  for (double grading : {1.0, 2.0}) {
-    if (grading != 1.0 && f == ElementFormulation::Continuum) continue;
-    if (grading != 1.0) std::printf("  (elastic line, mesh.grading = %.1f)\n", grading);
-    auto peaks = [&](int n, double& seconds) {
-      Case c = base;
-      c.mesh.elements = n;
-      c.mesh.element = f;
-      c.mesh.grading = n == 240 ? 1.0 : grading;
-      const auto start = std::chrono::steady_clock::now();
-      const SimulationResult r = simulate(c);
-      seconds = seconds_since(start);
-      const nlohmann::json j = summary_json(r);
-      return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
-    };
-    double seconds = 0.0;
-    const auto reference = peaks(240, seconds);
-    for (int n : {6, 8, 12, 16, 20, 30, 60}) {
-      const auto p = peaks(n, seconds);
-      std::printf("%14s %9d %+12.3e %+12.3e %10.2f\n", name(f), n, p.first / reference.first - 1.0,
-                  p.second / reference.second - 1.0, 1e3 * seconds);
+    for (double grading : {1.0, 2.0}) {
+      if (grading != 1.0 && f == ElementFormulation::Continuum) continue;
+      if (grading != 1.0) std::printf("  (elastic line, mesh.grading = %.1f)\n", grading);
+      auto peaks = [&](int n, double& seconds) {
+        Case c = base;
+        c.mesh.elements = n;
+        c.mesh.element = f;
+        c.mesh.grading = n == 240 ? 1.0 : grading;
+        const auto start = std::chrono::steady_clock::now();
+        const SimulationResult r = simulate(c);
+        seconds = seconds_since(start);
+        const nlohmann::json j = summary_json(r);
+        return std::pair{j["max_abs_x"].get<double>(), j["max_abs_y"].get<double>()};
+      };
+      double seconds = 0.0;
+      const auto reference = peaks(240, seconds);
+      for (int n : {6, 8, 12, 16, 20, 30, 60}) {
+        const auto p = peaks(n, seconds);
+        std::printf("%14s %9d %+12.3e %+12.3e %10.2f\n", name(f), n, p.first / reference.first - 1.0,
+                    p.second / reference.second - 1.0, 1e3 * seconds);
+      }
     }
-  }
 }
 
 }  // namespace

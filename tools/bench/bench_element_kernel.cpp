@@ -24,8 +24,8 @@ ElementVector deformed_element(double length) {
 }
 
 // Best of 5 rounds of `calls` calls, microseconds per call.
-double time_per_call(const ElementInternalForces& forces, const ElementVector& e,
-                     const ElementVector* rate, int calls) {
+double time_per_call(const ElementInternalForces& forces, const ElementVector& e, const ElementVector* rate,
+                     int calls) {
   double best = 1e300;
   ElementVector q;
   ElementMatrix stiffness, damping;
@@ -53,8 +53,7 @@ int main(int argc, char** argv) {
   const ViscousLaw viscous = make_viscous_law(law->moduli(), 0.0053, 0.0053, 0.0053);
   const ElementVector e = deformed_element(length);
   const ElementVector rate = ElementVector::Constant(1e-3);
-  std::printf("%-14s %-10s %14s %14s %8s\n", "element", "damping", "points [us]", "closed [us]",
-              "ratio");
+  std::printf("%-14s %-10s %14s %14s %8s\n", "element", "damping", "points [us]", "closed [us]", "ratio");
   for (ElementFormulation element : {ElementFormulation::ElasticLine, ElementFormulation::Continuum}) {
     ElementQuadratureOptions closed{5, true, element};
     ElementQuadratureOptions points = closed;
@@ -64,8 +63,8 @@ int main(int argc, char** argv) {
     for (const ElementVector* r : {static_cast<const ElementVector*>(nullptr), &rate}) {
       const double old_time = time_per_call(by_points, e, r, calls);
       const double new_time = time_per_call(in_closed_form, e, r, calls);
-      std::printf("%-14s %-10s %14.2f %14.2f %8.2f\n", to_string(element), r ? "on" : "off",
-                  old_time, new_time, new_time / old_time);
+      std::printf("%-14s %-10s %14.2f %14.2f %8.2f\n", to_string(element), r ? "on" : "off", old_time, new_time,
+                  new_time / old_time);
     }
   }
   return 0;

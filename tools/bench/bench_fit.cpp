@@ -56,10 +56,11 @@ int main(int argc, char** argv) {
     fresh.evaluate(values, false);
     return seconds_since(start);
   }();
-  std::printf("forward solve (warm start) %.4f s, cold %.4f s; with the exact Jacobian of %zu "
-              "parameters %.4f s: the Jacobian costs %.2f warm forward solves (%.2f cold)\n",
-              plain, cold_start, names.size(), with_jacobian, (with_jacobian - plain) / plain,
-              (with_jacobian - plain) / cold_start);
+  std::printf(
+      "forward solve (warm start) %.4f s, cold %.4f s; with the exact Jacobian of %zu "
+      "parameters %.4f s: the Jacobian costs %.2f warm forward solves (%.2f cold)\n",
+      plain, cold_start, names.size(), with_jacobian, (with_jacobian - plain) / plain,
+      (with_jacobian - plain) / cold_start);
 
   // 2. The demo fit.
   {
@@ -95,9 +96,10 @@ int main(int argc, char** argv) {
       fit += "[[case]]\nfile = \"" + file + "\"\ndata = \"" + data.string() +
              "\"\nset = [\"mesh.elements=10\", \"damping.ratio=0.02\", \"bottom_reaction.nr_percent=22.5\"]\n";
     }
-    fit += "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
-           "[[parameter]]\nname = \"damping.ratio\"\ninitial = 0.05\nlower = 0.001\nupper = 0.2\ntransform = \"log\"\n"
-           "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n";
+    fit +=
+        "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.0\nlower = 0.5\nupper = 3.0\n"
+        "[[parameter]]\nname = \"damping.ratio\"\ninitial = 0.05\nlower = 0.001\nupper = 0.2\ntransform = \"log\"\n"
+        "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\ninitial = 10.0\nlower = 0.0\nupper = 60.0\n";
     std::FILE* f = std::fopen((dir / "fit.toml").c_str(), "w");
     std::fputs(fit.c_str(), f);
     std::fclose(f);
@@ -110,8 +112,7 @@ int main(int argc, char** argv) {
         ++covered[j];
   }
   std::printf("coverage of the 95 %% intervals over %d replicates (%.1f s): fy_scale %d/%d, xi %d/%d, NR %d/%d\n",
-              replicates, seconds_since(start), covered[0], replicates, covered[1], replicates, covered[2],
-              replicates);
+              replicates, seconds_since(start), covered[0], replicates, covered[1], replicates, covered[2], replicates);
   fs::remove_all(dir);
   return 0;
 }

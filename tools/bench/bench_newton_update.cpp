@@ -63,23 +63,23 @@ int main(int argc, char** argv) {
   int repeats = 5;
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--verbose") == 0) verbose = true;
-    else repeats = std::atoi(argv[i]);
+    if (std::strcmp(argv[i], "--verbose") == 0)
+      verbose = true;
+    else
+      repeats = std::atoi(argv[i]);
   }
-  std::printf("Mattiasson elastica, elastic-line element, best of %d: linear vs turning Newton updates\n",
-              repeats);
-  std::printf("%7s %9s | %6s %6s %9s | %6s %6s %9s | %7s %7s %12s\n", "PL2/EI", "elements", "iters",
-              "steps", "ms", "iters", "steps", "ms", "iters/", "time/", "|dw|/L");
+  std::printf("Mattiasson elastica, elastic-line element, best of %d: linear vs turning Newton updates\n", repeats);
+  std::printf("%7s %9s | %6s %6s %9s | %6s %6s %9s | %7s %7s %12s\n", "PL2/EI", "elements", "iters", "steps", "ms",
+              "iters", "steps", "ms", "iters/", "time/", "|dw|/L");
   for (double load : {5.0, 10.0})
     for (int elements : {12, 24}) {
       const Case c = elastica(elements, load);
       const Run linear = run(c, NewtonUpdate::Linear, repeats, verbose);
       const Run turning = run(c, NewtonUpdate::Turning, repeats, verbose);
-      std::printf("%7.0f %9d | %6d %6d %9.2f | %6d %6d %9.2f | %7.2f %7.2f %12.2e\n", load, elements,
-                  linear.iterations, linear.load_steps, 1e3 * linear.seconds, turning.iterations,
-                  turning.load_steps, 1e3 * turning.seconds,
-                  double(turning.iterations) / linear.iterations, turning.seconds / linear.seconds,
-                  std::abs(turning.tip_w - linear.tip_w));
+      std::printf("%7.0f %9d | %6d %6d %9.2f | %6d %6d %9.2f | %7.2f %7.2f %12.2e\n", load, elements, linear.iterations,
+                  linear.load_steps, 1e3 * linear.seconds, turning.iterations, turning.load_steps,
+                  1e3 * turning.seconds, double(turning.iterations) / linear.iterations,
+                  turning.seconds / linear.seconds, std::abs(turning.tip_w - linear.tip_w));
     }
   return 0;
 }

@@ -32,10 +32,11 @@ void print(const char* how, const ModalStability& m, double seconds) {
     return;
   }
   const std::complex<double> r = m.rightmost.empty() ? 0.0 : m.rightmost.front();
-  std::printf("  %-8s %5d roots in %8.3f s: %-8s (%d with Re > 0), rightmost %.6g %+.6gi, coverage %.4g 1/s, "
-              "backward error %.2g\n",
-              how, m.roots, seconds, m.verdict.c_str(), m.unstable_eigenvalues, r.real(), r.imag(), m.coverage,
-              m.backward_error);
+  std::printf(
+      "  %-8s %5d roots in %8.3f s: %-8s (%d with Re > 0), rightmost %.6g %+.6gi, coverage %.4g 1/s, "
+      "backward error %.2g\n",
+      how, m.roots, seconds, m.verdict.c_str(), m.unstable_eigenvalues, r.real(), r.imag(), m.coverage,
+      m.backward_error);
 }
 
 }  // namespace
@@ -46,10 +47,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   int roots = 40;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--elements") == 0 && i + 1 < argc) meshes.push_back(std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--roots") == 0 && i + 1 < argc) roots = std::atoi(argv[++i]);
-    else if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc) overrides.push_back(argv[++i]);
-    else file = argv[i];
+    if (std::strcmp(argv[i], "--elements") == 0 && i + 1 < argc)
+      meshes.push_back(std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--roots") == 0 && i + 1 < argc)
+      roots = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc)
+      overrides.push_back(argv[++i]);
+    else
+      file = argv[i];
   }
   if (meshes.empty()) meshes = {30, 60, 300, 2846};
   std::printf("# %s, %d slowest roots by Arnoldi\n", file.c_str(), roots);
@@ -60,8 +65,8 @@ int main(int argc, char** argv) {
     const Model model(c);
     auto begin = std::chrono::steady_clock::now();
     const Eigen::VectorXd steady = SteadySolver(model, SteadyOptions::from_case(c)).solve().coordinates;
-    std::printf("%d elements (%d free coordinates): steady solve %.3f s\n", elements,
-                model.constraints().num_free(), seconds_since(begin));
+    std::printf("%d elements (%d free coordinates): steady solve %.3f s\n", elements, model.constraints().num_free(),
+                seconds_since(begin));
     double dense_seconds = 0.0;
     if (model.constraints().num_free() <= 1424) {
       begin = std::chrono::steady_clock::now();

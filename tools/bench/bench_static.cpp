@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
   double continuum_assembly[3] = {0.0, 0.0, 0.0};
   for (ElementFormulation element : {ElementFormulation::Continuum, ElementFormulation::ElasticLine}) {
     std::printf("\n%s element\n", to_string(element));
-    std::printf("%8s %6s %12s %14s %16s %16s\n", "elements", "iters", "solve [ms]",
-                "assembly [ms]", "per elem-iter [us]", "assembly/elem [us]");
+    std::printf("%8s %6s %12s %14s %16s %16s\n", "elements", "iters", "solve [ms]", "assembly [ms]",
+                "per elem-iter [us]", "assembly/elem [us]");
     double base_per_element = 0.0, base_assembly = 0.0;
     int row = 0;
     for (int elements : {30, 300, 3000}) {
@@ -78,12 +78,12 @@ int main(int argc, char** argv) {
       const double assembly_per_element = best_assembly / elements;
       if (elements == 30) base_per_element = per_element_iteration, base_assembly = assembly_per_element;
       if (element == ElementFormulation::Continuum) continuum_assembly[row] = assembly_per_element;
-      std::printf("%8d %6d %12.3f %14.3f %16.3f %16.3f   ratio to 30: %.2f (solve), %.2f (assembly)"
-                  "; assembly vs continuum %.2f\n",
-                  elements, iterations, 1e3 * best_solve, 1e3 * best_assembly,
-                  1e6 * per_element_iteration, 1e6 * assembly_per_element,
-                  per_element_iteration / base_per_element, assembly_per_element / base_assembly,
-                  assembly_per_element / continuum_assembly[row]);
+      std::printf(
+          "%8d %6d %12.3f %14.3f %16.3f %16.3f   ratio to 30: %.2f (solve), %.2f (assembly)"
+          "; assembly vs continuum %.2f\n",
+          elements, iterations, 1e3 * best_solve, 1e3 * best_assembly, 1e6 * per_element_iteration,
+          1e6 * assembly_per_element, per_element_iteration / base_per_element, assembly_per_element / base_assembly,
+          assembly_per_element / continuum_assembly[row]);
       ++row;
     }
   }

@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
   std::printf("sobol, N = %d, %d parameters, %d elements\n", samples, static_cast<int>(study.parameters().size()),
               study.base().mesh.elements);
   const SobolStudy cold = run(threads, false);
-  std::printf("cold: %d runs, %zu failed, %.2f s on %d thread(s) (%.1f ms a run)\n", cold.runs,
-              cold.failures.size(), cold.wall_time_s, threads, 1e3 * cold.wall_time_s * threads / cold.runs);
+  std::printf("cold: %d runs, %zu failed, %.2f s on %d thread(s) (%.1f ms a run)\n", cold.runs, cold.failures.size(),
+              cold.wall_time_s, threads, 1e3 * cold.wall_time_s * threads / cold.runs);
   const SobolStudy warm = run(threads, true);
   std::printf("warm: %d runs, %zu failed, %.2f s on %d thread(s) (%.1f ms a run); warm / cold = %.3f\n", warm.runs,
               warm.failures.size(), warm.wall_time_s, threads, 1e3 * warm.wall_time_s * threads / warm.runs,
@@ -73,14 +73,15 @@ int main(int argc, char** argv) {
       const double scale = std::max(std::abs(cold.outputs[r][o]), 1e-3);
       outputs = std::max(outputs, std::abs(warm.outputs[r][o] - cold.outputs[r][o]) / scale);
     }
-  std::printf("warm vs cold: outputs %.3g relative (max(|y|, 1e-3)), S1 %.3g, ST %.3g, S1_conf %.3g, ST_conf %.3g;"
-              " the s_at_max_* rows: S1 %.3g, ST %.3g\n",
-              outputs, largest_difference(warm.indices.S1, cold.indices.S1, false),
-              largest_difference(warm.indices.ST, cold.indices.ST, false),
-              largest_difference(warm.indices.S1_conf, cold.indices.S1_conf, false),
-              largest_difference(warm.indices.ST_conf, cold.indices.ST_conf, false),
-              largest_difference(warm.indices.S1, cold.indices.S1, true),
-              largest_difference(warm.indices.ST, cold.indices.ST, true));
+  std::printf(
+      "warm vs cold: outputs %.3g relative (max(|y|, 1e-3)), S1 %.3g, ST %.3g, S1_conf %.3g, ST_conf %.3g;"
+      " the s_at_max_* rows: S1 %.3g, ST %.3g\n",
+      outputs, largest_difference(warm.indices.S1, cold.indices.S1, false),
+      largest_difference(warm.indices.ST, cold.indices.ST, false),
+      largest_difference(warm.indices.S1_conf, cold.indices.S1_conf, false),
+      largest_difference(warm.indices.ST_conf, cold.indices.ST_conf, false),
+      largest_difference(warm.indices.S1, cold.indices.S1, true),
+      largest_difference(warm.indices.ST, cold.indices.ST, true));
   if (!single) return 0;
   const SobolStudy one = run(1, true);
   const bool same = one.outputs == warm.outputs && bitwise_equal(one.indices.S1, warm.indices.S1) &&

@@ -65,8 +65,7 @@ int main(int argc, char** argv) {
     }
     const Stats a = stats(cold), b = stats(warm);
     std::printf("%8s | %6.2f / %6.2f %6d | %6.2f / %6.2f %6d\n", update == NewtonUpdate::Linear ? "linear" : "turning",
-                1e3 * a.best, 1e3 * a.median, cold_iterations, 1e3 * b.best, 1e3 * b.median,
-                warm_iterations);
+                1e3 * a.best, 1e3 * a.median, cold_iterations, 1e3 * b.best, 1e3 * b.median, warm_iterations);
   }
   return 0;
 }

@@ -78,8 +78,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   int max_steps = 200;
   for (int i = 2; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc) overrides.push_back(argv[++i]);
-    else if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc) max_steps = std::atoi(argv[++i]);
+    if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc)
+      overrides.push_back(argv[++i]);
+    else if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc)
+      max_steps = std::atoi(argv[++i]);
   }
   const Case c = read_case(argv[1], overrides);
   Case undamped = c;
@@ -92,11 +94,11 @@ int main(int argc, char** argv) {
   double lambda = 0.0;
   // The steady solver's target with its round-off band (100 x 100 eps E A).
   const double axial = model.material().moduli().youngs * model.section().area();
-  const double target_norm = std::max(c.solver.tolerance * model.loads().constant_force().lpNorm<Eigen::Infinity>(),
-                                      1e4 * 2.2e-16 * axial);
+  const double target_norm =
+      std::max(c.solver.tolerance * model.loads().constant_force().lpNorm<Eigen::Infinity>(), 1e4 * 2.2e-16 * axial);
   const double omega_gamma = std::abs(model.omega()) * model.damping().gamma_b;
-  std::printf("# %s: omega gamma_b = %.4g at lambda = 1; undamped start %d iterations\n", c.name.c_str(),
-              omega_gamma, start.iterations);
+  std::printf("# %s: omega gamma_b = %.4g at lambda = 1; undamped start %d iterations\n", c.name.c_str(), omega_gamma,
+              start.iterations);
   std::printf("# %6s %12s %12s %10s %10s %6s %12s\n", "point", "lambda", "omega_gb", "max|x|", "max|y|", "iters",
               "dlambda/ds");
   // Tangent at the start: J z = -R_lambda, t = (z, 1) normalized.
@@ -150,8 +152,8 @@ int main(int argc, char** argv) {
     tx = sx / norm, tl = sl / norm;
     if ((tl > 0) != (previous_tl > 0)) {
       ++turning_points;
-      std::printf("# turning point %d between lambda %.6g and %.6g (omega gamma_b %.4g)\n", turning_points,
-                  lambda, ln, omega_gamma * 0.5 * (lambda + ln));
+      std::printf("# turning point %d between lambda %.6g and %.6g (omega gamma_b %.4g)\n", turning_points, lambda, ln,
+                  omega_gamma * 0.5 * (lambda + ln));
     }
     previous_tl = tl;
     if (ln > 1.0 && lambda < 1.0) {
@@ -160,8 +162,10 @@ int main(int argc, char** argv) {
       bool landed = false;
       for (int it = 0; it < 20 && !landed; ++it) {
         const Eigen::VectorXd r = path.residual(base, xe, 1.0, true);
-        if (r.lpNorm<Eigen::Infinity>() <= target_norm) landed = true;
-        else if (path.lu.factorize(path.jacobian)) xe += path.lu.solve(-r);
+        if (r.lpNorm<Eigen::Infinity>() <= target_norm)
+          landed = true;
+        else if (path.lu.factorize(path.jacobian))
+          xe += path.lu.solve(-r);
       }
       if (landed) xn = xe, ln = 1.0;
     }

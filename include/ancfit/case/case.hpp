@@ -58,7 +58,7 @@ struct EnvironmentSpec {
 };
 
 struct DriveSpec {
-  double rpm = 0.0;  // about +z, as read
+  double rpm = 0.0;      // about +z, as read
   double omega() const;  // rad/s
 };
 
@@ -88,7 +88,7 @@ struct HydroSpec {
   std::vector<std::array<double, 2>> lift = {{0.0, 0.0}, {3.0, 3.0}, {10.0, 3.0}};
   double tangential_drag = 0.0;
   // model = "table"
-  std::filesystem::path table;  // absolute after read_case
+  std::filesystem::path table;         // absolute after read_case
   double table_reference_speed = 0.3;  // m/s at which the table was computed
   TableInterpolation table_interpolation = TableInterpolation::Polynomial;
   int table_degree = 3;
@@ -98,8 +98,8 @@ enum class LoadKind { Distributed, Point };
 
 struct LoadSpec {
   LoadKind kind = LoadKind::Distributed;
-  Vec3 force{0.0, 0.0, 0.0};   // N/m (distributed) or N (point)
-  Vec3 moment{0.0, 0.0, 0.0};  // N m (point only)
+  Vec3 force{0.0, 0.0, 0.0};        // N/m (distributed) or N (point)
+  Vec3 moment{0.0, 0.0, 0.0};       // N m (point only)
   double s_from = 0.0, s_to = 0.0;  // distributed
   double s = 0.0;                   // point
 };
@@ -127,12 +127,12 @@ struct MeshSpec {
 enum class SolverMethod { Steady, Transient };
 
 struct TransientSpec {
-  double time_step = 2e-3;        // s
-  double end_time = 30.0;         // s, hard stop
-  double ramp_time = 2.0;         // s, rpm and current ramp from 0 (0 = step)
-  double spectral_radius = 0.8;   // generalized-alpha rho_infinity, [0, 1]
-  double steady_tolerance = 1e-4; // profile change over one revolution / peak
-  int average_revolutions = 2;    // revolutions averaged for the output profile
+  double time_step = 2e-3;         // s
+  double end_time = 30.0;          // s, hard stop
+  double ramp_time = 2.0;          // s, rpm and current ramp from 0 (0 = step)
+  double spectral_radius = 0.8;    // generalized-alpha rho_infinity, [0, 1]
+  double steady_tolerance = 1e-4;  // profile change over one revolution / peak
+  int average_revolutions = 2;     // revolutions averaged for the output profile
 };
 
 // How the steady solver updates the coordinates (docs/model-notes.md,
@@ -151,9 +151,9 @@ enum class DampingPath {
 
 struct SolverSpec {
   SolverMethod method = SolverMethod::Steady;
-  int max_iterations = 30;     // Newton iterations per load step
-  double tolerance = 1e-10;    // relative residual
-  int max_load_steps = 64;     // continuation steps before giving up
+  int max_iterations = 30;   // Newton iterations per load step
+  double tolerance = 1e-10;  // relative residual
+  int max_load_steps = 64;   // continuation steps before giving up
   NewtonUpdate newton_update = NewtonUpdate::Turning;
   DampingPath damping_path = DampingPath::Arclength;
   int max_path_points = 1000;  // arclength points of the damping stage before giving up

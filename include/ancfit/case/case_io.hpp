@@ -16,8 +16,7 @@ namespace ancfit {
 
 // Reads `path`, applies `overrides` ("dotted.key=value", value in TOML syntax;
 // a bare word is taken as a string) in order, validates, returns the case.
-Case read_case(const std::filesystem::path& path,
-               const std::vector<std::string>& overrides = {});
+Case read_case(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
 // Same, from text; `source` names the text in messages and anchors relative
 // paths.

@@ -24,8 +24,7 @@ namespace ancfit {
 enum class KeyType { Number, Integer, Boolean, String, Choice, Path, NumberPairs, Vector3 };
 
 // The value of a plain key: Choice keys by their spelling.
-using KeyValue =
-    std::variant<double, int, bool, std::string, std::vector<std::array<double, 2>>, Vec3>;
+using KeyValue = std::variant<double, int, bool, std::string, std::vector<std::array<double, 2>>, Vec3>;
 
 // The range validate() checks.  `expected()` is the "expected ..." half of
 // the message, `text()` the same for the key reference.
@@ -63,7 +62,7 @@ struct CaseKey {
   KeyType type = KeyType::Number;
   std::string unit;  // SI, "" for a pure number or a word
   KeyBound bound;
-  std::string doc;  // one line
+  std::string doc;                   // one line
   std::vector<std::string> choices;  // Choice keys, in the order of their enum
   KeyHandling handling = KeyHandling::Generic;
   // The default as the reference shows it; empty: the value in Case{}.

@@ -28,16 +28,16 @@
 namespace ancfit {
 
 struct TankMarker {
-  double z = 0.0, x = 0.0, y = 0.0;                 // m
-  std::optional<double> s, sigma_x, sigma_y;        // m
-  std::string id;                                   // empty when the file has no marker column
-  int line = 0;                                     // line in the source file (0: not read from one)
+  double z = 0.0, x = 0.0, y = 0.0;           // m
+  std::optional<double> s, sigma_x, sigma_y;  // m
+  std::string id;                             // empty when the file has no marker column
+  int line = 0;                               // line in the source file (0: not read from one)
 };
 
 struct TankRun {
-  std::filesystem::path source;                                   // the file read (for messages)
-  std::vector<std::pair<std::string, std::string>> metadata;      // in file order, keys unique
-  std::vector<TankMarker> markers;                                // in file order
+  std::filesystem::path source;                               // the file read (for messages)
+  std::vector<std::pair<std::string, std::string>> metadata;  // in file order, keys unique
+  std::vector<TankMarker> markers;                            // in file order
 
   // True when every marker has sigma_x and sigma_y (the reader allows all or none).
   bool has_sigma() const;
@@ -65,8 +65,7 @@ void write_tank_run(const TankRun& run, const std::filesystem::path& path);
 // the waterline (z > 0) and above the bottom (z <= pipe_length - length_in_air,
 // to 1e-9 m), s (when given) within [0, pipe_length], and at least as many
 // points (2 per marker: x and y) as free parameters.  InputError otherwise.
-void check_tank_run_geometry(const TankRun& run, double length_in_air, double pipe_length,
-                             int free_parameters);
+void check_tank_run_geometry(const TankRun& run, double length_in_air, double pipe_length, int free_parameters);
 
 // Checks a run's metadata against the case it is fitted with: `rpm` against
 // drive.rpm, `current_speed` against environment.current_speed,
@@ -84,12 +83,12 @@ void check_tank_run_metadata(const TankRun& run, const Case& c, const std::files
 // correlation between successive samples (see mean_with_error).
 struct SeriesMean {
   double mean = 0.0;
-  double variance = 0.0;        // sample variance (N - 1)
-  double tau_int = 0.5;         // integrated autocorrelation time, in samples (>= 1/2)
-  int window = 0;               // the summation window W (lags)
-  bool window_found = true;     // false: W >= c tau_int(W) not reached before W = N/2
-  double sigma = 0.0;           // sqrt(variance * 2 tau_int / N)
-  double naive_sigma = 0.0;     // sqrt(variance / N), as if the samples were independent
+  double variance = 0.0;     // sample variance (N - 1)
+  double tau_int = 0.5;      // integrated autocorrelation time, in samples (>= 1/2)
+  int window = 0;            // the summation window W (lags)
+  bool window_found = true;  // false: W >= c tau_int(W) not reached before W = N/2
+  double sigma = 0.0;        // sqrt(variance * 2 tau_int / N)
+  double naive_sigma = 0.0;  // sqrt(variance / N), as if the samples were independent
   std::size_t samples = 0;
 };
 

@@ -40,8 +40,8 @@ inline Eigen::Map<const NodalMatrix> nodal_matrix(const ElementVector& e) {
 // 8x8 scalar matrix m with M = m (x) I_3.  It carries the rotary inertia of the
 // section through the integral of y^2 (= I).  `centreline_mass` (kg/m) adds
 // mass on the centreline only (bore water), with no rotary inertia.
-Eigen::Matrix<double, kElementBlocks, kElementBlocks> element_mass_blocks(
-    double length, double density, double area, double second_moment, double centreline_mass);
+Eigen::Matrix<double, kElementBlocks, kElementBlocks> element_mass_blocks(double length, double density, double area,
+                                                                          double second_moment, double centreline_mass);
 
 // Expands an 8x8 block-scalar matrix m into the 24x24 matrix m (x) I_3.
 ElementMatrix expand_blocks(const Eigen::Matrix<double, kElementBlocks, kElementBlocks>& m);

@@ -26,10 +26,9 @@ namespace ancfit {
 enum class HomogeneousTest { Uniaxial, Equibiaxial };
 const char* to_string(HomogeneousTest);
 
-
 struct HomogeneousStress {
-  double nominal_stress = 0.0;   // P along the imposed stretch, per reference area (Pa)
-  double lateral_stretch = 0.0;  // m, the free stretch
+  double nominal_stress = 0.0;                                // P along the imposed stretch, per reference area (Pa)
+  double lateral_stretch = 0.0;                               // m, the free stretch
   std::array<double, 3> d_stress_d_constants{0.0, 0.0, 0.0};  // dP / d law_constants
   int newton_iterations = 0;
 };
@@ -40,7 +39,7 @@ struct HomogeneousStress {
 // finite.
 // `constants` are the law's, in the order of law_constants (case.hpp):
 // c10, c01, bulk_modulus; for hookean youngs_modulus, poisson_ratio, 0.
-HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants,
-                                     HomogeneousTest test, double stretch);
+HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants, HomogeneousTest test,
+                                     double stretch);
 
 }  // namespace ancfit

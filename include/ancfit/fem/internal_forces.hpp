@@ -39,8 +39,7 @@ struct ViscousLaw {
 
 // The law for the small-strain moduli and dissipation factors gamma_d
 // (deviatoric), gamma_s (volumetric), gamma_b (bending).
-ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s,
-                            double gamma_b);
+ViscousLaw make_viscous_law(const SmallStrainModuli& moduli, double gamma_d, double gamma_s, double gamma_b);
 
 struct ElementQuadratureOptions {
   int axial_points = 5;
@@ -65,8 +64,8 @@ class ElementInternalForces {
   // Adds the internal force at coordinates e and velocities edot (may be
   // null: no viscous force) to Q, dQ/de to *stiffness and dQ/dedot to
   // *damping when those are not null.
-  void add(const ElementVector& e, const ElementVector* edot, ElementVector& force,
-           ElementMatrix* stiffness, ElementMatrix* damping) const;
+  void add(const ElementVector& e, const ElementVector* edot, ElementVector& force, ElementMatrix* stiffness,
+           ElementMatrix* damping) const;
 
   // Elastic strain energy at e (for tests: Q is its gradient).
   double strain_energy(const ElementVector& e) const;

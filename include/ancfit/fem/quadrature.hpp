@@ -6,7 +6,7 @@
 namespace ancfit {
 
 struct QuadraturePoint {
-  double x;       // abscissa
+  double x;  // abscissa
   double weight;
 };
 

@@ -11,14 +11,13 @@
 namespace ancfit {
 
 struct SectionPoint {
-  double y, z;     // material coordinates in the section, m
-  double weight;   // m^2
+  double y, z;    // material coordinates in the section, m
+  double weight;  // m^2
 };
 
 class AnnulusSection {
  public:
-  AnnulusSection(double outer_diameter, double inner_diameter, int radial_points,
-                 int angular_points);
+  AnnulusSection(double outer_diameter, double inner_diameter, int radial_points, int angular_points);
 
   double outer_diameter() const { return outer_diameter_; }
   double inner_diameter() const { return inner_diameter_; }

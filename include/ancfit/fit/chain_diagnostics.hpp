@@ -10,8 +10,8 @@
 namespace ancfit {
 
 struct AutocorrelationTime {
-  double tau = 0.0;     // integrated autocorrelation time, in iterations
-  int window = 0;       // the lags summed, M
+  double tau = 0.0;       // integrated autocorrelation time, in iterations
+  int window = 0;         // the lags summed, M
   bool windowed = false;  // Sokal's condition M >= c tau(M) was met before M reached N - 1
 };
 

@@ -32,12 +32,12 @@ class FitProblem;
 // Spellings accepted for a case key: {alias, dotted key}.
 inline const std::array<std::pair<const char*, const char*>, 1> kCandidateAliases = {{{"rpm", "drive.rpm"}}};
 
-inline constexpr int kMaxGridPoints = 1000;        // per --candidate
-inline constexpr long kMaxDesignCandidates = 10000; // product of the grids times the cases
+inline constexpr int kMaxGridPoints = 1000;          // per --candidate
+inline constexpr long kMaxDesignCandidates = 10000;  // product of the grids times the cases
 
 struct CandidateGrid {
-  std::string spec;   // as given, for messages
-  std::string key;    // dotted case key (alias resolved)
+  std::string spec;  // as given, for messages
+  std::string key;   // dotted case key (alias resolved)
   std::vector<double> values;
 };
 
@@ -50,7 +50,7 @@ struct CandidateGrid {
 CandidateGrid parse_candidate_grid(const std::string& spec);
 
 struct DesignCandidate {
-  int case_index = 0;          // the fit case it is made from
+  int case_index = 0;  // the fit case it is made from
   std::string case_name;
   std::vector<double> values;  // one per grid, in grid order
   std::string label;           // "osaka-250rpm: drive.rpm=300, environment.current_speed=0.2"
@@ -64,8 +64,7 @@ struct DesignCandidate {
 // reach (a candidate changing length_in_air or pipe.length); a key listed by
 // two --candidate options; more than kMaxDesignCandidates candidates.
 // `removed_duplicates` (when not null) gets how many were dropped.
-std::vector<DesignCandidate> make_design_candidates(const FitProblem& problem,
-                                                    const std::vector<CandidateGrid>& grids,
+std::vector<DesignCandidate> make_design_candidates(const FitProblem& problem, const std::vector<CandidateGrid>& grids,
                                                     int* removed_duplicates = nullptr);
 
 }  // namespace ancfit

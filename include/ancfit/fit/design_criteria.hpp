@@ -49,8 +49,8 @@ PredictedUncertainty predicted_uncertainty(const Eigen::MatrixXd& information, d
                                            const Eigen::VectorXd& scale);
 
 // The same averaged over samples (one information matrix per sample).
-PredictedUncertainty expected_uncertainty(const std::vector<Eigen::MatrixXd>& information,
-                                          double variance_factor, const Eigen::VectorXd& scale);
+PredictedUncertainty expected_uncertainty(const std::vector<Eigen::MatrixXd>& information, double variance_factor,
+                                          const Eigen::VectorXd& scale);
 
 // Ranks 1..n of `values` ascending (lower is better); ties and the order of
 // equal values by index; NaN after +inf, both last.
@@ -71,7 +71,7 @@ struct GreedyStep {
 // early when no candidate is left.  The mean log det over samples is what is
 // minimized, so one sample gives the linearized greedy D-optimal design.
 std::vector<GreedyStep> greedy_design(const std::vector<Eigen::MatrixXd>& current,
-                                      const std::vector<std::vector<Eigen::MatrixXd>>& candidates,
-                                      int count, double variance_factor, const Eigen::VectorXd& scale);
+                                      const std::vector<std::vector<Eigen::MatrixXd>>& candidates, int count,
+                                      double variance_factor, const Eigen::VectorXd& scale);
 
 }  // namespace ancfit

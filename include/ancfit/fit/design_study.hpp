@@ -37,9 +37,9 @@ namespace ancfit {
 inline constexpr int kDefaultPosteriorSamples = 16;
 
 struct DesignOptions {
-  int count = 1;        // runs chosen greedily
-  int threads = 0;      // 0: the fit file's solver.threads
-  bool quiet = false;   // progress on stderr otherwise
+  int count = 1;       // runs chosen greedily
+  int threads = 0;     // 0: the fit file's solver.threads
+  bool quiet = false;  // progress on stderr otherwise
 };
 
 struct DesignCandidateResult {
@@ -54,22 +54,22 @@ struct DesignCandidateResult {
 struct DesignStudy {
   std::string name;
   std::filesystem::path fit_file;
-  std::vector<std::string> labels;             // the fit's parameters
+  std::vector<std::string> labels;  // the fit's parameters
   Eigen::VectorXd estimate, scale, fit_std_error;
   double variance_factor = 1.0;
   bool sigma_given = true, fit_converged = false;
   double objective = 0.0;
-  AdequacyResult adequacy;                     // lack of fit of the fit the design starts from
-  std::string method;                          // "linearized" | "posterior"
+  AdequacyResult adequacy;  // lack of fit of the fit the design starts from
+  std::string method;       // "linearized" | "posterior"
   std::optional<PosteriorSamples> posterior;
-  std::vector<std::vector<double>> samples;    // where the information is evaluated
+  std::vector<std::vector<double>> samples;  // where the information is evaluated
   std::vector<CandidateGrid> grids;
   std::vector<DesignCandidate> candidates;
   int duplicates_removed = 0;
   PredictedUncertainty current;                // the fit's runs alone
   std::vector<DesignCandidateResult> results;  // per candidate
   std::vector<GreedyStep> greedy;
-  std::vector<int> best_per_parameter;         // candidate with the smallest se_j (-1: none)
+  std::vector<int> best_per_parameter;  // candidate with the smallest se_j (-1: none)
   std::vector<std::string> notes;
   int threads = 1, forward_solves = 0, failed_solves = 0;
   double wall_time_s = 0.0;
@@ -90,9 +90,9 @@ Eigen::MatrixXd run_information(const FitProblem& problem, int case_index, const
 // choice.  A candidate whose solve fails at some sample is marked failed and
 // ranked last; a sample at which a fit case fails is dropped (a note says
 // so); no sample left is a SolverError.
-DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit,
-                            const std::vector<CandidateGrid>& grids, std::vector<DesignCandidate> candidates,
-                            const std::vector<std::vector<double>>& samples, const DesignOptions& options);
+DesignStudy evaluate_design(const FitProblem& problem, const FitResult& fit, const std::vector<CandidateGrid>& grids,
+                            std::vector<DesignCandidate> candidates, const std::vector<std::vector<double>>& samples,
+                            const DesignOptions& options);
 
 // Everything from a fit file: the candidates and the posterior samples are
 // checked first (bad input fails before the fit's minutes), then run_fit,

@@ -60,10 +60,10 @@ using BatchEvaluator =
     std::function<Eigen::VectorXd(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads)>;
 
 struct EnsembleState {
-  long iteration = -1;            // the iteration that produced this state; -1: the start
-  Eigen::MatrixXd positions;      // walkers x dimension
-  Eigen::VectorXd log_density;    // per walker
-  std::vector<char> accepted;     // per walker: its move of this iteration was accepted
+  long iteration = -1;          // the iteration that produced this state; -1: the start
+  Eigen::MatrixXd positions;    // walkers x dimension
+  Eigen::VectorXd log_density;  // per walker
+  std::vector<char> accepted;   // per walker: its move of this iteration was accepted
 };
 
 // An iteration's journal record ({"iteration", "positions" (walker-major),
@@ -75,12 +75,12 @@ EnsembleState read_ensemble_state(JournalRecord& record, long expected_iteration
                                   int parameters, long& failed);
 
 struct EnsembleOptions {
-  long steps = 0;                 // run up to and including iteration steps - 1
+  long steps = 0;  // run up to and including iteration steps - 1
   std::uint64_t seed = 1;
-  int threads = 1;                // walkers of a half evaluated concurrently
-  double stretch = 2.0;           // a of g(z)
+  int threads = 1;                               // walkers of a half evaluated concurrently
+  double stretch = 2.0;                          // a of g(z)
   const std::atomic<bool>* interrupt = nullptr;  // set: stop after the current iteration
-  BatchEvaluator evaluate_batch;  // empty: evaluate_log_density on `threads`
+  BatchEvaluator evaluate_batch;                 // empty: evaluate_log_density on `threads`
 };
 
 // Called after each iteration with its state (e.g. to journal it).  If it

@@ -16,8 +16,8 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
 
 // Writes every output into `directory` (created), each file atomically.
 // Throws InputError when result.json exists and `force` is false.
-void write_fit_outputs(const FitProblem& problem, const FitResult& result,
-                       const std::filesystem::path& directory, bool force, bool plots);
+void write_fit_outputs(const FitProblem& problem, const FitResult& result, const std::filesystem::path& directory,
+                       bool force, bool plots);
 
 // One line per case on its estimated mesh error (with a WARNING above
 // kFitMeshWarning sigma) and on how "auto" chose its mesh.

@@ -40,9 +40,9 @@ struct DiscrepancyResult {
   bool on = false;
   DiscrepancyHyper hyper;
   DiscrepancyBounds bounds;
-  int rounds = 0;          // fits of the parameters after the first
-  bool settled = true;     // the alternation reached its tolerance
-  double deviance = 0.0;   // -2 log marginal likelihood less its constant, at the end
+  int rounds = 0;                               // fits of the parameters after the first
+  bool settled = true;                          // the alternation reached its tolerance
+  double deviance = 0.0;                        // -2 log marginal likelihood less its constant, at the end
   double amplitude_x = 0.0, amplitude_y = 0.0;  // m: the amplitude times each coordinate's RMS deflection
   bool amplitude_at_max = false;
   bool length_scale_at_lower = false, length_scale_at_upper = false;
@@ -52,8 +52,8 @@ struct DiscrepancyResult {
 
 struct FitResult {
   FitOptimum best;
-  std::vector<FitOptimum> starts;          // every start of a multistart, in order
-  std::vector<FitOptimum> distinct_optima; // clustered
+  std::vector<FitOptimum> starts;           // every start of a multistart, in order
+  std::vector<FitOptimum> distinct_optima;  // clustered
   // Parameters at a bound are held there for the uncertainty (held), and
   // every interval is clipped to the bounds (interval_clipped says where).
   UncertaintyResult uncertainty;
@@ -61,7 +61,7 @@ struct FitResult {
   std::vector<bool> interval_clipped;  // per parameter: ci95 reached past a bound
   AdequacyResult adequacy;             // lack of fit at the best point
   DiscrepancyResult discrepancy;
-  Eigen::VectorXd residual;                // weighted, at the best point
+  Eigen::VectorXd residual;  // weighted, at the best point
   std::vector<double> case_objective, case_objective_x, case_objective_y;
   std::vector<double> material_test_objective;  // per [[material_test]], in file order
   int failed_evaluations = 0;

@@ -87,7 +87,7 @@ Preference preference_of(double aicc_gap, double deviance_spread);
 
 // One fit of a comparison, of laws or of variants (variant_comparison.hpp).
 struct ComparedFit {
-  std::vector<std::string> labels;  // free parameters of this fit
+  std::vector<std::string> labels;            // free parameters of this fit
   std::vector<double> estimates, std_errors;  // std_error inf when not identifiable
   double ssr = 0.0;
   InformationCriteria criteria;
@@ -115,7 +115,7 @@ struct LikelihoodRatioTest {
   std::string extra_parameter;  // material.c01_fraction
   double statistic = 0.0;       // max(0, (-2 log L_smaller) - (-2 log L_larger))
   double p_value = 1.0;
-  std::string reference;        // "0.5 chi2_0 + 0.5 chi2_1 (Self & Liang 1987)"
+  std::string reference;  // "0.5 chi2_0 + 0.5 chi2_1 (Self & Liang 1987)"
 };
 
 struct LawComparison {
@@ -124,13 +124,13 @@ struct LawComparison {
   int n = 0;
   std::vector<LawFit> laws;  // in the order asked
   std::vector<LikelihoodRatioTest> tests;
-  int best = 0;               // index into laws (smallest AICc)
+  int best = 0;  // index into laws (smallest AICc)
   int runner_up = -1;
-  double aicc_gap = 0.0;      // AICc of the runner-up - AICc of the best
+  double aicc_gap = 0.0;         // AICc of the runner-up - AICc of the best
   double deviance_spread = 0.0;  // max - min of -2 log L over the laws
   double deviance_gap = 0.0;     // |-2 log L of the runner-up - of the best| (the verdict's)
   Preference preference = Preference::Indistinguishable;
-  std::string verdict;        // the sentence
+  std::string verdict;             // the sentence
   std::vector<std::string> notes;  // e.g. a nested fit worse than its smaller law
 };
 

@@ -48,14 +48,14 @@
 namespace ancfit {
 
 struct PosteriorOptions {
-  int walkers = 0;          // 0: max(8, 4 p), even
-  long steps = 2000;        // iterations of the ensemble
-  long burn_in = -1;        // iterations left out of the estimates; -1: steps / 4
+  int walkers = 0;    // 0: max(8, 4 p), even
+  long steps = 2000;  // iterations of the ensemble
+  long burn_in = -1;  // iterations left out of the estimates; -1: steps / 4
   std::uint64_t seed = 1;
-  int threads = 2;          // walkers evaluated concurrently (one FitProblem each)
-  double ball_scale = 0.1;  // the start: this times the linearized standard deviations
-  int predictive_samples = 100;  // samples (thinned evenly) the bands are evaluated at
-  bool quiet = false;       // no progress line
+  int threads = 2;                               // walkers evaluated concurrently (one FitProblem each)
+  double ball_scale = 0.1;                       // the start: this times the linearized standard deviations
+  int predictive_samples = 100;                  // samples (thinned evenly) the bands are evaluated at
+  bool quiet = false;                            // no progress line
   const std::atomic<bool>* interrupt = nullptr;  // stop after the current iteration
   // How the start and each half-step's proposals are evaluated (empty: on
   // `threads` threads here).  `ancfit posterior` under mpirun spreads them
@@ -90,28 +90,28 @@ struct PosteriorParameter {
 struct PredictiveMarker {
   int case_index = 0;
   double z = 0, x_measured = 0, y_measured = 0;
-  double sigma_x = 0, sigma_y = 0;           // the noise sd of the likelihood (sigma sqrt(s2 / weight))
-  std::array<double, 3> x_model{}, y_model{};  // 2.5 %, 50 %, 97.5 % of the model over the samples
+  double sigma_x = 0, sigma_y = 0;                       // the noise sd of the likelihood (sigma sqrt(s2 / weight))
+  std::array<double, 3> x_model{}, y_model{};            // 2.5 %, 50 %, 97.5 % of the model over the samples
   std::array<double, 2> x_predictive{}, y_predictive{};  // 2.5 %, 97.5 % of model + noise
 };
 
 struct PosteriorResult {
-  FitResult fit;                       // the optimum and its linearization
-  std::vector<std::string> labels;     // FitProblem parameter labels
-  std::string sigma_convention;        // "given" | "estimated"
-  double variance_factor = 1.0;        // s2
+  FitResult fit;                    // the optimum and its linearization
+  std::vector<std::string> labels;  // FitProblem parameter labels
+  std::string sigma_convention;     // "given" | "estimated"
+  double variance_factor = 1.0;     // s2
   int walkers = 0;
   long steps = 0, burn_in = 0, completed = 0;  // completed: iterations in `states`
-  long resumed = 0;                    // iterations taken from the journal
+  long resumed = 0;                            // iterations taken from the journal
   std::uint64_t seed = 0;
   // After each iteration 0 .. completed-1: the positions in the sampler's
   // coordinates and its log density (with the Jacobian term).
   std::vector<EnsembleState> states;
-  long failed_evaluations = 0;         // forward solves that failed while sampling (rejected moves)
-  double acceptance = 0;               // after burn-in
+  long failed_evaluations = 0;  // forward solves that failed while sampling (rejected moves)
+  double acceptance = 0;        // after burn-in
   std::vector<PosteriorParameter> parameters;
   bool trusted = false;
-  std::vector<std::string> warnings;   // "too short to trust: ..." first
+  std::vector<std::string> warnings;  // "too short to trust: ..." first
   std::vector<PredictiveMarker> predictive;
   int predictive_evaluations = 0, predictive_failures = 0;
   bool interrupted = false;

@@ -25,25 +25,24 @@
 namespace ancfit {
 
 struct PosteriorSamples {
-  std::filesystem::path chains;       // the file read
-  int iterations = 0;                 // distinct iterations in the file
+  std::filesystem::path chains;  // the file read
+  int iterations = 0;            // distinct iterations in the file
   // Rows kept: iteration >= burn_in when DIR/posterior.json gives burn_in
   // (`ancfit posterior` writes only those, numbered from it), else the
   // later half of the distinct iterations in the file.
   int burn_in = 0;
-  std::string burn_in_source;         // "DIR/posterior.json" or "half the iterations"
+  std::string burn_in_source;  // "DIR/posterior.json" or "half the iterations"
   long rows_after_burn_in = 0;
-  long outside_support = 0;           // rows with log_posterior = -inf, skipped
+  long outside_support = 0;                 // rows with log_posterior = -inf, skipped
   std::vector<std::vector<double>> values;  // the samples taken, parameter units, label order
-  std::vector<int> lines;             // line in chains.csv of each sample
+  std::vector<int> lines;                   // line in chains.csv of each sample
 };
 
 // Throws InputError "<file>:<line>: ..." naming what was expected: a
 // missing file, a header other than the one above (quoting both), a row of
 // the wrong length, a non-number, nothing left after the burn-in.
 // `positive[j]`: parameter j is log-transformed (its samples must be > 0).
-PosteriorSamples read_posterior_samples(const std::filesystem::path& directory,
-                                        const std::vector<std::string>& labels,
+PosteriorSamples read_posterior_samples(const std::filesystem::path& directory, const std::vector<std::string>& labels,
                                         const std::vector<bool>& positive, int count);
 
 }  // namespace ancfit

@@ -49,8 +49,8 @@ inline constexpr double kValidationCoverage = 0.85;
 // (non-finite entries taken as 0); `extra_variance_x/y`: per marker, added
 // (noise, discrepancy), in m^2.
 struct MarkerPrediction {
-  Eigen::VectorXd x, y;                  // predicted, m
-  Eigen::VectorXd x_sd, y_sd;            // total predictive sd, m
+  Eigen::VectorXd x, y;                            // predicted, m
+  Eigen::VectorXd x_sd, y_sd;                      // total predictive sd, m
   Eigen::VectorXd x_parameter_sd, y_parameter_sd;  // the parameters' share
 };
 MarkerPrediction predict_markers(const FitProblem& problem, int k, const std::vector<double>& values,
@@ -58,9 +58,9 @@ MarkerPrediction predict_markers(const FitProblem& problem, int k, const std::ve
                                  const Eigen::VectorXd& extra_variance_y);
 
 struct PredictionScores {
-  int n = 0;                    // data scored (x and y of each marker)
+  int n = 0;  // data scored (x and y of each marker)
   double coverage50 = 0.0, coverage90 = 0.0, coverage95 = 0.0;
-  double log_score = 0.0;       // mean log predictive density per datum
+  double log_score = 0.0;  // mean log predictive density per datum
   double rms_standardized = 0.0;
 };
 // Scores of measured data against a prediction (x and y together).
@@ -69,17 +69,17 @@ PredictionScores score_prediction(const Eigen::VectorXd& measured_x, const Eigen
 
 struct HeldOutCase {
   std::string name;
-  int index = 0;                               // in the fit file
-  std::vector<std::string> labels;             // the held-out case's parameters
-  std::vector<double> values, sds;             // their predicted values and sd
-  std::vector<double> z;                       // markers, file order
+  int index = 0;                    // in the fit file
+  std::vector<std::string> labels;  // the held-out case's parameters
+  std::vector<double> values, sds;  // their predicted values and sd
+  std::vector<double> z;            // markers, file order
   Eigen::VectorXd x_measured, y_measured;
   MarkerPrediction prediction;
-  Eigen::VectorXd noise_sd_x, noise_sd_y;      // the noise's share of the band
+  Eigen::VectorXd noise_sd_x, noise_sd_y;  // the noise's share of the band
   PredictionScores scores;
   bool training_converged = false;
   double training_objective = 0.0;
-  AdequacyResult training_adequacy;            // lack of fit of the fit of the others
+  AdequacyResult training_adequacy;  // lack of fit of the fit of the others
   std::vector<std::string> notes;
 };
 

@@ -44,8 +44,7 @@ std::string shown_cell(std::string_view cell);
 
 // A finite number from a cell (nullptr: empty); InputError "<where>column
 // <column>: expected a number, got '<cell>'" (or "a finite number") otherwise.
-double parse_number(const char* cell, const std::filesystem::path& path, unsigned line,
-                    const char* column);
+double parse_number(const char* cell, const std::filesystem::path& path, unsigned line, const char* column);
 
 // A metadata key: letters, digits, '_', '-', '.'.
 bool is_metadata_key(std::string_view key);

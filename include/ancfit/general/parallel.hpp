@@ -20,7 +20,8 @@ namespace ancfit {
 // in the calling thread.
 template <class Index, class Work>
 void parallel_for(Index count, int threads, const Work& work) {
-  const int used = static_cast<int>(std::max<Index>(1, std::min<Index>(static_cast<Index>(std::max(threads, 1)), count)));
+  const int used =
+      static_cast<int>(std::max<Index>(1, std::min<Index>(static_cast<Index>(std::max(threads, 1)), count)));
   if (used == 1) {
     for (Index i = 0; i < count; ++i) work(0, i);
     return;

@@ -29,9 +29,9 @@
 namespace ancfit {
 
 struct LoadLevel {
-  double loads = 1.0;  // gravity, buoyancy, bottom reaction, user loads
-  double flow = 1.0;   // hydrodynamic force
-  double spin = 1.0;   // drive speed
+  double loads = 1.0;    // gravity, buoyancy, bottom reaction, user loads
+  double flow = 1.0;     // hydrodynamic force
+  double spin = 1.0;     // drive speed
   double damping = 1.0;  // internal (Kelvin-Voigt) viscous force of the spinning material
 };
 
@@ -47,9 +47,8 @@ class Assembler {
   void steady(const Eigen::VectorXd& e, const LoadLevel& level, Eigen::VectorXd& residual,
               Eigen::SparseMatrix<double>* jacobian) const;
 
-  void transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot,
-                 const Eigen::VectorXd& eddot, double factor, double c_velocity,
-                 double c_position, Eigen::VectorXd& residual,
+  void transient(const Eigen::VectorXd& e, const Eigen::VectorXd& edot, const Eigen::VectorXd& eddot, double factor,
+                 double c_velocity, double c_position, Eigen::VectorXd& residual,
                  Eigen::SparseMatrix<double>* jacobian) const;
 
   // Mass matrix at e (structure, bore water, added mass), free x free.
@@ -64,13 +63,11 @@ class Assembler {
 
  private:
   // F_e, dF_e/de, dF_e/dedot of one element (edot may be null).
-  void element_force(int element, const ElementVector& e, const ElementVector* edot,
-                     double factor, ElementVector& force, ElementMatrix* stiffness,
-                     ElementMatrix* damping) const;
-  void prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian,
-               Eigen::Index size) const;
-  void add_global_loads(const Eigen::VectorXd& e, double factor, double jacobian_scale,
-                        Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian) const;
+  void element_force(int element, const ElementVector& e, const ElementVector* edot, double factor,
+                     ElementVector& force, ElementMatrix* stiffness, ElementMatrix* damping) const;
+  void prepare(Eigen::VectorXd& residual, Eigen::SparseMatrix<double>* jacobian, Eigen::Index size) const;
+  void add_global_loads(const Eigen::VectorXd& e, double factor, double jacobian_scale, Eigen::VectorXd& residual,
+                        Eigen::SparseMatrix<double>* jacobian) const;
   ElementMatrix element_mass(int element, const ElementVector& e) const;
 
   const Model& model_;

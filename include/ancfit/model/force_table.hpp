@@ -45,8 +45,7 @@ double oblique_angle(const Eigen::Vector3d& tangent);
 // naming the file and the rpm's first line, when the grid cannot determine it).
 class GridInterpolant {
  public:
-  GridInterpolant(const ForceGrid& grid, TableInterpolation method, int degree,
-                  const std::filesystem::path& file);
+  GridInterpolant(const ForceGrid& grid, TableInterpolation method, int degree, const std::filesystem::path& file);
 
   // Force at (theta, alpha) in rad; `gradient` (optional) gets
   // d force / d (theta, alpha).
@@ -56,8 +55,7 @@ class GridInterpolant {
 
  private:
   Eigen::Vector3d bilinear(double theta, double alpha, Eigen::Matrix<double, 3, 2>* gradient) const;
-  Eigen::Vector3d polynomial(double theta, double alpha,
-                             Eigen::Matrix<double, 3, 2>* gradient) const;
+  Eigen::Vector3d polynomial(double theta, double alpha, Eigen::Matrix<double, 3, 2>* gradient) const;
 
   TableInterpolation method_;
   int degree_;
@@ -77,8 +75,7 @@ class GridInterpolant {
 // the table's range (clamped()).
 class ForceTableInterpolator {
  public:
-  ForceTableInterpolator(const ForceTable& table, double rpm, TableInterpolation method,
-                         int degree);
+  ForceTableInterpolator(const ForceTable& table, double rpm, TableInterpolation method, int degree);
 
   // Force per unit length at the reference speed (N/m) at (theta, alpha) in
   // rad, with its gradient on request.
@@ -101,7 +98,6 @@ class ForceTableInterpolator {
 // build one per step without re-reading the file; make_hydro_force calls
 // this).  InputError if the current is negative (the table is for a current
 // along +x).
-std::unique_ptr<HydroForce> make_table_force(const Case& c,
-                                             std::shared_ptr<const ForceTable> table);
+std::unique_ptr<HydroForce> make_table_force(const Case& c, std::shared_ptr<const ForceTable> table);
 
 }  // namespace ancfit

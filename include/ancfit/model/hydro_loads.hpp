@@ -14,14 +14,13 @@ namespace ancfit {
 class HydroLoads {
  public:
   // `force` may be null (hydro.model = "none"): then only the added mass.
-  HydroLoads(const Mesh& mesh, const HydroForce* force, double added_mass_per_length,
-             double length_in_air);
+  HydroLoads(const Mesh& mesh, const HydroForce* force, double added_mass_per_length, double length_in_air);
 
   // Adds factor * (generalized hydrodynamic force) at (e, edot) to `force`;
   // d/de to *stiffness and d/dedot to *damping (of the force, so an external
   // force enters the residual with a minus sign).  edot may be null (steady).
-  void add_force(int element, const ElementVector& e, const ElementVector* edot, double factor,
-                 ElementVector& force, ElementMatrix* stiffness, ElementMatrix* damping) const;
+  void add_force(int element, const ElementVector& e, const ElementVector* edot, double factor, ElementVector& force,
+                 ElementMatrix* stiffness, ElementMatrix* damping) const;
 
   // Added mass of the element at e: rho_w C_a A_o (I - t t^T) on the
   // centreline only (spinning the section accelerates no water).

@@ -19,8 +19,8 @@ namespace ancfit {
 class HydroForce {
  public:
   virtual ~HydroForce() = default;
-  virtual Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity,
-                                Eigen::Matrix3d* d_tangent, Eigen::Matrix3d* d_velocity) const = 0;
+  virtual Eigen::Vector3d force(const Eigen::Vector3d& r_x, const Eigen::Vector3d& velocity, Eigen::Matrix3d* d_tangent,
+                                Eigen::Matrix3d* d_velocity) const = 0;
   // One line for summaries, e.g. "crossflow, nominal C_D = 1, C_L rising to 3 at a = 3"
   // or "table forces.csv at 0.3 m/s, scaled by (U/U_ref)^2 = 1.78".
   virtual std::string describe() const = 0;
@@ -32,8 +32,7 @@ struct ForceTable;
 // none.  `table` is the case's table already read (read_case_force_table,
 // data/force_table_reader.hpp); std::invalid_argument when it is null for
 // model = "table".
-std::unique_ptr<HydroForce> make_hydro_force(const Case& c,
-                                             std::shared_ptr<const ForceTable> table);
+std::unique_ptr<HydroForce> make_hydro_force(const Case& c, std::shared_ptr<const ForceTable> table);
 // The same, reading the case's table first (InputError naming file, line and
 // column on bad content): for callers that build one force.
 std::unique_ptr<HydroForce> make_hydro_force(const Case& c);

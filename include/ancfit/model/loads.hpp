@@ -34,9 +34,9 @@ class ExternalLoads {
   void add_configuration_dependent(const Eigen::VectorXd& e, double factor, Eigen::VectorXd& force,
                                    const ElementJacobianSink* jacobian) const;
 
-  double dry_weight() const { return dry_weight_; }             // N, rho A g L
-  double submerged_weight() const { return submerged_weight_; } // N, net of buoyancy
-  double bottom_reaction() const { return bottom_reaction_; }   // N, upward
+  double dry_weight() const { return dry_weight_; }              // N, rho A g L
+  double submerged_weight() const { return submerged_weight_; }  // N, net of buoyancy
+  double bottom_reaction() const { return bottom_reaction_; }    // N, upward
 
  private:
   struct PointMoment {

@@ -43,17 +43,17 @@ struct AdequacyCase {
 struct AdequacyInput {
   std::vector<AdequacyCase> cases;
   bool sigma_given = true;
-  int parameters = 0;           // p of the fit
-  double other_ssr = 0.0;       // standardized rows not in a case (material tests)
+  int parameters = 0;      // p of the fit
+  double other_ssr = 0.0;  // standardized rows not in a case (material tests)
   int other_rows = 0;
   double level = kDefaultAdequacyLevel;
 };
 
 struct AdequacyTest {
-  std::string name;      // "chi-square", "serial correlation x", "equal variances"
-  std::string case_name; // empty: over every case; equal variances: the case furthest from the pooled variance
+  std::string name;       // "chi-square", "serial correlation x", "equal variances"
+  std::string case_name;  // empty: over every case; equal variances: the case furthest from the pooled variance
   double statistic = 0.0, dof = 0.0, p_value = 1.0;
-  double lag1 = 0.0;     // serial-correlation tests: r1
+  double lag1 = 0.0;  // serial-correlation tests: r1
   int n = 0;
 };
 

@@ -31,16 +31,15 @@ struct CaseMeshError {
 // `c` is the case at the parameter values (mesh.elements resolved), `table`
 // its force table already read (ForwardModel::force_table()).
 CaseMeshError case_mesh_error(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                              const std::vector<MarkerLocation>& markers,
-                              const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y);
+                              const std::vector<MarkerLocation>& markers, const Eigen::VectorXd& sigma_x,
+                              const Eigen::VectorXd& sigma_y);
 
 // mesh.elements = "auto" in a fit: the smallest mesh of the auto sequence
 // whose estimated error at the markers is under `tolerance` sigma at `c`
 // (the starting values); a trial mesh whose solve fails is passed over.
 // Throws SolverError past 4096 elements.
 int choose_fit_mesh(const Case& c, const std::shared_ptr<const ForceTable>& table,
-                    const std::vector<MarkerLocation>& markers,
-                    const Eigen::VectorXd& sigma_x, const Eigen::VectorXd& sigma_y,
-                    double tolerance);
+                    const std::vector<MarkerLocation>& markers, const Eigen::VectorXd& sigma_x,
+                    const Eigen::VectorXd& sigma_y, double tolerance);
 
 }  // namespace ancfit

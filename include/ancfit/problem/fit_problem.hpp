@@ -37,15 +37,15 @@ struct FreeParameter {
 };
 
 struct FitCase {
-  std::string name;      // the case's own name
+  std::string name;  // the case's own name
   double weight = 1.0;
   TankRun run;
-  std::string data_hash;  // file_hash of the run's file as it was read (provenance)
+  std::string data_hash;             // file_hash of the run's file as it was read (provenance)
   std::vector<int> parameter_index;  // global index of each of the model's parameters
   std::unique_ptr<ForwardModel> model;
   Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
   Eigen::VectorXd positions;         // each marker's s along the pipe (z, or s with match = "arc-length")
-  std::string mesh_note;  // how mesh.elements = "auto" chose the mesh (empty otherwise)
+  std::string mesh_note;             // how mesh.elements = "auto" chose the mesh (empty otherwise)
 };
 
 struct FitMaterialTest {
@@ -92,8 +92,7 @@ class FitProblem {
   // parameter values p, and d r / d p (global columns) when J is not null;
   // before the discrepancy's whitening (residuals() applies it).
   // Throws SolverError / InputError when the forward solve fails.
-  void case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r,
-                      Eigen::MatrixXd* jacobian) const;
+  void case_residuals(int k, const std::vector<double>& p, Eigen::VectorXd& r, Eigen::MatrixXd* jacobian) const;
   // Weighted residuals of material test t and d r / d p (global columns).
   // Throws SolverError when the law has no equilibrium at a test's stretch.
   void material_test_residuals(int t, const std::vector<double>& p, Eigen::VectorXd& r,

@@ -83,14 +83,14 @@ struct FitSolverSpec {
   TrustRegion trust_region = TrustRegion::LevenbergMarquardt;  // ceres
   // NLopt's own algorithm names (nlopt::opt takes them), checked by the reader.
   std::string nlopt_algorithm = "LN_BOBYQA";
-  std::string local_algorithm = "LN_BOBYQA";        // G_MLSL_LDS's local optimizer
+  std::string local_algorithm = "LN_BOBYQA";  // G_MLSL_LDS's local optimizer
   DerivativeMethod jacobian = DerivativeMethod::Exact;
   int multistart = 0;
   unsigned seed = 1;
   RobustLoss loss = RobustLoss::None;
-  double loss_scale = 0.0;                          // 0: the default scale of the loss
-  int max_iterations = 100;                         // ceres iterations / nlopt evaluations x 10
-  int threads = 2;                                  // cases solved concurrently
+  double loss_scale = 0.0;   // 0: the default scale of the loss
+  int max_iterations = 100;  // ceres iterations / nlopt evaluations x 10
+  int threads = 2;           // cases solved concurrently
   MatchBy match = MatchBy::Depth;
   FitTolerances tolerances;
 };

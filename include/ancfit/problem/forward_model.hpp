@@ -26,8 +26,8 @@
 namespace ancfit {
 
 struct MarkerLocation {
-  double z = 0.0;                // measured depth (m)
-  std::optional<double> s;       // arc length, when matching by s
+  double z = 0.0;           // measured depth (m)
+  std::optional<double> s;  // arc length, when matching by s
 };
 
 struct ForwardEvaluation {

@@ -27,8 +27,7 @@
 namespace ancfit {
 
 // homogeneous_stress of the law a case names (fem/ takes its constants).
-inline HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test,
-                                            double stretch) {
+inline HomogeneousStress homogeneous_stress(const MaterialSpec& material, HomogeneousTest test, double stretch) {
   return homogeneous_stress(material.model, law_constants(material), test, stretch);
 }
 
@@ -58,14 +57,12 @@ void write_material_test(const MaterialTestData& data, const std::filesystem::pa
 // sd sigma_i = relative_noise * max(|P_i|, 0.05 max_j |P_j|) (the floor
 // keeps sigma > 0 at stretch 1, where P = 0), std::mt19937_64(seed).
 MaterialTestData synthesize_material_test(const MaterialSpec& material, HomogeneousTest test,
-                                          const std::vector<double>& stretches,
-                                          double relative_noise, unsigned seed);
+                                          const std::vector<double>& stretches, double relative_noise, unsigned seed);
 
 // Weighted residuals of `data` at `material` and, when `d_residual` is not
 // null, their derivatives with respect to law_constants(material) (n x 3).
 // Throws SolverError when the law has no free-stretch equilibrium at a point.
-void material_test_residuals(const MaterialTestData& data, double weight,
-                             const MaterialSpec& material, Eigen::VectorXd& residual,
-                             Eigen::MatrixXd* d_residual);
+void material_test_residuals(const MaterialTestData& data, double weight, const MaterialSpec& material,
+                             Eigen::VectorXd& residual, Eigen::MatrixXd* d_residual);
 
 }  // namespace ancfit

@@ -15,8 +15,7 @@ namespace ancfit {
 // sigma columns); the run's metadata says `synthetic = true` and records
 // the seed, the noise, the case file, every `--set` override and the values
 // of the calibration parameters used.
-TankRun synthesize_run(const Case& c, double noise, unsigned seed,
-                       const std::vector<std::string>& overrides = {},
+TankRun synthesize_run(const Case& c, double noise, unsigned seed, const std::vector<std::string>& overrides = {},
                        double spacing = kMarkerSpacing);
 
 }  // namespace ancfit

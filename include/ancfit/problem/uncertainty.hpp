@@ -119,17 +119,17 @@
 namespace ancfit {
 
 struct UncertaintyInput {
-  Eigen::MatrixXd jacobian;        // n x p, d(weighted residual)/d(parameter), parameter units
-  Eigen::VectorXd residual;        // n weighted residuals at the optimum
-  Eigen::VectorXd estimate;        // p
-  std::vector<std::string> names;  // p display names; empty -> "p0", "p1", ...
-  bool sigma_given = true;         // weights were 1/sigma: s2 = 1; else SSR/(n-p)
-  double rank_tolerance = 1e-8;    // relative to s_max of the scaled Jacobian
-  double max_relative_std_error = 1.0;  // noise-level test, see above; +inf disables
-  double involvement_tolerance = 1e-3;  // component in a dropped direction that makes a parameter unidentifiable
-  double collinearity_threshold = 20.0; // Brun gamma above which a subset is not identifiable
-  int max_subset_parameters = 12;       // enumerate all subsets up to this p
-  Eigen::VectorXd scale;           // optional p positive column scales; empty -> |estimate| (1 where 0)
+  Eigen::MatrixXd jacobian;              // n x p, d(weighted residual)/d(parameter), parameter units
+  Eigen::VectorXd residual;              // n weighted residuals at the optimum
+  Eigen::VectorXd estimate;              // p
+  std::vector<std::string> names;        // p display names; empty -> "p0", "p1", ...
+  bool sigma_given = true;               // weights were 1/sigma: s2 = 1; else SSR/(n-p)
+  double rank_tolerance = 1e-8;          // relative to s_max of the scaled Jacobian
+  double max_relative_std_error = 1.0;   // noise-level test, see above; +inf disables
+  double involvement_tolerance = 1e-3;   // component in a dropped direction that makes a parameter unidentifiable
+  double collinearity_threshold = 20.0;  // Brun gamma above which a subset is not identifiable
+  int max_subset_parameters = 12;        // enumerate all subsets up to this p
+  Eigen::VectorXd scale;                 // optional p positive column scales; empty -> |estimate| (1 where 0)
   // Parameters held at a bound of the fit (distinct indices): analysed as
   // parameters fixed there, i.e. left out (dof = n - free parameters), and
   // reported with NaN std_error, ci95, covariance and correlation rows,
@@ -156,11 +156,11 @@ struct UncertaintyResult {
 
   // With held parameters the next three are of the free parameters' columns
   // (length and columns: their count; rows of w: p, zero for a held one).
-  Eigen::VectorXd singular_values;  // of the scaled Jacobian, descending, length p
+  Eigen::VectorXd singular_values;         // of the scaled Jacobian, descending, length p
   Eigen::MatrixXd right_singular_vectors;  // p x p, columns w_i (scaled coordinates)
   std::vector<bool> direction_determined;  // per singular value
-  double condition_number = 0.0;    // s_max / s_min; +inf if numerical_rank < p (a direction
-                                    // dropped only by the noise test keeps its finite ratio)
+  double condition_number = 0.0;           // s_max / s_min; +inf if numerical_rank < p (a direction
+                                           // dropped only by the noise test keeps its finite ratio)
   std::vector<bool> identifiable;
   std::vector<bool> held;  // per parameter: held at a bound (UncertaintyInput::held)
   std::vector<std::string> statements;
@@ -174,7 +174,7 @@ struct UncertaintyResult {
   std::vector<int> largest_identifiable_subset;
   double collinearity_threshold = 20.0;
   double rank_tolerance = 0.0, max_relative_std_error = 0.0;  // as used
-  std::string scaling;  // "abs(estimate), 1 where 0" | "given"
+  std::string scaling;                                        // "abs(estimate), 1 where 0" | "given"
 };
 
 UncertaintyResult analyse_uncertainty(const UncertaintyInput& in);

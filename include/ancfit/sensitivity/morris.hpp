@@ -51,7 +51,6 @@ struct MorrisResult {
 // mismatched shapes, ancfit::SolverError if fewer than 2 trajectories are
 // left.
 MorrisResult morris_analyse(const std::vector<ParameterRange>& ranges, const MorrisOptions& options,
-                            const Eigen::MatrixXd& design,
-                            const std::vector<std::vector<double>>& outputs);
+                            const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs);
 
 }  // namespace ancfit

@@ -91,15 +91,13 @@ struct SampleRunOptions {
 // returned a NaN/inf).  `failed`, when not null, receives the number of failed
 // runs.
 std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
-                                             const SampleRunOptions& options = {},
-                                             int* failed = nullptr);
+                                             const SampleRunOptions& options = {}, int* failed = nullptr);
 
 // The same for the rows [begin, end) only: results[i] belongs to row
 // begin + i.  For splitting a design over processes; concatenating the slices
 // in row order gives exactly the result of the full call.
-std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples,
-                                             Eigen::Index begin, Eigen::Index end,
-                                             const SampleRunOptions& options = {},
+std::vector<std::vector<double>> run_samples(const ModelFunction& f, const Eigen::MatrixXd& samples, Eigen::Index begin,
+                                             Eigen::Index end, const SampleRunOptions& options = {},
                                              int* failed = nullptr);
 
 }  // namespace ancfit

@@ -87,20 +87,18 @@ struct StudyData {
   std::vector<MarkerLocation> markers;  // by depth z, or by s (match = arc length)
   Eigen::VectorXd sigma_x, sigma_y;     // from the data; 1 (m) when not given
   bool sigma_given = false;
-  double weight = 1.0;                  // the fit file's case weight
+  double weight = 1.0;  // the fit file's case weight
 };
 
 // Reads and checks (check_tank_run_geometry) a run for the case `c`.
-StudyData load_study_data(const std::filesystem::path& path, const Case& c,
-                          MatchBy match = MatchBy::Depth, double weight = 1.0,
-                          int free_parameters = 0);
+StudyData load_study_data(const std::filesystem::path& path, const Case& c, MatchBy match = MatchBy::Depth,
+                          double weight = 1.0, int free_parameters = 0);
 
 class SensitivityStudy {
  public:
   // Checks the parameter names (InputError for an unknown or repeated one)
   // and the ranges that are given (finite, lower < upper, > 0 when log).
-  SensitivityStudy(Case base, std::vector<StudyParameter> parameters,
-                   std::optional<StudyData> data = std::nullopt);
+  SensitivityStudy(Case base, std::vector<StudyParameter> parameters, std::optional<StudyData> data = std::nullopt);
 
   const Case& base() const { return base_; }
   const std::vector<StudyParameter>& parameters() const { return parameters_; }
@@ -123,8 +121,7 @@ class SensitivityStudy {
   // Solves case_at(values) from a cold start and returns the outputs in the
   // order of output_names().  Pure and thread-safe.  Throws SolverError or
   // InputError when the run fails (also when the solve does not converge).
-  std::vector<double> outputs(const std::vector<double>& values,
-                              SimulationResult* result = nullptr) const;
+  std::vector<double> outputs(const std::vector<double>& values, SimulationResult* result = nullptr) const;
   // The same, the Newton solve started from `start` (the coordinates of
   // another run of this study; null: a cold start); `state`, when not null,
   // receives the solution's coordinates for runs started from this one.  A
@@ -158,8 +155,8 @@ struct StudySource {
   std::string case_file;       // the base case's file
 };
 SensitivityStudy make_study(const std::filesystem::path& file, const std::vector<std::string>& overrides,
-                            const std::vector<StudyParameter>& params,
-                            const std::filesystem::path& data, StudySource* source = nullptr);
+                            const std::vector<StudyParameter>& params, const std::filesystem::path& data,
+                            StudySource* source = nullptr);
 
 // True when the TOML file has a [[case]] table (a fit specification).
 bool is_fit_file(const std::filesystem::path& file);
@@ -167,8 +164,8 @@ bool is_fit_file(const std::filesystem::path& file);
 // ---------------------------------------------------------------------------
 
 struct StudyRunOptions {
-  int threads = 0;        // 0 = hardware concurrency
-  bool progress = true;   // done/total, failed, ETA on stderr
+  int threads = 0;       // 0 = hardware concurrency
+  bool progress = true;  // done/total, failed, ETA on stderr
   // Resuming (oat, morris, sobol; local ignores both): rows of the design
   // already run, taken as they are, and a callback for each row run now
   // (SampleRunOptions::finished and on_run; the CLI's journal).  For oat a
@@ -192,16 +189,15 @@ struct FailedRun {
 // coordinates (run_samples on a thread pool); results[i] belongs to row
 // begin + i and is empty for a failed run, which is also appended to
 // `failures`.
-std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study,
-                                                 const Eigen::MatrixXd& design, Eigen::Index begin,
-                                                 Eigen::Index end, const StudyRunOptions& options,
+std::vector<std::vector<double>> evaluate_design(const SensitivityStudy& study, const Eigen::MatrixXd& design,
+                                                 Eigen::Index begin, Eigen::Index end, const StudyRunOptions& options,
                                                  std::vector<FailedRun>* failures);
 
 // ------------------------------------------------------------------ local --
 
 struct LocalOptions {
-  double default_sigma = 1e-3;   // m, for markers when the data give no sigma (or no data)
-  double relative_step = 1e-3;   // central differences of the scalar outputs: h = step * scale
+  double default_sigma = 1e-3;  // m, for markers when the data give no sigma (or no data)
+  double relative_step = 1e-3;  // central differences of the scalar outputs: h = step * scale
   StudyRunOptions run;
 };
 
@@ -220,17 +216,17 @@ struct LocalResult {
   std::vector<double> marker_z;          // depth of each marker (m)
   std::vector<std::optional<double>> marker_s;
   bool markers_from_data = false;
-  Eigen::VectorXd model_x, model_y;      // at the markers
+  Eigen::VectorXd model_x, model_y;  // at the markers
   Eigen::VectorXd sigma_x, sigma_y;
-  std::string sigma_source;              // "data" or "assumed ... (why)"
-  Eigen::MatrixXd dx_dp, dy_dp;          // markers x parameters
-  Eigen::MatrixXd ss_x, ss_y;            // markers x parameters
-  Eigen::VectorXd css;                   // per parameter
-  std::vector<double> output_values;     // at the base values
-  Eigen::MatrixXd output_derivative;     // outputs x parameters (NaN when the runs failed)
-  Eigen::MatrixXd scaled_sensitivity;    // outputs x parameters (NaN for y = 0)
-  std::vector<double> steps;             // h_j
-  int runs = 0;                          // model solves
+  std::string sigma_source;            // "data" or "assumed ... (why)"
+  Eigen::MatrixXd dx_dp, dy_dp;        // markers x parameters
+  Eigen::MatrixXd ss_x, ss_y;          // markers x parameters
+  Eigen::VectorXd css;                 // per parameter
+  std::vector<double> output_values;   // at the base values
+  Eigen::MatrixXd output_derivative;   // outputs x parameters (NaN when the runs failed)
+  Eigen::MatrixXd scaled_sensitivity;  // outputs x parameters (NaN for y = 0)
+  std::vector<double> steps;           // h_j
+  int runs = 0;                        // model solves
   std::vector<FailedRun> failures;
   double wall_time_s = 0.0;
   int threads = 1;
@@ -258,9 +254,9 @@ Sweep sweep_over_range(const StudyParameter& parameter, int points);
 struct SweepRun {
   double value = 0.0;
   bool ok = false;
-  std::string reason;            // when failed
-  std::vector<double> outputs;   // in the order of the study's outputs
-  Profile profile;               // every ds of s
+  std::string reason;           // when failed
+  std::vector<double> outputs;  // in the order of the study's outputs
+  Profile profile;              // every ds of s
 };
 
 struct SweepResult {
@@ -279,20 +275,20 @@ struct OatResult {
 
 // One parameter at a time, the others at the base values.  The study's
 // parameters must include every swept one (make_study / the CLI do this).
-OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweeps,
-                  const StudyRunOptions& options = {}, double ds = 0.02);
+OatResult run_oat(const SensitivityStudy& study, const std::vector<Sweep>& sweeps, const StudyRunOptions& options = {},
+                  double ds = 0.02);
 
 // -------------------------------------------------------- morris / sobol --
 
 struct GlobalStudy {
-  Eigen::MatrixXd design;                     // sampling coordinates
-  std::vector<std::vector<double>> outputs;   // per row, empty when failed
-  std::vector<FailedRun> failures;            // in row order
+  Eigen::MatrixXd design;                    // sampling coordinates
+  std::vector<std::vector<double>> outputs;  // per row, empty when failed
+  std::vector<FailedRun> failures;           // in row order
   int runs = 0;
   double wall_time_s = 0.0;
-  int threads = 1;                            // per process
-  int ranks = 1;                              // MPI processes the rows were split over
-  bool warm_start = true;                     // StudyRunOptions::warm_start of the evaluation
+  int threads = 1;         // per process
+  int ranks = 1;           // MPI processes the rows were split over
+  bool warm_start = true;  // StudyRunOptions::warm_start of the evaluation
   unsigned seed = 1;
 };
 
@@ -307,10 +303,8 @@ struct SobolStudy : GlobalStudy {
 };
 
 // design -> evaluate_design -> analyse, on one process.
-MorrisStudy run_morris(const SensitivityStudy& study, const MorrisOptions& options,
-                       const StudyRunOptions& run = {});
-SobolStudy run_sobol(const SensitivityStudy& study, const SobolOptions& options,
-                     const StudyRunOptions& run = {});
+MorrisStudy run_morris(const SensitivityStudy& study, const MorrisOptions& options, const StudyRunOptions& run = {});
+SobolStudy run_sobol(const SensitivityStudy& study, const SobolOptions& options, const StudyRunOptions& run = {});
 
 // The same steps separately, for a caller that spreads the rows over
 // processes (the MPI driver of the CLI): every process makes the same design
@@ -343,9 +337,9 @@ std::string study_report(const SensitivityStudy& study, const MorrisStudy& resul
 std::string study_report(const SensitivityStudy& study, const SobolStudy& result, const std::string& source = "");
 
 struct StudyWriteOptions {
-  bool force = false;   // overwrite an existing DIR/sensitivity.json
-  bool plots = true;    // run tools/plot_sensitivity.py
-  std::string source;   // the file the study was made from (for the JSON and report)
+  bool force = false;  // overwrite an existing DIR/sensitivity.json
+  bool plots = true;   // run tools/plot_sensitivity.py
+  std::string source;  // the file the study was made from (for the JSON and report)
 };
 
 // Writes DIR/sensitivity.json, the CSV tables, DIR/report.md and (plots)

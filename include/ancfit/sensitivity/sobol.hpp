@@ -40,16 +40,15 @@ Eigen::MatrixXd saltelli_design(const std::vector<ParameterRange>& ranges, const
 struct SobolResult {
   Eigen::MatrixXd S1, S1_conf;  // first order, bootstrap half-width
   Eigen::MatrixXd ST, ST_conf;  // total, bootstrap half-width
-  int failed = 0;    // failed runs in the design
-  int excluded = 0;  // base rows j dropped: A_j, B_j or some AB_ij failed
-  int used = 0;      // base rows the estimates are from
+  int failed = 0;               // failed runs in the design
+  int excluded = 0;             // base rows j dropped: A_j, B_j or some AB_ij failed
+  int used = 0;                 // base rows the estimates are from
 };
 
 // `outputs` as returned by run_samples for `design` (a saltelli_design).
 // Throws std::invalid_argument on mismatched shapes, ancfit::SolverError if
 // fewer than 2 base rows are left.
 SobolResult sobol_analyse(const std::vector<ParameterRange>& ranges, const SobolOptions& options,
-                          const Eigen::MatrixXd& design,
-                          const std::vector<std::vector<double>>& outputs);
+                          const Eigen::MatrixXd& design, const std::vector<std::vector<double>>& outputs);
 
 }  // namespace ancfit

@@ -59,8 +59,8 @@ WarmStartPlan plan_warm_starts(const Eigen::MatrixXd& design);
 // `state` is not null, puts there the state its children may start from
 // (e.g. the nodal coordinates of the solution).  Thread-safe, may throw (the
 // run failed), as ModelFunction.
-using WarmModelFunction = std::function<std::vector<double>(
-    const std::vector<double>& parameters, const Eigen::VectorXd* start, Eigen::VectorXd* state)>;
+using WarmModelFunction = std::function<std::vector<double>(const std::vector<double>& parameters,
+                                                            const Eigen::VectorXd* start, Eigen::VectorXd* state)>;
 
 // As run_samples (the same options, results, failure handling, journal
 // callbacks and progress line) for the rows [begin, end), each warm-started
@@ -68,8 +68,7 @@ using WarmModelFunction = std::function<std::vector<double>(
 // order with the same plan, bitwise, whatever options.threads and
 // options.finished are.
 std::vector<std::vector<double>> run_samples_warm(const WarmModelFunction& f, const Eigen::MatrixXd& samples,
-                                                  const WarmStartPlan& plan, Eigen::Index begin,
-                                                  Eigen::Index end, const SampleRunOptions& options = {},
-                                                  int* failed = nullptr);
+                                                  const WarmStartPlan& plan, Eigen::Index begin, Eigen::Index end,
+                                                  const SampleRunOptions& options = {}, int* failed = nullptr);
 
 }  // namespace ancfit

@@ -34,7 +34,7 @@ struct ModalStabilityOptions {
   // at most max_slowest_roots and a quarter of the 2 n roots.
   int slowest_roots = 0;
   int max_slowest_roots = 500;
-  int reported = 6;              // rightmost eigenvalues kept in the result
+  int reported = 6;  // rightmost eigenvalues kept in the result
   // |Re lambda| <= relative_tolerance |lambda| counts as on the axis: the
   // dense solve resolves real parts to about 1e-12 |lambda| (measured on an
   // undamped spinning pipe, whose roots are exactly imaginary).
@@ -43,17 +43,17 @@ struct ModalStabilityOptions {
 
 struct ModalStability {
   bool computed = false;
-  std::string reason;            // when not computed: why
+  std::string reason;  // when not computed: why
   // "unstable" (a root with Re > 0), else "stable" or "marginal" (a root on
   // the axis) when the roots computed are all of them or reach the spin
   // |omega|, else "undetermined" (stable as far as computed).
   std::string verdict;
-  bool covers_spin = false;      // every root with |lambda| <= |omega| computed
-  bool all_roots = false;        // true: every root (dense); false: the slowest ones
+  bool covers_spin = false;  // every root with |lambda| <= |omega| computed
+  bool all_roots = false;    // true: every root (dense); false: the slowest ones
   int free_coordinates = 0;
-  int roots = 0;                 // roots computed (2 n when all_roots)
-  double coverage = 0.0;         // 1/s, largest |lambda| computed (every root within it is)
-  int unstable_eigenvalues = 0;  // Re lambda above the tolerance (a complex pair counts 2)
+  int roots = 0;                                // roots computed (2 n when all_roots)
+  double coverage = 0.0;                        // 1/s, largest |lambda| computed (every root within it is)
+  int unstable_eigenvalues = 0;                 // Re lambda above the tolerance (a complex pair counts 2)
   std::vector<std::complex<double>> rightmost;  // 1/s, by real part, largest first
   // The root of smallest modulus, 1/s: a real one near 0 says a fold of the
   // path (J singular) is near.

@@ -21,8 +21,8 @@ namespace ancfit {
 class Model;
 
 struct SimulateOptions {
-  bool quiet = true;             // false: progress on stderr
-  bool record_history = false;   // transient: marker time histories
+  bool quiet = true;            // false: progress on stderr
+  bool record_history = false;  // transient: marker time histories
   // Steady: report whether the relative equilibrium is stable, by the
   // eigenvalues of its linearized motion and by a short perturbed transient.
   bool check_stability = false;
@@ -60,23 +60,23 @@ struct MarkerHistory {
 // transient's; the transient runs beside them as a second opinion.
 struct StabilityReport {
   bool checked = false;
-  std::string verdict;            // "stable", "unstable" or "marginal"
-  std::string method;             // what gave the verdict: "eigenvalues", "slowest eigenvalues" or "transient"
+  std::string verdict;  // "stable", "unstable" or "marginal"
+  std::string method;   // what gave the verdict: "eigenvalues", "slowest eigenvalues" or "transient"
   // The roots of the motion linearized about the state (computed = false:
   // not done, reason says why).
   ModalStability eigenvalues;
   // The short perturbed transient.
   std::string transient_verdict;  // "stable", "unstable" or "marginal"; "not run" (transient_note says why)
   std::string transient_note;
-  double amplification = 0.0;     // deviation, last third / first third of the run
-  double growth_rate = 0.0;       // 1/s, ln(amplification) / elapsed
-  double duration = 0.0;          // s simulated
-  double initial_deviation = 0.0; // m
+  double amplification = 0.0;      // deviation, last third / first third of the run
+  double growth_rate = 0.0;        // 1/s, ln(amplification) / elapsed
+  double duration = 0.0;           // s simulated
+  double initial_deviation = 0.0;  // m
 };
 
 struct Reactions {
-  Vec3 top_force{0, 0, 0};   // N, force of the top support on the pipe
-  Vec3 top_torque{0, 0, 0};  // N m, about the top node
+  Vec3 top_force{0, 0, 0};     // N, force of the top support on the pipe
+  Vec3 top_torque{0, 0, 0};    // N m, about the top node
   Vec3 bottom_force{0, 0, 0};  // N, force of the bottom support on the pipe
 };
 

@@ -33,7 +33,7 @@ struct SteadyOptions {
   // Converged also when a full Newton step is below this (positions / L,
   // gradients as they are): the previous iterate was exact to round-off.
   double step_tolerance = 1e-10;
-  bool verbose = false;      // one line per iteration on stderr
+  bool verbose = false;  // one line per iteration on stderr
   // Material phase of the relative equilibrium, rad: the driven top's
   // gradients (and the default start) turned about +z by it.  The centreline
   // of the solution does not depend on it.
@@ -49,8 +49,8 @@ struct SteadySolution {
   Eigen::VectorXd residual;     // full residual at the solution (reactions on prescribed)
   bool converged = false;
   int iterations = 0;
-  int load_steps = 0;           // continuation steps tried (arclength steps included)
-  double residual_norm = 0.0;   // |R_free|_inf, N
+  int load_steps = 0;          // continuation steps tried (arclength steps included)
+  double residual_norm = 0.0;  // |R_free|_inf, N
   // The damping stage by pseudo-arclength (0 and 0 when it was not used):
   // converged points on its path and the turning points passed (sign
   // changes of dlambda/ds between successive points).
@@ -98,20 +98,18 @@ class SteadySolver {
     double tangent_lambda = 0.0;  // ...its lambda part
     Eigen::VectorXd predicted;    // free coordinates of the predicted point
     double predicted_lambda = 0.0;
-    int max_iterations = 12;      // of the corrector
+    int max_iterations = 12;  // of the corrector
   };
 
   // Newton at a fixed factor (border == nullptr), or with the damping factor
   // free under border's constraint; true when converged.  Updates e in place.
-  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm,
-              Bordering* border = nullptr);
+  bool newton(Eigen::VectorXd& e, double factor, int& iterations, double& residual_norm, Bordering* border = nullptr);
   // The damping stage by pseudo-arclength from the undamped state e; e ends
   // at the case's damping (jacobian_ and residual_ there).  Throws SolverError.
   void follow_damping_path(Eigen::VectorXd& e, SteadySolution& solution);
   // dR/dlambda of the damping factor at e (free coordinates): exact, the
   // residual is affine in it.
-  void compute_damping_derivative(const Eigen::VectorXd& e, double lambda,
-                                  const Eigen::VectorXd& residual_at_lambda,
+  void compute_damping_derivative(const Eigen::VectorXd& e, double lambda, const Eigen::VectorXd& residual_at_lambda,
                                   Eigen::VectorXd& r_lambda);
   LoadLevel damping_level(double lambda) const;
   double weighted_dot(Eigen::Ref<const Eigen::VectorXd> a, Eigen::Ref<const Eigen::VectorXd> b) const;
@@ -123,15 +121,15 @@ class SteadySolver {
   Assembler assembler_;
   Eigen::SparseMatrix<double> jacobian_;
   BandedLU lu_;
-  bool lu_current_ = false;  // lu_ factorizes jacobian_
-  Eigen::VectorXd residual_;  // full residual at the last Newton iterate
-  double target_ = 0.0;     // N, |R_free|_inf at convergence
-  double round_off_ = 0.0;  // N, the round-off floor 100 eps E A in target_
-  std::vector<PathStage> stages_;  // the stages on the path, one unit of path each
-  double path_end_ = 4.0;          // stages_.size()
-  Eigen::VectorXd weight_;         // free coordinates: 1 / L^2 positions, 1 gradients
-  double lambda_weight_ = 1.0;     // theta^2 of the arclength norm
-  Eigen::VectorXd lambda_scratch_; // full residual at lambda + 1 (damping_derivative)
+  bool lu_current_ = false;         // lu_ factorizes jacobian_
+  Eigen::VectorXd residual_;        // full residual at the last Newton iterate
+  double target_ = 0.0;             // N, |R_free|_inf at convergence
+  double round_off_ = 0.0;          // N, the round-off floor 100 eps E A in target_
+  std::vector<PathStage> stages_;   // the stages on the path, one unit of path each
+  double path_end_ = 4.0;           // stages_.size()
+  Eigen::VectorXd weight_;          // free coordinates: 1 / L^2 positions, 1 gradients
+  double lambda_weight_ = 1.0;      // theta^2 of the arclength norm
+  Eigen::VectorXd lambda_scratch_;  // full residual at lambda + 1 (damping_derivative)
   PathPoint last_path_point_;
 };
 

@@ -17,9 +17,9 @@
 namespace ancfit {
 
 struct SimulationSummary {
-  std::string name;            // the case's
+  std::string name;  // the case's
   bool converged = false;
-  int iterations = 0;          // Newton iterations, all load steps
+  int iterations = 0;  // Newton iterations, all load steps
   int load_steps = 0;
   // The steady solver's arclength damping stage: its points and the turning
   // points passed (both 0 when the damping came in without it).
@@ -31,7 +31,7 @@ struct SimulationSummary {
   // element, result_profile), m.
   double max_abs_x = 0.0, max_abs_y = 0.0;
   double s_at_max_abs_x = 0.0, s_at_max_abs_y = 0.0;
-  double bottom_z = 0.0;       // z of the bottom end (s = L)
+  double bottom_z = 0.0;  // z of the bottom end (s = L)
 
   Reactions reactions;
   DampingParameters damping;
@@ -44,13 +44,13 @@ struct SimulationSummary {
   std::string mesh_error_note;  // why there is no estimate, when asked for one
   std::string material;
   bool locking_cure = false;
-  double dry_weight = 0.0;       // N
-  double bottom_reaction = 0.0;  // N, upward
-  std::string method;            // "steady" or "transient"
-  bool settled = true;           // transient only
-  double simulated_time_s = 0.0; // transient only
-  std::string hydro;             // the hydrodynamic law, or "none"
-  StabilityReport stability;     // checked = false: not asked for
+  double dry_weight = 0.0;        // N
+  double bottom_reaction = 0.0;   // N, upward
+  std::string method;             // "steady" or "transient"
+  bool settled = true;            // transient only
+  double simulated_time_s = 0.0;  // transient only
+  std::string hydro;              // the hydrodynamic law, or "none"
+  StabilityReport stability;      // checked = false: not asked for
   double wall_time_s = 0.0;
 };
 

@@ -81,11 +81,11 @@ class TransientSolver {
 };
 
 struct TransientResult {
-  bool settled = false;        // the revolution-averaged profile stopped changing
-  double time = 0.0;           // s, simulated
+  bool settled = false;  // the revolution-averaged profile stopped changing
+  double time = 0.0;     // s, simulated
   int steps = 0;
   int newton_iterations = 0;
-  double last_change = 0.0;    // relative change of the last revolution average
+  double last_change = 0.0;              // relative change of the last revolution average
   Eigen::VectorXd averaged_coordinates;  // mean over the last revolutions
   Eigen::VectorXd averaged_residual;     // mean reactions over the same window
   Eigen::VectorXd final_coordinates;

@@ -21,8 +21,7 @@ using Jet = ceres::Jet<double, 4>;
 
 // Principal S of the laws at principal stretches `l`.
 template <typename T>
-std::array<T, 3> principal_pk2(MaterialModel model, const std::array<T, 3>& l,
-                               const std::array<T, 3>& constants) {
+std::array<T, 3> principal_pk2(MaterialModel model, const std::array<T, 3>& l, const std::array<T, 3>& constants) {
   using std::pow;
   const std::array<T, 3> c{l[0] * l[0], l[1] * l[1], l[2] * l[2]};
   std::array<T, 3> s;
@@ -32,8 +31,7 @@ std::array<T, 3> principal_pk2(MaterialModel model, const std::array<T, 3>& l,
     const T& poisson = constants[1];
     const T shear = youngs / (T(2.0) * (T(1.0) + poisson));
     const T lame = youngs * poisson / ((T(1.0) + poisson) * (T(1.0) - T(2.0) * poisson));
-    const std::array<T, 3> e{T(0.5) * (c[0] - T(1.0)), T(0.5) * (c[1] - T(1.0)),
-                             T(0.5) * (c[2] - T(1.0))};
+    const std::array<T, 3> e{T(0.5) * (c[0] - T(1.0)), T(0.5) * (c[1] - T(1.0)), T(0.5) * (c[2] - T(1.0))};
     const T trace = e[0] + e[1] + e[2];
     for (int i = 0; i < 3; ++i) s[i] = lame * trace + T(2.0) * shear * e[i];
     return s;
@@ -73,12 +71,10 @@ Evaluation evaluate(MaterialModel model, HomogeneousTest test, double stretch, d
 
 }  // namespace
 
-const char* to_string(HomogeneousTest test) {
-  return test == HomogeneousTest::Uniaxial ? "uniaxial" : "equibiaxial";
-}
+const char* to_string(HomogeneousTest test) { return test == HomogeneousTest::Uniaxial ? "uniaxial" : "equibiaxial"; }
 
-HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants,
-                                     HomogeneousTest test, double stretch) {
+HomogeneousStress homogeneous_stress(MaterialModel model, const std::array<double, 3>& constants, HomogeneousTest test,
+                                     double stretch) {
   if (!(stretch > 0.0) || !std::isfinite(stretch)) {
     std::ostringstream m;
     m << "homogeneous_stress: stretch " << stretch << ": expected a finite number > 0";

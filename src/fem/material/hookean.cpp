@@ -14,9 +14,7 @@ class Hookean final : public MaterialLaw {
     stress.noalias() = voigt_ * strain;
     if (tangent) *tangent = voigt_;
   }
-  double energy(const Vector6& strain) const override {
-    return 0.5 * strain.dot(voigt_ * strain);
-  }
+  double energy(const Vector6& strain) const override { return 0.5 * strain.dot(voigt_ * strain); }
   SmallStrainModuli moduli() const override { return moduli_; }
   std::string name() const override { return "hookean"; }
 

@@ -10,8 +10,7 @@ SmallStrainModuli moduli_from_shear_bulk(double shear, double bulk) {
 }
 
 SmallStrainModuli moduli_from_youngs_poisson(double youngs, double poisson) {
-  return {youngs / (2.0 * (1.0 + poisson)), youngs / (3.0 * (1.0 - 2.0 * poisson)), youngs,
-          poisson};
+  return {youngs / (2.0 * (1.0 + poisson)), youngs / (3.0 * (1.0 - 2.0 * poisson)), youngs, poisson};
 }
 
 Matrix6 isotropic_voigt_matrix(double lame, double shear) {

@@ -16,8 +16,8 @@ namespace ancfit {
 namespace {
 
 template <typename T>
-Eigen::Matrix<T, 6, 1> mooney_rivlin_stress(const Eigen::Matrix<T, 6, 1>& strain, double c10,
-                                            double c01, double kappa) {
+Eigen::Matrix<T, 6, 1> mooney_rivlin_stress(const Eigen::Matrix<T, 6, 1>& strain, double c10, double c01,
+                                            double kappa) {
   using std::pow;
   using std::sqrt;
   // Engineering shears: C_ij = 2 E_ij = gamma_ij off the diagonal.
@@ -34,8 +34,7 @@ Eigen::Matrix<T, 6, 1> mooney_rivlin_stress(const Eigen::Matrix<T, 6, 1>& strain
   const Eigen::Matrix<T, 3, 3> identity = Eigen::Matrix<T, 3, 3>::Identity();
   const Eigen::Matrix<T, 3, 3> s =
       T(2.0 * c10) * pow(jacobian, -2.0 / 3.0) * (identity - (i1 / T(3.0)) * c_inv) +
-      T(2.0 * c01) * pow(jacobian, -4.0 / 3.0) *
-          (i1 * identity - c - (T(2.0) / T(3.0)) * i2 * c_inv) +
+      T(2.0 * c01) * pow(jacobian, -4.0 / 3.0) * (i1 * identity - c - (T(2.0) / T(3.0)) * i2 * c_inv) +
       T(kappa) * (jacobian - T(1.0)) * jacobian * c_inv;
   Eigen::Matrix<T, 6, 1> voigt;
   voigt << s(0, 0), s(1, 1), s(2, 2), s(1, 2), s(0, 2), s(0, 1);
@@ -63,18 +62,15 @@ class MooneyRivlin final : public MaterialLaw {
 
   double energy(const Vector6& strain) const override {
     Eigen::Matrix3d c;
-    c << 1.0 + 2.0 * strain(0), strain(5), strain(4), strain(5), 1.0 + 2.0 * strain(1),
-        strain(3), strain(4), strain(3), 1.0 + 2.0 * strain(2);
+    c << 1.0 + 2.0 * strain(0), strain(5), strain(4), strain(5), 1.0 + 2.0 * strain(1), strain(3), strain(4), strain(3),
+        1.0 + 2.0 * strain(2);
     const double jacobian = std::sqrt(c.determinant());
     const double i1 = c.trace(), i2 = 0.5 * (i1 * i1 - (c * c).trace());
-    return c10_ * (std::pow(jacobian, -2.0 / 3.0) * i1 - 3.0) +
-           c01_ * (std::pow(jacobian, -4.0 / 3.0) * i2 - 3.0) +
+    return c10_ * (std::pow(jacobian, -2.0 / 3.0) * i1 - 3.0) + c01_ * (std::pow(jacobian, -4.0 / 3.0) * i2 - 3.0) +
            0.5 * kappa_ * (jacobian - 1.0) * (jacobian - 1.0);
   }
 
-  SmallStrainModuli moduli() const override {
-    return moduli_from_shear_bulk(2.0 * (c10_ + c01_), kappa_);
-  }
+  SmallStrainModuli moduli() const override { return moduli_from_shear_bulk(2.0 * (c10_ + c01_), kappa_); }
   std::string name() const override { return c01_ == 0.0 ? "neo-hookean" : "mooney-rivlin"; }
 
  private:

@@ -6,8 +6,7 @@
 
 namespace ancfit {
 
-HydroLoads::HydroLoads(const Mesh& mesh, const HydroForce* force, double added_mass_per_length,
-                       double length_in_air)
+HydroLoads::HydroLoads(const Mesh& mesh, const HydroForce* force, double added_mass_per_length, double length_in_air)
     : mesh_(mesh), force_(force), added_mass_per_length_(added_mass_per_length) {
   stations_.resize(mesh.num_elements());
   for (int element = 0; element < mesh.num_elements(); ++element) {
@@ -21,9 +20,8 @@ HydroLoads::HydroLoads(const Mesh& mesh, const HydroForce* force, double added_m
   }
 }
 
-void HydroLoads::add_force(int element, const ElementVector& e, const ElementVector* edot,
-                           double factor, ElementVector& force, ElementMatrix* stiffness,
-                           ElementMatrix* damping) const {
+void HydroLoads::add_force(int element, const ElementVector& e, const ElementVector* edot, double factor,
+                           ElementVector& force, ElementMatrix* stiffness, ElementMatrix* damping) const {
   if (!force_ || factor == 0.0) return;
   const double h = mesh_.element_length(element);
   const auto nodal = nodal_matrix(e);
@@ -31,12 +29,11 @@ void HydroLoads::add_force(int element, const ElementVector& e, const ElementVec
     const ShapeValues n = shape_values(station.xi, 0.0, 0.0, h);
     const ShapeValues nx = shape_gradients(station.xi, 0.0, 0.0, h).col(0);
     const Eigen::Vector3d r_x = nodal * nx;
-    const Eigen::Vector3d velocity =
-        edot ? Eigen::Vector3d(nodal_matrix(*edot) * n) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d velocity = edot ? Eigen::Vector3d(nodal_matrix(*edot) * n) : Eigen::Vector3d::Zero();
     Eigen::Matrix3d d_tangent, d_velocity;
     const bool jacobians = stiffness || damping;
-    const Eigen::Vector3d f = force_->force(r_x, velocity, jacobians ? &d_tangent : nullptr,
-                                            jacobians ? &d_velocity : nullptr);
+    const Eigen::Vector3d f =
+        force_->force(r_x, velocity, jacobians ? &d_tangent : nullptr, jacobians ? &d_velocity : nullptr);
     const double w = factor * station.weight;
     // On the centreline (y = z = 0) only the position and r_x blocks have
     // shape values; the section-gradient blocks are skipped.
@@ -62,8 +59,7 @@ void HydroLoads::add_added_mass(int element, const ElementVector& e, ElementMatr
     const Eigen::Matrix3d normal = Eigen::Matrix3d::Identity() - t * t.transpose();
     const double w = added_mass_per_length_ * station.weight;
     for (int k = 0; k < kElementBlocks; ++k)
-      for (int l = 0; l < kElementBlocks; ++l)
-        mass.block<3, 3>(3 * k, 3 * l) += (w * n(k) * n(l)) * normal;
+      for (int l = 0; l < kElementBlocks; ++l) mass.block<3, 3>(3 * k, 3 * l) += (w * n(k) * n(l)) * normal;
   }
 }
 
