@@ -172,7 +172,9 @@ include(Catch)
 # each under the sanitizers); the code they run is sanitized through the
 # shorter tests of the same solvers and commands, and they run in Release.
 if(ANCFIT_SANITIZE)
-  catch_discover_tests(ancfit_tests TEST_SPEC "~[unsanitized]")
+  # "~[.]" too: a spec of exclusions alone would select the hidden tests
+  # (the generator of a shipped file among them).
+  catch_discover_tests(ancfit_tests TEST_SPEC "~[unsanitized]~[.]")
 else()
   catch_discover_tests(ancfit_tests)
 endif()
