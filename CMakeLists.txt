@@ -63,12 +63,21 @@ configure_file(include/ancfit/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ancfi
 #  - fit/ (the solve and the commands built on it) links Ceres and NLopt.
 #  LAPACK: the banded LU of the solvers and the dense eigenvalues of the
 #  stability check; Spectra (header-only) its Arnoldi.
-# Precompiled headers: the standard library, Eigen and nlohmann/json take
-# about 2.5 s of every source's compile to parse (gcc 12, -fsyntax-only of
-# those headers alone); each target parses them once instead
-# (docs/performance.md, "The CI's steps").  No source configures them with a
-# macro of its own (tests/main.cpp's CATCH_CONFIG_MAIN is kept out).
-option(ANCFIT_PCH "Precompile the headers every source includes" ON)
+# Precompiled headers for the checked build (clang): the standard library,
+# Eigen, nlohmann/json and Catch2 parsed once per target.  Measured per
+# source (docs/performance.md, "The CI's steps"): clang with the sanitizers
+# 23.0 s against 26.5 s (test_uncertainty.cpp), 5.6 against 7.0 s
+# (test_layers.cpp); gcc -O3 15.3 against 17.0 s and 4.4 against 5.6 s, but
+# gcc then reports its false positives inside the system headers
+# (-Wstringop-overflow in char_traits.h), so it is off for gcc by default.
+# No source configures these headers with a macro of its own
+# (tests/main.cpp's CATCH_CONFIG_MAIN is kept out).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set(ANCFIT_PCH_DEFAULT ON)
+else()
+  set(ANCFIT_PCH_DEFAULT OFF)
+endif()
+option(ANCFIT_PCH "Precompile the headers every source includes" ${ANCFIT_PCH_DEFAULT})
 set(ANCFIT_PCH_HEADERS <algorithm> <cmath> <cstdio> <filesystem> <functional> <map> <memory> <optional>
   <sstream> <string> <vector> <Eigen/Core> <Eigen/Dense> <nlohmann/json.hpp>)
 function(ancfit_precompile target)
