@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# Floating-point expressions as written, by both compilers: clang contracts
+# a * b + c into a fused multiply-add by default (-ffp-contract=on; it folds
+# such constants at compile time even where the machine has no FMA), and a
+# result then differs in the last bit from gcc's (0.7 + 0.1 * 12 gives
+# 1.8999999999999999 against 1.9000000000000001), which breaks the bitwise
+# reproducibility the shipped files and resumes rely on.
+add_compile_options(-ffp-contract=off)
+
 # The checked build (`make test-sanitize`): AddressSanitizer and
 # UndefinedBehaviorSanitizer; with clang also the libFuzzer targets of
 # tests/fuzz (`make fuzz`), from the same objects.  Only the readers the

@@ -24,18 +24,25 @@ inline std::string shell_quoted(const std::string& text) {
   return quoted + "'";
 }
 
-// Runs `ancfit ARGS` (ARGS already shell-quoted where needed).
-inline Run run_ancfit(const TempDir& dir, const std::string& arguments) {
+// Runs `PROGRAM ARGS` (ARGS already shell-quoted where needed) through the
+// shell, after `prefix` (shell commands such as "ulimit -f 2; ", or empty).
+inline Run run_program(const TempDir& dir, const std::filesystem::path& program, const std::string& arguments,
+                       const std::string& prefix = "") {
   const auto out = dir.path() / "stdout.txt";
   const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" + shell_quoted(out.string()) +
-                              " 2>" + shell_quoted(err.string());
+  const std::string command = prefix + shell_quoted(program.string()) + " " + arguments + " >" +
+                              shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
   const int raw = std::system(command.c_str());
   Run run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   run.out = read_text(out);
   run.err = read_text(err);
   return run;
+}
+
+// Runs the built `ancfit ARGS`.
+inline Run run_ancfit(const TempDir& dir, const std::string& arguments) {
+  return run_program(dir, ANCFIT_BINARY, arguments);
 }
 
 // Fails the test when the build has no MPI launcher: make test installs

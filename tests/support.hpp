@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "ancfit/case/case.hpp"
@@ -80,6 +81,13 @@ inline Eigen::VectorXd solve(const Case& c) {
 // Coordinates of node `node` (12 entries).
 inline Eigen::Matrix<double, 12, 1> node_coordinates(const Eigen::VectorXd& e, int node) {
   return e.segment<12>(12 * node);
+}
+
+// Same shape and the same bits (a NaN equals a NaN of the same bits): what
+// "bitwise identical" means in the tests of threads, processes and resumes.
+inline bool bitwise_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
 }
 
 }  // namespace ancfit::test

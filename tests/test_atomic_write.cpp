@@ -49,16 +49,8 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
 // ignored, so that a write past the limit fails with EFBIG (the streams
 // captured stay far below it).
 Run run_ancfit_limited(const TempDir& dir, const std::string& arguments, int blocks = 2) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = "trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " + shell_quoted(ANCFIT_BINARY) +
-                              " " + arguments + " >" + shell_quoted(out.string()) + " 2>" + shell_quoted(err.string());
-  const int raw = std::system(command.c_str());
-  Run run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = read_text(out);
-  run.err = read_text(err);
-  return run;
+  return ancfit::test::run_program(dir, ANCFIT_BINARY, arguments,
+                                   "trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; ");
 }
 
 std::string cannot_write(const fs::path& path, int error_number) {

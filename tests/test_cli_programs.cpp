@@ -19,19 +19,7 @@ using ancfit::test::TempDir;
 
 constexpr const char* kCalibrationCommands[] = {"fit", "compare", "design", "posterior", "sensitivity"};
 
-// `PROGRAM ARGS` with both streams captured (run_ancfit runs ANCFIT_BINARY).
-Run run_program(const TempDir& dir, const std::filesystem::path& program, const std::string& arguments) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(program.string()) + " " + arguments + " >" + shell_quoted(out.string()) +
-                              " 2>" + shell_quoted(err.string());
-  const int raw = std::system(command.c_str());
-  Run run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = ancfit::test::read_text(out);
-  run.err = ancfit::test::read_text(err);
-  return run;
-}
+using ancfit::test::run_program;
 
 }  // namespace
 

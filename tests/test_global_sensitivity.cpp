@@ -17,6 +17,7 @@
 #include "ancfit/sensitivity/morris.hpp"
 #include "ancfit/sensitivity/sample_runner.hpp"
 #include "ancfit/sensitivity/sobol.hpp"
+#include "support.hpp"
 
 using namespace ancfit;
 
@@ -70,14 +71,7 @@ Analytic g_indices() {
   return result;
 }
 
-bool bitwise_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    const double x = a.data()[i], y = b.data()[i];
-    if (!(x == y || (std::isnan(x) && std::isnan(y)))) return false;
-  }
-  return true;
-}
+using ancfit::test::bitwise_equal;
 
 SampleRunOptions quiet(int threads) {
   SampleRunOptions options;

@@ -25,12 +25,16 @@
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/solvers/simulate.hpp"
 #include "ancfit/solvers/summary.hpp"
+#include "run_ancfit.hpp"
+#include "support.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
 using namespace ancfit;
+using ancfit::test::bitwise_equal;
 using ancfit::test::read_text;
+using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 
 const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
@@ -58,25 +62,11 @@ StudyRunOptions quiet(int threads) {
   return o;
 }
 
-bool bitwise_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-
-std::string shell_quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return quoted + "'";
-}
-
-int run_ancfit(const TempDir& dir, const std::string& arguments, std::string* err = nullptr) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto errors = dir.path() / "stderr.txt";
-  const std::string command = shell_quoted(ANCFIT_BINARY) + " " + arguments + " >" + shell_quoted(out.string()) +
-                              " 2>" + shell_quoted(errors.string());
-  const int raw = std::system(command.c_str());
-  if (err) *err = read_text(errors);
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+// The status of `ancfit ARGS`, its stderr in *err.
+int ancfit_status(const TempDir& dir, const std::string& arguments, std::string* err = nullptr) {
+  const ancfit::test::Run run = ancfit::test::run_ancfit(dir, arguments);
+  if (err) *err = run.err;
+  return run.status;
 }
 
 }  // namespace
@@ -395,7 +385,7 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
                                 " --trajectories 4 --seed 3 --set mesh.elements=8 --threads 2 --quiet";
   std::string err;
   const bool plots = std::filesystem::exists("/usr/bin/python3");
-  const int status = run_ancfit(dir, arguments + (plots ? "" : " --no-plots"), &err);
+  const int status = ancfit_status(dir, arguments + (plots ? "" : " --no-plots"), &err);
   INFO(err);
   REQUIRE(status == 0);
   const auto j = nlohmann::json::parse(read_text(out / "sensitivity.json"));
@@ -424,39 +414,31 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
   if (plots) CHECK(std::filesystem::exists(out / "plots" / "morris.png"));
 
   // An existing result is not overwritten without --force.
-  CHECK(run_ancfit(dir, arguments + " --no-plots", &err) == 2);
+  CHECK(ancfit_status(dir, arguments + " --no-plots", &err) == 2);
   CHECK_THAT(err, Catch::Contains("--force"));
-  CHECK(run_ancfit(dir, arguments + " --no-plots --force") == 0);
+  CHECK(ancfit_status(dir, arguments + " --no-plots --force") == 0);
   // Bad input: exit 2 naming the option.
-  CHECK(run_ancfit(dir,
-                   "sensitivity " + shell_quoted(kTankCase) + " --method sobol -o " +
-                       shell_quoted((dir.path() / "x").string()) + " --param hydro.fy_scale=2:1",
-                   &err) == 2);
+  CHECK(ancfit_status(dir,
+                      "sensitivity " + shell_quoted(kTankCase) + " --method sobol -o " +
+                          shell_quoted((dir.path() / "x").string()) + " --param hydro.fy_scale=2:1",
+                      &err) == 2);
   CHECK_THAT(err, Catch::Contains("--param hydro.fy_scale"));
-  CHECK(run_ancfit(dir, "sensitivity " + shell_quoted(kTankCase) + " --method magic -o x", &err) == 2);
+  CHECK(ancfit_status(dir, "sensitivity " + shell_quoted(kTankCase) + " --method magic -o x", &err) == 2);
 }
 
 TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitivity][cli][mpi]") {
-  const std::string mpiexec = ANCFIT_MPIEXEC;
-  // make test installs Open MPI: a build without it is a broken build.
-  if (mpiexec.empty() || !std::filesystem::exists(mpiexec))
-    FAIL("built without MPI (ANCFIT_MPIEXEC empty): the mpirun driver is not tested");
+  ancfit::test::require_mpi();
   const TempDir dir;
   const std::string study = "sensitivity " + shell_quoted(kTankCase) +
                             " --method sobol --samples 4 --bootstrap 50 --seed 5 --set mesh.elements=8"
                             " --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
                             " --threads 1 --quiet --no-plots -o ";
   const auto serial = dir.path() / "serial", spread = dir.path() / "spread";
-  std::string err;
-  REQUIRE(run_ancfit(dir, study + shell_quoted(serial.string()), &err) == 0);
-  // Open MPI refuses root unless told; --oversubscribe for a one-core machine.
-  const std::string launcher = shell_quoted(mpiexec) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
-                               " --oversubscribe -np 2 " + shell_quoted(ANCFIT_BINARY) + " ";
-  const std::string command = launcher + study + shell_quoted(spread.string()) + " >" +
-                              shell_quoted((dir.path() / "mpi.txt").string()) + " 2>&1";
-  const int raw = std::system(command.c_str());
-  INFO(read_text(dir.path() / "mpi.txt"));
-  REQUIRE((WIFEXITED(raw) && WEXITSTATUS(raw) == 0));
+  std::string err, log;
+  REQUIRE(ancfit_status(dir, study + shell_quoted(serial.string()), &err) == 0);
+  const int status = ancfit::test::run_ancfit_mpi(dir, study + shell_quoted(spread.string()), log);
+  INFO(log);
+  REQUIRE(status == 0);
   const auto a = nlohmann::json::parse(read_text(serial / "sensitivity.json"));
   const auto b = nlohmann::json::parse(read_text(spread / "sensitivity.json"));
   CHECK(a["ranks"] == 1);

@@ -15,15 +15,13 @@
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/sensitivity/sobol.hpp"
 #include "ancfit/sensitivity/warm_samples.hpp"
+#include "support.hpp"
 
 using namespace ancfit;
 
 namespace {
 
-bool bitwise_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
+using ancfit::test::bitwise_equal;
 
 // NaN-aware largest |a - b| (NaN in both places counts as equal).
 double largest_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
