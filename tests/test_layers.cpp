@@ -137,3 +137,25 @@ TEST_CASE("the layer check catches an include that goes up, sideways or into a p
   };
   CHECK(violations(rank, good).empty());
 }
+
+TEST_CASE("the README's layer table names every public header of its layer", "[layers]") {
+  const std::string readme = read_text(fs::path(ANCFIT_SOURCE_DIR) / "README.md");
+  const fs::path include = fs::path(ANCFIT_SOURCE_DIR) / "include" / "ancfit";
+  int headers = 0;
+  for (const auto& folder : fs::directory_iterator(include)) {
+    if (!folder.is_directory()) continue;
+    const std::string layer = folder.path().filename().string();
+    // The table's row of the layer: from "| `<layer>/`" to the end of the line.
+    const auto row_start = readme.find("| `" + layer + "/`");
+    INFO(layer);
+    REQUIRE(row_start != std::string::npos);
+    const std::string row = readme.substr(row_start, readme.find('\n', row_start) - row_start);
+    for (const auto& header : fs::directory_iterator(folder.path())) {
+      if (header.path().extension() != ".hpp") continue;
+      ++headers;
+      INFO(header.path().filename().string());
+      CHECK(row.find("`" + header.path().filename().string() + "`") != std::string::npos);
+    }
+  }
+  CHECK(headers > 60);
+}
