@@ -42,6 +42,8 @@ $(BUILD_SAN)/CMakeCache.txt: | deps
 	  -DANCFIT_FUZZ=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SAN_FLAGS)"
 
 build-sanitize: deps $(BUILD_SAN)/CMakeCache.txt
+	@grep -q '^CMAKE_CXX_COMPILER:.*clang' $(BUILD_SAN)/CMakeCache.txt || \
+	  { echo "error: $(BUILD_SAN)/ was configured with another compiler than clang (an older checkout): remove it, or run make clean" >&2; exit 1; }
 	cmake --build $(BUILD_SAN) -j $(JOBS)
 
 test-release: build
