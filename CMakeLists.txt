@@ -153,9 +153,8 @@ install(TARGETS ancfit ${ANCFIT_CALIBRATION_PROGRAM} RUNTIME DESTINATION bin)
 
 # Optional: `mpirun -np N ancfit sensitivity ...` splits the runs of a study,
 # `mpirun -np N ancfit fit ...` the starts of a multistart, over processes
-# (Open MPI from Debian: libopenmpi-dev openmpi-bin).  The MPI code is the
-# CLI's (src/cli/processes.cpp, fit_ranks.cpp, sensitivity.cpp); the library
-# builds without it.
+# (Open MPI from Debian: libopenmpi-dev openmpi-bin).  Every MPI call is the
+# CLI's, in src/cli/processes.cpp; the library builds without it.
 option(ANCFIT_WITH_MPI "Build the MPI drivers of ancfit sensitivity and fit when MPI is found" ON)
 if(ANCFIT_WITH_MPI)
   find_package(MPI COMPONENTS CXX QUIET)

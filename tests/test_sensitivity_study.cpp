@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -449,4 +450,25 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
     CHECK(a[key] == b[key]);  // every number the same to the last bit (JSON round-trips doubles)
   }
   CHECK(read_text(serial / "samples.csv") == read_text(spread / "samples.csv"));
+
+  // Failed runs (a damping ratio below 0 is not a case) travel with their
+  // rows and reasons: rank 1's failures reach rank 0 in row order.
+  const std::string failing = "sensitivity " + shell_quoted(kTankCase) +
+                              " --method sobol --samples 8 --bootstrap 50 --seed 5 --set mesh.elements=8"
+                              " --param hydro.fy_scale=1:2 --param damping.ratio=-0.004:0.05"
+                              " --threads 1 --quiet --no-plots -o ";
+  const auto serial_failing = dir.path() / "serial-failing", spread_failing = dir.path() / "spread-failing";
+  REQUIRE(ancfit_status(dir, failing + shell_quoted(serial_failing.string()), &err) == 0);
+  REQUIRE(ancfit::test::run_ancfit_mpi(dir, failing + shell_quoted(spread_failing.string()), log) == 0);
+  const auto c = nlohmann::json::parse(read_text(serial_failing / "sensitivity.json"));
+  const auto d = nlohmann::json::parse(read_text(spread_failing / "sensitivity.json"));
+  REQUIRE(c["failed_runs"] == 4);
+  std::set<int> failed_rows;
+  for (const auto& f : d["failures"]) failed_rows.insert(f["row"].get<int>());
+  CHECK(*failed_rows.begin() < 16);  // rank 0's half (rows 0-15 of 32) and rank 1's
+  CHECK(*failed_rows.rbegin() >= 16);
+  for (const char* key : {"S1", "ST", "failed_runs", "failures"}) {
+    INFO(key);
+    CHECK(c[key] == d[key]);
+  }
 }

@@ -466,3 +466,79 @@ TEST_CASE("beyond max_subset_parameters the largest subset is found greedily", "
   CHECK(full.subsets.size() == (1u << 14) - 14 - 1);
   CHECK(full.largest_identifiable_subset.size() == 13);
 }
+
+// A model linear in q = log p: the covariance of q is exactly
+// sigma^2 (X^T X)^-1, so a parameter flagged log_scale must come back as
+// p sqrt(C_qq) with the interval p exp(-+t sqrt(C_qq)), mixed with a
+// parameter analysed in p.
+TEST_CASE("log_scale parameters: linearized in log p, reported in p, said once", "[uncertainty]") {
+  const int n = 20;
+  const double sigma = 0.02;
+  const Eigen::MatrixXd x = quadratic_design(n);
+  const Eigen::VectorXd y = x * Eigen::Vector3d(0.3, 2.0, -0.5) + noise(n, sigma, 1);
+  const Eigen::VectorXd qhat = x.colPivHouseholderQr().solve(y);
+  const std::vector<bool> log_scale = {true, false, true};
+  UncertaintyInput in;
+  in.residual = (y - x * qhat) / sigma;
+  in.jacobian = -x / sigma;  // d(residual)/dq
+  in.estimate = qhat;
+  for (int j = 0; j < 3; ++j)
+    if (log_scale[j]) {
+      in.estimate(j) = std::exp(qhat(j));
+      in.jacobian.col(j) /= in.estimate(j);  // d/dp = d/dq / p
+    }
+  in.names = {"a", "b", "c"};
+  in.log_scale = log_scale;
+  const UncertaintyResult r = analyse_uncertainty(in);
+
+  const Eigen::Matrix3d cq = sigma * sigma * (x.transpose() * x).inverse();
+  REQUIRE(r.rank == 3);
+  CHECK(r.names == std::vector<std::string>{"a", "b", "c"});
+  for (int j = 0; j < 3; ++j) {
+    const double se_q = std::sqrt(cq(j, j));
+    CHECK(r.estimate(j) == in.estimate(j));
+    if (log_scale[j]) {
+      const double p = in.estimate(j);
+      CHECK(r.std_error(j) == Approx(p * se_q).epsilon(1e-10));
+      // t(0.975, 17) = 2.110 (published table): the interval is asymmetric in p.
+      CHECK(r.ci95[j][0] == Approx(p * std::exp(-2.110 * se_q)).epsilon(3e-4 * se_q));
+      CHECK(r.ci95[j][1] == Approx(p * std::exp(2.110 * se_q)).epsilon(3e-4 * se_q));
+    } else {
+      CHECK(r.std_error(j) == Approx(se_q).epsilon(1e-10));
+    }
+    for (int k = 0; k < 3; ++k) {
+      const double factor = (log_scale[j] ? in.estimate(j) : 1.0) * (log_scale[k] ? in.estimate(k) : 1.0);
+      CHECK(r.covariance(j, k) == Approx(cq(j, k) * factor).epsilon(1e-10));
+      CHECK(r.correlation(j, k) == Approx(cq(j, k) / std::sqrt(cq(j, j) * cq(k, k))).epsilon(1e-10));
+    }
+  }
+  // One sentence per parameter, a log one's in p; the rest name log(c).
+  const std::string text = all_statements(r);
+  INFO(text);
+  CHECK(any_statement(r, "linearized in log p"));
+  CHECK_FALSE(any_statement(r, "log(a) ="));
+  CHECK(std::count_if(r.statements.begin(), r.statements.end(),
+                      [](const std::string& s) { return s.rfind("a = ", 0) == 0 || s.rfind("c = ", 0) == 0; }) == 2);
+  CHECK(any_statement(r, "b and log(c) are strongly correlated"));
+  CHECK_FALSE(any_statement(r, "the lack-of-fit test finds it is not"));
+
+  // Held at a bound: the held one keeps its name; the free log one is as before.
+  UncertaintyInput held = in;
+  held.held = {0};
+  held.held_notes = {"a is held."};
+  held.model_rejected = true;
+  const UncertaintyResult h = analyse_uncertainty(held);
+  INFO(all_statements(h));
+  CHECK(std::isnan(h.std_error(0)));
+  CHECK(h.estimate(2) == in.estimate(2));
+  CHECK(any_statement(h, "c = "));
+  CHECK(any_statement(h, "linearized in log p"));
+  CHECK_FALSE(any_statement(h, "log(a)"));
+  // The rejected model is said once, in the overview.
+  CHECK_THAT(h.statements[0], Contains("the lack-of-fit test finds it is not"));
+  CHECK(std::count_if(h.statements.begin(), h.statements.end(),
+                      [](const std::string& s) { return s.find("finds it is not") != std::string::npos; }) == 1);
+  UncertaintyInput negative = in;
+  negative.estimate(0) = -1.0;
+  CHECK_THROWS_WITH(analyse_uncertainty(negative), Contains("log_scale parameter's estimate must be > 0"));
+}

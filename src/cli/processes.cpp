@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
+#include <list>
 #include <string>
 
 #include "ancfit/general/errors.hpp"
@@ -93,5 +95,136 @@ int Processes::agree(const std::string& command, const std::function<void()>& bo
   if (status != kExitOk) print_error("rank " + std::to_string(rank_) + ": " + message);
   return worst;
 }
+
+#ifdef ANCFIT_WITH_MPI
+
+namespace {
+
+// MPI counts are ints: a longer record cannot be sent in one piece.
+int count_of(const Processes& processes, std::size_t bytes, const std::string& what) {
+  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    processes.abort(what + " is too large to send to the other ranks (" + std::to_string(bytes) + " bytes)",
+                    kExitInternal);
+  return static_cast<int>(bytes);
+}
+
+// Every rank's record, gathered on `root` (or on all, root < 0).
+std::vector<std::string> gather_records(const Processes& processes, const std::string& mine, const std::string& what,
+                                        int root) {
+  const int size = processes.size(), rank = processes.rank();
+  const int length = count_of(processes, mine.size(), what);
+  std::vector<int> lengths(static_cast<std::size_t>(size)), starts(static_cast<std::size_t>(size));
+  if (root < 0)
+    MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  else
+    MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, root, MPI_COMM_WORLD);
+  std::size_t total = 0;
+  for (int r = 0; r < size; ++r) {
+    starts[static_cast<std::size_t>(r)] = count_of(processes, total, what);
+    total += static_cast<std::size_t>(lengths[static_cast<std::size_t>(r)]);
+  }
+  const bool receives = root < 0 || rank == root;
+  std::string all(receives ? total : 0, '\0');
+  if (receives) count_of(processes, total, what);
+  if (root < 0)
+    MPI_Allgatherv(mine.data(), length, MPI_BYTE, all.data(), lengths.data(), starts.data(), MPI_BYTE, MPI_COMM_WORLD);
+  else
+    MPI_Gatherv(mine.data(), length, MPI_BYTE, all.data(), lengths.data(), starts.data(), MPI_BYTE, root,
+                MPI_COMM_WORLD);
+  std::vector<std::string> records;
+  if (!receives) return records;
+  for (int r = 0; r < size; ++r)
+    records.push_back(all.substr(static_cast<std::size_t>(starts[static_cast<std::size_t>(r)]),
+                                 static_cast<std::size_t>(lengths[static_cast<std::size_t>(r)])));
+  return records;
+}
+
+constexpr int kRecordTag = 12;
+
+}  // namespace
+
+std::vector<std::string> Processes::gather(const std::string& mine, const std::string& what) const {
+  return gather_records(*this, mine, what, 0);
+}
+
+std::vector<std::string> Processes::all_gather(const std::string& mine, const std::string& what) const {
+  return gather_records(*this, mine, what, -1);
+}
+
+void Processes::broadcast(std::string& text, const std::string& what) const {
+  unsigned long long length = text.size();
+  MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+  text.resize(static_cast<std::size_t>(length));
+  MPI_Bcast(text.data(), count_of(*this, text.size(), what), MPI_CHAR, 0, MPI_COMM_WORLD);
+}
+
+std::vector<std::uint64_t> Processes::all_max(const std::vector<std::uint64_t>& mine) const {
+  std::vector<unsigned long long> local(mine.begin(), mine.end()), agreed(mine.size());
+  MPI_Allreduce(local.data(), agreed.data(), static_cast<int>(local.size()), MPI_UNSIGNED_LONG_LONG, MPI_MAX,
+                MPI_COMM_WORLD);
+  return {agreed.begin(), agreed.end()};
+}
+
+struct RecordStream::Pending {
+  std::list<std::string> outgoing;  // alive until their sends complete
+  std::vector<MPI_Request> requests;
+};
+
+RecordStream::RecordStream(const Processes& processes) : processes_(processes), pending_(std::make_unique<Pending>()) {}
+
+RecordStream::~RecordStream() = default;
+
+void RecordStream::post(std::string record) {
+  pending_->outgoing.push_back(std::move(record));
+  const std::string& bytes = pending_->outgoing.back();
+  pending_->requests.emplace_back();
+  MPI_Isend(bytes.data(), count_of(processes_, bytes.size(), "a record"), MPI_BYTE, 0, kRecordTag, MPI_COMM_WORLD,
+            &pending_->requests.back());
+}
+
+void RecordStream::finish() {
+  MPI_Waitall(static_cast<int>(pending_->requests.size()), pending_->requests.data(), MPI_STATUSES_IGNORE);
+  pending_->requests.clear();
+  pending_->outgoing.clear();
+}
+
+std::optional<std::string> RecordStream::receive(bool wait) {
+  MPI_Status status;
+  int ready = 1;
+  if (wait)
+    MPI_Probe(MPI_ANY_SOURCE, kRecordTag, MPI_COMM_WORLD, &status);
+  else
+    MPI_Iprobe(MPI_ANY_SOURCE, kRecordTag, MPI_COMM_WORLD, &ready, &status);
+  if (!ready) return std::nullopt;
+  int length = 0;
+  MPI_Get_count(&status, MPI_BYTE, &length);
+  std::string bytes(static_cast<std::size_t>(length), '\0');
+  MPI_Recv(bytes.data(), length, MPI_BYTE, status.MPI_SOURCE, kRecordTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return bytes;
+}
+
+#else
+
+namespace {
+
+[[noreturn]] void no_mpi(const Processes& processes) {
+  processes.abort("built without MPI, yet asked to exchange records between processes", kExitInternal);
+}
+
+}  // namespace
+
+std::vector<std::string> Processes::gather(const std::string&, const std::string&) const { no_mpi(*this); }
+std::vector<std::string> Processes::all_gather(const std::string&, const std::string&) const { no_mpi(*this); }
+void Processes::broadcast(std::string&, const std::string&) const { no_mpi(*this); }
+std::vector<std::uint64_t> Processes::all_max(const std::vector<std::uint64_t>&) const { no_mpi(*this); }
+
+struct RecordStream::Pending {};
+RecordStream::RecordStream(const Processes& processes) : processes_(processes) {}
+RecordStream::~RecordStream() = default;
+void RecordStream::post(std::string) { no_mpi(processes_); }
+void RecordStream::finish() { no_mpi(processes_); }
+std::optional<std::string> RecordStream::receive(bool) { no_mpi(processes_); }
+
+#endif
 
 }  // namespace ancfit::cli

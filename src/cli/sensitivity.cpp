@@ -19,7 +19,6 @@
 #include <iostream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include "ancfit/general/errors.hpp"
@@ -29,18 +28,14 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "processes.hpp"
+#include "record_bytes.hpp"
 #include "resume.hpp"
-
-#ifdef ANCFIT_WITH_MPI
-#include <mpi.h>
-#endif
 
 namespace ancfit::cli {
 namespace {
 
 // Evaluates `result.design` over the processes and gathers outputs and
-// failures on rank 0 (on one process: all rows here).  One function of ~80
-// lines: its collectives must run in the same order on every rank.
+// failures on rank 0 (on one process: all rows here).
 void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const StudyRunOptions& run,
                      const Processes& processes) {
   const Eigen::Index rows = result.design.rows();
@@ -50,7 +45,6 @@ void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const S
     result.outputs = evaluate_design(study, result.design, 0, rows, run, &result.failures);
     return;
   }
-#ifdef ANCFIT_WITH_MPI
   const int size = processes.size(), rank = processes.rank();
   auto first_row = [&](int r) { return static_cast<Eigen::Index>(rows * r / size); };
   const Eigen::Index begin = first_row(rank), end = first_row(rank + 1);
@@ -63,60 +57,32 @@ void evaluate_spread(const SensitivityStudy& study, GlobalStudy& result, const S
   } catch (const std::exception& error) {
     processes.abort(std::string("rank ") + std::to_string(rank) + ": " + error.what(), kExitInternal);
   }
-  // Rows packed as (ok flag, outputs...); failures as "row\treason\n".
-  const int width = static_cast<int>(study.output_names().size()) + 1;
-  std::vector<double> packed;
-  packed.reserve(static_cast<std::size_t>((end - begin) * width));
-  for (const auto& y : mine) {
-    packed.push_back(y.empty() ? 0.0 : 1.0);
-    for (int o = 0; o + 1 < width; ++o) packed.push_back(y.empty() ? 0.0 : y[static_cast<std::size_t>(o)]);
-  }
-  std::string text;
-  for (const FailedRun& f : failures) {
-    std::string reason = f.reason;
-    for (char& c : reason)
-      if (c == '\n' || c == '\t') c = ' ';
-    text += std::to_string(f.row) + "\t" + reason + "\n";
-  }
-  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
-  for (int r = 0; r < size; ++r) {
-    counts[static_cast<std::size_t>(r)] = static_cast<int>((first_row(r + 1) - first_row(r)) * width);
-    offsets[static_cast<std::size_t>(r)] = static_cast<int>(first_row(r) * width);
-  }
-  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(rows * width) : 0);
-  MPI_Gatherv(packed.data(), static_cast<int>(packed.size()), MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
-              MPI_DOUBLE, 0, MPI_COMM_WORLD);
-  const int length = static_cast<int>(text.size());
-  std::vector<int> lengths(static_cast<std::size_t>(size)), starts(static_cast<std::size_t>(size));
-  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  int total = 0;
-  for (int r = 0; r < size; ++r)
-    starts[static_cast<std::size_t>(r)] = total, total += lengths[static_cast<std::size_t>(r)];
-  std::string reasons(rank == 0 ? static_cast<std::size_t>(total) : 0, '\0');
-  MPI_Gatherv(text.data(), length, MPI_CHAR, reasons.data(), lengths.data(), starts.data(), MPI_CHAR, 0,
-              MPI_COMM_WORLD);
+  // One record per rank: its rows' outputs (none for a failed run), then its
+  // failures (row and reason).
+  RecordWriter record;
+  for (const auto& y : mine) record.put_doubles(y);
+  record.put<std::uint64_t>(failures.size());
+  for (const FailedRun& f : failures) record.put<std::int64_t>(f.row).put_text(f.reason);
+  const std::vector<std::string> records = processes.gather(record.bytes(), "sensitivity: a rank's runs");
   if (rank != 0) return;
   result.outputs.assign(static_cast<std::size_t>(rows), {});
-  for (Eigen::Index row = 0; row < rows; ++row) {
-    const double* p = all.data() + row * width;
-    if (p[0] == 1.0) result.outputs[static_cast<std::size_t>(row)].assign(p + 1, p + width);
+  for (int r = 0; r < size; ++r) {  // ranks in order, rows in order within each: row order
+    RecordReader in(records[static_cast<std::size_t>(r)], "sensitivity: the runs of rank " + std::to_string(r));
+    for (Eigen::Index row = first_row(r); row < first_row(r + 1); ++row)
+      result.outputs[static_cast<std::size_t>(row)] = in.take_doubles();
+    const auto failed = in.take<std::uint64_t>();
+    for (std::uint64_t k = 0; k < failed; ++k) {
+      FailedRun f;
+      f.row = in.take<std::int64_t>();
+      f.reason = in.take_text();
+      std::vector<double> sampling(static_cast<std::size_t>(result.design.cols()));
+      for (Eigen::Index c = 0; c < result.design.cols(); ++c)
+        sampling[static_cast<std::size_t>(c)] = result.design(f.row, c);
+      f.values = study.physical(sampling);
+      result.failures.push_back(f);
+    }
+    in.finish();
   }
-  std::istringstream in(reasons);
-  for (std::string line; std::getline(in, line);) {
-    const auto tab = line.find('\t');
-    FailedRun f;
-    f.row = std::stol(line.substr(0, tab));
-    f.reason = line.substr(tab + 1);
-    std::vector<double> sampling(static_cast<std::size_t>(result.design.cols()));
-    for (Eigen::Index c = 0; c < result.design.cols(); ++c)
-      sampling[static_cast<std::size_t>(c)] = result.design(f.row, c);
-    f.values = study.physical(sampling);
-    result.failures.push_back(f);  // ranks in order, rows in order within each: row order
-  }
-#else
-  (void)run;
-  processes.abort("sensitivity: built without MPI", kExitInternal);
-#endif
 }
 
 template <typename Result>

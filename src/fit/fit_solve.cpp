@@ -771,49 +771,12 @@ void analyse_at(const FitProblem& problem, const std::vector<double>& values, Fi
   in.sigma_given = problem.sigma_given();
   // Parameters fitted in log p are linearized in log p as well: the interval
   // exp(log p +- t se_log) is asymmetric in p, as the likelihood of a scale
-  // parameter is; standard errors and covariance are mapped back to p by the
-  // delta method (se_p = p se_log).
-  std::vector<int> logs;
-  for (int j = 0; j < problem.num_parameters(); ++j)
-    if (problem.parameters()[j].transform == ParameterTransform::Log) logs.push_back(j);
-  for (int j : logs) {
-    in.jacobian.col(j) *= values[j];
-    in.estimate(j) = std::log(values[j]);
-    // The sentences speak of log p (a parameter held at a bound keeps its name: it is not analysed).
-    if (result.at_bound[j] == AtBound::None) in.names[j] = "log(" + in.names[j] + ")";
-  }
-  if (!logs.empty()) in.scale = Eigen::VectorXd::Ones(values.size());
-  for (int j = 0; j < problem.num_parameters() && !logs.empty(); ++j)
-    if (problem.parameters()[j].transform != ParameterTransform::Log)
-      in.scale(j) = values[j] != 0.0 ? std::abs(values[j]) : 1.0;
-  UncertaintyResult u = analyse_uncertainty(in);
-  for (int j : logs) {
-    u.names[j] = problem.parameters()[j].label;
-    const double p = values[j], se_log = u.std_error(j);
-    u.estimate(j) = p;
-    u.std_error(j) = p * se_log;
-    u.ci95[j] = {p * std::exp(-u.t_quantile * se_log), p * std::exp(u.t_quantile * se_log)};
-    u.covariance.row(j) *= p;
-    u.covariance.col(j) *= p;
-    // The per-parameter sentence was written in log p: say it in p.
-    const std::string log_name = "log(" + problem.parameters()[j].label + ") = ";
-    for (std::string& statement : u.statements)
-      if (statement.rfind(log_name, 0) == 0 && std::isfinite(se_log)) {
-        char text[256];
-        std::snprintf(text, sizeof text,
-                      "%s = %.4g ± %.2g (relative standard error %.2g %%; 95 %% interval [%.4g, %.4g], "
-                      "linearized in log p)",
-                      problem.parameters()[j].label.c_str(), p, p * se_log, 100.0 * se_log, u.ci95[j][0], u.ci95[j][1]);
-        statement = text;
-      }
-  }
-  clip_intervals(problem, u, result);
+  // parameter is (UncertaintyInput::log_scale).
+  for (const FreeParameter& fp : problem.parameters()) in.log_scale.push_back(fp.transform == ParameterTransform::Log);
   result.adequacy = assess_adequacy(adequacy_input(problem, r, result.at_bound));
-  // "All 3 parameters are determined" holds only for an exact model.
-  if (!result.adequacy.adequate && !u.statements.empty() && u.statements[0].back() == '.')
-    u.statements[0].back() = ';', u.statements[0] +=
-                                  " that is, if the model were exact: the lack-of-fit test finds it is not, so the "
-                                  "intervals are too narrow.";
+  in.model_rejected = !result.adequacy.adequate;
+  UncertaintyResult u = analyse_uncertainty(in);
+  clip_intervals(problem, u, result);
   result.uncertainty = u;
 }
 

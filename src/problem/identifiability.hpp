@@ -34,6 +34,9 @@ struct Analysis {
 Analysis analyse(const UncertaintyInput& in, const Eigen::MatrixXd& r_factor, UncertaintyResult& r);
 
 // The sentences of uncertainty.hpp ("Statements") in their order.
-std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis);
+// r.names are the names the statements use (log(name) for a log_scale
+// parameter), names_in_p the parameters' own, for the sentences in p.
+std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis,
+                                    const std::vector<std::string>& names_in_p);
 
 }  // namespace ancfit::identifiability

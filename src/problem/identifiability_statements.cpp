@@ -4,7 +4,9 @@
 // indices.  The mathematics is in identifiability.cpp; conventions in
 // uncertainty.hpp.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -217,20 +219,36 @@ void weak_statements(const UncertaintyResult& r, std::vector<std::string>& out) 
   }
 }
 
-// One sentence per parameter, then the strong correlations among identifiable ones.
-void parameter_statements(const UncertaintyResult& r, std::vector<std::string>& out) {
+// A log_scale parameter's sentence, in p: the interval is asymmetric.
+std::string log_scale_sentence(const std::string& name, double p, double se, const std::array<double, 2>& ci) {
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "%s = %.4g ± %.2g (relative standard error %.2g %%; 95 %% interval [%.4g, %.4g], linearized in log p)",
+                name.c_str(), p, se, 100.0 * se / p, ci[0], ci[1]);
+  return text;
+}
+
+// One sentence per parameter, then the strong correlations among identifiable
+// ones.  r.names are the statements' names (log(name) for a log_scale one),
+// names_in_p the parameters' own; r's values are in p.
+void parameter_statements(const UncertaintyInput& in, const UncertaintyResult& r,
+                          const std::vector<std::string>& names_in_p, std::vector<std::string>& out) {
   const int p = r.p;
   const auto& names = r.names;
   for (int j = 0; j < p; ++j) {
     const double est = r.estimate(j), se = r.std_error(j);
+    const bool log_scale = !in.log_scale.empty() && in.log_scale[j];
+    const std::string& name_in_p = names_in_p[j];
     if (!r.identifiable[j]) {
       out.push_back(names[j] +
                     " is not identifiable: its standard error is unbounded (it takes part in a "
                     "combination the data do not determine).");
     } else if (!std::isfinite(se)) {
-      out.push_back(names[j] + " = " + significant(est, 4) +
+      out.push_back(name_in_p + " = " + significant(est, 4) +
                     ": determined by the Jacobian, but its standard error is unbounded without an estimate of "
                     "the residual variance.");
+    } else if (log_scale) {
+      out.push_back(log_scale_sentence(name_in_p, est, se, r.ci95[j]));
     } else {
       const std::string rel = est != 0.0 ? "relative standard error " + percent(se / std::abs(est))
                                          : "relative standard error undefined at estimate 0";
@@ -277,14 +295,15 @@ void subset_statements(const UncertaintyInput& in, const UncertaintyResult& r, c
 
 }  // namespace
 
-std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis) {
+std::vector<std::string> statements(const UncertaintyInput& in, const UncertaintyResult& r, const Analysis& analysis,
+                                    const std::vector<std::string>& names_in_p) {
   if (r.p == 0) return {"No free parameters: nothing to determine."};
   std::vector<std::string> out;
   overview(r, out);
   for (const DroppedGroup& g : analysis.groups)
     if (!g.directions.empty()) group_statement(in, r, g, out);
   weak_statements(r, out);
-  parameter_statements(r, out);
+  parameter_statements(in, r, names_in_p, out);
   subset_statements(in, r, analysis, out);
   return out;
 }

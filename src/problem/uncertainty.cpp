@@ -77,6 +77,50 @@ void check_input(const UncertaintyInput& in) {
   require(in.collinearity_threshold >= 1.0, "collinearity_threshold must be >= 1");
   for (Eigen::Index j = 0; j < in.scale.size(); ++j)
     require(std::isfinite(in.scale(j)) && in.scale(j) > 0.0, "scale must be finite and > 0");
+  require(in.log_scale.empty() || static_cast<Eigen::Index>(in.log_scale.size()) == p,
+          "log_scale has " + std::to_string(in.log_scale.size()) + " entries, expected 0 or " + std::to_string(p));
+  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(in.log_scale.size()); ++j)
+    require(!in.log_scale[j] || in.estimate(j) > 0.0, "a log_scale parameter's estimate must be > 0");
+}
+
+bool any_log_scale(const UncertaintyInput& in) {
+  return std::find(in.log_scale.begin(), in.log_scale.end(), true) != in.log_scale.end();
+}
+
+// The log_scale parameters in log p (UncertaintyInput::log_scale).
+UncertaintyInput in_log_coordinates(const UncertaintyInput& in) {
+  UncertaintyInput lin = in;
+  const Eigen::Index p = in.estimate.size();
+  lin.scale = Eigen::VectorXd::Ones(p);
+  for (Eigen::Index j = 0; j < p; ++j)
+    if (in.log_scale[j]) {
+      lin.jacobian.col(j) *= in.estimate(j);
+      lin.estimate(j) = std::log(in.estimate(j));
+    } else {
+      lin.scale(j) = in.scale.size() ? in.scale(j) : (in.estimate(j) != 0.0 ? std::abs(in.estimate(j)) : 1.0);
+    }
+  return lin;
+}
+
+// Back to p by the delta method; the correlation does not change.
+void map_back_to_p(const UncertaintyInput& in, UncertaintyResult& r) {
+  for (Eigen::Index j = 0; j < in.estimate.size(); ++j) {
+    if (!in.log_scale[j]) continue;
+    const double p = in.estimate(j), se_log = r.std_error(j);
+    r.estimate(j) = p;
+    r.std_error(j) = p * se_log;
+    r.ci95[j] = {p * std::exp(-r.t_quantile * se_log), p * std::exp(r.t_quantile * se_log)};
+    r.covariance.row(j) *= p;
+    r.covariance.col(j) *= p;
+  }
+}
+
+// The names the statements use: log(name) for a free log_scale parameter.
+std::vector<std::string> statement_names(const UncertaintyInput& in, const UncertaintyResult& r) {
+  std::vector<std::string> names = r.names;
+  for (std::size_t j = 0; j < in.log_scale.size(); ++j)
+    if (in.log_scale[j] && !r.held[j]) names[j] = "log(" + names[j] + ")";
+  return names;
 }
 
 // Sizes, names, column scales, the variance factor and the t quantile.
@@ -196,14 +240,17 @@ UncertaintyResult analyse_with_held(const UncertaintyInput& in);
 
 }  // namespace
 
-UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
-  check_input(in);
-  if (!in.held.empty()) return analyse_with_held(in);
-  UncertaintyResult r = conventions(in);
+namespace {
+
+// No parameter held: the analysis itself.
+UncertaintyResult analyse_free(const UncertaintyInput& in) {
+  const bool logs = any_log_scale(in);
+  const UncertaintyInput lin = logs ? in_log_coordinates(in) : in;
+  UncertaintyResult r = conventions(lin);
   r.held.assign(r.p, false);
-  const Eigen::MatrixXd js = in.jacobian * r.scale.asDiagonal();
-  decide_rank(in, js, r);
-  fill_covariance(in, r);
+  const Eigen::MatrixXd js = lin.jacobian * r.scale.asDiagonal();
+  decide_rank(lin, js, r);
+  fill_covariance(lin, r);
 
   // QR of the scaled Jacobian: the columns of R have the inner products of
   // the columns of Js, so every subset is analysed on a small matrix.
@@ -213,8 +260,25 @@ UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
     r_factor = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
   }
-  const identifiability::Analysis analysis = identifiability::analyse(in, r_factor, r);
-  r.statements = identifiability::statements(in, r, analysis);
+  const identifiability::Analysis analysis = identifiability::analyse(lin, r_factor, r);
+  if (logs) map_back_to_p(in, r);
+  std::vector<std::string> names = statement_names(in, r);
+  r.names.swap(names);
+  r.statements = identifiability::statements(in, r, analysis, names);
+  r.names.swap(names);
+  return r;
+}
+
+}  // namespace
+
+UncertaintyResult analyse_uncertainty(const UncertaintyInput& in) {
+  check_input(in);
+  UncertaintyResult r = in.held.empty() ? analyse_free(in) : analyse_with_held(in);
+  // "All 3 parameters are determined" holds only for an exact model.
+  if (in.model_rejected && !r.statements.empty() && r.statements[0].back() == '.')
+    r.statements[0].back() = ';', r.statements[0] +=
+                                  " that is, if the model were exact: the lack-of-fit test finds it is not, so the "
+                                  "intervals are too narrow.";
   return r;
 }
 
@@ -237,16 +301,21 @@ UncertaintyResult analyse_with_held(const UncertaintyInput& in) {
   UncertaintyInput reduced = in;
   reduced.held.clear();
   reduced.held_notes.clear();
+  reduced.model_rejected = false;  // said once, in this overview
   reduced.jacobian.resize(in.jacobian.rows(), f);
   reduced.estimate.resize(f);
   reduced.names.clear();
-  if (in.scale.size()) reduced.scale.resize(f);
-  const UncertaintyResult full_names = conventions(in);  // names and scales of every parameter
+  reduced.log_scale.clear();
+  const bool given_scale = in.scale.size() || any_log_scale(in);
+  if (given_scale) reduced.scale.resize(f);
+  // Names and scales of every parameter (in log p where asked).
+  const UncertaintyResult full_names = conventions(any_log_scale(in) ? in_log_coordinates(in) : in);
   for (Eigen::Index k = 0; k < f; ++k) {
     reduced.jacobian.col(k) = in.jacobian.col(free[k]);
     reduced.estimate(k) = in.estimate(free[k]);
     reduced.names.push_back(full_names.names[free[k]]);
-    if (in.scale.size()) reduced.scale(k) = in.scale(free[k]);
+    if (given_scale) reduced.scale(k) = full_names.scale(free[k]);
+    if (!in.log_scale.empty()) reduced.log_scale.push_back(in.log_scale[free[k]]);
   }
   UncertaintyResult sub = f > 0 ? analyse_uncertainty(reduced) : conventions(reduced);
   UncertaintyResult r = sub;

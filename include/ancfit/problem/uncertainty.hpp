@@ -138,6 +138,19 @@ struct UncertaintyInput {
   // variance convention.
   std::vector<int> held;
   std::vector<std::string> held_notes;
+  // Parameters linearized in log p (a scale parameter, whose likelihood is
+  // asymmetric in p): empty, or one flag per parameter, whose estimate must
+  // be > 0.  jacobian and estimate stay in p.  The analysis takes the
+  // column times p and the estimate log p with scale 1 (a unit step in log p
+  // is a 100 % change, as |p| is for the others; `scale` is then reported as
+  // given), names the directions and groups in log(name), and maps the
+  // per-parameter results back by the delta method: std_error p se_log,
+  // ci95 [p exp(-t se_log), p exp(t se_log)], covariance rows and columns
+  // times p.  The parameter's sentence is written in p.
+  std::vector<bool> log_scale;
+  // The fit's lack-of-fit test rejected the model: the overview adds that
+  // the intervals hold only if the model were exact.
+  bool model_rejected = false;
 };
 
 struct UncertaintyResult {
