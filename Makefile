@@ -26,8 +26,14 @@ deps:
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
+# Unity builds (8 sources per compiler run): each source's share of the
+# common headers is parsed once per batch; the clean Release build takes
+# 320 s against 484 s (docs/performance.md, "The test suite").  A source
+# with its own compile options is built alone (CMake's rule).  For quick
+# edit-compile cycles configure a build of your own without it.
+UNITY := -DCMAKE_UNITY_BUILD=ON
 $(BUILD)/CMakeCache.txt: | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(UNITY)
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
@@ -38,7 +44,7 @@ build: deps $(BUILD)/CMakeCache.txt
 # takes about half the time (docs/performance.md, "The CI's steps").
 SAN_FLAGS := -O2 -gline-tables-only -DNDEBUG
 $(BUILD_SAN)/CMakeCache.txt: | deps
-	CXX=clang++ CC=clang cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	CXX=clang++ CC=clang cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(UNITY) \
 	  -DANCFIT_FUZZ=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SAN_FLAGS)"
 
 build-sanitize: deps $(BUILD_SAN)/CMakeCache.txt

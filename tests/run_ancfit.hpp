@@ -67,4 +67,19 @@ inline int run_ancfit_mpi(const TempDir& dir, const std::string& arguments, std:
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
+// Runs `ancfit ARGS` until it has written `records` journal records, where
+// it SIGKILLs itself (the ANCFIT_KILL_AFTER_RECORDS hook, docs/journal.md: a
+// real kill at a known point, not a race with a poll).  Returns the exit
+// status the shell saw (137 for the kill, 0 if it finished first); its
+// stderr is in dir/killed-stderr.txt.
+inline int kill_after_records(const TempDir& dir, const std::string& arguments, int records) {
+  const auto status = dir.path() / "kill-status.txt";
+  const std::string script = "ANCFIT_KILL_AFTER_RECORDS=" + std::to_string(records) + " " +
+                             shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> " +
+                             shell_quoted((dir.path() / "killed-stderr.txt").string()) + "; echo $? > " +
+                             shell_quoted(status.string());
+  std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
+  return std::stoi(read_text(status));
+}
+
 }  // namespace ancfit::test

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/data/tank_data.hpp"
@@ -34,7 +35,7 @@ using ancfit::test::TempDir;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // A 20.2 m pipe hanging in air from a clamped top, 0.25 m of it above the
 // "waterline", a tip load to the side: 199 marker depths, 0.1 to 19.9 m.

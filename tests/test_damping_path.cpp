@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/assembly.hpp"
@@ -20,7 +21,7 @@ using namespace ancfit;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 double max_centreline_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d = 0.0;

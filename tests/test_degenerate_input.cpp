@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/model/model.hpp"
@@ -18,7 +19,7 @@
 
 namespace {
 
-const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+using ancfit::test::kTankCase;
 
 ancfit::SteadySolution solve_with(const std::string& assignment) {
   const ancfit::Case c = ancfit::read_case(kTankCase, {assignment});

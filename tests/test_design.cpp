@@ -15,6 +15,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
@@ -29,8 +30,8 @@ using namespace ancfit;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
-const std::string kCase = kSource + "/experiments/osaka/table52_250rpm.toml";
+using ancfit::test::kSource;
+const std::string& kCase = ancfit::test::kTankCase;
 
 // The twin: the 250 rpm tank case, truth fy_scale 1.75, xi 0.02, NR 22.5 %;
 // data synthesized on 40 elements, fitted on 10 (no inverse crime), 1.5 mm

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/data/force_table_reader.hpp"
 #include "ancfit/general/errors.hpp"
@@ -22,7 +23,7 @@ using namespace ancfit;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 std::string tank_case(int rpm) { return kSource + "/experiments/osaka/table52_" + std::to_string(rpm) + "rpm.toml"; }
 
@@ -85,12 +86,6 @@ lower = 0.0
 upper = 60.0
 )";
 
-FitOptions quiet() {
-  FitOptions o;
-  o.quiet = true;
-  return o;
-}
-
 }  // namespace
 
 TEST_CASE("exact Jacobian equals central differences for every parameter kind", "[fit][jacobian]") {
@@ -150,7 +145,7 @@ TEST_CASE("twin experiment without the inverse crime: truth on 240 elements and 
   {
     const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "fit.toml", fit_cases)));
     REQUIRE(problem.cases()[0].model->base().mesh.elements == 30);
-    const FitResult result = run_fit(problem, quiet());
+    const FitResult result = run_fit(problem, test::quiet<FitOptions>());
     for (int j = 0; j < 3; ++j) {
       const double error = (result.best.values[j] - expected[j]) / result.uncertainty.std_error(j);
       INFO(problem.parameters()[j].name << " = " << result.best.values[j] << " +- " << result.uncertainty.std_error(j)
@@ -179,7 +174,7 @@ TEST_CASE("the thesis element on 20 elements is biased and the fit says so throu
   coarse.push_back("mesh.element=continuum");
   coarse.push_back("mesh.elements=20");
   const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters, "", "coarse.toml", coarse)));
-  const FitResult result = run_fit(problem, quiet());
+  const FitResult result = run_fit(problem, test::quiet<FitOptions>());
   double worst = 0.0;
   for (int j = 0; j < 3; ++j)
     worst = std::max(worst, std::abs(result.best.values[j] - expected[j]) / result.uncertainty.std_error(j));
@@ -204,7 +199,7 @@ TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is"
        << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * base.material.c01
        << "\nlower = " << 0.1 * base.material.c01 << "\nupper = " << 10.0 * base.material.c01 << "\n";
   const FitProblem separate(read_fit_spec(write_fit(twin, both.str(), "", "both.toml")));
-  const FitResult r1 = run_fit(separate, quiet());
+  const FitResult r1 = run_fit(separate, test::quiet<FitOptions>());
   INFO("statements: " << [&] {
     std::string s;
     for (auto& x : r1.uncertainty.statements) s += x + " | ";
@@ -222,7 +217,7 @@ TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is"
         << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.3 * mu << "\nlower = " << 0.3 * mu
         << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
   const FitProblem combined(read_fit_spec(write_fit(twin, shear.str(), "", "shear.toml")));
-  const FitResult r2 = run_fit(combined, quiet());
+  const FitResult r2 = run_fit(combined, test::quiet<FitOptions>());
   INFO("shear modulus " << r2.best.values[1] << " +- " << r2.uncertainty.std_error(1) << ", truth " << mu);
   CHECK(r2.uncertainty.identifiable[1]);
   CHECK(std::abs(r2.best.values[1] - mu) < 3.0 * r2.uncertainty.std_error(1));
@@ -245,8 +240,8 @@ upper = 60.0
   const FitProblem ceres(read_fit_spec(write_fit(twin, two, "backend = \"ceres\"", "ceres.toml")));
   const FitProblem bobyqa(read_fit_spec(
       write_fit(twin, two, "backend = \"nlopt\"\nalgorithm = \"LN_BOBYQA\"\nmax_iterations = 60", "nlopt.toml")));
-  const FitResult a = run_fit(ceres, quiet());
-  const FitResult b = run_fit(bobyqa, quiet());
+  const FitResult a = run_fit(ceres, test::quiet<FitOptions>());
+  const FitResult b = run_fit(bobyqa, test::quiet<FitOptions>());
   INFO("ceres " << a.best.objective << " at (" << a.best.values[0] << ", " << a.best.values[1] << "), bobyqa "
                 << b.best.objective << " at (" << b.best.values[0] << ", " << b.best.values[1] << ") after "
                 << b.best.iterations << " evaluations");
@@ -257,7 +252,7 @@ upper = 60.0
 TEST_CASE("exported calibrated case reproduces the fitted profile", "[fit][export]") {
   const Twin twin(4);
   const FitProblem problem(read_fit_spec(write_fit(twin, kThreeParameters)));
-  const FitResult result = run_fit(problem, quiet());
+  const FitResult result = run_fit(problem, test::quiet<FitOptions>());
   const auto out = twin.dir.path() / "result";
   write_fit_outputs(problem, result, out, false, false);
   CHECK_THROWS_AS(write_fit_outputs(problem, result, out, false, false), InputError);  // no --force
@@ -293,7 +288,7 @@ upper = 0.40
 )";
   const FitProblem problem(read_fit_spec(write_fit(twin, parameters, "backend = \"ceres\"\nmultistart = 2")));
   FitResult result;
-  REQUIRE_NOTHROW(result = run_fit(problem, quiet()));
+  REQUIRE_NOTHROW(result = run_fit(problem, test::quiet<FitOptions>()));
   INFO("length in air " << result.best.values[0] << " after " << result.failed_evaluations << " failed solves");
   CHECK(result.failed_evaluations > 0);
   CHECK(result.best.values[0] == Approx(0.145).margin(0.01));
@@ -340,7 +335,7 @@ lower = 0.0
 upper = 60.0
 )";
   const FitProblem problem(read_fit_spec(write_fit(twin, two)));
-  FitOptions options = quiet();
+  FitOptions options = test::quiet<FitOptions>();
   options.profile_likelihood = true;
   options.profile_points = 7;
   const FitResult result = run_fit(problem, options);
@@ -420,7 +415,7 @@ TEST_CASE("a fit reads no file inside its loop", "[fit][table]") {
                                                       "lower = 0.5\nupper = 3.0\n");
   const FitProblem problem(read_fit_spec(fit_file));
   own.spoil();
-  const FitResult result = run_fit(problem, quiet());
+  const FitResult result = run_fit(problem, test::quiet<FitOptions>());
   CHECK(result.failed_evaluations == 0);
   CHECK(result.best.converged);
   CHECK(result.best.values[0] == Approx(1.5).epsilon(1e-9));  // measured 6.8e-12 (was 1e-6)

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "run_ancfit.hpp"
 
 using ancfit::test::read_text;
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // One case, two parameters, a coarse mesh, 1 + 3 starts (a few seconds).
 std::string four_start_fit() {

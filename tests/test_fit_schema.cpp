@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/problem/fit_schema.hpp"
 #include "ancfit/problem/fit_spec.hpp"
@@ -29,7 +30,7 @@ using ancfit::KeyValue;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 std::vector<fs::path> shipped_fit_files() {
   std::vector<fs::path> files;

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/problem/synthetic.hpp"
@@ -27,13 +28,7 @@ using namespace ancfit;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
-
-LawComparisonOptions quiet() {
-  LawComparisonOptions o;
-  o.quiet = true;
-  return o;
-}
+using ancfit::test::kSource;
 
 // Tank strains (~1e-3): the 250 rpm tank case on 10 elements, synthesized on
 // 80, 1.5 mm noise; `parameters` the [[parameter]] tables.
@@ -208,7 +203,8 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefer
     CHECK(s.parameters.size() == (law == MaterialModel::MooneyRivlin ? 2u : 1u));
   }
 
-  const LawComparison c = compare_laws(spec, parse_law_list("hookean,neo-hookean,mooney-rivlin"), quiet());
+  const LawComparison c =
+      compare_laws(spec, parse_law_list("hookean,neo-hookean,mooney-rivlin"), test::quiet<LawComparisonOptions>());
   for (const LawFit& f : c.laws) {
     INFO(to_string(f.law) << ": SSR " << f.ssr << ", AICc " << f.criteria.aicc << ", weight " << f.akaike_weight
                           << ", mu " << f.estimates[0]);
@@ -234,7 +230,8 @@ TEST_CASE("law comparison: at tank strains the laws cannot be told apart", "[com
   const test::TempDir dir;
   SECTION("material fixed: same free parameters, same fit") {
     const FitSpec spec = read_fit_spec(tank_twin(dir, kFyScale));
-    const LawComparison c = compare_laws(spec, parse_law_list("hookean,neo-hookean,mooney-rivlin"), quiet());
+    const LawComparison c =
+        compare_laws(spec, parse_law_list("hookean,neo-hookean,mooney-rivlin"), test::quiet<LawComparisonOptions>());
     INFO(c.verdict);
     CHECK(c.preference == Preference::Indistinguishable);
     for (const LawFit& f : c.laws) {
@@ -252,7 +249,8 @@ TEST_CASE("law comparison: at tank strains the laws cannot be told apart", "[com
     p << kFyScale << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.2 * mu
       << "\nlower = " << 0.3 * mu << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
     const FitSpec spec = read_fit_spec(tank_twin(dir, p.str()));
-    const LawComparison c = compare_laws(spec, parse_law_list("neo-hookean,mooney-rivlin"), quiet());
+    const LawComparison c =
+        compare_laws(spec, parse_law_list("neo-hookean,mooney-rivlin"), test::quiet<LawComparisonOptions>());
     INFO(c.verdict);
     CHECK(c.deviance_spread < 0.1);
     CHECK(c.preference == Preference::Indistinguishable);

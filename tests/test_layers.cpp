@@ -15,16 +15,12 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
+
 namespace fs = std::filesystem;
+using ancfit::test::read_text;
 
 namespace {
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // "general < fem < ... < sensitivity, fit < cli": the rank of each layer;
 // layers of one rank (separated by commas) may not include each other.

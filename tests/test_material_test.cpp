@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/problem/synthetic.hpp"
@@ -28,7 +29,7 @@ using namespace ancfit::test;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // The tank pipe's material (experiments/osaka/table52_*.toml): E = 0.640 GPa,
 // nu = 0.46, c01 fraction 0.2 -> c10 = 87.67 MPa, c01 = 21.92 MPa, K = 12.2 mu.
@@ -288,12 +289,6 @@ struct MaterialTwin {
   }
 };
 
-FitOptions quiet() {
-  FitOptions o;
-  o.quiet = true;
-  return o;
-}
-
 }  // namespace
 
 TEST_CASE("material test: the fit's material block has the exact Jacobian", "[material_test][jacobian][fit]") {
@@ -344,7 +339,7 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
   const MaterialTwin twin;
   // The tank run alone: only c10 + c01 (the existing statement).
   const FitProblem tank_only(read_fit_spec(twin.fit("tank.toml", "")));
-  const FitResult alone = run_fit(tank_only, quiet());
+  const FitResult alone = run_fit(tank_only, test::quiet<FitOptions>());
   INFO("tank only: " << statements(alone));
   CHECK(says_only_sum(alone));
   CHECK_FALSE(alone.uncertainty.identifiable[1]);
@@ -352,7 +347,7 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
 
   const FitProblem joint(read_fit_spec(twin.fit("joint.toml", "[[material_test]]\ndata = \"uniaxial.csv\"\n")));
   REQUIRE(joint.num_residuals() == tank_only.num_residuals() + 14);
-  const FitResult both = run_fit(joint, quiet());
+  const FitResult both = run_fit(joint, test::quiet<FitOptions>());
   INFO("joint: " << statements(both));
   CHECK(both.best.converged);
   CHECK_FALSE(says_only_sum(both));
@@ -390,7 +385,7 @@ TEST_CASE("material test: with the lab's uniaxial test c10 and c01 are identifie
       twin.fit("nlopt.toml",
                "[[material_test]]\ndata = \"uniaxial.csv\"\n[solver]\nbackend = \"nlopt\"\nalgorithm = \"LD_LBFGS\"\n",
                logs.str())));
-  const FitResult by_nlopt = run_fit(nlopt, quiet());
+  const FitResult by_nlopt = run_fit(nlopt, test::quiet<FitOptions>());
   INFO("ceres " << both.best.objective << ", nlopt LD_LBFGS " << by_nlopt.best.objective << ", relative difference "
                 << by_nlopt.best.objective / both.best.objective - 1.0);
   CHECK(by_nlopt.best.objective == Approx(both.best.objective).epsilon(1e-12));  // measured 1.9e-14

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/mesh_error.hpp"
@@ -16,7 +17,7 @@ using namespace ancfit::test;
 
 namespace {
 
-const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+using ancfit::test::kTankCase;
 
 SimulationResult solve_tank(int elements, bool estimate) {
   SimulateOptions options;

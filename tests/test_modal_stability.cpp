@@ -12,6 +12,7 @@
 #include <vector>
 #include <string>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/model.hpp"
@@ -25,7 +26,7 @@ using namespace ancfit::test;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // The dry clamped-guided pipe of the CLI whirl test: no gravity, no water,
 // internal damping only (xi at the clamped-clamped frequency omega_1).

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fixtures.hpp"
 #include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/general/errors.hpp"
 #include "run_ancfit.hpp"
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // The 250 rpm tank case synthesized on 48 elements with fy_scale 1.75 and
 // damping ratio 0.03, 2 mm noise; fitted on 12 (mesh error a few percent of
@@ -61,15 +62,6 @@ transform = "log"
 Run posterior(const TempDir& dir, const fs::path& fit, const fs::path& out, const std::string& options) {
   return run_ancfit(dir, "posterior " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
                              " --no-plots --quiet " + options);
-}
-
-int kill_after_records(const TempDir& dir, const std::string& arguments, int records) {
-  const auto status = dir.path() / "kill-status.txt";
-  const std::string script = "ANCFIT_KILL_AFTER_RECORDS=" + std::to_string(records) + " " +
-                             shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> /dev/null; echo $? > " +
-                             shell_quoted(status.string());
-  std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
-  return std::stoi(read_text(status));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "run_ancfit.hpp"
 
 using ancfit::test::read_text;
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = ANCFIT_SOURCE_DIR;
+using ancfit::test::kSource;
 
 // A one-case fit of two parameters on a coarse mesh, 1 + 5 starts.
 std::string small_fit(const std::string& extra = "") {
@@ -48,20 +49,6 @@ std::vector<nlohmann::json> journal_lines(const fs::path& journal) {
   for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
     lines.push_back(nlohmann::json::parse(text.substr(begin, end - begin)));
   return lines;
-}
-
-// Runs `ancfit ARGS` until it has written `records` journal records, where
-// it SIGKILLs itself (the ANCFIT_KILL_AFTER_RECORDS hook, docs/journal.md: a
-// real kill at a known point, not a race with a poll).  Returns the exit
-// status the shell saw (137 for the kill, 0 if it finished first).
-int kill_after_records(const TempDir& dir, const std::string& arguments, int records) {
-  const auto status = dir.path() / "kill-status.txt";
-  const std::string script = "ANCFIT_KILL_AFTER_RECORDS=" + std::to_string(records) + " " +
-                             shell_quoted(ANCFIT_BINARY) + " " + arguments + " > /dev/null 2> " +
-                             shell_quoted((dir.path() / "killed-stderr.txt").string()) + "; echo $? > " +
-                             shell_quoted(status.string());
-  std::system(("sh -c " + shell_quoted(script) + " 2>/dev/null").c_str());
-  return std::stoi(read_text(status));
 }
 
 // A JSON output without its wall time.

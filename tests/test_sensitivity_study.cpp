@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/case/parameters.hpp"
 #include "ancfit/general/errors.hpp"
@@ -38,7 +39,7 @@ using ancfit::test::read_text;
 using ancfit::test::shell_quoted;
 using ancfit::test::TempDir;
 
-const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+using ancfit::test::kTankCase;
 
 // The 250 rpm tank case on 8 elements (a solve takes a few hundredths of a second).
 Case small_tank(std::vector<std::string> overrides = {}) {

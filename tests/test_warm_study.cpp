@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "fixtures.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 #include "ancfit/sensitivity/sobol.hpp"
@@ -143,7 +144,7 @@ TEST_CASE("Warm runs: bitwise the same for any thread count, resumed or sliced",
 
 namespace {
 
-const std::string kTankCase = std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_250rpm.toml";
+using ancfit::test::kTankCase;
 
 // The 250 rpm tank case on 8 elements over three of the fit file's ranges.
 SensitivityStudy small_study() {

@@ -14,13 +14,10 @@
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "fixtures.hpp"
 #include "temp_dir.hpp"
 
 namespace ancfit::test {
-
-inline std::string tank_case_file(int rpm) {
-  return std::string(ANCFIT_SOURCE_DIR) + "/experiments/osaka/table52_" + std::to_string(rpm) + "rpm.toml";
-}
 
 // The fit's mesh of the replicate tests: small, to keep 40 fits fast.
 inline constexpr int kTwinFitElements = 30;

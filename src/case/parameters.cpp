@@ -12,7 +12,7 @@
 namespace ancfit {
 namespace {
 
-bool hyperelastic(const Case& c) { return c.material.model != MaterialModel::Hookean; }
+bool hyperelastic_law(const Case& c) { return c.material.model != MaterialModel::Hookean; }
 
 void refresh_material(Case& c) { fill_small_strain_moduli(c.material); }
 
@@ -54,11 +54,12 @@ const std::map<std::string, Accessor>& accessors() {
                          }};
     t["material.bulk_modulus"] = {
         [](const Case& c) {
-          return hyperelastic(c) ? c.material.bulk_modulus
-                                 : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).bulk;
+          return hyperelastic_law(c)
+                     ? c.material.bulk_modulus
+                     : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).bulk;
         },
         [](Case& c, double v) {
-          if (!hyperelastic(c))
+          if (!hyperelastic_law(c))
             throw InputError(
                 "material.bulk_modulus: a parameter of the hyperelastic laws; for "
                 "hookean fit material.youngs_modulus / material.poisson_ratio");
@@ -67,12 +68,12 @@ const std::map<std::string, Accessor>& accessors() {
         }};
     t["material.shear_modulus"] = {
         [](const Case& c) {
-          return hyperelastic(c)
+          return hyperelastic_law(c)
                      ? 2.0 * (c.material.c10 + c.material.c01)
                      : moduli_from_youngs_poisson(c.material.youngs_modulus, c.material.poisson_ratio).shear;
         },
         [](Case& c, double v) {
-          if (!hyperelastic(c)) {
+          if (!hyperelastic_law(c)) {
             // Hookean: keep nu, set E = 2 mu (1 + nu).
             c.material.youngs_modulus = 2.0 * v * (1.0 + c.material.poisson_ratio);
             return;
@@ -90,7 +91,7 @@ const std::map<std::string, Accessor>& accessors() {
     t["material.youngs_modulus"] = {[](const Case& c) { return c.material.youngs_modulus; },
                                     [](Case& c, double v) {
                                       c.material.youngs_modulus = v;
-                                      if (!hyperelastic(c)) return;
+                                      if (!hyperelastic_law(c)) return;
                                       const SmallStrainModuli m =
                                           moduli_from_youngs_poisson(v, c.material.poisson_ratio);
                                       set_shear_and_fraction(c, m.shear, c01_fraction(c));
@@ -100,7 +101,7 @@ const std::map<std::string, Accessor>& accessors() {
     t["material.poisson_ratio"] = {[](const Case& c) { return c.material.poisson_ratio; },
                                    [](Case& c, double v) {
                                      c.material.poisson_ratio = v;
-                                     if (!hyperelastic(c)) return;
+                                     if (!hyperelastic_law(c)) return;
                                      const SmallStrainModuli m =
                                          moduli_from_youngs_poisson(c.material.youngs_modulus, v);
                                      set_shear_and_fraction(c, m.shear, c01_fraction(c));

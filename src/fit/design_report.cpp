@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/fit/design_study.hpp"
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/errors.hpp"
@@ -20,17 +21,15 @@ constexpr const char* kAssumptions =
     "markers of the fit case it is made from, with the same sigma and case weight, and the fit's variance "
     "factor. D: log det of the predicted covariance, A: its trace (parameter units); lower is better.";
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 nlohmann::json numbers(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v(i)));
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(finite_or_null(v(i)));
   return a;
 }
 
 nlohmann::json uncertainty_json(const PredictedUncertainty& u) {
-  return {{"log_det", number(u.log_det)},
-          {"trace", number(u.trace)},
+  return {{"log_det", finite_or_null(u.log_det)},
+          {"trace", finite_or_null(u.trace)},
           {"std_error", numbers(u.std_error)},
           {"determined", u.determined}};
 }
@@ -65,8 +64,8 @@ nlohmann::json design_json(const DesignStudy& s) {
   for (std::size_t j = 0; j < s.labels.size(); ++j)
     parameters.push_back({{"name", s.labels[j]},
                           {"estimate", s.estimate(j)},
-                          {"fit_std_error", number(s.fit_std_error(j))},
-                          {"current_std_error", number(s.current.std_error(j))},
+                          {"fit_std_error", finite_or_null(s.fit_std_error(j))},
+                          {"current_std_error", finite_or_null(s.current.std_error(j))},
                           {"scale", s.scale(j)}});
   nlohmann::json grids = nlohmann::json::array();
   for (const CandidateGrid& g : s.grids) grids.push_back({{"key", g.key}, {"spec", g.spec}, {"values", g.values}});
@@ -81,7 +80,7 @@ nlohmann::json design_json(const DesignStudy& s) {
     entry["label"] = d.label;
     entry["case"] = d.case_name;
     entry["overrides"] = overrides;
-    entry["trace_relative"] = number(r.trace_relative);
+    entry["trace_relative"] = finite_or_null(r.trace_relative);
     entry["rank_d"] = r.rank_d;
     entry["rank_a"] = r.rank_a;
     entry["greedy_step"] = r.greedy_step ? nlohmann::json(r.greedy_step) : nlohmann::json();
@@ -104,7 +103,7 @@ nlohmann::json design_json(const DesignStudy& s) {
                         {"fit_file", s.fit_file.string()},
                         {"method", s.method},
                         {"sigma_convention", s.sigma_given ? "given" : "estimated"},
-                        {"variance_factor", number(s.variance_factor)},
+                        {"variance_factor", finite_or_null(s.variance_factor)},
                         {"fit_converged", s.fit_converged},
                         {"objective", s.objective},
                         {"adequacy", to_json(s.adequacy)},

@@ -1,3 +1,4 @@
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/fit/fit_report.hpp"
 
 #include <chrono>
@@ -17,8 +18,6 @@
 namespace ancfit {
 namespace fs = std::filesystem;
 namespace {
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string now_utc() {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());

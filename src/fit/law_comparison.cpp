@@ -1,4 +1,5 @@
 // Which material law the data support (law_comparison.hpp).
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/fit/law_comparison.hpp"
 
 #include <algorithm>
@@ -46,7 +47,7 @@ double own_fraction(const MaterialSpec& m) {
   return sum != 0.0 ? std::clamp(m.c01 / sum, 0.0, kMaxC01Fraction) : kDefaultC01Fraction;
 }
 
-std::string fmt(double v, int digits = 6) {
+std::string printf_g(double v, int digits = 6) {
   if (!std::isfinite(v)) return "inf";
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
@@ -59,8 +60,6 @@ std::string law_list_text(const std::vector<std::string>& names) {
     text += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
   return text;
 }
-
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 }  // namespace
 
@@ -236,7 +235,7 @@ nlohmann::json compared_fit_json(const ComparedFit& f) {
   nlohmann::json parameters = nlohmann::json::array(), estimates = nlohmann::json::object();
   for (std::size_t j = 0; j < f.labels.size(); ++j) {
     parameters.push_back(
-        {{"name", f.labels[j]}, {"estimate", f.estimates[j]}, {"std_error", number_or_null(f.std_errors[j])}});
+        {{"name", f.labels[j]}, {"estimate", f.estimates[j]}, {"std_error", finite_or_null(f.std_errors[j])}});
     estimates[f.labels[j]] = f.estimates[j];
   }
   return {{"ssr", f.ssr},
@@ -244,9 +243,9 @@ nlohmann::json compared_fit_json(const ComparedFit& f) {
           {"k", f.criteria.k},
           {"n", f.criteria.n},
           {"aic", f.criteria.aic},
-          {"aicc", number_or_null(f.criteria.aicc)},
+          {"aicc", finite_or_null(f.criteria.aicc)},
           {"bic", f.criteria.bic},
-          {"delta_aicc", number_or_null(f.delta_aicc)},
+          {"delta_aicc", finite_or_null(f.delta_aicc)},
           {"akaike_weight", f.akaike_weight},
           {"converged", f.converged},
           {"adequacy", to_json(f.adequacy)},
@@ -258,8 +257,8 @@ nlohmann::json compared_fit_json(const ComparedFit& f) {
 std::string compared_fit_estimates(const ComparedFit& f) {
   std::string text;
   for (std::size_t j = 0; j < f.labels.size(); ++j)
-    text += (j ? ", " : " ") + f.labels[j] + " = " + fmt(f.estimates[j]) + " +- " +
-            (std::isfinite(f.std_errors[j]) ? fmt(f.std_errors[j], 3) : std::string("(not identifiable)"));
+    text += (j ? ", " : " ") + f.labels[j] + " = " + printf_g(f.estimates[j]) + " +- " +
+            (std::isfinite(f.std_errors[j]) ? printf_g(f.std_errors[j], 3) : std::string("(not identifiable)"));
   return text;
 }
 
@@ -364,7 +363,7 @@ void summarize_comparison(LawComparison& c) {
       // Below 0.1 (in -2 log L, against decision steps of 2) the optimizer's
       // stopping tolerance along an uninformed c01_fraction, not a local optimum.
       if (difference < -0.1)
-        c.notes.push_back("the mooney-rivlin fit ended " + fmt(-difference, 3) +
+        c.notes.push_back("the mooney-rivlin fit ended " + printf_g(-difference, 3) +
                           " worse in -2 log L than neo-hookean, which it contains (c01_fraction = 0): a "
                           "local optimum of mooney-rivlin; the statistic is taken as 0");
       c.tests.push_back(t);
@@ -391,22 +390,22 @@ void summarize_comparison(LawComparison& c) {
   const std::string best = to_string(c.laws[c.best].law);
   if (c.preference == Preference::Indistinguishable) {
     s << "The data cannot tell " << law_list_text(names) << " apart: the best two fits differ by "
-      << fmt(c.deviance_gap, 3) << " in -2 log L and the runner-up ("
-      << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << fmt(c.aicc_gap, 3) << " above "
-      << best << " in AICc";
+      << printf_g(c.deviance_gap, 3) << " in -2 log L and the runner-up ("
+      << (c.runner_up >= 0 ? to_string(c.laws[c.runner_up].law) : "-") << ") is " << printf_g(c.aicc_gap, 3)
+      << " above " << best << " in AICc";
     if (c.deviance_gap < 2.0 && c.aicc_gap >= 2.0) s << " only by its parameter penalty";
     if (!worse.empty()) s << "; " << law_list_text(worse) << " fit" << (worse.size() == 1 ? "s" : "") << " worse";
     s << " (Akaike weights";
-    for (const LawFit& f : c.laws) s << " " << to_string(f.law) << " " << fmt(f.akaike_weight, 3);
+    for (const LawFit& f : c.laws) s << " " << to_string(f.law) << " " << printf_g(f.akaike_weight, 3);
     s << "); choose the law on other grounds, or from tests that stretch the pipe enough to tell the laws apart.";
   } else {
-    s << "The data prefer " << best << " (" << to_string(c.preference) << ": AICc " << fmt(c.aicc_gap, 3) << " below "
-      << to_string(c.laws[c.runner_up].law) << ", the next best; Akaike weight " << fmt(c.laws[c.best].akaike_weight, 3)
-      << ").";
+    s << "The data prefer " << best << " (" << to_string(c.preference) << ": AICc " << printf_g(c.aicc_gap, 3)
+      << " below " << to_string(c.laws[c.runner_up].law) << ", the next best; Akaike weight "
+      << printf_g(c.laws[c.best].akaike_weight, 3) << ").";
   }
   for (const LikelihoodRatioTest& t : c.tests)
-    s << " Likelihood-ratio test of neo-hookean inside mooney-rivlin: statistic " << fmt(t.statistic, 4)
-      << ", p = " << fmt(t.p_value, 3) << " against " << t.reference << ".";
+    s << " Likelihood-ratio test of neo-hookean inside mooney-rivlin: statistic " << printf_g(t.statistic, 4)
+      << ", p = " << printf_g(t.p_value, 3) << " against " << t.reference << ".";
   s << " Rule: " << kRule << ".";
   c.verdict = s.str();
 }
@@ -442,8 +441,9 @@ LawComparison compare_laws(const FitSpec& spec, const std::vector<MaterialModel>
     c.n = problem.num_residuals();
     f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (!options.quiet)
-      std::cerr << "compare: " << to_string(law) << ": SSR " << fmt(f.ssr) << ", AICc " << fmt(f.criteria.aicc, 8)
-                << (f.converged ? "" : " (NOT converged)") << ", " << fmt(f.wall_time_s, 3) << " s\n";
+      std::cerr << "compare: " << to_string(law) << ": SSR " << printf_g(f.ssr) << ", AICc "
+                << printf_g(f.criteria.aicc, 8) << (f.converged ? "" : " (NOT converged)") << ", "
+                << printf_g(f.wall_time_s, 3) << " s\n";
     if (!f.converged) c.notes.push_back(std::string("the ") + to_string(law) + " fit did not converge");
     c.laws.push_back(f);
   }
@@ -494,11 +494,12 @@ std::string comparison_markdown(const LawComparison& c) {
      << "| law | k | SSR | -2 log L | AIC | AICc | BIC | dAICc | weight | converged | lack of fit |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const LawFit& f : c.laws)
-    md << "| " << to_string(f.law) << " | " << f.criteria.k << " | " << fmt(f.ssr, 8) << " | "
-       << fmt(f.criteria.minus_two_log_likelihood, 8) << " | " << fmt(f.criteria.aic, 8) << " | "
-       << fmt(f.criteria.aicc, 8) << " | " << fmt(f.criteria.bic, 8) << " | " << fmt(f.delta_aicc, 3) << " | "
-       << fmt(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " | "
-       << (f.adequacy.adequate ? "none detected" : "**inadequate** (p = " + fmt(f.adequacy.family_p_value, 2) + ")")
+    md << "| " << to_string(f.law) << " | " << f.criteria.k << " | " << printf_g(f.ssr, 8) << " | "
+       << printf_g(f.criteria.minus_two_log_likelihood, 8) << " | " << printf_g(f.criteria.aic, 8) << " | "
+       << printf_g(f.criteria.aicc, 8) << " | " << printf_g(f.criteria.bic, 8) << " | " << printf_g(f.delta_aicc, 3)
+       << " | " << printf_g(f.akaike_weight, 3) << " | " << (f.converged ? "yes" : "NO") << " | "
+       << (f.adequacy.adequate ? "none detected"
+                               : "**inadequate** (p = " + printf_g(f.adequacy.family_p_value, 2) + ")")
        << " |\n";
   md << "\n## Estimates\n\n";
   for (const LawFit& f : c.laws) md << "- " << to_string(f.law) << ":" << compared_fit_estimates(f) << "\n";
@@ -506,8 +507,8 @@ std::string comparison_markdown(const LawComparison& c) {
     md << "\n## Likelihood-ratio test\n\n";
     for (const LikelihoodRatioTest& t : c.tests)
       md << "- " << to_string(t.smaller) << " inside " << to_string(t.larger) << " (" << t.extra_parameter
-         << " = 0): statistic " << fmt(t.statistic, 4) << ", p = " << fmt(t.p_value, 3) << ", reference " << t.reference
-         << "\n";
+         << " = 0): statistic " << printf_g(t.statistic, 4) << ", p = " << printf_g(t.p_value, 3) << ", reference "
+         << t.reference << "\n";
   }
   md << "\n## Verdict\n\n" << c.verdict << "\n";
   if (!c.notes.empty()) {

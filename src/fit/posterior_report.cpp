@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/fit/posterior.hpp"
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/format.hpp"
@@ -14,7 +15,6 @@ namespace ancfit {
 namespace fs = std::filesystem;
 namespace {
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 nlohmann::json pair_json(const std::array<double, 2>& a) { return {finite_or_null(a[0]), finite_or_null(a[1])}; }
 
 // The linearization against the posterior, in SE: the shift of the mean

@@ -1,4 +1,5 @@
 // Validation on held-out runs (include/ancfit/fit/validation.hpp).
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/fit/validation.hpp"
 
 #include <chrono>
@@ -20,8 +21,7 @@ namespace {
 // Two-sided standard normal quantiles of the central 50, 90 and 95 % bands.
 constexpr double kZ50 = 0.6744897501960817, kZ90 = 1.6448536269514722, kZ95 = 1.959963984540054;
 
-std::string fmt(double v, int digits = 4) { return format_significant(v, digits); }
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+std::string rounded(double v, int digits = 4) { return format_significant(v, digits); }
 
 // The fit file without case k.
 FitSpec without_case(const FitSpec& spec, int k) {
@@ -78,12 +78,12 @@ PredictedParameters parameters_for(const FitProblem& full, int k, const FitProbl
       }
       const double tau2 = std::max(0.0, s2 - noise);
       spread(j) = tau2 * (1.0 + 1.0 / m);
-      out.notes.push_back(fp.label + " = " + fmt(mean, 6) + ", the mean of the other cases' " + fp.name +
-                          " (their spread between cases " + fmt(std::sqrt(tau2), 3) + " in the band, from " +
+      out.notes.push_back(fp.label + " = " + rounded(mean, 6) + ", the mean of the other cases' " + fp.name +
+                          " (their spread between cases " + rounded(std::sqrt(tau2), 3) + " in the band, from " +
                           std::to_string(sources.size()) + " cases" +
                           (sources.size() == 2 ? ": one degree of freedom, a rough estimate" : "") + ")");
     } else if (fp.case_index == k) {
-      out.notes.push_back(fp.label + " = " + fmt(mean, 6) + ", from the one other case: the spread of " + fp.name +
+      out.notes.push_back(fp.label + " = " + rounded(mean, 6) + ", from the one other case: the spread of " + fp.name +
                           " over cases is unknown and left out of the band (too narrow)");
     }
   }
@@ -225,7 +225,7 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
       extra_x.array() += fit.discrepancy.amplitude_x * fit.discrepancy.amplitude_x;
       extra_y.array() += fit.discrepancy.amplitude_y * fit.discrepancy.amplitude_y;
       h.notes.push_back("the band includes the discrepancy's prior variance (amplitude x " +
-                        fmt(fit.discrepancy.amplitude_x, 3) + " m, y " + fmt(fit.discrepancy.amplitude_y, 3) +
+                        rounded(fit.discrepancy.amplitude_x, 3) + " m, y " + rounded(fit.discrepancy.amplitude_y, 3) +
                         " m, from the fit of the others; its mean is taken as 0)");
     }
     h.prediction = predict_markers(full, k, predicted.values, predicted.covariance, extra_x, extra_y);
@@ -237,8 +237,8 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
     if (!h.training_converged) v.notes.push_back("the fit without " + fc.name + " did not converge");
     if (h.scores.coverage95 < kValidationCoverage) v.failing_cases.push_back(fc.name);
     if (!options.quiet)
-      std::cerr << "validate: " << fc.name << ": 95 % band covers " << fmt(100.0 * h.scores.coverage95, 3) << " % of "
-                << h.scores.n << " data, log score " << fmt(h.scores.log_score, 4) << "\n";
+      std::cerr << "validate: " << fc.name << ": 95 % band covers " << rounded(100.0 * h.scores.coverage95, 3)
+                << " % of " << h.scores.n << " data, log score " << rounded(h.scores.log_score, 4) << "\n";
     v.cases.push_back(std::move(h));
   }
   v.overall.n = total;
@@ -252,16 +252,16 @@ Validation validate_fit(const FitSpec& spec, const ValidationOptions& options) {
   if (v.carries) {
     s << "The calibration carries to runs it has not seen: with each case held out in turn, the 95 % band of "
          "the fit of the others covers "
-      << fmt(100.0 * v.overall.coverage95, 3) << " % of the held-out data (at least "
-      << fmt(100.0 * kValidationCoverage, 3) << " % in every case; 50 % band " << fmt(100.0 * v.overall.coverage50, 3)
-      << " %).";
+      << rounded(100.0 * v.overall.coverage95, 3) << " % of the held-out data (at least "
+      << rounded(100.0 * kValidationCoverage, 3) << " % in every case; 50 % band "
+      << rounded(100.0 * v.overall.coverage50, 3) << " %).";
   } else {
     std::string names;
     for (const auto& name : v.failing_cases) names += (names.empty() ? "" : ", ") + name;
     s << "The calibration does not carry to runs it has not seen: held out, " << names
       << (v.failing_cases.size() == 1 ? " falls" : " fall") << " outside the band of the fit of the others (95 % "
-      << "band covers " << fmt(100.0 * v.overall.coverage95, 3) << " % overall, RMS standardized error "
-      << fmt(v.overall.rms_standardized, 3)
+      << "band covers " << rounded(100.0 * v.overall.coverage95, 3) << " % overall, RMS standardized error "
+      << rounded(v.overall.rms_standardized, 3)
       << ").  What the other cases determine does not hold for these: a parameter that differs between cases "
          "(scope = \"per-case\"), physics the fit does not free, or a [discrepancy] model.";
   }
@@ -277,8 +277,8 @@ nlohmann::json scores_json(const PredictionScores& s) {
           {"coverage_50", s.coverage50},
           {"coverage_90", s.coverage90},
           {"coverage_95", s.coverage95},
-          {"log_score", number_or_null(s.log_score)},
-          {"rms_standardized_error", number_or_null(s.rms_standardized)}};
+          {"log_score", finite_or_null(s.log_score)},
+          {"rms_standardized_error", finite_or_null(s.rms_standardized)}};
 }
 
 }  // namespace
@@ -288,11 +288,11 @@ nlohmann::json validation_json(const Validation& v) {
   for (const HeldOutCase& h : v.cases) {
     nlohmann::json parameters = nlohmann::json::array();
     for (std::size_t j = 0; j < h.labels.size(); ++j)
-      parameters.push_back({{"name", h.labels[j]}, {"value", h.values[j]}, {"sd", number_or_null(h.sds[j])}});
+      parameters.push_back({{"name", h.labels[j]}, {"value", h.values[j]}, {"sd", finite_or_null(h.sds[j])}});
     nlohmann::json standardized_x = nlohmann::json::array(), standardized_y = nlohmann::json::array();
     for (Eigen::Index i = 0; i < h.x_measured.size(); ++i) {
-      standardized_x.push_back(number_or_null((h.x_measured(i) - h.prediction.x(i)) / h.prediction.x_sd(i)));
-      standardized_y.push_back(number_or_null((h.y_measured(i) - h.prediction.y(i)) / h.prediction.y_sd(i)));
+      standardized_x.push_back(finite_or_null((h.x_measured(i) - h.prediction.x(i)) / h.prediction.x_sd(i)));
+      standardized_y.push_back(finite_or_null((h.y_measured(i) - h.prediction.y(i)) / h.prediction.y_sd(i)));
     }
     cases.push_back({{"case", h.name},
                      {"parameters", parameters},
@@ -326,9 +326,9 @@ std::string validation_markdown(const Validation& v) {
      << "| held out | 50 % band | 90 % band | 95 % band | log score | RMS std. error | fit of the others |\n"
      << "|---|---|---|---|---|---|---|\n";
   const auto row = [&](const std::string& name, const PredictionScores& s, const std::string& training) {
-    md << "| " << name << " | " << fmt(100.0 * s.coverage50, 3) << " % | " << fmt(100.0 * s.coverage90, 3) << " % | "
-       << fmt(100.0 * s.coverage95, 3) << " % | " << fmt(s.log_score) << " | " << fmt(s.rms_standardized, 3) << " | "
-       << training << " |\n";
+    md << "| " << name << " | " << rounded(100.0 * s.coverage50, 3) << " % | " << rounded(100.0 * s.coverage90, 3)
+       << " % | " << rounded(100.0 * s.coverage95, 3) << " % | " << rounded(s.log_score) << " | "
+       << rounded(s.rms_standardized, 3) << " | " << training << " |\n";
   };
   for (const HeldOutCase& h : v.cases)
     row(h.name, h.scores,
@@ -339,7 +339,7 @@ std::string validation_markdown(const Validation& v) {
   for (const HeldOutCase& h : v.cases) {
     md << "- " << h.name << ":";
     for (std::size_t j = 0; j < h.labels.size(); ++j)
-      md << (j ? "," : "") << " " << h.labels[j] << " = " << fmt(h.values[j], 6) << " +- " << fmt(h.sds[j], 3);
+      md << (j ? "," : "") << " " << h.labels[j] << " = " << rounded(h.values[j], 6) << " +- " << rounded(h.sds[j], 3);
     md << "\n";
     for (const auto& note : h.notes) md << "  - " << note << "\n";
   }

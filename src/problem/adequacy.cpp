@@ -1,4 +1,5 @@
 // Lack-of-fit tests on the residuals at the optimum (include/ancfit/problem/adequacy.hpp).
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/problem/adequacy.hpp"
 
 #include <boost/math/special_functions/gamma.hpp>
@@ -13,8 +14,6 @@ namespace ancfit {
 namespace {
 
 std::string g(double v, int digits = 2) { return format_significant(v, digits); }
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // Ljung-Box with one lag on residuals along the pipe; n < 4 or constant
 // residuals have no test.

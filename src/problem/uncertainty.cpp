@@ -1,6 +1,7 @@
 // Covariance, standard errors and t intervals from the SVD of the scaled
 // weighted Jacobian, with an explicit rank decision (calibration.md §4).
 // The conventions are documented in include/ancfit/problem/uncertainty.hpp.
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/problem/uncertainty.hpp"
 
 #include "identifiability.hpp"
@@ -26,11 +27,9 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("analyse_uncertainty: " + what);
 }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 nlohmann::json vector_json(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v(i)));
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(finite_or_null(v(i)));
   return a;
 }
 
@@ -38,7 +37,7 @@ nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
   nlohmann::json a = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
     nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(number(m(i, j)));
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(finite_or_null(m(i, j)));
     a.push_back(std::move(row));
   }
   return a;
@@ -382,21 +381,21 @@ nlohmann::json to_json(const UncertaintyResult& r) {
   j["dof"] = r.dof;
   j["rank"] = r.rank;
   j["numerical_rank"] = r.numerical_rank;
-  j["ssr"] = number(r.ssr);
-  j["variance_factor"] = number(r.variance_factor);
+  j["ssr"] = finite_or_null(r.ssr);
+  j["variance_factor"] = finite_or_null(r.variance_factor);
   j["sigma_convention"] = r.sigma_convention;
-  j["t_quantile"] = number(r.t_quantile);
+  j["t_quantile"] = finite_or_null(r.t_quantile);
   j["names"] = r.names;
   j["estimate"] = vector_json(r.estimate);
   j["scale"] = vector_json(r.scale);
   j["std_error"] = vector_json(r.std_error);
   nlohmann::json ci = nlohmann::json::array();
-  for (const auto& c : r.ci95) ci.push_back({number(c[0]), number(c[1])});
+  for (const auto& c : r.ci95) ci.push_back({finite_or_null(c[0]), finite_or_null(c[1])});
   j["ci95"] = std::move(ci);
   j["covariance"] = matrix_json(r.covariance);
   j["correlation"] = matrix_json(r.correlation);
   j["singular_values"] = vector_json(r.singular_values);
-  j["condition_number"] = number(r.condition_number);
+  j["condition_number"] = finite_or_null(r.condition_number);
   j["identifiable"] = r.identifiable;
   j["held"] = r.held;
   j["statements"] = r.statements;
@@ -406,7 +405,7 @@ nlohmann::json to_json(const UncertaintyResult& r) {
     for (int k : s.members) names.push_back(r.names.at(k));
     subsets.push_back({{"members", s.members},
                        {"member_names", std::move(names)},
-                       {"collinearity_index", number(s.collinearity_index)},
+                       {"collinearity_index", finite_or_null(s.collinearity_index)},
                        {"identifiable", s.identifiable}});
   }
   j["subsets"] = std::move(subsets);
@@ -414,9 +413,9 @@ nlohmann::json to_json(const UncertaintyResult& r) {
   nlohmann::json largest = nlohmann::json::array();
   for (int k : r.largest_identifiable_subset) largest.push_back(r.names.at(k));
   j["largest_identifiable_subset_names"] = std::move(largest);
-  j["collinearity_threshold"] = number(r.collinearity_threshold);
-  j["rank_tolerance"] = number(r.rank_tolerance);
-  j["max_relative_std_error"] = number(r.max_relative_std_error);
+  j["collinearity_threshold"] = finite_or_null(r.collinearity_threshold);
+  j["rank_tolerance"] = finite_or_null(r.rank_tolerance);
+  j["max_relative_std_error"] = finite_or_null(r.max_relative_std_error);
   j["scaling"] = r.scaling;
   return j;
 }

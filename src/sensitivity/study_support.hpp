@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "ancfit/general/json_number.hpp"
 #include "ancfit/sensitivity/sensitivity_study.hpp"
 
 namespace ancfit::study_detail {
@@ -21,9 +22,7 @@ inline double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-inline nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
+using ancfit::finite_or_null;
 
 inline std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
