@@ -173,7 +173,9 @@ enable_testing()
 file(GLOB ANCFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(ancfit_tests ${ANCFIT_TEST_SOURCES})
 ancfit_precompile(ancfit_tests <catch2/catch.hpp>)
-set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# Catch2's main is compiled alone: in a batch or after the precompiled
+# catch.hpp, CATCH_CONFIG_MAIN would come too late to define Catch itself.
+set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(ancfit_tests PRIVATE ancfit_fit ancfit_sensitivity Catch2::Catch2)
 # Unit tests of private parts (the path predictor) reach src/ directly.
 target_include_directories(ancfit_tests PRIVATE src)

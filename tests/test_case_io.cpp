@@ -312,11 +312,17 @@ average_revolutions = 3
   CHECK(parse_case("[boundary]\nbottom = \"pinned\"\n", "b.toml").boundary.bottom == ancfit::EndCondition::Pinned);
 }
 
-TEST_CASE("an empty file gives the defaults of case.hpp", "[case_io]") {
-  const Case parsed = parse_case("", "empty.toml");
+TEST_CASE("a file with one key at its default gives the defaults of case.hpp; an empty one is refused", "[case_io]") {
+  const Case parsed = parse_case("name = \"" + Case{}.name + "\"\n", "defaults.toml");
   require_same_case(parsed, Case{});
   CHECK(parsed.hydro.model == ancfit::HydroModel::None);
   CHECK(parsed.loads.empty());
+  // Every key has a default, so an empty or comment-only file would be a pipe
+  // in still water (with --set keys, below, the case is theirs).
+  for (const std::string text : {"", "# a comment\n\n", "  \n\t\n"})
+    CHECK_THROWS_WITH(parse_case(text, "empty.toml"),
+                      "empty.toml: no keys (an empty or comment-only case file); set at least the keys that differ "
+                      "from the defaults (docs/case-keys.md)");
 }
 
 TEST_CASE("hyperelastic constants from E and nu, or G and K, and back", "[case_io]") {
@@ -594,7 +600,7 @@ TEST_CASE("set overrides (--set) apply to any key before validation", "[case_io]
   }
   SECTION("creating tables, keys and a load") {
     const Case c =
-        parse_case("", "empty.toml",
+        parse_case("name = \"base\"\n", "base.toml",
                    {"transient.time_step=0.001", "load.0.kind=point", "load.0.s=1.5", "load.0.force=[1, 0, 0]",
                     "material.model=neo-hookean", "material.c10=1e7", "material.bulk_modulus=1e9"});
     CHECK(c.transient.time_step == 0.001);

@@ -135,6 +135,22 @@ TEST_CASE("ancfit check says ok or what is wrong", "[cli]") {
   const Run broken = run_ancfit(dir, "check " + shell_quoted(syntax.string()));
   CHECK(broken.status == 2);
   CHECK_THAT(broken.err, Catch::Contains(syntax.string() + ":1:"));
+
+  // An empty or comment-only file is not a pipe in still water: it is refused, by check and by simulate.
+  for (const std::string& text : {std::string(), std::string("# only a comment\n\n   \n")}) {
+    const auto empty = dir.write("empty.toml", text);
+    const std::string refusal = "ancfit: " + empty.string() +
+                                ": no keys (an empty or comment-only case file); set at least the keys that differ "
+                                "from the defaults (docs/case-keys.md)\n";
+    for (const std::string& command :
+         {"check " + shell_quoted(empty.string()),
+          "simulate " + shell_quoted(empty.string()) + " -o " + shell_quoted((dir.path() / "empty.csv").string())}) {
+      INFO(command << " on '" << text << "'");
+      const Run refused = run_ancfit(dir, command);
+      CHECK(refused.status == 2);
+      CHECK(refused.err == refusal);
+    }
+  }
 }
 
 TEST_CASE("ancfit check validates a fit file with the cases and runs it names", "[cli]") {
@@ -228,9 +244,9 @@ TEST_CASE("every command that writes a result refuses to overwrite it without --
   const TempDir dir;
   const std::string small = shell_quoted(dir.write("small.toml", kSmallCase).string());
   const auto taken = dir.write("taken.csv", "x\n");
-  const auto result_dir = dir.path() / "result";
+  const auto result_dir = dir.path() / "result", study_dir = dir.path() / "study";
   dir.write("result/result.json", "{}");
-  dir.write("result/sensitivity.json", "{}");
+  dir.write("study/sensitivity.json", "{}");
   const std::string fit = shell_quoted(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml");
   const struct {
     std::string arguments, message;
@@ -240,8 +256,8 @@ TEST_CASE("every command that writes a result refuses to overwrite it without --
        taken.string() + ": exists (use --force to overwrite it)"},
       {"fit " + fit + " -o " + shell_quoted(result_dir.string()),
        (result_dir / "result.json").string() + ": exists; use --force to overwrite an earlier result"},
-      {"sensitivity " + small + " --method local --param drive.rpm -o " + shell_quoted(result_dir.string()),
-       (result_dir / "sensitivity.json").string() + ": exists; use --force to overwrite an earlier result"},
+      {"sensitivity " + small + " --method local --param drive.rpm -o " + shell_quoted(study_dir.string()),
+       (study_dir / "sensitivity.json").string() + ": exists; use --force to overwrite an earlier result"},
   };
   for (const auto& command : commands) {
     INFO(command.arguments);

@@ -25,6 +25,7 @@
 #include "ancfit/general/format.hpp"
 #include "run_ancfit.hpp"
 #include "temp_dir.hpp"
+#include "twin_runs.hpp"
 
 using namespace ancfit;
 
@@ -34,7 +35,7 @@ using ancfit::test::kSource;
 const std::string& kCase = ancfit::test::kTankCase;
 
 // The twin: the 250 rpm tank case, truth fy_scale 1.75, xi 0.02, NR 22.5 %;
-// data synthesized on 40 elements, fitted on 10 (no inverse crime), 1.5 mm
+// data synthesized on 80 elements, fitted on 10 (no inverse crime: synthesize_twin), 1.5 mm
 // noise; two free parameters, fy_scale and NR.
 const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
                                          "bottom_reaction.nr_percent=22.5"};
@@ -61,10 +62,9 @@ struct TwinRun {
 // A synthetic run of the truth (fine mesh) under `conditions`.
 TwinRun synthesize(const test::TempDir& dir, const std::string& name, const std::vector<std::string>& conditions,
                    unsigned seed) {
-  std::vector<std::string> fine = kTruth;
-  fine.insert(fine.end(), conditions.begin(), conditions.end());
-  fine.push_back("mesh.elements=40");
-  const TankRun run = synthesize_run(read_case(kCase, fine), kNoise, seed, fine);
+  std::vector<std::string> truth = kTruth;
+  truth.insert(truth.end(), conditions.begin(), conditions.end());
+  const TankRun run = test::synthesize_twin(read_case(kCase, truth), kNoise, seed, truth);
   const auto path = dir.path() / (name + ".csv");
   write_tank_run(run, path);
   return {path, conditions};
@@ -273,7 +273,7 @@ TEST_CASE("design: candidate runs are cases times grid points, duplicates once, 
   CHECK(c[5].run_case.drive.rpm == 300.0);
   CHECK(c[5].run_case.environment.current_speed == 0.3);
   CHECK(c[5].case_index == 0);
-  CHECK(c[5].label == "osaka-table52-200rpm: drive.rpm=300, environment.current_speed=0.3");
+  CHECK(c[5].label == "drive.rpm=300, environment.current_speed=0.3 (otherwise as osaka-table52-200rpm)");
   // A grid that lifts the waterline above the first markers is refused, naming the run file.
   try {
     make_design_candidates(demo, {parse_candidate_grid("environment.length_in_air=1.0")});
@@ -409,6 +409,7 @@ TEST_CASE("design: posterior samples at the estimate give the linearized design;
         write_chains(dir, "at-estimate", linear.labels, std::vector<std::vector<double>>(8, estimate), 2);
     const PosteriorSamples samples = read_posterior_samples(directory, linear.labels, {false, false}, 3);
     CHECK(samples.iterations == 4);
+    CHECK(samples.chain_length == 4);
     CHECK(samples.burn_in == 2);
     CHECK(samples.rows_after_burn_in == 4);
     REQUIRE(samples.values.size() == 3);
@@ -508,6 +509,9 @@ TEST_CASE("design: posterior samples at the estimate give the linearized design;
     dir.write("written/posterior.json", "{\"burn_in\": 300}\n");
     const PosteriorSamples samples = read_posterior_samples(dir.path() / "written", linear.labels, {false, false}, 8);
     CHECK(samples.burn_in == 300);
+    // The chain ran iterations 0..302: 303, of which the file holds the 3 after the burn-in.
+    CHECK(samples.iterations == 3);
+    CHECK(samples.chain_length == 303);
     CHECK(samples.outside_support == 1);
     CHECK(samples.rows_after_burn_in == 5);
     CHECK(samples.values.size() == 5);
@@ -583,6 +587,21 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
   CHECK(json["method"] == "linearized");
   REQUIRE(json["candidates"].size() == 3);
   CHECK(json["greedy"].size() == 2);
+  // A ranks by the relative trace (fy_scale ~1.75 beside NR ~22.5 %: a raw
+  // trace would be NR's variance alone), D by log det.
+  for (const auto& a : json["candidates"])
+    for (const auto& b : json["candidates"]) {
+      const double ta = a["trace_relative"].get<double>(), tb = b["trace_relative"].get<double>();
+      if (ta < tb) CHECK(a["rank_a"].get<int>() < b["rank_a"].get<int>());
+      const double da = a["log_det"].get<double>(), db = b["log_det"].get<double>();
+      if (da < db) CHECK(a["rank_d"].get<int>() < b["rank_d"].get<int>());
+    }
+  // The best by D at an end of the 3-value grid is remarked, and only then.
+  bool best_at_edge = false;
+  for (const auto& c : json["candidates"])
+    if (c["rank_d"] == 1) best_at_edge = c["overrides"]["drive.rpm"] != 250.0;
+  const bool remarked = run.out.find("end of the grid of drive.rpm") != std::string::npos;
+  CHECK(remarked == best_at_edge);
   CHECK(json["grids"][0]["key"] == "drive.rpm");
   const std::string csv = test::read_text(dir.path() / "out" / "design.csv");
   CHECK(csv.rfind("candidate,case,drive.rpm,se_hydro.fy_scale,se_bottom_reaction.nr_percent,log_det,trace,"
@@ -662,4 +681,21 @@ TEST_CASE("design --posterior reads the chains ancfit posterior writes", "[desig
   const nlohmann::json json = nlohmann::json::parse(test::read_text(dir.path() / "design" / "design.json"));
   CHECK(json["method"] == "posterior");
   CHECK(json["current"]["determined"] == true);
+  // The report counts the burn-in in the chain's 20 iterations, not in the 10 the file holds.
+  const std::string report = test::read_text(dir.path() / "design" / "report.md");
+  CHECK_THAT(report, Catch::Contains("(burn-in 10 of 20 iterations"));
+  // A 20-step chain is not trusted by the sampler: the design says so, on the terminal and in the report.
+  CHECK_THAT(design.out, Catch::Contains("WARNING: the chain of " + chains + " is too short to trust"));
+  CHECK_THAT(report, Catch::Contains("WARNING: the chain of " + chains + " is too short to trust"));
+  CHECK_THAT(design.out, !Catch::Contains("was sampled for"));
+  // Chains of another fit file (same parameter names) are named as such.
+  nlohmann::json record = nlohmann::json::parse(test::read_text(dir.path() / "posterior" / "posterior.json"));
+  record["fit_file"] = "elsewhere/other.toml";
+  dir.write("posterior/posterior.json", record.dump());
+  const test::Run other =
+      test::run_ancfit(dir, "design " + fit + " --candidate rpm=300 --posterior " + test::shell_quoted(chains) +
+                                " --posterior-samples 4 --quiet --no-plots --force -o " +
+                                test::shell_quoted((dir.path() / "design").string()));
+  REQUIRE(other.status == 0);
+  CHECK_THAT(other.out, Catch::Contains("was sampled for elsewhere/other.toml, not for"));
 }

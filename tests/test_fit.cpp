@@ -18,6 +18,7 @@
 #include "ancfit/solvers/simulate.hpp"
 #include "ancfit/problem/synthetic.hpp"
 #include "temp_dir.hpp"
+#include "twin_runs.hpp"
 
 using namespace ancfit;
 
@@ -37,12 +38,9 @@ const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0
 struct Twin {
   test::TempDir dir;
   std::vector<std::string> data;
-  explicit Twin(unsigned seed, std::vector<std::string> truth = kTruth, double noise = 0.0015) {
-    const int fit_elements = read_case(tank_case(250), truth).mesh.elements;
-    truth.push_back("mesh.elements=" + std::to_string(8 * fit_elements));
+  explicit Twin(unsigned seed, const std::vector<std::string>& truth = kTruth, double noise = 0.0015) {
     for (int rpm : {200, 250, 300}) {
-      const Case c = read_case(tank_case(rpm), truth);
-      const TankRun run = synthesize_run(c, noise, seed + rpm, truth);
+      const TankRun run = test::synthesize_twin(read_case(tank_case(rpm), truth), noise, seed + rpm, truth);
       const auto path = dir.path() / ("run_" + std::to_string(rpm) + ".csv");
       write_tank_run(run, path);
       data.push_back(path.string());
@@ -406,6 +404,8 @@ TEST_CASE("a fit reads no file inside its loop", "[fit][table]") {
   truth_settings.push_back("hydro.fy_scale=1.5");
   const Case truth = read_case(tank_case(250), truth_settings);
   REQUIRE(truth.hydro.model == HydroModel::Table);
+  // Not a twin: data from the fit's own mesh on purpose, so that recovering
+  // 1.5 to round-off shows the fit solved the very model read before the spoil.
   write_tank_run(synthesize_run(truth, 0.0, 1), own.dir.path() / "run.csv");
   std::string set;
   for (const auto& assignment : own.settings()) set += "\"" + assignment + "\", ";

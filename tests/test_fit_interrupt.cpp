@@ -61,5 +61,17 @@ TEST_CASE("an interrupted fit writes its best point so far", "[fit][cli][interru
     const double objective = result["objective"].get<double>();
     CHECK(objective < 0.1 * first_objective(run.err));
     CHECK(ancfit::test::read_text(dir.path() / "out" / "report.md").find("**interrupted**") != std::string::npos);
+    // How to go on is said, and said again to a plain re-run (not "use --force",
+    // which would throw the finished starts away).
+    const std::string journal = (dir.path() / "out" / "journal.jsonl").string();
+    CHECK_THAT(run.err, Catch::Contains("fit: interrupted: the finished starts are kept in " + journal +
+                                        "; run the same command with --resume to continue (--force would start over)"));
+    const ancfit::test::Run plain =
+        ancfit::test::run_ancfit(dir, "fit " + shell_quoted(std::string(ANCFIT_SOURCE_DIR) + "/fits/demo.toml") +
+                                          " -o " + shell_quoted((dir.path() / "out").string()) + " --no-plots --quiet");
+    CHECK(plain.status == 2);
+    CHECK(plain.err ==
+          "ancfit: " + journal +
+              ": the journal of an unfinished run; use --resume to continue it or --force to start over\n");
   }
 }

@@ -23,6 +23,7 @@
 #include "run_ancfit.hpp"
 #include "support.hpp"
 #include "temp_dir.hpp"
+#include "twin_runs.hpp"
 
 using namespace ancfit;
 
@@ -36,9 +37,9 @@ std::filesystem::path tank_twin(const test::TempDir& dir, const std::string& par
   const std::string file = kSource + "/experiments/osaka/table52_250rpm.toml";
   const std::vector<std::string> truth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
                                           "bottom_reaction.nr_percent=22.5"};
-  std::vector<std::string> fine = truth;
-  fine.push_back("mesh.elements=80");
-  const TankRun run = synthesize_run(read_case(file, fine), 0.0015, 7, fine);
+  std::vector<std::string> on_fit_mesh = truth;
+  on_fit_mesh.push_back("mesh.elements=10");
+  const TankRun run = test::synthesize_twin(read_case(file, on_fit_mesh), 0.0015, 7, on_fit_mesh);
   write_tank_run(run, dir.path() / "run.csv");
   std::ostringstream text;
   text << "name = \"tank-twin\"\n[[case]]\nfile = \"" << file << "\"\ndata = \"" << (dir.path() / "run.csv").string()
@@ -159,7 +160,7 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefer
   // along the pipe and 0.05 T across it: the centreline stretches 4, 7 and
   // 14 % (the laws differ in the centreline's finite-strain response,
   // docs/locking.md) and the lateral deflection x(s) = lambda s sin(theta)
-  // shows the stretch.  Truth: Mooney-Rivlin, c01 fraction 0.5, on 48
+  // shows the stretch.  Truth: Mooney-Rivlin, c01 fraction 0.5, on 96
   // elements; the fit on 12 (graded), markers matched by arc length, 40 um noise.
   const test::TempDir dir;
   std::ostringstream fit;
@@ -176,9 +177,7 @@ TEST_CASE("law comparison: a Mooney-Rivlin twin stretched 4 to 14 percent prefer
     c.loads = {test::point_load(length, {0.05 * tensions[i], 0.0, tensions[i]})};
     reference = c;
     const auto case_file = dir.write(c.name + ".toml", case_to_toml(c));
-    Case fine = c;
-    fine.mesh.elements = 48;
-    TankRun run = synthesize_run(fine, 4e-5, 11 + i);
+    TankRun run = test::synthesize_twin(c, 4e-5, 11 + i);
     std::erase_if(run.markers, [&](const TankMarker& m) { return m.z > length - 1e-6; });
     const auto run_file = dir.path() / (c.name + ".csv");
     write_tank_run(run, run_file);

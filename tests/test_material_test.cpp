@@ -23,6 +23,7 @@
 #include "run_ancfit.hpp"
 #include "support.hpp"
 #include "temp_dir.hpp"
+#include "twin_runs.hpp"
 
 using namespace ancfit;
 using namespace ancfit::test;
@@ -257,12 +258,10 @@ struct MaterialTwin {
   std::vector<std::string> fit_set = {"hydro.fy_scale=1.75", "damping.ratio=0.02", "bottom_reaction.nr_percent=22.5",
                                       "mesh.elements=10"};
   MaterialTwin() {
-    std::vector<std::string> truth_set = fit_set;
-    truth_set.push_back("mesh.elements=80");
-    const Case c = read_case(case_file, truth_set);
+    const Case c = read_case(case_file, fit_set);
     truth = c.material;
     run = dir.path() / "run_250.csv";
-    write_tank_run(synthesize_run(c, 0.0015, 11, truth_set), run);
+    write_tank_run(test::synthesize_twin(c, 0.0015, 11, fit_set), run);
     lab = dir.path() / "uniaxial.csv";
     write_material_test(synthesize_material_test(truth, HomogeneousTest::Uniaxial, stretch_grid(), 0.01, 5), lab);
     write_material_test(synthesize_material_test(truth, HomogeneousTest::Equibiaxial, {0.8, 1.2, 1.5, 1.8}, 0.01, 6),
@@ -436,9 +435,7 @@ TEST_CASE("material test: bad fit-file tables and files exit 2 through the binar
       "no free material parameter");
   {
     // Tank runs without sigma (noise-free): the blocks could not be weighed.
-    std::vector<std::string> truth_set = twin.fit_set;
-    truth_set.push_back("mesh.elements=80");
-    write_tank_run(synthesize_run(read_case(twin.case_file, truth_set), 0.0, 1, truth_set),
+    write_tank_run(test::synthesize_twin(read_case(twin.case_file, twin.fit_set), 0.0, 1, twin.fit_set),
                    twin.dir.path() / "no_sigma.csv");
     FitSpec spec = read_fit_spec(twin.fit("no_sigma.toml", block));
     spec.cases[0].data = twin.dir.path() / "no_sigma.csv";

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,26 @@ namespace ancfit::test {
 
 // The fit's mesh of the replicate tests: small, to keep 40 fits fast.
 inline constexpr int kTwinFitElements = 30;
+
+// How much finer than the fit a twin's truth is solved (no inverse crime):
+// the mesh error of the fit's own mesh then shows as the model's, not as
+// an artefact shared by data and fit.
+inline constexpr int kTwinRefinement = 8;
+
+// The one way a test makes a tank run to fit: `truth` (the case on the fit's
+// mesh, with the true values) solved on `refinement` >= kTwinRefinement times
+// its elements, Gaussian noise of sd `noise` from `seed` (synthesize_run's
+// draws), the run's metadata recording `overrides` and the fine mesh.
+inline TankRun synthesize_twin(const Case& truth, double noise, unsigned seed, std::vector<std::string> overrides = {},
+                               int refinement = kTwinRefinement) {
+  if (refinement < kTwinRefinement)
+    throw std::logic_error("synthesize_twin: the truth must be at least " + std::to_string(kTwinRefinement) +
+                           " times finer than the fit, got " + std::to_string(refinement));
+  Case fine = truth;
+  fine.mesh.elements = refinement * truth.mesh.elements;
+  overrides.push_back("mesh.elements=" + std::to_string(fine.mesh.elements));
+  return synthesize_run(fine, noise, seed, overrides);
+}
 
 struct TwinTruth {
   int rpm;
@@ -49,8 +70,8 @@ class TwinRuns {
   explicit TwinRuns(std::vector<TwinTruth> truth, double noise = 0.0015) : truth_(std::move(truth)), noise_(noise) {
     for (const TwinTruth& t : truth_) {
       std::vector<std::string> overrides = t.overrides;
-      overrides.push_back("mesh.elements=" + std::to_string(8 * kTwinFitElements));
-      exact_.push_back(synthesize_run(read_case(tank_case_file(t.rpm), overrides), 0.0, 0, overrides));
+      overrides.push_back("mesh.elements=" + std::to_string(kTwinFitElements));
+      exact_.push_back(synthesize_twin(read_case(tank_case_file(t.rpm), overrides), 0.0, 0, t.overrides));
     }
   }
 

@@ -84,8 +84,8 @@ def read_profiles(path):
         d = cases.setdefault(case, {c: [] for c in numeric})
         for c in numeric:
             text = row[col[c]].strip()
-            if c in OPTIONAL and text == "":
-                d[c].append(math.nan)  # sigma not given for this marker
+            if c in OPTIONAL and text.lower() in ("", "nan"):
+                d[c].append(math.nan)  # sigma not given (a fit with sigma estimated writes nan)
                 continue
             try:
                 v = float(text)

@@ -285,7 +285,11 @@ def plot_sobol(result, path, outdir):
                     transform=ax.transAxes, fontsize=8)
         ax.set_xticks(x)
         ax.set_xticklabels([short(p) for p in params], rotation=30, ha="right", fontsize=7)
-        ax.set_ylim(-0.05, 1.1)
+        # Small-N estimates leave [0, 1]: show them whole rather than clipped.
+        ends = [v for v in np.concatenate([s1[i] + errors(c1), st[i] + errors(ct), s1[i] - errors(c1),
+                                           st[i] - errors(ct)]) if np.isfinite(v)]
+        ax.set_ylim(min(-0.05, min(ends, default=0.0) - 0.05), max(1.1, max(ends, default=1.0) + 0.05))
+        ax.axhspan(1.0, ax.get_ylim()[1], color="0.9", zorder=0)  # above 1: not a share
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_title(label(o), fontsize=9)
         ax.tick_params(labelsize=7)

@@ -363,6 +363,13 @@ Case parse_case(const std::string& toml_text, const std::filesystem::path& sourc
                      std::string(error.description()));
   }
 
+  // Every key has a default, so an empty file would simulate the defaults (a
+  // pipe in still water): almost surely the wrong or a truncated file.  With
+  // --set keys the case is theirs, as asked.
+  if (root.empty() && overrides.empty())
+    throw InputError(file +
+                     ": no keys (an empty or comment-only case file); set at least the keys that differ from the "
+                     "defaults (docs/case-keys.md)");
   std::set<std::string> overridden;
   for (const auto& assignment : overrides) overridden.insert(apply_override(root, assignment, file));
 

@@ -1,4 +1,5 @@
-// `ancfit check FILE`: validate a case file, a fit specification or a tank run.
+// `ancfit check FILE`: validate a case file, a fit specification, a tank run,
+// a material test or a CFD force table.
 #include <toml++/toml.h>
 
 #include <iostream>
@@ -18,6 +19,7 @@
 #include "ancfit/problem/fit_schema.hpp"
 #include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/data/tank_data.hpp"
+#include "ancfit/problem/material_test.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -37,14 +39,24 @@ bool is_fit_file(const std::string& path) {
   }
 }
 
-// A CFD force table rather than a tank run: its header (the first line that
-// is not a comment or blank) names tilt_deg.
-bool is_force_table(const std::string& path) {
+// The header of a CSV file: the first line that is not a comment or blank.
+// A CFD force table's names tilt_deg, a material test's stretch; any other
+// is read as a tank run.
+std::string csv_header(const std::string& path) {
   std::istringstream text(read_text_file(path));
   for (std::string line; std::getline(text, line);) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    return line.find("tilt_deg") != std::string::npos;
+    return line;
+  }
+  return "";
+}
+
+bool header_names(const std::string& header, const std::string& column) {
+  std::istringstream cells(header);
+  for (std::string cell; std::getline(cells, cell, ',');) {
+    const auto begin = cell.find_first_not_of(" \t\r"), end = cell.find_last_not_of(" \t\r");
+    if (begin != std::string::npos && cell.substr(begin, end - begin + 1) == column) return true;
   }
   return false;
 }
@@ -56,7 +68,8 @@ int run_check(int argc, char** argv) {
     po::options_description visible(
         "Usage: ancfit check FILE [options]\n"
         "       ancfit check --keys | --fit-keys\n"
-        "Validates a case file or a fit specification (.toml) or a tank run (.csv) and says\n"
+        "Validates a case file or a fit specification (.toml), or a tank run, a material test or a\n"
+        "CFD force table (.csv, told apart by their header), and says\n"
         "what is wrong.  A fit file is checked with everything it names: its case\n"
         "files, their tank runs against the pipe, and its parameters.\n\nOptions");
     add_help_option(visible);
@@ -82,7 +95,14 @@ int run_check(int argc, char** argv) {
     const bool case_file = extension == ".toml" && !is_fit_file(file);
     if (args.count("set") && !case_file) throw UsageError("check: --set applies to case files, not to " + file);
 
-    if (extension == ".csv" && is_force_table(file)) {
+    const std::string header = extension == ".csv" ? csv_header(file) : "";
+    if (extension == ".csv" && header_names(header, "stretch")) {
+      const MaterialTestData test = read_material_test(file);
+      std::cout << file << ": ok (material test, " << to_string(test.test) << ", " << test.points.size()
+                << (test.points.size() == 1 ? " point)\n" : " points)\n");
+      return kExitOk;
+    }
+    if (extension == ".csv" && header.find("tilt_deg") != std::string::npos) {
       const ForceTable table = read_force_table(file);
       std::size_t points = 0;
       for (const ForceGrid& grid : table.grids) points += grid.tilt.size() * grid.oblique.size();

@@ -73,6 +73,13 @@ std::vector<std::string> values_of(const boost::program_options::variables_map& 
 // a command refuses to overwrite an earlier result unless told to.
 void refuse_overwrite(const std::filesystem::path& file, bool force, const std::string& advice);
 inline constexpr const char* kOverwriteResult = "; use --force to overwrite an earlier result";
+// InputError when `directory` holds another command's result (fit's
+// result.json, posterior's posterior.json, sensitivity's sensitivity.json,
+// compare's comparison.json, design's design.json, validate's
+// validation.json) and not `force`: the commands share file names (report.md,
+// journal.jsonl, plots/), so one would replace the other's.  The message
+// names the command and file found.
+void refuse_other_command_outputs(const std::filesystem::path& directory, const std::string& command, bool force);
 
 // InputError when the directory `path` is to be written in does not exist,
 // checked before a long run rather than after it.  An empty path passes.

@@ -61,6 +61,7 @@ int run_design(int argc, char** argv) {
     options.quiet = args.count("quiet") > 0;
     const std::filesystem::path directory = args["output"].as<std::string>();
     const bool force = args.count("force") > 0;
+    refuse_other_command_outputs(directory, "design", force);
     for (const char* name : {"design.json", "design.csv", "report.md", "plots/predicted_se.png"})
       refuse_overwrite(directory / name, force, kOverwriteResult);
     require_creatable_directory(directory);

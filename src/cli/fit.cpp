@@ -157,8 +157,10 @@ int fit_command(int argc, char** argv, const Processes& processes) {
   }
   for (const auto& statement : result.discrepancy.statements) std::printf("  %s\n", statement.c_str());
   for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());
+  for (const auto& line : profile_likelihood_statements(*problem, result)) std::printf("  - %s\n", line.c_str());
   for (const auto& line : mesh_error_statements(*problem, result)) std::printf("  - %s\n", line.c_str());
   std::printf("report: %s\n", (directory / "report.md").string().c_str());
+  if (result.interrupted) say_how_to_resume("fit", directory / kJournalName, "starts");
   return result.interrupted ? kExitSolverFailed : kExitOk;
 }
 

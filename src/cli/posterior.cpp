@@ -202,6 +202,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   if (!result.interrupted) journal->finish();
 
   print_posterior(*spec, result, directory, processes);
+  if (result.interrupted) say_how_to_resume("posterior", directory / kJournalName, "iterations");
   return result.interrupted ? kExitSolverFailed : kExitOk;
 }
 

@@ -32,10 +32,22 @@ std::filesystem::path journaled_output_directory(const boost::program_options::v
   const bool force = args.count("force") > 0, resume = args.count("resume") > 0;
   check_resume_or_force(resume, force);
   if (root) {
+    refuse_other_command_outputs(directory, command, force);
+    // An interrupted run is continued, not overwritten: say so before "exists".
+    const std::filesystem::path journal = directory / kJournalName;
+    std::error_code error;
+    if (!resume && !force && std::filesystem::exists(journal, error) && !RunJournal::finished_at(journal))
+      throw InputError(unfinished_journal_message(journal));
     if (!resume) refuse_overwrite(directory / result, force, kOverwriteResult);
     require_creatable_directory(directory);
   }
   return directory;
+}
+
+std::string unfinished_journal_message(const std::filesystem::path& journal) {
+  return journal.string() +
+         ": the journal of an unfinished run; use --resume to continue it "
+         "or --force to start over";
 }
 
 json journal_header(const std::string& command) { return {{"ancfit", kVersion}, {"command", command}}; }
@@ -52,12 +64,18 @@ RunJournal open_journal(const fs::path& directory, const json& header, bool resu
   if (resume) return RunJournal::resume(path, header, records);
   std::error_code error;
   if (!force && fs::exists(path, error) && !RunJournal::finished_at(path))
-    throw InputError(path.string() +
-                     ": the journal of an unfinished run; use --resume to continue it "
-                     "or --force to start over");
+    throw InputError(unfinished_journal_message(path));
   fs::create_directories(directory, error);
   if (error) throw InputError(directory.string() + ": cannot create (" + error.message() + ")");
   return RunJournal::start(path, header);
+}
+
+void say_how_to_resume(const char* command, const std::filesystem::path& journal, const char* units) {
+  std::fprintf(stderr,
+               "%s: interrupted: the finished %s are kept in %s; run the same command with --resume to continue "
+               "(--force would start over)\n",
+               command, units, journal.string().c_str());
+  std::fflush(stderr);
 }
 
 void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total, const char* units) {

@@ -27,6 +27,10 @@ void check_resume_or_force(bool resume, bool force);
 std::filesystem::path journaled_output_directory(const boost::program_options::variables_map& args, const char* command,
                                                  const char* result, bool root);
 
+// "<journal>: the journal of an unfinished run; use --resume to continue it
+// or --force to start over".
+std::string unfinished_journal_message(const std::filesystem::path& journal);
+
 // The header fields every journal has: the toolkit version and the command.
 nlohmann::json journal_header(const std::string& command);
 // Adds "<role> file" (file_hash of the file) and, for a case reading a CFD
@@ -41,6 +45,11 @@ void add_case_files(nlohmann::json& header, const std::string& role, const std::
 //            not `force` (resume it or start over), then a new journal.
 RunJournal open_journal(const std::filesystem::path& directory, const nlohmann::json& header, bool resume, bool force,
                         std::vector<nlohmann::json>& records);
+
+// After an interruption, on stderr: "<command>: interrupted: the finished
+// <units> are kept in <journal>; run the same command with --resume to
+// continue (--force would start over)".
+void say_how_to_resume(const char* command, const std::filesystem::path& journal, const char* units);
 
 // "resumed: N of M <units> from PATH" on stderr.
 void say_resumed(const RunJournal& journal, std::size_t done, std::size_t total, const char* units);

@@ -211,6 +211,7 @@ class StudyJournal {
   // `outputs`: the number of outputs of a run (0: any, as for oat's profiles).
   StudyJournal(const MethodContext& m, const nlohmann::json& header, Eigen::Index rows, std::size_t outputs) {
     if (m.processes.size() > 1) return;  // rows on several processes: no journal (documented)
+    interrupt_guard_.emplace();          // SIGINT/SIGTERM: stop after the runs in flight, journaled
     std::vector<nlohmann::json> records;
     journal_.emplace(open_journal(m.directory, header, m.resume, m.force, records));
     for (const nlohmann::json& r : records) {
@@ -229,6 +230,10 @@ class StudyJournal {
     RunJournal* journal = &*journal_;
     out.on_run = [journal](Eigen::Index row, const SampleOutcome& outcome) {
       journal->append(journal_record(row, outcome));
+      // No run starts after this throw; the pool finishes the ones in flight.
+      if (interrupted().load())
+        throw SolverError("sensitivity: interrupted: the finished runs are kept in " + journal->path().string() +
+                          "; run the same command with --resume to continue (--force would start over)");
     };
     return out;
   }
@@ -239,6 +244,7 @@ class StudyJournal {
   }
 
  private:
+  std::optional<InterruptGuard> interrupt_guard_;
   std::optional<RunJournal> journal_;
   std::map<Eigen::Index, SampleOutcome> finished_;
 };
@@ -380,6 +386,7 @@ int sensitivity_command(int argc, char** argv, const Processes& processes) {
         "run it again with --force");
   if (resume && processes.size() > 1)
     throw UsageError("sensitivity: --resume: a run on several MPI processes keeps no journal");
+  refuse_other_command_outputs(directory, "sensitivity", force);
   if (!resume) refuse_overwrite(directory / "sensitivity.json", force, kOverwriteResult);
   const int threads = args["threads"].as<int>();
   if (threads < 0) throw InputError("--threads: expected a number >= 0, got " + std::to_string(threads));

@@ -35,6 +35,7 @@ int run_validate(int argc, char** argv) {
     require(args, "output", "validate", "-o DIR");
     const std::filesystem::path directory = args["output"].as<std::string>();
     const bool force = args.count("force") > 0;
+    refuse_other_command_outputs(directory, "validate", force);
     for (const char* file : {"validation.json", "predictions.csv", "report.md"})
       refuse_overwrite(directory / file, force, kOverwriteResult);
     require_creatable_directory(directory);

@@ -152,15 +152,17 @@ std::vector<DesignCandidate> make_design_candidates(const FitProblem& problem, c
       c.case_index = static_cast<int>(k);
       c.case_name = fc.name;
       c.run_case = fc.model->base();
+      // The grid point first, then the case it is made from: "lab-225rpm:
+      // drive.rpm=350" read as a 225 rpm run.
       std::ostringstream label;
-      label << fc.name << ":";
       std::string specs;
       for (std::size_t g = 0; g < grids.size(); ++g) {
         const double v = grids[g].values[point[g]];
         c.values.push_back(v);
-        label << (g ? ", " : " ") << grids[g].key << "=" << format_number(v);
+        label << (g ? ", " : "") << grids[g].key << "=" << format_number(v);
         specs += (g ? " " : "") + grids[g].key + "=" + format_number(v);
       }
+      label << " (otherwise as " << fc.name << ")";
       c.label = label.str();
       const std::string where = "--candidate " + specs + " (case " + fc.name + ")";
       try {

@@ -19,7 +19,9 @@ constexpr const char* kAssumptions =
     "Each candidate is judged by the covariance the fit would have with that run added: information J^T J "
     "of the weighted residuals from the exact Jacobian of the forward model, the candidate measured at the "
     "markers of the fit case it is made from, with the same sigma and case weight, and the fit's variance "
-    "factor. D: log det of the predicted covariance, A: its trace (parameter units); lower is better.";
+    "factor. D: log det of the predicted covariance; A: the sum of the squared standard errors relative to the "
+    "parameters' scales (trace_relative: no parameter's unit dominates; the raw trace, in mixed units, is "
+    "listed beside it); lower is better.";
 
 nlohmann::json numbers(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -122,13 +124,11 @@ nlohmann::json design_json(const DesignStudy& s) {
                         {"wall_time_s", s.wall_time_s}};
   if (s.posterior) {
     nlohmann::json lines = s.posterior->lines;
-    out["posterior"] = {{"chains", s.posterior->chains.string()},
-                        {"iterations", s.posterior->iterations},
-                        {"burn_in", s.posterior->burn_in},
-                        {"burn_in_from", s.posterior->burn_in_source},
-                        {"rows_after_burn_in", s.posterior->rows_after_burn_in},
-                        {"samples", s.posterior->values.size()},
-                        {"sample_lines", lines}};
+    out["posterior"] = {
+        {"chains", s.posterior->chains.string()},      {"iterations", s.posterior->iterations},
+        {"chain_length", s.posterior->chain_length},   {"burn_in", s.posterior->burn_in},
+        {"burn_in_from", s.posterior->burn_in_source}, {"rows_after_burn_in", s.posterior->rows_after_burn_in},
+        {"samples", s.posterior->values.size()},       {"sample_lines", lines}};
   }
   return out;
 }
@@ -165,7 +165,7 @@ std::string design_markdown(const DesignStudy& s) {
     md << "linearized at the estimate.\n\n";
   else
     md << "criteria averaged over " << s.samples.size() << " posterior samples of `" << s.posterior->chains.string()
-       << "` (burn-in " << s.posterior->burn_in << " of " << s.posterior->iterations << " iterations, from "
+       << "` (burn-in " << s.posterior->burn_in << " of " << s.posterior->chain_length << " iterations, from "
        << s.posterior->burn_in_source << ").\n\n";
   md << "## Lack of fit\n\n";
   for (const auto& line : s.adequacy.statements) md << "- " << line << "\n";

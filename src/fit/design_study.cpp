@@ -220,7 +220,7 @@ void rank_candidates(const InformationTable& table, const std::vector<int>& kept
   const Eigen::Index p = study.scale.size();
   own.assign(n_candidates, {});
   study.results.resize(n_candidates);
-  std::vector<double> log_det, trace;
+  std::vector<double> log_det, trace_relative;
   for (int c = 0; c < n_candidates; ++c) {
     DesignCandidateResult& r = study.results[c];
     std::vector<Eigen::MatrixXd> with;
@@ -245,9 +245,11 @@ void rank_candidates(const InformationTable& table, const std::vector<int>& kept
       r.trace_relative = r.uncertainty.std_error.cwiseQuotient(study.scale).squaredNorm();
     }
     log_det.push_back(r.uncertainty.log_det);
-    trace.push_back(r.uncertainty.trace);
+    trace_relative.push_back(r.trace_relative);
   }
-  const std::vector<int> rank_d = ascending_ranks(log_det), rank_a = ascending_ranks(trace);
+  // A ranks by the squared standard errors relative to the scales: a raw
+  // trace adds Pa^2 to %^2, and the parameter with the largest unit decides.
+  const std::vector<int> rank_d = ascending_ranks(log_det), rank_a = ascending_ranks(trace_relative);
   for (int c = 0; c < n_candidates; ++c) study.results[c].rank_d = rank_d[c], study.results[c].rank_a = rank_a[c];
 }
 
@@ -266,6 +268,20 @@ void summarize_design(DesignStudy& study) {
 
   if (!study.fit_converged)
     study.notes.push_back("the fit did not converge: the ranking is at its last point, not at an optimum");
+  // The best run at an end of a grid of 3 or more values: the optimum may lie beyond it.
+  for (int c = 0; c < n_candidates; ++c) {
+    if (study.results[c].rank_d != 1 || study.results[c].failed) continue;
+    for (std::size_t g = 0; g < study.grids.size(); ++g) {
+      const std::vector<double>& values = study.grids[g].values;
+      if (values.size() < 3) continue;
+      const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+      const double v = study.candidates[c].values[g];
+      if (v == *lo || v == *hi)
+        study.notes.push_back("the best candidate by D (" + study.candidates[c].label + ") is at the " +
+                              (v == *lo ? "lower" : "upper") + " end of the grid of " + study.grids[g].key + " (" +
+                              format_significant(v, 6) + "): a run beyond it may be better still; widen the grid");
+    }
+  }
   if (!study.current.determined)
     study.notes.push_back(
         "the fit's own runs do not determine every parameter (their information is singular): "
@@ -345,6 +361,17 @@ DesignStudy run_design(const FitSpec& spec, const std::vector<CandidateGrid>& gr
   if (posterior && posterior->outside_support > 0)
     study.notes.push_back(std::to_string(posterior->outside_support) + " rows of " + posterior->chains.string() +
                           " with log_posterior = -inf (outside the prior's support) skipped");
+  if (posterior && posterior->trusted == false)
+    study.notes.push_back("WARNING: the chain of " + posterior_directory->string() +
+                          " is too short to trust (its posterior.json: trusted = false): its samples may not "
+                          "represent the posterior; run ancfit posterior --resume with more --steps first");
+  std::error_code error;
+  if (posterior && !posterior->fit_file.empty() &&
+      std::filesystem::weakly_canonical(posterior->fit_file, error) !=
+          std::filesystem::weakly_canonical(spec.source, error))
+    study.notes.push_back("WARNING: the chain of " + posterior_directory->string() + " was sampled for " +
+                          posterior->fit_file + ", not for " + spec.source.string() +
+                          ": the parameters' names agree, the cases and data may not");
   if (posterior && posterior->rows_after_burn_in < posterior_samples)
     study.notes.push_back("--posterior-samples " + std::to_string(posterior_samples) + ": only " +
                           std::to_string(posterior->rows_after_burn_in) + " samples after the burn-in; all used");

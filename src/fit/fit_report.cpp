@@ -79,6 +79,28 @@ nlohmann::json at_bound_json(const FitResult& result, int i) {
 }  // namespace
 
 // Sentences on the discretization error, for the report and the terminal.
+std::vector<std::string> profile_likelihood_statements(const FitProblem& problem, const FitResult& result) {
+  std::vector<std::string> lines;
+  for (const FitResult::Profile& p : result.profiles) {
+    const int j = p.parameter;
+    const std::string lower = p.bounded_below ? format_significant(p.interval[0], 6)
+                                              : "open below " + format_significant(p.values.front(), 6);
+    const std::string upper =
+        p.bounded_above ? format_significant(p.interval[1], 6) : "open above " + format_significant(p.values.back(), 6);
+    std::string line =
+        problem.parameters()[j].label + ": 95 % profile-likelihood interval [" + lower + ", " + upper + "]";
+    const auto& ci = result.uncertainty.ci95[j];
+    if (std::isfinite(ci[0]) && std::isfinite(ci[1]))
+      line += " (linearized [" + format_significant(ci[0], 6) + ", " + format_significant(ci[1], 6) + "])";
+    if (!p.bounded_below || !p.bounded_above)
+      line +=
+          "; on an open side the objective stays within the 95 % threshold up to the end of the profiled range, "
+          "so the data do not bound the parameter there";
+    lines.push_back(line + ".");
+  }
+  return lines;
+}
+
 std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result) {
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < result.mesh_error.size() && k < problem.cases().size(); ++k) {
@@ -307,6 +329,10 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
   if (!result.adequacy.adequate)
     md << "\nThese intervals assume the model is exact; the lack-of-fit test says it is not, so they are too "
           "narrow.\n";
+  if (!result.profiles.empty()) {
+    md << "\n## Profile likelihood\n\n";
+    for (const auto& line : profile_likelihood_statements(problem, result)) md << "- " << line << "\n";
+  }
   if (result.discrepancy.on) {
     md << "\n## Discrepancy\n\n";
     for (const auto& line : result.discrepancy.statements) md << "- " << line << "\n";

@@ -36,20 +36,34 @@ long whole_number(const std::filesystem::path& path, unsigned line, const std::s
 }
 
 // DIR/posterior.json's burn_in, when the file is there and has one.
-std::optional<long> burn_in_of(const std::filesystem::path& file) {
+// What posterior.json says of its chain, when the file is there: the
+// burn-in, whether the sampler trusted the chain, and the fit file it sampled.
+struct ChainRecord {
+  std::optional<long> burn_in;
+  std::optional<bool> trusted;
+  std::string fit_file;
+};
+
+ChainRecord read_chain_record(const std::filesystem::path& file) {
+  ChainRecord record;
   std::error_code error;
-  if (!std::filesystem::is_regular_file(file, error)) return std::nullopt;
+  if (!std::filesystem::is_regular_file(file, error)) return record;
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(read_text_file(file));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file.string() + ": not valid JSON (" + e.what() + ")");
   }
-  if (!json.is_object() || !json.contains("burn_in")) return std::nullopt;
-  const nlohmann::json& b = json["burn_in"];
-  if (!b.is_number_integer() || b.get<long>() < 0)
-    throw InputError(file.string() + ": burn_in: expected an integer >= 0 (iterations dropped), got " + b.dump());
-  return b.get<long>();
+  if (!json.is_object()) return record;
+  if (json.contains("burn_in")) {
+    const nlohmann::json& b = json["burn_in"];
+    if (!b.is_number_integer() || b.get<long>() < 0)
+      throw InputError(file.string() + ": burn_in: expected an integer >= 0 (iterations dropped), got " + b.dump());
+    record.burn_in = b.get<long>();
+  }
+  if (json.contains("trusted") && json["trusted"].is_boolean()) record.trusted = json["trusted"].get<bool>();
+  if (json.contains("fit_file") && json["fit_file"].is_string()) record.fit_file = json["fit_file"].get<std::string>();
+  return record;
 }
 
 }  // namespace
@@ -127,17 +141,22 @@ PosteriorSamples read_posterior_samples(const std::filesystem::path& directory, 
   out.iterations = static_cast<int>(iterations.size());
   const std::filesystem::path json = directory / "posterior.json";
   long first_kept = 0;
-  if (const auto given = burn_in_of(json)) {
+  const ChainRecord record = read_chain_record(json);
+  out.trusted = record.trusted;
+  out.fit_file = record.fit_file;
+  if (const auto& given = record.burn_in) {
     // An iteration number: ancfit posterior's chains.csv starts there.
     if (*given > *iterations.rbegin())
       throw InputError(json.string() + ": burn_in: expected at most the last iteration of " + path.string() + " (" +
                        std::to_string(*iterations.rbegin()) + "), got " + std::to_string(*given));
     out.burn_in = static_cast<int>(*given);
     out.burn_in_source = json.string();
+    out.chain_length = *iterations.rbegin() + 1;
     first_kept = *given;
   } else {
     out.burn_in = out.iterations / 2;
     out.burn_in_source = "half the iterations";
+    out.chain_length = out.iterations;
     first_kept = *std::next(iterations.begin(), out.burn_in);
   }
   std::vector<const ChainRow*> kept;

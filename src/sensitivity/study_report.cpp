@@ -154,9 +154,18 @@ void sobol_output(std::ostringstream& md, const SensitivityStudy& study, const S
          << " %, ST " << percent(st) << " %).\n";
       continue;
     }
-    md << "- `" << params[p] << "` explains " << percent(std::max(s1, 0.0)) << " %" << sobol_interval(s1, c1)
-       << " of the variance of " << output_label(output) << "; with its interactions " << percent(std::max(st, 0.0))
-       << " %" << sobol_interval(st, ct) << ".\n";
+    // The estimate shown clipped as its interval is; one outside [0, 1] is said raw.
+    const auto share = [](double v) {
+      const std::string shown = percent(std::clamp(v, 0.0, 1.0)) + " %";
+      return v < 0.0 || v > 1.0 ? shown + " (estimate " + percent(v) + " %, outside 0–100 %)" : shown;
+    };
+    md << "- `" << params[p] << "` explains " << share(s1) << sobol_interval(s1, c1) << " of the variance of "
+       << output_label(output) << "; with its interactions " << share(st) << sobol_interval(st, ct) << ".";
+    // S1 <= ST holds for the true indices; estimates that break it are noise.
+    if (s1 > st && std::isfinite(c1) && std::isfinite(ct) && s1 - st > 0.01)
+      md << "  **S1 above ST** (" << percent(s1) << " % > " << percent(st)
+         << " %), which the true indices cannot be: the estimates are still noise at this N.";
+    md << "\n";
   }
   if (sum < 0.9)
     md << "- The first-order shares add up to " << percent(sum) << " %: the rest comes from interactions.\n";
@@ -169,6 +178,17 @@ void sobol_section(std::ostringstream& md, const SensitivityStudy& study, const 
         "that the parameter explains alone; total index ST: with all its interactions. Intervals: "
      << percent(r.options.confidence) << " % bootstrap (" << r.options.bootstrap << " resamples) over "
      << r.indices.used << " base samples, clipped to 0–100 %.\n";
+  // Jansen/Saltelli estimators converge as 1/sqrt(N): say when N is too small
+  // to read the shares (an interval wider than +-10 points).
+  double widest = 0.0;
+  for (const Eigen::MatrixXd* conf : {&r.indices.S1_conf, &r.indices.ST_conf})
+    for (Eigen::Index k = 0; k < conf->size(); ++k)
+      if (std::isfinite(conf->data()[k])) widest = std::max(widest, conf->data()[k]);
+  if (widest > 0.1)
+    md << "\n**Too few samples to read the shares:** the widest interval is +-" << percent(widest)
+       << " points at N = " << r.indices.used << "; it narrows as 1/sqrt(N), so about "
+       << static_cast<long>(std::ceil(r.indices.used * (widest / 0.1) * (widest / 0.1)))
+       << " base samples (--samples) would bring it to +-10.\n";
   for (std::size_t o = 0; o < study.output_names().size(); ++o) sobol_output(md, study, r.indices, o);
 }
 

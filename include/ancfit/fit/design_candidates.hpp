@@ -53,7 +53,7 @@ struct DesignCandidate {
   int case_index = 0;  // the fit case it is made from
   std::string case_name;
   std::vector<double> values;  // one per grid, in grid order
-  std::string label;           // "osaka-250rpm: drive.rpm=300, environment.current_speed=0.2"
+  std::string label;           // "drive.rpm=300, environment.current_speed=0.2 (otherwise as osaka-250rpm)"
   Case run_case;               // the case with the grid point written in
 };
 

@@ -22,5 +22,10 @@ void write_fit_outputs(const FitProblem& problem, const FitResult& result, const
 // One line per case on its estimated mesh error (with a WARNING above
 // kFitMeshWarning sigma) and on how "auto" chose its mesh.
 std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result);
+// One sentence per profiled parameter (fit --profile-likelihood): its 95 %
+// profile-likelihood interval beside the linearized one; a side where the
+// objective stays within the chi-square threshold over the whole profiled
+// range is "open" at the range's end.  Empty without profiles.
+std::vector<std::string> profile_likelihood_statements(const FitProblem& problem, const FitResult& result);
 
 }  // namespace ancfit

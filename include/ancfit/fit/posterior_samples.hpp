@@ -19,6 +19,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,14 @@ struct PosteriorSamples {
   // later half of the distinct iterations in the file.
   int burn_in = 0;
   std::string burn_in_source;  // "DIR/posterior.json" or "half the iterations"
+  // The iterations of the chain burn_in counts in: with posterior.json's
+  // burn_in the chain ran to the file's last iteration (+1, from 0), the
+  // burn-in not in the file; else the file's own `iterations`.
+  long chain_length = 0;
+  // From DIR/posterior.json when it says: the sampler's verdict on the
+  // chain, and the fit file it sampled (as the posterior was given it).
+  std::optional<bool> trusted;
+  std::string fit_file;
   long rows_after_burn_in = 0;
   long outside_support = 0;                 // rows with log_posterior = -inf, skipped
   std::vector<std::vector<double>> values;  // the samples taken, parameter units, label order
