@@ -45,7 +45,13 @@ TEST_CASE("auto mesh sequence and the coarser mesh of an estimate", "[mesh_error
   CHECK(coarser_mesh(12) == 8);
   CHECK(coarser_mesh(30) == 16);
   CHECK(coarser_mesh(240) == 128);
+  // Small meshes against 3 or 4 elements, not 2.
+  CHECK(coarser_mesh(6) == 4);
+  CHECK(coarser_mesh(5) == 3);
+  CHECK(coarser_mesh(4) == 3);
+  CHECK(coarser_mesh(8) == 6);
   CHECK(richardson_factor(30, 15, 4.0) == Approx(1.0 / 15.0));
+  CHECK(richardson_factor(6, 4, 4.0) == 1.0);  // below the asymptotic range: the difference itself
   // Below 3 elements there is nothing coarser: no estimate, and a note.
   CHECK(coarser_mesh(2) >= 2);
   const SimulationResult two = solve_tank(2, true);
@@ -54,18 +60,20 @@ TEST_CASE("auto mesh sequence and the coarser mesh of an estimate", "[mesh_error
 }
 
 TEST_CASE("mesh error estimate against the true error of the tank case", "[mesh_error]") {
-  // Measured: the estimate is 1.30 / 1.46 / 1.22 x the true error at 12 / 16
-  // / 30 elements (p = 4 is a little slower than the h^5 the case shows
-  // there): on the safe side.
+  // Measured: the estimate is 2.3 / 1.30 / 1.47 / 1.26 x the true error at 6
+  // / 12 / 16 / 30 elements (p = 4 is a little slower than the h^5 the case
+  // shows there): on the safe side.  At 6 it was 0.57 with the h^4
+  // extrapolation from 4 elements, and less against 2.
   const SimulationResult reference = solve_tank(120, false);
-  for (int elements : {12, 16, 30}) {
+  for (int elements : {6, 12, 16, 30}) {
     const SimulationResult r = solve_tank(elements, true);
     REQUIRE(r.mesh_error);
     const double truth = true_error(r, reference);
     INFO(elements << " elements: estimate " << r.mesh_error->profile << " m, true " << truth << " m, ratio "
                   << r.mesh_error->profile / truth);
     CHECK(r.mesh_error->profile / truth > 1.0);
-    CHECK(r.mesh_error->profile / truth < 2.0);
+    // At 6 elements (against 4, no extrapolation) measured 2.3: the plain difference is the safe side.
+    CHECK(r.mesh_error->profile / truth < (elements < 8 ? 3.0 : 2.0));
   }
 }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ancfit/general/journal.hpp"
 #include "fixtures.hpp"
 #include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/general/errors.hpp"
@@ -22,6 +23,8 @@
 using namespace ancfit;
 using namespace ancfit::test;
 namespace fs = std::filesystem;
+
+using ancfit::RunJournal;
 
 namespace {
 
@@ -166,6 +169,46 @@ TEST_CASE("ancfit posterior: bitwise the same chain on 1 and 2 threads and after
   run = posterior(dir, fit, one, common);
   CHECK(run.status == 2);
   CHECK_THAT(run.err, Catch::Contains("posterior.json") && Catch::Contains("--force"));
+
+  // --resume --steps N extends the finished 24-iteration chain to 36: bitwise
+  // the chain of a 36-iteration run from the start (the proposals depend on
+  // the iteration, not on the length); a shorter --steps is refused.
+  const std::string longer = "--walkers 6 --steps 36 --burn-in 4 --predictive-samples 4";
+  const fs::path whole = dir.path() / "whole";
+  run = posterior(dir, fit, whole, longer);
+  REQUIRE(run.status == 0);
+  run = posterior(dir, fit, one, longer + " --resume");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  CHECK(read_text(one / "chains.csv") == read_text(whole / "chains.csv"));
+  CHECK(read_text(one / "predictive.csv") == read_text(whole / "predictive.csv"));
+  a = nlohmann::json::parse(read_text(whole / "posterior.json"));
+  b = nlohmann::json::parse(read_text(one / "posterior.json"));
+  CHECK(b["resumed_iterations"] == 24);
+  for (auto* j : {&a, &b}) j->erase("wall_time_s"), j->erase("resumed_iterations");
+  CHECK(a == b);
+  CHECK(RunJournal::finished_at(one / "journal.jsonl"));
+  run = posterior(dir, fit, one, "--walkers 6 --steps 30 --burn-in 4 --resume");
+  CHECK(run.status == 2);
+  CHECK_THAT(run.err, Catch::Contains("has 36 iterations already; give --steps at least that"));
+}
+
+TEST_CASE("ancfit posterior: a chain too short to trust says how long would do", "[posterior][cli]") {
+  const TempDir dir;
+  const fs::path fit = pipe_twin(dir, kFyScale);
+  const fs::path out = dir.path() / "out";
+  const Run run = posterior(dir, fit, out, "--walkers 6 --steps 40 --burn-in 10 --predictive-samples 4");
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  const auto result = nlohmann::json::parse(read_text(out / "posterior.json"));
+  REQUIRE(result["trusted"] == false);
+  // 50 tau after a burn-in of the same share (30 of 40 kept), half again for tau's growth, in hundreds.
+  double tau = 0.0;
+  for (const auto& p : result["parameters"]) tau = std::max(tau, p["tau"].get<double>());
+  const long expected = static_cast<long>(std::ceil(std::max(1.5 * 50.0 * tau / 0.75, 140.0) / 100.0)) * 100;
+  CHECK(result["suggested_steps"].get<long>() >= expected);
+  CHECK_THAT(read_text(out / "report.md"), Catch::Contains("ancfit posterior --resume --steps " +
+                                                           std::to_string(result["suggested_steps"].get<long>())));
 }
 
 TEST_CASE("ancfit posterior: bad priors and missing files exit 2 naming the file and the key", "[posterior][cli]") {

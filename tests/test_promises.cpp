@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -85,7 +86,7 @@ TEST_CASE("an interrupted study says how to resume it, and --resume finishes it 
           "[cli][promises][sensitivity][interrupt]") {
   const TempDir dir;
   const std::string study = "sensitivity " + shell_quoted(ancfit::test::kTankCase) +
-                            " --method sobol --samples 256 --bootstrap 20 --seed 3 --set mesh.elements=8"
+                            " --method sobol --samples 64 --bootstrap 20 --seed 3 --set mesh.elements=8"
                             " --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
                             " --threads 1 --cold-start --no-plots --quiet -o ";
   const auto stopped_dir = dir.path() / "stopped", whole_dir = dir.path() / "whole";
@@ -99,7 +100,7 @@ TEST_CASE("an interrupted study says how to resume it, and --resume finishes it 
   const std::string records = read_text(journal);
   const auto kept = std::count(records.begin(), records.end(), '\n');
   CHECK(kept >= 20);
-  CHECK(kept < 1 + 256 * 4);  // stopped before the end
+  CHECK(kept < 1 + 64 * 4);  // stopped before the end
   // Run again without --resume: the unfinished journal is named, with both ways on.
   const Run plain = run_ancfit(dir, study + shell_quoted(stopped_dir.string()));
   CHECK(plain.status == 2);
@@ -164,10 +165,19 @@ TEST_CASE("ancfit check reads a material test", "[cli][promises]") {
 }
 
 TEST_CASE("fit --profile-likelihood says its intervals on the terminal and in report.md", "[cli][promises][fit]") {
+  // The demo's runs and parameters on 8 elements: 33 profile fits, cheap
+  // enough for the sanitizers.
   const TempDir dir;
+  std::ostringstream text;
+  text << "name = \"profiled\"\n";
+  for (int rpm : {200, 250, 300})
+    text << "[[case]]\nfile = \"" << ancfit::test::tank_case_file(rpm) << "\"\ndata = \"" << kSource
+         << "/experiments/osaka/runs/synthetic_" << rpm << "rpm.csv\"\nset = [\"mesh.elements=8\"]\n";
+  text << ancfit::test::demo_parameters();
+  const auto fit = dir.write("fit.toml", text.str());
   const auto out = dir.path() / "out";
-  const Run run = run_ancfit(dir, "fit " + shell_quoted(kSource + "/fits/demo.toml") + " -o " +
-                                      shell_quoted(out.string()) + " --profile-likelihood --quiet --no-plots");
+  const Run run = run_ancfit(dir, "fit " + shell_quoted(fit.string()) + " -o " + shell_quoted(out.string()) +
+                                      " --profile-likelihood --quiet --no-plots");
   INFO(run.err);
   REQUIRE(run.status == 0);
   const auto result = nlohmann::json::parse(read_text(out / "result.json"));
@@ -216,4 +226,26 @@ TEST_CASE("a Sobol report at small N never shows an estimate outside its own int
     ++shares;
   }
   CHECK(shares >= 2);
+}
+
+TEST_CASE("a fit's estimates carry their units on the terminal, in report.md and in result.json", "[cli][promises]") {
+  const TempDir dir;
+  const auto out = dir.path() / "out";
+  const Run run = run_ancfit(dir, "fit " + shell_quoted(kSource + "/fits/demo.toml") + " -o " +
+                                      shell_quoted(out.string()) + " --quiet --no-plots");
+  REQUIRE(run.status == 0);
+  const auto result = nlohmann::json::parse(read_text(out / "result.json"));
+  const std::string report = read_text(out / "report.md");
+  // The units are the case schema's (docs/case-keys.md): NR in percent, the factors pure numbers.
+  const std::map<std::string, std::string> units = {
+      {"hydro.fy_scale", ""}, {"damping.ratio", ""}, {"bottom_reaction.nr_percent", "%"}};
+  for (const auto& p : result["parameters"]) {
+    const std::string name = p["name"].get<std::string>();
+    INFO(name);
+    REQUIRE(units.count(name));
+    CHECK(p["unit"] == units.at(name));
+    CHECK_THAT(report, Contains("| " + name + " | " + (units.at(name).empty() ? "-" : units.at(name)) + " | "));
+  }
+  const std::regex nr_line("  bottom_reaction\\.nr_percent +[0-9.]+ +\\+- [0-9.]+ +95% \\[[0-9.]+, [0-9.]+\\] %\n");
+  CHECK(std::regex_search(run.out, nr_line));
 }

@@ -155,4 +155,11 @@ const std::vector<std::string>& parameter_paths() {
   return paths;
 }
 
+std::string parameter_unit(const std::string& path) {
+  const auto dot = path.rfind('.');
+  const CaseKey* key =
+      dot == std::string::npos ? find_case_key("", path) : find_case_key(path.substr(0, dot), path.substr(dot + 1));
+  return key ? key->unit : std::string();
+}
+
 }  // namespace ancfit

@@ -146,14 +146,18 @@ int fit_command(int argc, char** argv, const Processes& processes) {
               spread ? (", starts on " + std::to_string(processes.size()) + " MPI ranks").c_str() : "");
   for (const auto& statement : result.adequacy.statements) std::printf("  %s\n", statement.c_str());
   for (int i = 0; i < problem->num_parameters(); ++i) {
+    const std::string& unit = problem->parameters()[i].unit;
+    const std::string in_unit = unit.empty() ? "" : " " + unit;
     if (result.at_bound[i] != AtBound::None)
-      std::printf("  %-40s %12.6g  at its %s bound (held there; no interval)\n", problem->parameters()[i].label.c_str(),
-                  result.best.values[i], to_string(result.at_bound[i]));
+      std::printf("  %-40s %12.6g%s  at its %s bound (held there; no interval)\n",
+                  problem->parameters()[i].label.c_str(), result.best.values[i], in_unit.c_str(),
+                  to_string(result.at_bound[i]));
     else if (std::isfinite(u.std_error(i)))
-      std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]\n", problem->parameters()[i].label.c_str(),
-                  result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1]);
+      std::printf("  %-40s %12.6g  +- %-10.3g 95%% [%.6g, %.6g]%s\n", problem->parameters()[i].label.c_str(),
+                  result.best.values[i], u.std_error(i), u.ci95[i][0], u.ci95[i][1], in_unit.c_str());
     else
-      std::printf("  %-40s %12.6g  not identifiable\n", problem->parameters()[i].label.c_str(), result.best.values[i]);
+      std::printf("  %-40s %12.6g%s  not identifiable\n", problem->parameters()[i].label.c_str(), result.best.values[i],
+                  in_unit.c_str());
   }
   for (const auto& statement : result.discrepancy.statements) std::printf("  %s\n", statement.c_str());
   for (const auto& statement : u.statements) std::printf("  - %s\n", statement.c_str());

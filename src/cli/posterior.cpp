@@ -64,7 +64,8 @@ po::options_description posterior_options() {
       "(Gaussian likelihood of the fit, priors from [[parameter]] prior = \"uniform\" | \"normal\") with an\n"
       "affine-invariant ensemble sampler started about the optimum.  Writes DIR/chains.csv,\n"
       "DIR/posterior.json, DIR/predictive.csv, DIR/report.md and DIR/plots/.  Every iteration is kept in\n"
-      "DIR/journal.jsonl: a run killed or stopped (Ctrl-C) continues with --resume, bitwise.  Under\n"
+      "DIR/journal.jsonl: a run killed or stopped (Ctrl-C) continues with --resume, bitwise, and\n"
+      "--resume --steps N extends a chain to N iterations, as a run of N from the start would be.  Under\n"
       "mpirun (a build with MPI) each half-step's walkers are spread over the processes, each on\n"
       "--threads threads; rank 0 writes, and the chain is the one-process chain.\n\nOptions");
   add_help_option(visible);
@@ -152,8 +153,15 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
     if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
+    // "steps" may differ: --resume --steps N extends a chain (the proposals
+    // depend on the iteration, not on the length), never shortens one.
     journal.emplace(open_journal(directory, posterior_journal_header(*problem, walkers, options.steps, options.seed),
-                                 resume, force, records));
+                                 resume, force, records, {"steps"}));
+    if (static_cast<long>(records.size()) > options.steps)
+      throw UsageError("--steps " + std::to_string(options.steps) + ": the chain in " + journal->path().string() +
+                       " has " + std::to_string(records.size()) +
+                       " iterations already; give --steps at least that to extend it, or --force to start over");
+    if (journal->finished() && static_cast<long>(records.size()) < options.steps) journal->reopen();
     read_iterations(journal->path(), records, walkers, problem->num_parameters(), options.steps, options);
     if (resume && !options.quiet) say_resumed(*journal, options.recorded.size(), options.steps, "iterations");
     if (spread) journal_records = nlohmann::json(records).dump();

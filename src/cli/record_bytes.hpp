@@ -29,7 +29,7 @@ class RecordWriter {
   }
   RecordWriter& put_doubles(const double* values, std::size_t count) {
     put<std::uint64_t>(count);
-    bytes_.append(reinterpret_cast<const char*>(values), count * sizeof(double));
+    if (count > 0) bytes_.append(reinterpret_cast<const char*>(values), count * sizeof(double));
     return *this;
   }
   RecordWriter& put_doubles(const std::vector<double>& values) { return put_doubles(values.data(), values.size()); }
@@ -66,7 +66,7 @@ class RecordReader {
     const auto count = take<std::uint64_t>();
     if (count > (bytes_.size() - at_) / sizeof(double)) throw std::runtime_error(what_ + " is cut short");
     std::vector<double> values(count);
-    std::memcpy(values.data(), bytes_.data() + at_, count * sizeof(double));
+    if (count > 0) std::memcpy(values.data(), bytes_.data() + at_, count * sizeof(double));  // data() may be null
     at_ += count * sizeof(double);
     return values;
   }

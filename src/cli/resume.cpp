@@ -58,10 +58,10 @@ void add_case_files(json& header, const std::string& role, const fs::path& case_
 }
 
 RunJournal open_journal(const fs::path& directory, const json& header, bool resume, bool force,
-                        std::vector<json>& records) {
+                        std::vector<json>& records, const std::vector<std::string>& may_differ) {
   const fs::path path = directory / kJournalName;
   records.clear();
-  if (resume) return RunJournal::resume(path, header, records);
+  if (resume) return RunJournal::resume(path, header, records, may_differ);
   std::error_code error;
   if (!force && fs::exists(path, error) && !RunJournal::finished_at(path))
     throw InputError(unfinished_journal_message(path));

@@ -43,8 +43,9 @@ void add_case_files(nlohmann::json& header, const std::string& role, const std::
 //            missing or written for other inputs); `records` gets its records.
 //   else:    InputError when DIR holds the journal of an unfinished run and
 //            not `force` (resume it or start over), then a new journal.
+// `may_differ`: header fields a resume does not compare (RunJournal::resume).
 RunJournal open_journal(const std::filesystem::path& directory, const nlohmann::json& header, bool resume, bool force,
-                        std::vector<nlohmann::json>& records);
+                        std::vector<nlohmann::json>& records, const std::vector<std::string>& may_differ = {});
 
 // After an interruption, on stderr: "<command>: interrupted: the finished
 // <units> are kept in <journal>; run the same command with --resume to

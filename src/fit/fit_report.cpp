@@ -148,6 +148,7 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
     const FreeParameter& fp = problem.parameters()[i];
     parameters.push_back(
         {{"name", fp.name},
+         {"unit", fp.unit},
          {"case", fp.case_index < 0 ? nlohmann::json(nullptr) : nlohmann::json(problem.cases()[fp.case_index].name)},
          {"estimate", result.best.values[i]},
          {"std_error", finite_or_null(u.std_error(i))},
@@ -308,12 +309,14 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
                                : "not given: equal weights, variance estimated as SSR/(n - p)")
      << "\n\n## Lack of fit\n\n";
   for (const auto& s : result.adequacy.statements) md << "- " << s << "\n";
-  md << "\n## Estimates\n\n| parameter | estimate | std. error | 95 % interval | identifiable "
-        "|\n|---|---|---|---|---|\n";
+  md << "\n## Estimates\n\n| parameter | unit | estimate | std. error | 95 % interval | identifiable "
+        "|\n|---|---|---|---|---|---|\n";
   for (int i = 0; i < problem.num_parameters(); ++i) {
     const auto& u = result.uncertainty;
     const bool held = i < static_cast<int>(result.at_bound.size()) && result.at_bound[i] != AtBound::None;
-    md << "| " << problem.parameters()[i].label << " | " << format_significant(result.best.values[i], 6) << " | ";
+    const std::string& unit = problem.parameters()[i].unit;
+    md << "| " << problem.parameters()[i].label << " | " << (unit.empty() ? "-" : unit) << " | "
+       << format_significant(result.best.values[i], 6) << " | ";
     if (held)
       md << "at its " << to_string(result.at_bound[i]) << " bound | none (held at the bound)";
     else {

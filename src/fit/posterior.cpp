@@ -235,6 +235,23 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
   r.trusted = reasons.empty();
   r.warnings.clear();
   for (const std::string& reason : reasons) r.warnings.push_back("too short to trust: " + reason);
+  if (!r.trusted && !r.interrupted && kept >= 4) {
+    // How long would do: 50 tau after a burn-in of the same share, with half
+    // again for tau's own growth (an unclosed window: tau is a lower bound).
+    double tau = 0.0;
+    bool open = false;
+    for (const PosteriorParameter& s : r.parameters) tau = std::max(tau, s.tau), open |= !s.tau_windowed;
+    const double kept_share = double(kept) / double(r.completed);
+    double steps = 1.5 * 50.0 * tau / kept_share;
+    if (open) steps = std::max(steps, 2.0 * double(r.completed));
+    steps = std::max(steps, double(r.completed) + 100.0);
+    const long suggested = static_cast<long>(std::ceil(steps / 100.0)) * 100;
+    r.suggested_steps = suggested;
+    r.warnings.push_back("about " + std::to_string(suggested) + " iterations (--steps " + std::to_string(suggested) +
+                         ", tau up to " + short_number(tau) +
+                         ") would be long enough: ancfit posterior --resume --steps " + std::to_string(suggested) +
+                         " extends this chain, bitwise as a run of that length from the start");
+  }
   if (kept >= 4 && (r.acceptance < 0.1 || r.acceptance > 0.8))
     r.warnings.push_back("acceptance " + short_number(r.acceptance) +
                          " is unusual for the stretch move (0.2-0.5 expected)");

@@ -89,6 +89,7 @@ nlohmann::json posterior_json(const FitProblem& problem, const PosteriorResult& 
   j["acceptance"] = finite_or_null(r.acceptance);
   j["failed_evaluations"] = r.failed_evaluations;
   j["trusted"] = r.trusted;
+  if (r.suggested_steps > 0) j["suggested_steps"] = r.suggested_steps;
   j["verdict"] = r.trusted ? "trusted: N >= 50 tau and split R-hat <= 1.01 for every parameter" : "too short to trust";
   j["warnings"] = r.warnings;
   j["fit_converged"] = r.fit.converged();

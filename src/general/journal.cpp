@@ -91,7 +91,8 @@ RunJournal RunJournal::start(const fs::path& path, const json& header) {
   return journal;
 }
 
-RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vector<json>& records) {
+RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vector<json>& records,
+                              const std::vector<std::string>& may_differ) {
   records.clear();
   if (!fs::exists(path))
     fail(path,
@@ -101,8 +102,9 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
   // Complete lines only: what follows the last newline is a torn write.
   const std::size_t complete = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
   bool finished = false;
-  std::size_t begin = 0;
+  std::size_t begin = 0, end_offset = 0;
   for (int line = 1; begin < complete; ++line) {
+    const std::size_t line_begin = begin;
     const std::size_t end = text.find('\n', begin);
     const std::string content = text.substr(begin, end - begin);
     begin = end + 1;
@@ -116,7 +118,10 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
       if (format == value.end() || !format->is_number_integer() || format->get<int>() != kFormat ||
           !value.contains("header"))
         fail(path, "line 1: not an ancfit journal header");
-      const std::string differences = header_differences(value["header"], header);
+      json journal_header = value["header"], compared = header;
+      for (const std::string& field : may_differ)
+        if (journal_header.is_object()) journal_header.erase(field), compared.erase(field);
+      const std::string differences = header_differences(journal_header, compared);
       if (!differences.empty())
         fail(path, "the journal is of a run with other inputs (" + differences +
                        "); --resume continues only the same run: run with --force to start over");
@@ -125,6 +130,7 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
     if (const auto end_mark = value.find("end");
         end_mark != value.end() && end_mark->is_boolean() && end_mark->get<bool>()) {
       finished = true;
+      end_offset = line_begin;
       continue;
     }
     records.push_back(std::move(value));
@@ -134,6 +140,7 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
   auto state = std::make_shared<State>();
   state->path = path;
   state->finished = finished;
+  state->end_offset = end_offset;
   state->fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (state->fd < 0) fail(path, std::string("cannot open the journal (") + std::strerror(errno) + ")");
   if (complete < text.size()) {
@@ -178,8 +185,19 @@ void RunJournal::append(const json& record) {
 void RunJournal::finish() {
   std::lock_guard lock(state_->mutex);
   if (state_->finished) return;
+  const off_t end = ::lseek(state_->fd, 0, SEEK_END);
   write_line(json{{"end", true}}.dump() + "\n");
+  state_->end_offset = end < 0 ? 0 : static_cast<std::size_t>(end);
   state_->finished = true;
+}
+
+void RunJournal::reopen() {
+  std::lock_guard lock(state_->mutex);
+  if (!state_->finished) return;
+  if (state_->end_offset == 0 || ::ftruncate(state_->fd, static_cast<off_t>(state_->end_offset)) != 0 ||
+      ::fsync(state_->fd) != 0)
+    fail(state_->path, std::string("cannot cut off the end record to continue the run (") + std::strerror(errno) + ")");
+  state_->finished = false;
 }
 
 std::string exact_double(double value) {

@@ -24,11 +24,11 @@ std::vector<FreeParameter> free_parameters(const FitSpec& spec, const std::vecto
   std::vector<FreeParameter> parameters;
   for (const FitParameterSpec& p : spec.parameters) {
     if (p.scope == ParameterScope::Shared) {
-      parameters.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform});
+      parameters.push_back({p.name, -1, p.name, p.initial, p.lower, p.upper, p.transform, parameter_unit(p.name)});
     } else {
       for (std::size_t k = 0; k < spec.cases.size(); ++k)
         parameters.push_back({p.name, static_cast<int>(k), p.name + "[" + bases[k].name + "]", p.initial, p.lower,
-                              p.upper, p.transform});
+                              p.upper, p.transform, parameter_unit(p.name)});
     }
   }
   return parameters;

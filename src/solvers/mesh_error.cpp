@@ -19,12 +19,19 @@ int next_auto_mesh(int elements) {
 }
 
 int coarser_mesh(int elements) {
-  int coarse = 2, candidate = 2;
-  while ((candidate = next_auto_mesh(candidate)) <= elements * 3 / 4) coarse = candidate;
+  // The ladder 2, 3, 4, then the auto meshes 6, 8, 12, ...: its finest at
+  // most 3/4 of `elements`.  3 and 4 keep a small mesh from being compared
+  // with 2 elements (6 against 2 understated its error: far from the
+  // asymptotic range, the ratio 3^4 makes the difference look small).
+  int coarse = 2;
+  for (int candidate : {3, 4})
+    if (candidate <= elements * 3 / 4) coarse = candidate;
+  for (int candidate = 4; (candidate = next_auto_mesh(candidate)) <= elements * 3 / 4;) coarse = candidate;
   return coarse;
 }
 
 double richardson_factor(int elements, int coarse_elements, double order) {
+  if (coarse_elements < kAsymptoticElements) return 1.0;
   return 1.0 / (std::pow(static_cast<double>(elements) / coarse_elements, order) - 1.0);
 }
 

@@ -25,5 +25,8 @@ void set_parameter(Case& c, const std::string& path, double value);
 // True when `path` names a settable numeric key.
 bool is_parameter(const std::string& path);
 const std::vector<std::string>& parameter_paths();
+// The unit of a numeric key as the case schema gives it ("Pa", "%", "m/s";
+// "" for a pure number or an unknown path).
+std::string parameter_unit(const std::string& path);
 
 }  // namespace ancfit

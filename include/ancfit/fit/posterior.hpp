@@ -111,6 +111,9 @@ struct PosteriorResult {
   double acceptance = 0;        // after burn-in
   std::vector<PosteriorParameter> parameters;
   bool trusted = false;
+  // When not trusted (and not interrupted): a chain length that would be,
+  // said in `warnings` with the --resume --steps that extends this chain.
+  long suggested_steps = 0;
   std::vector<std::string> warnings;  // "too short to trust: ..." first
   std::vector<PredictiveMarker> predictive;
   int predictive_evaluations = 0, predictive_failures = 0;

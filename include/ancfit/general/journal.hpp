@@ -38,8 +38,10 @@ class RunJournal {
   // mixed.  `records` receives the complete records in file order (neither
   // the header nor an end record nor a truncated last line, which is cut off
   // the file so that appends start on a fresh line).
+  // Fields named in `may_differ` are not compared (the posterior's "steps":
+  // a chain extended to more iterations).
   static RunJournal resume(const std::filesystem::path& path, const nlohmann::json& header,
-                           std::vector<nlohmann::json>& records);
+                           std::vector<nlohmann::json>& records, const std::vector<std::string>& may_differ = {});
 
   // True when the file at `path` is a journal whose last complete line is the
   // end record (a finished run); false for anything else, a missing file too.
@@ -51,6 +53,9 @@ class RunJournal {
   void append(const nlohmann::json& record);
   // The end record: every output of the run is written.  Once only.
   void finish();
+  // A finished journal continued (a chain extended): its end record cut
+  // off the file, so that records follow the last one.  No-op otherwise.
+  void reopen();
   // True when the journal has its end record (read by resume() or written).
   bool finished() const { return state_->finished; }
   const std::filesystem::path& path() const { return state_->path; }
@@ -60,7 +65,8 @@ class RunJournal {
     std::filesystem::path path;
     int fd = -1;
     bool finished = false;
-    long appended = 0;  // records this process wrote (the testing hook's count)
+    std::size_t end_offset = 0;  // where the end record read by resume() begins
+    long appended = 0;           // records this process wrote (the testing hook's count)
     std::mutex mutex;
     ~State();
   };

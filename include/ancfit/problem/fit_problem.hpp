@@ -34,6 +34,7 @@ struct FreeParameter {
   std::string label;  // name, or name[case] when per-case
   double initial, lower, upper;
   ParameterTransform transform;
+  std::string unit;  // the case schema's ("Pa", "%"; "" for a pure number)
 };
 
 struct FitCase {
