@@ -5,7 +5,7 @@
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev \
   libboost-program-options-dev catch2 libfccp-dev libtomlplusplus-dev \
   nlohmann-json3-dev liblapack-dev libspectra-dev python3-matplotlib libopenmpi-dev openmpi-bin \
-  clang libclang-rt-14-dev clang-format
+  clang libclang-rt-14-dev clang-format ninja-build
 JOBS ?= 2
 BUILD := build
 BUILD_SAN := build-sanitize
@@ -27,13 +27,15 @@ deps:
 	fi
 
 # Unity builds (8 sources per compiler run): each source's share of the
-# common headers is parsed once per batch; the clean Release build takes
-# 320 s against 484 s (docs/performance.md, "The test suite").  A source
-# with its own compile options is built alone (CMake's rule).  For quick
-# edit-compile cycles configure a build of your own without it.
-UNITY := -DCMAKE_UNITY_BUILD=ON
+# common headers is parsed once per batch.  Ninja, because it compiles the
+# layers' batches side by side where make waits for each library before the
+# next.  The clean Release build takes 260 s against 484 s (docs/performance.md,
+# "The test suite").  A source with its own compile options is built alone
+# (CMake's rule).  For quick edit-compile cycles configure a build of your own
+# without it.
+FAST_CONFIGURE := -G Ninja -DCMAKE_UNITY_BUILD=ON
 $(BUILD)/CMakeCache.txt: | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(UNITY)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(FAST_CONFIGURE)
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
@@ -44,7 +46,7 @@ build: deps $(BUILD)/CMakeCache.txt
 # takes about half the time (docs/performance.md, "The CI's steps").
 SAN_FLAGS := -O2 -gline-tables-only -DNDEBUG
 $(BUILD_SAN)/CMakeCache.txt: | deps
-	CXX=clang++ CC=clang cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(UNITY) \
+	CXX=clang++ CC=clang cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(FAST_CONFIGURE) \
 	  -DANCFIT_FUZZ=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SAN_FLAGS)"
 
 build-sanitize: deps $(BUILD_SAN)/CMakeCache.txt
