@@ -43,23 +43,7 @@ void bind_choice(CaseKey& key, Ref ref) {
 
 // Keys are added in file order.  Room is reserved so that the references
 // add() returns stay valid while a declaration adds more keys.
-struct Builder {
-  static constexpr std::size_t kCapacity = 128;
-  Builder() { keys.reserve(kCapacity); }
-  std::vector<CaseKey> keys;
-  std::string table;
-
-  CaseKey& add(std::string name, KeyType type, std::string unit, KeyBound bound, std::string doc) {
-    CaseKey key;
-    key.table = table;
-    key.name = std::move(name);
-    key.type = type;
-    key.unit = std::move(unit);
-    key.bound = bound;
-    key.doc = std::move(doc);
-    if (keys.size() == kCapacity) throw std::logic_error("schema: raise Builder::kCapacity");
-    return keys.emplace_back(std::move(key));
-  }
+struct Builder : KeyListBuilder<CaseKey> {
   template <class Ref>
   CaseKey& number(std::string name, std::string unit, KeyBound bound, std::string doc, Ref ref) {
     CaseKey& key = add(std::move(name), KeyType::Number, std::move(unit), bound, std::move(doc));
@@ -95,13 +79,7 @@ struct Builder {
   }
 };
 
-constexpr KeyBound finite{Kind::Finite};
-constexpr KeyBound positive{Kind::Positive};
-constexpr KeyBound non_negative{Kind::NonNegative};
-constexpr KeyBound half_open(double lo, double hi) { return {Kind::HalfOpen, lo, hi}; }
-constexpr KeyBound closed(double lo, double hi) { return {Kind::Closed, lo, hi}; }
-constexpr KeyBound integers(double lo, double hi) { return {Kind::IntegerRange, lo, hi}; }
-constexpr KeyBound at_least(double lo) { return {Kind::IntegerAtLeast, lo}; }
+using namespace bounds;
 
 bool hookean(const Case& c) { return c.material.model == MaterialModel::Hookean; }
 bool hyperelastic(const Case& c) { return !hookean(c); }
@@ -363,93 +341,6 @@ std::string allowed_text(const CaseKey& key) {
 }
 
 }  // namespace
-
-bool KeyBound::admits(double v) const {
-  switch (kind) {
-    case Kind::None:
-      return true;
-    case Kind::Finite:
-      return std::isfinite(v);
-    case Kind::Positive:
-      return std::isfinite(v) && v > 0;
-    case Kind::NonNegative:
-      return std::isfinite(v) && v >= 0;
-    case Kind::HalfOpen:
-      return std::isfinite(v) && v >= lo && v < hi;
-    case Kind::Closed:
-      return std::isfinite(v) && v >= lo && v <= hi;
-    case Kind::Open:
-      return std::isfinite(v) && v > lo && v < hi;
-    case Kind::OpenClosed:
-      return std::isfinite(v) && v > lo && v <= hi;
-    case Kind::IntegerRange:
-      return v >= lo && v <= hi;
-    case Kind::IntegerAtLeast:
-      return v >= lo;
-  }
-  return true;
-}
-
-std::string KeyBound::expected() const {
-  const bool integer = kind == Kind::IntegerRange || kind == Kind::IntegerAtLeast;
-  const auto shown = [integer](double v) {
-    return integer ? std::to_string(static_cast<long long>(v)) : format_number(v);
-  };
-  const std::string a = shown(lo), b = shown(hi);
-  switch (kind) {
-    case Kind::None:
-      return "a value";
-    case Kind::Finite:
-      return "a finite number";
-    case Kind::Positive:
-      return "a number > 0";
-    case Kind::NonNegative:
-      return "a number >= 0";
-    case Kind::HalfOpen:
-      return "a number in [" + a + ", " + b + ")";
-    case Kind::Closed:
-      return "a number in [" + a + ", " + b + "]";
-    case Kind::Open:
-      return "a number in (" + a + ", " + b + ")";
-    case Kind::OpenClosed:
-      return "a number in (" + a + ", " + b + "]";
-    case Kind::IntegerRange:
-      return "an integer in [" + a + ", " + b + "]";
-    case Kind::IntegerAtLeast:
-      return "an integer >= " + a;
-  }
-  return "";
-}
-
-std::string KeyBound::text() const {
-  const bool integer = kind == Kind::IntegerRange || kind == Kind::IntegerAtLeast;
-  const auto shown = [integer](double v) {
-    return integer ? std::to_string(static_cast<long long>(v)) : format_number(v);
-  };
-  const std::string a = shown(lo), b = shown(hi);
-  switch (kind) {
-    case Kind::None:
-      return "";
-    case Kind::Finite:
-      return "finite";
-    case Kind::Positive:
-      return "> 0";
-    case Kind::NonNegative:
-      return ">= 0";
-    case Kind::HalfOpen:
-      return "[" + a + ", " + b + ")";
-    case Kind::Closed:
-    case Kind::IntegerRange:
-      return "[" + a + ", " + b + "]";
-    case Kind::Open:
-      return "(" + a + ", " + b + ")";
-    case Kind::OpenClosed:
-      return "(" + a + ", " + b + "]";
-    case Kind::IntegerAtLeast:
-      return ">= " + a;
-  }
-  return "";
-}
 
 std::string CaseKey::dotted() const {
   if (table.empty()) return name;

@@ -13,16 +13,7 @@
 namespace ancfit {
 namespace {
 
-using Kind = KeyBound::Kind;
-
-constexpr KeyBound finite{Kind::Finite};
-constexpr KeyBound positive{Kind::Positive};
-constexpr KeyBound non_negative{Kind::NonNegative};
-constexpr KeyBound closed(double lo, double hi) { return {Kind::Closed, lo, hi}; }
-constexpr KeyBound open(double lo, double hi) { return {Kind::Open, lo, hi}; }
-constexpr KeyBound open_closed(double lo, double hi) { return {Kind::OpenClosed, lo, hi}; }
-constexpr KeyBound integers(double lo, double hi) { return {Kind::IntegerRange, lo, hi}; }
-constexpr KeyBound at_least(double lo) { return {Kind::IntegerAtLeast, lo}; }
+using namespace bounds;
 
 using Get = std::function<KeyValue(const FitSpec&)>;
 
@@ -35,21 +26,7 @@ Get choice_of(std::vector<std::string> choices, std::function<Enum(const FitSpec
 }
 
 // Keys are added table by table, in the order of the reference.
-struct Builder {
-  std::vector<FitKey> keys;
-  std::string table;
-
-  FitKey& add(std::string name, KeyType type, std::string unit, KeyBound bound, std::string doc) {
-    FitKey key;
-    key.table = table;
-    key.name = std::move(name);
-    key.type = type;
-    key.unit = std::move(unit);
-    key.bound = bound;
-    key.doc = std::move(doc);
-    keys.push_back(std::move(key));
-    return keys.back();
-  }
+struct Builder : KeyListBuilder<FitKey> {
   FitKey& required(std::string name, KeyType type, std::string unit, std::string doc, Get get) {
     FitKey& key =
         add(std::move(name), type, std::move(unit), type == KeyType::Number ? finite : KeyBound{}, std::move(doc));

@@ -18,36 +18,12 @@
 #include <vector>
 
 #include "ancfit/case/case.hpp"
+#include "ancfit/case/key_declaration.hpp"
 
 namespace ancfit {
 
-enum class KeyType { Number, Integer, Boolean, String, Choice, Path, NumberPairs, Vector3 };
-
 // The value of a plain key: Choice keys by their spelling.
 using KeyValue = std::variant<double, int, bool, std::string, std::vector<std::array<double, 2>>, Vec3>;
-
-// The range validate() checks.  `expected()` is the "expected ..." half of
-// the message, `text()` the same for the key reference.
-struct KeyBound {
-  enum class Kind {
-    None,
-    Finite,
-    Positive,
-    NonNegative,
-    HalfOpen,        // [lo, hi)
-    Closed,          // [lo, hi]
-    Open,            // (lo, hi)
-    OpenClosed,      // (lo, hi]
-    IntegerRange,    // lo..hi
-    IntegerAtLeast,  // >= lo
-  };
-  Kind kind = Kind::None;
-  double lo = 0.0, hi = 0.0;
-
-  bool admits(double value) const;
-  std::string expected() const;
-  std::string text() const;
-};
 
 // How a key is read, written and validated.
 enum class KeyHandling {
@@ -56,14 +32,8 @@ enum class KeyHandling {
   ByHand,      // read, written and validated by hand (the schema documents it)
 };
 
-struct CaseKey {
-  std::string table;  // "" at the top level; "load" for each [[load]] table
-  std::string name;
-  KeyType type = KeyType::Number;
-  std::string unit;  // SI, "" for a pure number or a word
-  KeyBound bound;
-  std::string doc;                   // one line
-  std::vector<std::string> choices;  // Choice keys, in the order of their enum
+// table "load": each [[load]] table.
+struct CaseKey : KeyDeclaration {
   KeyHandling handling = KeyHandling::Generic;
   // The default as the reference shows it; empty: the value in Case{}.
   std::string default_text;

@@ -1,8 +1,9 @@
 // The fit-file schema: one declaration per fit-file key.
 //
 // Each key of a fit file (fits/*.toml, fit_spec.hpp) is declared once, in
-// src/problem/fit_schema.cpp, in the case schema's vocabulary (KeyType,
-// KeyBound, KeyValue of case/schema.hpp): its table and name, type, unit,
+// src/problem/fit_schema.cpp with the case schema's builder and vocabulary
+// (KeyListBuilder, KeyDeclaration, KeyBound of case/key_declaration.hpp;
+// KeyValue of case/schema.hpp): its table and name, type, unit,
 // default, allowed values and a one-line meaning.  The reader
 // (fit_spec.cpp) accepts exactly the declared keys of each table, suggests
 // the closest declared one for any other, and takes defaults, bounds and
@@ -31,14 +32,9 @@ struct FitTable {
   std::string doc;          // one line
 };
 
-struct FitKey {
-  std::string table;  // "" at the top level, else a FitTable's name
-  std::string name;
-  KeyType type = KeyType::Number;
+// table: "" at the top level, else a FitTable's name.
+struct FitKey : KeyDeclaration {
   bool array = false;  // an array of `type` values (case.set)
-  std::string unit;    // SI, "" for a pure number or a word
-  KeyBound bound;
-  std::vector<std::string> choices;  // Choice keys, in the order of their enum
   bool required = false;
   // The value a file without the key reads; null: required, or no value
   // (the key is optional and has no effect unless given).
