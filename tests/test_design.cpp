@@ -64,6 +64,7 @@ TwinRun synthesize(const test::TempDir& dir, const std::string& name, const std:
                    unsigned seed) {
   std::vector<std::string> truth = kTruth;
   truth.insert(truth.end(), conditions.begin(), conditions.end());
+  truth.push_back("mesh.elements=10");  // the fit's mesh (write_fit): the truth on 80
   const TankRun run = test::synthesize_twin(read_case(kCase, truth), kNoise, seed, truth);
   const auto path = dir.path() / (name + ".csv");
   write_tank_run(run, path);

@@ -58,16 +58,15 @@ TEST_CASE("a command refuses a directory holding another command's results", "[c
   const std::string report = read_text(out / "report.md");
   const std::string refusal = out.string() +
                               ": holds the outputs of 'ancfit fit' (result.json), which 'ancfit posterior' would "
-                              "partly replace (report.md, journal.jsonl, plots/); write to another -o DIR, or use "
-                              "--force to write there anyway";
+                              "partly replace (their report.md and plots/, and fit's, posterior's and sensitivity's "
+                              "journal.jsonl); write to another -o DIR, or use --force to write there anyway";
   const Run posterior = run_ancfit(dir, "posterior " + fit + " -o " + shell_quoted(out.string()) + " --quiet");
   CHECK(posterior.status == 2);
   CHECK(posterior.err == "ancfit: " + refusal + "\n");
-  // The study, the comparison, the design and the validation alike, each naming itself.
+  // The study, the design and the validation alike, each naming itself (compare shares no file name).
   const std::string small_study = "--method local --param hydro.fy_scale=1:2 --set mesh.elements=6 --no-plots";
   for (const auto& [command, arguments] :
        {std::pair<std::string, std::string>{"sensitivity", "sensitivity " + fit + " " + small_study},
-        {"compare", "compare " + fit + " --law hookean,neo-hookean"},
         {"design", "design " + fit + " --candidate rpm=200:300:50"},
         {"validate", "validate " + fit}}) {
     INFO(arguments);

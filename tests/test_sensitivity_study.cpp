@@ -464,6 +464,7 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
   const auto c = nlohmann::json::parse(read_text(serial_failing / "sensitivity.json"));
   const auto d = nlohmann::json::parse(read_text(spread_failing / "sensitivity.json"));
   REQUIRE(c["failed_runs"] == 4);
+  REQUIRE(d["failures"].size() == 4);
   std::set<int> failed_rows;
   for (const auto& f : d["failures"]) failed_rows.insert(f["row"].get<int>());
   CHECK(*failed_rows.begin() < 16);  // rank 0's half (rows 0-15 of 32) and rank 1's

@@ -38,6 +38,7 @@ inline TankRun synthesize_twin(const Case& truth, double noise, unsigned seed, s
     throw std::logic_error("synthesize_twin: the truth must be at least " + std::to_string(kTwinRefinement) +
                            " times finer than the fit, got " + std::to_string(refinement));
   Case fine = truth;
+  fine.mesh.auto_elements = false;
   fine.mesh.elements = refinement * truth.mesh.elements;
   overrides.push_back("mesh.elements=" + std::to_string(fine.mesh.elements));
   return synthesize_run(fine, noise, seed, overrides);

@@ -105,17 +105,20 @@ void refuse_overwrite(const std::filesystem::path& file, bool force, const std::
 
 void refuse_other_command_outputs(const std::filesystem::path& directory, const std::string& command, bool force) {
   // The file each directory-writing command always writes (interfaces.md).
-  static constexpr std::pair<const char*, const char*> kResults[] = {
-      {"fit", "result.json"},         {"posterior", "posterior.json"}, {"sensitivity", "sensitivity.json"},
-      {"compare", "comparison.json"}, {"design", "design.json"},       {"validate", "validation.json"}};
+  // (compare writes comparison.json and comparison.md only: no name it shares.)
+  static constexpr std::pair<const char*, const char*> kResults[] = {{"fit", "result.json"},
+                                                                     {"posterior", "posterior.json"},
+                                                                     {"sensitivity", "sensitivity.json"},
+                                                                     {"design", "design.json"},
+                                                                     {"validate", "validation.json"}};
   if (force) return;
   std::error_code error;
   for (const auto& [other, file] : kResults)
     if (command != other && std::filesystem::exists(directory / file, error))
       throw InputError(directory.string() + ": holds the outputs of 'ancfit " + other + "' (" + file +
                        "), which 'ancfit " + command +
-                       "' would partly replace (report.md, journal.jsonl, plots/); write to another -o DIR, or use "
-                       "--force to write there anyway");
+                       "' would partly replace (their report.md and plots/, and fit's, posterior's and sensitivity's "
+                       "journal.jsonl); write to another -o DIR, or use --force to write there anyway");
 }
 
 void require_directory_of(const std::filesystem::path& path) {

@@ -75,10 +75,10 @@ void refuse_overwrite(const std::filesystem::path& file, bool force, const std::
 inline constexpr const char* kOverwriteResult = "; use --force to overwrite an earlier result";
 // InputError when `directory` holds another command's result (fit's
 // result.json, posterior's posterior.json, sensitivity's sensitivity.json,
-// compare's comparison.json, design's design.json, validate's
-// validation.json) and not `force`: the commands share file names (report.md,
-// journal.jsonl, plots/), so one would replace the other's.  The message
-// names the command and file found.
+// design's design.json, validate's validation.json) and not `force`: they
+// share file names (report.md, plots/; fit, posterior and sensitivity
+// journal.jsonl), so one would replace the other's.  compare shares none.
+// The message names the command and file found.
 void refuse_other_command_outputs(const std::filesystem::path& directory, const std::string& command, bool force);
 
 // InputError when the directory `path` is to be written in does not exist,

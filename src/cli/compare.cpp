@@ -55,7 +55,6 @@ int run_compare(int argc, char** argv) {
     require(args, "output", "compare", "-o DIR");
     const std::filesystem::path directory = args["output"].as<std::string>();
     const bool force = args.count("force") > 0;
-    refuse_other_command_outputs(directory, "compare", force);
     refuse_overwrite(directory / "comparison.json", force, kOverwriteResult);
     refuse_overwrite(directory / "comparison.md", force, kOverwriteResult);
     require_creatable_directory(directory);

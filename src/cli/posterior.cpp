@@ -153,15 +153,17 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       throw UsageError("--burn-in: expected fewer iterations than --steps (" + std::to_string(options.steps) + ")");
     if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
-    // "steps" may differ: --resume --steps N extends a chain (the proposals
-    // depend on the iteration, not on the length), never shortens one.
+    // A --steps given with --resume may differ from the journal's: it extends
+    // the chain (the proposals depend on the iteration, not on the length),
+    // never shortens it.  Without --steps a resume continues the same length.
+    const bool extend = resume && !args["steps"].defaulted();
     journal.emplace(open_journal(directory, posterior_journal_header(*problem, walkers, options.steps, options.seed),
-                                 resume, force, records, {"steps"}));
+                                 resume, force, records,
+                                 extend ? std::vector<std::string>{"steps"} : std::vector<std::string>{}));
     if (static_cast<long>(records.size()) > options.steps)
       throw UsageError("--steps " + std::to_string(options.steps) + ": the chain in " + journal->path().string() +
                        " has " + std::to_string(records.size()) +
                        " iterations already; give --steps at least that to extend it, or --force to start over");
-    if (journal->finished() && static_cast<long>(records.size()) < options.steps) journal->reopen();
     read_iterations(journal->path(), records, walkers, problem->num_parameters(), options.steps, options);
     if (resume && !options.quiet) say_resumed(*journal, options.recorded.size(), options.steps, "iterations");
     if (spread) journal_records = nlohmann::json(records).dump();
@@ -183,6 +185,9 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     options.evaluate_batch = spread_walkers(processes, interrupted(), stop, evaluated);
     options.interrupt = &stop;
   }
+  // Every rank agreed: only now may a finished chain's journal take more
+  // iterations (its end record cut off).
+  if (root && journal->finished() && static_cast<long>(options.recorded.size()) < options.steps) journal->reopen();
   if (root)
     options.on_iteration = [&journal](const EnsembleState& s, long failed) {
       journal->append(journal_record(s, failed));

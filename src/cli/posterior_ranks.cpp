@@ -52,8 +52,12 @@ BatchEvaluator spread_walkers(const Processes& processes, const std::atomic<bool
     Eigen::Index at = 0;
     for (const std::string& record : processes.all_gather(values.bytes(), "posterior: the walkers' values")) {
       RecordReader in(record, "posterior: a rank's walker values");
-      for (double v : in.take_doubles()) all(at++) = v;
+      const std::vector<double> values = in.take_doubles();
       in.finish();
+      if (at + static_cast<Eigen::Index>(values.size()) > n)
+        processes.abort("posterior: the ranks returned more values than the " + std::to_string(n) + " walkers",
+                        kExitInternal);
+      for (double v : values) all(at++) = v;
     }
     if (at != n)
       processes.abort(

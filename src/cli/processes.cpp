@@ -172,7 +172,11 @@ struct RecordStream::Pending {
 
 RecordStream::RecordStream(const Processes& processes) : processes_(processes), pending_(std::make_unique<Pending>()) {}
 
-RecordStream::~RecordStream() = default;
+// Sends still pending would read freed buffers: wait for them.
+RecordStream::~RecordStream() {
+  if (!pending_->requests.empty())
+    MPI_Waitall(static_cast<int>(pending_->requests.size()), pending_->requests.data(), MPI_STATUSES_IGNORE);
+}
 
 void RecordStream::post(std::string record) {
   pending_->outgoing.push_back(std::move(record));

@@ -211,7 +211,10 @@ class StudyJournal {
   // `outputs`: the number of outputs of a run (0: any, as for oat's profiles).
   StudyJournal(const MethodContext& m, const nlohmann::json& header, Eigen::Index rows, std::size_t outputs) {
     if (m.processes.size() > 1) return;  // rows on several processes: no journal (documented)
-    interrupt_guard_.emplace();          // SIGINT/SIGTERM: stop after the runs in flight, journaled
+    // SIGINT/SIGTERM: no run starts after the next one ends; the runs still
+    // in flight then are not journaled (the runners skip on_run after it
+    // throws) and are solved again by --resume.
+    interrupt_guard_.emplace();
     std::vector<nlohmann::json> records;
     journal_.emplace(open_journal(m.directory, header, m.resume, m.force, records));
     for (const nlohmann::json& r : records) {
@@ -230,7 +233,7 @@ class StudyJournal {
     RunJournal* journal = &*journal_;
     out.on_run = [journal](Eigen::Index row, const SampleOutcome& outcome) {
       journal->append(journal_record(row, outcome));
-      // No run starts after this throw; the pool finishes the ones in flight.
+      // No run starts after this throw (see the guard above).
       if (interrupted().load())
         throw SolverError("sensitivity: interrupted: the finished runs are kept in " + journal->path().string() +
                           "; run the same command with --resume to continue (--force would start over)");

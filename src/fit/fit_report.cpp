@@ -78,7 +78,6 @@ nlohmann::json at_bound_json(const FitResult& result, int i) {
 
 }  // namespace
 
-// Sentences on the discretization error, for the report and the terminal.
 std::vector<std::string> profile_likelihood_statements(const FitProblem& problem, const FitResult& result) {
   std::vector<std::string> lines;
   for (const FitResult::Profile& p : result.profiles) {
@@ -101,6 +100,7 @@ std::vector<std::string> profile_likelihood_statements(const FitProblem& problem
   return lines;
 }
 
+// Sentences on the discretization error, for the report and the terminal.
 std::vector<std::string> mesh_error_statements(const FitProblem& problem, const FitResult& result) {
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < result.mesh_error.size() && k < problem.cases().size(); ++k) {

@@ -247,9 +247,11 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
     steps = std::max(steps, double(r.completed) + 100.0);
     const long suggested = static_cast<long>(std::ceil(steps / 100.0)) * 100;
     r.suggested_steps = suggested;
-    r.warnings.push_back("about " + std::to_string(suggested) + " iterations (--steps " + std::to_string(suggested) +
-                         ", tau up to " + short_number(tau) +
+    // The burn-in of the same share, named: a --burn-in given before stays otherwise.
+    const long burn_in = static_cast<long>(std::ceil(double(suggested) * (1.0 - kept_share)));
+    r.warnings.push_back("about " + std::to_string(suggested) + " iterations (tau up to " + short_number(tau) +
                          ") would be long enough: ancfit posterior --resume --steps " + std::to_string(suggested) +
+                         " --burn-in " + std::to_string(burn_in) +
                          " extends this chain, bitwise as a run of that length from the start");
   }
   if (kept >= 4 && (r.acceptance < 0.1 || r.acceptance > 0.8))

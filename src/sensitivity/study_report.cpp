@@ -186,8 +186,14 @@ void sobol_section(std::ostringstream& md, const SensitivityStudy& study, const 
       if (std::isfinite(conf->data()[k])) widest = std::max(widest, conf->data()[k]);
   if (widest > 0.1)
     md << "\n**Too few samples to read the shares:** the widest interval is +-" << percent(widest)
-       << " points at N = " << r.indices.used << "; it narrows as 1/sqrt(N), so about "
-       << static_cast<long>(std::ceil(r.indices.used * (widest / 0.1) * (widest / 0.1)))
+       << " points at N = " << r.indices.used << "; it narrows as 1/sqrt(N), so about " <<
+        [&] {
+          // Sobol's --samples is a power of 2 (the balanced sequence).
+          const double needed = r.indices.used * (widest / 0.1) * (widest / 0.1);
+          long samples = 1;
+          while (samples < needed) samples *= 2;
+          return samples;
+        }()
        << " base samples (--samples) would bring it to +-10.\n";
   for (std::size_t o = 0; o < study.output_names().size(); ++o) sobol_output(md, study, r.indices, o);
 }

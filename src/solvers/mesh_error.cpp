@@ -31,7 +31,8 @@ int coarser_mesh(int elements) {
 }
 
 double richardson_factor(int elements, int coarse_elements, double order) {
-  if (coarse_elements < kAsymptoticElements) return 1.0;
+  const double extrapolated = 1.0 / (std::pow(static_cast<double>(elements) / coarse_elements, order) - 1.0);
+  if (coarse_elements < kAsymptoticElements) return std::max(1.0, extrapolated);
   return 1.0 / (std::pow(static_cast<double>(elements) / coarse_elements, order) - 1.0);
 }
 

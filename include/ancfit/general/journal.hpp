@@ -51,7 +51,7 @@ class RunJournal {
   // Appends one record (an object) as one line, flushed and fsynced.
   // Thread-safe.  InputError naming the file when the write fails.
   void append(const nlohmann::json& record);
-  // The end record: every output of the run is written.  Once only.
+  // The end record: every output of the run is written.  Once (again after reopen()).
   void finish();
   // A finished journal continued (a chain extended): its end record cut
   // off the file, so that records follow the last one.  No-op otherwise.

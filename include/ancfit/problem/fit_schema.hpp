@@ -45,7 +45,6 @@ struct FitKey : KeyDeclaration {
   std::string allowed_text;
   // Said after the bound in the "expected ..." of a value outside it.
   std::string bound_note;
-  std::string doc;  // one line
   // Read by its own code in fit_spec.cpp (its value depends on other keys or
   // takes more than one type), not by the reader's typed helpers from this
   // declaration alone.

@@ -41,11 +41,10 @@ struct MeshErrorEstimate {
 // Compares two steady solutions of the same case on two meshes.
 MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationResult& coarse);
 
-// Richardson factor 1 / ((n/m)^p - 1) of the difference u_n - u_m; 1 (the
-// difference itself) when m < kAsymptoticElements: so coarse a mesh is not
-// yet in the range where the error falls as h^p (the tank case at 6 against
-// 4 elements: the h^4 extrapolation gave 0.57 of the true error), and at
-// the ladder's ratios 1 is on the safe side for any order above 1.7.
+// Richardson factor 1 / ((n/m)^p - 1) of the difference u_n - u_m; at least
+// 1 (the difference itself) when m < kAsymptoticElements: so coarse a mesh
+// is not yet in the range where the error falls as h^p (the tank case at 6
+// against 4 elements: the h^4 extrapolation gave 0.57 of the true error).
 inline constexpr int kAsymptoticElements = 6;
 double richardson_factor(int elements, int coarse_elements, double order);
 
