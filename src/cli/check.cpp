@@ -13,6 +13,7 @@
 #include "ancfit/data/force_table_reader.hpp"
 #include "ancfit/general/text_file.hpp"
 #include "ancfit/model/model.hpp"
+#include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
 #include "ancfit/problem/fit_problem.hpp"
@@ -53,11 +54,8 @@ std::string csv_header(const std::string& path) {
 }
 
 bool header_names(const std::string& header, const std::string& column) {
-  std::istringstream cells(header);
-  for (std::string cell; std::getline(cells, cell, ',');) {
-    const auto begin = cell.find_first_not_of(" \t\r"), end = cell.find_last_not_of(" \t\r");
-    if (begin != std::string::npos && cell.substr(begin, end - begin + 1) == column) return true;
-  }
+  for (const std::string& cell : split_cells(header))
+    if (trim_cell(cell) == column) return true;
   return false;
 }
 
