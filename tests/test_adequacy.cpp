@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/problem/adequacy.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/problem/fit_spec.hpp"
@@ -55,16 +56,15 @@ TEST_CASE("chi-square tail probabilities match their closed forms", "[adequacy]"
 
 TEST_CASE("Ljung-Box and Bartlett keep their level on white noise and see correlated or unequal noise", "[adequacy]") {
   // 29 markers per coordinate, as in a tank run; level 0.05 per test.
-  std::mt19937_64 engine(21);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  ancfit::SplitMix64 draws(21);
   const int replicates = 2000, n = 29;
   int white_alarms = 0, correlated_found = 0, equal_alarms = 0, unequal_found = 0;
   for (int r = 0; r < replicates; ++r) {
     Eigen::VectorXd white(n), correlated(n);
-    double previous = normal(engine);
+    double previous = draws.standard_normal();
     for (int i = 0; i < n; ++i) {
-      white(i) = normal(engine);
-      previous = 0.7 * previous + std::sqrt(1.0 - 0.49) * normal(engine);  // AR(1), rho 0.7
+      white(i) = draws.standard_normal();
+      previous = 0.7 * previous + std::sqrt(1.0 - 0.49) * draws.standard_normal();  // AR(1), rho 0.7
       correlated(i) = previous;
     }
     AdequacyInput in;
@@ -83,7 +83,7 @@ TEST_CASE("Ljung-Box and Bartlett keep their level on white noise and see correl
     unequal.sigma_given = false;
     for (int k = 0; k < 3; ++k) {
       Eigen::VectorXd x(n), y(n);
-      for (int i = 0; i < n; ++i) x(i) = normal(engine), y(i) = normal(engine);
+      for (int i = 0; i < n; ++i) x(i) = draws.standard_normal(), y(i) = draws.standard_normal();
       variances.cases.push_back({"c" + std::to_string(k), x, y, 0.0});
       unequal.cases.push_back(
           {"c" + std::to_string(k), k == 2 ? Eigen::VectorXd(1.5 * x) : x, k == 2 ? Eigen::VectorXd(1.5 * y) : y, 0.0});

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/fem/element.hpp"
 #include "ancfit/fem/internal_forces.hpp"
 #include "ancfit/model/mesh.hpp"
@@ -28,18 +29,17 @@ ElementVector reference_element(double length) {
 
 // A reference element moved, turned and strained by a few per cent.
 ElementVector deformed_element(double length, unsigned seed, double amplitude = 0.03) {
-  std::mt19937 generator(seed);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  ancfit::SplitMix64 draws(seed);
   ElementVector e = reference_element(length);
-  for (int i = 0; i < kElementCoordinates; ++i) e(i) += amplitude * uniform(generator) * (i % 12 < 3 ? length : 1.0);
+  for (int i = 0; i < kElementCoordinates; ++i)
+    e(i) += amplitude * (2.0 * draws.uniform() - 1.0) * (i % 12 < 3 ? length : 1.0);
   return e;
 }
 
 ElementVector random_rate(unsigned seed) {
-  std::mt19937 generator(seed);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  ancfit::SplitMix64 draws(seed);
   ElementVector v;
-  for (int i = 0; i < kElementCoordinates; ++i) v(i) = uniform(generator);
+  for (int i = 0; i < kElementCoordinates; ++i) v(i) = (2.0 * draws.uniform() - 1.0);
   return v;
 }
 

@@ -13,6 +13,7 @@
 #include <functional>
 #include <random>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/fit/chain_diagnostics.hpp"
 #include "ancfit/fit/ensemble_sampler.hpp"
 
@@ -83,12 +84,11 @@ TEST_CASE("ensemble sampler: a linear-Gaussian regression's posterior mean and c
   const int n = 40;
   Eigen::MatrixXd A(n, 3);
   Eigen::VectorXd y(n);
-  std::mt19937_64 random(3);
-  std::normal_distribution<double> noise(0.0, 0.1);
+  ancfit::SplitMix64 random(3);
   for (int i = 0; i < n; ++i) {
     const double t = double(i) / (n - 1);
     A.row(i) << 1.0, t, t + 0.05 * std::sin(7.0 * t);
-    y(i) = 0.5 + 2.0 * t - 1.0 * A(i, 2) + noise(random);
+    y(i) = 0.5 + 2.0 * t - 1.0 * A(i, 2) + 0.1 * random.standard_normal();
   }
   const double s2 = 0.01;
   const Eigen::MatrixXd information = A.transpose() * A / s2;
@@ -152,11 +152,10 @@ TEST_CASE("autocorrelation time: an AR(1) process has tau = (1 + phi) / (1 - phi
     const double truth = (1.0 + phi) / (1.0 - phi);
     const int n = 20000, walkers = 32;
     Eigen::MatrixXd chains(n, walkers);
-    std::mt19937_64 random(11);
-    std::normal_distribution<double> normal(0.0, 1.0);
+    ancfit::SplitMix64 random(11);
     for (int k = 0; k < walkers; ++k) {
-      double x = normal(random) / std::sqrt(1.0 - phi * phi);  // stationary start
-      for (int i = 0; i < n; ++i) chains(i, k) = x = phi * x + normal(random);
+      double x = random.standard_normal() / std::sqrt(1.0 - phi * phi);  // stationary start
+      for (int i = 0; i < n; ++i) chains(i, k) = x = phi * x + random.standard_normal();
     }
     const AutocorrelationTime t = integrated_autocorrelation_time(chains);
     // Sokal's variance of the estimate: 2 (2M + 1) / (N K) tau^2; for phi =
@@ -173,11 +172,10 @@ TEST_CASE("autocorrelation time: an AR(1) process has tau = (1 + phi) / (1 - phi
 TEST_CASE("split R-hat: 1 for well-mixed chains, large when the walkers disagree", "[posterior][diagnostics]") {
   const int n = 2000, walkers = 16;
   Eigen::MatrixXd mixed(n, walkers), stuck(n, walkers), drifting(n, walkers);
-  std::mt19937_64 random(5);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  ancfit::SplitMix64 random(5);
   for (int k = 0; k < walkers; ++k)
     for (int i = 0; i < n; ++i) {
-      const double e = normal(random);
+      const double e = random.standard_normal();
       mixed(i, k) = e;
       stuck(i, k) = e + (k % 2 ? 1.0 : -1.0);    // two groups of walkers one sd apart
       drifting(i, k) = e + 2.0 * double(i) / n;  // not stationary: the split catches it
@@ -209,14 +207,13 @@ TEST_CASE("split R-hat of autocorrelated chains: 1 + (tau - 1) / (2 n), n the dr
   // n = 8100, 0.0030.  The mean over 20 replications against the formula.
   const double phi = 0.96, tau = (1.0 + phi) / (1.0 - phi);
   const int iterations = 5400, walkers = 12, replications = 20;
-  std::mt19937_64 random(11);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  ancfit::SplitMix64 random(11);
   double per_walker = 0.0, grouped = 0.0;
   Eigen::MatrixXd series(iterations, walkers);
   for (int r = 0; r < replications; ++r) {
     for (int k = 0; k < walkers; ++k) {
-      double x = normal(random) / std::sqrt(1.0 - phi * phi);  // stationary from the start
-      for (int i = 0; i < iterations; ++i) series(i, k) = x = phi * x + normal(random);
+      double x = random.standard_normal() / std::sqrt(1.0 - phi * phi);  // stationary from the start
+      for (int i = 0; i < iterations; ++i) series(i, k) = x = phi * x + random.standard_normal();
     }
     per_walker += (split_rhat(series, walkers) - 1.0) / replications;
     grouped += (split_rhat(series, rhat_groups(walkers)) - 1.0) / replications;

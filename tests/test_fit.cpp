@@ -188,15 +188,20 @@ TEST_CASE("the thesis element on 20 elements is biased and the fit says so throu
 }
 
 TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is", "[fit][identifiability]") {
-  const Twin twin(2);
-  const Case base = read_case(tank_case(250), kTruth);
+  // On 20 elements: on 10 the element's stiffness error biases the fitted
+  // shear modulus by -1.02 % (noise-free twin), 4.2 standard errors at 1.5 mm
+  // noise; on 20 by -0.038 % (measured 2026-12-22).
+  std::vector<std::string> truth = kTruth;
+  truth.back() = "mesh.elements=20";
+  const Twin twin(2, truth);
+  const Case base = read_case(tank_case(250), truth);
   std::ostringstream both, shear;
   both << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
        << "[[parameter]]\nname = \"material.c10\"\ninitial = " << 1.2 * base.material.c10
        << "\nlower = " << 0.2 * base.material.c10 << "\nupper = " << 5.0 * base.material.c10 << "\n"
        << "[[parameter]]\nname = \"material.c01\"\ninitial = " << 0.8 * base.material.c01
        << "\nlower = " << 0.1 * base.material.c01 << "\nupper = " << 10.0 * base.material.c01 << "\n";
-  const FitProblem separate(read_fit_spec(write_fit(twin, both.str(), "", "both.toml")));
+  const FitProblem separate(read_fit_spec(write_fit(twin, both.str(), "", "both.toml", truth)));
   const FitResult r1 = run_fit(separate, test::quiet<FitOptions>());
   INFO("statements: " << [&] {
     std::string s;
@@ -214,7 +219,7 @@ TEST_CASE("c10 and c01 are not separately identifiable but the shear modulus is"
   shear << "[[parameter]]\nname = \"hydro.fy_scale\"\ninitial = 1.6\nlower = 0.5\nupper = 3.0\n"
         << "[[parameter]]\nname = \"material.shear_modulus\"\ninitial = " << 1.3 * mu << "\nlower = " << 0.3 * mu
         << "\nupper = " << 3.0 * mu << "\ntransform = \"log\"\n";
-  const FitProblem combined(read_fit_spec(write_fit(twin, shear.str(), "", "shear.toml")));
+  const FitProblem combined(read_fit_spec(write_fit(twin, shear.str(), "", "shear.toml", truth)));
   const FitResult r2 = run_fit(combined, test::quiet<FitOptions>());
   INFO("shear modulus " << r2.best.values[1] << " +- " << r2.uncertainty.std_error(1) << ", truth " << mu);
   CHECK(r2.uncertainty.identifiable[1]);

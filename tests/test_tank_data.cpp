@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/general/text_file.hpp"
@@ -56,13 +57,12 @@ double ar1_standard_error(double phi, double innovation, std::size_t n) {
 }
 
 // n samples of a stationary AR(1) series (started from its stationary distribution).
-std::vector<double> ar1_series(std::mt19937& random, double phi, double innovation, std::size_t n) {
-  std::normal_distribution<double> normal(0.0, 1.0);
+std::vector<double> ar1_series(ancfit::SplitMix64& random, double phi, double innovation, std::size_t n) {
   std::vector<double> x(n);
-  double value = normal(random) * innovation / std::sqrt(1.0 - phi * phi);
+  double value = random.standard_normal() * innovation / std::sqrt(1.0 - phi * phi);
   for (std::size_t i = 0; i < n; ++i) {
     x[i] = value;
-    value = phi * value + innovation * normal(random);
+    value = phi * value + innovation * random.standard_normal();
   }
   return x;
 }
@@ -79,7 +79,7 @@ struct SyntheticTracks {
   std::size_t steady_samples = 20000, transient_samples = 200;
 
   std::string csv(unsigned seed) const {
-    std::mt19937 random(seed);
+    ancfit::SplitMix64 random(seed);
     std::vector<std::vector<double>> xs, ys;
     const std::size_t total = steady_samples + transient_samples;
     for (std::size_t m = 0; m < z.size(); ++m) {
@@ -287,7 +287,7 @@ TEST_CASE("a tank run is checked against the pipe it is compared with", "[data]"
 // ============================================================ averaging ==
 
 TEST_CASE("the standard error of a correlated mean matches the AR(1) exact value", "[data]") {
-  std::mt19937 random(20240611);
+  ancfit::SplitMix64 random(20240611);
   for (const double phi : {0.0, 0.5, 0.9}) {
     INFO("phi = " << phi);
     const std::size_t n = 200000;
@@ -312,7 +312,7 @@ TEST_CASE("the standard error of a correlated mean matches the AR(1) exact value
 
 TEST_CASE("a slowly decorrelating series: the window beyond the direct lags", "[data]") {
   // phi = 0.99: tau_int = 99.5 samples, the window ~500 lags (found by FFT).
-  std::mt19937 random(11);
+  ancfit::SplitMix64 random(11);
   const std::size_t n = 400000;
   const auto series = ar1_series(random, 0.99, 1.0, n);
   const ancfit::SeriesMean stats = ancfit::mean_with_error(series);
@@ -325,7 +325,7 @@ TEST_CASE("a slowly decorrelating series: the window beyond the direct lags", "[
 TEST_CASE("the correlated standard error is calibrated over many short series", "[data]") {
   // 200 series of 4000 samples with phi = 0.9: (mean - 0) / sigma should
   // scatter with a standard deviation near 1; with the naive sigma near 4.4.
-  std::mt19937 random(7);
+  ancfit::SplitMix64 random(7);
   double sum_sq = 0.0, sum_sq_naive = 0.0;
   const int series_count = 200;
   for (int i = 0; i < series_count; ++i) {
@@ -348,7 +348,7 @@ TEST_CASE("mean_with_error: constant, anticorrelated and short series", "[data]"
   CHECK(flat.sigma == 0.0);
   CHECK(flat.tau_int == 0.5);
 
-  std::mt19937 random(3);
+  ancfit::SplitMix64 random(3);
   const auto anti = ar1_series(random, -0.7, 1.0, 50000);
   const ancfit::SeriesMean a = ancfit::mean_with_error(anti);
   CHECK(a.tau_int == 0.5);  // not below independent samples
@@ -356,8 +356,8 @@ TEST_CASE("mean_with_error: constant, anticorrelated and short series", "[data]"
 
   // A drift never decorrelates within the series: the result says so.
   std::vector<double> drift(400);
-  std::normal_distribution<double> normal;
-  for (std::size_t i = 0; i < drift.size(); ++i) drift[i] = 0.01 * static_cast<double>(i) + 0.1 * normal(random);
+  for (std::size_t i = 0; i < drift.size(); ++i)
+    drift[i] = 0.01 * static_cast<double>(i) + 0.1 * random.standard_normal();
   const ancfit::SeriesMean w = ancfit::mean_with_error(drift);
   CHECK_FALSE(w.window_found);
   CHECK(w.window == 200);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/problem/uncertainty.hpp"
 
 using ancfit::analyse_uncertainty;
@@ -26,10 +27,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Eigen::VectorXd noise(int n, double sigma, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> d(0.0, sigma);
+  ancfit::SplitMix64 draws(seed);
   Eigen::VectorXd e(n);
-  for (int i = 0; i < n; ++i) e(i) = d(gen);
+  for (int i = 0; i < n; ++i) e(i) = sigma * draws.standard_normal();
   return e;
 }
 

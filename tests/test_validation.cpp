@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/fit/fit.hpp"
 #include "ancfit/fit/validation.hpp"
 #include "run_ancfit.hpp"
@@ -17,8 +18,7 @@
 using namespace ancfit;
 
 TEST_CASE("prediction scores: coverage and log score of Gaussian data are the nominal ones", "[validation]") {
-  std::mt19937_64 engine(26);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  ancfit::SplitMix64 draws(26);
   const int n = 20000;
   MarkerPrediction p;
   p.x = Eigen::VectorXd::Constant(n, 0.01);
@@ -26,7 +26,8 @@ TEST_CASE("prediction scores: coverage and log score of Gaussian data are the no
   p.x_sd = Eigen::VectorXd::Constant(n, 0.003);
   p.y_sd = Eigen::VectorXd::Constant(n, 0.001);
   Eigen::VectorXd x(n), y(n);
-  for (int i = 0; i < n; ++i) x(i) = 0.01 + 0.003 * normal(engine), y(i) = -0.02 + 0.001 * normal(engine);
+  for (int i = 0; i < n; ++i)
+    x(i) = 0.01 + 0.003 * draws.standard_normal(), y(i) = -0.02 + 0.001 * draws.standard_normal();
   const PredictionScores s = score_prediction(x, y, p);
   CHECK(s.n == 2 * n);
   // Binomial sd of a coverage over 40000 draws: at most 0.0025.

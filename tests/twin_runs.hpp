@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/case/case_io.hpp"
 #include "ancfit/problem/synthetic.hpp"
 #include "ancfit/data/tank_data.hpp"
@@ -84,13 +85,12 @@ class TwinRuns {
   std::vector<std::string> write(const TempDir& dir, unsigned seed, bool sigma_given = true,
                                  double sigma_factor = 1.0) const {
     std::vector<std::string> paths;
-    std::mt19937_64 engine(0x9e3779b97f4a7c15ull ^ seed);
-    std::normal_distribution<double> normal(0.0, 1.0);
+    ancfit::SplitMix64 draws(0x9e3779b97f4a7c15ull ^ seed);
     for (std::size_t k = 0; k < exact_.size(); ++k) {
       TankRun run = exact_[k];
       for (TankMarker& m : run.markers) {
-        m.x += noise_ * normal(engine);
-        m.y += noise_ * normal(engine);
+        m.x += noise_ * draws.standard_normal();
+        m.y += noise_ * draws.standard_normal();
         if (sigma_given) m.sigma_x = m.sigma_y = noise_ * sigma_factor;
       }
       run.set("noise", std::to_string(noise_));

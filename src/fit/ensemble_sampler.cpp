@@ -12,21 +12,6 @@
 
 namespace ancfit {
 
-std::uint64_t SplitMix64::next() {
-  std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double SplitMix64::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-double SplitMix64::standard_normal() {
-  // 1 - u is in (0, 1]: the logarithm is finite.
-  const double u = 1.0 - uniform(), v = uniform();
-  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
-}
-
 SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker) {
   // Each coordinate through the mixer of its own generator, so that nearby
   // (iteration, walker) pairs give unrelated streams.
@@ -34,8 +19,6 @@ SplitMix64 walker_stream(std::uint64_t seed, long iteration, long walker) {
       c(static_cast<std::uint64_t>(walker) ^ 0x14057b7ef767814fULL);
   return SplitMix64(a.next() ^ (b.next() * 3) ^ (c.next() * 7));
 }
-
-namespace {}  // namespace
 
 Eigen::VectorXd evaluate_log_density(const LogDensity& log_density, const Eigen::MatrixXd& points, int threads) {
   Eigen::VectorXd values(points.rows());

@@ -7,13 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 #include "ancfit/general/atomic_file.hpp"
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
+#include "ancfit/general/random.hpp"
 #include "ancfit/general/text_file.hpp"
 #include "general/csv_reader.hpp"
 
@@ -143,13 +143,12 @@ MaterialTestData synthesize_material_test(const MaterialSpec& material, Homogene
     stress.push_back(homogeneous_stress(material, test, l).nominal_stress);
     largest = std::max(largest, std::abs(stress.back()));
   }
-  std::mt19937_64 generator(seed);
-  std::normal_distribution<double> gaussian(0.0, 1.0);
+  SplitMix64 noise_draws(seed);
   for (std::size_t i = 0; i < stretches.size(); ++i) {
     MaterialTestPoint p;
     p.stretch = stretches[i];
     p.sigma = relative_noise * std::max(std::abs(stress[i]), 0.05 * largest);
-    p.nominal_stress = stress[i] + p.sigma * gaussian(generator);
+    p.nominal_stress = stress[i] + p.sigma * noise_draws.standard_normal();
     p.line = static_cast<int>(i + 1);
     data.points.push_back(p);
   }

@@ -1,10 +1,9 @@
 #include "ancfit/problem/synthetic.hpp"
 
-#include <random>
-
 #include "ancfit/model/centreline.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
+#include "ancfit/general/random.hpp"
 #include "ancfit/model/mesh.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/case/parameters.hpp"
@@ -20,8 +19,7 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed, const std::ve
   const ElementVector last =
       result.coordinates.segment<kElementCoordinates>(Mesh::element_offset(mesh.num_elements() - 1));
   const double bottom_z = centreline_position(last, 1.0, mesh.element_length(mesh.num_elements() - 1)).z();
-  std::mt19937_64 generator(seed);
-  std::normal_distribution<double> gaussian(0.0, 1.0);
+  SplitMix64 noise_draws(seed);
   TankRun run;
   run.set("synthetic", "true");
   run.set("case", c.source.string());
@@ -51,8 +49,8 @@ TankRun synthesize_run(const Case& c, double noise, unsigned seed, const std::ve
     TankMarker marker;
     marker.z = z;
     marker.s = point.s;
-    marker.x = point.position.x() + noise * gaussian(generator);
-    marker.y = point.position.y() + noise * gaussian(generator);
+    marker.x = point.position.x() + noise * noise_draws.standard_normal();
+    marker.y = point.position.y() + noise * noise_draws.standard_normal();
     if (noise > 0.0) marker.sigma_x = noise, marker.sigma_y = noise;
     marker.id = "M" + std::to_string(k);
     run.markers.push_back(marker);

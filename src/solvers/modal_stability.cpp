@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <random>
 
+#include "ancfit/general/random.hpp"
 #include "ancfit/model/assembly.hpp"
 #include "ancfit/model/model.hpp"
 #include "ancfit/solvers/banded_lu.hpp"
@@ -103,10 +103,10 @@ double backward_error(const SparseMotion& motion, Complex lambda) {
                                   lambda * Eigen::MatrixXd(motion.damping).cast<Complex>() +
                                   Eigen::MatrixXd(motion.stiffness).cast<Complex>();
   const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(pencil);
-  std::mt19937 generator(7);
-  std::normal_distribution<double> normal;
+  SplitMix64 start_draws(7);
   Eigen::VectorXcd u(pencil.rows());
-  for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = Complex(normal(generator), normal(generator));
+  for (Eigen::Index i = 0; i < u.size(); ++i)
+    u(i) = Complex(start_draws.standard_normal(), start_draws.standard_normal());
   for (int step = 0; step < 2; ++step) u = lu.solve(u).normalized();
   return apply_pencil(motion, lambda, u).norm() / pencil_scale(motion, lambda);
 }

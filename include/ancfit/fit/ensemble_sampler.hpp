@@ -24,21 +24,9 @@
 #include <vector>
 
 #include "ancfit/general/journal.hpp"
+#include "ancfit/general/random.hpp"
 
 namespace ancfit {
-
-// SplitMix64 (Steele, Lea & Flood 2014): a tiny generator that is good from
-// any seed, so one can be started per (iteration, walker) at no cost.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next();
-  double uniform();          // in [0, 1), 53 random bits
-  double standard_normal();  // Box–Muller (one of the pair)
-
- private:
-  std::uint64_t state_;
-};
 
 // The stream of walker `walker` in iteration `iteration` (-1 and below are
 // free for the caller, e.g. the initial ball).

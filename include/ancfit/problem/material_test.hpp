@@ -55,7 +55,7 @@ void write_material_test(const MaterialTestData& data, const std::filesystem::pa
 
 // A synthetic test of `material`: P at each stretch plus Gaussian noise of
 // sd sigma_i = relative_noise * max(|P_i|, 0.05 max_j |P_j|) (the floor
-// keeps sigma > 0 at stretch 1, where P = 0), std::mt19937_64(seed).
+// keeps sigma > 0 at stretch 1, where P = 0), drawn with SplitMix64(seed) (general/random.hpp).
 MaterialTestData synthesize_material_test(const MaterialSpec& material, HomogeneousTest test,
                                           const std::vector<double>& stretches, double relative_noise, unsigned seed);
 
