@@ -36,6 +36,14 @@ double richardson_factor(int elements, int coarse_elements, double order) {
   return 1.0 / (std::pow(static_cast<double>(elements) / coarse_elements, order) - 1.0);
 }
 
+std::string MeshErrorEstimate::branch_note() const {
+  if (same_branch()) return {};
+  return "the damping paths on " + std::to_string(elements) + " and " + std::to_string(coarse_elements) +
+         " elements passed " + std::to_string(turning_points) + " and " + std::to_string(coarse_turning_points) +
+         " turning points: the two solutions may lie on different branches of the steady states, so their "
+         "difference is not the discretization error";
+}
+
 MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationResult& coarse) {
   MeshErrorEstimate estimate;
   estimate.elements = fine.model->mesh().num_elements();
@@ -55,6 +63,8 @@ MeshErrorEstimate compare_meshes(const SimulationResult& fine, const SimulationR
     peak_x_b = std::max(peak_x_b, std::abs(b.x[i]));
     peak_y_b = std::max(peak_y_b, std::abs(b.y[i]));
   }
+  estimate.turning_points = fine.turning_points;
+  estimate.coarse_turning_points = coarse.turning_points;
   estimate.profile *= factor;
   estimate.max_abs_x = std::abs(peak_x_a - peak_x_b) * factor;
   estimate.max_abs_y = std::abs(peak_y_a - peak_y_b) * factor;

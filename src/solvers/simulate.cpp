@@ -293,6 +293,13 @@ SimulationResult simulate_auto(const Case& c, const SimulateOptions& options) {
     }
     if (previous) {
       const MeshErrorEstimate estimate = compare_meshes(*current, *previous);
+      if (!estimate.same_branch()) {
+        if (!options.quiet)
+          std::fprintf(stderr, "  auto mesh: %d elements: no estimate (%s), trying the next mesh\n",
+                       trial.mesh.elements, estimate.branch_note().c_str());
+        previous = std::move(current);
+        continue;
+      }
       if (!options.quiet)
         std::fprintf(stderr, "  auto mesh: %d elements, estimated error %.3g of the peak (tolerance %.3g)\n",
                      trial.mesh.elements, estimate.relative(), tolerance);
@@ -326,7 +333,12 @@ SimulationResult simulate(const Case& c, const SimulateOptions& options) {
       return result;
     }
     try {
-      result.mesh_error = compare_meshes(result, simulate_once(coarse, trial_options()));
+      const MeshErrorEstimate estimate = compare_meshes(result, simulate_once(coarse, trial_options()));
+      if (estimate.same_branch())
+        result.mesh_error = estimate;
+      else
+        result.mesh_error_note = "not estimated: " + estimate.branch_note() +
+                                 " (mesh.elements = \"auto\" looks for two meshes on one branch)";
     } catch (const SolverError& error) {
       result.mesh_error_note = "not estimated: the solve on " + std::to_string(coarse.mesh.elements) +
                                " elements failed (" + error.what() + ")";

@@ -58,6 +58,8 @@ constexpr double kMinArclengthStep = 1e-9;
 // drifts to another leg of the path).
 constexpr int kCorrectorIterations = 8;
 constexpr int kMaxCorrectorIterations = 12;
+// Shorter last steps tried when the landing at lambda = 1 fails.
+constexpr int kMaxLandingRetries = 8;
 // cos of the angle between the tangent and the secant to the corrected
 // point below which the point is taken for a jump to another leg.
 constexpr double kMinTangentCosine = 0.5;
@@ -322,6 +324,10 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
 
   Eigen::VectorXd last = e, previous, trial, full_step, free_trial(n_free), free_last(n_free), secant(n_free);
   double lambda_last = 0.0, lambda_previous = 0.0, ds_last = 0.0, residual_norm = 0.0;
+  Eigen::VectorXd before_previous, tangent_before;
+  double lambda_before_previous = 0.0, ds_before_last = 0.0, tangent_lambda_before = 0.0;
+  int landing_retries = 0, turning_retaken = 0;
+  bool forward_retaken = true;
   // The path can fold back for good (clamped-clamped reference: up to
   // omega gamma_b = 0.140 at 60 elements, then down again): report the most.
   double lambda_most = 0.0;
@@ -390,11 +396,21 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
       ds *= 0.5;
       continue;
     }
+    const int turning_before = solution.turning_points;
+    const bool forward_before = forward;
     ++solution.path_points;
     if (step_lambda != 0.0 && (step_lambda > 0.0) != forward) {
       ++solution.turning_points;
       forward = step_lambda > 0.0;
     }
+    // What a retaken last step (a failed landing, below) restores.
+    before_previous = previous;
+    lambda_before_previous = lambda_previous;
+    ds_before_last = ds_last;
+    tangent_before = border.tangent;
+    tangent_lambda_before = border.tangent_lambda;
+    turning_retaken = turning_before;
+    forward_retaken = forward_before;
     previous.swap(last);
     last = trial;
     lambda_previous = lambda_last;
@@ -416,10 +432,35 @@ void SteadySolver::follow_damping_path(Eigen::VectorXd& e, SteadySolution& solut
       int landing = 0;
       const bool landed = newton(e, path_end_, landing, residual_norm);
       solution.iterations += landing;
-      if (!landed) fail("Newton at damping factor 1 did not converge from the path's points around it");
-      return;
+      if (landed) return;
+      // The secant's point was too far from the path (a long last step
+      // across a bend): step back to the point before and retake the step
+      // at half the length, so that the next crossing of lambda = 1 lands
+      // from closer (the 1423 m pipe on 120 elements graded 8 crossed at
+      // 1.0058 and the landing failed; issue 23).
+      if (++landing_retries > kMaxLandingRetries)
+        fail("Newton at damping factor 1 did not converge from the path's points around it (" +
+             std::to_string(kMaxLandingRetries) + " shorter last steps tried)");
+      last.swap(previous);
+      previous = before_previous;
+      lambda_last = lambda_previous;
+      lambda_previous = lambda_before_previous;
+      ds_last = ds_before_last;
+      border.tangent = tangent_before;
+      border.tangent_lambda = tangent_lambda_before;
+      --solution.path_points;
+      solution.turning_points = turning_retaken;
+      forward = forward_retaken;
+      last_path_point_ = PathPoint{last, lambda_last, solution.turning_points};
+      ds = 0.5 * step_length;
+      continue;
     }
-    if (lambda_last < kLowestDamping) fail("the path turned back past the undamped state");
+    // (The 1423 m pipe on 40 elements graded 8 turns back at 0.988 of its
+    // damping; on 60 and more it converges.)
+    if (lambda_last < kLowestDamping)
+      fail(
+          "the path turned back past the undamped state, so no steady state connected to the undamped one has "
+          "the case's damping on this mesh (a finer mesh may have one)");
     // The next step from the corrector's effort: about kCorrectorIterations a point.
     ds = std::min(max_ds, step_length * std::clamp(double(kCorrectorIterations) / std::max(iterations, 1), 0.5, 2.0));
   }

@@ -7,6 +7,7 @@
 // error falls faster, the estimate is high: it errs on the safe side.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "ancfit/case/case.hpp"
@@ -36,6 +37,14 @@ struct MeshErrorEstimate {
   double peak = 0.0;  // m: the largest lateral deflection of the finer solution
   // profile / peak; 0 for a straight pipe.
   double relative() const { return peak > 0.0 ? profile / peak : 0.0; }
+  // Turning points each mesh's damping path passed (steady_solver.hpp).  When
+  // they differ the two solutions may lie on different branches of the
+  // steady states (the 1423 m pipe: 0 on 32 elements, 10 on 60, 12 on 90),
+  // and their difference is not a discretization error: no estimate.
+  int turning_points = 0, coarse_turning_points = 0;
+  bool same_branch() const { return turning_points == coarse_turning_points; }
+  // Why the estimate cannot be trusted (empty when same_branch()).
+  std::string branch_note() const;
 };
 
 // Compares two steady solutions of the same case on two meshes.
