@@ -179,6 +179,9 @@ nlohmann::json fit_result_json(const FitProblem& problem, const FitResult& resul
                      {"objective_y", result.case_objective_y[k]},
                      {"elements", problem.cases()[k].model->base().mesh.elements},
                      {"mesh_error", mesh_error_json(result, k)}});
+  // Only where mesh.elements = "auto" chose the mesh: how, and whether again at the optimum.
+  for (std::size_t k = 0; k < problem.cases().size(); ++k)
+    if (problem.cases()[k].auto_mesh) cases[k]["mesh_choice"] = problem.cases()[k].mesh_note;
   j["cases"] = cases;
   // Only with [[material_test]] tables: a fit without them writes what it always did.
   if (!problem.material_tests().empty()) {
@@ -361,6 +364,7 @@ std::string report_markdown(const FitProblem& problem, const FitResult& result) 
   md << "\n## Discretization error\n\n";
   for (const auto& line : mesh_error_statements(problem, result)) md << "- " << line << "\n";
   md << "\nPlots: `plots/profiles.png`, `plots/residuals.png`, `plots/correlation.png` (and .svg).\n";
+  md << "Data and model at every marker: `profiles.csv` (z, x, y and sigma in m).\n";
   return md.str();
 }
 

@@ -891,6 +891,31 @@ void model_at_best(const FitProblem& problem, FitResult& result) {
   }
 }
 
+// The analysis at the best point: the discrepancy's hyperparameters (when
+// modelled), the uncertainty, and each case's mesh error there.
+void analyse_best_point(const FitProblem& problem, const FitOptions& options, Log& log, FitResult& result) {
+  result.mesh_error.clear();
+  if (problem.discrepancy_on()) fit_discrepancy(problem, options, log, result);
+  problem.reset_warm_starts();  // the same analysis whichever start ran last
+  analyse_at(problem, result.best.values, result);
+  if (problem.discrepancy_on()) describe_discrepancy(problem, result.best.values, result);
+  result.best.objective = result.residual.squaredNorm();
+  // The discretization error per case at the best point, in sigma (the
+  // estimated one when the data give none).
+  const double sigma_unit = problem.sigma_given() ? 1.0 : std::sqrt(result.uncertainty.variance_factor);
+  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
+    const FitCase& fc = problem.cases()[k];
+    CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
+                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x, fc.sigma_y);
+    // Residuals are sqrt(w) (model - data): the estimated noise of case k is
+    // sqrt(s2 / w_k) metres.
+    if (!problem.sigma_given())
+      error.max_sigma =
+          sigma_unit > 0.0 && std::isfinite(sigma_unit) ? error.max_m * std::sqrt(fc.weight) / sigma_unit : NAN;
+    result.mesh_error.push_back(error);
+  }
+}
+
 }  // namespace
 
 FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
@@ -938,24 +963,17 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
             [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
   if (!std::isfinite(result.best.objective))
     throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
-  if (problem.discrepancy_on()) fit_discrepancy(problem, options, log, result);
-  problem.reset_warm_starts();  // the same analysis whichever start ran last
-  analyse_at(problem, result.best.values, result);
-  if (problem.discrepancy_on()) describe_discrepancy(problem, result.best.values, result);
-  result.best.objective = result.residual.squaredNorm();
-  // The discretization error per case at the best point, in sigma (the
-  // estimated one when the data give none).
-  const double sigma_unit = problem.sigma_given() ? 1.0 : std::sqrt(result.uncertainty.variance_factor);
-  for (int k = 0; k < static_cast<int>(problem.cases().size()); ++k) {
-    const FitCase& fc = problem.cases()[k];
-    CaseMeshError error = case_mesh_error(fc.model->case_at(problem.case_values(k, result.best.values)),
-                                          fc.model->force_table(), fc.model->markers(), fc.sigma_x, fc.sigma_y);
-    // Residuals are sqrt(w) (model - data): the estimated noise of case k is
-    // sqrt(s2 / w_k) metres.
-    if (!problem.sigma_given())
-      error.max_sigma =
-          sigma_unit > 0.0 && std::isfinite(sigma_unit) ? error.max_m * std::sqrt(fc.weight) / sigma_unit : NAN;
-    result.mesh_error.push_back(error);
+  analyse_best_point(problem, options, log, result);
+  // mesh.elements = "auto" was decided at the starting values; a mesh that
+  // misses its tolerance at the optimum is chosen again there and the fit
+  // repeated from the optimum (issue 23: the demo's 16 elements gave 0.234
+  // sigma at the optimum).  Twice at most: each round only grows a mesh.
+  for (int round = 0; round < 2 && !stopped() && problem.rechoose_auto_meshes(result.best.values, result.mesh_error);
+       ++round) {
+    problem.reset_warm_starts();
+    const FitOptimum refit = solve_start(problem, {result.best.values}, 0, log, options);
+    if (std::isfinite(refit.objective)) result.best = refit;
+    analyse_best_point(problem, options, log, result);
   }
   // Interrupted (during the starts or after them): the best point now,
   // without the minutes of profiles; profiles cut short would be too narrow.

@@ -77,18 +77,15 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
   return fc;
 }
 
-// mesh.elements = "auto": the mesh at the starting values with an error
-// under mesh.tolerance sigma at every marker; without sigma in the data,
-// under mesh.tolerance of the data's peak deflection (simulate's rule,
-// default 1e-4).
-void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters, bool sigma_given) {
-  Case base = fc.model->base();
-  if (!base.mesh.auto_elements) return;
-  std::vector<double> initial;
-  for (int j : fc.parameter_index) initial.push_back(parameters[j].initial);
-  const Case start = fc.model->case_at(initial);
+// mesh.elements = "auto": the mesh at `values` (the case's parameters, in
+// its model's order) with an error under mesh.tolerance sigma at every
+// marker; without sigma in the data, under mesh.tolerance of the data's
+// peak deflection (simulate's rule, default 1e-4), which `tolerance` gets.
+int choose_auto_mesh(const FitCase& fc, const std::vector<double>& values, bool sigma_given, double& tolerance) {
+  const Case& base = fc.model->base();
+  const Case at = fc.model->case_at(values);
   Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
-  double tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
+  tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
   if (!sigma_given) {
     double peak = 0.0;
     for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
@@ -96,14 +93,20 @@ void choose_auto_mesh(FitCase& fc, const std::vector<FreeParameter>& parameters,
     scale_y = scale_x;
     tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
   }
-  base.mesh.elements =
-      choose_fit_mesh(start, fc.model->force_table(), fc.model->markers(), scale_x, scale_y, tolerance);
+  return choose_fit_mesh(at, fc.model->force_table(), fc.model->markers(), scale_x, scale_y, tolerance);
+}
+
+void use_mesh(FitCase& fc, int elements) {
+  Case base = fc.model->base();
+  base.mesh.elements = elements;
   base.mesh.auto_elements = false;
-  std::ostringstream note;
-  note << "mesh.elements = \"auto\": " << base.mesh.elements << " elements (estimated error under " << tolerance
-       << (sigma_given ? " sigma at every marker" : " of the data's peak") << " at the starting values)";
-  fc.mesh_note = note.str();
   fc.model = std::make_unique<ForwardModel>(base, fc.model->parameters(), fc.model->markers(), fc.model->force_table());
+}
+
+std::vector<double> values_of(const FitCase& fc, const std::vector<double>& p) {
+  std::vector<double> values;
+  for (int j : fc.parameter_index) values.push_back(p[j]);
+  return values;
 }
 
 }  // namespace
@@ -140,7 +143,43 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
                      ") than free parameters (" + std::to_string(num_parameters()) + ")");
   if (discrepancy_on()) set_up_discrepancy();
   // After the cheap checks: the automatic mesh solves the model many times.
-  for (FitCase& fc : cases_) choose_auto_mesh(fc, parameters_, sigma_given_);
+  std::vector<double> initial;
+  for (const FreeParameter& parameter : parameters_) initial.push_back(parameter.initial);
+  for (FitCase& fc : cases_) {
+    if (!fc.model->base().mesh.auto_elements) continue;
+    fc.auto_mesh = true;
+    const int elements = choose_auto_mesh(fc, values_of(fc, initial), sigma_given_, fc.mesh_tolerance);
+    use_mesh(fc, elements);
+    std::ostringstream note;
+    note << "mesh.elements = \"auto\": " << elements << " elements (estimated error under " << fc.mesh_tolerance
+         << (sigma_given_ ? " sigma at every marker" : " of the data's peak") << " at the starting values)";
+    fc.mesh_note = note.str();
+  }
+}
+
+bool FitProblem::rechoose_auto_meshes(const std::vector<double>& p, const std::vector<CaseMeshError>& errors) const {
+  bool changed = false;
+  for (std::size_t k = 0; k < cases_.size() && k < errors.size(); ++k) {
+    FitCase& fc = cases_[k];
+    const CaseMeshError& error = errors[k];
+    // Fits without sigma compare max_m with the tolerance's share of the peak.
+    double peak = 0.0;
+    for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
+    const double measured = sigma_given_ ? error.max_sigma : error.max_m / std::max(peak, 1e-12);
+    if (!fc.auto_mesh || !error.estimated() || !(measured > fc.mesh_tolerance)) continue;
+    double tolerance = 0.0;
+    const int elements = choose_auto_mesh(fc, values_of(fc, p), sigma_given_, tolerance);
+    if (elements <= fc.model->base().mesh.elements) continue;
+    std::ostringstream note;
+    note.precision(3);
+    note << "; at the optimum " << error.elements << " elements gave " << measured
+         << (sigma_given_ ? " sigma" : " of the peak") << ", so the fit was repeated on " << elements
+         << " elements, chosen there";
+    fc.mesh_note += note.str();
+    use_mesh(fc, elements);
+    changed = true;
+  }
+  return changed;
 }
 
 // The markers of every case in one list, the hyperparameters' bounds from

@@ -21,6 +21,7 @@
 
 #include "ancfit/data/tank_data.hpp"
 #include "ancfit/problem/discrepancy.hpp"
+#include "ancfit/problem/fit_mesh_error.hpp"
 #include "ancfit/problem/fit_spec.hpp"
 #include "ancfit/problem/material_test.hpp"
 #include "ancfit/problem/forward_model.hpp"
@@ -47,6 +48,8 @@ struct FitCase {
   Eigen::VectorXd sigma_x, sigma_y;  // 1 when not given
   Eigen::VectorXd positions;         // each marker's s along the pipe (z, or s with match = "arc-length")
   std::string mesh_note;             // how mesh.elements = "auto" chose the mesh (empty otherwise)
+  bool auto_mesh = false;            // mesh.elements = "auto" chose the mesh
+  double mesh_tolerance = 0.0;       // its tolerance: sigma, or a share of the peak without sigma
 };
 
 struct FitMaterialTest {
@@ -107,6 +110,11 @@ class FitProblem {
   std::vector<double> case_values(int k, const std::vector<double>& p) const;
   // Every case's next forward solve starts cold (ForwardModel::reset_warm_start).
   void reset_warm_starts() const;
+  // mesh.elements = "auto" decided again at p (run_fit: the optimum) for each
+  // case whose mesh it chose and whose estimated error there, errors[k], is
+  // over its tolerance; true when a mesh grew (the caller refits), and the
+  // case's mesh_note says so.  Not while residuals are being evaluated.
+  bool rechoose_auto_meshes(const std::vector<double>& p, const std::vector<CaseMeshError>& errors) const;
 
   // The discrepancy model (discrepancy.hpp): when on, residuals() whitens
   // the cases' rows (jointly: the cases' discrepancies are correlated), so
@@ -141,7 +149,7 @@ class FitProblem {
 
   FitSpec spec_;
   std::vector<FreeParameter> parameters_;
-  std::vector<FitCase> cases_;
+  mutable std::vector<FitCase> cases_;  // mutable: rechoose_auto_meshes
   std::vector<FitMaterialTest> material_tests_;
   std::vector<int> material_parameter_index_;
   // True when every free material parameter is a law constant itself
