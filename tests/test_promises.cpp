@@ -143,6 +143,9 @@ TEST_CASE("a fit of runs without sigma columns draws its plots", "[cli][promises
   for (const char* plot : {"profiles.png", "residuals.png", "correlation.png"})
     CHECK(std::filesystem::exists(out / "plots" / plot));
   CHECK(run.err.find("plot") == std::string::npos);  // no warning that the plots failed
+  // The correlations are of log(damping.ratio), the fitted coordinate: the plot says so.
+  CHECK_THAT(read_text(out / "plots" / "correlation.svg"), Contains("log(damping.ratio)"));
+  CHECK_THAT(read_text(out / "report.md"), Contains("`profiles.csv` (z, x, y and sigma in m)"));
 }
 
 TEST_CASE("ancfit check reads a material test", "[cli][promises]") {
@@ -247,4 +250,98 @@ TEST_CASE("a fit's estimates carry their units on the terminal, in report.md and
   }
   const std::regex nr_line("  bottom_reaction\\.nr_percent +[0-9.]+ +\\+- [0-9.]+ +95% \\[[0-9.]+, [0-9.]+\\] %\n");
   CHECK(std::regex_search(run.out, nr_line));
+}
+
+TEST_CASE("mesh.elements = \"auto\" in a fit is decided again at the optimum", "[cli][promises][fit][mesh]") {
+  // The demo's runs with "auto": 16 elements at the starting values; at the
+  // optimum 16 gave 0.101 and 0.133 sigma at 250 and 300 rpm (measured
+  // 2026-12-22), so those cases are refitted on a finer mesh chosen there.
+  const TempDir dir;
+  std::string fit = read_text(kSource + "/fits/demo.toml");
+  fit = std::regex_replace(fit, std::regex("\\.\\./experiments"), kSource + "/experiments");
+  fit = std::regex_replace(fit, std::regex("(data = \"[^\"]+\")"), "$1\nset = [\"mesh.elements=auto\"]");
+  const auto file = dir.write("auto.toml", fit);
+  const auto out = dir.path() / "out";
+  const Run run = run_ancfit(
+      dir, "fit " + shell_quoted(file.string()) + " -o " + shell_quoted(out.string()) + " --quiet --no-plots");
+  REQUIRE(run.status == 0);
+  const auto result = nlohmann::json::parse(read_text(out / "result.json"));
+  int refitted = 0;
+  for (const auto& c : result["cases"]) {
+    INFO(c.dump());
+    REQUIRE(c.contains("mesh_choice"));
+    const std::string choice = c["mesh_choice"].get<std::string>();
+    CHECK_THAT(choice, Contains("at the starting values"));
+    // Every case meets the tolerance where the estimates are.
+    CHECK(c["mesh_error"]["max_sigma"].get<double>() <= 0.1);
+    if (choice.find("at the optimum") != std::string::npos) {
+      ++refitted;
+      CHECK(c["elements"].get<int>() > 16);
+      CHECK_THAT(run.out + read_text(out / "report.md"), Contains(choice));
+    }
+  }
+  CHECK(refitted >= 1);
+  // The refit is the fit on the chosen meshes: a fit with those meshes fixed
+  // reaches the same optimum.
+  std::string fixed = read_text(kSource + "/fits/demo.toml");
+  fixed = std::regex_replace(fixed, std::regex("\\.\\./experiments"), kSource + "/experiments");
+  std::size_t at = 0;
+  for (const auto& c : result["cases"]) {
+    at = fixed.find("data = \"", at);
+    at = fixed.find('\n', at);
+    fixed.insert(at, "\nset = [\"mesh.elements=" + std::to_string(c["elements"].get<int>()) + "\"]");
+  }
+  const auto fixed_file = dir.write("fixed.toml", fixed);
+  const auto fixed_out = dir.path() / "fixed";
+  REQUIRE(run_ancfit(dir, "fit " + shell_quoted(fixed_file.string()) + " -o " + shell_quoted(fixed_out.string()) +
+                              " --quiet --no-plots")
+              .status == 0);
+  const auto reference = nlohmann::json::parse(read_text(fixed_out / "result.json"));
+  for (std::size_t j = 0; j < result["parameters"].size(); ++j) {
+    const double a = result["parameters"][j]["estimate"], b = reference["parameters"][j]["estimate"];
+    const double se = reference["parameters"][j]["std_error"];
+    INFO(result["parameters"][j]["name"] << ": " << a << " against " << b << " +- " << se);
+    CHECK(std::abs(a - b) < 1e-3 * se);
+  }
+}
+
+TEST_CASE("the damped 1423 m pipe on 120 elements graded 8 reaches its damping by arclength",
+          "[cli][promises][solver][fullscale]") {
+  // Before: "Newton at damping factor 1 did not converge from the path's
+  // points around it" (the path crossed at 1.0058).  Now the last step is
+  // retaken shorter.  The reference is the 2846-element solve of
+  // docs/performance.md: 32.1814 / 67.4542 m; measured 32.1708 / 67.4416 m.
+  const TempDir dir;
+  const auto summary = dir.path() / "summary.json";
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(kSource + "/experiments/fullscale/fullscale_1423m.toml") +
+                                      " --set mesh.elements=120 --set mesh.grading=8 -o " +
+                                      shell_quoted((dir.path() / "out").string()) + " --summary " +
+                                      shell_quoted(summary.string()) + " --no-mesh-error");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const auto s = nlohmann::json::parse(read_text(summary));
+  CHECK(std::abs(s["max_abs_x"].get<double>() - 32.1814) < 0.05);
+  CHECK(std::abs(s["max_abs_y"].get<double>() - 67.4542) < 0.05);
+}
+
+TEST_CASE("a mesh-error estimate across damping paths with different turning points is refused",
+          "[cli][promises][solver][fullscale]") {
+  // The 1423 m pipe: its damping path passes 10 turning points on 60
+  // elements, none on the 32 the estimate compares with; the old estimate
+  // said 0.145 m where the error against 2846 elements is 0.41 m.
+  const TempDir dir;
+  const auto summary = dir.path() / "summary.json";
+  const Run run = run_ancfit(dir, "simulate " + shell_quoted(kSource + "/experiments/fullscale/fullscale_1423m.toml") +
+                                      " --set mesh.elements=60 -o " + shell_quoted((dir.path() / "out").string()) +
+                                      " --summary " + shell_quoted(summary.string()));
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const auto s = nlohmann::json::parse(read_text(summary));
+  CHECK(s["turning_points"] == 10);
+  REQUIRE(s["mesh_error"].contains("note"));
+  CHECK_FALSE(s["mesh_error"].contains("profile_m"));
+  const std::string note = s["mesh_error"]["note"];
+  CHECK_THAT(note, Contains("60 and 32 elements passed 10 and 0 turning points"));
+  CHECK_THAT(note, Contains("different branches"));
+  CHECK_THAT(run.out, Contains("mesh error: not estimated: the damping paths"));
 }

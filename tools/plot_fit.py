@@ -39,6 +39,7 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
+matplotlib.rcParams["svg.fonttype"] = "none"  # text stays text: smaller files, searchable labels
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -122,7 +123,9 @@ def read_result(path):
         if not isinstance(p, dict) or "name" not in p:
             raise InputError(f"{path}: parameters[{k}] has no 'name'")
         case = p.get("case")
-        labels.append(str(p["name"]) + (f" [{case}]" if case not in (None, "") else ""))
+        name = str(p["name"]) + (f" [{case}]" if case not in (None, "") else "")
+        # The correlations are of the fitted coordinates: log p for a log transform.
+        labels.append(f"log({name})" if p.get("transform") == "log" else name)
     corr = result.get("correlation")
     if corr is None and isinstance(result.get("identifiability"), dict):
         corr = result["identifiability"].get("correlation")
