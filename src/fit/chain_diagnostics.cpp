@@ -1,4 +1,5 @@
-// Autocorrelation time, split R-hat and quantiles of chains (chain_diagnostics.hpp).
+// Autocorrelation time, split R-hat, the trust decision and quantiles of
+// chains (chain_diagnostics.hpp).
 #include "ancfit/fit/chain_diagnostics.hpp"
 
 #include <algorithm>
@@ -6,6 +7,9 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
+
+#include "ancfit/general/format.hpp"
 
 namespace ancfit {
 
@@ -72,6 +76,57 @@ int rhat_groups(int walkers) {
   for (int g = 4; g > 1; --g)
     if (walkers % g == 0) return g;
   return 1;
+}
+
+ParameterChainDiagnostics diagnose_chain(std::string label, const Eigen::MatrixXd& series) {
+  ParameterChainDiagnostics d;
+  d.label = std::move(label);
+  const AutocorrelationTime t = integrated_autocorrelation_time(series);
+  d.tau = t.tau;
+  d.tau_windowed = t.windowed;
+  d.rhat = split_rhat(series, rhat_groups(static_cast<int>(series.cols())));
+  return d;
+}
+
+ChainTrust decide_trust(const std::vector<ParameterChainDiagnostics>& parameters, long burn_in, long completed,
+                        bool interrupted) {
+  const long kept = completed - burn_in;
+  // printf's %g, as the reports write their numbers.
+  const auto g = [](double value, int digits = 3) { return format_significant(value, digits); };
+  ChainTrust trust;
+  std::vector<std::string>& reasons = trust.reasons;
+  if (kept < 4) {
+    reasons.push_back("only " + std::to_string(kept) + " iterations after burn-in");
+  } else {
+    for (const ParameterChainDiagnostics& s : parameters) {
+      if (!s.tau_windowed)
+        reasons.push_back(s.label + ": the autocorrelation window did not close (tau > " + g(s.tau) + " of " +
+                          std::to_string(kept) + " iterations)");
+      else if (double(kept) < 50.0 * s.tau)
+        reasons.push_back(s.label + ": " + std::to_string(kept) +
+                          " iterations after burn-in < 50 tau = " + g(50.0 * s.tau));
+      if (!(s.rhat <= 1.01)) reasons.push_back(s.label + ": split R-hat " + g(s.rhat, 4) + " > 1.01");
+      if (double(burn_in) < 3.0 * s.tau)
+        reasons.push_back(s.label + ": burn-in " + std::to_string(burn_in) + " < 3 tau = " + g(3.0 * s.tau));
+    }
+  }
+  if (interrupted) reasons.push_back("interrupted after " + std::to_string(completed) + " iterations");
+  trust.trusted = reasons.empty();
+  if (!trust.trusted && !interrupted && kept >= 4) {
+    // How long would do: 50 tau after a burn-in of the same share, with half
+    // again for tau's own growth (an unclosed window: tau is a lower bound).
+    double tau = 0.0;
+    bool open = false;
+    for (const ParameterChainDiagnostics& s : parameters) tau = std::max(tau, s.tau), open |= !s.tau_windowed;
+    const double kept_share = double(kept) / double(completed);
+    double steps = 1.5 * 50.0 * tau / kept_share;
+    if (open) steps = std::max(steps, 2.0 * double(completed));
+    steps = std::max(steps, double(completed) + 100.0);
+    trust.suggested_steps = static_cast<long>(std::ceil(steps / 100.0)) * 100;
+    trust.suggested_burn_in = static_cast<long>(std::ceil(double(trust.suggested_steps) * (1.0 - kept_share)));
+    trust.longest_tau = tau;
+  }
+  return trust;
 }
 
 double quantile(std::vector<double> values, double q) {

@@ -206,53 +206,28 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
     s.sd = std::sqrt((series.array() - s.mean).square().sum() / double(series.size() - 1));
     s.median = quantile(values, 0.5);
     s.credible95 = {quantile(values, 0.025), quantile(values, 0.975)};
-    const AutocorrelationTime t = integrated_autocorrelation_time(series);
-    s.tau = t.tau;
-    s.tau_windowed = t.windowed;
-    s.ess = double(series.size()) / t.tau;
+    const ParameterChainDiagnostics d = diagnose_chain(s.label, series);
+    s.tau = d.tau;
+    s.tau_windowed = d.tau_windowed;
+    s.ess = double(series.size()) / d.tau;
     s.mcse = s.sd / std::sqrt(s.ess);
-    s.rhat = split_rhat(series, rhat_groups(r.walkers));
+    s.rhat = d.rhat;
   }
-  // The trust decision, its reasons first among the warnings.
-  std::vector<std::string> reasons;
-  if (kept < 4) {
-    reasons.push_back("only " + std::to_string(kept) + " iterations after burn-in");
-  } else {
-    for (const PosteriorParameter& s : r.parameters) {
-      if (!s.tau_windowed)
-        reasons.push_back(s.label + ": the autocorrelation window did not close (tau > " + short_number(s.tau) +
-                          " of " + std::to_string(kept) + " iterations)");
-      else if (double(kept) < 50.0 * s.tau)
-        reasons.push_back(s.label + ": " + std::to_string(kept) +
-                          " iterations after burn-in < 50 tau = " + short_number(50.0 * s.tau));
-      if (!(s.rhat <= 1.01)) reasons.push_back(s.label + ": split R-hat " + short_number(s.rhat, 4) + " > 1.01");
-      if (double(r.burn_in) < 3.0 * s.tau)
-        reasons.push_back(s.label + ": burn-in " + std::to_string(r.burn_in) +
-                          " < 3 tau = " + short_number(3.0 * s.tau));
-    }
-  }
-  if (r.interrupted) reasons.push_back("interrupted after " + std::to_string(r.completed) + " iterations");
-  r.trusted = reasons.empty();
+  // The trust decision (chain_diagnostics.hpp), its reasons first among the warnings.
+  std::vector<ParameterChainDiagnostics> diagnostics;
+  for (const PosteriorParameter& s : r.parameters) diagnostics.push_back({s.label, s.tau, s.tau_windowed, s.rhat});
+  const ChainTrust trust = decide_trust(diagnostics, r.burn_in, r.completed, r.interrupted);
+  r.trusted = trust.trusted;
   r.warnings.clear();
-  for (const std::string& reason : reasons) r.warnings.push_back("too short to trust: " + reason);
-  if (!r.trusted && !r.interrupted && kept >= 4) {
-    // How long would do: 50 tau after a burn-in of the same share, with half
-    // again for tau's own growth (an unclosed window: tau is a lower bound).
-    double tau = 0.0;
-    bool open = false;
-    for (const PosteriorParameter& s : r.parameters) tau = std::max(tau, s.tau), open |= !s.tau_windowed;
-    const double kept_share = double(kept) / double(r.completed);
-    double steps = 1.5 * 50.0 * tau / kept_share;
-    if (open) steps = std::max(steps, 2.0 * double(r.completed));
-    steps = std::max(steps, double(r.completed) + 100.0);
-    const long suggested = static_cast<long>(std::ceil(steps / 100.0)) * 100;
-    r.suggested_steps = suggested;
+  for (const std::string& reason : trust.reasons) r.warnings.push_back("too short to trust: " + reason);
+  if (trust.suggested_steps > 0) {
     // The burn-in of the same share, named: a --burn-in given before stays otherwise.
-    const long burn_in = static_cast<long>(std::ceil(double(suggested) * (1.0 - kept_share)));
-    r.warnings.push_back("about " + std::to_string(suggested) + " iterations (tau up to " + short_number(tau) +
-                         ") would be long enough: ancfit posterior --resume --steps " + std::to_string(suggested) +
-                         " --burn-in " + std::to_string(burn_in) +
-                         " extends this chain, bitwise as a run of that length from the start");
+    r.suggested_steps = trust.suggested_steps;
+    r.warnings.push_back(
+        "about " + std::to_string(trust.suggested_steps) + " iterations (tau up to " + short_number(trust.longest_tau) +
+        ") would be long enough: ancfit posterior --resume --steps " + std::to_string(trust.suggested_steps) +
+        " --burn-in " + std::to_string(trust.suggested_burn_in) +
+        " extends this chain, bitwise as a run of that length from the start");
   }
   if (kept >= 4 && (r.acceptance < 0.1 || r.acceptance > 0.8))
     r.warnings.push_back("acceptance " + short_number(r.acceptance) +

@@ -1,10 +1,12 @@
 // Diagnostics of an ensemble's chains (docs/calibration.md, "Posterior
 // sampling"): the integrated autocorrelation time, the effective sample size
-// and split R-hat.  `series` is one parameter's chain: N iterations (rows)
-// by K walkers (columns), burn-in already removed.
+// and split R-hat, and the decision whether a chain is long enough to trust.
+// `series` is one parameter's chain: N iterations (rows) by K walkers
+// (columns), burn-in already removed.
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 namespace ancfit {
@@ -41,6 +43,44 @@ double split_rhat(const Eigen::MatrixXd& series, int groups);
 // The walker groups ancfit's diagnostics use: the largest divisor of K in
 // [1, 4] (4 groups of 3 for the demo's 12 walkers).
 int rhat_groups(int walkers);
+
+// One parameter's chain as the trust decision reads it.
+struct ParameterChainDiagnostics {
+  std::string label;
+  double tau = 1.0;           // integrated_autocorrelation_time(series).tau
+  bool tau_windowed = false;  // and its .windowed
+  double rhat = 1.0;          // split_rhat(series, rhat_groups(K))
+};
+
+// The diagnostics above of one parameter's series, as `ancfit posterior`
+// reports them.
+ParameterChainDiagnostics diagnose_chain(std::string label, const Eigen::MatrixXd& series);
+
+struct ChainTrust {
+  bool trusted = false;
+  std::vector<std::string> reasons;  // why not, one sentence each; empty when trusted
+  // When not trusted, not interrupted and kept >= 4: a chain length that
+  // would be (a multiple of 100), its burn-in of the same share, and the
+  // largest tau they were computed from; 0 otherwise.
+  long suggested_steps = 0, suggested_burn_in = 0;
+  double longest_tau = 0.0;
+};
+
+// The trust decision of `ancfit posterior` on a chain of `completed`
+// iterations of which the first `burn_in` are left out (kept = completed -
+// burn_in), the diagnostics computed on the kept ones.  The reasons, in
+// this order: kept < 4 (then no other but the interruption); per parameter
+// the window did not close, or else kept < 50 tau (emcee's rule), split
+// R-hat > 1.01 or NaN (Vehtari et al. 2021), burn-in < 3 tau; interrupted.
+// Trusted iff there is none.  The suggestion: 1.5 x 50 tau_max / (kept /
+// completed) iterations (half again for tau's growth; tau is biased low on
+// a short chain), at least twice `completed` if a window is open and at
+// least completed + 100, rounded up to hundreds.  Since the biased ACF of a
+// centred walker sums to -1/2 over all its lags, tau(N - 1) = 0 and the
+// window always closes on a chain with variance: a chain short against tau
+// shows as kept < 50 tau, its tau underestimated.
+ChainTrust decide_trust(const std::vector<ParameterChainDiagnostics>& parameters, long burn_in, long completed,
+                        bool interrupted);
 
 // The q-quantile (0 <= q <= 1) of the values, linear between order
 // statistics (Hyndman & Fan type 7, R's and NumPy's default).
