@@ -1,6 +1,8 @@
 // `ancfit posterior` (posterior.hpp, issue 11 part 1) through the real
-// binary on a small pipe twin: the 95 % credible intervals cover the truth
-// and agree with the linearized ones; the chain is bitwise the same on 1
+// binary on small pipe twins: a short chain's 95 % credible intervals cover
+// the truth and it says it is too short to trust; a long enough chain on a
+// cheap twin is trusted and its mean and sd are the linearization's within
+// Monte-Carlo error; the chain is bitwise the same on 1
 // and 2 threads and after a SIGKILL and --resume; bad priors, missing files,
 // a changed seed on resume and an existing result are refused with exit 2
 // naming the file and key; under `mpirun -np 2` the walkers are spread over
@@ -19,6 +21,7 @@
 #include "ancfit/general/errors.hpp"
 #include "run_ancfit.hpp"
 #include "temp_dir.hpp"
+#include "twin_runs.hpp"
 
 using namespace ancfit;
 using namespace ancfit::test;
@@ -69,8 +72,9 @@ Run posterior(const TempDir& dir, const fs::path& fit, const fs::path& out, cons
 
 }  // namespace
 
-TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover the truth and match the linearization",
-          "[posterior][twin][unsanitized]") {
+TEST_CASE(
+    "ancfit posterior on a pipe twin: a short chain's 95 % credible intervals cover the truth and it is not trusted",
+    "[posterior][twin][unsanitized]") {
   const TempDir dir;
   const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
   const fs::path out = dir.path() / "out";
@@ -83,10 +87,11 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
   CHECK(result["walkers"] == 6);
   CHECK(result["burn_in"] == 50);
   CHECK(result["samples"] == 6 * 200);
-  // ... and it says so: N < 50 tau.
+  // ... and it says so: N < 50 tau (200 iterations kept, ~13 tau).
   CHECK(result["trusted"] == false);
   CHECK(result["verdict"] == "too short to trust");
-  CHECK_THAT(result["warnings"][0].get<std::string>(), Catch::StartsWith("too short to trust: "));
+  CHECK_THAT(result["warnings"][0].get<std::string>(),
+             Catch::StartsWith("too short to trust: hydro.fy_scale: 200 iterations after burn-in < 50 tau = "));
   CHECK_THAT(run.out, Catch::Contains("TOO SHORT TO TRUST"));
   CHECK(result["sigma_convention"] == "given");
   const double acceptance = result["acceptance"];
@@ -96,23 +101,18 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
   for (int j = 0; j < 2; ++j) {
     const auto& p = result["parameters"][j];
     const double mean = p["mean"], sd = p["sd"], lo = p["credible95"][0], hi = p["credible95"][1];
-    const double estimate = p["linearized"]["estimate"], se = p["linearized"]["std_error"];
-    const double ess = p["ess"], rhat = p["rhat"];
+    const double se = p["linearized"]["std_error"];
     INFO(p.dump());
     // Measured: fy_scale mean 1.7695 (estimate 1.7701), sd 0.0124 vs SE 0.0118,
     // 95 % [1.7439, 1.7957] (linearized [1.7469, 1.7934]); damping.ratio mean
     // 0.03038 (0.03026), sd 0.000918 vs SE 0.000937, 95 % [0.02846, 0.03191];
     // acceptance 0.69, tau 15, ESS 82, R-hat 1.19-1.20 (hence "too short").
+    // A chain too short to trust gives no Monte-Carlo error to hold its mean
+    // and sd to (its tau and ESS are underestimates): the next test does that
+    // on a trusted chain.  Here the truth inside the 95 % interval, and the
+    // report's sd/SE its own.
     CHECK(lo < truth[j]);
     CHECK(truth[j] < hi);
-    // Within Monte-Carlo error of the linearization on this nearly linear
-    // problem: the sd to 4/sqrt(2 ESS) (~30 % at ESS 82), the mean to 4 sd/sqrt(ESS).
-    CHECK(std::abs(sd / se - 1.0) < 4.0 / std::sqrt(2.0 * ess));
-    CHECK(std::abs(mean - estimate) < 4.0 * sd / std::sqrt(ess));
-    CHECK(ess > 30.0);
-    CHECK(rhat < 1.5);
-    // The report's verdict on the linearization (shift < 0.25 SE, sd/SE within 15 %).
-    CHECK(p["linearized"]["agrees"] == true);
     CHECK(p["linearized"]["sd_over_se"].get<double>() == Approx(sd / se));
   }
   // chains.csv: the agreed header and the samples after burn-in.
@@ -127,6 +127,55 @@ TEST_CASE("ancfit posterior on a pipe twin: the 95 % credible intervals cover th
   CHECK(std::count(bands.begin(), bands.end(), '\n') > 20);
   CHECK(fs::exists(out / "report.md"));
   CHECK_THAT(read_text(out / "report.md"), Catch::Contains("95 % credible"));
+}
+
+TEST_CASE(
+    "ancfit posterior: a long enough chain is trusted and its mean and sd are the linearization's within Monte-Carlo "
+    "error",
+    "[posterior][twin][trusted][unsanitized]") {
+  // The cheapest posterior that is trusted: fy_scale alone at 250 rpm
+  // (nearly linear), fitted on 10 elements, the truth 1.75 on 80
+  // (synthesize_twin), 2 mm noise.  10 walkers (R-hat over 2 groups of 5:
+  // R-hat - 1 ~ (tau - 1)/(5 N), below 1.01 with room at N = 50 tau), 2000
+  // iterations after a burn-in of 400.
+  const TempDir dir;
+  const std::vector<std::string> truth = {"hydro.fy_scale=1.75"};
+  std::vector<std::string> on_fit_mesh = truth;
+  on_fit_mesh.push_back("mesh.elements=10");
+  write_tank_run(synthesize_twin(read_case(kTankCase, on_fit_mesh), 0.002, 3, truth), dir.path() / "cheap.csv");
+  const fs::path fit =
+      dir.write("cheap.toml", "name = \"cheap-twin\"\n[[case]]\nfile = \"" + kTankCase +
+                                  "\"\ndata = \"cheap.csv\"\nset = [\"mesh.elements=10\"]\n" + kFyScale);
+  const fs::path out = dir.path() / "out";
+  const Run run = posterior(dir, fit, out, "--walkers 10 --steps 2000 --burn-in 400 --predictive-samples 4");
+  INFO(run.out << run.err);
+  REQUIRE(run.status == 0);
+  CHECK_THAT(run.out, Catch::StartsWith("posterior 'cheap-twin': trusted;"));
+  const auto result = nlohmann::json::parse(read_text(out / "posterior.json"));
+  CHECK(result["trusted"] == true);
+  CHECK_THAT(result["verdict"].get<std::string>(), Catch::StartsWith("trusted"));
+  CHECK_FALSE(result.contains("suggested_steps"));
+  for (const auto& w : result["warnings"]) CHECK_THAT(w.get<std::string>(), !Catch::Contains("too short"));
+  const auto& p = result["parameters"][0];
+  INFO(p.dump());
+  const double mean = p["mean"], sd = p["sd"], mcse = p["mcse"], ess = p["ess"], tau = p["tau"], rhat = p["rhat"];
+  const double estimate = p["linearized"]["estimate"], se = p["linearized"]["std_error"];
+  // Measured: tau 23.9 (1600 kept = 67 tau), ESS 670, R-hat 1.0026 (for
+  // stationary chains 1 + (tau - 1)/(2n), n = 800 x 5: 1.0029); mean
+  // 1.76064 against the estimate 1.76104 (1.3 MCSE), sd/SE 1.001.
+  CHECK(1600 >= 50.0 * tau);
+  CHECK(400 >= 3.0 * tau);
+  CHECK(rhat <= 1.01);
+  // The linearization's Gaussian is the posterior here: the mean within 4
+  // MCSE of the estimate, the sd within 4 of its Monte-Carlo error
+  // (~1/sqrt(2 ESS) relative: 2.7 %) of the SE.
+  CHECK(std::abs(mean - estimate) < 4.0 * mcse);
+  CHECK(std::abs(sd / se - 1.0) < 4.0 / std::sqrt(2.0 * ess));
+  // And the report says so (shift < 0.25 SE, sd/SE within 15 %: ~6 of these
+  // Monte-Carlo errors); the truth is inside the 95 % credible interval.
+  CHECK(p["linearized"]["agrees"] == true);
+  CHECK(p["credible95"][0].get<double>() < 1.75);
+  CHECK(1.75 < p["credible95"][1].get<double>());
 }
 
 TEST_CASE("ancfit posterior: bitwise the same chain on 1 and 2 threads and after a SIGKILL and --resume",
