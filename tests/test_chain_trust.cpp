@@ -18,6 +18,8 @@
 
 using namespace ancfit;
 
+// Everything in a namespace of its own: unity-safe beside the other test
+// files' helpers.
 namespace chain_trust_test {
 
 // Standard normals by Box-Muller from std::mt19937_64's bits (the engine's
@@ -80,10 +82,6 @@ std::string reasons_of(const ChainTrust& trust) {
 }
 
 constexpr int kReplicates = 24;
-
-}  // namespace chain_trust_test
-
-using namespace chain_trust_test;
 
 TEST_CASE("autocorrelation time of AR(1) chains: tau = (1 + phi) / (1 - phi) over 24 seeds",
           "[posterior][diagnostics][trust]") {
@@ -269,3 +267,5 @@ TEST_CASE("trust: an interrupted chain alone with no suggestion", "[posterior][d
   CHECK(few.reasons == std::vector<std::string>{"only 3 iterations after burn-in", "interrupted after 10 iterations"});
   CHECK(few.suggested_steps == 0);
 }
+
+}  // namespace chain_trust_test
