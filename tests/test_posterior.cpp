@@ -133,11 +133,12 @@ TEST_CASE(
     "ancfit posterior: a long enough chain is trusted and its mean and sd are the linearization's within Monte-Carlo "
     "error",
     "[posterior][twin][trusted][unsanitized]") {
-  // The cheapest posterior that is trusted: fy_scale alone at 250 rpm
-  // (nearly linear), fitted on 10 elements, the truth 1.75 on 80
-  // (synthesize_twin), 2 mm noise.  10 walkers (R-hat over 2 groups of 5:
-  // R-hat - 1 ~ (tau - 1)/(5 N), below 1.01 with room at N = 50 tau), 2000
-  // iterations after a burn-in of 400.
+  // A cheap posterior that is trusted: fy_scale alone at 250 rpm (nearly
+  // linear), fitted on 10 elements, the truth 1.75 on 80 (synthesize_twin),
+  // 2 mm noise.  10 walkers: R-hat over 2 groups of 5, R-hat - 1 ~ (tau -
+  // 1)/(5 N), 0.004 at N = 50 tau (the default 8 in 4 groups: 0.01; 16
+  // walkers gave the same tau per iteration).  2000 iterations after a
+  // burn-in of 400: 20000 forward solves, 17 s of CPU (49 s wall at load 8).
   const TempDir dir;
   const std::vector<std::string> truth = {"hydro.fy_scale=1.75"};
   std::vector<std::string> on_fit_mesh = truth;
