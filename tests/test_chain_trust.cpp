@@ -10,11 +10,11 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "ancfit/fit/chain_diagnostics.hpp"
+#include "ancfit/general/random.hpp"
 
 using namespace ancfit;
 
@@ -22,34 +22,18 @@ using namespace ancfit;
 // files' helpers.
 namespace chain_trust_test {
 
-// Standard normals by Box-Muller from std::mt19937_64's bits (the engine's
-// output is fixed by the standard; std::normal_distribution's is not, and
-// differs between libstdc++ and libc++).
-class Gaussian {
- public:
-  explicit Gaussian(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    const double u = 1.0 - uniform(), v = uniform();  // u in (0, 1]: the logarithm is finite
-    return std::sqrt(-2.0 * std::log(u)) * std::cos(6.283185307179586 * v);
-  }
-
- private:
-  double uniform() { return double(engine_() >> 11) * 0x1.0p-53; }  // 53 bits in [0, 1)
-  std::mt19937_64 engine_;
-};
-
 // K independent AR(1) walkers of N iterations with autocorrelation time
 // tau (phi = (tau - 1) / (tau + 1)), stationary from the first draw, unit
 // variance; walker k's values plus offset[k] when given.
 Eigen::MatrixXd ar1_chains(double tau, long iterations, int walkers, std::uint64_t seed,
                            const std::vector<double>& offset = {}) {
   const double phi = (tau - 1.0) / (tau + 1.0), innovation = std::sqrt(1.0 - phi * phi);
-  Gaussian normal(seed);
+  SplitMix64 draws(seed);
   Eigen::MatrixXd chains(iterations, walkers);
   for (int k = 0; k < walkers; ++k) {
-    double x = normal();
+    double x = draws.standard_normal();
     for (long i = 0; i < iterations; ++i) {
-      if (i > 0) x = phi * x + innovation * normal();
+      if (i > 0) x = phi * x + innovation * draws.standard_normal();
       chains(i, k) = x + (offset.empty() ? 0.0 : offset[k]);
     }
   }

@@ -18,7 +18,9 @@ x_predictive_q975, y_predictive_...).  Writes RESULT_DIR/plots/
                            x and y against depth (depth down), markers =
                            measured (+-sigma bars), line = posterior median of
                            the model, dark band = 95 % of the model, light
-                           band = 95 % predictive (model + noise)
+                           band = 95 % predictive (model + noise); the
+                           second row the same about the posterior median,
+                           in mm, where the bands are visible
     trace.{png,svg}        each parameter against the iteration, every walker
 
 Exit status 0 on success, 2 with a message naming the file (and line) on
@@ -141,26 +143,41 @@ def predictive(path, out):
             cases.append(r[header.index("case")])
     d = numbers(path, header, rows, skip=("case",))
     names = np.array([r[header.index("case")] for r in rows])
-    fig, axes = plt.subplots(1, len(cases), figsize=(4.5 * len(cases), 6), squeeze=False)
-    for ax, case in zip(axes[0], cases):
+    # Row 1 the profiles; row 2 the same about the posterior median, in mm:
+    # at profile scale (cm) the bands (tenths of a mm) are too thin to see.
+    fig, axes = plt.subplots(2, len(cases), figsize=(4.5 * len(cases), 10), squeeze=False)
+    for column, case in enumerate(cases):
         m = names == case
         z = d["z"][m]
         order = np.argsort(z)
+        ax, about = axes[0][column], axes[1][column]
         for coordinate, colour in (("x", "C0"), ("y", "C1")):
             q = lambda name: d[f"{coordinate}_{name}"][m][order]  # noqa: E731
+            median = q("model_q50")
             ax.fill_betweenx(z[order], q("predictive_q025"), q("predictive_q975"), color=colour, alpha=0.15,
                              label=f"{coordinate}: 95 % predictive")
             ax.fill_betweenx(z[order], q("model_q025"), q("model_q975"), color=colour, alpha=0.4,
                              label=f"{coordinate}: 95 % of the model")
-            ax.plot(q("model_q50"), z[order], color=colour, lw=1, label=f"{coordinate}: posterior median")
+            ax.plot(median, z[order], color=colour, lw=1, label=f"{coordinate}: posterior median")
             ax.errorbar(d[f"{coordinate}_measured"][m], z, xerr=d[f"sigma_{coordinate}"][m], fmt="o", ms=3,
                         color=colour, mfc="none", label=f"{coordinate} measured")
-        ax.invert_yaxis()
+            mm = lambda values: 1000.0 * (values - median)  # noqa: E731
+            about.fill_betweenx(z[order], mm(q("predictive_q025")), mm(q("predictive_q975")), color=colour,
+                                alpha=0.15, label=f"{coordinate}: 95 % predictive")
+            about.fill_betweenx(z[order], mm(q("model_q025")), mm(q("model_q975")), color=colour, alpha=0.4,
+                                label=f"{coordinate}: 95 % of the model")
+            about.errorbar(mm(q("measured")), z[order], xerr=1000.0 * d[f"sigma_{coordinate}"][m][order], fmt="o",
+                           ms=3, color=colour, mfc="none", label=f"{coordinate} measured")
+        for a in (ax, about):
+            a.invert_yaxis()
+            a.set_ylabel("z (m)")
+            a.grid(True, lw=0.3)
         ax.set_title(case)
         ax.set_xlabel("x, y (m)")
-        ax.set_ylabel("z (m)")
-        ax.grid(True, lw=0.3)
+        about.axvline(0.0, color="0.3", lw=0.8)
+        about.set_xlabel("x, y minus the posterior median (mm)")
     axes[0][0].legend(fontsize=7)
+    axes[1][0].legend(fontsize=7)
     fig.tight_layout()
     save(fig, out, "predictive")
 

@@ -72,7 +72,7 @@ po::options_description posterior_options() {
   visible.add_options()("output,o", po::value<std::string>()->value_name("DIR"), "result directory (required)")(
       "walkers", po::value<int>()->value_name("K")->default_value(0),
       "walkers of the ensemble (even, >= 2 x parameters; 0: max(8, 4 x parameters))")(
-      "steps", po::value<long>()->value_name("N")->default_value(2000), "iterations of the ensemble")(
+      "steps", po::value<long>()->value_name("N")->default_value(5000), "iterations of the ensemble")(
       "burn-in", po::value<long>()->value_name("B")->default_value(-1),
       "iterations left out of the estimates (-1: steps / 4)")(
       "seed", po::value<unsigned long long>()->value_name("S")->default_value(1), "seed of the sampler")(

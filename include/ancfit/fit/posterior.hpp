@@ -49,7 +49,7 @@ namespace ancfit {
 
 struct PosteriorOptions {
   int walkers = 0;    // 0: max(8, 4 p), even
-  long steps = 2000;  // iterations of the ensemble
+  long steps = 5000;  // iterations of the ensemble (the demo is trusted from about 4600)
   long burn_in = -1;  // iterations left out of the estimates; -1: steps / 4
   std::uint64_t seed = 1;
   int threads = 2;                               // walkers evaluated concurrently (one FitProblem each)
