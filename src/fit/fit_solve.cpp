@@ -29,10 +29,12 @@ struct Log {
   Clock::time_point start = Clock::now();
   std::mutex mutex;
   std::atomic<int> failures{0};
+  std::string first_failure;  // why the first solve failed: said when every start fails
   void failure(const std::string& what) {
     ++failures;
-    if (quiet) return;
     std::lock_guard<std::mutex> lock(mutex);
+    if (first_failure.empty()) first_failure = what;
+    if (quiet) return;
     std::fprintf(stderr, "  rejected step: %s\n", what.c_str());
   }
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -937,7 +939,8 @@ FitResult run_fit(const FitProblem& problem, const FitOptions& options) {
   std::sort(result.distinct_optima.begin(), result.distinct_optima.end(),
             [](const FitOptimum& a, const FitOptimum& b) { return a.objective < b.objective; });
   if (!std::isfinite(result.best.objective))
-    throw SolverError("fit: every start failed (forward solves did not converge at the starting values)");
+    throw SolverError("fit: every start failed (forward solves did not converge at the starting values" +
+                      (log.first_failure.empty() ? std::string() : "; the first: " + log.first_failure) + ")");
   if (problem.discrepancy_on()) fit_discrepancy(problem, options, log, result);
   problem.reset_warm_starts();  // the same analysis whichever start ran last
   analyse_at(problem, result.best.values, result);

@@ -49,8 +49,10 @@ void analyse_or_explain(GlobalStudy& out, const char* method, const Analyse& ana
   try {
     analyse();
   } catch (const SolverError& error) {
-    std::string message = std::string(method) + ": " + error.what() + "; " + std::to_string(out.failures.size()) +
-                          " of " + std::to_string(out.runs) + " runs failed";
+    // The analyses' own messages may already name the method ("morris: only 0 of 2 ...").
+    const std::string what = error.what(), prefix = std::string(method) + ": ";
+    std::string message = (what.rfind(prefix, 0) == 0 ? what : prefix + what) + "; " +
+                          std::to_string(out.failures.size()) + " of " + std::to_string(out.runs) + " runs failed";
     if (!out.failures.empty()) message += " (first: " + out.failures.front().reason + ")";
     throw SolverError(message);
   }
