@@ -130,7 +130,7 @@ Run run_limited(const TempDir& dir, const std::string& arguments, std::uintmax_t
 
 }  // namespace exit_status
 
-TEST_CASE("a write that fails half-way keeps every command's earlier result whole", "[cli][promises][atomic]") {
+TEST_CASE("an atomic write that fails half-way keeps every command's earlier result whole", "[cli][promises][atomic]") {
   // Each command run once, then again with --force under a file-size limit
   // above its journal (which must take every record) and below its largest
   // result: the first result past the limit fails.  Exit 2 naming it, that

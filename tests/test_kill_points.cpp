@@ -169,6 +169,13 @@ Reference reference_run(const TempDir& dir, const Job& job) {
   return r;
 }
 
+// The units (starts, iterations, runs) of the uninterrupted run: its
+// journal's lines less the header and the end record.
+int units_of(const Reference& whole) {
+  const std::string& journal = whole.files.files.at("journal.jsonl");
+  return static_cast<int>(std::count(journal.begin(), journal.end(), '\n')) - 2;
+}
+
 // The files in `out` are those of the uninterrupted run.
 void check_same_files(const Reference& whole, const fs::path& out) {
   const ResultFiles files = result_files(out);
@@ -200,6 +207,17 @@ std::string continue_run(const TempDir& dir, const Job& job, const fs::path& out
   return r.err;
 }
 
+// "N (a where, b where, ...)" of a tally of outcomes.
+std::string tally_text(const std::map<std::string, int>& tally) {
+  std::string text;
+  int n = 0;
+  for (const auto& [where, count] : tally) {
+    text += (text.empty() ? "" : ", ") + std::to_string(count) + " " + where;
+    n += count;
+  }
+  return std::to_string(n) + " (" + text + ")";
+}
+
 // A 53-bit fraction in [0, 1) from the engine: the same on every standard
 // library (std::uniform_real_distribution's algorithm is not specified).
 double fraction(std::mt19937_64& engine) { return static_cast<double>(engine() >> 11) * 0x1p-53; }
@@ -213,6 +231,8 @@ TEST_CASE(
     "ends as one run",
     "[cli][promises][kill][interrupt]") {
   const TempDir dir;
+  std::mt19937_64 engine(0x23'08'2026 + 1);  // the seeded moments, the same on every run
+  std::map<std::string, int> outcomes;
   for (const Job& job : tiny_jobs(dir)) {
     INFO(job.name);
     const Reference whole = reference_run(dir, job);
@@ -232,10 +252,48 @@ TEST_CASE(
                                  "; run the same command with --resume to continue (--force would start over)"));
     CHECK_FALSE(journal_finished(out));
     CHECK(result_files(out).temporaries.empty());
-    const std::string resumed = continue_run(dir, job, out);
-    CHECK(resumed.find("no journal") == std::string::npos);
+    continue_run(dir, job, out);
     check_same_files(whole, out);
+
+    // Then at two seeded moments of the run: exit 3 saying how to resume;
+    // or, before the journal exists (the files still being read) or while
+    // fit and posterior write their outputs (their guard is off then: the
+    // writes are atomic), death by the signal; or the run already over.
+    // Each continued as its messages say, to the same files.
+    for (int k = 0; k < 2; ++k) {
+      const double moment = 1.2 * whole.seconds * fraction(engine);
+      INFO("SIGINT at " << moment << " s of " << whole.seconds << " s");
+      const fs::path at = dir.path() / (job.name + "-int" + std::to_string(k));
+      const fs::path at_log = dir.path() / (job.name + "-int" + std::to_string(k) + ".log");
+      const auto began = Clock::now();
+      const pid_t group = start(shell_quoted(ANCFIT_BINARY) + " " + with_output(job, at), at_log, true);
+      int code = -1;
+      while (Clock::now() < began + std::chrono::duration<double>(moment) && (code = poll_exit(group)) < 0)
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      if (code < 0) {
+        ::kill(-group, SIGINT);
+        code = wait_exit(group);
+      }
+      const std::string said = read_text(at_log);
+      INFO(said);
+      if (code == 0) {
+        ++outcomes["finished first"];
+        CHECK(journal_finished(at));
+      } else if (code == 3) {
+        ++outcomes["exit 3"];
+        CHECK_THAT(said, Contains("; run the same command with --resume to continue"));
+      } else {
+        CHECK(code == 128 + SIGINT);
+        const int lines = journal_lines(at);
+        const bool starting = lines == 0, writing = lines == 1 + units_of(whole) && job.name != "sensitivity";
+        CHECK((starting || writing));
+        ++outcomes[starting ? "died starting" : "died writing"];
+      }
+      if (code != 0) continue_run(dir, job, at);
+      check_same_files(whole, at);
+    }
   }
+  WARN("seeded SIGINTs: " << tally_text(outcomes));
 }
 
 TEST_CASE(
@@ -290,8 +348,7 @@ TEST_CASE("a fit, a posterior and a study SIGKILLed at seeded moments resume bit
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const Job& job = jobs[j];
     const Reference whole = reference_run(dir, job);
-    const std::string& whole_journal = whole.files.files.at("journal.jsonl");
-    const int units = static_cast<int>(std::count(whole_journal.begin(), whole_journal.end(), '\n')) - 2;
+    const int units = units_of(whole);
     // The moments: right after the fork (before the journal can exist), as
     // the header appears, as the last unit's record appears (the analysis
     // and the writes), then seeded fractions of 1.2 times the measured run
@@ -337,14 +394,7 @@ TEST_CASE("a fit, a posterior and a study SIGKILLed at seeded moments resume bit
       CHECK(journal_finished(out));
     }
   }
-  const auto said = [](const std::map<std::string, int>& tally) {
-    std::string text;
-    int n = 0;
-    for (const auto& [where, count] : tally) text += (text.empty() ? "" : ", ") + std::to_string(count) + " " + where;
-    for (const auto& [where, count] : tally) n += count;
-    return std::to_string(n) + " (" + text + ")";
-  };
-  WARN("seeded kill points: " << said(seeded) << "; fixed: " << said(fixed) << "; " << temporaries
+  WARN("seeded kill points: " << tally_text(seeded) << "; fixed: " << tally_text(fixed) << "; " << temporaries
                               << " temporaries left by a kill inside a write");
   int points = 0;
   for (const auto* tally : {&fixed, &seeded})
