@@ -90,6 +90,11 @@ int fit_command(int argc, char** argv, const Processes& processes) {
   std::optional<RunJournal> journal;
   std::map<int, FinishedStart> finished;
   FitOptions options;
+  // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so
+  // far.  From the journal's creation on (rank 0), so that a run with a
+  // journal always says how to resume it (before, a signal while the header
+  // was synced ended the process silently).
+  std::optional<InterruptGuard> interrupt_guard;
   // Everything that can fail before the starts, on every rank; the ranks
   // agree on it before any of them begins (one failing rank stops them all).
   const auto prepare = [&] {
@@ -105,6 +110,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
     options.interrupt = &interrupted();
     if (!root) return;  // rank 0 alone keeps the journal
     std::vector<nlohmann::json> records;
+    interrupt_guard.emplace();
     journal.emplace(open_journal(directory, fit_journal_header(*problem), resume, force, records));
     finished = read_starts(*journal, records, *problem);
     if (resume && !options.quiet) say_resumed(*journal, finished.size(), fit_start_count(*problem), "starts");
@@ -115,8 +121,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
   const std::function<void(int, const FinishedStart&)> append = [&journal](int start, const FinishedStart& s) {
     journal->append(journal_record(start, s));
   };
-  // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so far.
-  std::optional<InterruptGuard> interrupt_guard(std::in_place);
+  if (!interrupt_guard) interrupt_guard.emplace();  // the other ranks
   const auto began = std::chrono::steady_clock::now();
   FitResult result;
   if (!spread) {

@@ -120,6 +120,10 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   std::optional<RunJournal> journal;
   std::string journal_records;  // rank 0's records as a JSON array, for the other ranks
   PosteriorOptions options;
+  // Ctrl-C: stop after the current iteration and write the chain so far.
+  // From the journal's creation on (rank 0), so that a run with a journal
+  // always says how to resume it.
+  std::optional<InterruptGuard> interrupt_guard;
   // Everything that can fail before the sampling, on every rank; the ranks
   // agree on it before any of them goes on (one failing rank stops them all).
   const auto prepare = [&] {
@@ -157,6 +161,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
     // the chain (the proposals depend on the iteration, not on the length),
     // never shortens it.  Without --steps a resume continues the same length.
     const bool extend = resume && !args["steps"].defaulted();
+    interrupt_guard.emplace();
     journal.emplace(open_journal(directory, posterior_journal_header(*problem, walkers, options.steps, options.seed),
                                  resume, force, records,
                                  extend ? std::vector<std::string>{"steps"} : std::vector<std::string>{}));
@@ -193,7 +198,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
       journal->append(journal_record(s, failed));
     };
 
-  std::optional<InterruptGuard> interrupt_guard(std::in_place);
+  if (!interrupt_guard) interrupt_guard.emplace();  // the other ranks
   PosteriorResult result;
   try {
     result = ancfit::run_posterior(*problem, options);
