@@ -104,6 +104,23 @@ TEST_CASE("write_file_atomically replaces a file and leaves nothing beside it", 
   CHECK((fs::status(path).permissions() & fs::perms::all) == (static_cast<fs::perms>(0666 & ~mask) & fs::perms::all));
 }
 
+TEST_CASE("write_file_atomically removes the temporaries a killed write of the same file left", "[atomic]") {
+  // A SIGKILL between the temporary's create and its rename leaves it (the
+  // kill points of test_kill_points.cpp found one after a resume); the next
+  // write of that file removes it, and only its own.
+  const TempDir dir;
+  dir.write(".out.txt.0badf00d.tmp", "half a result");
+  dir.write(".out.txt.12345678.tmp", "another");
+  const auto others = std::map<std::string, std::string>{{".other.txt.0badf00d.tmp", "not out.txt's"},
+                                                         {".out.txt.notmine.tmp", "not of this writer"},
+                                                         {"out.txt.0badf00d.tmp", "not hidden"}};
+  for (const auto& [name, content] : others) dir.write(name, content);
+  ancfit::write_file_atomically(dir.path() / "out.txt", "whole\n");
+  auto expected = others;
+  expected["out.txt"] = "whole\n";
+  CHECK(snapshot(dir.path()) == expected);
+}
+
 TEST_CASE("write_file_atomically names the file and leaves no temporary when the open or rename fails", "[atomic]") {
   const TempDir dir;
   const fs::path plain = dir.write("plain", "a regular file\n");

@@ -37,6 +37,26 @@ int create_temporary(const std::filesystem::path& path, std::filesystem::path& t
   fail_writing(path, EEXIST);
 }
 
+// The temporaries create_temporary made for `path` in earlier runs that a
+// kill stopped before their rename: ".<name>.<8 hex digits>.tmp".  Best
+// effort: a directory that cannot be listed is left as it is.
+void remove_stale_temporaries(const std::filesystem::path& path) {
+  const std::filesystem::path directory = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  std::string prefix = path.filename().string();
+  prefix.insert(0, 1, '.').push_back('.');  // not "." + name: gcc 12's false -Wrestrict
+  std::error_code error;
+  for (std::filesystem::directory_iterator it(directory, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() != prefix.size() + 12 || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - 4, 4, ".tmp") != 0)
+      continue;
+    const std::string digits = name.substr(prefix.size(), 8);
+    if (digits.find_first_not_of("0123456789abcdef") != std::string::npos) continue;
+    std::error_code ignored;
+    std::filesystem::remove(it->path(), ignored);
+  }
+}
+
 }  // namespace
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
@@ -71,6 +91,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
     ::unlink(temporary.c_str());
     fail_writing(path, error_number);
   }
+  remove_stale_temporaries(path);
 }
 
 }  // namespace ancfit
