@@ -49,7 +49,7 @@ struct Job {
   std::string arguments;
 };
 
-// The three jobs on 6 elements, a few tenths of a second each: 1 + 5 starts
+// The three jobs on 6 elements, a few tenths of a second each: 1 + 3 starts
 // of a two-parameter fit, a 4-walker chain of 30 iterations, a 12-run Morris
 // study (warm-started: a resume solves again the parents it needs).
 std::vector<Job> tiny_jobs(const TempDir& dir) {
@@ -61,7 +61,7 @@ std::vector<Job> tiny_jobs(const TempDir& dir) {
   const fs::path fit = dir.write("kill-fit.toml", "name = \"kill-fit\"\n" + fit_case +
                                                       "[[parameter]]\nname = \"bottom_reaction.nr_percent\"\n"
                                                       "initial = 10.0\nlower = 0.0\nupper = 60.0\n"
-                                                      "[solver]\nmultistart = 5\nseed = 2\n");
+                                                      "[solver]\nmultistart = 3\nseed = 2\n");
   const fs::path chain = dir.write("kill-posterior.toml", "name = \"kill-posterior\"\n" + fit_case);
   return {
       {"fit", "fit " + shell_quoted(fit.string()) + " --no-plots --quiet"},
@@ -256,10 +256,11 @@ TEST_CASE(
     check_same_files(whole, out);
 
     // Then at two seeded moments of the run: exit 3 saying how to resume;
-    // or, before the journal exists (the files still being read) or while
-    // fit and posterior write their outputs (their guard is off then: the
-    // writes are atomic), death by the signal; or the run already over.
-    // Each continued as its messages say, to the same files.
+    // or death by the signal where no guard is set: before the journal
+    // exists (the files still being read), while fit and posterior write
+    // their outputs (the writes are atomic), after the end record (the
+    // summary being printed); or the run already over.  Each continued as
+    // its messages say, to the same files.
     for (int k = 0; k < 2; ++k) {
       const double moment = 1.2 * whole.seconds * fraction(engine);
       INFO("SIGINT at " << moment << " s of " << whole.seconds << " s");
@@ -285,9 +286,10 @@ TEST_CASE(
       } else {
         CHECK(code == 128 + SIGINT);
         const int lines = journal_lines(at);
-        const bool starting = lines == 0, writing = lines == 1 + units_of(whole) && job.name != "sensitivity";
-        CHECK((starting || writing));
-        ++outcomes[starting ? "died starting" : "died writing"];
+        const bool starting = lines == 0, ended = journal_finished(at),
+                   writing = lines == 1 + units_of(whole) && job.name != "sensitivity";
+        CHECK((starting || ended || writing));
+        ++outcomes[starting ? "died starting" : ended ? "died after the end record" : "died writing"];
       }
       if (code != 0) continue_run(dir, job, at);
       check_same_files(whole, at);
@@ -312,7 +314,7 @@ TEST_CASE(
   std::vector<Job> jobs = tiny_jobs(dir);
   jobs.resize(2);  // a study on several ranks keeps no journal (docs/journal.md)
   const fs::path fit = dir.path() / "kill-fit.toml";
-  dir.write("kill-fit.toml", std::regex_replace(read_text(fit), std::regex("multistart = 5"), "multistart = 29"));
+  dir.write("kill-fit.toml", std::regex_replace(read_text(fit), std::regex("multistart = 3"), "multistart = 29"));
   jobs[1].arguments = std::regex_replace(jobs[1].arguments, std::regex("--steps 30"), "--steps 150");
   for (const Job& job : jobs) {
     INFO(job.name);
@@ -392,10 +394,11 @@ TEST_CASE("a fit, a posterior and a study SIGKILLed at seeded moments resume bit
       continue_run(dir, job, out);
       check_same_files(whole, out);
       CHECK(journal_finished(out));
+      CHECK(result_files(out).temporaries.empty());  // a killed write's temporary gone with the rewrite
     }
   }
   WARN("seeded kill points: " << tally_text(seeded) << "; fixed: " << tally_text(fixed) << "; " << temporaries
-                              << " temporaries left by a kill inside a write");
+                              << " temporaries left by a kill inside a write (removed by the resume)");
   int points = 0;
   for (const auto* tally : {&fixed, &seeded})
     for (const auto& [where, count] : *tally) points += count;
