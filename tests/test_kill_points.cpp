@@ -1,8 +1,9 @@
 // The README's interruption promises through the real binary (issue 23,
 // suite item 8), on a fit, a posterior and a Morris study, each tiny:
-//  - Ctrl-C as a terminal sends it, SIGINT to the whole process group (one
-//    process, and mpirun -np 2 with its ranks): exit 3 saying how to resume
-//    (one process), and --resume ends with the files of one uninterrupted run;
+//  - Ctrl-C as a terminal sends it, SIGINT to the whole process group (of one
+//    process, and of mpirun -np 2, which passes it on to its ranks), once the
+//    run is under way and at seeded moments: exit 3 saying how to resume (one
+//    process), and --resume ends with the files of one uninterrupted run;
 //  - SIGKILL at moments drawn from a fixed-seed generator over the run's
 //    measured duration (not the ANCFIT_KILL_AFTER_RECORDS hook), before the
 //    journal exists, at its header and anywhere after: every run resumes (or,
