@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
 #include <string>
@@ -406,4 +407,29 @@ TEST_CASE("a fit, a posterior and a study SIGKILLed at seeded moments resume bit
   CHECK(points == 29);
   CHECK(fixed["before the journal"] == 3);  // the kills right after the fork
   CHECK(seeded["mid-run"] > 0);             // the schedule reached into the runs
+}
+
+TEST_CASE("a posterior stopped before 4 iterations after burn-in reports no posterior, not zeros",
+          "[cli][promises][kill][posterior]") {
+  // What a Ctrl-C during the posterior's fit leaves (0 iterations), made
+  // without a signal: 3 iterations, no burn-in.  posterior.json said mean 0,
+  // sd 0, credible [0, 0] and the mean 304 SE from the estimate.
+  const TempDir dir;
+  const Job job = tiny_jobs(dir)[1];
+  const fs::path out = dir.path() / "short";
+  const std::string arguments =
+      std::regex_replace(job.arguments, std::regex("--steps 30 --burn-in 5"), "--steps 3 --burn-in 0");
+  const ancfit::test::Run run = ancfit::test::run_ancfit(dir, arguments + " -o " + shell_quoted(out.string()));
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  const auto posterior = nlohmann::json::parse(read_text(out / "posterior.json"));
+  const auto& p = posterior["parameters"][0];
+  for (const char* key : {"mean", "sd", "median", "mcse", "tau", "ess", "rhat"}) {
+    INFO(key);
+    CHECK(p[key].is_null());
+  }
+  CHECK(p["credible95"] == nlohmann::json::array({nullptr, nullptr}));
+  CHECK(p["linearized"]["shift_in_se"].is_null());
+  CHECK(p["linearized"]["estimate"].is_number());  // the fit's, there all the same
+  CHECK(posterior["verdict"] == "too short to trust");
 }

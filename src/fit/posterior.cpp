@@ -196,7 +196,12 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
     s.estimate = r.fit.best.values[j];
     s.std_error = u.std_error(j);
     s.ci95 = u.ci95[j];
-    if (kept < 4) continue;
+    if (kept < 4) {  // too few iterations (a chain interrupted early): no posterior, rather than zeros
+      constexpr double none = std::numeric_limits<double>::quiet_NaN();
+      s.mean = s.sd = s.median = s.mcse = s.tau = s.ess = s.rhat = none;
+      s.credible95 = {none, none};
+      continue;
+    }
     Eigen::MatrixXd series(kept, r.walkers);
     for (long i = 0; i < kept; ++i)
       for (int k = 0; k < r.walkers; ++k)
