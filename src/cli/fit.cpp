@@ -90,10 +90,7 @@ int fit_command(int argc, char** argv, const Processes& processes) {
   std::optional<RunJournal> journal;
   std::map<int, FinishedStart> finished;
   FitOptions options;
-  // Ctrl-C or a batch system's SIGTERM: stop, and write the best point so
-  // far.  From the journal's creation on (rank 0), so that a run with a
-  // journal always says how to resume it (before, a signal while the header
-  // was synced ended the process silently).
+  // Ctrl-C, SIGTERM: stop, write the best point so far; set as the journal is made (a run with one says so).
   std::optional<InterruptGuard> interrupt_guard;
   // Everything that can fail before the starts, on every rank; the ranks
   // agree on it before any of them begins (one failing rank stops them all).

@@ -120,9 +120,7 @@ int posterior_command(int argc, char** argv, const Processes& processes) {
   std::optional<RunJournal> journal;
   std::string journal_records;  // rank 0's records as a JSON array, for the other ranks
   PosteriorOptions options;
-  // Ctrl-C: stop after the current iteration and write the chain so far.
-  // From the journal's creation on (rank 0), so that a run with a journal
-  // always says how to resume it.
+  // Ctrl-C, SIGTERM: stop, write the chain so far; set as the journal is made (a run with one says so).
   std::optional<InterruptGuard> interrupt_guard;
   // Everything that can fail before the sampling, on every rank; the ranks
   // agree on it before any of them goes on (one failing rank stops them all).

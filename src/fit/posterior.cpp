@@ -180,12 +180,23 @@ std::string short_number(double value, int digits = 3) {
   return o.str();
 }
 
+// A parameter's posterior before it is summarized: none (NaN, null in
+// posterior.json), which is what a chain with fewer than 4 iterations after
+// burn-in (one interrupted early) reports, rather than zeros.
+PosteriorParameter unsummarized() {
+  constexpr double none = std::numeric_limits<double>::quiet_NaN();
+  PosteriorParameter s;
+  s.mean = s.sd = s.median = s.mcse = s.tau = s.ess = s.rhat = none;
+  s.credible95 = {none, none};
+  return s;
+}
+
 // Diagnostics and summaries after burn-in, the trust decision.
 void summarize(const FitProblem& problem, PosteriorResult& r) {
   const int p = problem.num_parameters();
   const long kept = r.completed - r.burn_in;
   const UncertaintyResult& u = r.fit.uncertainty;
-  r.parameters.assign(p, {});
+  r.parameters.assign(p, unsummarized());
   long accepted = 0, moves = 0;
   for (long i = r.burn_in; i < r.completed; ++i)
     for (char a : r.states[i].accepted) accepted += a, ++moves;
@@ -196,12 +207,7 @@ void summarize(const FitProblem& problem, PosteriorResult& r) {
     s.estimate = r.fit.best.values[j];
     s.std_error = u.std_error(j);
     s.ci95 = u.ci95[j];
-    if (kept < 4) {  // too few iterations (a chain interrupted early): no posterior, rather than zeros
-      constexpr double none = std::numeric_limits<double>::quiet_NaN();
-      s.mean = s.sd = s.median = s.mcse = s.tau = s.ess = s.rhat = none;
-      s.credible95 = {none, none};
-      continue;
-    }
+    if (kept < 4) continue;
     Eigen::MatrixXd series(kept, r.walkers);
     for (long i = 0; i < kept; ++i)
       for (int k = 0; k < r.walkers; ++k)
