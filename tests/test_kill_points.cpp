@@ -316,8 +316,8 @@ TEST_CASE(
   std::vector<Job> jobs = tiny_jobs(dir);
   jobs.resize(2);  // a study on several ranks keeps no journal (docs/journal.md)
   const fs::path fit = dir.path() / "kill-fit.toml";
-  dir.write("kill-fit.toml", std::regex_replace(read_text(fit), std::regex("multistart = 3"), "multistart = 29"));
-  jobs[1].arguments = std::regex_replace(jobs[1].arguments, std::regex("--steps 30"), "--steps 150");
+  dir.write("kill-fit.toml", std::regex_replace(read_text(fit), std::regex("multistart = 3"), "multistart = 49"));
+  jobs[1].arguments = std::regex_replace(jobs[1].arguments, std::regex("--steps 30"), "--steps 200");
   for (const Job& job : jobs) {
     INFO(job.name);
     const Reference whole = reference_run(dir, job);
