@@ -16,6 +16,7 @@
 #include "ancfit/general/csv.hpp"
 #include "ancfit/general/errors.hpp"
 #include "ancfit/general/format.hpp"
+#include "ancfit/general/text_file.hpp"
 #include "general/csv_reader.hpp"
 
 namespace ancfit {
@@ -225,13 +226,14 @@ ForceTable read_force_table(const fs::path& path) {
   const std::string file = path.string();
   std::error_code error;
   if (!fs::is_regular_file(path, error)) throw InputError(file + ": cannot open the force table (no such file)");
-  std::unique_ptr<Reader> reader;
+  std::string text;
   try {
-    reader = std::make_unique<Reader>(file);
-  } catch (const io::error::base&) {
+    text = read_text_file(path);
+  } catch (const InputError&) {
     throw InputError(file + ": cannot open the force table");
   }
-  const std::vector<Row> rows = read_rows(*reader, file);
+  Reader reader(file, text.data(), text.data() + text.size());
+  const std::vector<Row> rows = read_rows(reader, file);
   check_no_duplicates(rows, file);
 
   // Group by rpm (exact values as read), in increasing rpm.

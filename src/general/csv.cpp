@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <system_error>
 #include <unordered_map>
 
@@ -118,6 +119,35 @@ std::vector<std::pair<std::string, std::string>> parse_metadata(const std::strin
     metadata.emplace_back(key, value);
   }
   return metadata;
+}
+
+// ------------------------------------------------------------- CsvLines --
+
+CsvLines::CsvLines(const std::string& file_name, const char* begin, const char* end)
+    : bytes_(begin, end), end_(bytes_.size()) {
+  bytes_.push_back('\0');
+  const std::size_t kept = std::min<std::size_t>(file_name.size(), io::error::max_file_name_length);
+  std::memcpy(file_name_, file_name.data(), kept);
+  file_name_[kept] = '\0';
+  if (end_ >= 3 && bytes_[0] == '\xEF' && bytes_[1] == '\xBB' && bytes_[2] == '\xBF') next_ = 3;
+}
+
+char* CsvLines::next_line() {
+  if (next_ >= end_) return nullptr;
+  ++file_line_;
+  const char* newline = static_cast<const char*>(std::memchr(bytes_.data() + next_, '\n', end_ - next_));
+  const std::size_t line_end = newline ? static_cast<std::size_t>(newline - bytes_.data()) : end_;
+  if (line_end - next_ + 1 > kMaxLineBytes) {
+    io::error::line_length_limit_exceeded error;
+    error.set_file_name(file_name_);
+    error.set_file_line(file_line_);
+    throw error;
+  }
+  bytes_[line_end] = '\0';
+  if (line_end != next_ && bytes_[line_end - 1] == '\r') bytes_[line_end - 1] = '\0';
+  char* line = bytes_.data() + next_;
+  next_ = line_end + 1;
+  return line;
 }
 
 void rethrow_csv_error(const fs::path& path, unsigned line, const std::string& columns, UnknownColumnHint hint) {
