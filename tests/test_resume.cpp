@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "ancfit/fit/ensemble_sampler.hpp"
+#include "ancfit/fit/fit_solve.hpp"
+#include "ancfit/general/errors.hpp"
+#include "ancfit/general/journal.hpp"
 #include "fixtures.hpp"
 #include "run_ancfit.hpp"
 
@@ -292,4 +296,73 @@ TEST_CASE("an oat study resumes past a torn last journal line", "[sensitivity][c
     REQUIRE(fs::exists(a / table));
     CHECK(read_text(a / table) == read_text(b / table));
   }
+}
+
+// Found by fuzz_journal: a header of another type than an object ended
+// --resume with nlohmann's invalid_iterator, and an "end" that is not a
+// boolean made finished_at throw type_error, instead of the documented
+// InputError and false.
+TEST_CASE("a journal with a header that is not an object, or a non-boolean end, is damaged", "[resume][journal]") {
+  using ancfit::RunJournal;
+  const TempDir dir;
+  std::vector<nlohmann::json> records;
+  const nlohmann::json header = {{"command", "fit"}};
+  for (const char* bad_header : {"\"the header\"", "[1, 2]", "3", "null"}) {
+    const fs::path path =
+        dir.write("journal.jsonl", std::string("{\"ancfit_journal\": 1, \"header\": ") + bad_header + "}\n");
+    CAPTURE(bad_header);
+    CHECK_THROWS_AS(RunJournal::resume(path, header, records), ancfit::InputError);
+    CHECK_THROWS_WITH(RunJournal::resume(path, header, records),
+                      Catch::StartsWith(path.string() + ": line 1: expected the header an object of named fields"));
+  }
+  const std::string start = "{\"ancfit_journal\": 1, \"header\": {\"command\": \"fit\"}}\n";
+  CHECK_FALSE(RunJournal::finished_at(dir.write("numbered.jsonl", start + "{\"end\": 1}\n")));
+  CHECK_FALSE(RunJournal::finished_at(dir.write("text.jsonl", start + "{\"end\": \"true\"}\n")));
+  CHECK(RunJournal::finished_at(dir.write("finished.jsonl", start + "{\"end\": true}\n")));
+  CHECK_FALSE(RunJournal::finished_at(dir.write("unfinished.jsonl", start + "{\"end\": false}\n")));
+}
+
+// Found by fuzz_journal: a count written as a float beyond int's range
+// (1e300) was cast to int, undefined behaviour (UBSan's float-cast-overflow)
+// and a garbage count, instead of a damaged-journal InputError.
+TEST_CASE("a journal record's counts must be integers in range", "[resume][journal]") {
+  const fs::path journal = "run/journal.jsonl";
+  const auto start = [](const std::string& counts) {
+    return nlohmann::json::parse(R"({"start": 0, "values": ["0x1p+0"], "objective": "0x1p-2", )" + counts + "}");
+  };
+  for (const char* bad : {R"("iterations": 1e300)", R"("iterations": 2.5)", R"("failed_evaluations": -1)",
+                          R"("failed_evaluations": 4294967296)"}) {
+    CAPTURE(bad);
+    const nlohmann::json record = start(bad);
+    ancfit::JournalRecord fields(journal, record);
+    CHECK_THROWS_WITH(ancfit::read_finished_start(fields, 1, 1),
+                      Catch::Contains("start 0: expected converged") && Catch::Contains("the journal is damaged"));
+  }
+  const nlohmann::json good = start(R"("iterations": 7, "failed_evaluations": 2)");
+  ancfit::JournalRecord fields(journal, good);
+  const auto [index, finished] = ancfit::read_finished_start(fields, 1, 1);
+  CHECK(index == 0);
+  CHECK(finished.optimum.iterations == 7);
+  CHECK(finished.failed_evaluations == 2);
+
+  const auto iteration = [](const std::string& tail) {
+    return nlohmann::json::parse(
+        R"({"iteration": 0, "positions": ["0x1p+0", "0x1p+1"], "log_density": ["-0x1p+0", "-inf"], )" + tail + "}");
+  };
+  for (const char* bad : {R"("accepted": [1, 1e300], "failed": 0)", R"("accepted": [1, 0], "failed": 1e300)",
+                          R"("accepted": [1, 2], "failed": 0)", R"("accepted": [1, 0], "failed": -3)"}) {
+    CAPTURE(bad);
+    const nlohmann::json record = iteration(bad);
+    ancfit::JournalRecord fields(journal, record);
+    long failed = 0;
+    CHECK_THROWS_WITH(ancfit::read_ensemble_state(fields, 0, 4, 2, 1, failed),
+                      Catch::Contains("iteration 0: expected accepted (2 of 0 or 1)"));
+  }
+  const nlohmann::json record = iteration(R"("accepted": [1, 0], "failed": 3)");
+  ancfit::JournalRecord state_fields(journal, record);
+  long failed = 0;
+  const ancfit::EnsembleState state = ancfit::read_ensemble_state(state_fields, 0, 4, 2, 1, failed);
+  CHECK(failed == 3);
+  CHECK(state.accepted == std::vector<char>{1, 0});
+  CHECK(state.positions(1, 0) == 2.0);
 }

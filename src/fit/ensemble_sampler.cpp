@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -133,13 +134,20 @@ EnsembleState read_ensemble_state(JournalRecord& record, long expected_iteration
     for (int j = 0; j < parameters; ++j) s.positions(k, j) = positions[std::size_t(k) * parameters + j];
   s.log_density = Eigen::Map<const Eigen::VectorXd>(log_density.data(), walkers);
   try {
-    const std::vector<int> accepted = record.fields().at("accepted").get<std::vector<int>>();
-    if (static_cast<int>(accepted.size()) != walkers) throw InputError("size");
-    s.accepted.assign(accepted.begin(), accepted.end());
-    failed = record.fields().at("failed").get<long>();
+    // Checked before get<>(): a float out of the integer's range would be cast past it.
+    const nlohmann::json& accepted = record.fields().at("accepted");
+    if (!accepted.is_array() || static_cast<int>(accepted.size()) != walkers) throw InputError("size");
+    for (const nlohmann::json& a : accepted)
+      if (!is_integer_in(a, 0, 1)) throw InputError("accepted");
+    s.accepted.clear();
+    for (const nlohmann::json& a : accepted) s.accepted.push_back(a.get<int>());
+    const nlohmann::json& failed_solves = record.fields().at("failed");
+    if (!is_integer_in(failed_solves, 0, std::numeric_limits<long>::max())) throw InputError("failed");
+    failed = failed_solves.get<long>();
   } catch (const std::exception&) {
-    throw InputError(where + ": expected accepted (" + std::to_string(walkers) +
-                     " integers) and failed (an integer): the journal is damaged; run with --force to start over");
+    throw InputError(
+        where + ": expected accepted (" + std::to_string(walkers) +
+        " of 0 or 1) and failed (an integer >= 0): the journal is damaged; run with --force to start over");
   }
   return s;
 }

@@ -992,15 +992,20 @@ std::pair<int, FinishedStart> read_finished_start(JournalRecord& record, int sta
   s.optimum.objective = record.exact_double("objective");
   // A field of the wrong type is a damaged journal, named as such.
   const nlohmann::json& r = record.fields();
+  // The counts checked before get<int>(): a float out of int's range (1e300) would be cast past it.
+  const auto count = [&](const char* key) {
+    return !r.contains(key) || is_integer_in(r[key], 0, std::numeric_limits<int>::max());
+  };
   try {
+    if (!count("iterations") || !count("failed_evaluations")) throw InputError("count");
     s.optimum.converged = r.value("converged", false);
     s.optimum.iterations = r.value("iterations", 0);
     s.optimum.message = r.value("message", std::string());
     s.failed_evaluations = r.value("failed_evaluations", 0);
-  } catch (const nlohmann::json::exception&) {
+  } catch (const std::exception&) {
     throw InputError(where +
                      ": expected converged (true/false), iterations, failed_evaluations "
-                     "(integers) and message (text): the journal is damaged; run with --force to start over");
+                     "(integers >= 0) and message (text): the journal is damaged; run with --force to start over");
   }
   return {start, s};
 }

@@ -118,9 +118,13 @@ RunJournal RunJournal::resume(const fs::path& path, const json& header, std::vec
       if (format == value.end() || !format->is_number_integer() || format->get<int>() != kFormat ||
           !value.contains("header"))
         fail(path, "line 1: not an ancfit journal header");
+      // A header of another type has no fields to compare (its items have no key()).
+      if (!value["header"].is_object())
+        fail(path, "line 1: expected the header an object of named fields, got " +
+                       std::string(value["header"].type_name()) +
+                       "; run with --force instead of --resume to start over");
       json journal_header = value["header"], compared = header;
-      for (const std::string& field : may_differ)
-        if (journal_header.is_object()) journal_header.erase(field), compared.erase(field);
+      for (const std::string& field : may_differ) journal_header.erase(field), compared.erase(field);
       const std::string differences = header_differences(journal_header, compared);
       if (!differences.empty())
         fail(path, "the journal is of a run with other inputs (" + differences +
@@ -164,7 +168,10 @@ bool RunJournal::finished_at(const fs::path& path) {
   const std::size_t before = text.rfind('\n', last == 0 ? 0 : last - 1);
   const std::size_t begin = before == std::string::npos || before == last ? 0 : before + 1;
   const json value = json::parse(text.substr(begin, last - begin), nullptr, false);
-  return value.is_object() && value.value("end", false) == true;
+  // Not value("end", false): that throws on an "end" that is not a boolean.
+  if (!value.is_object()) return false;
+  const auto end_mark = value.find("end");
+  return end_mark != value.end() && end_mark->is_boolean() && end_mark->get<bool>();
 }
 
 void RunJournal::append(const json& record) {
@@ -231,6 +238,13 @@ std::vector<double> parse_exact_doubles(const json& texts, const std::string& wh
   out.reserve(texts.size());
   for (const json& t : texts) out.push_back(parse_exact_double(t, where));
   return out;
+}
+
+bool is_integer_in(const json& value, long long lower, long long upper) {
+  if (value.is_number_unsigned()) return value.get<unsigned long long>() <= static_cast<unsigned long long>(upper);
+  if (!value.is_number_integer()) return false;
+  const long long number = value.get<long long>();
+  return number >= lower && number <= upper;
 }
 
 JournalRecord::JournalRecord(const fs::path& journal, const json& record)

@@ -85,6 +85,11 @@ double parse_exact_double(const nlohmann::json& text, const std::string& where);
 nlohmann::json exact_doubles(const std::vector<double>& values);
 std::vector<double> parse_exact_doubles(const nlohmann::json& texts, const std::string& where);
 
+// True for a JSON integer within [lower, upper] (lower <= 0 <= upper): a
+// record's count read with get<int>() or get<long>() must be one; a float
+// or a number out of range would be cast past the type's range.
+bool is_integer_in(const nlohmann::json& value, long long lower, long long upper);
+
 // One record read back: its errors name the journal and the record.  Each
 // command declares its records beside its result type (FinishedStart in
 // fit_solve.hpp, EnsembleState in ensemble_sampler.hpp, SampleOutcome in
