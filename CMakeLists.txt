@@ -20,9 +20,9 @@ add_compile_options(-ffp-contract=off)
 # UndefinedBehaviorSanitizer; with clang also the libFuzzer targets of
 # tests/fuzz (`make fuzz`), from the same objects.  Only the readers the
 # fuzzers aim at carry libFuzzer's coverage instrumentation (fuzzer-no-link:
-# the layers general, case and data, and the fit-file reader); the numerical
-# layers would run the tests several times slower with it and give the
-# fuzzers nothing to steer by.
+# the layers general, case and data, and the readers' sources in problem,
+# sensitivity and fit); the numerical layers would run the tests several
+# times slower with it and give the fuzzers nothing to steer by.
 option(ANCFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (with clang: and the fuzz targets)" OFF)
 option(ANCFIT_FUZZ "The same as ANCFIT_SANITIZE, and clang is required (the fuzz targets need libFuzzer)" OFF)
 if(ANCFIT_FUZZ)
@@ -119,8 +119,15 @@ if(ANCFIT_FUZZ)
   foreach(reader_layer general case data)
     target_compile_options(ancfit_${reader_layer} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
-  set_source_files_properties(src/problem/fit_spec.cpp src/problem/fit_schema.cpp TARGET_DIRECTORY ancfit_problem
+  # The fit file, its cross-file checks and the material tests; the journal
+  # records of a fit, a posterior and a study; the posterior's samples.
+  set_source_files_properties(src/problem/fit_spec.cpp src/problem/fit_schema.cpp src/problem/fit_problem.cpp
+    src/problem/material_test.cpp TARGET_DIRECTORY ancfit_problem
     PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
+  set_source_files_properties(src/sensitivity/sample_runner.cpp TARGET_DIRECTORY ancfit_sensitivity
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
+  set_source_files_properties(src/fit/fit_solve.cpp src/fit/ensemble_sampler.cpp src/fit/posterior_samples.cpp
+    TARGET_DIRECTORY ancfit_fit PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
 endif()
 
 # Two programs.  `ancfit` has the commands that need neither Ceres nor MPI
@@ -222,5 +229,9 @@ if(ANCFIT_FUZZ)
     target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(${fuzz_name} PRIVATE ANCFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(fuzz_targets ${fuzz_name})
+    # The checked-in corpus (tests/fuzz/corpus/<target>/), each input run
+    # once (-runs=0: the corpus is read and executed, no fuzzing).
+    add_test(NAME "${fuzz_name} replays its corpus"
+      COMMAND ${fuzz_name} -runs=0 -timeout=5 ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/${fuzz_name})
   endforeach()
 endif()
