@@ -66,15 +66,18 @@ test-sanitize: build-sanitize
 
 test: test-release test-sanitize
 
-# libFuzzer targets of the four readers (case, fit, tank run, force table),
-# from the checked build; each runs FUZZ_SECONDS (tools/run_fuzzers.sh).
+# libFuzzer targets of the nine readers (tests/fuzz/: case, fit file, fit
+# problem, tank run, force table, material test, journal, posterior samples,
+# raw tracks), from the checked build; each runs FUZZ_SECONDS
+# (tools/run_fuzzers.sh).  `make test-sanitize` replays their checked-in corpus.
 build-fuzz: build-sanitize
 
 fuzz: build-sanitize
 	./tools/run_fuzzers.sh $(BUILD_SAN) $(FUZZ_SECONDS)
 
-# The short run CI does after the tests.
-fuzz-smoke: FUZZ_SECONDS = 20
+# The short run CI does after the tests: 9 targets x 10 s, about the 80 s
+# the four targets took at 20 s each.
+fuzz-smoke: FUZZ_SECONDS = 10
 fuzz-smoke: fuzz
 
 demo: build
