@@ -98,7 +98,7 @@ TEST_CASE("ancfit simulate on a missing file names it", "[cli]") {
   const auto missing = dir.path() / "no-such-case.toml";
   const Run run = run_ancfit(
       dir, "simulate " + shell_quoted(missing.string()) + " -o " + shell_quoted((dir.path() / "p.csv").string()));
-  CHECK(run.status != 0);
+  CHECK(run.status == 2);  // an input error (README: exit 2)
   CHECK_THAT(run.err, Catch::Contains(missing.string()) && Catch::Contains("cannot open"));
   CHECK(lines_of(run.err).size() == 1);
 }

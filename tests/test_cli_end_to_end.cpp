@@ -247,15 +247,15 @@ TEST_CASE("ancfit synth: one seed one file and Gaussian noise of the sigma asked
   CHECK(statistics(noise_other).sd > 0.5 * sigma);
 }
 
-TEST_CASE("ancfit fit end to end: a twin experiment synthesized on 6 times the mesh of the fit", "[cli][fit][twin]") {
-  // Truth fy_scale = 1.75 and damping ratio 0.03 on 120 elements, 1 mm noise;
+TEST_CASE("ancfit fit end to end: a twin experiment synthesized on 8 times the mesh of the fit", "[cli][fit][twin]") {
+  // Truth fy_scale = 1.75 and damping ratio 0.03 on 160 elements, 1 mm noise;
   // the fit on 20 elements (mesh error 0.05 sigma) from neutral starts.
   const TempDir dir;
   const std::string tank = kSource + "/experiments/osaka/table52_250rpm.toml";
   const double truth[] = {1.75, 0.03};
   const fs::path data = dir.path() / "twin.csv";
   Run run = run_ancfit(dir, "synth " + shell_quoted(tank) + " -o " + shell_quoted(data.string()) +
-                                " --noise 0.001 --seed 11 --set mesh.elements=120"
+                                " --noise 0.001 --seed 11 --set mesh.elements=160"
                                 " --set hydro.fy_scale=1.75 --set damping.ratio=0.03");
   INFO(run.err);
   REQUIRE(run.status == 0);

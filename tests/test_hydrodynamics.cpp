@@ -460,7 +460,7 @@ namespace {
 // 1 comment line, the header on line 2, rpm 200 on lines 3-11, rpm 300 on 12-20.
 std::vector<std::string> small_table() { return table_lines({200, 300}, {-10, 0, 10}, {0, 10, 20}, wavy); }
 
-std::string error_of(const std::vector<std::string>& lines, TableInterpolation method = TableInterpolation::Bilinear,
+std::string table_error_of(const std::vector<std::string>& lines, TableInterpolation method = TableInterpolation::Bilinear,
                      int degree = 1) {
   TempDir dir;
   const Case c = table_case(dir, lines, method, degree);
@@ -518,14 +518,14 @@ TEST_CASE("table: the small good table reads", "[hydro][table][errors]") {
 TEST_CASE("table errors: missing angle combination", "[hydro][table][errors]") {
   auto lines = small_table();
   lines.erase(lines.begin() + 15);  // rpm 300, tilt 0, oblique 10 (line 16)
-  const std::string message = error_of(lines);
+  const std::string message = table_error_of(lines);
   CHECK(contains(message, ":12: rpm 300: no row for tilt_deg 0, oblique_deg 10"));
 }
 
 TEST_CASE("table errors: a perturbed angle breaks the grid", "[hydro][table][errors]") {
   auto lines = small_table();
   lines[5] = "200, 0.5, 0, 1, 2, 3";  // line 6: tilt 0.5 instead of 0
-  const std::string message = error_of(lines);
+  const std::string message = table_error_of(lines);
   CHECK(contains(message, ":3: rpm 200: no row for tilt_deg 0, oblique_deg 0"));
 }
 
@@ -533,57 +533,57 @@ TEST_CASE("table errors: duplicate point", "[hydro][table][errors]") {
   auto lines = small_table();
   // Line 15 is rpm 300, tilt 0, oblique 0; line 16 (oblique 10) becomes a second copy.
   lines[15] = "300, 0, 0, 4, 5, 6";
-  const std::string message = error_of(lines);
+  const std::string message = table_error_of(lines);
   CHECK(contains(message, ":16: duplicate point rpm 300, tilt_deg 0, oblique_deg 0 (also at line 15)"));
 }
 
 TEST_CASE("table errors: NaN and infinite values", "[hydro][table][errors]") {
   auto lines = small_table();
   lines[6] = "200, 0, 10, 0.5, nan, 0.1";  // line 7
-  CHECK(contains(error_of(lines), ":7: column 5 (fy): expected a finite number, got \"nan\""));
+  CHECK(contains(table_error_of(lines), ":7: column 5 (fy): expected a finite number, got \"nan\""));
   lines = small_table();
   lines[8] = "200, 10, 0, 0.5, 0.2, -inf";  // line 9
-  CHECK(contains(error_of(lines), ":9: column 6 (fz): expected a finite number, got \"-inf\""));
+  CHECK(contains(table_error_of(lines), ":9: column 6 (fz): expected a finite number, got \"-inf\""));
   lines = small_table();
   lines[8] = "200, 10, 0, 1e999, 0.2, 1";
-  CHECK(contains(error_of(lines), ":9: column 4 (fx): expected a finite number"));
+  CHECK(contains(table_error_of(lines), ":9: column 4 (fx): expected a finite number"));
 }
 
 TEST_CASE("table errors: non-numeric and empty cells", "[hydro][table][errors]") {
   auto lines = small_table();
   lines[8] = "200, ten, 0, 0.5, 0.2, 0.1";  // line 9
-  CHECK(contains(error_of(lines), ":9: column 2 (tilt_deg): expected a number, got \"ten\""));
+  CHECK(contains(table_error_of(lines), ":9: column 2 (tilt_deg): expected a number, got \"ten\""));
   lines = small_table();
   lines[9] = "200, 10, 10, 0.5.1, 0.2, 0.1";  // line 10
-  CHECK(contains(error_of(lines), ":10: column 4 (fx): expected a number, got \"0.5.1\""));
+  CHECK(contains(table_error_of(lines), ":10: column 4 (fx): expected a number, got \"0.5.1\""));
   lines = small_table();
   lines[10] = "200, 10, 20, , 0.2, 0.1";  // line 11
-  CHECK(contains(error_of(lines), ":11: column 4 (fx): expected a number, got an empty cell"));
+  CHECK(contains(table_error_of(lines), ":11: column 4 (fx): expected a number, got an empty cell"));
 }
 
 TEST_CASE("table errors: header and column count", "[hydro][table][errors]") {
   auto lines = small_table();
   lines[1] = "rpm, tilt_deg, oblique_deg, fx, fy";  // fz missing
   for (std::size_t i = 2; i < lines.size(); ++i) lines[i] = lines[i].substr(0, lines[i].rfind(','));
-  CHECK(contains(error_of(lines), ":2: missing column \"fz\""));
+  CHECK(contains(table_error_of(lines), ":2: missing column \"fz\""));
 
   lines = small_table();
   lines[1] = "rpm, tilt, oblique_deg, fx, fy, fz";
-  CHECK(contains(error_of(lines), ":2: column 2: unexpected column \"tilt\""));
+  CHECK(contains(table_error_of(lines), ":2: column 2: unexpected column \"tilt\""));
 
   lines = small_table();
   lines[1] = "rpm, tilt_deg, oblique_deg, fx, fy, fx";
-  CHECK(contains(error_of(lines), ":2: column 6: column \"fx\" appears twice"));
+  CHECK(contains(table_error_of(lines), ":2: column 6: column \"fx\" appears twice"));
 
   lines = small_table();
   lines[7] = "200, 0, 20, 0.5, 0.2";  // line 8
-  CHECK(contains(error_of(lines), ":8: expected 6 columns"));
+  CHECK(contains(table_error_of(lines), ":8: expected 6 columns"));
   lines = small_table();
   lines[7] += ", 7";
-  CHECK(contains(error_of(lines), ":8: expected 6 columns"));
+  CHECK(contains(table_error_of(lines), ":8: expected 6 columns"));
 
-  CHECK(contains(error_of({"# nothing", "rpm, tilt_deg, oblique_deg, fx, fy, fz"}), "no data rows"));
-  CHECK(contains(error_of({"# only comments"}), "no header line"));
+  CHECK(contains(table_error_of({"# nothing", "rpm, tilt_deg, oblique_deg, fx, fy, fz"}), "no data rows"));
+  CHECK(contains(table_error_of({"# only comments"}), "no header line"));
 }
 
 TEST_CASE("table errors: too few values on an axis, polynomial degree too high, angle range",
@@ -591,10 +591,10 @@ TEST_CASE("table errors: too few values on an axis, polynomial degree too high, 
   // rpm 300 has a single oblique angle.
   auto lines = table_lines({200}, {-10, 0, 10}, {0, 10, 20}, wavy);
   for (double tilt : {-10, 0, 10}) lines.push_back("300, " + format17(tilt) + ", 5, 1, 2, 3");
-  CHECK(contains(error_of(lines), ":12: rpm 300: only 1 oblique_deg value (5)"));
+  CHECK(contains(table_error_of(lines), ":12: rpm 300: only 1 oblique_deg value (5)"));
 
   // Degree 3 needs 4 values per axis; the grid has 3 x 3.
-  CHECK(contains(error_of(small_table(), TableInterpolation::Polynomial, 3),
+  CHECK(contains(table_error_of(small_table(), TableInterpolation::Polynomial, 3),
                  ":3: rpm 200: a polynomial surface of degree 3"));
   // Degree 2 on 3 x 3 is fine.
   {
@@ -604,7 +604,7 @@ TEST_CASE("table errors: too few values on an axis, polynomial degree too high, 
 
   lines = small_table();
   lines[4] = "200, -10, 200, 1, 2, 3";  // line 5
-  CHECK(contains(error_of(lines), ":5: column 3 (oblique_deg): expected an angle in degrees within [-180, 180]"));
+  CHECK(contains(table_error_of(lines), ":5: column 3 (oblique_deg): expected an angle in degrees within [-180, 180]"));
 }
 
 TEST_CASE("table errors: a missing file", "[hydro][table][errors]") {
