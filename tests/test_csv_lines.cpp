@@ -17,7 +17,7 @@ struct Lines {
 };
 
 template <class Reader>
-Lines lines_of(Reader& reader) {
+Lines csv_lines_of(Reader& reader) {
   Lines lines;
   while (char* line = reader.next_line()) {
     lines.text.emplace_back(line);
@@ -49,7 +49,7 @@ TEST_CASE("CsvLines cuts a text into the lines io::LineReader does", "[data][csv
     CAPTURE(text);
     ancfit::CsvLines ours("file.csv", text.data(), text.data() + text.size());
     io::LineReader fccp("file.csv", text.data(), text.data() + text.size());
-    const Lines expected = lines_of(fccp), got = lines_of(ours);
+    const Lines expected = csv_lines_of(fccp), got = csv_lines_of(ours);
     CHECK(got.text == expected.text);
     CHECK(got.number == expected.number);
     // Past the end both stay there.
@@ -59,7 +59,7 @@ TEST_CASE("CsvLines cuts a text into the lines io::LineReader does", "[data][csv
   // Four lines, the third empty, counted from 1.
   const std::string text = "a\nb\r\n\nc";
   ancfit::CsvLines lines("f.csv", text.data(), text.data() + text.size());
-  const Lines got = lines_of(lines);
+  const Lines got = csv_lines_of(lines);
   CHECK(got.text == std::vector<std::string>{"a", "b", "", "c"});
   CHECK(got.number == std::vector<unsigned>{1, 2, 3, 4});
 }

@@ -37,7 +37,7 @@ const std::string& kCase = ancfit::test::kTankCase;
 // The twin: the 250 rpm tank case, truth fy_scale 1.75, xi 0.02, NR 22.5 %;
 // data synthesized on 80 elements, fitted on 10 (no inverse crime: synthesize_twin), 1.5 mm
 // noise; two free parameters, fy_scale and NR.
-const std::vector<std::string> kTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
+const std::vector<std::string> kDesignTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
                                          "bottom_reaction.nr_percent=22.5"};
 constexpr double kNoise = 0.0015;
 
@@ -62,9 +62,9 @@ struct TwinRun {
 // A synthetic run of the truth (fine mesh) under `conditions`.
 TwinRun synthesize(const test::TempDir& dir, const std::string& name, const std::vector<std::string>& conditions,
                    unsigned seed) {
-  std::vector<std::string> truth = kTruth;
+  std::vector<std::string> truth = kDesignTruth;
   truth.insert(truth.end(), conditions.begin(), conditions.end());
-  truth.push_back("mesh.elements=10");  // the fit's mesh (write_fit): the truth on 80
+  truth.push_back("mesh.elements=10");  // the fit's mesh (write_design_fit): the truth on 80
   const TankRun run = test::synthesize_twin(read_case(kCase, truth), kNoise, seed, truth);
   const auto path = dir.path() / (name + ".csv");
   write_tank_run(run, path);
@@ -72,12 +72,12 @@ TwinRun synthesize(const test::TempDir& dir, const std::string& name, const std:
 }
 
 // A fit file over `runs`, each case the truth under its conditions on 10 elements.
-std::filesystem::path write_fit(const test::TempDir& dir, const std::string& name, const std::vector<TwinRun>& runs) {
+std::filesystem::path write_design_fit(const test::TempDir& dir, const std::string& name, const std::vector<TwinRun>& runs) {
   std::ostringstream text;
   text << "name = \"design-twin\"\n";
   for (const TwinRun& r : runs) {
     text << "[[case]]\nfile = \"" << kCase << "\"\ndata = \"" << r.data.string() << "\"\nset = [";
-    for (const auto& s : kTruth) text << "\"" << s << "\", ";
+    for (const auto& s : kDesignTruth) text << "\"" << s << "\", ";
     for (const auto& s : r.conditions) text << "\"" << s << "\", ";
     text << "\"mesh.elements=10\"]\n";
   }
@@ -293,7 +293,7 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
   // Tolerance 5 %, a few times that (the issue asks 20 %).
   test::TempDir dir;
   const TwinRun measured = synthesize(dir, "measured", {}, 11);
-  const FitProblem problem(read_fit_spec(write_fit(dir, "fit.toml", {measured})));
+  const FitProblem problem(read_fit_spec(write_design_fit(dir, "fit.toml", {measured})));
   const FitResult fit = run_fit(problem, quiet_fit());
   REQUIRE(fit.converged());
   const std::vector<CandidateGrid> grids = {parse_candidate_grid("rpm=150,250,350"),
@@ -316,7 +316,7 @@ TEST_CASE("design: the top-ranked run added to a twin shrinks the standard error
     for (std::size_t g = 0; g < grids.size(); ++g)
       conditions.push_back(condition_of(grids[g], study.candidates[c].values[g]));
     const TwinRun added = synthesize(dir, "added" + std::to_string(c), conditions, seed);
-    const FitProblem both(read_fit_spec(write_fit(dir, "fit" + std::to_string(c) + ".toml", {measured, added})));
+    const FitProblem both(read_fit_spec(write_design_fit(dir, "fit" + std::to_string(c) + ".toml", {measured, added})));
     const FitResult result = run_fit(both, quiet_fit());
     REQUIRE(result.converged());
     return result;
@@ -345,7 +345,7 @@ TEST_CASE("design: with sigma estimated the prediction carries the fit's varianc
   TankRun run = read_tank_run(measured.data);
   for (TankMarker& m : run.markers) m.sigma_x.reset(), m.sigma_y.reset();
   write_tank_run(run, measured.data);
-  const FitProblem problem(read_fit_spec(write_fit(dir, "fit.toml", {measured})));
+  const FitProblem problem(read_fit_spec(write_design_fit(dir, "fit.toml", {measured})));
   REQUIRE_FALSE(problem.sigma_given());
   const FitResult fit = run_fit(problem, quiet_fit());
   // Measured: s2 = 2.2546e-6 m^2 (sigma 1.50 mm); an estimate from 56 dof
@@ -394,7 +394,7 @@ TEST_CASE("design: posterior samples at the estimate give the linearized design;
           "[design][posterior]") {
   test::TempDir dir;
   const TwinRun measured = synthesize(dir, "measured", {}, 21);
-  const FitProblem problem(read_fit_spec(write_fit(dir, "fit.toml", {measured})));
+  const FitProblem problem(read_fit_spec(write_design_fit(dir, "fit.toml", {measured})));
   const FitResult fit = run_fit(problem, quiet_fit());
   const std::vector<CandidateGrid> grids = {parse_candidate_grid("rpm=150,350")};
   const std::vector<DesignCandidate> candidates = make_design_candidates(problem, grids);
@@ -576,7 +576,7 @@ TEST_CASE("design: the command writes design.json, design.csv and report.md and 
           "[design][cli]") {
   test::TempDir dir;
   const TwinRun measured = synthesize(dir, "measured", {}, 31);
-  const std::string fit = test::shell_quoted(write_fit(dir, "fit.toml", {measured}).string());
+  const std::string fit = test::shell_quoted(write_design_fit(dir, "fit.toml", {measured}).string());
   const std::string out = (dir.path() / "out").string();
   const std::string arguments =
       "design " + fit + " --candidate rpm=150:350:100 --count 2 --quiet -o " + test::shell_quoted(out);

@@ -22,7 +22,7 @@ namespace {
 
 const std::string kGp = "[discrepancy]\nmodel = \"gp\"\n";
 
-FitResult fit_file(const std::filesystem::path& file) {
+FitResult discrepancy_fit_file(const std::filesystem::path& file) {
   const FitProblem problem(read_fit_spec(file));
   FitOptions options;
   options.quiet = true;
@@ -183,12 +183,12 @@ TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 r
   for (unsigned seed = 1; seed <= 20; ++seed) {
     const auto data = wrong.write(dir, 900 + seed);
     const FitResult gp =
-        fit_file(test::write_twin_fit(dir, "gp.toml", wrong.truth(), data, test::demo_parameters(), kGp));
+        discrepancy_fit_file(test::write_twin_fit(dir, "gp.toml", wrong.truth(), data, test::demo_parameters(), kGp));
     const FitResult plain =
-        fit_file(test::write_twin_fit(dir, "plain.toml", wrong.truth(), data, test::demo_parameters()));
+        discrepancy_fit_file(test::write_twin_fit(dir, "plain.toml", wrong.truth(), data, test::demo_parameters()));
     const auto exact_data = right.write(dir, 900 + seed);
     const FitResult exact =
-        fit_file(test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
+        discrepancy_fit_file(test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
     for (int j = 1; j < 3; ++j) {
       covered[j] += gp.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= gp.uncertainty.ci95[j][1];
       covered_plain[j] += plain.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= plain.uncertainty.ci95[j][1];
@@ -219,7 +219,7 @@ TEST_CASE("discrepancy on a correctly specified twin: the truth covered at the n
   for (unsigned seed = 1; seed <= 20; ++seed) {
     const auto data = right.write(dir, 1200 + seed);
     const FitResult gp =
-        fit_file(test::write_twin_fit(dir, "gp.toml", right.truth(), data, test::demo_parameters(), kGp));
+        discrepancy_fit_file(test::write_twin_fit(dir, "gp.toml", right.truth(), data, test::demo_parameters(), kGp));
     for (int j = 0; j < 3; ++j)
       covered[j] += gp.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= gp.uncertainty.ci95[j][1];
   }

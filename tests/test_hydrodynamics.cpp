@@ -27,7 +27,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
 // The tank pipe in the tank current (Table 3.1): D = 19.05 mm, water, 0.3 m/s, 250 rpm.
-Case tank_case(HydroModel model = HydroModel::Crossflow) {
+Case hydro_tank_case(HydroModel model = HydroModel::Crossflow) {
   Case c;
   c.pipe.outer_diameter = 0.01905;
   c.environment.water_density = 1000.0;
@@ -37,7 +37,7 @@ Case tank_case(HydroModel model = HydroModel::Crossflow) {
   return c;
 }
 
-double relative_error(const Matrix3d& exact, const Matrix3d& approx) { return (exact - approx).norm() / exact.norm(); }
+double table_relative_error(const Matrix3d& exact, const Matrix3d& approx) { return (exact - approx).norm() / exact.norm(); }
 
 // Central differences of force(r_x, velocity) with respect to r_x (wrt = 0) or velocity (1).
 Matrix3d central_difference(const HydroForce& h, const Vector3d& r_x, const Vector3d& velocity, int wrt) {
@@ -63,8 +63,8 @@ void check_jacobians(const HydroForce& h, const Vector3d& r_x, const Vector3d& v
   REQUIRE(d_tangent.norm() > 0);
   REQUIRE(d_velocity.norm() > 0);
   // Measured 4.3e-10 and 4.8e-11 (each was 1e-6; the round-off of the differences).
-  CHECK(relative_error(d_tangent, central_difference(h, r_x, velocity, 0)) < 5e-9);
-  CHECK(relative_error(d_velocity, central_difference(h, r_x, velocity, 1)) < 5e-10);
+  CHECK(table_relative_error(d_tangent, central_difference(h, r_x, velocity, 0)) < 5e-9);
+  CHECK(table_relative_error(d_velocity, central_difference(h, r_x, velocity, 1)) < 5e-10);
 }
 
 // A tangent with the given tilt and oblique angles (rad), scaled by `stretch`.
@@ -121,7 +121,7 @@ Vector3d wavy(double rpm, double x, double y) {
 
 // Builds the table case with a table written to `dir`.
 Case table_case(const TempDir& dir, const std::vector<std::string>& lines, TableInterpolation method, int degree = 3) {
-  Case c = tank_case(HydroModel::Table);
+  Case c = hydro_tank_case(HydroModel::Table);
   c.hydro.table = dir.write("forces.csv", join(lines));
   c.hydro.table_interpolation = method;
   c.hydro.table_degree = degree;
@@ -132,7 +132,7 @@ Case table_case(const TempDir& dir, const std::vector<std::string>& lines, Table
 }  // namespace
 
 TEST_CASE("hydro model none gives no force object", "[hydro]") {
-  Case c = tank_case(HydroModel::None);
+  Case c = hydro_tank_case(HydroModel::None);
   CHECK(make_hydro_force(c) == nullptr);
 }
 
@@ -146,7 +146,7 @@ TEST_CASE("coefficient tables are piecewise linear and held beyond the ends", "[
 }
 
 TEST_CASE("crossflow: Magnus lift points to -y for omega > 0 and reverses with omega", "[hydro][crossflow]") {
-  Case c = tank_case();
+  Case c = hydro_tank_case();
   c.hydro.drag = {{0.0, 1.1}, {10.0, 1.1}};
   c.hydro.lift = {{0.0, 0.0}, {3.0, 3.0}, {10.0, 3.0}};
   const double omega = c.drive.omega();
@@ -174,7 +174,7 @@ TEST_CASE("crossflow: Magnus lift points to -y for omega > 0 and reverses with o
 }
 
 TEST_CASE("crossflow: drag is 1/2 rho D C_D U^2 along +x, scaled per component", "[hydro][crossflow]") {
-  Case c = tank_case();
+  Case c = hydro_tank_case();
   c.drive.rpm = 0.0;
   c.environment.current_speed = 0.45;
   c.hydro.drag = {{0.0, 1.2}, {5.0, 1.2}};
@@ -200,7 +200,7 @@ TEST_CASE("crossflow: drag is 1/2 rho D C_D U^2 along +x, scaled per component",
 }
 
 TEST_CASE("crossflow: drag opposes the pipe's own motion in still water", "[hydro][crossflow]") {
-  Case c = tank_case();
+  Case c = hydro_tank_case();
   c.environment.current_speed = 0.0;
   c.drive.rpm = 0.0;
   c.hydro.drag = {{0.0, 1.0}};
@@ -211,7 +211,7 @@ TEST_CASE("crossflow: drag opposes the pipe's own motion in still water", "[hydr
 }
 
 TEST_CASE("crossflow: tangential friction, and no normal force along the flow", "[hydro][crossflow]") {
-  Case c = tank_case();
+  Case c = hydro_tank_case();
   c.hydro.tangential_drag = 0.02;
   // Pipe axis along the current: v_n = 0, so neither drag nor lift, and a zero
   // normal Jacobian; friction 1/2 rho pi D C_t U^2 along +x.
@@ -236,7 +236,7 @@ TEST_CASE("crossflow: tangential friction, and no normal force along the flow", 
 }
 
 TEST_CASE("crossflow: Jacobians match central differences", "[hydro][crossflow][jacobian]") {
-  Case c = tank_case();
+  Case c = hydro_tank_case();
   // Coefficients that vary with a where a lands, so dC/da enters.
   c.hydro.drag = {{0.0, 1.2}, {0.5, 1.1}, {2.0, 0.8}, {10.0, 0.8}};
   c.hydro.lift = {{0.0, 0.0}, {3.0, 3.0}, {10.0, 3.0}};
@@ -318,8 +318,8 @@ TEST_CASE("table: Jacobians match central differences", "[hydro][table][jacobian
     Matrix3d d_tangent, d_velocity;
     h->force(r_x, Vector3d::Zero(), &d_tangent, &d_velocity);
     // Measured 6.4e-11 and 1.1e-11 (each was 1e-6).
-    CHECK(relative_error(d_tangent, central_difference(*h, r_x, Vector3d::Zero(), 0)) < 1e-9);
-    CHECK(relative_error(d_velocity, central_difference(*h, r_x, Vector3d::Zero(), 1)) < 2e-10);
+    CHECK(table_relative_error(d_tangent, central_difference(*h, r_x, Vector3d::Zero(), 0)) < 1e-9);
+    CHECK(table_relative_error(d_velocity, central_difference(*h, r_x, Vector3d::Zero(), 1)) < 2e-10);
   }
 }
 
@@ -406,11 +406,11 @@ namespace {
 // The shipped nominal table (bilinear) against the crossflow law at current
 // speed U and rpm, at grid and off-grid pipe angles.
 void check_nominal_table_is_crossflow(double speed, double rpm) {
-  Case c = tank_case(HydroModel::Table);
+  Case c = hydro_tank_case(HydroModel::Table);
   c.hydro.table = std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
   c.hydro.table_interpolation = TableInterpolation::Bilinear;
   REQUIRE(c.hydro.table_reference_speed == 0.3);
-  Case crossflow = tank_case(HydroModel::Crossflow);
+  Case crossflow = hydro_tank_case(HydroModel::Crossflow);
   c.environment.current_speed = crossflow.environment.current_speed = speed;
   c.drive.rpm = crossflow.drive.rpm = rpm;
   const auto table = make_hydro_force(c);
@@ -445,7 +445,7 @@ TEST_CASE("table: indexed by spin ratio, a table made at one U gives the crossfl
   // lift is a third short.
   for (const auto& [speed, rpm] : std::vector<std::pair<double, double>>{{0.2, 200}, {0.25, 225}, {0.4, 300}})
     check_nominal_table_is_crossflow(speed, rpm);
-  Case c = tank_case(HydroModel::Table);
+  Case c = hydro_tank_case(HydroModel::Table);
   c.hydro.table = std::filesystem::path(ANCFIT_SOURCE_DIR) / "experiments/tables/nominal_forces.csv";
   c.environment.current_speed = 0.2;
   c.drive.rpm = 200;
@@ -608,7 +608,7 @@ TEST_CASE("table errors: too few values on an axis, polynomial degree too high, 
 }
 
 TEST_CASE("table errors: a missing file", "[hydro][table][errors]") {
-  Case c = tank_case(HydroModel::Table);
+  Case c = hydro_tank_case(HydroModel::Table);
   c.hydro.table = std::filesystem::temp_directory_path() / "ancfit-no-such-table.csv";
   try {
     make_hydro_force(c);

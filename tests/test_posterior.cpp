@@ -49,7 +49,7 @@ fs::path pipe_twin(const TempDir& dir, const std::string& parameters) {
                                     "\"\ndata = \"twin.csv\"\nset = [\"mesh.elements=12\"]\n" + parameters);
 }
 
-const char* kFyScale = R"(
+const char* kPosteriorFyScale = R"(
 [[parameter]]
 name = "hydro.fy_scale"
 initial = 1.2
@@ -76,7 +76,7 @@ TEST_CASE(
     "ancfit posterior on a pipe twin: a short chain's 95 % credible intervals cover the truth and it is not trusted",
     "[posterior][twin][unsanitized]") {
   const TempDir dir;
-  const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
+  const fs::path fit = pipe_twin(dir, std::string(kPosteriorFyScale) + kDamping);
   const fs::path out = dir.path() / "out";
   // A short chain (250 iterations of 6 walkers, ~10 tau: the suite's budget).
   const Run run = posterior(dir, fit, out, "--walkers 6 --steps 250 --burn-in 50 --predictive-samples 12");
@@ -146,7 +146,7 @@ TEST_CASE(
   write_tank_run(synthesize_twin(read_case(kTankCase, on_fit_mesh), 0.002, 3, truth), dir.path() / "cheap.csv");
   const fs::path fit =
       dir.write("cheap.toml", "name = \"cheap-twin\"\n[[case]]\nfile = \"" + kTankCase +
-                                  "\"\ndata = \"cheap.csv\"\nset = [\"mesh.elements=10\"]\n" + kFyScale);
+                                  "\"\ndata = \"cheap.csv\"\nset = [\"mesh.elements=10\"]\n" + kPosteriorFyScale);
   const fs::path out = dir.path() / "out";
   const Run run = posterior(dir, fit, out, "--walkers 10 --steps 2000 --burn-in 400 --predictive-samples 4");
   INFO(run.out << run.err);
@@ -182,7 +182,7 @@ TEST_CASE(
 TEST_CASE("ancfit posterior: bitwise the same chain on 1 and 2 threads and after a SIGKILL and --resume",
           "[posterior][resume]") {
   const TempDir dir;
-  const fs::path fit = pipe_twin(dir, kFyScale);
+  const fs::path fit = pipe_twin(dir, kPosteriorFyScale);
   const std::string common = "--walkers 6 --steps 24 --burn-in 4 --predictive-samples 4";
   const fs::path one = dir.path() / "one", two = dir.path() / "two", killed = dir.path() / "killed";
   Run run = posterior(dir, fit, one, common + " --threads 1");
@@ -245,7 +245,7 @@ TEST_CASE("ancfit posterior: bitwise the same chain on 1 and 2 threads and after
 
 TEST_CASE("ancfit posterior: a chain too short to trust says how long would do", "[posterior][cli]") {
   const TempDir dir;
-  const fs::path fit = pipe_twin(dir, kFyScale);
+  const fs::path fit = pipe_twin(dir, kPosteriorFyScale);
   const fs::path out = dir.path() / "out";
   const Run run = posterior(dir, fit, out, "--walkers 6 --steps 40 --burn-in 10 --predictive-samples 4");
   INFO(run.out << run.err);
@@ -326,7 +326,7 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   // moves halfway, to estimate + SE.  The estimate and SE from `ancfit fit`
   // (which ignores priors).
   const TempDir dir;
-  const fs::path flat = pipe_twin(dir, kFyScale);
+  const fs::path flat = pipe_twin(dir, kPosteriorFyScale);
   Run run = run_ancfit(dir, "fit " + shell_quoted(flat.string()) + " -o " +
                                 shell_quoted((dir.path() / "fit").string()) + " --no-plots --quiet");
   INFO(run.out << run.err);
@@ -335,7 +335,7 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   const double estimate = fitted["estimate"], se = fitted["std_error"];
   std::ostringstream prior;
   prior.precision(17);
-  prior << kFyScale << "prior = \"normal\"\nprior_mean = " << estimate + 2.0 * se << "\nprior_sd = " << se << "\n";
+  prior << kPosteriorFyScale << "prior = \"normal\"\nprior_mean = " << estimate + 2.0 * se << "\nprior_sd = " << se << "\n";
   const std::string text = read_text(flat);
   const fs::path informed = dir.write("informed.toml", text.substr(0, text.find("\n[[parameter]]")) + prior.str());
   const fs::path out = dir.path() / "informed";
@@ -356,7 +356,7 @@ TEST_CASE("mpirun -np 2 ancfit posterior spreads the walkers and writes the one-
           "[posterior][cli][mpi][resume]") {
   require_mpi();
   const TempDir dir;
-  const fs::path fit = pipe_twin(dir, std::string(kFyScale) + kDamping);
+  const fs::path fit = pipe_twin(dir, std::string(kPosteriorFyScale) + kDamping);
   // 8 walkers: each half-step's 4 proposals, 2 on each rank.
   const std::string common = "--walkers 8 --steps 16 --burn-in 4 --predictive-samples 4 --threads 1 --no-plots";
   const fs::path one = dir.path() / "one", spread = dir.path() / "spread", resumed = dir.path() / "resumed";

@@ -56,14 +56,14 @@ std::vector<nlohmann::json> journal_lines(const fs::path& journal) {
 }
 
 // A JSON output without its wall time.
-std::string without_wall_time(const fs::path& file) {
+std::string resume_without_wall_time(const fs::path& file) {
   nlohmann::json j = nlohmann::json::parse(read_text(file));
   j.erase("wall_time_s");
   return j.dump(1);
 }
 
 // A text output less the lines holding `mask` (dates, wall times).
-std::string without_lines(const fs::path& file, const std::string& mask) {
+std::string resume_without_lines(const fs::path& file, const std::string& mask) {
   std::string out;
   const std::string text = read_text(file);
   std::size_t begin = 0;
@@ -139,15 +139,15 @@ TEST_CASE("a multistart fit killed with SIGKILL resumes from its journal bitwise
     for (std::size_t j = 1; j + 1 < whole_lines.size(); ++j)
       if (whole_lines[j]["start"] == lines[i]["start"]) CHECK(whole_lines[j] == lines[i]);
 
-  CHECK(without_wall_time(a / "result.json") == without_wall_time(b / "result.json"));
+  CHECK(resume_without_wall_time(a / "result.json") == resume_without_wall_time(b / "result.json"));
   CHECK(read_text(a / "profiles.csv") == read_text(b / "profiles.csv"));
   for (const auto& entry : fs::directory_iterator(a / "calibrated")) {
     const fs::path other = b / "calibrated" / entry.path().filename();
     REQUIRE(fs::exists(other));
-    CHECK(without_lines(entry.path(), "# Calibrated by ancfit") == without_lines(other, "# Calibrated by ancfit"));
+    CHECK(resume_without_lines(entry.path(), "# Calibrated by ancfit") == resume_without_lines(other, "# Calibrated by ancfit"));
   }
-  CHECK(without_lines(a / "report.md", "rejected forward solves") ==
-        without_lines(b / "report.md", "rejected forward solves"));
+  CHECK(resume_without_lines(a / "report.md", "rejected forward solves") ==
+        resume_without_lines(b / "report.md", "rejected forward solves"));
 }
 
 TEST_CASE("a resume with changed inputs or without a journal is refused", "[fit][sensitivity][cli][resume]") {
@@ -213,7 +213,7 @@ TEST_CASE("a warm-started Sobol study on 2 threads killed with SIGKILL resumes b
   INFO(resumed.err);
   REQUIRE(resumed.status == 0);
   CHECK(nlohmann::json::parse(read_text(b / "sensitivity.json"))["starts"] == "warm");
-  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  CHECK(resume_without_wall_time(a / "sensitivity.json") == resume_without_wall_time(b / "sensitivity.json"));
   CHECK(read_text(a / "samples.csv") == read_text(b / "samples.csv"));
   CHECK(read_text(a / "sobol.csv") == read_text(b / "sobol.csv"));
 }
@@ -257,7 +257,7 @@ TEST_CASE("a Morris study killed with SIGKILL resumes from its journal bitwise",
   for (std::size_t i = 1; i + 1 < lines.size(); ++i) rows.insert(lines[i]["run"].get<long>());
   CHECK(rows.size() == static_cast<std::size_t>(runs));
 
-  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  CHECK(resume_without_wall_time(a / "sensitivity.json") == resume_without_wall_time(b / "sensitivity.json"));
   int tables = 0;
   for (const auto& entry : fs::directory_iterator(a)) {
     if (entry.path().extension() != ".csv") continue;
@@ -291,7 +291,7 @@ TEST_CASE("an oat study resumes past a torn last journal line", "[sensitivity][c
   CHECK(total == 5);
   CHECK(read_text(b / "journal.jsonl").substr(0, cut) == journal.substr(0, cut));
   REQUIRE(journal_lines(b / "journal.jsonl").size() == 1 + 5 + 1);  // every line whole
-  CHECK(without_wall_time(a / "sensitivity.json") == without_wall_time(b / "sensitivity.json"));
+  CHECK(resume_without_wall_time(a / "sensitivity.json") == resume_without_wall_time(b / "sensitivity.json"));
   for (const char* table : {"oat_hydro.fy_scale.csv", "oat_outputs.csv"}) {
     REQUIRE(fs::exists(a / table));
     CHECK(read_text(a / table) == read_text(b / table));

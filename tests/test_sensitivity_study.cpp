@@ -57,7 +57,7 @@ double dry_weight(const Case& c) {
 StudyParameter named(const std::string& name) { return {name, 0.0, 0.0, false, false}; }
 StudyParameter ranged(const std::string& name, double lower, double upper) { return {name, lower, upper, true, false}; }
 
-StudyRunOptions quiet(int threads) {
+StudyRunOptions quiet_study(int threads) {
   StudyRunOptions o;
   o.threads = threads;
   o.progress = false;
@@ -113,7 +113,7 @@ TEST_CASE("Local scaled sensitivities equal central differences of the forward m
   for (const auto& n : names) parameters.push_back(named(n));
   const SensitivityStudy study(base, parameters);
   LocalOptions options;
-  options.run = quiet(2);
+  options.run = quiet_study(2);
   const LocalResult local = run_local(study, options);
   CHECK(local.failures.empty());
   CHECK(local.sigma_source.find("1 mm") != std::string::npos);
@@ -174,7 +174,7 @@ TEST_CASE("Local: a parameter at 0 is scaled by its range, a failed side by a on
   const SensitivityStudy study(base,
                                {ranged("damping.ratio", 0.0, 0.08), ranged("bottom_reaction.nr_percent", 0.0, 40.0)});
   LocalOptions options;
-  options.run = quiet(1);
+  options.run = quiet_study(1);
   const LocalResult local = run_local(study, options);
   CHECK(local.scale_basis == std::vector<std::string>{"range", "range"});
   CHECK(local.scale == std::vector<double>{0.08, 40.0});
@@ -209,8 +209,8 @@ TEST_CASE("Morris: the same seed gives identical results with 1 and 2 threads", 
   options.trajectories = 3;
   options.seed = 7;
   options.bootstrap = 100;
-  const MorrisStudy one = run_morris(study, options, quiet(1));
-  const MorrisStudy two = run_morris(study, options, quiet(2));
+  const MorrisStudy one = run_morris(study, options, quiet_study(1));
+  const MorrisStudy two = run_morris(study, options, quiet_study(2));
   CHECK(one.runs == 9);
   CHECK(one.failures.empty());
   CHECK(bitwise_equal(one.design, two.design));
@@ -315,7 +315,7 @@ TEST_CASE("Sweeps behave physically on the tank case", "[sensitivity]") {
   const SensitivityStudy study(small_tank(), {named("hydro.fy_scale"), named("bottom_reaction.nr_percent")});
   const OatResult r =
       run_oat(study, {parse_sweep("hydro.fy_scale=1.0:2.0:0.25"), parse_sweep("bottom_reaction.nr_percent=20,35")},
-              quiet(2), 0.05);
+              quiet_study(2), 0.05);
   CHECK(r.runs == 7);
   CHECK(r.failures.empty());
   REQUIRE(r.sweeps.size() == 2);
@@ -371,7 +371,7 @@ TEST_CASE("The misfit output is the fit objective against a tank run", "[sensiti
   CHECK(off == Approx(expected).epsilon(1e-9));
   // Local with data: the data's markers, sigma assumed (the run gives none).
   LocalOptions options;
-  options.run = quiet(1);
+  options.run = quiet_study(1);
   const LocalResult local = run_local(study, options);
   CHECK(local.markers_from_data);
   CHECK(local.marker_z.size() == data.markers.size());
@@ -384,7 +384,7 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
   const std::string arguments = "sensitivity " + shell_quoted(kTankCase) + " --method morris -o " +
                                 shell_quoted(out.string()) +
                                 " --param hydro.fy_scale=1:2 --param damping.ratio=0.01:0.08:log"
-                                " --trajectories 4 --seed 3 --set mesh.elements=8 --threads 2 --quiet";
+                                " --trajectories 4 --seed 3 --set mesh.elements=8 --threads 2 --quiet_study";
   std::string err;
   const bool plots = std::filesystem::exists("/usr/bin/python3");
   const int status = ancfit_status(dir, arguments + (plots ? "" : " --no-plots"), &err);
@@ -434,7 +434,7 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
   const std::string study = "sensitivity " + shell_quoted(kTankCase) +
                             " --method sobol --samples 4 --bootstrap 50 --seed 5 --set mesh.elements=8"
                             " --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
-                            " --threads 1 --quiet --no-plots -o ";
+                            " --threads 1 --quiet_study --no-plots -o ";
   const auto serial = dir.path() / "serial", spread = dir.path() / "spread";
   std::string err, log;
   REQUIRE(ancfit_status(dir, study + shell_quoted(serial.string()), &err) == 0);
@@ -457,7 +457,7 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
   const std::string failing = "sensitivity " + shell_quoted(kTankCase) +
                               " --method sobol --samples 8 --bootstrap 50 --seed 5 --set mesh.elements=8"
                               " --param hydro.fy_scale=1:2 --param damping.ratio=-0.004:0.05"
-                              " --threads 1 --quiet --no-plots -o ";
+                              " --threads 1 --quiet_study --no-plots -o ";
   const auto serial_failing = dir.path() / "serial-failing", spread_failing = dir.path() / "spread-failing";
   REQUIRE(ancfit_status(dir, failing + shell_quoted(serial_failing.string()), &err) == 0);
   REQUIRE(ancfit::test::run_ancfit_mpi(dir, failing + shell_quoted(spread_failing.string()), log) == 0);
