@@ -38,7 +38,7 @@ const std::string& kCase = ancfit::test::kTankCase;
 // data synthesized on 80 elements, fitted on 10 (no inverse crime: synthesize_twin), 1.5 mm
 // noise; two free parameters, fy_scale and NR.
 const std::vector<std::string> kDesignTruth = {"hydro.fy_scale=1.75", "damping.ratio=0.02",
-                                         "bottom_reaction.nr_percent=22.5"};
+                                               "bottom_reaction.nr_percent=22.5"};
 constexpr double kNoise = 0.0015;
 
 const std::string kParameters = R"(
@@ -72,7 +72,8 @@ TwinRun synthesize(const test::TempDir& dir, const std::string& name, const std:
 }
 
 // A fit file over `runs`, each case the truth under its conditions on 10 elements.
-std::filesystem::path write_design_fit(const test::TempDir& dir, const std::string& name, const std::vector<TwinRun>& runs) {
+std::filesystem::path write_design_fit(const test::TempDir& dir, const std::string& name,
+                                       const std::vector<TwinRun>& runs) {
   std::ostringstream text;
   text << "name = \"design-twin\"\n";
   for (const TwinRun& r : runs) {

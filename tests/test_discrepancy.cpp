@@ -187,8 +187,8 @@ TEST_CASE("discrepancy on the misspecified twin: coverage of xi and NR over 20 r
     const FitResult plain =
         discrepancy_fit_file(test::write_twin_fit(dir, "plain.toml", wrong.truth(), data, test::demo_parameters()));
     const auto exact_data = right.write(dir, 900 + seed);
-    const FitResult exact =
-        discrepancy_fit_file(test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
+    const FitResult exact = discrepancy_fit_file(
+        test::write_twin_fit(dir, "exact.toml", right.truth(), exact_data, test::demo_parameters()));
     for (int j = 1; j < 3; ++j) {
       covered[j] += gp.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= gp.uncertainty.ci95[j][1];
       covered_plain[j] += plain.uncertainty.ci95[j][0] <= truth[j] && truth[j] <= plain.uncertainty.ci95[j][1];

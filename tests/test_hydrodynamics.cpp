@@ -37,7 +37,9 @@ Case hydro_tank_case(HydroModel model = HydroModel::Crossflow) {
   return c;
 }
 
-double table_relative_error(const Matrix3d& exact, const Matrix3d& approx) { return (exact - approx).norm() / exact.norm(); }
+double table_relative_error(const Matrix3d& exact, const Matrix3d& approx) {
+  return (exact - approx).norm() / exact.norm();
+}
 
 // Central differences of force(r_x, velocity) with respect to r_x (wrt = 0) or velocity (1).
 Matrix3d central_difference(const HydroForce& h, const Vector3d& r_x, const Vector3d& velocity, int wrt) {
@@ -460,8 +462,8 @@ namespace {
 // 1 comment line, the header on line 2, rpm 200 on lines 3-11, rpm 300 on 12-20.
 std::vector<std::string> small_table() { return table_lines({200, 300}, {-10, 0, 10}, {0, 10, 20}, wavy); }
 
-std::string table_error_of(const std::vector<std::string>& lines, TableInterpolation method = TableInterpolation::Bilinear,
-                     int degree = 1) {
+std::string table_error_of(const std::vector<std::string>& lines,
+                           TableInterpolation method = TableInterpolation::Bilinear, int degree = 1) {
   TempDir dir;
   const Case c = table_case(dir, lines, method, degree);
   try {

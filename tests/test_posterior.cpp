@@ -335,7 +335,8 @@ TEST_CASE("ancfit posterior: a normal prior pulls the posterior as the conjugate
   const double estimate = fitted["estimate"], se = fitted["std_error"];
   std::ostringstream prior;
   prior.precision(17);
-  prior << kPosteriorFyScale << "prior = \"normal\"\nprior_mean = " << estimate + 2.0 * se << "\nprior_sd = " << se << "\n";
+  prior << kPosteriorFyScale << "prior = \"normal\"\nprior_mean = " << estimate + 2.0 * se << "\nprior_sd = " << se
+        << "\n";
   const std::string text = read_text(flat);
   const fs::path informed = dir.write("informed.toml", text.substr(0, text.find("\n[[parameter]]")) + prior.str());
   const fs::path out = dir.path() / "informed";

@@ -21,7 +21,7 @@ TEST_CASE("SplitMix64 gives the published outputs of seed 1234567", "[random]") 
   CHECK(generator.next() == 16408922859458223821ULL);
 }
 
-TEST_CASE("SplitMix64's uniforms are the top 53 bits, in [0, 1)", "[random]") {
+TEST_CASE("SplitMix64's uniforms are the top 53 bits, at least 0 and below 1", "[random]") {
   SplitMix64 a(1234567);
   CHECK(a.uniform() == double(6457827717110365317ULL >> 11) / 9007199254740992.0);
   SplitMix64 b(99);

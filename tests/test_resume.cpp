@@ -144,7 +144,8 @@ TEST_CASE("a multistart fit killed with SIGKILL resumes from its journal bitwise
   for (const auto& entry : fs::directory_iterator(a / "calibrated")) {
     const fs::path other = b / "calibrated" / entry.path().filename();
     REQUIRE(fs::exists(other));
-    CHECK(resume_without_lines(entry.path(), "# Calibrated by ancfit") == resume_without_lines(other, "# Calibrated by ancfit"));
+    CHECK(resume_without_lines(entry.path(), "# Calibrated by ancfit") ==
+          resume_without_lines(other, "# Calibrated by ancfit"));
   }
   CHECK(resume_without_lines(a / "report.md", "rejected forward solves") ==
         resume_without_lines(b / "report.md", "rejected forward solves"));
