@@ -384,7 +384,7 @@ TEST_CASE("ancfit sensitivity --method morris writes sensitivity.json with the i
   const std::string arguments = "sensitivity " + shell_quoted(kTankCase) + " --method morris -o " +
                                 shell_quoted(out.string()) +
                                 " --param hydro.fy_scale=1:2 --param damping.ratio=0.01:0.08:log"
-                                " --trajectories 4 --seed 3 --set mesh.elements=8 --threads 2 --quiet_study";
+                                " --trajectories 4 --seed 3 --set mesh.elements=8 --threads 2 --quiet";
   std::string err;
   const bool plots = std::filesystem::exists("/usr/bin/python3");
   const int status = ancfit_status(dir, arguments + (plots ? "" : " --no-plots"), &err);
@@ -434,7 +434,7 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
   const std::string study = "sensitivity " + shell_quoted(kTankCase) +
                             " --method sobol --samples 4 --bootstrap 50 --seed 5 --set mesh.elements=8"
                             " --param hydro.fy_scale=1:2 --param bottom_reaction.nr_percent=20:35"
-                            " --threads 1 --quiet_study --no-plots -o ";
+                            " --threads 1 --quiet --no-plots -o ";
   const auto serial = dir.path() / "serial", spread = dir.path() / "spread";
   std::string err, log;
   REQUIRE(ancfit_status(dir, study + shell_quoted(serial.string()), &err) == 0);
@@ -457,7 +457,7 @@ TEST_CASE("mpirun -np 2 ancfit sensitivity gives the serial results", "[sensitiv
   const std::string failing = "sensitivity " + shell_quoted(kTankCase) +
                               " --method sobol --samples 8 --bootstrap 50 --seed 5 --set mesh.elements=8"
                               " --param hydro.fy_scale=1:2 --param damping.ratio=-0.004:0.05"
-                              " --threads 1 --quiet_study --no-plots -o ";
+                              " --threads 1 --quiet --no-plots -o ";
   const auto serial_failing = dir.path() / "serial-failing", spread_failing = dir.path() / "spread-failing";
   REQUIRE(ancfit_status(dir, failing + shell_quoted(serial_failing.string()), &err) == 0);
   REQUIRE(ancfit::test::run_ancfit_mpi(dir, failing + shell_quoted(spread_failing.string()), log) == 0);
