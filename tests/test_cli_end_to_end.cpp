@@ -310,14 +310,14 @@ transform = "log"
                           j == 0 ? estimate[j] + t * error[j] : estimate[j] * std::exp(log_half)};
     CHECK(p["ci95"][0].get<double>() == Approx(ci[0]).epsilon(1e-12));
     CHECK(p["ci95"][1].get<double>() == Approx(ci[1]).epsilon(1e-12));
-    // The truth within 3.5 standard errors (measured 0.9 and 0.7).
+    // The truth within 3.5 standard errors (measured 0.08 and 0.18 on 160 elements; 0.9 and 0.7 on 120).
     INFO("estimate " << estimate[j] << " +- " << error[j] << ", truth " << truth[j] << ": "
                      << (estimate[j] - truth[j]) / error[j] << " standard errors");
     CHECK(std::abs(estimate[j] - truth[j]) < 3.5 * error[j]);
     CHECK(result["identifiability"]["identifiable"][j] == true);
   }
   // Jointly: the Mahalanobis distance of the truth, chi-square with 2 degrees
-  // of freedom, under its 99.9 % point 13.8 (measured 0.85).
+  // of freedom, under its 99.9 % point 13.8 (measured 0.039; 0.85 on 120).
   const auto& covariance = result["covariance"];
   const double c00 = covariance[0][0], c01 = covariance[0][1], c11 = covariance[1][1];
   CHECK(std::sqrt(c00) == Approx(error[0]).epsilon(1e-12));
