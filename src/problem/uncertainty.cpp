@@ -20,7 +20,7 @@ namespace ancfit {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinite = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void require(bool ok, const std::string& what) {
@@ -147,8 +147,8 @@ UncertaintyResult conventions(const UncertaintyInput& in) {
   if (in.sigma_given)
     r.variance_factor = 1.0;
   else
-    r.variance_factor = r.dof > 0 ? r.ssr / r.dof : kInf;
-  r.t_quantile = (r.dof > 0 || in.sigma_given) ? student_t_quantile(0.975, r.dof) : kInf;
+    r.variance_factor = r.dof > 0 ? r.ssr / r.dof : kInfinite;
+  r.t_quantile = (r.dof > 0 || in.sigma_given) ? student_t_quantile(0.975, r.dof) : kInfinite;
   return r;
 }
 
@@ -179,7 +179,7 @@ void decide_rank(const UncertaintyInput& in, const Eigen::MatrixXd& js, Uncertai
     r.direction_determined[i] = numerical && noise;
     r.rank += r.direction_determined[i];
   }
-  r.condition_number = (p > 0 && r.numerical_rank == r.p) ? s_max / sv(p - 1) : kInf;
+  r.condition_number = (p > 0 && r.numerical_rank == r.p) ? s_max / sv(p - 1) : kInfinite;
 
   // Identifiable: negligible component in every dropped direction.
   r.identifiable.assign(p, true);
@@ -206,12 +206,12 @@ void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
 
   r.covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
   r.correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
-  r.std_error = Eigen::VectorXd::Constant(p, kInf);
-  r.ci95.assign(p, {-kInf, kInf});
+  r.std_error = Eigen::VectorXd::Constant(p, kInfinite);
+  r.ci95.assign(p, {-kInfinite, kInfinite});
   for (Eigen::Index j = 0; j < p; ++j) {
     r.correlation(j, j) = 1.0;
     if (!r.identifiable[j]) {
-      r.covariance(j, j) = kInf;
+      r.covariance(j, j) = kInfinite;
       continue;
     }
     for (Eigen::Index k = 0; k < p; ++k) {
@@ -220,7 +220,7 @@ void fill_covariance(const UncertaintyInput& in, UncertaintyResult& r) {
       if (k != j) r.correlation(j, k) = std::clamp(shape(j, k) / std::sqrt(shape(j, j) * shape(k, k)), -1.0, 1.0);
     }
     if (!std::isfinite(s2)) {
-      r.covariance(j, j) = kInf;
+      r.covariance(j, j) = kInfinite;
       continue;
     }
     r.std_error(j) = std::sqrt(r.covariance(j, j));
