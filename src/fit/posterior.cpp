@@ -18,7 +18,7 @@ namespace ancfit {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNotANumber = std::numeric_limits<double>::quiet_NaN();
 
 // The prior of each free parameter (a per-case one has its [[parameter]]'s).
 std::vector<const FitParameterSpec*> parameter_priors(const FitProblem& problem) {
@@ -90,12 +90,12 @@ class PosteriorDensity {
     try {
       w.residuals(std::vector<double>(p.data(), p.data() + p.size()), r, nullptr);
     } catch (const SolverError&) {
-      return kNaN;
+      return kNotANumber;
     } catch (const InputError&) {
-      return kNaN;
+      return kNotANumber;
     }
     const double ssr = r.squaredNorm();
-    if (!std::isfinite(ssr)) return kNaN;
+    if (!std::isfinite(ssr)) return kNotANumber;
     return prior - 0.5 * ssr / variance_factor_ + log_jacobian(problem_, internal);
   }
 
