@@ -367,3 +367,15 @@ TEST_CASE("a journal record's counts must be integers in range", "[resume][journ
   CHECK(state.accepted == std::vector<char>{1, 0});
   CHECK(state.positions(1, 0) == 2.0);
 }
+
+TEST_CASE("is_integer_in takes an integer inside both bounds, whatever JSON type holds it", "[resume][journal]") {
+  using nlohmann::json;
+  CHECK(ancfit::is_integer_in(json(3), 0, 5));
+  CHECK(ancfit::is_integer_in(json(3u), 3, 3));
+  CHECK_FALSE(ancfit::is_integer_in(json(2u), 3, 5));  // unsigned below the lower bound
+  CHECK_FALSE(ancfit::is_integer_in(json(6u), 3, 5));
+  CHECK_FALSE(ancfit::is_integer_in(json(-1), 0, 5));
+  CHECK_FALSE(ancfit::is_integer_in(json(18446744073709551615ull), 0, 9223372036854775807ll));
+  CHECK_FALSE(ancfit::is_integer_in(json(1.0), 0, 5));  // a float is not a count
+  CHECK_FALSE(ancfit::is_integer_in(json("1"), 0, 5));
+}

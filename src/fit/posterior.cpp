@@ -184,10 +184,9 @@ std::string short_number(double value, int digits = 3) {
 // posterior.json), which is what a chain with fewer than 4 iterations after
 // burn-in (one interrupted early) reports, rather than zeros.
 PosteriorParameter unsummarized() {
-  constexpr double none = std::numeric_limits<double>::quiet_NaN();
   PosteriorParameter s;
-  s.mean = s.sd = s.median = s.mcse = s.tau = s.ess = s.rhat = none;
-  s.credible95 = {none, none};
+  s.mean = s.sd = s.median = s.mcse = s.tau = s.ess = s.rhat = kNotANumber;
+  s.credible95 = {kNotANumber, kNotANumber};
   return s;
 }
 

@@ -241,7 +241,11 @@ std::vector<double> parse_exact_doubles(const json& texts, const std::string& wh
 }
 
 bool is_integer_in(const json& value, long long lower, long long upper) {
-  if (value.is_number_unsigned()) return value.get<unsigned long long>() <= static_cast<unsigned long long>(upper);
+  if (value.is_number_unsigned()) {
+    const unsigned long long number = value.get<unsigned long long>();
+    return (lower <= 0 || number >= static_cast<unsigned long long>(lower)) &&
+           (upper >= 0 && number <= static_cast<unsigned long long>(upper));
+  }
   if (!value.is_number_integer()) return false;
   const long long number = value.get<long long>();
   return number >= lower && number <= upper;

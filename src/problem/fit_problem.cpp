@@ -77,23 +77,29 @@ FitCase make_fit_case(const FitSpec& spec, std::size_t k, const Case& base,
   return fc;
 }
 
+// The largest lateral deflection of the case's data: the unit of
+// mesh.tolerance in a fit without sigma.
+double data_peak(const FitCase& fc) {
+  double peak = 0.0;
+  for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
+  return std::max(peak, 1e-12);
+}
+
+// mesh.tolerance of an "auto" case: sigma at every marker (default 0.1) or,
+// without sigma in the data, a share of the data's peak deflection
+// (simulate's rule, default 1e-4).
+double auto_mesh_tolerance(const Case& base, bool sigma_given) {
+  if (base.mesh.tolerance > 0.0) return base.mesh.tolerance;
+  return sigma_given ? kDefaultFitMeshTolerance : kDefaultMeshTolerance;
+}
+
 // mesh.elements = "auto": the mesh at `values` (the case's parameters, in
-// its model's order) with an error under mesh.tolerance sigma at every
-// marker; without sigma in the data, under mesh.tolerance of the data's
-// peak deflection (simulate's rule, default 1e-4), which `tolerance` gets.
-int choose_auto_mesh(const FitCase& fc, const std::vector<double>& values, bool sigma_given, double& tolerance) {
-  const Case& base = fc.model->base();
-  const Case at = fc.model->case_at(values);
+// its model's order) whose estimated error is under fc.mesh_tolerance.
+int choose_auto_mesh(const FitCase& fc, const std::vector<double>& values, bool sigma_given) {
   Eigen::VectorXd scale_x = fc.sigma_x, scale_y = fc.sigma_y;
-  tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultFitMeshTolerance;
-  if (!sigma_given) {
-    double peak = 0.0;
-    for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
-    scale_x.setConstant(std::max(peak, 1e-12));
-    scale_y = scale_x;
-    tolerance = base.mesh.tolerance > 0.0 ? base.mesh.tolerance : kDefaultMeshTolerance;
-  }
-  return choose_fit_mesh(at, fc.model->force_table(), fc.model->markers(), scale_x, scale_y, tolerance);
+  if (!sigma_given) scale_x.setConstant(data_peak(fc)), scale_y = scale_x;
+  return choose_fit_mesh(fc.model->case_at(values), fc.model->force_table(), fc.model->markers(), scale_x, scale_y,
+                         fc.mesh_tolerance);
 }
 
 void use_mesh(FitCase& fc, int elements) {
@@ -148,7 +154,8 @@ FitProblem::FitProblem(const FitSpec& spec) : spec_(spec) {
   for (FitCase& fc : cases_) {
     if (!fc.model->base().mesh.auto_elements) continue;
     fc.auto_mesh = true;
-    const int elements = choose_auto_mesh(fc, values_of(fc, initial), sigma_given_, fc.mesh_tolerance);
+    fc.mesh_tolerance = auto_mesh_tolerance(fc.model->base(), sigma_given_);
+    const int elements = choose_auto_mesh(fc, values_of(fc, initial), sigma_given_);
     use_mesh(fc, elements);
     std::ostringstream note;
     note << "mesh.elements = \"auto\": " << elements << " elements (estimated error under " << fc.mesh_tolerance
@@ -163,12 +170,9 @@ bool FitProblem::rechoose_auto_meshes(const std::vector<double>& p, const std::v
     FitCase& fc = cases_[k];
     const CaseMeshError& error = errors[k];
     // Fits without sigma compare max_m with the tolerance's share of the peak.
-    double peak = 0.0;
-    for (const TankMarker& tm : fc.run.markers) peak = std::max(peak, std::hypot(tm.x, tm.y));
-    const double measured = sigma_given_ ? error.max_sigma : error.max_m / std::max(peak, 1e-12);
+    const double measured = sigma_given_ ? error.max_sigma : error.max_m / data_peak(fc);
     if (!fc.auto_mesh || !error.estimated() || !(measured > fc.mesh_tolerance)) continue;
-    double tolerance = 0.0;
-    const int elements = choose_auto_mesh(fc, values_of(fc, p), sigma_given_, tolerance);
+    const int elements = choose_auto_mesh(fc, values_of(fc, p), sigma_given_);
     if (elements <= fc.model->base().mesh.elements) continue;
     std::ostringstream note;
     note.precision(3);
